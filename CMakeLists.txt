@@ -1,0 +1,62 @@
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.25)
+project(perimeter VERSION 0.1.0 LANGUAGES CXX)
+
+option(PERIMETER_BUILD_TESTS "Build the test suite" ON)
+option(PERIMETER_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings and floating-point rules, linked privately by every target.
+# -ffp-contract=off: no FMA contraction, so that every code path (and every
+# thread count) rounds the same way: determinism is bit-for-bit.
+add_library(perimeter_options INTERFACE)
+target_compile_features(perimeter_options INTERFACE cxx_std_20)
+target_compile_options(perimeter_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -ffp-contract=off -fno-fast-math)
+if(PERIMETER_SANITIZE)
+  target_compile_options(perimeter_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(perimeter_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(PERIMETER_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# perimeter_add_test(name source... LIBS lib...)
+function(perimeter_add_test name)
+  if(NOT PERIMETER_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main perimeter_options)
+  target_compile_definitions(${name} PRIVATE
+    PERIMETER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PERIMETER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# Module chain (docs/architecture.md): each module links only the ones below it.
+add_subdirectory(src/perimeter/core)
+add_subdirectory(src/perimeter/curve)
+add_subdirectory(src/perimeter/control)
+add_subdirectory(src/perimeter/dynamics)
+add_subdirectory(src/perimeter/metrics)
+add_subdirectory(src/perimeter/sim)
+add_subdirectory(src/perimeter/io)
+add_subdirectory(apps/perimeter)
+if(PERIMETER_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
