@@ -1,0 +1,1 @@
+# perimeter_dynamics: written by the dynamics work (issue 3)
