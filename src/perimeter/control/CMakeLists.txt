@@ -1,1 +1,4 @@
+add_library(perimeter_control controller.cpp)
+target_link_libraries(perimeter_control PUBLIC perimeter_curve PRIVATE perimeter_options)
 
+perimeter_add_test(controller_test controller_test.cpp LIBS perimeter_control)

@@ -1,1 +1,4 @@
+add_library(perimeter_io scenario.cpp positions_csv.cpp run_writer.cpp)
+target_link_libraries(perimeter_io PUBLIC perimeter_sim PRIVATE perimeter_options yaml-cpp nlohmann_json::nlohmann_json)
 
+perimeter_add_test(scenario_test scenario_test.cpp LIBS perimeter_io)

@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/io/positions_csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::io {
+
+namespace {
+
+std::string trim(std::string_view s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    out.push_back(trim(std::string_view(line).substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<sim::RobotSpec> parse_positions_csv(const std::string& text, const std::string& source,
+                                                const Scenario& scenario) {
+  std::unordered_map<int, std::size_t> index;
+  for (std::size_t i = 0; i < scenario.robots.size(); ++i) index.emplace(scenario.robots[i].id, i);
+  std::vector<sim::RobotSpec> robots = scenario.robots;
+  std::vector<int> seen_line(robots.size(), 0);
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  bool header = false;
+  auto fail = [&](const std::string& what) -> void {
+    throw InputError(source + ":" + std::to_string(line_no) + ": " + what);
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (trim(line).empty()) continue;
+    const auto fields = split(line);
+    if (!header) {
+      if (fields.size() != 4 || fields[0] != "id" || fields[1] != "x" || fields[2] != "y" || fields[3] != "z") {
+        fail("expected the header 'id,x,y,z', got '" + trim(line) + "'");
+      }
+      header = true;
+      continue;
+    }
+    if (fields.size() != 4) fail("expected 4 fields (id,x,y,z), got " + std::to_string(fields.size()));
+    long long id = 0;
+    {
+      const std::string& f = fields[0];
+      const auto r = std::from_chars(f.data(), f.data() + f.size(), id);
+      if (f.empty() || r.ec != std::errc() || r.ptr != f.data() + f.size()) fail("field id: expected an integer, got '" + f + "'");
+    }
+    const auto it = index.find(static_cast<int>(id));
+    if (id < 0 || id > 2'000'000'000 || it == index.end()) {
+      fail("field id: robot " + fields[0] + " is not in the scenario " + scenario.source);
+    }
+    const std::size_t i = it->second;
+    if (seen_line[i]) fail("field id: robot " + fields[0] + " given twice (first at line " + std::to_string(seen_line[i]) + ")");
+    seen_line[i] = line_no;
+    static const char* names[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) {
+      const std::string& f = fields[k + 1];
+      double v = 0.0;
+      const auto r = std::from_chars(f.data(), f.data() + f.size(), v);
+      if (f.empty() || r.ec != std::errc() || r.ptr != f.data() + f.size()) {
+        fail(std::string("field ") + names[k] + ": expected a number, got '" + f + "'");
+      }
+      if (!std::isfinite(v)) fail(std::string("field ") + names[k] + ": expected a finite number, got '" + f + "'");
+      robots[i].position[k] = v;
+    }
+  }
+  if (!header) throw InputError(source + ": empty file, expected the header 'id,x,y,z' and one row per robot");
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    if (!seen_line[i]) {
+      throw InputError(source + ": robot " + std::to_string(robots[i].id) + " of the scenario has no row (expected one row per robot)");
+    }
+  }
+  check_no_overlap(robots, source, seen_line);
+  return robots;
+}
+
+std::vector<sim::RobotSpec> read_positions_csv(const std::string& path, const Scenario& scenario) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a positions file (CSV)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the positions file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_positions_csv(ss.str(), path, scenario);
+}
+
+}  // namespace perimeter::io

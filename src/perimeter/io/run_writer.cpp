@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/io/run_writer.hpp"
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::io {
+
+namespace {
+
+const char* kFiles[] = {"trajectory.csv", "metrics.csv", "summary.json", "scenario.yaml"};
+
+std::filesystem::path partial(const std::filesystem::path& dir, const char* name) {
+  return dir / (std::string(name) + ".partial");
+}
+
+std::FILE* open_write(const std::filesystem::path& p) {
+  std::FILE* f = std::fopen(p.c_str(), "wb");
+  if (!f) throw InputError(p.string() + ": cannot write (check the --out folder)");
+  return f;
+}
+
+void append(std::string& buf, double v) {
+  char tmp[32];
+  const auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
+  buf.append(tmp, r.ptr);
+}
+
+}  // namespace
+
+std::string format_double(double v) {
+  std::string s;
+  append(s, v);
+  return s;
+}
+
+RunWriter::RunWriter(std::filesystem::path dir, const Scenario& scenario, std::size_t log_every)
+    : dir_(std::move(dir)), scenario_(scenario), log_every_(log_every == 0 ? 1 : log_every),
+      last_step_(scenario.simulation.steps()) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec || !std::filesystem::is_directory(dir_)) {
+    throw InputError(dir_.string() + ": cannot create the output folder (" + ec.message() + ")");
+  }
+  trajectory_ = open_write(partial(dir_, "trajectory.csv"));
+  metrics_ = open_write(partial(dir_, "metrics.csv"));
+  std::fputs("t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho\n", trajectory_);
+  std::fputs("t,W,min_distance,min_clearance,sum_speed\n", metrics_);
+}
+
+RunWriter::~RunWriter() {
+  if (trajectory_) std::fclose(trajectory_);
+  if (metrics_) std::fclose(metrics_);
+  if (!committed_) {
+    std::error_code ec;
+    for (const char* name : kFiles) std::filesystem::remove(partial(dir_, name), ec);
+  }
+}
+
+void RunWriter::on_state(std::size_t k, double t, const sim::KinematicSwarm& swarm,
+                         const metrics::StepMetrics& m) {
+  if (progress_ && (k % 50 == 0 || k == last_step_)) {
+    std::fprintf(stdout, "\r  t = %8.2f s  (%3.0f%%)  W = %-12.6g", t,
+                 100.0 * static_cast<double>(k) / static_cast<double>(std::max<std::size_t>(1, last_step_)), m.W);
+    std::fflush(stdout);
+    if (k == last_step_) std::fputs("\r\033[K", stdout);
+  }
+  if (k % log_every_ != 0 && k != last_step_) return;
+  buffer_.clear();
+  const auto pos = swarm.positions();
+  const auto out = swarm.outputs();
+  const auto robots = swarm.robots();
+  for (std::size_t i = 0; i < swarm.size(); ++i) {
+    append(buffer_, t);
+    buffer_ += ',';
+    buffer_ += std::to_string(robots[i].id);
+    for (const double v : {pos[i].x(), pos[i].y(), pos[i].z(), out[i].v.x(), out[i].v.y(), out[i].v.z(),
+                           out[i].alpha1, out[i].alpha2, out[i].phi, out[i].lambda, out[i].rho}) {
+      buffer_ += ',';
+      append(buffer_, v);
+    }
+    buffer_ += '\n';
+  }
+  std::fwrite(buffer_.data(), 1, buffer_.size(), trajectory_);
+  buffer_.clear();
+  append(buffer_, t);
+  // A team whose pairs are all beyond one grid cell reports no distance:
+  // the CSV keeps the column numeric with an empty field.
+  for (const double v : {m.W, m.min_distance, m.min_clearance, m.sum_speed}) {
+    buffer_ += ',';
+    if (std::isfinite(v)) append(buffer_, v);
+  }
+  buffer_ += '\n';
+  std::fwrite(buffer_.data(), 1, buffer_.size(), metrics_);
+}
+
+std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, double wall_seconds) {
+  using nlohmann::ordered_json;
+  auto finite_or_null = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  ordered_json j;
+  j["scenario"] = sc.name;
+  j["model"] = sc.model;
+  j["robots"] = s.robots;
+  j["converged"] = s.converged;
+  j["deadlock"] = s.deadlock;
+  j["initial_W"] = s.initial_W;
+  j["final_W"] = s.final_W;
+  j["final_max_V"] = s.final_max_V;
+  j["convergence_tolerance"] = sc.simulation.convergence_tolerance;
+  j["converged_time"] = s.converged_time ? ordered_json(*s.converged_time) : ordered_json(nullptr);
+  j["min_distance"] = finite_or_null(s.min_distance);
+  j["min_distance_time"] = s.min_distance_time;
+  j["min_clearance"] = finite_or_null(s.min_clearance);
+  j["collisions"] = s.collisions;
+  ordered_json pairs = ordered_json::array();
+  for (const auto& [a, b] : s.collision_pairs) pairs.push_back({sc.robots[a].id, sc.robots[b].id});
+  j["collision_pairs"] = pairs;
+  j["tail_max_sum_speed"] = s.tail_max_sum_speed;
+  j["steps"] = s.steps;
+  j["dt"] = sc.simulation.dt;
+  j["duration"] = static_cast<double>(s.steps) * sc.simulation.dt;
+  j["wall_seconds"] = wall_seconds;
+  const double robot_steps = static_cast<double>(s.robots) * static_cast<double>(s.steps);
+  j["robot_steps_per_second"] = wall_seconds > 0 ? robot_steps / wall_seconds : 0.0;
+  j["warnings"] = sc.warnings;
+  return j.dump(2) + "\n";
+}
+
+void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds) {
+  const bool ok_t = std::fclose(trajectory_) == 0;
+  const bool ok_m = std::fclose(metrics_) == 0;
+  trajectory_ = metrics_ = nullptr;
+  if (!ok_t || !ok_m) throw InputError(dir_.string() + ": writing the run failed (disk full?)");
+  {
+    std::ofstream f(partial(dir_, "scenario.yaml"), std::ios::binary);
+    f << "# Resolved scenario of this run: defaults applied, generators expanded.\n" << to_yaml(scenario_);
+    std::ofstream g(partial(dir_, "summary.json"), std::ios::binary);
+    g << summary_json(scenario_, summary, wall_seconds);
+    if (!f || !g) throw InputError(dir_.string() + ": writing the run failed (disk full?)");
+  }
+  // summary.json last: its presence means the folder is whole. An older
+  // run's summary goes first, so a failure between renames cannot pair it
+  // with this run's files.
+  std::error_code rm_ec;
+  std::filesystem::remove(dir_ / "summary.json", rm_ec);
+  for (const char* name : {"trajectory.csv", "metrics.csv", "scenario.yaml", "summary.json"}) {
+    std::error_code ec;
+    std::filesystem::rename(partial(dir_, name), dir_ / name, ec);
+    if (ec) throw InputError((dir_ / name).string() + ": cannot write (" + ec.message() + ")");
+  }
+  committed_ = true;
+}
+
+}  // namespace perimeter::io

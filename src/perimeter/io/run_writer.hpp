@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "perimeter/io/scenario.hpp"
+#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/sim/simulation.hpp"
+
+namespace perimeter::io {
+
+/// Formats a double so that it reads back to the same double (shortest
+/// round-trip form); "-0" keeps its sign.
+std::string format_double(double v);
+
+/// Writes a run folder (DESIGN.md): trajectory.csv, metrics.csv,
+/// summary.json, scenario.yaml. Files are written under temporary names and
+/// renamed only by commit(), so that a run that fails leaves no half-written
+/// result that looks whole; the destructor removes what was not committed.
+class RunWriter final : public sim::StepObserver {
+ public:
+  /// Creates `dir` if needed. Rows are written at steps 0, K, 2K, ... and at
+  /// the last step (log_every = K >= 1). Throws perimeter::InputError when
+  /// the folder cannot be written.
+  RunWriter(std::filesystem::path dir, const Scenario& scenario, std::size_t log_every);
+  ~RunWriter() override;
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
+
+  void on_state(std::size_t k, double t, const sim::KinematicSwarm& swarm,
+                const metrics::StepMetrics& m) override;
+
+  /// Writes summary.json and scenario.yaml and renames every file into place.
+  void commit(const metrics::RunSummary& summary, double wall_seconds);
+
+  /// Optional progress reporting (a line on a terminal).
+  void set_progress(bool enabled) { progress_ = enabled; }
+
+ private:
+  std::filesystem::path dir_;
+  const Scenario& scenario_;
+  std::size_t log_every_;
+  std::size_t last_step_;
+  std::FILE* trajectory_ = nullptr;
+  std::FILE* metrics_ = nullptr;
+  bool committed_ = false;
+  bool progress_ = false;
+  std::string buffer_;
+};
+
+/// summary.json's content (also used by the CLI's printed summary).
+std::string summary_json(const Scenario& scenario, const metrics::RunSummary& s, double wall_seconds);
+
+}  // namespace perimeter::io

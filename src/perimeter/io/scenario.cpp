@@ -1,0 +1,689 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/io/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "perimeter/core/error.hpp"
+#include "perimeter/curve/expression.hpp"
+#include "perimeter/curve/expression_function.hpp"
+#include "perimeter/sim/neighbour_grid.hpp"
+
+namespace perimeter::io {
+
+namespace {
+
+constexpr std::size_t kMaxSteps = 100'000'000;
+constexpr std::size_t kMaxRobots = 10'000'000;
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+// Reads one YAML document strictly: every message is "source:line:col: field: ...".
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
+                         const std::string& what) const {
+    std::ostringstream os;
+    os << where(node) << field << ": " << what;
+    throw InputError(os.str());
+  }
+
+  std::string where(const YAML::Node& node) const {
+    std::ostringstream os;
+    os << source_;
+    const YAML::Mark m = node.Mark();
+    if (m.line >= 0) os << ":" << (m.line + 1) << ":" << (m.column + 1);
+    os << ": ";
+    return os.str();
+  }
+
+  int line(const YAML::Node& node) const { return node.Mark().line + 1; }
+
+  const std::string& source() const { return source_; }
+
+  // A map whose keys are all in `allowed`, with no key twice.
+  void expect_map(const YAML::Node& node, const std::string& field,
+                  const std::vector<std::string>& allowed) const {
+    if (!node.IsMap()) fail(node, field, "expected a mapping (key: value lines), got " + kind(node));
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const YAML::Node key = it->first;
+      if (!key.IsScalar()) fail(key, field, "expected keys to be names");
+      const std::string& k = key.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(key, field.empty() ? k : field + "." + k,
+             "unknown key '" + k + "' (expected one of: " + list + ")");
+      }
+      if (!seen.insert(k).second) fail(key, join(field, k), "key given twice");
+    }
+  }
+
+  static std::string join(const std::string& field, const std::string& key) {
+    return field.empty() ? key : field + "." + key;
+  }
+
+  static std::string kind(const YAML::Node& node) {
+    if (node.IsNull()) return "nothing (null)";
+    if (node.IsSequence()) return "a list";
+    if (node.IsMap()) return "a mapping";
+    return "'" + node.Scalar() + "'";
+  }
+
+  double number(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) fail(node, field, "expected a number, got " + kind(node));
+    if (node.Tag() == "!") fail(node, field, "expected a number, got the quoted string '" + node.Scalar() + "'");
+    double v = 0.0;
+    try {
+      v = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(node, field, "expected a number, got '" + node.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(node, field, "expected a finite number, got '" + node.Scalar() + "'");
+    return v;
+  }
+
+  double positive(const YAML::Node& node, const std::string& field) const {
+    const double v = number(node, field);
+    if (!(v > 0.0)) fail(node, field, "expected a number > 0, got " + node.Scalar());
+    return v;
+  }
+
+  long long integer(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) fail(node, field, "expected an integer, got " + kind(node));
+    if (node.Tag() == "!") fail(node, field, "expected an integer, got the quoted string '" + node.Scalar() + "'");
+    long long v = 0;
+    try {
+      v = node.as<long long>();
+    } catch (const YAML::Exception&) {
+      fail(node, field, "expected an integer, got '" + node.Scalar() + "'");
+    }
+    return v;
+  }
+
+  std::string text(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) fail(node, field, "expected a text value, got " + kind(node));
+    return node.Scalar();
+  }
+
+  Vec3 vec3(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 3) {
+      fail(node, field, "expected a list of 3 numbers [x, y, z], got " + kind(node) +
+                            (node.IsSequence() ? " of " + std::to_string(node.size()) + " items" : ""));
+    }
+    return Vec3(number(node[0], field + "[0]"), number(node[1], field + "[1]"),
+                number(node[2], field + "[2]"));
+  }
+
+ private:
+  std::string source_;
+};
+
+// Deterministic uniform numbers in [0, 1) from a seeded 64-bit generator
+// (std::uniform_real_distribution is not specified bit-for-bit).
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : state_(seed) {}
+  double uniform() {
+    // splitmix64
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+curve::Curve build_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec) {
+  rd.expect_map(node, "curve", {"preset", "a", "b", "c", "d", "e", "alpha1", "phi", "sigma"});
+  const bool has_preset = bool(node["preset"]);
+  const bool has_expr = node["alpha1"] || node["phi"];
+  if (has_preset && has_expr) {
+    rd.fail(node, "curve", "give either 'preset' or the expressions 'alpha1' and 'phi', not both");
+  }
+  if (has_preset) {
+    if (node["sigma"]) rd.fail(node["sigma"], "curve.sigma", "sigma goes with expressions; the paper preset has sigma = 1");
+    spec.preset = rd.text(node["preset"], "curve.preset");
+    if (spec.preset != "paper") {
+      rd.fail(node["preset"], "curve.preset", "unknown preset '" + spec.preset + "' (expected: paper)");
+    }
+    double* params[] = {&spec.paper.a, &spec.paper.b, &spec.paper.c, &spec.paper.d, &spec.paper.e};
+    const char* names[] = {"a", "b", "c", "d", "e"};
+    for (int k = 0; k < 5; ++k) {
+      if (node[names[k]]) *params[k] = rd.number(node[names[k]], std::string("curve.") + names[k]);
+    }
+    return curve::make_paper_curve(spec.paper);
+  }
+  for (const char* k : {"a", "b", "c", "d", "e"}) {
+    if (node[k]) rd.fail(node[k], std::string("curve.") + k, "preset parameters need 'preset: paper'");
+  }
+  if (!node["alpha1"] || !node["phi"]) {
+    rd.fail(node, "curve", "expected 'preset: paper', or both 'alpha1' and 'phi' (expressions in x, y)");
+  }
+  auto compile = [&](const char* key, std::string& out) {
+    const YAML::Node n = node[key];
+    out = rd.text(n, std::string("curve.") + key);
+    try {
+      return curve::make_expression_function(out);
+    } catch (const curve::ExpressionError& e) {
+      rd.fail(n, std::string("curve.") + key,
+              "invalid expression at column " + std::to_string(e.column()) + ": " + e.reason() +
+                  "\n    " + out + "\n    " + std::string(e.column() > 0 ? e.column() - 1 : 0, ' ') + "^");
+    }
+  };
+  auto alpha1 = compile("alpha1", spec.alpha1);
+  auto phi = compile("phi", spec.phi);
+  spec.sigma = node["sigma"] ? rd.number(node["sigma"], "curve.sigma") : 1.0;
+  if (spec.sigma == 0.0) {
+    rd.fail(node["sigma"], "curve.sigma", "must not be 0 (eq. (2): alpha2 = sigma z - phi with sigma != 0)");
+  }
+  return curve::Curve(std::move(alpha1), std::move(phi), spec.sigma);
+}
+
+struct RobotEntry {
+  sim::RobotSpec spec;
+  int line = 0;
+};
+
+void read_robot_params(const Reader& rd, const YAML::Node& node, const std::string& field,
+                       const char* radius_key, control::RobotParams& p) {
+  if (node[radius_key]) p.radius = rd.positive(node[radius_key], field + "." + radius_key);
+  if (node["sensing_radius"]) p.sensing_radius = rd.positive(node["sensing_radius"], field + ".sensing_radius");
+}
+
+void generate(const Reader& rd, const YAML::Node& g, const std::string& field, const Scenario& sc,
+              int& next_id, std::vector<RobotEntry>& out) {
+  rd.expect_map(g, field, {"layout", "count", "seed", "center", "radius", "spacing", "columns",
+                           "phase", "z_range", "min_separation", "body_radius", "sensing_radius",
+                           "first_id"});
+  if (!g["layout"]) rd.fail(g, field + ".layout", "missing (expected ring, grid or random)");
+  if (!g["count"]) rd.fail(g, field + ".count", "missing (how many robots to generate)");
+  const std::string layout = rd.text(g["layout"], field + ".layout");
+  const long long count = rd.integer(g["count"], field + ".count");
+  if (count < 1 || count > static_cast<long long>(kMaxRobots)) {
+    rd.fail(g["count"], field + ".count", "expected an integer from 1 to " + std::to_string(kMaxRobots));
+  }
+  const Vec3 center = g["center"] ? rd.vec3(g["center"], field + ".center") : Vec3(0, 0, 0);
+  control::RobotParams params = sc.defaults;
+  read_robot_params(rd, g, field, "body_radius", params);
+  if (g["first_id"]) {
+    const long long f = rd.integer(g["first_id"], field + ".first_id");
+    if (f < 0 || f > 2'000'000'000) rd.fail(g["first_id"], field + ".first_id", "expected an integer from 0 to 2000000000");
+    next_id = static_cast<int>(f);
+  }
+  const auto n = static_cast<std::size_t>(count);
+  auto check_only = [&](const std::vector<std::string>& keys) {
+    for (auto it = g.begin(); it != g.end(); ++it) {
+      const std::string k = it->first.Scalar();
+      static const std::set<std::string> common = {"layout", "count", "center", "body_radius",
+                                                   "sensing_radius", "first_id"};
+      if (!common.count(k) && std::find(keys.begin(), keys.end(), k) == keys.end()) {
+        rd.fail(it->first, field + "." + k, "not used by layout '" + layout + "'");
+      }
+    }
+  };
+  std::vector<Vec3> pts;
+  pts.reserve(n);
+  if (layout == "ring") {
+    check_only({"radius", "phase"});
+    if (!g["radius"]) rd.fail(g, field + ".radius", "missing (the ring's radius [m])");
+    const double radius = rd.positive(g["radius"], field + ".radius");
+    const double phase = g["phase"] ? rd.number(g["phase"], field + ".phase") : 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double a = phase + 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(n);
+      pts.emplace_back(center.x() + radius * std::cos(a), center.y() + radius * std::sin(a), center.z());
+    }
+  } else if (layout == "grid") {
+    check_only({"spacing", "columns"});
+    if (!g["spacing"]) rd.fail(g, field + ".spacing", "missing (distance between neighbours [m])");
+    const double s = rd.positive(g["spacing"], field + ".spacing");
+    long long cols = static_cast<long long>(std::ceil(std::sqrt(static_cast<double>(n))));
+    if (g["columns"]) {
+      cols = rd.integer(g["columns"], field + ".columns");
+      if (cols < 1) rd.fail(g["columns"], field + ".columns", "expected an integer >= 1");
+    }
+    const auto c = static_cast<std::size_t>(cols);
+    const std::size_t rows = (n + c - 1) / c;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double x = (static_cast<double>(k % c) - 0.5 * static_cast<double>(c - 1)) * s;
+      const double y = (static_cast<double>(k / c) - 0.5 * static_cast<double>(rows - 1)) * s;
+      pts.emplace_back(center.x() + x, center.y() + y, center.z());
+    }
+  } else if (layout == "random") {
+    check_only({"seed", "radius", "z_range", "min_separation"});
+    if (!g["radius"]) rd.fail(g, field + ".radius", "missing (radius [m] of the disc around center)");
+    const double radius = rd.positive(g["radius"], field + ".radius");
+    double z0 = center.z(), z1 = center.z();
+    if (g["z_range"]) {
+      const YAML::Node zr = g["z_range"];
+      if (!zr.IsSequence() || zr.size() != 2) rd.fail(zr, field + ".z_range", "expected [z_min, z_max]");
+      z0 = rd.number(zr[0], field + ".z_range[0]");
+      z1 = rd.number(zr[1], field + ".z_range[1]");
+      if (z1 < z0) rd.fail(zr, field + ".z_range", "expected z_min <= z_max");
+    }
+    const double d1 = 2.0 * sc.team.augmented_radius + sc.team.epsilon;
+    // Default: Assumption 1(i), separations > 2 r~ + eps.
+    const double sep = g["min_separation"] ? rd.positive(g["min_separation"], field + ".min_separation")
+                                           : d1 * (1.0 + 1e-6);
+    std::uint64_t seed = sc.seed;
+    if (g["seed"]) {
+      const long long s = rd.integer(g["seed"], field + ".seed");
+      if (s < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
+      seed = static_cast<std::uint64_t>(s);
+    }
+    Random rng(seed);
+    // Rejection sampling with a hash of cells of side `sep` (linear in N).
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+    auto key = [&](long long ix, long long iy, long long iz) {
+      return (static_cast<std::uint64_t>(ix) * 73856093ull) ^ (static_cast<std::uint64_t>(iy) * 19349663ull) ^
+             (static_cast<std::uint64_t>(iz) * 83492791ull);
+    };
+    const std::size_t max_attempts = 200 * n + 10000;
+    std::size_t attempts = 0;
+    while (pts.size() < n) {
+      if (++attempts > max_attempts) {
+        rd.fail(g, field, "could not place " + std::to_string(n) + " robots at separation >= " + num(sep) +
+                              " m in a disc of radius " + num(radius) + " m (placed " +
+                              std::to_string(pts.size()) + "): enlarge radius or z_range, or lower count");
+      }
+      const double a = 2.0 * std::numbers::pi * rng.uniform();
+      const double r = radius * std::sqrt(rng.uniform());
+      const double z = z0 + (z1 - z0) * rng.uniform();
+      const Vec3 p(center.x() + r * std::cos(a), center.y() + r * std::sin(a), z);
+      const auto ix = static_cast<long long>(std::floor(p.x() / sep));
+      const auto iy = static_cast<long long>(std::floor(p.y() / sep));
+      const auto iz = static_cast<long long>(std::floor(p.z() / sep));
+      bool ok = true;
+      for (long long dx = -1; dx <= 1 && ok; ++dx)
+        for (long long dy = -1; dy <= 1 && ok; ++dy)
+          for (long long dz = -1; dz <= 1 && ok; ++dz) {
+            const auto it = cells.find(key(ix + dx, iy + dy, iz + dz));
+            if (it == cells.end()) continue;
+            for (const std::uint32_t j : it->second) {
+              if ((pts[j] - p).norm() <= sep) {
+                ok = false;
+                break;
+              }
+            }
+          }
+      if (!ok) continue;
+      cells[key(ix, iy, iz)].push_back(static_cast<std::uint32_t>(pts.size()));
+      pts.push_back(p);
+    }
+  } else {
+    rd.fail(g["layout"], field + ".layout", "unknown layout '" + layout + "' (expected ring, grid or random)");
+  }
+  for (const Vec3& p : pts) {
+    RobotEntry e;
+    e.spec.id = next_id++;
+    e.spec.position = p;
+    e.spec.params = params;
+    e.line = 0;
+    out.push_back(e);
+  }
+}
+
+void read_team(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  rd.expect_map(node, "team", {"augmented_radius", "epsilon", "defaults", "robots", "generate"});
+  if (!node["augmented_radius"]) rd.fail(node, "team.augmented_radius", "missing (r~ [m], Def. 2)");
+  sc.team.augmented_radius = rd.positive(node["augmented_radius"], "team.augmented_radius");
+  if (node["epsilon"]) sc.team.epsilon = rd.positive(node["epsilon"], "team.epsilon");
+  if (const YAML::Node d = node["defaults"]) {
+    rd.expect_map(d, "team.defaults", {"radius", "sensing_radius"});
+    read_robot_params(rd, d, "team.defaults", "radius", sc.defaults);
+  }
+  std::vector<RobotEntry> entries;
+  int max_id = -1;
+  if (const YAML::Node list = node["robots"]) {
+    if (!list.IsSequence()) rd.fail(list, "team.robots", "expected a list of robots, got " + Reader::kind(list));
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const YAML::Node r = list[k];
+      const std::string field = "team.robots[" + std::to_string(k) + "]";
+      rd.expect_map(r, field, {"id", "position", "radius", "sensing_radius"});
+      RobotEntry e;
+      e.line = rd.line(r);
+      if (r["id"]) {
+        const long long id = rd.integer(r["id"], field + ".id");
+        if (id < 0 || id > 2'000'000'000) rd.fail(r["id"], field + ".id", "expected an integer from 0 to 2000000000");
+        e.spec.id = static_cast<int>(id);
+      } else {
+        e.spec.id = static_cast<int>(k);
+      }
+      if (!r["position"]) rd.fail(r, field + ".position", "missing ([x, y, z] in metres)");
+      e.spec.position = rd.vec3(r["position"], field + ".position");
+      e.spec.params = sc.defaults;
+      read_robot_params(rd, r, field, "radius", e.spec.params);
+      max_id = std::max(max_id, e.spec.id);
+      entries.push_back(e);
+    }
+  }
+  if (const YAML::Node gen = node["generate"]) {
+    int next_id = max_id + 1;
+    if (gen.IsSequence()) {
+      for (std::size_t k = 0; k < gen.size(); ++k) {
+        generate(rd, gen[k], "team.generate[" + std::to_string(k) + "]", sc, next_id, entries);
+      }
+    } else {
+      generate(rd, gen, "team.generate", sc, next_id, entries);
+    }
+  }
+  if (entries.empty()) rd.fail(node, "team", "no robots: give 'robots' (a list) or 'generate'");
+  if (entries.size() > kMaxRobots) rd.fail(node, "team", "more than " + std::to_string(kMaxRobots) + " robots");
+  std::unordered_map<int, int> first_line;
+  for (const auto& e : entries) {
+    const auto [it, inserted] = first_line.emplace(e.spec.id, e.line);
+    if (!inserted) {
+      std::ostringstream os;
+      os << rd.source() << ":" << (e.line ? e.line : 0) << ": team.robots: duplicate id " << e.spec.id
+         << " (first at line " << it->second << "); ids must be unique";
+      throw InputError(os.str());
+    }
+  }
+  for (auto& e : entries) {
+    sc.robots.push_back(e.spec);
+    sc.robot_lines.push_back(e.line);
+  }
+}
+
+void read_control(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  rd.expect_map(node, "control", {"v_max", "saturation"});
+  if (node["v_max"]) sc.team.v_max = rd.positive(node["v_max"], "control.v_max");
+  if (node["saturation"]) {
+    const std::string s = rd.text(node["saturation"], "control.saturation");
+    if (s == "clip") {
+      sc.team.saturation = control::Saturation::clip;
+    } else if (s == "normalize") {
+      sc.team.saturation = control::Saturation::normalize;
+    } else {
+      rd.fail(node["saturation"], "control.saturation", "unknown mode '" + s + "' (expected clip or normalize)");
+    }
+  }
+}
+
+void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  rd.expect_map(node, "simulation", {"model", "dt", "duration", "seed", "convergence_tolerance"});
+  if (node["model"]) {
+    sc.model = rd.text(node["model"], "simulation.model");
+    if (sc.model == "quadrotor") {
+      rd.fail(node["model"], "simulation.model",
+              "the quadrotor model is not available in this version yet (expected kinematic)");
+    }
+    if (sc.model != "kinematic") {
+      rd.fail(node["model"], "simulation.model", "unknown model '" + sc.model + "' (expected kinematic or quadrotor)");
+    }
+  }
+  if (node["dt"]) sc.simulation.dt = rd.positive(node["dt"], "simulation.dt");
+  if (node["duration"]) sc.simulation.duration = rd.positive(node["duration"], "simulation.duration");
+  if (node["convergence_tolerance"]) {
+    sc.simulation.convergence_tolerance =
+        rd.positive(node["convergence_tolerance"], "simulation.convergence_tolerance");
+  }
+  if (node["seed"]) {
+    const long long s = rd.integer(node["seed"], "simulation.seed");
+    if (s < 0) rd.fail(node["seed"], "simulation.seed", "expected an integer >= 0");
+    sc.seed = static_cast<std::uint64_t>(s);
+  }
+  const double steps = sc.simulation.duration / sc.simulation.dt;
+  if (!(steps <= static_cast<double>(kMaxSteps))) {
+    rd.fail(node, "simulation", "duration / dt = " + num(steps) + " steps; expected at most " +
+                                    std::to_string(kMaxSteps) + " (raise dt or shorten duration)");
+  }
+}
+
+std::string robot_name(const Scenario& sc, std::size_t i) {
+  std::string s = "robot " + std::to_string(sc.robots[i].id);
+  if (sc.robot_lines[i] > 0) s += " (line " + std::to_string(sc.robot_lines[i]) + ")";
+  return s;
+}
+
+// Checks that void no guarantee are errors; those that void the paper's
+// guarantees are warnings (the run still happens).
+void validate(Scenario& sc) {
+  const auto n = sc.robots.size();
+  double max_r = 0.0;
+  for (const auto& r : sc.robots) max_r = std::max(max_r, r.params.radius);
+  const double rt = sc.team.augmented_radius;
+  const double d1 = 2.0 * rt + sc.team.epsilon;
+  // Def. 2: r~ = r_i + tau_i with tau_i > max_k r_k, i.e. r~ > r_i + max_k r_k.
+  bool def2_equal = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double need = sc.robots[i].params.radius + max_r;
+    if (rt < need * (1.0 - 1e-12)) {
+      throw InputError(sc.source + ": team.augmented_radius: r~ = " + num(rt) + " must exceed r_i + max_j r_j = " +
+                       num(need) + " for " + robot_name(sc, i) + " (Def. 2: r~ = r_i + tau_i, tau_i > max r_j)");
+    }
+    if (rt <= need) def2_equal = true;
+  }
+  if (def2_equal) {
+    sc.warnings.push_back("team.augmented_radius: r~ = " + num(rt) +
+                          " equals r_i + max_j r_j (Def. 2 asks for a strict inequality; the paper's Sec. 5.3 values sit on this boundary)");
+  }
+  std::vector<std::string> low_R;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (sc.robots[i].params.sensing_radius <= d1 && low_R.size() < 5) low_R.push_back(robot_name(sc, i));
+  }
+  std::size_t low_R_count = 0;
+  for (const auto& r : sc.robots) low_R_count += r.params.sensing_radius <= d1;
+  if (low_R_count > 0) {
+    std::string who;
+    for (const auto& s : low_R) who += (who.empty() ? "" : ", ") + s;
+    if (low_R_count > low_R.size()) who += ", ...";
+    sc.warnings.push_back("team: sensing_radius <= 2 r~ + eps = " + num(d1) + " for " + std::to_string(low_R_count) +
+                          " robot(s) (" + who + "): the modulation is discontinuous at the sensing boundary (Sec. 3 needs R_i > 2 r~ + eps)");
+  }
+  if (sc.team.v_max * sc.simulation.dt > sc.team.epsilon) {
+    sc.warnings.push_back("control.v_max * simulation.dt = " + num(sc.team.v_max * sc.simulation.dt) +
+                          " m exceeds epsilon = " + num(sc.team.epsilon) +
+                          " m: a robot can cross the emergency band of Def. 4 in one step");
+  }
+  check_no_overlap(sc.robots, sc.source, sc.robot_lines);
+
+  // Curve values at the starts, and Assumption 1.
+  sim::NeighbourGrid grid;
+  std::vector<Vec3> pos(n);
+  for (std::size_t i = 0; i < n; ++i) pos[i] = sc.robots[i].position;
+  std::size_t flat = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const curve::CurveSample s = sc.curve.evaluate(pos[i]);
+    if (!std::isfinite(s.alpha1) || !std::isfinite(s.alpha2) || !s.grad_alpha1.allFinite() ||
+        !s.grad_alpha2.allFinite()) {
+      throw InputError(sc.source + ": curve: not finite at the start of " + robot_name(sc, i) + " (" +
+                       num(pos[i].x()) + ", " + num(pos[i].y()) + ", " + num(pos[i].z()) +
+                       "): the expressions are undefined there");
+    }
+    if (s.grad_alpha1.squaredNorm() == 0.0) ++flat;
+  }
+  if (flat > 0) {
+    sc.warnings.push_back("team: grad alpha1 = 0 at the start of " + std::to_string(flat) +
+                          " robot(s) (Assumption 1(ii))");
+  }
+  grid.build(pos, d1);
+  std::vector<std::uint32_t> cand;
+  double closest = std::numeric_limits<double>::infinity();
+  std::size_t ci = 0, cj = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    cand.clear();
+    grid.candidates(i, cand);
+    for (const auto j : cand) {
+      const double d = (pos[i] - pos[j]).norm();
+      if (j > i && d < closest) {
+        closest = d;
+        ci = i;
+        cj = j;
+      }
+    }
+  }
+  if (closest <= d1) {
+    sc.warnings.push_back("team: " + robot_name(sc, ci) + " and " + robot_name(sc, cj) + " start " + num(closest) +
+                          " m apart, not more than 2 r~ + eps = " + num(d1) + " (Assumption 1(i))");
+  }
+}
+
+}  // namespace
+
+void check_no_overlap(const std::vector<sim::RobotSpec>& robots, const std::string& source,
+                      const std::vector<int>& lines) {
+  const std::size_t n = robots.size();
+  double max_r = 0.0;
+  std::vector<Vec3> pos(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    max_r = std::max(max_r, robots[i].params.radius);
+    pos[i] = robots[i].position;
+  }
+  sim::NeighbourGrid grid;
+  grid.build(pos, std::max(2.0 * max_r, 1e-9));
+  std::vector<std::uint32_t> cand;
+  auto name = [&](std::size_t i) {
+    std::string s = "robot " + std::to_string(robots[i].id);
+    if (i < lines.size() && lines[i] > 0) s += " (line " + std::to_string(lines[i]) + ")";
+    return s;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    cand.clear();
+    grid.candidates(i, cand);
+    for (const auto j : cand) {
+      if (j <= i) continue;
+      const double d = (pos[i] - pos[j]).norm();
+      const double contact = robots[i].params.radius + robots[j].params.radius;
+      if (d <= contact) {
+        throw InputError(source + ": " + name(i) + " and " + name(j) + " overlap: they are " + num(d) +
+                         " m apart, expected more than r_i + r_j = " + num(contact) + " m");
+      }
+    }
+  }
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
+  Reader rd(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    std::ostringstream os;
+    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": not valid YAML: " << e.msg;
+    throw InputError(os.str());
+  }
+  if (!root || root.IsNull()) throw InputError(source + ": empty scenario (expected curve, team, control, simulation)");
+  rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation"});
+  Scenario sc;
+  sc.source = source;
+  sc.name = std::filesystem::path(source).stem().string();
+  if (root["name"]) sc.name = rd.text(root["name"], "name");
+  if (root["description"]) (void)rd.text(root["description"], "description");
+  if (!root["curve"]) rd.fail(root, "curve", "missing section (preset or expressions)");
+  if (!root["team"]) rd.fail(root, "team", "missing section (augmented_radius and robots)");
+  sc.curve = build_curve(rd, root["curve"], sc.curve_spec);
+  // control and simulation first: generators use the seed, validation uses dt.
+  if (root["control"]) read_control(rd, root["control"], sc);
+  if (root["simulation"]) read_simulation(rd, root["simulation"], sc);
+  read_team(rd, root["team"], sc);
+  validate(sc);
+  return sc;
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a scenario file (YAML)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the scenario file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+const std::string& default_scenario_yaml() {
+  static const std::string text = R"(# Built-in default: the paper's curve (Sec. 5.3) with six robots.
+# R = 1.4 m (the Fig. 8 value) keeps the modulation continuous (R > 2 r~ + eps).
+name: default
+curve:
+  preset: paper
+team:
+  augmented_radius: 0.6
+  epsilon: 0.1
+  defaults: {radius: 0.3, sensing_radius: 1.4}
+  generate: {layout: ring, count: 6, radius: 2.6, center: [0, 0, -0.5], phase: 0.3}
+control:
+  v_max: 0.2
+  saturation: clip
+simulation:
+  model: kinematic
+  dt: 0.02
+  duration: 60
+  seed: 1
+)";
+  return text;
+}
+
+std::string to_yaml(const Scenario& sc) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << sc.name;
+  out << YAML::Key << "curve" << YAML::Value << YAML::BeginMap;
+  if (!sc.curve_spec.preset.empty()) {
+    out << YAML::Key << "preset" << YAML::Value << sc.curve_spec.preset;
+    out << YAML::Key << "a" << YAML::Value << sc.curve_spec.paper.a;
+    out << YAML::Key << "b" << YAML::Value << sc.curve_spec.paper.b;
+    out << YAML::Key << "c" << YAML::Value << sc.curve_spec.paper.c;
+    out << YAML::Key << "d" << YAML::Value << sc.curve_spec.paper.d;
+    out << YAML::Key << "e" << YAML::Value << sc.curve_spec.paper.e;
+  } else {
+    out << YAML::Key << "alpha1" << YAML::Value << YAML::DoubleQuoted << sc.curve_spec.alpha1;
+    out << YAML::Key << "phi" << YAML::Value << YAML::DoubleQuoted << sc.curve_spec.phi;
+    out << YAML::Key << "sigma" << YAML::Value << sc.curve_spec.sigma;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "team" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "augmented_radius" << YAML::Value << sc.team.augmented_radius;
+  out << YAML::Key << "epsilon" << YAML::Value << sc.team.epsilon;
+  out << YAML::Key << "defaults" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "radius"
+      << YAML::Value << sc.defaults.radius << YAML::Key << "sensing_radius" << YAML::Value
+      << sc.defaults.sensing_radius << YAML::EndMap;
+  out << YAML::Key << "robots" << YAML::Value << YAML::BeginSeq;
+  for (const auto& r : sc.robots) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "id" << YAML::Value << r.id;
+    out << YAML::Key << "position" << YAML::Value << YAML::Flow << YAML::BeginSeq << r.position.x()
+        << r.position.y() << r.position.z() << YAML::EndSeq;
+    out << YAML::Key << "radius" << YAML::Value << r.params.radius;
+    out << YAML::Key << "sensing_radius" << YAML::Value << r.params.sensing_radius;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "control" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "v_max" << YAML::Value << sc.team.v_max;
+  out << YAML::Key << "saturation" << YAML::Value
+      << (sc.team.saturation == control::Saturation::clip ? "clip" : "normalize");
+  out << YAML::EndMap;
+  out << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "model" << YAML::Value << sc.model;
+  out << YAML::Key << "dt" << YAML::Value << sc.simulation.dt;
+  out << YAML::Key << "duration" << YAML::Value << sc.simulation.duration;
+  out << YAML::Key << "seed" << YAML::Value << sc.seed;
+  out << YAML::Key << "convergence_tolerance" << YAML::Value << sc.simulation.convergence_tolerance;
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace perimeter::io

@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perimeter/control/controller.hpp"
+#include "perimeter/curve/curve.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/simulation.hpp"
+
+namespace perimeter::io {
+
+/// The `curve:` section: a preset, or expressions (DESIGN.md grammar).
+struct CurveSpec {
+  std::string preset;  ///< "paper", or empty for expressions
+  curve::PaperCurveParams paper;
+  std::string alpha1;  ///< expression in x, y
+  std::string phi;     ///< expression in x, y; alpha2 = sigma z - phi
+  double sigma = 1.0;
+};
+
+/// A fully resolved scenario: defaults applied, generators expanded,
+/// validated. Build with load_scenario_file() or parse_scenario().
+struct Scenario {
+  std::string source;  ///< file name (or "<default>") used in messages
+  std::string name;    ///< optional `name:`; else the file's stem
+  CurveSpec curve_spec;
+  curve::Curve curve = curve::make_paper_curve();  ///< built from curve_spec
+  control::TeamParams team;
+  control::RobotParams defaults;
+  std::vector<sim::RobotSpec> robots;
+  std::vector<int> robot_lines;  ///< source line of each robot (0: generated)
+  std::string model = "kinematic";
+  sim::SimulationConfig simulation;
+  std::uint64_t seed = 1;
+  std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
+};
+
+/// Reads, validates and resolves a scenario file. Throws perimeter::InputError
+/// whose message names the file, line and field and what was expected.
+Scenario load_scenario_file(const std::string& path);
+
+/// The same from YAML text; `source` names it in messages.
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+
+/// The built-in default: the paper's curve with six robots (README).
+const std::string& default_scenario_yaml();
+
+/// The resolved scenario as YAML that parse_scenario() reads back to the
+/// same scenario (every number with round-trip precision).
+std::string to_yaml(const Scenario& scenario);
+
+/// Rejects bodies that overlap (Delta_ij <= r_i + r_j), in time linear in
+/// N. `lines[i]` (when not 0) is robot i's source line, for the message.
+void check_no_overlap(const std::vector<sim::RobotSpec>& robots, const std::string& source,
+                      const std::vector<int>& lines);
+
+}  // namespace perimeter::io

@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/sim/kinematic_swarm.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::sim {
+
+namespace {
+
+// All-pairs fallback for the smallest distance, used only when no pair is
+// within one grid cell (a sparse team), and only for small teams.
+constexpr std::size_t kAllPairsFallbackMax = 4096;
+
+}  // namespace
+
+KinematicSwarm::KinematicSwarm(control::Controller controller, std::vector<RobotSpec> robots)
+    : controller_(std::move(controller)), robots_(std::move(robots)) {
+  const std::size_t n = robots_.size();
+  positions_.resize(n);
+  samples_.resize(n);
+  shared_.resize(n);
+  outputs_.resize(n);
+  double max_r = 0.0, max_R = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    positions_[i] = robots_[i].position;
+    max_r = std::max(max_r, robots_[i].params.radius);
+    max_R = std::max(max_R, robots_[i].params.sensing_radius);
+  }
+  // Large enough for every sensing range and for every body contact, so
+  // that both detection and collision counting see every relevant pair.
+  cell_size_ = std::max({max_R, 2.0 * max_r, 1e-6});
+}
+
+metrics::StepMetrics KinematicSwarm::compute_commands(double t,
+                                                      std::vector<metrics::RobotPair>& touching) {
+  const std::size_t n = robots_.size();
+  metrics::StepMetrics m;
+  m.t = t;
+  // The curve is evaluated once per robot per step and shared with the
+  // neighbours (what robot i derives from q_j alone, READING-NOTES.md).
+  for (std::size_t i = 0; i < n; ++i) {
+    samples_[i] = controller_.curve().evaluate(positions_[i]);
+    shared_[i] = control::NeighbourSample{positions_[i], samples_[i].alpha1, samples_[i].alpha2,
+                                          samples_[i].tangent};
+  }
+  grid_.build(positions_, cell_size_);
+
+  for (std::size_t i = 0; i < n; ++i) {
+    candidates_.clear();
+    grid_.candidates(i, candidates_);
+    neighbours_.clear();
+    const double R = robots_[i].params.sensing_radius;
+    for (const std::uint32_t j : candidates_) {
+      const double dist = (positions_[i] - positions_[j]).norm();
+      if (j > i) {
+        m.min_distance = std::min(m.min_distance, dist);
+        const double clearance = dist - robots_[i].params.radius - robots_[j].params.radius;
+        m.min_clearance = std::min(m.min_clearance, clearance);
+        if (clearance <= 0.0) touching.emplace_back(static_cast<std::uint32_t>(i), j);
+      }
+      if (dist <= R) neighbours_.push_back(shared_[j]);  // sensing: Def. 1
+    }
+    control::ControlOutput& out = outputs_[i];
+    controller_.compute(positions_[i], samples_[i], robots_[i].params, neighbours_, out);
+    const double V = out.alpha1 * out.alpha1 + out.alpha2 * out.alpha2;  // Lemma 1
+    m.W += V;                                                            // eq. (6)
+    m.max_V = std::max(m.max_V, V);
+    m.sum_speed += out.v.norm();
+  }
+
+  if (!std::isfinite(m.min_distance) && n >= 2 && n <= kAllPairsFallbackMax) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const double dist = (positions_[i] - positions_[j]).norm();
+        m.min_distance = std::min(m.min_distance, dist);
+        m.min_clearance =
+            std::min(m.min_clearance, dist - robots_[i].params.radius - robots_[j].params.radius);
+      }
+    }
+  }
+  return m;
+}
+
+void KinematicSwarm::advance(double dt) noexcept {
+  for (std::size_t i = 0; i < positions_.size(); ++i) {
+    positions_[i] += dt * outputs_[i].v;  // eq. (1), zero-order hold
+  }
+}
+
+std::optional<std::size_t> KinematicSwarm::first_non_finite() const noexcept {
+  for (std::size_t i = 0; i < outputs_.size(); ++i) {
+    if (!outputs_[i].finite() || !positions_[i].allFinite()) return i;
+  }
+  return std::nullopt;
+}
+
+std::size_t KinematicSwarm::memory_bytes() const noexcept {
+  return robots_.capacity() * sizeof(RobotSpec) + positions_.capacity() * sizeof(Vec3) +
+         samples_.capacity() * sizeof(curve::CurveSample) +
+         shared_.capacity() * sizeof(control::NeighbourSample) +
+         outputs_.capacity() * sizeof(control::ControlOutput) + grid_.memory_bytes() +
+         candidates_.capacity() * sizeof(std::uint32_t) +
+         neighbours_.capacity() * sizeof(control::NeighbourSample);
+}
+
+}  // namespace perimeter::sim

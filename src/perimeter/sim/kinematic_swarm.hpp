@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "perimeter/control/controller.hpp"
+#include "perimeter/core/types.hpp"
+#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/sim/neighbour_grid.hpp"
+
+namespace perimeter::sim {
+
+/// One robot of a team: a typed id, where it starts, its own parameters.
+struct RobotSpec {
+  int id = 0;
+  Vec3 position{0, 0, 0};  ///< q_i(0) [m]
+  control::RobotParams params;
+};
+
+/// N kinematic robots, eq. (1) q_dot_i = u_i, under the decentralized
+/// controller, stepped with the command held over each control period
+/// (zero-order hold): q_{k+1} = q_k + dt v_k.
+///
+/// A step has two phases (compute_commands, then advance): every command is
+/// computed from the same frozen snapshot, then every robot moves. The
+/// sensing layer gives robot i only the robots within its R_i, found with a
+/// NeighbourGrid in time linear in N, in increasing index order.
+class KinematicSwarm {
+ public:
+  /// Robots are kept in the given order (index = position in `robots`).
+  KinematicSwarm(control::Controller controller, std::vector<RobotSpec> robots);
+
+  /// Phase 1: every robot's command from the current snapshot. Returns the
+  /// team's metrics at this state and appends to `touching` the pairs whose
+  /// bodies touch (Delta_ij <= r_i + r_j).
+  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching);
+
+  /// Phase 2: q <- q + dt v, with v from the last compute_commands().
+  void advance(double dt) noexcept;
+
+  std::size_t size() const noexcept { return robots_.size(); }
+  std::span<const RobotSpec> robots() const noexcept { return robots_; }
+  std::span<const Vec3> positions() const noexcept { return positions_; }
+  std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
+  const control::Controller& controller() const noexcept { return controller_; }
+
+  /// First robot whose curve values or command are not finite after the last
+  /// compute_commands() (a curve undefined there, e.g. log of a negative).
+  std::optional<std::size_t> first_non_finite() const noexcept;
+
+  /// Bytes held per robot by the simulator's state and scratch.
+  std::size_t memory_bytes() const noexcept;
+
+ private:
+  control::Controller controller_;
+  std::vector<RobotSpec> robots_;
+  std::vector<Vec3> positions_;
+  std::vector<curve::CurveSample> samples_;
+  std::vector<control::NeighbourSample> shared_;  // what neighbours read of robot j
+  std::vector<control::ControlOutput> outputs_;
+  NeighbourGrid grid_;
+  double cell_size_;
+  std::vector<std::uint32_t> candidates_;
+  std::vector<control::NeighbourSample> neighbours_;
+};
+
+}  // namespace perimeter::sim

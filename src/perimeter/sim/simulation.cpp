@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/sim/simulation.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::sim {
+
+std::size_t SimulationConfig::steps() const noexcept {
+  const double ratio = duration / dt;
+  return static_cast<std::size_t>(std::ceil(ratio - 1e-9 * ratio));
+}
+
+metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig& config,
+                                  StepObserver* observer) {
+  const std::size_t steps = config.steps();
+  metrics::RunMetrics run(swarm.size(), steps, swarm.controller().team().v_max,
+                          config.convergence_tolerance);
+  std::vector<metrics::RobotPair> touching;
+  for (std::size_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) * config.dt;
+    touching.clear();
+    const metrics::StepMetrics m = swarm.compute_commands(t, touching);
+    if (const auto bad = swarm.first_non_finite()) {
+      const RobotSpec& r = swarm.robots()[*bad];
+      const Vec3& q = swarm.positions()[*bad];
+      std::ostringstream os;
+      os.precision(17);
+      os << "curve: not finite at robot " << r.id << " (position " << q.x() << ", " << q.y()
+         << ", " << q.z() << ") at t = " << t
+         << " s: alpha1, phi or their gradients are undefined there"
+            " (e.g. log or sqrt of a negative number, or an overflow)";
+      throw InputError(os.str());
+    }
+    run.record(k, m, touching);
+    if (observer) observer->on_state(k, t, swarm, m);
+    if (k == steps) break;
+    swarm.advance(config.dt);
+  }
+  return run.summary();
+}
+
+}  // namespace perimeter::sim

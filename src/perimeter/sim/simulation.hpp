@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstddef>
+
+#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
+
+namespace perimeter::sim {
+
+/// What a run is (the scenario's `simulation:` section).
+struct SimulationConfig {
+  double dt = 0.02;                     ///< control period [s] (50 Hz)
+  double duration = 60.0;               ///< [s]
+  double convergence_tolerance = 1e-4;  ///< V_i threshold for `converged`
+
+  /// Number of steps: duration / dt, rounded up (a duration that is a
+  /// multiple of dt up to rounding gives exactly that multiple).
+  std::size_t steps() const noexcept;
+};
+
+/// Receives every state of a run: k = 0 .. steps, with t = k dt, after the
+/// commands of that state are computed.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void on_state(std::size_t k, double t, const KinematicSwarm& swarm,
+                        const metrics::StepMetrics& m) = 0;
+};
+
+/// Runs the swarm for config.steps() steps. Throws perimeter::InputError
+/// when a command or curve value becomes non-finite (naming the robot, its
+/// position and the time), so that no NaN reaches any output.
+metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig& config,
+                                  StepObserver* observer = nullptr);
+
+}  // namespace perimeter::sim
