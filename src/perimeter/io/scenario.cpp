@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,11 +26,11 @@ namespace {
 constexpr std::size_t kMaxSteps = 100'000'000;
 constexpr std::size_t kMaxRobots = 10'000'000;
 
+// Shortest form that reads back to the same double.
 std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 // Reads one YAML document strictly: every message is "source:line:col: field: ...".
@@ -476,7 +477,7 @@ void validate(Scenario& sc) {
   }
   if (def2_equal) {
     sc.warnings.push_back("team.augmented_radius: r~ = " + num(rt) +
-                          " equals r_i + max_j r_j (Def. 2 asks for a strict inequality; the paper's Sec. 5.3 values sit on this boundary)");
+                           " = r_i + max_j r_j, the boundary of Def. 2 (which asks for r~ > r_i + max_j r_j), as in the paper's Sec. 5.3");
   }
   std::vector<std::string> low_R;
   for (std::size_t i = 0; i < n; ++i) {
@@ -621,7 +622,7 @@ team:
   augmented_radius: 0.6
   epsilon: 0.1
   defaults: {radius: 0.3, sensing_radius: 1.4}
-  generate: {layout: ring, count: 6, radius: 2.6, center: [0, 0, -0.5], phase: 0.3}
+  generate: {layout: ring, count: 6, radius: 2.2, center: [0, 0, -1.0], phase: 0.3}
 control:
   v_max: 0.2
   saturation: clip

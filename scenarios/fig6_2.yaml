@@ -1,0 +1,28 @@
+# Fig. 6, 2 robots, as printed: R = 1.0 m.
+# The paper's curve (Sec. 5.3): alpha1 = 0.3x^4 - 0.03x^2y^2 + 0.3y^4 - 1,
+# alpha2 = z + 0.5(x^2 + y^2) + 1, so Gamma lies at z in about [-2.3, -1.9].
+# r = 0.3 m, r~ = 0.6 m, eps = 0.1 m, v_max = 0.2 m/s, dt = 0.02 s (50 Hz).
+# Initial positions (the paper gives none): evenly spaced on a circle of
+# radius 2.2 m at z = -1.0 m, starting at angle 0.3 rad, outside the cylinder
+# alpha1 = 0 and above the paraboloid alpha2 = 0, inside the region B of
+# Assumption 1 (|alpha1| < 7, |alpha2| < 3.5), pairwise separations > 2r~ + eps.
+# R = 1.0 < 2r~ + eps = 1.3: the loader warns that the modulation is
+# discontinuous at the sensing boundary (Sec. 3); the run still converges.
+name: fig6_2
+curve:
+  preset: paper
+team:
+  augmented_radius: 0.6
+  epsilon: 0.1
+  defaults: {radius: 0.3, sensing_radius: 1.0}
+  robots:
+    - {id: 0, position: [2.102, 0.65, -1.0]}
+    - {id: 1, position: [-2.102, -0.65, -1.0]}
+control:
+  v_max: 0.2
+  saturation: clip
+simulation:
+  model: kinematic
+  dt: 0.02
+  duration: 60
+  seed: 1

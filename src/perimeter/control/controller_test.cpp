@@ -1,0 +1,338 @@
+// SPDX-License-Identifier: MIT
+// Tests of eq. (4), Defs 1-6 and eq. (5): hand-derived values and the
+// paper's invariants over seeded random inputs.
+#include "perimeter/control/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "perimeter/core/error.hpp"
+#include "perimeter/curve/expression_function.hpp"
+#include "perimeter/testing/invariants.hpp"
+
+namespace perimeter::control {
+namespace {
+
+TeamParams team(double rt = 0.6, double eps = 0.1, double vmax = 0.2) {
+  TeamParams t;
+  t.augmented_radius = rt;
+  t.epsilon = eps;
+  t.v_max = vmax;
+  return t;
+}
+
+// The circle x^2 + y^2 = 9 in the plane z = 0: alpha1 = x^2 + y^2 - 9,
+// Phi = 0, sigma = 1, so alpha2 = z.
+curve::Curve circle() {
+  return curve::Curve(curve::make_expression_function("x^2 + y^2 - 9"),
+                      curve::make_expression_function("0"), 1.0);
+}
+
+TEST(ProjectF, KeepsBWhenNotCompeting) {
+  const Vec3 g(1, 0, 0), b(2, 3, 4);
+  EXPECT_EQ(project_f(g, b), b);            // g.b = 2 >= 0
+  EXPECT_EQ(project_f(Vec3::Zero(), b), b);  // alpha_k = 0: no division
+}
+
+TEST(ProjectF, RemovesTheCompetingComponent) {
+  // g = (1, 0, 0), b = (-2, 3, 4): g.b = -2 < 0, so f(b) = b - (-2/1) g = (0, 3, 4).
+  const Vec3 f = project_f(Vec3(1, 0, 0), Vec3(-2, 3, 4));
+  EXPECT_EQ(f, Vec3(0, 3, 4));
+}
+
+// Given the paper's curve and one robot at q = (1, 0, 0) with no neighbour.
+// alpha1 = 0.3 - 1 = -0.7, grad alpha1 = (4 * 0.3, 0, 0) = (1.2, 0, 0).
+// Phi = -0.5 * 1 - 1 = -1.5, alpha2 = 0 + 1.5 = 1.5, grad alpha2 = (-2 d x, 0, 1) = (1, 0, 1).
+// g1 = 2 alpha1 grad alpha1 = (-1.68, 0, 0); g2 = 2 alpha2 grad alpha2 = (3, 0, 3).
+// g1.g2 = -5.04 < 0, so both terms are projected:
+//   f_a2(g1) = g1 - (-5.04 / 18) g2 = (-0.84, 0, 0.84),
+//   f_a1(g2) = g2 - (-5.04 / 2.8224) g1 = (0, 0, 3).
+// t = (1.2, 0, 0) x (1, 0, 1) = (0, -1.2, 0).
+// u = -(-0.84, 0, 0.84) - (0, 0, 3) + (0, -1.2, 0) = (0.84, -1.2, -3.84).
+TEST(Controller, PaperCurveSingleRobotByHand) {
+  const Controller c(curve::make_paper_curve(), team());
+  ControlOutput out;
+  c.compute(Vec3(1, 0, 0), RobotParams{}, {}, out);
+  EXPECT_NEAR(out.alpha1, -0.7, 1e-15);
+  EXPECT_NEAR(out.alpha2, 1.5, 1e-15);
+  EXPECT_NEAR(out.u.x(), 0.84, 1e-14);
+  EXPECT_NEAR(out.u.y(), -1.2, 1e-14);
+  EXPECT_NEAR(out.u.z(), -3.84, 1e-14);
+  EXPECT_EQ(out.phi, 1.0);
+  EXPECT_EQ(out.lambda, 1.0);
+  EXPECT_EQ(out.rho, 1.0);
+  EXPECT_EQ(out.detected, 0);
+  EXPECT_EQ(out.state, ModulationState::free);
+  // clip: |u| = sqrt(0.7056 + 1.44 + 14.7456) = sqrt(16.8912); v = 0.2 u / |u|.
+  const double n = std::sqrt(16.8912);
+  EXPECT_NEAR(out.v.x(), 0.2 * 0.84 / n, 1e-15);
+  EXPECT_NEAR(out.v.norm(), 0.2, 1e-15);
+}
+
+// Given robot i at (3, 0, 0) on the circle (alpha1 = alpha2 = 0, t_i = (0, -6, 0))
+// and robot j at (3, -D, 0), ahead of i along the circulation.
+// alpha1(q_j) = D^2 > 0 = |alpha1(q_i)|: j not in Xi_phi^i; alpha2 equal: not in Xi_lambda^i.
+// Lambda_ij = (0, D, 0).(0, -6, 0) = -6D; t_j = (6, -2D, 0) x (0, 0, 1) = (-2D, -6, 0),
+// Lambda_ji = (0, -D, 0).t_j = 6D > Lambda_ij: j in Xi_rho^i, i yields tangentially.
+struct PairCase {
+  double D;
+  double delta;       // Def. 3 with d1 = 1.3, R = 2
+  double delta_star;  // Def. 4 with d0 = 1.2, d1 = 1.3
+};
+
+class TwoRobotsOnCircle : public ::testing::TestWithParam<PairCase> {};
+
+TEST_P(TwoRobotsOnCircle, ModulationByHand) {
+  const PairCase pc = GetParam();
+  const Controller c(circle(), team());
+  const RobotParams p{0.3, 2.0};
+  const Vec3 qi(3, 0, 0), qj(3, -pc.D, 0);
+  ControlOutput oi, oj;
+  NeighbourReport ri[1], rj[1];
+  const Vec3 ni[] = {qj};
+  const Vec3 nj[] = {qi};
+  c.compute(qi, p, ni, oi, ri);
+  c.compute(qj, p, nj, oj, rj);
+
+  ASSERT_TRUE(ri[0].detected);
+  EXPECT_FALSE(ri[0].priority_phi);
+  EXPECT_FALSE(ri[0].priority_lambda);
+  EXPECT_TRUE(ri[0].priority_rho);
+  EXPECT_NEAR(ri[0].delta, pc.delta, 1e-15);
+  EXPECT_NEAR(ri[0].delta_star, pc.delta_star, 1e-15);
+  // Robot i: phi = lambda = theta, rho = delta; u = rho t_i (alpha1 = alpha2 = 0).
+  EXPECT_NEAR(oi.phi, pc.delta_star, 1e-15);
+  EXPECT_NEAR(oi.lambda, pc.delta_star, 1e-15);
+  EXPECT_NEAR(oi.rho, pc.delta, 1e-15);
+  EXPECT_NEAR(oi.u.y(), -6.0 * pc.delta, 1e-14);
+  EXPECT_EQ(oi.u.x(), 0.0);
+
+  // Robot j: i is in Xi_phi^j (|alpha1(q_j)| = D^2 > 0), not in Xi_lambda^j
+  // nor Xi_rho^j, so phi_j = delta theta, lambda_j = theta, rho_j = 1 and
+  // u_j = -phi_j f(g1) + t_j with g1 = 2 D^2 (6, -2D, 0) and g2 = 0.
+  EXPECT_TRUE(rj[0].priority_phi);
+  EXPECT_FALSE(rj[0].priority_lambda);
+  EXPECT_FALSE(rj[0].priority_rho);
+  EXPECT_NEAR(oj.phi, pc.delta * pc.delta_star, 1e-15);
+  EXPECT_NEAR(oj.lambda, pc.delta_star, 1e-15);
+  EXPECT_EQ(oj.rho, 1.0);
+  const double D = pc.D;
+  const Vec3 expect = -oj.phi * (2.0 * D * D) * Vec3(6, -2 * D, 0) + Vec3(-2 * D, -6, 0);
+  EXPECT_NEAR((oj.u - expect).norm(), 0.0, 1e-13);
+}
+
+// D = 1.5 (> d1): delta = (2.25 - 1.69) / (4 - 1.69) = 0.56 / 2.31, delta* = 1.
+// D = 1.25 (d0..d1): delta = 0, delta* = (1.5625 - 1.44) / (1.69 - 1.44) = 0.49.
+// D = 1.1 (< d0): delta = 0, delta* = 0: both gradient terms stop.
+// D = 1.3 (= d1): delta = 0, delta* = (1.69 - 1.44) / 0.25 = 1.
+INSTANTIATE_TEST_SUITE_P(Branches, TwoRobotsOnCircle,
+                         ::testing::Values(PairCase{1.5, 0.56 / 2.31, 1.0}, PairCase{1.25, 0.0, 0.49},
+                                           PairCase{1.1, 0.0, 0.0}, PairCase{1.3, 0.0, 1.0},
+                                           PairCase{1.9, (3.61 - 1.69) / 2.31, 1.0}));
+
+TEST(Controller, SensingRadiusBelowMarginGivesZeroDelta) {
+  // R = 1.0 < d1 = 1.3 (the paper's Sec. 5.3): every detected neighbour has delta = 0,
+  // and R = d1 exactly has the single point Delta = d1 with delta = 0 (no 0/0).
+  const Controller c(circle(), team());
+  for (const double R : {1.0, 1.3}) {
+    ControlOutput o;
+    NeighbourReport rep[1];
+    const Vec3 nb[] = {Vec3(3, -R, 0)};
+    c.compute(Vec3(3, 0, 0), RobotParams{0.3, R}, nb, o, rep);
+    ASSERT_TRUE(rep[0].detected);
+    EXPECT_EQ(rep[0].delta, 0.0);
+    EXPECT_EQ(o.rho, 0.0);
+    EXPECT_TRUE(o.finite());
+  }
+}
+
+TEST(LimitVelocity, ClipAndNormalize) {
+  const Vec3 small(0.03, 0.04, 0), big(3, 4, 0), zero(0, 0, 0);
+  EXPECT_EQ(limit_velocity(small, 0.2, Saturation::clip), small);
+  EXPECT_NEAR((limit_velocity(big, 0.2, Saturation::clip) - Vec3(0.12, 0.16, 0)).norm(), 0, 1e-16);
+  EXPECT_NEAR((limit_velocity(small, 0.2, Saturation::normalize) - Vec3(0.12, 0.16, 0)).norm(), 0, 1e-16);
+  EXPECT_EQ(limit_velocity(zero, 0.2, Saturation::normalize), zero);  // u = 0 kept at 0
+  EXPECT_EQ(limit_velocity(zero, 0.2, Saturation::clip), zero);
+}
+
+TEST(TeamParams, RejectsImpossibleValues) {
+  for (const TeamParams& t : {team(0.0), team(0.6, 0.0), team(0.6, -1.0), team(0.6, 0.1, 0.0),
+                              team(std::nan(""), 0.1, 0.2), team(0.6, INFINITY, 0.2)}) {
+    EXPECT_THROW(t.validate(), InputError);
+  }
+}
+
+// ---- Properties over seeded random inputs (the paper's lemmas) ----
+
+struct RandomCurves {
+  std::vector<curve::Curve> curves;
+  RandomCurves() {
+    curves.push_back(curve::make_paper_curve());
+    curves.push_back(circle());
+    curves.push_back(curve::Curve(curve::make_expression_function("x^2 + y^2 - 9"),
+                                  curve::make_expression_function("0.5*sin(x) + 0.2*y"), 1.0));
+    curves.push_back(curve::Curve(curve::make_expression_function("x^2/4 + y^2 - 1 + 0.1*tanh(x*y)"),
+                                  curve::make_expression_function("cos(x) - 0.3*exp(-y^2)"), -2.0));
+  }
+};
+
+TEST(Properties, LyapunovDecreasesWithoutNeighbours) {
+  // Lemma 1 and Lemma 4: with any phi, lambda in [0, 1] (here from the
+  // controller with no neighbour: 1) grad V . u <= 0, and < 0 off Gamma
+  // where grad alpha1 != 0.
+  std::mt19937_64 rng(20130402);
+  std::uniform_real_distribution<double> U(-4.0, 4.0);
+  const RandomCurves rc;
+  int strict = 0;
+  for (const auto& cv : rc.curves) {
+    const Controller c(cv, team());
+    for (int k = 0; k < 2000; ++k) {
+      const Vec3 q(U(rng), U(rng), U(rng));
+      ControlOutput o;
+      c.compute(q, RobotParams{}, {}, o);
+      const double dV = testing::lyapunov_rate(cv, q, o.u);
+      const double scale = 1e-12 * (1.0 + o.u.squaredNorm());
+      EXPECT_LE(dV, scale) << "q = " << q.transpose();
+      const curve::CurveSample s = cv.evaluate(q);
+      if (s.alpha1 * s.alpha1 + s.alpha2 * s.alpha2 > 1e-6 && s.grad_alpha1.norm() > 1e-3) {
+        EXPECT_LT(dV, 0.0) << "q = " << q.transpose();
+        ++strict;
+      }
+      // Also with random modulation values.
+      std::uniform_real_distribution<double> M(0.0, 1.0);
+      const Vec3 u = vector_field(s, M(rng), M(rng), M(rng));
+      EXPECT_LE(testing::lyapunov_rate(cv, q, u), 1e-12 * (1.0 + u.squaredNorm()));
+    }
+  }
+  EXPECT_GT(strict, 4000);
+}
+
+TEST(Properties, TangentIsOrthogonalToBothGradients) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-5.0, 5.0);
+  const RandomCurves rc;
+  for (const auto& cv : rc.curves) {
+    for (int k = 0; k < 2000; ++k) {
+      const curve::CurveSample s = cv.evaluate(Vec3(U(rng), U(rng), U(rng)));
+      const double scale = s.tangent.norm() * (s.grad_alpha1.norm() + s.grad_alpha2.norm()) + 1e-300;
+      EXPECT_LE(std::abs(s.tangent.dot(s.grad_alpha1)) / scale, 1e-14);
+      EXPECT_LE(std::abs(s.tangent.dot(s.grad_alpha2)) / scale, 1e-14);
+    }
+  }
+}
+
+// Random tight teams: every output in [0, 1], the priority sets pairwise
+// selective, outputs finite, and the overloads bit-identical.
+TEST(Properties, ModulationOnRandomTightTeams) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> U(-1.5, 1.5), Rr(1.2, 2.2), rr(0.1, 0.3);
+  const RandomCurves rc;
+  std::size_t checked_pairs = 0;
+  for (const auto& cv : rc.curves) {
+    const Controller c(cv, team(0.61, 0.1, 0.25));
+    for (int trial = 0; trial < 200; ++trial) {
+      const int n = 8;
+      std::vector<Vec3> q(n);
+      std::vector<RobotParams> p(n);
+      const Vec3 centre(2.5 * U(rng), 2.5 * U(rng), U(rng));
+      for (int i = 0; i < n; ++i) {
+        q[i] = centre + Vec3(U(rng), U(rng), U(rng));
+        p[i] = RobotParams{rr(rng), Rr(rng)};
+      }
+      std::vector<std::vector<NeighbourReport>> rep(n, std::vector<NeighbourReport>(n - 1));
+      for (int i = 0; i < n; ++i) {
+        std::vector<Vec3> others;
+        std::vector<NeighbourSample> samples;
+        for (int j = 0; j < n; ++j) {
+          if (j == i) continue;
+          others.push_back(q[j]);
+          samples.push_back(c.sample(q[j]));
+        }
+        ControlOutput a, b;
+        c.compute(q[i], p[i], others, a, rep[i]);
+        c.compute(q[i], cv.evaluate(q[i]), p[i], samples, b);
+        ASSERT_TRUE(a.finite());
+        for (const double m : {a.phi, a.lambda, a.rho, a.theta}) {
+          EXPECT_GE(m, 0.0);
+          EXPECT_LE(m, 1.0);
+        }
+        EXPECT_EQ(a.u, b.u);  // bit for bit
+        EXPECT_EQ(a.v, b.v);
+        EXPECT_LE(a.v.norm(), 0.25 * (1 + 1e-15));
+      }
+      // Pairwise selectivity (Def. 6): j in Xi^i <=> i not in Xi^j, where both detect.
+      auto slot = [](int i, int j) { return j < i ? j : j - 1; };
+      for (int i = 0; i < n; ++i) {
+        for (int j = i + 1; j < n; ++j) {
+          const NeighbourReport& a = rep[i][slot(i, j)];
+          const NeighbourReport& b = rep[j][slot(j, i)];
+          if (!a.detected || !b.detected) continue;
+          const auto si = cv.evaluate(q[i]), sj = cv.evaluate(q[j]);
+          const double lij = (q[i] - q[j]).dot(si.tangent), lji = (q[j] - q[i]).dot(sj.tangent);
+          if (std::abs(std::abs(si.alpha1) - std::abs(sj.alpha1)) > 1e-12) {
+            EXPECT_NE(a.priority_phi, b.priority_phi);
+          }
+          if (std::abs(std::abs(si.alpha2) - std::abs(sj.alpha2)) > 1e-12) {
+            EXPECT_NE(a.priority_lambda, b.priority_lambda);
+          }
+          if (std::abs(lij - lji) > 1e-12) EXPECT_NE(a.priority_rho, b.priority_rho);
+          ++checked_pairs;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked_pairs, 1000u);
+}
+
+TEST(Properties, ModulationIsContinuousInDistanceWhenRExceedsMargin) {
+  // R = 1.6 > 2r~ + eps = 1.3: phi, lambda, rho are continuous in Delta at
+  // every breakpoint (d0 = 1.2, d1 = 1.3, R), Sec. 3.
+  const Controller c(circle(), team());
+  const RobotParams p{0.3, 1.6};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3 qi(3 + 0.3 * U(rng), 0.3 * U(rng), 0.3 * U(rng));
+    const Vec3 dir = Vec3(U(rng), U(rng), U(rng)).normalized();
+    for (const double d : {1.2, 1.3, 1.6}) {
+      ControlOutput lo, hi;
+      const Vec3 a[] = {qi + (d - 1e-9) * dir};
+      const Vec3 b[] = {qi + (d + 1e-9) * dir};
+      c.compute(qi, p, a, lo);
+      c.compute(qi, p, b, hi);
+      EXPECT_NEAR(lo.phi, hi.phi, 1e-6) << "at Delta = " << d;
+      EXPECT_NEAR(lo.lambda, hi.lambda, 1e-6) << "at Delta = " << d;
+      EXPECT_NEAR(lo.rho, hi.rho, 1e-6) << "at Delta = " << d;
+    }
+  }
+}
+
+TEST(Properties, RobotBeyondSensingRadiusChangesNothing) {
+  // Def. 1 and DESIGN.md "decentralized by construction".
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const Controller c(curve::make_paper_curve(), team());
+  for (int trial = 0; trial < 500; ++trial) {
+    const RobotParams p{0.3, 1.4};
+    const Vec3 qi(1.4 + 0.5 * U(rng), 0.5 * U(rng), -2 + 0.5 * U(rng));
+    std::vector<Vec3> nb = {qi + Vec3(0.9, 0.3 * U(rng), 0.2 * U(rng)), qi + Vec3(-0.8, 0.5, 0.1 * U(rng))};
+    ControlOutput base;
+    c.compute(qi, p, nb, base);
+    const Vec3 dir = Vec3(U(rng), U(rng), U(rng)).normalized();
+    nb.insert(nb.begin() + 1, qi + (1.4 + 1e-9 + 3.0 * (U(rng) + 1)) * dir);  // beyond R_i
+    ControlOutput with_far;
+    c.compute(qi, p, nb, with_far);
+    EXPECT_EQ(base.u, with_far.u);
+    EXPECT_EQ(base.v, with_far.v);
+    EXPECT_EQ(base.phi, with_far.phi);
+    EXPECT_EQ(base.lambda, with_far.lambda);
+    EXPECT_EQ(base.rho, with_far.rho);
+    EXPECT_EQ(base.detected, with_far.detected);
+  }
+}
+
+}  // namespace
+}  // namespace perimeter::control
