@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT
+// Whole-swarm behaviour on the shipped scenarios (Theorem 1, Lemma 2) and
+// determinism of the run folder.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/scenario.hpp"
+#include "perimeter/sim/simulation.hpp"
+
+namespace perimeter {
+namespace {
+
+const std::string kScenarios = std::string(PERIMETER_SOURCE_DIR) + "/scenarios/";
+
+metrics::RunSummary run(const io::Scenario& sc) {
+  sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+  return sim::run_kinematic(swarm, sc.simulation);
+}
+
+class PaperTeams : public ::testing::TestWithParam<std::string> {};
+
+// Theorem 1: the paper's teams converge to Gamma with no collision; with
+// R = 1.4 (consistent parameters) the separation never drops below
+// 2 r~ (the emergency stop of Def. 4 holds).
+TEST_P(PaperTeams, ConvergeWithoutCollision) {
+  const io::Scenario sc = io::load_scenario_file(kScenarios + GetParam() + ".yaml");
+  const metrics::RunSummary s = run(sc);
+  EXPECT_TRUE(s.converged) << "final max V " << s.final_max_V;
+  EXPECT_FALSE(s.deadlock);
+  EXPECT_EQ(s.collisions, 0u);
+  EXPECT_GT(s.min_clearance, 0.0);
+  EXPECT_LT(s.final_W, 1e-4 * static_cast<double>(sc.robots.size()));
+  EXPECT_LT(s.final_W, 1e-6 * s.initial_W);
+  if (sc.robots[0].params.sensing_radius > 1.3) EXPECT_GE(s.min_distance, 2 * sc.team.augmented_radius);
+}
+
+INSTANTIATE_TEST_SUITE_P(Fig6, PaperTeams,
+                         ::testing::Values("fig6_2", "fig6_4", "fig6_6", "fig6_2_r14", "fig6_4_r14",
+                                           "fig6_6_r14"));
+
+// Lemma 2: eight robots do not fit on the paper's curve; the run is a deadlock.
+TEST(CrowdedTeam, IsReportedAsDeadlock) {
+  const io::Scenario sc = io::load_scenario_file(kScenarios + "crowded_8.yaml");
+  const metrics::RunSummary s = run(sc);
+  EXPECT_FALSE(s.converged);
+  EXPECT_TRUE(s.deadlock);
+  EXPECT_EQ(s.collisions, 0u);
+  EXPECT_LT(s.tail_max_sum_speed, 1e-3 * 8 * 0.2);
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Same scenario twice: identical trajectory bytes. And the resolved
+// scenario.yaml repeats the run exactly.
+TEST(Determinism, SameScenarioSameBytes) {
+  const auto base = std::filesystem::temp_directory_path() / ("perimeter_det_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  auto write = [&](const io::Scenario& sc, const std::string& name) {
+    io::RunWriter w(base / name, sc, 1);
+    sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+    const auto s = sim::run_kinematic(swarm, sc.simulation, &w);
+    w.commit(s, 0.0);
+  };
+  const io::Scenario sc = io::parse_scenario(io::default_scenario_yaml(), "<default>");
+  write(sc, "a");
+  write(sc, "b");
+  const io::Scenario again = io::load_scenario_file((base / "a" / "scenario.yaml").string());
+  write(again, "c");
+  const std::string a = slurp(base / "a" / "trajectory.csv");
+  EXPECT_GT(a.size(), 100000u);
+  EXPECT_EQ(a, slurp(base / "b" / "trajectory.csv"));
+  EXPECT_EQ(a, slurp(base / "c" / "trajectory.csv"));
+  EXPECT_EQ(slurp(base / "a" / "metrics.csv"), slurp(base / "c" / "metrics.csv"));
+  std::filesystem::remove_all(base);
+}
+
+// The trajectory file is an exact zero-order-hold record: parsing it back,
+// q(t + dt) = q(t) + dt v(t) bit for bit (shortest round-trip numbers).
+TEST(RunFolder, TrajectoryIsExactZeroOrderHold) {
+  const auto dir = std::filesystem::temp_directory_path() / ("perimeter_zoh_" + std::to_string(::getpid()));
+  io::Scenario sc = io::load_scenario_file(kScenarios + "fig6_4_r14.yaml");
+  sc.simulation.duration = 2.0;
+  {
+    io::RunWriter w(dir, sc, 1);
+    sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+    const auto s = sim::run_kinematic(swarm, sc.simulation, &w);
+    w.commit(s, 0.0);
+  }
+  std::ifstream in(dir / "trajectory.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho");
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) r.push_back(std::stod(f));
+    ASSERT_EQ(r.size(), 13u);
+    rows.push_back(r);
+  }
+  const std::size_t n = sc.robots.size();
+  ASSERT_EQ(rows.size(), n * (sc.simulation.steps() + 1));
+  for (std::size_t k = 0; k + n < rows.size(); ++k) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(rows[k + n][2 + c], rows[k][2 + c] + sc.simulation.dt * rows[k][5 + c]);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace perimeter
