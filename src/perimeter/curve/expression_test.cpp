@@ -1,0 +1,779 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/curve/expression.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <new>
+#include <numbers>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "perimeter/core/error.hpp"
+#include "perimeter/curve/curve.hpp"
+#include "perimeter/curve/expression_function.hpp"
+
+// Counts heap allocations, to show that evaluation never allocates.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// free() on memory from this malloc-backed operator new is correct; g++ 12
+// cannot see that the pair matches.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+namespace perimeter::curve {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const double kLn2 = std::log(2.0);
+
+// |a - b| <= tol * max(1, |b|).
+::testing::AssertionResult near(double a, double b, double tol) {
+  if (std::fabs(a - b) <= tol * std::max(1.0, std::fabs(b))) return ::testing::AssertionSuccess();
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.17g vs expected %.17g (diff %.3g, tol %.3g)", a, b,
+                std::fabs(a - b), tol);
+  return ::testing::AssertionFailure() << buf;
+}
+
+// ---------------------------------------------------------------------------
+// Hand-derived values and derivatives.
+
+struct HandCase {
+  const char* source;
+  double x, y;
+  PlanarHessian expected;  // value, dx, dy, dxx, dxy, dyy
+};
+
+void check_hand_case(const HandCase& c) {
+  SCOPED_TRACE(std::string("source: ") + c.source);
+  const Expression e = Expression::compile(c.source);
+  const PlanarHessian h = e.eval_hessian(c.x, c.y);
+  const PlanarGrad g = e.eval_grad(c.x, c.y);
+  const double tol = 1e-14;
+  EXPECT_TRUE(near(e.value(c.x, c.y), c.expected.value, tol));
+  EXPECT_TRUE(near(g.value, c.expected.value, tol));
+  EXPECT_TRUE(near(g.dx, c.expected.dx, tol));
+  EXPECT_TRUE(near(g.dy, c.expected.dy, tol));
+  EXPECT_TRUE(near(h.value, c.expected.value, tol));
+  EXPECT_TRUE(near(h.dx, c.expected.dx, tol));
+  EXPECT_TRUE(near(h.dy, c.expected.dy, tol));
+  EXPECT_TRUE(near(h.dxx, c.expected.dxx, tol));
+  EXPECT_TRUE(near(h.dxy, c.expected.dxy, tol));
+  EXPECT_TRUE(near(h.dyy, c.expected.dyy, tol));
+}
+
+TEST(ExpressionHand, OperatorsAndPowers) {
+  const HandCase cases[] = {
+      // x^2 y + sin x at (1, 2): value 2 + sin 1; dx = 2xy + cos x = 4 + cos 1;
+      // dy = x^2 = 1; dxx = 2y - sin x = 4 - sin 1; dxy = 2x = 2; dyy = 0.
+      {"x^2*y + sin(x)", 1, 2, {2 + std::sin(1.0), 4 + std::cos(1.0), 1, 4 - std::sin(1.0), 2, 0}},
+      // x + y: gradient (1, 1), Hessian 0.
+      {"x + y", 0.5, -1.5, {-1, 1, 1, 0, 0, 0}},
+      // x - 2y at (3, 1): 1; (1, -2).
+      {"x - 2*y", 3, 1, {1, 1, -2, 0, 0, 0}},
+      // xy at (3, -2): -6; (y, x) = (-2, 3); dxy = 1.
+      {"x*y", 3, -2, {-6, -2, 3, 0, 1, 0}},
+      // x/y at (3, 2): 1.5; dx = 1/y = 0.5; dy = -x/y^2 = -0.75; dxx = 0;
+      // dxy = -1/y^2 = -0.25; dyy = 2x/y^3 = 0.75.
+      {"x/y", 3, 2, {1.5, 0.5, -0.75, 0, -0.25, 0.75}},
+      // 3/x at x = 2: 1.5; -3/x^2 = -0.75; 6/x^3 = 0.75.
+      {"3/x", 2, 0, {1.5, -0.75, 0, 0.75, 0, 0}},
+      // x/4 at 2: 0.5; 0.25.
+      {"x/4", 2, 0, {0.5, 0.25, 0, 0, 0, 0}},
+      // 5 - x at 2: 3; -1.
+      {"5 - x", 2, 0, {3, -1, 0, 0, 0, 0}},
+      // -x^2 = -(x^2) at 3: -9; -2x = -6; -2.
+      {"-x^2", 3, 0, {-9, -6, 0, -2, 0, 0}},
+      // x^3 at -2 (negative base, integer power, no NaN): -8; 3x^2 = 12; 6x = -12.
+      {"x^3", -2, 0, {-8, 12, 0, -12, 0, 0}},
+      {"pow(x, 3)", -2, 0, {-8, 12, 0, -12, 0, 0}},
+      // x^-2 at 2: 0.25; -2x^-3 = -0.25; 6x^-4 = 0.375.
+      {"x^-2", 2, 0, {0.25, -0.25, 0, 0.375, 0, 0}},
+      // x^0.5 at 4: 2; 0.5 x^-0.5 = 0.25; -0.25 x^-1.5 = -1/32.
+      {"x^0.5", 4, 0, {2, 0.25, 0, -0.03125, 0, 0}},
+      // x^1.5 at 4: 8; 1.5 x^0.5 = 3; 0.75 x^-0.5 = 0.375.
+      {"x^1.5", 4, 0, {8, 3, 0, 0.375, 0, 0}},
+      // 2^x at 3: 8; 8 ln 2; 8 ln^2 2.
+      {"2^x", 3, 0, {8, 8 * kLn2, 0, 8 * kLn2 * kLn2, 0, 0}},
+      // x^y at (2, 3): 8; dx = y x^(y-1) = 12; dy = x^y ln x = 8 ln 2;
+      // dxx = y (y-1) x^(y-2) = 12; dxy = x^(y-1) (1 + y ln x) = 4 (1 + 3 ln 2);
+      // dyy = x^y ln^2 x = 8 ln^2 2.
+      {"x^y", 2, 3, {8, 12, 8 * kLn2, 12, 4 * (1 + 3 * kLn2), 8 * kLn2 * kLn2}},
+      {"pow(x, y)", 2, 3, {8, 12, 8 * kLn2, 12, 4 * (1 + 3 * kLn2), 8 * kLn2 * kLn2}},
+      // x^0 = 1 everywhere, derivative exactly 0 (even at x = 0).
+      {"x^0", 0, 0, {1, 0, 0, 0, 0, 0}},
+      // x^1 = x.
+      {"y^1", 0, 5, {5, 0, 1, 0, 0, 0}},
+      // (x y)^2 = x^2 y^2 at (1, 2): 4; dx = 2 x y^2 = 8; dy = 2 x^2 y = 4;
+      // dxx = 2 y^2 = 8; dxy = 4 x y = 8; dyy = 2 x^2 = 2.
+      {"(x*y)^2", 1, 2, {4, 8, 4, 8, 8, 2}},
+      // (x + y)(x - y) = x^2 - y^2 at (3, 1): 8; (2x, -2y) = (6, -2); (2, 0, -2).
+      {"(x + y)*(x - y)", 3, 1, {8, 6, -2, 2, 0, -2}},
+      // pi x at 2: 2 pi; pi.
+      {"pi*x", 2, 0, {2 * kPi, kPi, 0, 0, 0, 0}},
+      // Unary plus and double minus are the identity.
+      {"+x", 7, 0, {7, 1, 0, 0, 0, 0}},
+      {"- -x", 7, 0, {7, 1, 0, 0, 0, 0}},
+      // 2 * -x at 3: -6; -2.
+      {"2*-x", 3, 0, {-6, -2, 0, 0, 0, 0}},
+  };
+  for (const HandCase& c : cases) check_hand_case(c);
+}
+
+TEST(ExpressionHand, Functions) {
+  const double t4 = std::tan(0.4), h7 = std::tanh(0.7), e6 = std::exp(0.6);
+  const HandCase cases[] = {
+      // sin(xy) at (1, 0.5): sin .5; dx = y cos(xy); dy = x cos(xy);
+      // dxx = -y^2 sin(xy); dxy = cos(xy) - xy sin(xy); dyy = -x^2 sin(xy).
+      {"sin(x*y)", 1, 0.5,
+       {std::sin(0.5), 0.5 * std::cos(0.5), std::cos(0.5), -0.25 * std::sin(0.5),
+        std::cos(0.5) - 0.5 * std::sin(0.5), -std::sin(0.5)}},
+      // cos x: -sin x, -cos x.
+      {"cos(x)", 0.3, 0, {std::cos(0.3), -std::sin(0.3), 0, -std::cos(0.3), 0, 0}},
+      // tan x: 1 + tan^2, 2 tan (1 + tan^2).
+      {"tan(x)", 0.4, 0, {t4, 1 + t4 * t4, 0, 2 * t4 * (1 + t4 * t4), 0, 0}},
+      // exp(2x) at .3: e^.6; 2 e^.6; 4 e^.6.
+      {"exp(2*x)", 0.3, 0, {e6, 2 * e6, 0, 4 * e6, 0, 0}},
+      // log x at 2: ln 2; 1/x = .5; -1/x^2 = -.25.
+      {"log(x)", 2, 0, {kLn2, 0.5, 0, -0.25, 0, 0}},
+      // sqrt(y) at 4: 2; 1/(2 sqrt) = .25; -1/(4 y^1.5) = -1/32.
+      {"sqrt(y)", 0, 4, {2, 0, 0.25, 0, 0, -0.03125}},
+      // tanh x: 1 - tanh^2, -2 tanh (1 - tanh^2).
+      {"tanh(x)", 0.7, 0, {h7, 1 - h7 * h7, 0, -2 * h7 * (1 - h7 * h7), 0, 0}},
+      // atan2(y, x) at (1, 2), q = x^2 + y^2 = 5: dx = -y/q = -.4; dy = x/q = .2;
+      // dxx = 2xy/q^2 = .16; dxy = (y^2 - x^2)/q^2 = .12; dyy = -2xy/q^2 = -.16.
+      {"atan2(y, x)", 1, 2, {std::atan2(2.0, 1.0), -0.4, 0.2, 0.16, 0.12, -0.16}},
+      // atan2(x, 1) = atan x at 1: pi/4; 1/(1 + x^2) = .5; -2x/(1 + x^2)^2 = -.5.
+      {"atan2(x, 1)", 1, 0, {kPi / 4, 0.5, 0, -0.5, 0, 0}},
+      // exp(sin x) at 0: 1; cos(0) e^0 = 1; (cos^2 - sin) e^sin = 1.
+      {"exp(sin(x))", 0, 0, {1, 1, 0, 1, 0, 0}},
+      // log(1 + x^2) at 1: ln 2; 2x/(1 + x^2) = 1; (2 - 2x^2)/(1 + x^2)^2 = 0.
+      {"log(1 + x^2)", 1, 0, {kLn2, 1, 0, 0, 0, 0}},
+  };
+  for (const HandCase& c : cases) check_hand_case(c);
+}
+
+TEST(ExpressionHand, PrecedenceAndAssociativity) {
+  struct C {
+    const char* source;
+    double value;
+  };
+  const C cases[] = {
+      {"2*3+4", 10},    {"2+3*4", 14},      {"(2+3)*4", 20},  {"8/4/2", 1},   // left-assoc
+      {"8-4-2", 2},     {"2^3^2", 512},     {"(2^3)^2", 64},  {"-2^2", -4},   // -(2^2)
+      {"(-2)^2", 4},    {"2^-1", 0.5},      {"3 - -2", 5},    {"-3*2", -6},
+      {"2*3^2", 18},    {"2^2*3", 12},      {"1 + 2*2^2/4", 3}, {"-2^-2", -0.25},
+      {"2^3^0", 2},     {"6/2*3", 9},       {"2.5E+4", 25000}, {".5", 0.5},
+      {"1e-3", 0.001},  {"2.", 2},          {"1.5e2", 150},   {"pi", kPi},
+      {" \t 1 \n +\r2 ", 3}, {"((((7))))", 7}, {"pow(2, 10)", 1024}, {"sqrt(16)", 4},
+  };
+  for (const C& c : cases) {
+    SCOPED_TRACE(c.source);
+    const Expression e = Expression::compile(c.source);
+    EXPECT_EQ(e.value(0.3, 0.7), c.value);
+    // A constant expression folds to one constant: zero gradient.
+    const PlanarHessian h = e.eval_hessian(0.3, 0.7);
+    EXPECT_EQ(h.dx, 0.0);
+    EXPECT_EQ(h.dy, 0.0);
+    EXPECT_EQ(h.dxx, 0.0);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The paper's polynomial against the hand-written PaperAlpha1 / PaperPhi.
+
+TEST(ExpressionPaper, MatchesHandWrittenPolynomial) {
+  const Curve paper = make_paper_curve();
+  const Expression fast = Expression::compile("0.3*x^4 - 0.03*x^2*y^2 + 0.3*y^4 - 1");
+  // The same function forced onto the general tape (0*sin(x) is exactly 0).
+  const Expression tape = Expression::compile("0.3*x^4 - 0.03*x^2*y^2 + 0.3*y^4 - 1 + 0*sin(x)");
+  const Expression round_trip = Expression::compile(paper.alpha1().to_expression());
+  const Expression phi = Expression::compile("-0.5*(x^2 + y^2) - 1");
+  const Expression phi_round_trip = Expression::compile(paper.phi().to_expression());
+  EXPECT_TRUE(fast.is_polynomial());
+  EXPECT_FALSE(tape.is_polynomial());
+  EXPECT_TRUE(phi.is_polynomial());
+
+  std::mt19937_64 rng(20240517);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int k = 0; k < 2000; ++k) {
+    const double x = u(rng), y = u(rng);
+    const double x2 = x * x, y2 = y * y;
+    // Relative to the size of the terms (alpha1 itself crosses 0 on the curve).
+    const double sv = 0.3 * x2 * x2 + 0.03 * x2 * y2 + 0.3 * y2 * y2 + 1;
+    const double sdx = 1.2 * std::fabs(x) * x2 + 0.06 * std::fabs(x) * y2;
+    const double sdy = 1.2 * std::fabs(y) * y2 + 0.06 * std::fabs(y) * x2;
+    const double shh = 3.6 * (x2 + y2) + 0.12 * (x2 + y2 + std::fabs(x * y));
+    const PlanarHessian ref = paper.alpha1().eval_hessian(x, y);
+    for (const Expression* e : {&fast, &tape, &round_trip}) {
+      const PlanarHessian h = e->eval_hessian(x, y);
+      const PlanarGrad g = e->eval_grad(x, y);
+      EXPECT_LE(std::fabs(h.value - ref.value), 1e-14 * sv);
+      EXPECT_LE(std::fabs(g.value - ref.value), 1e-14 * sv);
+      EXPECT_LE(std::fabs(g.dx - ref.dx), 1e-14 * sdx);
+      EXPECT_LE(std::fabs(g.dy - ref.dy), 1e-14 * sdy);
+      EXPECT_LE(std::fabs(h.dxx - ref.dxx), 1e-14 * shh);
+      EXPECT_LE(std::fabs(h.dxy - ref.dxy), 1e-14 * shh);
+      EXPECT_LE(std::fabs(h.dyy - ref.dyy), 1e-14 * shh);
+    }
+    const PlanarHessian pref = paper.phi().eval_hessian(x, y);
+    for (const Expression* e : {&phi, &phi_round_trip}) {
+      const PlanarHessian h = e->eval_hessian(x, y);
+      const double sp = 0.5 * (x2 + y2) + 1;
+      EXPECT_LE(std::fabs(h.value - pref.value), 1e-14 * sp);
+      EXPECT_LE(std::fabs(h.dx - pref.dx), 1e-14 * std::fabs(x));
+      EXPECT_LE(std::fabs(h.dy - pref.dy), 1e-14 * std::fabs(y));
+      EXPECT_EQ(h.dxx, pref.dxx);
+      EXPECT_EQ(h.dxy, pref.dxy);
+      EXPECT_EQ(h.dyy, pref.dyy);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Randomly generated expression trees, with an independent recursive
+// evaluator as the oracle for values and finite differences for derivatives.
+
+struct Tree {
+  enum Op { X, Y, Pi, C, Neg, Add, Sub, Mul, Div, Pow, PowFn, Sin, Cos, Tan, Exp, Log, Sqrt, Tanh, Atan2 };
+  Op op = C;
+  double c = 0.0;
+  std::shared_ptr<const Tree> a, b;
+};
+using TreeP = std::shared_ptr<const Tree>;
+
+TreeP node(Tree::Op op, TreeP a = nullptr, TreeP b = nullptr) {
+  auto t = std::make_shared<Tree>();
+  t->op = op;
+  t->a = std::move(a);
+  t->b = std::move(b);
+  return t;
+}
+TreeP num(double c) {
+  auto t = std::make_shared<Tree>();
+  t->op = Tree::C;
+  t->c = c;
+  return t;
+}
+// 1 + u^2 > 0: keeps log, sqrt, fractional powers and divisions well defined.
+TreeP one_plus_sq(TreeP u) { return node(Tree::Add, num(1), node(Tree::Pow, std::move(u), num(2))); }
+
+// Straightforward recursive evaluation; `scale` collects the largest
+// magnitude of any intermediate (for tolerances).
+double oracle(const Tree& t, double x, double y, double& scale) {
+  const auto ev = [&](const TreeP& p) { return oracle(*p, x, y, scale); };
+  double r = 0.0;
+  switch (t.op) {
+    case Tree::X: r = x; break;
+    case Tree::Y: r = y; break;
+    case Tree::Pi: r = kPi; break;
+    case Tree::C: r = t.c; break;
+    case Tree::Neg: r = -ev(t.a); break;
+    case Tree::Add: r = ev(t.a) + ev(t.b); break;
+    case Tree::Sub: r = ev(t.a) - ev(t.b); break;
+    case Tree::Mul: r = ev(t.a) * ev(t.b); break;
+    case Tree::Div: r = ev(t.a) / ev(t.b); break;
+    case Tree::Pow:
+    case Tree::PowFn: {
+      const double base = ev(t.a);
+      r = std::pow(base, ev(t.b));
+      break;
+    }
+    case Tree::Sin: r = std::sin(ev(t.a)); break;
+    case Tree::Cos: r = std::cos(ev(t.a)); break;
+    case Tree::Tan: r = std::tan(ev(t.a)); break;
+    case Tree::Exp: r = std::exp(ev(t.a)); break;
+    case Tree::Log: r = std::log(ev(t.a)); break;
+    case Tree::Sqrt: r = std::sqrt(ev(t.a)); break;
+    case Tree::Tanh: r = std::tanh(ev(t.a)); break;
+    case Tree::Atan2: {
+      const double u = ev(t.a);
+      r = std::atan2(u, ev(t.b));
+      break;
+    }
+  }
+  scale = std::max(scale, std::fabs(r));
+  return r;
+}
+
+// Precedence level of the printed form: 1 + -, 2 * /, 3 unary minus,
+// 4 ^, 5 atoms (numbers, names, calls, parentheses).
+int precedence(const Tree& t) {
+  switch (t.op) {
+    case Tree::C: return t.c < 0 || std::signbit(t.c) ? 3 : 5;  // "-0.5" parses as -(0.5)
+    case Tree::Add: case Tree::Sub: return 1;
+    case Tree::Mul: case Tree::Div: return 2;
+    case Tree::Neg: return 3;
+    case Tree::Pow: return 4;
+    default: return 5;
+  }
+}
+
+class Printer {
+ public:
+  Printer(std::mt19937_64& rng, bool minimal) : rng_(rng), minimal_(minimal) {}
+
+  std::string print(const Tree& t) {
+    switch (t.op) {
+      case Tree::X: return "x";
+      case Tree::Y: return "y";
+      case Tree::Pi: return "pi";
+      case Tree::C: {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.17g", t.c);
+        return buf;
+      }
+      case Tree::Neg: return "-" + sp() + child(*t.a, 3);
+      case Tree::Add: return child(*t.a, 1) + sp() + "+" + sp() + child(*t.b, 2);
+      case Tree::Sub: return child(*t.a, 1) + sp() + "-" + sp() + child(*t.b, 2);
+      case Tree::Mul: return child(*t.a, 2) + sp() + "*" + sp() + child(*t.b, 3);
+      case Tree::Div: return child(*t.a, 2) + sp() + "/" + sp() + child(*t.b, 3);
+      case Tree::Pow: return child(*t.a, 5) + sp() + "^" + sp() + child(*t.b, 3);  // right-assoc
+      case Tree::PowFn: return call("pow", t);
+      case Tree::Sin: return call("sin", t);
+      case Tree::Cos: return call("cos", t);
+      case Tree::Tan: return call("tan", t);
+      case Tree::Exp: return call("exp", t);
+      case Tree::Log: return call("log", t);
+      case Tree::Sqrt: return call("sqrt", t);
+      case Tree::Tanh: return call("tanh", t);
+      case Tree::Atan2: return call("atan2", t);
+    }
+    return "";
+  }
+
+ private:
+  // Parenthesised when the child binds looser than `needed` (or always, in
+  // the fully parenthesised form).
+  std::string child(const Tree& t, int needed) {
+    const std::string s = print(t);
+    if (minimal_ ? precedence(t) >= needed : precedence(t) == 5) return s;
+    return "(" + sp() + s + sp() + ")";
+  }
+  std::string call(const char* name, const Tree& t) {
+    std::string s = std::string(name) + sp() + "(" + sp() + print(*t.a);
+    if (t.b) s += sp() + "," + sp() + print(*t.b);
+    return s + sp() + ")";
+  }
+  std::string sp() {
+    const auto r = rng_() % 8;
+    return r == 0 ? " " : r == 1 ? "  " : r == 2 ? "\t" : "";
+  }
+
+  std::mt19937_64& rng_;
+  bool minimal_;
+};
+
+class Generator {
+ public:
+  explicit Generator(std::uint64_t seed) : rng_(seed) {}
+
+  // poly_only: + - * unary minus, integer powers and division by constants.
+  TreeP generate(int depth, bool poly_only) {
+    if (depth == 0 || uniform() < 0.2) return leaf();
+    const auto sub = [&] { return generate(depth - 1, poly_only); };
+    if (poly_only) {
+      switch (rng_() % 7) {
+        case 0: return node(Tree::Add, sub(), sub());
+        case 1: return node(Tree::Sub, sub(), sub());
+        case 2: case 3: return node(Tree::Mul, sub(), sub());
+        case 4: return node(Tree::Neg, sub());
+        case 5: return node(Tree::Div, sub(), num(pick({2.0, -4.0, 0.3, 7.0})));
+        default: return node(Tree::Pow, sub(), num(pick({0.0, 1.0, 2.0, 3.0, 4.0})));
+      }
+    }
+    switch (rng_() % 22) {
+      case 0: return node(Tree::Add, sub(), sub());
+      case 1: return node(Tree::Sub, sub(), sub());
+      case 2: return node(Tree::Mul, sub(), sub());
+      case 3: return node(Tree::Div, sub(), one_plus_sq(sub()));
+      case 4: return node(Tree::Div, sub(), num(pick({2.0, -0.3, 3.0})));
+      case 5: return node(Tree::Div, num(pick({1.0, -2.5})), one_plus_sq(sub()));
+      case 6: return node(Tree::Neg, sub());
+      case 7: return node(Tree::Pow, sub(), num(pick({2.0, 3.0, 4.0, 5.0})));
+      case 8:  // negative integer power of a positive base, printed as ^-n
+        return node(Tree::Pow, one_plus_sq(sub()), node(Tree::Neg, num(pick({1.0, 2.0, 3.0}))));
+      case 9: return node(Tree::Pow, one_plus_sq(sub()), num(pick({0.5, 1.5, -0.7, 2.25})));
+      case 10: return node(Tree::PowFn, one_plus_sq(sub()), node(Tree::Tanh, sub()));
+      case 11: return node(Tree::Pow, num(pick({2.0, 0.5, 3.7})), node(Tree::Sin, sub()));
+      case 12: return node(Tree::PowFn, sub(), num(3));  // negative bases allowed
+      case 13: return node(Tree::Sin, sub());
+      case 14: return node(Tree::Cos, sub());
+      case 15: return node(Tree::Tan, node(Tree::Tanh, sub()));  // |arg| < 1 < pi/2
+      case 16: return node(Tree::Exp, sub());
+      case 17: return node(Tree::Log, one_plus_sq(sub()));
+      case 18: return node(Tree::Sqrt, rng_() % 2 ? one_plus_sq(sub()) : node(Tree::Exp, sub()));
+      case 19: return node(Tree::Tanh, sub());
+      case 20: return node(Tree::Atan2, sub(), one_plus_sq(sub()));
+      default: return node(Tree::Atan2, one_plus_sq(sub()), sub());
+    }
+  }
+
+  std::mt19937_64& rng() { return rng_; }
+  double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
+
+ private:
+  TreeP leaf() {
+    const double r = uniform();
+    if (r < 0.38) return node(Tree::X);
+    if (r < 0.76) return node(Tree::Y);
+    if (r < 0.80) return node(Tree::Pi);
+    if (r < 0.90) return num(pick({0.5, 2.0, -1.0, 3.0, 0.25}));
+    return num(std::uniform_real_distribution<double>(-2.0, 2.0)(rng_));  // printed %.17g
+  }
+  double pick(std::initializer_list<double> values) {
+    return *(values.begin() + rng_() % values.size());
+  }
+
+  std::mt19937_64 rng_;
+};
+
+// Fourth-order central difference of f at t.
+double fd(const std::function<double(double)>& f, double t, double h) {
+  return (-f(t + 2 * h) + 8 * f(t + h) - 8 * f(t - h) + f(t - 2 * h)) / (12 * h);
+}
+
+struct PropertyStats {
+  int trees = 0;
+  int points = 0;
+  int polynomial = 0;
+  int skipped = 0;
+};
+
+void check_tree(const Tree& tree, Generator& gen, PropertyStats& stats) {
+  Printer full(gen.rng(), false), minimal(gen.rng(), true);
+  const std::string src_full = full.print(tree);
+  const std::string src_min = minimal.print(tree);
+  SCOPED_TRACE("full: " + src_full + "\nminimal: " + src_min);
+  const Expression e = Expression::compile(src_full);
+  const Expression m = Expression::compile(src_min);
+  ++stats.trees;
+  stats.polynomial += e.is_polynomial() ? 1 : 0;
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int k = 0; k < 6; ++k) {
+    const double x = u(gen.rng()), y = u(gen.rng());
+    double scale = 0.0;
+    const double ref = oracle(tree, x, y, scale);
+    if (!std::isfinite(ref) || scale > 1e6) {
+      ++stats.skipped;
+      continue;
+    }
+    ++stats.points;
+    const double v = e.value(x, y);
+    const PlanarGrad g = e.eval_grad(x, y);
+    const PlanarHessian h = e.eval_hessian(x, y);
+    // The independent oracle (ulp-level differences only: ipow vs std::pow).
+    EXPECT_LE(std::fabs(v - ref), 1e-10 * (1.0 + scale)) << "at (" << x << ", " << y << ")";
+    // Minimal and full parenthesisation parse to the same tree: same bits.
+    EXPECT_EQ(m.value(x, y), v);
+    // One value, whichever the entry point; grad agrees between orders.
+    EXPECT_EQ(g.value, v);
+    EXPECT_EQ(h.value, v);
+    EXPECT_EQ(h.dx, g.dx);
+    EXPECT_EQ(h.dy, g.dy);
+    // Gradient = finite differences of the value.
+    const double hstep = 1e-4;
+    const double fdx = fd([&](double t) { return e.value(t, y); }, x, hstep);
+    const double fdy = fd([&](double t) { return e.value(x, t); }, y, hstep);
+    const double tol_g = 1e-6 * (1.0 + std::fabs(g.dx) + std::fabs(g.dy) + 1e-3 * scale);
+    EXPECT_NEAR(g.dx, fdx, tol_g) << "at (" << x << ", " << y << ")";
+    EXPECT_NEAR(g.dy, fdy, tol_g) << "at (" << x << ", " << y << ")";
+    // Hessian = finite differences of the exact gradient.
+    const double fxx = fd([&](double t) { return e.eval_grad(t, y).dx; }, x, hstep);
+    const double fxy = fd([&](double t) { return e.eval_grad(x, t).dx; }, y, hstep);
+    const double fyx = fd([&](double t) { return e.eval_grad(t, y).dy; }, x, hstep);
+    const double fyy = fd([&](double t) { return e.eval_grad(x, t).dy; }, y, hstep);
+    const double tol_h = 1e-5 * (1.0 + std::fabs(h.dxx) + std::fabs(h.dxy) + std::fabs(h.dyy) +
+                                 1e-3 * scale);
+    EXPECT_NEAR(h.dxx, fxx, tol_h) << "at (" << x << ", " << y << ")";
+    EXPECT_NEAR(h.dxy, fxy, tol_h) << "at (" << x << ", " << y << ")";
+    EXPECT_NEAR(h.dxy, fyx, tol_h) << "at (" << x << ", " << y << ")";
+    EXPECT_NEAR(h.dyy, fyy, tol_h) << "at (" << x << ", " << y << ")";
+  }
+}
+
+TEST(ExpressionProperty, RandomTreesMatchOracleAndFiniteDifferences) {
+  Generator gen(0x5eed'0001);
+  PropertyStats stats;
+  for (int k = 0; k < 400; ++k) {
+    const TreeP t = gen.generate(1 + k % 4, false);
+    check_tree(*t, gen, stats);
+    if (::testing::Test::HasFailure()) break;
+  }
+  // The oracle must actually have been exercised on most samples.
+  EXPECT_GT(stats.points, 400 * 6 * 3 / 4);
+}
+
+TEST(ExpressionProperty, RandomPolynomialsMatchOracleAndFiniteDifferences) {
+  Generator gen(0x5eed'0002);
+  PropertyStats stats;
+  for (int k = 0; k < 300; ++k) {
+    const TreeP t = gen.generate(1 + k % 4, true);
+    check_tree(*t, gen, stats);
+    if (::testing::Test::HasFailure()) break;
+  }
+  // Both evaluation paths were covered: the polynomial fast path and the
+  // tape (products of sums stay on the tape).
+  EXPECT_GT(stats.polynomial, 50);
+  EXPECT_LT(stats.polynomial, stats.trees);
+  EXPECT_GT(stats.points, 300 * 6 * 3 / 4);
+}
+
+TEST(ExpressionProperty, GradientMatchesFiniteDifferencesAtSeededPoints) {
+  // Fixed, realistic curves over many seeded points.
+  const char* sources[] = {
+      "0.3*x^4 - 0.03*x^2*y^2 + 0.3*y^4 - 1",
+      "0.5*sin(x) + 0.2*y",
+      "-0.5*(x^2 + y^2) - 1",
+      "(x^2 + y^2)^2 - 2*(x^2 - y^2) + 0.5",
+      "sqrt(1 + x^2 + y^2) * exp(-0.1*x*y) - atan2(y, 2 + cos(x))",
+      "x^2/(1 + y^2) + tanh(x - y)^3 + pow(2, x/3) + log(2 + sin(x*y))",
+  };
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (const char* s : sources) {
+    SCOPED_TRACE(s);
+    const Expression e = Expression::compile(s);
+    for (int k = 0; k < 200; ++k) {
+      const double x = u(rng), y = u(rng);
+      const PlanarHessian h = e.eval_hessian(x, y);
+      const double fdx = fd([&](double t) { return e.value(t, y); }, x, 1e-4);
+      const double fdy = fd([&](double t) { return e.value(x, t); }, y, 1e-4);
+      EXPECT_NEAR(h.dx, fdx, 1e-6 * (1 + std::fabs(h.dx)));
+      EXPECT_NEAR(h.dy, fdy, 1e-6 * (1 + std::fabs(h.dy)));
+      const double fxy = fd([&](double t) { return e.eval_grad(t, y).dy; }, x, 1e-4);
+      EXPECT_NEAR(h.dxy, fxy, 1e-5 * (1 + std::fabs(h.dxy)));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Errors: exact column and a reason that names the problem.
+
+struct ErrorCase {
+  std::string source;
+  std::size_t column;
+  std::vector<std::string> reason_contains;
+};
+
+TEST(ExpressionErrors, ColumnAndReason) {
+  const ErrorCase cases[] = {
+      {"x + * y", 5, {"unexpected `*`", "expected a number"}},
+      {"0.5*z", 5, {"`z` is not allowed", "x and y", "alpha2 = sigma*z - phi"}},
+      {"foo(x)", 1, {"unknown function `foo`", "sin", "atan2", "pow"}},
+      {"1 + foo", 5, {"unknown name `foo`", "x and y", "pi", "sqrt"}},
+      {"atan2(x)", 1, {"wrong number of arguments for `atan2`", "expected 2, got 1"}},
+      {"sin(x, y)", 1, {"wrong number of arguments for `sin`", "expected 1, got 2"}},
+      {"pow()", 1, {"`pow`", "expected 2, got 0"}},
+      {"(x + 1", 7, {"missing `)`", "column 1"}},
+      {"2*sin(x", 8, {"missing `)`", "`sin`", "column 6"}},
+      {"", 1, {"empty expression"}},
+      {"  \t ", 1, {"empty expression"}},
+      {"x 2", 3, {"expected an operator", "found `2`", "implicit multiplication"}},
+      {"2x", 2, {"found `x`", "implicit multiplication"}},
+      {"(x y)", 4, {"`)`", "column 1", "found `y`"}},
+      {"x +", 4, {"unexpected end", "after `+`"}},
+      {"sin(", 5, {"unexpected end", "after `(`"}},
+      {"1e999", 1, {"`1e999`", "out of range"}},
+      {"x + 1e-999", 5, {"`1e-999`", "out of range"}},
+      {"x # y", 3, {"unexpected character `#`"}},
+      {"x = 1", 3, {"unexpected character `=`", "not an equation"}},
+      {"x\xC2\xB7y", 2, {"unexpected byte 0xC2", "ASCII"}},
+      {"x)", 2, {"unmatched `)`"}},
+      {"x, y", 2, {"`,`", "outside"}},
+      {"sin x", 5, {"expected `(` after the function name `sin`", "found `x`"}},
+      {"cos", 4, {"expected `(` after the function name `cos`", "the end"}},
+      {"X^2", 1, {"unknown name `X`", "case-sensitive", "`x`"}},
+      {"Sin(x)", 1, {"unknown function `Sin`", "did you mean `sin`"}},
+      {"e^x", 1, {"unknown name `e`", "exp"}},
+      {"x**2", 3, {"unexpected `*`", "^"}},
+      {"1.2.3", 1, {"malformed number", "one decimal point"}},
+      {"2e+", 1, {"malformed number `2e+`", "exponent needs digits"}},
+      {"x + .", 5, {"malformed number"}},
+  };
+  for (const ErrorCase& c : cases) {
+    SCOPED_TRACE("source: \"" + c.source + "\"");
+    try {
+      (void)Expression::compile(c.source);
+      ADD_FAILURE() << "no error";
+    } catch (const ExpressionError& err) {
+      EXPECT_EQ(err.column(), c.column) << err.what();
+      for (const std::string& part : c.reason_contains)
+        EXPECT_NE(err.reason().find(part), std::string::npos)
+            << "reason \"" << err.reason() << "\" lacks \"" << part << "\"";
+      EXPECT_EQ(std::string(err.what()), "column " + std::to_string(c.column) + ": " + err.reason());
+    }
+  }
+}
+
+TEST(ExpressionErrors, IsAnInputError) {
+  // The CLI maps InputError to exit status 2.
+  EXPECT_THROW((void)Expression::compile("x +"), perimeter::InputError);
+  EXPECT_THROW((void)make_expression_function("0.5*z"), ExpressionError);
+}
+
+TEST(ExpressionErrors, TapeCapacityBoundary) {
+  // n terms sin(x) + ... + sin(x): n sines and n - 1 additions, i.e. 2n - 1
+  // instructions plus the x and y slots = 2n + 1 slots.
+  const auto sum_of_sines = [](int n) {
+    std::string s = "sin(x)";
+    for (int k = 1; k < n; ++k) s += "+sin(x)";
+    return s;
+  };
+  const int n_max = static_cast<int>(Expression::max_slots - 1) / 2;  // 2n + 1 <= 512
+  const Expression ok = Expression::compile(sum_of_sines(n_max));
+  EXPECT_EQ(ok.tape_size(), static_cast<std::size_t>(2 * n_max - 1));
+  EXPECT_NEAR(ok.value(0.5, 0.0), n_max * std::sin(0.5), 1e-12 * n_max);
+  try {
+    (void)Expression::compile(sum_of_sines(n_max + 1));
+    ADD_FAILURE() << "no error";
+  } catch (const ExpressionError& err) {
+    EXPECT_EQ(err.column(), 1u);
+    EXPECT_NE(err.reason().find("too large"), std::string::npos) << err.reason();
+    EXPECT_NE(err.reason().find("512"), std::string::npos) << err.reason();
+  }
+  // Constant subtrees fold away and take no slot.
+  std::string folded = "x";
+  for (int k = 0; k < 600; ++k) folded += "+(1*2)";
+  EXPECT_THROW((void)Expression::compile(folded), ExpressionError);  // 600 add_c: too large
+  std::string constants = "x + (1";
+  for (int k = 0; k < 600; ++k) constants += "+1";
+  constants += ")";
+  const Expression c = Expression::compile(constants);
+  EXPECT_EQ(c.tape_size(), 1u);  // x + 601
+  EXPECT_EQ(c.value(0.5, 0), 601.5);
+}
+
+TEST(ExpressionErrors, DeepNesting) {
+  const std::string deep = std::string(300, '(') + "x" + std::string(300, ')');
+  try {
+    (void)Expression::compile(deep);
+    ADD_FAILURE() << "no error";
+  } catch (const ExpressionError& err) {
+    EXPECT_NE(err.reason().find("too deeply nested"), std::string::npos) << err.reason();
+    EXPECT_EQ(err.column(), 257u);  // the 257th `(` opens level 257 > 256
+  }
+  const std::string fine = std::string(100, '(') + "x" + std::string(100, ')');
+  EXPECT_EQ(Expression::compile(fine).value(3, 0), 3.0);
+  EXPECT_THROW((void)Expression::compile(std::string(100000, '-') + "x"), ExpressionError);
+}
+
+// ---------------------------------------------------------------------------
+// Accessors, the PlanarFunction wrapper, allocation-freedom and threads.
+
+TEST(Expression, UsesVariableAndSource) {
+  const Expression e = Expression::compile("x^2 + 1");
+  EXPECT_TRUE(e.uses_variable('x'));
+  EXPECT_FALSE(e.uses_variable('y'));
+  EXPECT_FALSE(e.uses_variable('z'));
+  EXPECT_EQ(e.source(), "x^2 + 1");
+  const Expression f = Expression::compile("pi*2");
+  EXPECT_FALSE(f.uses_variable('x'));
+  EXPECT_FALSE(f.uses_variable('y'));
+  EXPECT_TRUE(Expression::compile("0*y").uses_variable('y'));
+}
+
+TEST(Expression, FoldsAndFusesToAShortTape) {
+  // 0.5 sin(x) + 0.2 y: sin; scale by 0.5; a fused multiply-add for + 0.2 y.
+  EXPECT_EQ(Expression::compile("0.5*sin(x) + 0.2*y").tape_size(), 3u);
+  // (2*pi)*x: the constant folds, one mul_c.
+  EXPECT_EQ(Expression::compile("(2*pi)*x").tape_size(), 1u);
+  // Everything constant: a single constant instruction.
+  EXPECT_EQ(Expression::compile("sin(pi/2)*exp(0)").tape_size(), 1u);
+  EXPECT_EQ(Expression::compile("sin(pi/2)*exp(0)").value(9, 9), 1.0);
+}
+
+TEST(ExpressionFunctionTest, WrapsTheExpression) {
+  const auto f = make_expression_function("0.5*sin(x) + 0.2*y");
+  EXPECT_EQ(f->to_expression(), "0.5*sin(x) + 0.2*y");
+  // phi = 0.5 sin x + 0.2 y at (1, 2): 0.5 sin 1 + 0.4; (0.5 cos 1, 0.2);
+  // dxx = -0.5 sin 1.
+  const PlanarHessian h = f->eval_hessian(1, 2);
+  EXPECT_TRUE(near(h.value, 0.5 * std::sin(1.0) + 0.4, 1e-15));
+  EXPECT_TRUE(near(h.dx, 0.5 * std::cos(1.0), 1e-15));
+  EXPECT_TRUE(near(h.dy, 0.2, 1e-15));
+  EXPECT_TRUE(near(h.dxx, -0.5 * std::sin(1.0), 1e-15));
+  EXPECT_EQ(h.dxy, 0.0);
+  EXPECT_EQ(h.dyy, 0.0);
+  // to_expression() parses back to the same function.
+  const Expression back = Expression::compile(f->to_expression());
+  EXPECT_EQ(back.value(0.3, -0.4), f->eval_grad(0.3, -0.4).value);
+
+  // In a Curve: alpha2 = sigma z - phi (eq. (2)).
+  const Curve curve(make_expression_function("x^2 + y^2 - 1"), f, 2.0);
+  const CurveSample s = curve.evaluate(Vec3(1, 2, 3));
+  EXPECT_TRUE(near(s.alpha1, 4.0, 1e-15));
+  EXPECT_TRUE(near(s.alpha2, 6.0 - (0.5 * std::sin(1.0) + 0.4), 1e-15));
+  EXPECT_TRUE(near(s.grad_alpha2.x(), -0.5 * std::cos(1.0), 1e-15));
+}
+
+TEST(Expression, EvaluationNeverAllocates) {
+  const Expression poly = Expression::compile("0.3*x^4 - 0.03*x^2*y^2 + 0.3*y^4 - 1");
+  const Expression tape = Expression::compile("x^y + atan2(y, x) * sqrt(exp(x)) / (1 + y^2)");
+  double sink = 0.0;
+  const long before = g_allocations.load();
+  for (int k = 0; k < 1000; ++k) {
+    const double x = 0.5 + 1e-3 * k, y = -0.25 + 1e-3 * k;
+    for (const Expression* e : {&poly, &tape}) {
+      sink += e->value(x, y);
+      sink += e->eval_grad(x, y).dx;
+      sink += e->eval_hessian(x, y).dxy;
+    }
+  }
+  const long after = g_allocations.load();
+  EXPECT_EQ(after, before);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(Expression, ConcurrentEvaluationMatchesSequential) {
+  const Expression e = Expression::compile("sin(3*x)*cos(2*y) + x^3/(1 + y^2) - tanh(x*y)");
+  constexpr int n = 20000;
+  std::vector<double> xs(n), ref(n), a(n), b(n);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (double& v : xs) v = u(rng);
+  for (int k = 0; k < n; ++k) ref[k] = e.eval_hessian(xs[k], xs[n - 1 - k]).dxy;
+  const auto work = [&](std::vector<double>& out) {
+    for (int k = 0; k < n; ++k) out[k] = e.eval_hessian(xs[k], xs[n - 1 - k]).dxy;
+  };
+  std::thread t1(work, std::ref(a)), t2(work, std::ref(b));
+  t1.join();
+  t2.join();
+  EXPECT_EQ(a, ref);
+  EXPECT_EQ(b, ref);
+}
+
+TEST(Expression, DomainErrorsFollowIeee) {
+  // log of a negative: NaN; sqrt at 0: value 0, derivative +inf; the caller
+  // checks finiteness.
+  EXPECT_TRUE(std::isnan(Expression::compile("log(x)").value(-1, 0)));
+  const PlanarGrad g = Expression::compile("sqrt(x)").eval_grad(0, 0);
+  EXPECT_EQ(g.value, 0.0);
+  EXPECT_TRUE(std::isinf(g.dx));
+  // A negative base with a constant integer exponent stays finite.
+  const PlanarHessian h = Expression::compile("x^5").eval_hessian(-1, 0);
+  EXPECT_EQ(h.value, -1.0);  // (-1)^5
+  EXPECT_EQ(h.dx, 5.0);      // 5 x^4
+  EXPECT_EQ(h.dxx, -20.0);   // 20 x^3
+}
+
+}  // namespace
+}  // namespace perimeter::curve
