@@ -1,0 +1,225 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/dynamics/quadrotor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::dynamics {
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& expected, double value) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "QuadrotorParams." << field << " must be " << expected << " (got " << value << ")";
+  throw InputError(os.str());
+}
+
+void require_positive(const char* field, double v) {
+  if (!(std::isfinite(v) && v > 0.0)) fail(field, "finite and > 0", v);
+}
+
+void require_non_negative(const char* field, double v) {
+  if (!(std::isfinite(v) && v >= 0.0)) fail(field, "finite and >= 0", v);
+}
+
+/// Time derivative of the rigid-body part of the state (Sec. 5.1).
+struct Rates {
+  Vec3 qdot;
+  Vec3 vdot;
+  Mat3 Rdot;
+  Vec3 Omegadot;
+};
+
+struct RigidBodyModel {
+  const QuadrotorParams& p;
+  Mat3 J_inv;
+  double f_over_m;
+  double drag_over_m;
+  Vec3 M;
+
+  Rates operator()(const Vec3& v, const Mat3& R, const Vec3& Omega) const noexcept {
+    Rates r;
+    r.qdot = v;
+    r.vdot = f_over_m * R.col(2) - drag_over_m * v;  // m qdd = f R e3 - m g e3 - drag v
+    r.vdot.z() -= p.g;
+    r.Rdot = R * hat(Omega);                             // Rdot = R hat(Omega)
+    r.Omegadot = J_inv * (M - Omega.cross(p.J * Omega));  // J Omegadot + Omega x J Omega = M
+    return r;
+  }
+};
+
+/// Newton-Schulz polar iteration, R <- R (3 I - R^T R) / 2, until R^T R = I
+/// to a few ulps (at most 4 iterations; RK4 leaves the error tiny, so one
+/// usually suffices).
+void reorthonormalise(Mat3& R) noexcept {
+  for (int it = 0; it < 4; ++it) {
+    const Mat3 E = R.transpose() * R - Mat3::Identity();
+    if (E.cwiseAbs().maxCoeff() <= 4.0 * Eigen::NumTraits<double>::epsilon()) return;
+    R = R * (Mat3::Identity() - 0.5 * E);  // = R (3 I - R^T R) / 2
+  }
+}
+
+}  // namespace
+
+void QuadrotorParams::validate() const {
+  require_positive("mass", mass);
+  require_positive("d", d);
+  require_positive("c", c);
+  require_positive("f_max", f_max);
+  require_non_negative("tau_m", tau_m);
+  require_non_negative("g", g);
+  require_non_negative("linear_drag", linear_drag);
+  if (layout != RotorLayout::plus && layout != RotorLayout::x)
+    fail("layout", "plus or x", static_cast<double>(static_cast<int>(layout)));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (!std::isfinite(J(i, j))) fail("J(" + std::to_string(i) + "," + std::to_string(j) + ")", "finite", J(i, j));
+  const double scale = J.cwiseAbs().maxCoeff();
+  if ((J - J.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale)
+    fail("J", "symmetric (max |J - J^T|)", (J - J.transpose()).cwiseAbs().maxCoeff());
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(J);
+  const Vec3 lam = eig.eigenvalues();  // ascending
+  if (!(lam(0) > 0.0)) fail("J", "positive definite (smallest eigenvalue)", lam(0));
+  // A real rigid body also has J_small + J_mid >= J_large; that is not
+  // enforced: RotorPy's Crazyflie (1.43 + 1.43 < 2.89, e-5) breaks it by 1 %.
+}
+
+QuadrotorParams QuadrotorParams::hummingbird() {
+  QuadrotorParams p;
+  p.mass = 0.5;
+  p.J = Vec3(3.65e-3, 3.68e-3, 7.03e-3).asDiagonal();
+  p.d = 0.17;
+  p.c = 1.36e-7 / 5.57e-6;  // k_m / k_eta = 0.024417 m
+  p.tau_m = 0.005;
+  p.f_max = 5.57e-6 * 1500.0 * 1500.0;  // 12.5325 N
+  p.g = 9.81;
+  p.layout = RotorLayout::plus;
+  return p;
+}
+
+QuadrotorParams QuadrotorParams::crazyflie() {
+  QuadrotorParams p;
+  p.mass = 0.03;
+  p.J = Vec3(1.43e-5, 1.43e-5, 2.89e-5).asDiagonal();
+  p.d = 0.043;
+  p.c = 7.8e-10 / 2.3e-8;  // k_m / k_eta = 0.033913 m
+  p.tau_m = 0.072;
+  p.f_max = 2.3e-8 * 2500.0 * 2500.0;  // 0.14375 N
+  p.g = 9.81;
+  p.layout = RotorLayout::plus;
+  return p;
+}
+
+QuadrotorState hover_state(const QuadrotorParams& params, const Vec3& position) noexcept {
+  QuadrotorState s;
+  s.position = position;
+  s.rotor_thrusts = Vec4::Constant(params.hover_thrust());
+  return s;
+}
+
+Mat3 hat(const Vec3& x) noexcept {
+  Mat3 A;
+  A << 0.0, -x.z(), x.y(),  //
+      x.z(), 0.0, -x.x(),   //
+      -x.y(), x.x(), 0.0;
+  return A;
+}
+
+Vec3 vee(const Mat3& A) noexcept { return Vec3(A(2, 1), A(0, 2), A(1, 0)); }
+
+Mat4 mixer_matrix(const QuadrotorParams& p) noexcept {
+  Mat4 A;
+  const double c = p.c;
+  if (p.layout == RotorLayout::x) {
+    const double s = p.d / std::sqrt(2.0);
+    A << 1.0, 1.0, 1.0, 1.0,  //
+        s, s, -s, -s,         //
+        -s, s, s, -s,         //
+        -c, c, -c, c;
+  } else {
+    const double d = p.d;
+    A << 1.0, 1.0, 1.0, 1.0,  // Sec. 5.1
+        d, 0.0, -d, 0.0,      //
+        0.0, d, 0.0, -d,      //
+        -c, c, -c, c;
+  }
+  return A;
+}
+
+Wrench mix(const QuadrotorParams& params, const Vec4& rotor_thrusts) noexcept {
+  const Vec4 w = mixer_matrix(params) * rotor_thrusts;
+  return Wrench{w(0), Vec3(w(1), w(2), w(3))};
+}
+
+Vec4 unmix(const QuadrotorParams& params, double f, const Vec3& M) noexcept {
+  // The rows a_k of A are mutually orthogonal (RotorLayout), so
+  // A^-1 = A^T diag(1 / |a_k|^2): exact, no factorisation.
+  const Mat4 A = mixer_matrix(params);
+  const Vec4 w(f, M.x(), M.y(), M.z());
+  const Vec4 scaled = w.cwiseQuotient(A.rowwise().squaredNorm());
+  return A.transpose() * scaled;
+}
+
+Vec4 allocate(const QuadrotorParams& params, double f, const Vec3& M, Allocation mode) noexcept {
+  if (mode == Allocation::unmix) return unmix(params, f, M);
+  Vec4 u_M = unmix(params, 0.0, M);
+  const double spread = u_M.maxCoeff() - u_M.minCoeff();
+  if (spread > params.f_max) u_M *= params.f_max / spread;
+  const double lo = -u_M.minCoeff();
+  const double hi = params.f_max - u_M.maxCoeff();
+  const double b = std::clamp(0.25 * f, lo, std::max(lo, hi));  // hi >= lo up to rounding
+  Vec4 u = u_M + Vec4::Constant(b);
+  for (int i = 0; i < 4; ++i) u(i) = std::clamp(u(i), 0.0, params.f_max);  // rounding only
+  return u;
+}
+
+StepStatus step(const QuadrotorParams& p, QuadrotorState& s, const Vec4& rotor_commands, double dt) noexcept {
+  StepStatus status;
+  Vec4 cmd;
+  for (int i = 0; i < 4; ++i) {
+    const double u = rotor_commands(i);
+    const auto bit = static_cast<std::uint8_t>(1u << i);
+    if (!(u >= 0.0)) {  // negative or NaN
+      cmd(i) = 0.0;
+      status.clamped_low = static_cast<std::uint8_t>(status.clamped_low | bit);
+    } else if (u > p.f_max) {
+      cmd(i) = p.f_max;
+      status.clamped_high = static_cast<std::uint8_t>(status.clamped_high | bit);
+    } else {
+      cmd(i) = u;
+    }
+  }
+
+  // Rotor lag, exact for a command held over the step: tau fdot = f_cmd - f.
+  const double a = p.tau_m > 0.0 ? -std::expm1(-dt / p.tau_m) : 1.0;  // 1 - exp(-dt/tau_m)
+  if (a >= 1.0) {
+    s.rotor_thrusts = cmd;
+  } else {
+    s.rotor_thrusts += a * (cmd - s.rotor_thrusts);
+  }
+
+  const Wrench w = mix(p, s.rotor_thrusts);  // held constant over [t, t + dt]
+  const RigidBodyModel model{p, p.J.inverse(), w.f / p.mass, p.linear_drag / p.mass, w.M};
+
+  // Classical RK4 on (q, v, R, Omega), R as a 3x3 matrix.
+  const double h2 = 0.5 * dt;
+  const Rates k1 = model(s.velocity, s.R, s.Omega);
+  const Rates k2 = model(s.velocity + h2 * k1.vdot, s.R + h2 * k1.Rdot, s.Omega + h2 * k1.Omegadot);
+  const Rates k3 = model(s.velocity + h2 * k2.vdot, s.R + h2 * k2.Rdot, s.Omega + h2 * k2.Omegadot);
+  const Rates k4 = model(s.velocity + dt * k3.vdot, s.R + dt * k3.Rdot, s.Omega + dt * k3.Omegadot);
+  const double h6 = dt / 6.0;
+  s.position += h6 * (k1.qdot + 2.0 * k2.qdot + 2.0 * k3.qdot + k4.qdot);
+  s.velocity += h6 * (k1.vdot + 2.0 * k2.vdot + 2.0 * k3.vdot + k4.vdot);
+  s.R += h6 * (k1.Rdot + 2.0 * k2.Rdot + 2.0 * k3.Rdot + k4.Rdot);
+  s.Omega += h6 * (k1.Omegadot + 2.0 * k2.Omegadot + 2.0 * k3.Omegadot + k4.Omegadot);
+  reorthonormalise(s.R);
+  return status;
+}
+
+}  // namespace perimeter::dynamics
