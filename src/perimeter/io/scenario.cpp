@@ -26,11 +26,12 @@ namespace {
 constexpr std::size_t kMaxSteps = 100'000'000;
 constexpr std::size_t kMaxRobots = 10'000'000;
 
-// Shortest form that reads back to the same double.
+// Numbers in messages: 12 significant digits, so that 0.3 + 0.35 reads 0.65.
 std::string num(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
 }
 
 // Reads one YAML document strictly: every message is "source:line:col: field: ...".

@@ -1,0 +1,157 @@
+#!/usr/bin/env bash
+# CLI tests: the `perimeter` binary as a user runs it. Each bad input must
+# give exit status 2 and a message that names the problem; good runs write
+# whole run folders. Usage: cli_test.sh PERIMETER_BINARY SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+pass=0
+fail=0
+
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# A valid scenario to mutate: two robots on the paper's curve.
+base() {
+  cat <<'YAML'
+curve:
+  preset: paper
+team:
+  augmented_radius: 0.6
+  epsilon: 0.1
+  defaults: {radius: 0.3, sensing_radius: 1.4}
+  robots:
+    - {id: 0, position: [2.2, 0.0, -1.0]}
+    - {id: 1, position: [-2.2, 0.0, -1.0]}
+control:
+  v_max: 0.2
+simulation:
+  dt: 0.02
+  duration: 1
+YAML
+}
+
+# expect_bad NAME PATTERN ARGS... : exit 2, stderr matches PATTERN (grep -E), no NaN.
+expect_bad() {
+  local name=$1 pattern=$2
+  shift 2
+  local out err code
+  out=$("$BIN" "$@" 2>"$WORK/err") ; code=$?
+  err=$(cat "$WORK/err")
+  if [ "$code" -ne 2 ]; then bad "$name: exit $code, expected 2 (stderr: $err)"; return; fi
+  if ! grep -Eq -- "$pattern" <<<"$err"; then bad "$name: message '$err' does not match /$pattern/"; return; fi
+  if grep -qi 'nan' <<<"$out"; then bad "$name: NaN in output"; return; fi
+  ok
+}
+
+# scenario NAME SED_EXPR: writes $WORK/NAME.yaml from base() edited by sed.
+scenario() { base | sed -E "$2" >"$WORK/$1.yaml"; echo "$WORK/$1.yaml"; }
+run_bad() { local name=$1 expr=$2 pattern=$3; expect_bad "$name" "$pattern" run "$(scenario "$name" "$expr")" --out "$WORK/out_$name"; }
+
+# ---- scenario files ----
+expect_bad missing_file "nope.yaml: cannot open" run "$WORK/nope.yaml"
+expect_bad folder "is a folder" run "$WORK"
+printf 'curve: [preset: paper\n' >"$WORK/syntax.yaml"
+expect_bad yaml_syntax "syntax.yaml:[0-9]+:[0-9]+: not valid YAML" run "$WORK/syntax.yaml"
+: >"$WORK/empty.yaml"
+expect_bad empty "empty scenario" run "$WORK/empty.yaml"
+run_bad unknown_top 's/^control:/controls:/' "unknown key 'controls'"
+run_bad unknown_team_key 's/  epsilon: 0.1/  epsilon: 0.1\n  colour: red/' "team.colour: unknown key"
+run_bad unknown_robot_key 's/id: 1,/id: 1, speed: 3,/' "team.robots\[1\].speed: unknown key"
+run_bad wrong_type 's/augmented_radius: 0.6/augmented_radius: big/' ":4:[0-9]+: team.augmented_radius: expected a number, got 'big'"
+run_bad quoted_number 's/augmented_radius: 0.6/augmented_radius: "0.6"/' "team.augmented_radius: expected a number, got the quoted string"
+run_bad list_for_number 's/epsilon: 0.1/epsilon: [0.1]/' "team.epsilon: expected a number, got a list"
+run_bad nan 's/epsilon: 0.1/epsilon: .nan/' "team.epsilon: expected a finite number"
+run_bad inf 's/v_max: 0.2/v_max: .inf/' "control.v_max: expected a finite number"
+run_bad nan_position 's/\[2.2, 0.0, -1.0\]/[2.2, .nan, -1.0]/' "team.robots\[0\].position\[1\]: expected a finite number"
+run_bad short_position 's/\[2.2, 0.0, -1.0\]/[2.2, 0.0]/' "team.robots\[0\].position: expected a list of 3 numbers"
+run_bad negative_radius 's/radius: 0.3,/radius: -0.3,/' "team.defaults.radius: expected a number > 0"
+run_bad zero_sensing 's/id: 1,/id: 1, sensing_radius: 0,/' "team.robots\[1\].sensing_radius: expected a number > 0"
+run_bad zero_eps 's/epsilon: 0.1/epsilon: 0/' "team.epsilon: expected a number > 0"
+run_bad negative_eps 's/epsilon: 0.1/epsilon: -0.1/' "team.epsilon: expected a number > 0"
+run_bad def2 's/augmented_radius: 0.6/augmented_radius: 0.5/' "augmented_radius: r~ = 0.5 must exceed r_i \+ max_j r_j = 0.6.*Def. 2"
+run_bad def2_hetero 's/id: 1,/id: 1, radius: 0.35,/' "must exceed r_i \+ max_j r_j = 0.65"
+run_bad duplicate_id 's/id: 1,/id: 0,/' "duplicate id 0"
+run_bad overlap 's/\[-2.2, 0.0, -1.0\]/[2.5, 0.2, -1.0]/' "robot 0 \(line 8\) and robot 1 \(line 9\) overlap"
+run_bad dt_zero 's/dt: 0.02/dt: 0/' "simulation.dt: expected a number > 0"
+run_bad duration_negative 's/duration: 1/duration: -5/' "simulation.duration: expected a number > 0"
+run_bad too_many_steps 's/dt: 0.02/dt: 1e-9/' "simulation: duration / dt = .* steps; expected at most"
+run_bad unknown_model 's/dt: 0.02/dt: 0.02\n  model: boat/' "simulation.model: unknown model 'boat'"
+run_bad unknown_preset 's/preset: paper/preset: circle/' "curve.preset: unknown preset 'circle'"
+run_bad unknown_saturation 's/v_max: 0.2/v_max: 0.2\n  saturation: soft/' "control.saturation: unknown mode 'soft'"
+run_bad missing_team 's/^team:/teams:/' "unknown key 'teams'"
+run_bad no_robots 's/^  robots:/  robots: []\n  unused:/; /- \{id/d' "team.unused: unknown key|no robots"
+run_bad preset_and_expr 's/preset: paper/preset: paper\n  alpha1: "x^2 + y^2 - 4"/' "either 'preset' or the expressions"
+expr_curve() { sed -E "s/  preset: paper/  alpha1: \"$1\"\n  phi: \"$2\"\n  sigma: $3/"; }
+exp_bad() { local name=$1 a=$2 p=$3 s=$4 pattern=$5; base | expr_curve "$a" "$p" "$s" >"$WORK/$name.yaml"; expect_bad "$name" "$pattern" run "$WORK/$name.yaml" --out "$WORK/out_$name"; }
+exp_bad expr_syntax "x^2 + * y" "0" 1 "curve.alpha1: invalid expression at column 7"
+exp_bad expr_unknown_fn "x^2 + y^2 - 4" "foo(x)" 1 "curve.phi: invalid expression at column 1: .*foo"
+exp_bad expr_unknown_name "x^2 + y^2 - 4 + k" "0" 1 "curve.alpha1: invalid expression at column 17: .*k"
+exp_bad expr_z "x^2 + y^2 - 4 + 0.1*z" "0" 1 "curve.alpha1: .*column 21.*z"
+exp_bad expr_arity "x^2 + y^2 - 4" "atan2(x)" 1 "curve.phi: .*atan2"
+exp_bad sigma_zero "x^2 + y^2 - 4" "0" 0 "curve.sigma: must not be 0"
+exp_bad undefined_at_start "x^2 + y^2 - 9" "log(x)" 1 "not finite at the start of robot 1"
+run_bad gen_random_impossible 's/^  robots:/  generate: {layout: random, count: 500, radius: 1.0}\n  robots:/' "team.generate: could not place 500 robots"
+run_bad gen_count_zero 's/^  robots:/  generate: {layout: ring, count: 0, radius: 3}\n  robots:/' "team.generate.count: expected an integer from 1"
+run_bad gen_unknown_layout 's/^  robots:/  generate: {layout: spiral, count: 3}\n  robots:/' "team.generate.layout: unknown layout 'spiral'"
+run_bad gen_wrong_key 's/^  robots:/  generate: {layout: ring, count: 3, radius: 4, spacing: 1}\n  robots:/' "team.generate.spacing: not used by layout 'ring'"
+
+# A curve that becomes undefined mid-run: exit 2, and no run folder presented as whole.
+base | expr_curve "x^2 + y^2 - 4.84" "sqrt(x + 2.1)" 1 | sed -E 's/duration: 1/duration: 120/; s/\[-2.2, 0.0, -1.0\]/[0.0, 2.2, -1.0]/' >"$WORK/midrun.yaml"
+expect_bad undefined_mid_run "not finite at robot" run "$WORK/midrun.yaml" --out "$WORK/out_midrun"
+if ls "$WORK/out_midrun" 2>/dev/null | grep -q .; then bad "undefined_mid_run: left files: $(ls "$WORK/out_midrun")"; else ok; fi
+
+# ---- positions files for `perimeter control` ----
+base >"$WORK/good.yaml"
+pos() { printf "$1" >"$WORK/$2.csv"; echo "$WORK/$2.csv"; }
+ctl_bad() { expect_bad "$1" "$3" control --scenario "$WORK/good.yaml" --positions "$(pos "$2" "$1")"; }
+ctl_bad pos_header 'id,x,y\n0,1,2\n' "pos_header.csv:1: expected the header 'id,x,y,z'"
+ctl_bad pos_fields 'id,x,y,z\n0,2.2,0,-1\n1,-2.2,0\n' "pos_fields.csv:3: expected 4 fields"
+ctl_bad pos_number 'id,x,y,z\n0,2.2,abc,-1\n1,-2.2,0,-1\n' "pos_number.csv:2: field y: expected a number, got 'abc'"
+ctl_bad pos_nan 'id,x,y,z\n0,2.2,0,nan\n1,-2.2,0,-1\n' "pos_nan.csv:2: field z: expected a finite number"
+ctl_bad pos_unknown_id 'id,x,y,z\n0,2.2,0,-1\n7,-2.2,0,-1\n' "pos_unknown_id.csv:3: field id: robot 7 is not in the scenario"
+ctl_bad pos_bad_id 'id,x,y,z\n0.5,2.2,0,-1\n1,-2.2,0,-1\n' "pos_bad_id.csv:2: field id: expected an integer"
+ctl_bad pos_missing 'id,x,y,z\n0,2.2,0,-1\n' "robot 1 of the scenario has no row"
+ctl_bad pos_twice 'id,x,y,z\n0,2.2,0,-1\n0,-2.2,0,-1\n' "pos_twice.csv:3: field id: robot 0 given twice"
+ctl_bad pos_overlap 'id,x,y,z\n0,2.2,0,-1\n1,2.3,0,-1\n' "robot 0 .*and robot 1 .*overlap"
+ctl_bad pos_empty '' "empty file"
+expect_bad ctl_missing_positions "positions.*required|--positions" control --scenario "$WORK/good.yaml"
+
+# ---- command line ----
+expect_bad unknown_option "unknown|extras|not expected" run --frobnicate
+expect_bad log_every_zero "log-every" run "$WORK/good.yaml" --log-every 0
+expect_bad no_subcommand "subcommand" 
+
+# ---- good runs ----
+"$BIN" --help >"$WORK/help" 2>&1 && grep -q "perimeter run" "$WORK/help" && ok || bad "--help"
+"$BIN" run --help >"$WORK/help" 2>&1 && grep -q -- "--log-every" "$WORK/help" && ok || bad "run --help"
+(cd "$WORK" && "$BIN" run >"$WORK/default.out" 2>&1)
+code=$?
+dir=$(sed -n 's/^wrote \([^ ]*\)\/ .*/\1/p' "$WORK/default.out")
+if [ "$code" -eq 0 ] && [ -f "$WORK/$dir/summary.json" ] && grep -q '"converged": true' "$WORK/$dir/summary.json" \
+   && grep -q "converged      yes" "$WORK/default.out"; then ok; else bad "default run: $(cat "$WORK/default.out")"; fi
+for f in trajectory.csv metrics.csv summary.json scenario.yaml; do
+  [ -s "$WORK/$dir/$f" ] && ok || bad "default run lacks $f"
+done
+# --log-every 100 on 3000 steps: rows at steps 0, 100, ..., 3000 -> 31 rows x 6 robots.
+"$BIN" run --out "$WORK/le" --log-every 100 -q
+rows=$(($(wc -l <"$WORK/le/trajectory.csv") - 1))
+[ "$rows" -eq 186 ] && ok || bad "log-every: $rows rows"
+mrows=$(($(wc -l <"$WORK/le/metrics.csv") - 1))
+[ "$mrows" -eq 31 ] && ok || bad "log-every metrics: $mrows rows"
+tail -1 "$WORK/le/metrics.csv" | grep -q '^60,' && ok || bad "log-every: last row is not t = 60"
+# The resolved scenario repeats the run exactly.
+"$BIN" run "$WORK/le/scenario.yaml" --out "$WORK/le2" --log-every 100 -q
+cmp -s "$WORK/le/trajectory.csv" "$WORK/le2/trajectory.csv" && ok || bad "resolved scenario does not repeat the run"
+if grep -qi nan "$WORK/le/trajectory.csv" "$WORK/le/metrics.csv" "$WORK/le/summary.json"; then bad "NaN in run files"; else ok; fi
+# The reference cases through the CLI (full comparison is in reference_test).
+"$BIN" control --scenario "$SRC/tests/reference/paper_0.yaml" --positions "$SRC/tests/reference/paper_0.positions.csv" >"$WORK/ctl.csv" \
+  && head -1 "$WORK/ctl.csv" | grep -q '^id,ux,uy,uz,phi,lambda,rho,vx,vy,vz$' && [ "$(wc -l <"$WORK/ctl.csv")" -eq 11 ] && ok || bad "control output"
+# The crowded team is reported as a deadlock.
+"$BIN" run "$SRC/scenarios/crowded_8.yaml" --out "$WORK/crowded" >"$WORK/crowded.out" 2>&1
+grep -q "deadlock       YES" "$WORK/crowded.out" && grep -q '"deadlock": true' "$WORK/crowded/summary.json" && ok || bad "crowded_8 not reported as deadlock"
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
