@@ -5,3 +5,8 @@ perimeter_add_test(system_test integration/system_test.cpp LIBS perimeter_io)
 # The CLI as a user runs it: bad input gets exit 2 and a message naming the field.
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:perimeter>
          ${PROJECT_SOURCE_DIR})
+
+# An independent plain-Python controller (hand-derived gradients) against
+# `perimeter control`, with Debian's system python3 (no packages needed).
+add_test(NAME independent_controller_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/independent/independent_controller.py $<TARGET_FILE:perimeter>)
