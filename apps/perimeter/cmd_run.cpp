@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: MIT
+// perimeter run [SCENARIO] [--out DIR] [--log-every K] [--quiet]
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+
+#include "apps/perimeter/command.hpp"
+#include "perimeter/io/run_writer.hpp"
+#include "perimeter/sim/simulation.hpp"
+
+namespace perimeter::cli {
+namespace {
+
+struct RunOptions {
+  std::string scenario;
+  std::string out_dir;
+  std::size_t log_every = 1;
+  bool quiet = false;
+};
+
+std::filesystem::path default_out_dir(const std::string& name) {
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  std::filesystem::path base = std::filesystem::path("runs") / (name + "-" + stamp);
+  std::filesystem::path p = base;
+  for (int k = 2; std::filesystem::exists(p); ++k) p = base.string() + "-" + std::to_string(k);
+  return p;
+}
+
+void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double wall,
+                   const std::filesystem::path& dir) {
+  const double rate = wall > 0 ? static_cast<double>(s.robots) * static_cast<double>(s.steps) / wall : 0.0;
+  if (s.converged) {
+    std::printf("  converged      yes: every V_i <= %g", sc.simulation.convergence_tolerance);
+    if (s.converged_time) std::printf(" from t = %.2f s", *s.converged_time);
+    std::printf("\n");
+  } else {
+    std::printf("  converged      no: max V_i = %.3g > %g at the end\n", s.final_max_V,
+                sc.simulation.convergence_tolerance);
+  }
+  std::printf("  W              %.6g -> %.6g\n", s.initial_W, s.final_W);
+  std::printf("  min clearance  %.4f m (min distance %.4f m at t = %.2f s), collisions: %zu\n", s.min_clearance,
+              s.min_distance, s.min_distance_time, s.collisions);
+  std::printf("  deadlock       %s\n",
+              s.deadlock ? "YES: the team stopped off the curve (too many robots for it? Lemma 2)" : "no");
+  std::printf("  wall time      %.3f s, %.3g robot-steps/s\n", wall, rate);
+  std::printf("wrote %s/ (trajectory.csv, metrics.csv, summary.json, scenario.yaml)\n", dir.string().c_str());
+}
+
+int run(const RunOptions& o) {
+  const io::Scenario sc = load_scenario(o.scenario);
+  print_warnings(sc);
+  const std::filesystem::path dir = o.out_dir.empty() ? default_out_dir(sc.name) : std::filesystem::path(o.out_dir);
+  sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+  io::RunWriter writer(dir, sc, o.log_every);
+  writer.set_progress(!o.quiet && isatty(STDOUT_FILENO));
+  if (!o.quiet) {
+    std::printf("perimeter run: %s (%zu robots, %s, %zu steps of %g s)\n", sc.name.c_str(), sc.robots.size(),
+                sc.model.c_str(), sc.simulation.steps(), sc.simulation.dt);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const metrics::RunSummary s = sim::run_kinematic(swarm, sc.simulation, &writer);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writer.commit(s, wall);
+  if (!o.quiet) print_summary(sc, s, wall, dir);
+  return 0;
+}
+
+void add_run(CLI::App& app, Action& action) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "Simulate a scenario and write a run folder");
+  cmd->add_option("scenario", o->scenario, "Scenario file (YAML); default: the built-in six-robot scenario");
+  cmd->add_option("--out,-o", o->out_dir, "Output folder (default: runs/<name>-<date>-<time>)");
+  cmd->add_option("--log-every", o->log_every,
+                  "Write trajectory and metrics rows every K steps (and the last); summary.json always uses every step")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
+  cmd->footer(
+      "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho),\n"
+      "DIR/metrics.csv (t,W,min_distance,min_clearance,sum_speed), DIR/summary.json and\n"
+      "DIR/scenario.yaml (the resolved scenario, to repeat the run exactly).");
+  cmd->callback([o, &action] { action = [o] { return run(*o); }; });
+}
+
+}  // namespace
+
+PERIMETER_COMMAND("run", add_run);
+
+}  // namespace perimeter::cli
