@@ -1,3 +1,5 @@
-add_library(perimeter_core INTERFACE)
-target_include_directories(perimeter_core INTERFACE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(perimeter_core INTERFACE Eigen3::Eigen)
+add_library(perimeter_core thread_pool.cpp)
+target_include_directories(perimeter_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(perimeter_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE perimeter_options)
+
+perimeter_add_test(thread_pool_test thread_pool_test.cpp LIBS perimeter_core)

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace perimeter {
+
+/// A fixed set of worker threads running data-parallel loops.
+///
+/// parallel_for() splits [0, n) into chunks of a FIXED size (not a size
+/// derived from the thread count), so a caller that reduces per chunk and
+/// then combines the chunk results in chunk order gets the same bits on any
+/// number of threads. Chunks are handed out dynamically; each is run by
+/// exactly one thread. The calling thread works too.
+class ThreadPool {
+ public:
+  /// threads = 0: one per hardware thread. threads = 1: no worker threads,
+  /// everything runs on the caller.
+  explicit ThreadPool(unsigned threads = 0);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  unsigned size() const noexcept { return static_cast<unsigned>(workers_.size()) + 1; }
+
+  using ChunkFn = std::function<void(std::size_t chunk, std::size_t begin, std::size_t end)>;
+
+  /// Runs fn(c, c * chunk, min(n, (c + 1) * chunk)) for every chunk c of
+  /// [0, n) and returns when all are done. fn must not throw.
+  void parallel_for(std::size_t n, std::size_t chunk, const ChunkFn& fn);
+
+  static std::size_t chunk_count(std::size_t n, std::size_t chunk) noexcept {
+    return chunk == 0 ? 0 : (n + chunk - 1) / chunk;
+  }
+
+ private:
+  void worker_loop();
+  void run_chunks();
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable start_cv_;
+  std::condition_variable done_cv_;
+  std::size_t generation_ = 0;
+  std::size_t busy_ = 0;
+  bool stop_ = false;
+  // The current loop.
+  const ChunkFn* fn_ = nullptr;
+  std::size_t n_ = 0;
+  std::size_t chunk_ = 1;
+  std::atomic<std::size_t> next_{0};
+};
+
+}  // namespace perimeter
