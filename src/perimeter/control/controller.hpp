@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -119,19 +120,98 @@ class Controller {
 
   NeighbourSample sample(const Vec3& q) const noexcept;
 
+  /// The core of both overloads, for callers with their own neighbour
+  /// storage: position_at(k) gives q_j (k < count) and sample_at(k) what i
+  /// derives about j (called only for detected neighbours).
+  template <class PositionAt, class SampleAt>
+  void compute_with(const Vec3& q, const curve::CurveSample& own, const RobotParams& self,
+                    std::size_t count, PositionAt&& position_at, SampleAt&& sample_at,
+                    ControlOutput& out, std::span<NeighbourReport> reports = {}) const noexcept;
+
   const curve::Curve& curve() const noexcept { return curve_; }
   const TeamParams& team() const noexcept { return team_; }
 
  private:
-  template <class PositionAt, class SampleAt>
-  void compute_impl(const Vec3& q, const curve::CurveSample& own, const RobotParams& self,
-                    std::size_t count, PositionAt&& position_at, SampleAt&& sample_at,
-                    ControlOutput& out, std::span<NeighbourReport> reports) const noexcept;
-
   curve::Curve curve_;
   TeamParams team_;
   double d0_sq_;  ///< (2 r~)^2
   double d1_sq_;  ///< (2 r~ + eps)^2
 };
+
+// ---- implementation of the template ----
+
+// position_at(k) gives q_j; sample_at(k) the curve values at q_j, asked only
+// for detected neighbours (evaluating the curve is the expensive part).
+template <class PositionAt, class SampleAt>
+inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& own,
+                              const RobotParams& self, std::size_t count,
+                              PositionAt&& position_at, SampleAt&& sample_at, ControlOutput& out,
+                              std::span<NeighbourReport> reports) const noexcept {
+  const double d0 = 2.0 * team_.augmented_radius;  // 2 r~
+  const double d1 = d0 + team_.epsilon;            // 2 r~ + eps
+  const double R = self.sensing_radius;
+  const double delta_den = R * R - d1_sq_;         // Def. 3 denominator
+  const double star_den = d1_sq_ - d0_sq_;         // Def. 4 denominator (> 0: eps > 0)
+  const double abs_a1 = std::abs(own.alpha1);
+  const double abs_a2 = std::abs(own.alpha2);
+
+  double xi_phi = 1.0, xi_lambda = 1.0, xi_rho = 1.0, theta = 1.0;
+  int detected = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Vec3 diff = q - position_at(k);  // q_i - q_j
+    const double dist = diff.norm();    // Delta_ij
+    NeighbourReport rep;
+    rep.distance = dist;
+    if (dist <= R) {  // Def. 1: j in Theta_i
+      rep.detected = true;
+      ++detected;
+      const auto& nb = sample_at(k);  // binds a temporary too (lifetime extended)
+      const double dist_sq = dist * dist;
+      // Def. 3. With R_i <= 2 r~ + eps the set {d1 <= Delta <= R_i} holds at
+      // most Delta = R_i = d1, where the numerator is 0: delta = 0.
+      rep.delta = (dist >= d1 && delta_den > 0.0) ? (dist_sq - d1_sq_) / delta_den : 0.0;
+      // Def. 4
+      if (dist > d1) {
+        rep.delta_star = 1.0;
+      } else if (dist >= d0) {
+        rep.delta_star = (dist_sq - d0_sq_) / star_den;
+      } else {
+        rep.delta_star = 0.0;
+      }
+      // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
+      rep.priority_phi = abs_a1 > std::abs(nb.alpha1);
+      rep.priority_lambda = abs_a2 > std::abs(nb.alpha2);
+      const double lambda_ij = diff.dot(own.tangent);       // Def. 5: Lambda_ij
+      const double lambda_ji = (-diff).dot(nb.tangent);     // Lambda_ji
+      rep.priority_rho = lambda_ij < lambda_ji;
+      const double abs_delta = std::abs(rep.delta);
+      if (rep.priority_phi) xi_phi *= abs_delta;
+      if (rep.priority_lambda) xi_lambda *= abs_delta;
+      if (rep.priority_rho) xi_rho *= abs_delta;
+      theta *= std::abs(rep.delta_star);
+    }
+    if (!reports.empty()) reports[k] = rep;
+  }
+
+  out.xi_phi = xi_phi;
+  out.xi_lambda = xi_lambda;
+  out.xi_rho = xi_rho;
+  out.theta = theta;
+  out.phi = xi_phi * theta;        // eq. (5)
+  out.lambda = xi_lambda * theta;  // eq. (5)
+  out.rho = xi_rho;                // eq. (5): the tangential term is never emergency-stopped
+  out.alpha1 = own.alpha1;
+  out.alpha2 = own.alpha2;
+  out.detected = detected;
+  out.u = vector_field(own, out.phi, out.lambda, out.rho);  // eq. (4)
+  out.v = limit_velocity(out.u, team_.v_max, team_.saturation);
+  if (theta < 1.0) {
+    out.state = ModulationState::emergency;
+  } else if (xi_phi < 1.0 || xi_lambda < 1.0 || xi_rho < 1.0) {
+    out.state = ModulationState::yielding;
+  } else {
+    out.state = ModulationState::free;
+  }
+}
 
 }  // namespace perimeter::control
