@@ -1,8 +1,10 @@
 add_library(perimeter_curve
   curve.cpp
+  curve_sampling.cpp
   expression.cpp
   expression_function.cpp)
 target_link_libraries(perimeter_curve PUBLIC perimeter_core PRIVATE perimeter_options)
 
 perimeter_add_test(curve_test curve_test.cpp LIBS perimeter_curve)
 perimeter_add_test(expression_test expression_test.cpp LIBS perimeter_curve)
+perimeter_add_test(curve_sampling_test curve_sampling_test.cpp LIBS perimeter_curve)
