@@ -10,3 +10,6 @@ add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh 
 # `perimeter control`, with Debian's system python3 (no packages needed).
 add_test(NAME independent_controller_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/independent/independent_controller.py $<TARGET_FILE:perimeter>)
+
+# The Sec. 5 experiments through the quadrotor pipeline (Fig. 8, determinism, scenario sections).
+perimeter_add_test(quadrotor_system_test integration/quadrotor_system_test.cpp LIBS perimeter_io)

@@ -2,10 +2,12 @@
 // perimeter run [SCENARIO] [--out DIR] [--log-every K] [--quiet]
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <vector>
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/io/run_writer.hpp"
@@ -32,7 +34,7 @@ std::filesystem::path default_out_dir(const std::string& name) {
 }
 
 void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double wall,
-                   const std::filesystem::path& dir) {
+                   const std::filesystem::path& dir, const std::vector<sim::VehicleTracking>& tracking) {
   const double rate = wall > 0 ? static_cast<double>(s.robots) * static_cast<double>(s.steps) / wall : 0.0;
   if (s.converged) {
     std::printf("  converged      yes: every V_i <= %g", sc.simulation.convergence_tolerance);
@@ -47,7 +49,20 @@ void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double 
               s.min_distance, s.min_distance_time, s.collisions);
   std::printf("  deadlock       %s\n",
               s.deadlock ? "YES: the team stopped off the curve (too many robots for it? Lemma 2)" : "no");
-  std::printf("  wall time      %.3f s, %.3g robot-steps/s\n", wall, rate);
+  if (sc.model == "quadrotor") {
+    double rms = 0.0, tilt = 0.0, sat = 0.0;
+    for (const auto& v : tracking) {
+      rms = std::max(rms, v.rms_velocity_error);
+      tilt = std::max(tilt, v.max_tilt_deg);
+      sat = std::max(sat, v.saturation_time);
+    }
+    std::printf("  tracking       worst RMS |v_cmd - qdot| %.4f m/s, max tilt %.2f deg, rotor saturation %.3f s\n", rms,
+                tilt, sat);
+    const double vehicle_rate = rate * static_cast<double>(sc.pipeline.ticks_per_control());
+    std::printf("  wall time      %.3f s, %.3g robot-steps/s, %.3g vehicle physics steps/s\n", wall, rate, vehicle_rate);
+  } else {
+    std::printf("  wall time      %.3f s, %.3g robot-steps/s\n", wall, rate);
+  }
   std::printf("wrote %s/ (trajectory.csv, metrics.csv, summary.json, scenario.yaml)\n", dir.string().c_str());
 }
 
@@ -55,7 +70,6 @@ int run(const RunOptions& o) {
   const io::Scenario sc = load_scenario(o.scenario);
   print_warnings(sc);
   const std::filesystem::path dir = o.out_dir.empty() ? default_out_dir(sc.name) : std::filesystem::path(o.out_dir);
-  sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
   io::RunWriter writer(dir, sc, o.log_every);
   writer.set_progress(!o.quiet && isatty(STDOUT_FILENO));
   if (!o.quiet) {
@@ -63,10 +77,19 @@ int run(const RunOptions& o) {
                 sc.model.c_str(), sc.simulation.steps(), sc.simulation.dt);
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const metrics::RunSummary s = sim::run_kinematic(swarm, sc.simulation, &writer);
+  metrics::RunSummary s;
+  std::vector<sim::VehicleTracking> tracking;
+  if (sc.model == "quadrotor") {  // Sec. 5.2 pipeline
+    sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline);
+    s = sim::run_quadrotor(swarm, sc.simulation, &writer);
+    tracking = swarm.tracking();
+  } else {  // eq. (1)
+    sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+    s = sim::run_kinematic(swarm, sc.simulation, &writer);
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  writer.commit(s, wall);
-  if (!o.quiet) print_summary(sc, s, wall, dir);
+  writer.commit(s, wall, tracking);
+  if (!o.quiet) print_summary(sc, s, wall, dir, tracking);
   return 0;
 }
 
@@ -80,7 +103,8 @@ void add_run(CLI::App& app, Action& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
   cmd->footer(
-      "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho),\n"
+      "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho; v is the\n"
+      "command for kinematic robots, the true velocity for quadrotors),\n"
       "DIR/metrics.csv (t,W,min_distance,min_clearance,sum_speed), DIR/summary.json and\n"
       "DIR/scenario.yaml (the resolved scenario, to repeat the run exactly).");
   cmd->callback([o, &action] { action = [o] { return run(*o); }; });

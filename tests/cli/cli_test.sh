@@ -153,5 +153,40 @@ if grep -qi nan "$WORK/le/trajectory.csv" "$WORK/le/metrics.csv" "$WORK/le/summa
 "$BIN" run "$SRC/scenarios/crowded_8.yaml" --out "$WORK/crowded" >"$WORK/crowded.out" 2>&1
 grep -q "deadlock       YES" "$WORK/crowded.out" && grep -q '"deadlock": true' "$WORK/crowded/summary.json" && ok || bad "crowded_8 not reported as deadlock"
 
+# ---- quadrotor model: vehicle and pipeline sections ----
+quad() { base | sed -E 's/  duration: 1/  duration: 1\n  model: quadrotor/'; printf 'vehicle:\n  preset: hummingbird\npipeline:\n  physics_rate: 1000\n'; }
+quad_bad() { local name=$1 expr=$2 pattern=$3; quad | sed -E "$expr" >"$WORK/$name.yaml"; expect_bad "$name" "$pattern" run "$WORK/$name.yaml" --out "$WORK/out_$name"; }
+quad_bad quad_unknown_pipeline_key 's/  physics_rate: 1000/  physics_rate: 1000\n  colour: red/' "pipeline.colour: unknown key"
+quad_bad quad_unknown_vehicle_key 's/  preset: hummingbird/  preset: hummingbird\n  wings: 2/' "vehicle.wings: unknown key"
+quad_bad quad_preset 's/preset: hummingbird/preset: boeing/' "vehicle.preset: unknown preset 'boeing'"
+quad_bad quad_layout 's/  preset: hummingbird/  preset: hummingbird\n  layout: h/' "vehicle.layout: unknown layout 'h'"
+quad_bad quad_mass 's/  preset: hummingbird/  preset: hummingbird\n  mass: -0.5/' "vehicle.mass: expected a number > 0"
+quad_bad quad_gain_type 's/  preset: hummingbird/  preset: hummingbird\n  k_R: strong/' "vehicle.k_R: expected a number, got 'strong'"
+quad_bad quad_tau_nan 's/  preset: hummingbird/  preset: hummingbird\n  tau_m: .nan/' "vehicle.tau_m: expected a finite number"
+quad_bad quad_f_max 's/  preset: hummingbird/  preset: hummingbird\n  f_max: 1/' "vehicle.f_max: 4 f_max = 4 N cannot lift"
+quad_bad quad_rate_zero 's/  physics_rate: 1000/  physics_rate: 1000\n  radio_rate: 0/' "pipeline.radio_rate: expected an integer rate from 1"
+quad_bad quad_rate_type 's/  physics_rate: 1000/  physics_rate: 1000\n  mocap_rate: fast/' "pipeline.mocap_rate: expected an integer, got 'fast'"
+quad_bad quad_rate_divisor '/  dt: 0.02/d; s/  physics_rate: 1000/  physics_rate: 1000\n  control_rate: 30/' ":[0-9]+:[0-9]+: pipeline.control_rate: expected an integer divisor of pipeline.physics_rate"
+quad_bad quad_radio_divisor 's/  physics_rate: 1000/  physics_rate: 1000\n  radio_rate: 300/' "pipeline.radio_rate: expected an integer divisor"
+quad_bad quad_mocap_fast 's/  physics_rate: 1000/  physics_rate: 1000\n  mocap_rate: 5000/' "pipeline.mocap_rate: expected at most pipeline.physics_rate"
+quad_bad quad_dt_disagrees 's/  physics_rate: 1000/  physics_rate: 1000\n  control_rate: 100/' "pipeline.control_rate: 100 Hz disagrees with simulation.dt"
+quad_bad quad_dt_not_rate 's/dt: 0.02/dt: 0.03/' "simulation.dt: with model quadrotor the control period must be 1 / \(an integer"
+quad_bad quad_noise_negative 's/  physics_rate: 1000/  physics_rate: 1000\n  mocap_noise: -0.001/' "pipeline.mocap_noise: expected a number >= 0"
+quad_bad quad_noise_inf 's/  physics_rate: 1000/  physics_rate: 1000\n  mocap_noise: .inf/' "pipeline.mocap_noise: expected a finite number"
+quad_bad quad_latency 's/  physics_rate: 1000/  physics_rate: 1000\n  mocap_latency: 0.0005/' "pipeline.mocap_latency: expected a multiple of the physics period"
+quad_bad quad_loss 's/  physics_rate: 1000/  physics_rate: 1000\n  radio_loss: 1.5/' "pipeline.radio_loss: expected a probability in \[0, 1\)"
+quad_bad quad_filter 's/  physics_rate: 1000/  physics_rate: 1000\n  velocity_filter: 0/' "pipeline.velocity_filter: expected a number > 0"
+quad_bad quad_seed 's/  physics_rate: 1000/  physics_rate: 1000\n  seed: -1/' "pipeline.seed: expected an integer >= 0"
+quad_bad quad_section_type 's/^pipeline:/pipeline: 5/; /physics_rate/d' "pipeline: expected a mapping"
+quad_bad vehicle_with_kinematic 's/  model: quadrotor/  model: kinematic/' "vehicle: only used with simulation.model: quadrotor"
+quad_bad pipeline_with_kinematic 's/  model: quadrotor/  model: kinematic/; /^vehicle:/d; /preset: hummingbird/d' "pipeline: only used with simulation.model: quadrotor"
+# A good quadrotor run writes a whole folder with the tracking figures.
+quad >"$WORK/quad.yaml"
+"$BIN" run "$WORK/quad.yaml" --out "$WORK/quad" >"$WORK/quad.out" 2>&1
+if [ $? -eq 0 ] && grep -q '"vehicles"' "$WORK/quad/summary.json" && grep -q '"max_tilt_deg"' "$WORK/quad/summary.json" \
+   && grep -q "tracking " "$WORK/quad.out"; then ok; else bad "quadrotor run: $(cat "$WORK/quad.out")"; fi
+"$BIN" run "$WORK/quad/scenario.yaml" --out "$WORK/quad2" -q
+cmp -s "$WORK/quad/trajectory.csv" "$WORK/quad2/trajectory.csv" && ok || bad "quadrotor: resolved scenario does not repeat the run"
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

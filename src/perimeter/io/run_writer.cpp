@@ -62,7 +62,7 @@ RunWriter::~RunWriter() {
   }
 }
 
-void RunWriter::on_state(std::size_t k, double t, const sim::KinematicSwarm& swarm,
+void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view,
                          const metrics::StepMetrics& m) {
   if (progress_ && (k % 50 == 0 || k == last_step_)) {
     std::fprintf(stdout, "\r  t = %8.2f s  (%3.0f%%)  W = %-12.6g", t,
@@ -72,14 +72,15 @@ void RunWriter::on_state(std::size_t k, double t, const sim::KinematicSwarm& swa
   }
   if (k % log_every_ != 0 && k != last_step_) return;
   buffer_.clear();
-  const auto pos = swarm.positions();
-  const auto out = swarm.outputs();
-  const auto robots = swarm.robots();
-  for (std::size_t i = 0; i < swarm.size(); ++i) {
+  const auto pos = view.positions;
+  const auto vel = view.velocities;
+  const auto out = view.outputs;
+  const auto robots = view.robots;
+  for (std::size_t i = 0; i < robots.size(); ++i) {
     append(buffer_, t);
     buffer_ += ',';
     buffer_ += std::to_string(robots[i].id);
-    for (const double v : {pos[i].x(), pos[i].y(), pos[i].z(), out[i].v.x(), out[i].v.y(), out[i].v.z(),
+    for (const double v : {pos[i].x(), pos[i].y(), pos[i].z(), vel[i].x(), vel[i].y(), vel[i].z(),
                            out[i].alpha1, out[i].alpha2, out[i].phi, out[i].lambda, out[i].rho}) {
       buffer_ += ',';
       append(buffer_, v);
@@ -99,7 +100,8 @@ void RunWriter::on_state(std::size_t k, double t, const sim::KinematicSwarm& swa
   std::fwrite(buffer_.data(), 1, buffer_.size(), metrics_);
 }
 
-std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, double wall_seconds) {
+std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, double wall_seconds,
+                         std::span<const sim::VehicleTracking> vehicles) {
   using nlohmann::ordered_json;
   auto finite_or_null = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
   ordered_json j;
@@ -127,11 +129,30 @@ std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, doubl
   j["wall_seconds"] = wall_seconds;
   const double robot_steps = static_cast<double>(s.robots) * static_cast<double>(s.steps);
   j["robot_steps_per_second"] = wall_seconds > 0 ? robot_steps / wall_seconds : 0.0;
+  if (sc.model == "quadrotor") {
+    const double physics_steps = static_cast<double>(s.steps) * static_cast<double>(sc.pipeline.ticks_per_control());
+    j["physics_dt"] = sc.pipeline.physics_dt();
+    j["physics_steps"] = static_cast<std::size_t>(physics_steps);
+    const double vehicle_steps = static_cast<double>(s.robots) * physics_steps;
+    j["vehicle_steps_per_second"] = wall_seconds > 0 ? vehicle_steps / wall_seconds : 0.0;
+    ordered_json list = ordered_json::array();
+    for (const auto& v : vehicles) {
+      ordered_json e;
+      e["id"] = v.id;
+      e["max_velocity_error"] = v.max_velocity_error;
+      e["rms_velocity_error"] = v.rms_velocity_error;
+      e["max_tilt_deg"] = v.max_tilt_deg;
+      e["saturation_time"] = v.saturation_time;
+      list.push_back(e);
+    }
+    j["vehicles"] = list;
+  }
   j["warnings"] = sc.warnings;
   return j.dump(2) + "\n";
 }
 
-void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds) {
+void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds,
+                       std::span<const sim::VehicleTracking> vehicles) {
   const bool ok_t = std::fclose(trajectory_) == 0;
   const bool ok_m = std::fclose(metrics_) == 0;
   trajectory_ = metrics_ = nullptr;
@@ -140,7 +161,7 @@ void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds) 
     std::ofstream f(partial(dir_, "scenario.yaml"), std::ios::binary);
     f << "# Resolved scenario of this run: defaults applied, generators expanded.\n" << to_yaml(scenario_);
     std::ofstream g(partial(dir_, "summary.json"), std::ios::binary);
-    g << summary_json(scenario_, summary, wall_seconds);
+    g << summary_json(scenario_, summary, wall_seconds, vehicles);
     if (!f || !g) throw InputError(dir_.string() + ": writing the run failed (disk full?)");
   }
   // summary.json last: its presence means the folder is whole. An older

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <span>
 #include <string>
 
 #include "perimeter/io/scenario.hpp"
@@ -29,11 +30,14 @@ class RunWriter final : public sim::StepObserver {
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
 
-  void on_state(std::size_t k, double t, const sim::KinematicSwarm& swarm,
-                const metrics::StepMetrics& m) override;
+  /// trajectory.csv's vx, vy, vz are view.velocities: the command v for
+  /// kinematic robots, the true velocity for quadrotors.
+  void on_state(std::size_t k, double t, const sim::SwarmView& view, const metrics::StepMetrics& m) override;
 
   /// Writes summary.json and scenario.yaml and renames every file into place.
-  void commit(const metrics::RunSummary& summary, double wall_seconds);
+  /// `vehicles` (quadrotor runs): per-vehicle tracking figures for summary.json.
+  void commit(const metrics::RunSummary& summary, double wall_seconds,
+              std::span<const sim::VehicleTracking> vehicles = {});
 
   /// Optional progress reporting (a line on a terminal).
   void set_progress(bool enabled) { progress_ = enabled; }
@@ -51,6 +55,11 @@ class RunWriter final : public sim::StepObserver {
 };
 
 /// summary.json's content (also used by the CLI's printed summary).
-std::string summary_json(const Scenario& scenario, const metrics::RunSummary& s, double wall_seconds);
+/// With `vehicles` (a quadrotor run) it adds "physics_steps",
+/// "vehicle_steps_per_second" (vehicle physics steps per wall second) and
+/// "vehicles": per vehicle max and RMS |v_cmd - qdot| [m/s], max tilt [deg]
+/// and rotor saturation time [s].
+std::string summary_json(const Scenario& scenario, const metrics::RunSummary& s, double wall_seconds,
+                         std::span<const sim::VehicleTracking> vehicles = {});
 
 }  // namespace perimeter::io

@@ -426,11 +426,7 @@ void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   rd.expect_map(node, "simulation", {"model", "dt", "duration", "seed", "convergence_tolerance"});
   if (node["model"]) {
     sc.model = rd.text(node["model"], "simulation.model");
-    if (sc.model == "quadrotor") {
-      rd.fail(node["model"], "simulation.model",
-              "the quadrotor model is not available in this version yet (expected kinematic)");
-    }
-    if (sc.model != "kinematic") {
+    if (sc.model != "kinematic" && sc.model != "quadrotor") {
       rd.fail(node["model"], "simulation.model", "unknown model '" + sc.model + "' (expected kinematic or quadrotor)");
     }
   }
@@ -449,6 +445,126 @@ void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (!(steps <= static_cast<double>(kMaxSteps))) {
     rd.fail(node, "simulation", "duration / dt = " + num(steps) + " steps; expected at most " +
                                     std::to_string(kMaxSteps) + " (raise dt or shorten duration)");
+  }
+}
+
+void read_vehicle(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  rd.expect_map(node, "vehicle", {"preset", "mass", "arm", "yaw_coefficient", "tau_m", "f_max", "drag", "layout",
+                                  "k_q", "k_v", "k_R", "k_Omega"});
+  sim::VehicleConfig& v = sc.vehicle;
+  if (node["preset"]) {
+    v.preset = rd.text(node["preset"], "vehicle.preset");
+    if (v.preset == "hummingbird") {
+      v.params = dynamics::QuadrotorParams::hummingbird();
+      v.gains = dynamics::Se3ControllerParams::hummingbird();
+    } else if (v.preset == "crazyflie") {
+      v.params = dynamics::QuadrotorParams::crazyflie();
+      v.gains = dynamics::Se3ControllerParams::crazyflie();
+    } else {
+      rd.fail(node["preset"], "vehicle.preset", "unknown preset '" + v.preset + "' (expected hummingbird or crazyflie)");
+    }
+  }
+  // Overrides keep the preset's inertia J and gains unless given.
+  const std::pair<const char*, double*> positive[] = {
+      {"mass", &v.params.mass}, {"arm", &v.params.d},     {"yaw_coefficient", &v.params.c},
+      {"f_max", &v.params.f_max}, {"k_q", &v.gains.k_q}, {"k_v", &v.gains.k_v},
+      {"k_R", &v.gains.k_R},    {"k_Omega", &v.gains.k_Omega}};
+  for (const auto& [key, dst] : positive) {
+    if (node[key]) *dst = rd.positive(node[key], std::string("vehicle.") + key);
+  }
+  const std::pair<const char*, double*> non_negative[] = {{"tau_m", &v.params.tau_m}, {"drag", &v.params.linear_drag}};
+  for (const auto& [key, dst] : non_negative) {
+    if (!node[key]) continue;
+    const std::string field = std::string("vehicle.") + key;
+    *dst = rd.number(node[key], field);
+    if (*dst < 0.0) rd.fail(node[key], field, "expected a number >= 0, got " + node[key].Scalar());
+  }
+  if (node["layout"]) {
+    const std::string l = rd.text(node["layout"], "vehicle.layout");
+    if (l == "plus") {
+      v.params.layout = dynamics::RotorLayout::plus;
+    } else if (l == "x") {
+      v.params.layout = dynamics::RotorLayout::x;
+    } else {
+      rd.fail(node["layout"], "vehicle.layout", "unknown layout '" + l + "' (expected plus or x)");
+    }
+  }
+  if (!(4.0 * v.params.f_max > v.params.mass * v.params.g)) {
+    rd.fail(node["f_max"] ? node["f_max"] : node, "vehicle.f_max",
+            "4 f_max = " + num(4.0 * v.params.f_max) + " N cannot lift m g = " + num(v.params.mass * v.params.g) +
+                " N (expected f_max > m g / 4)");
+  }
+}
+
+void read_pipeline(const Reader& rd, const YAML::Node& node, bool dt_given, Scenario& sc) {
+  sim::PipelineConfig& p = sc.pipeline;
+  p.seed = sc.seed;
+  if (node) {
+    rd.expect_map(node, "pipeline", {"physics_rate", "mocap_rate", "mocap_noise", "mocap_latency", "control_rate",
+                                     "radio_rate", "radio_latency", "radio_loss", "seed",
+                                     "acceleration_limit", "velocity_filter"});
+    const std::pair<const char*, std::int64_t*> rates[] = {{"physics_rate", &p.physics_rate},
+                                                           {"mocap_rate", &p.mocap_rate},
+                                                           {"control_rate", &p.control_rate},
+                                                           {"radio_rate", &p.radio_rate}};
+    for (const auto& [key, dst] : rates) {
+      if (!node[key]) continue;
+      const std::string field = std::string("pipeline.") + key;
+      const long long r = rd.integer(node[key], field);
+      if (r <= 0 || r > 1'000'000) rd.fail(node[key], field, "expected an integer rate from 1 to 1000000 [Hz], got " + node[key].Scalar());
+      *dst = r;
+    }
+    const std::pair<const char*, double*> numbers[] = {{"mocap_noise", &p.mocap_noise},
+                                                       {"mocap_latency", &p.mocap_latency},
+                                                       {"radio_latency", &p.radio_latency},
+                                                       {"radio_loss", &p.radio_loss}};
+    for (const auto& [key, dst] : numbers) {
+      if (node[key]) *dst = rd.number(node[key], std::string("pipeline.") + key);
+    }
+    // Optional: a number, or `none` to switch it off.
+    const std::pair<const char*, std::optional<double>*> optional[] = {
+        {"acceleration_limit", &p.acceleration_limit}, {"velocity_filter", &p.velocity_filter}};
+    for (const auto& [key, dst] : optional) {
+      const YAML::Node n = node[key];
+      if (!n) continue;
+      if (n.IsScalar() && n.Scalar() == "none" && n.Tag() != "!") {
+        dst->reset();
+      } else {
+        *dst = rd.positive(n, std::string("pipeline.") + key);
+      }
+    }
+    if (node["seed"]) {
+      const long long s = rd.integer(node["seed"], "pipeline.seed");
+      if (s < 0) rd.fail(node["seed"], "pipeline.seed", "expected an integer >= 0");
+      p.seed = static_cast<std::uint64_t>(s);
+    }
+  }
+  // The control period is simulation.dt; give it either way, not two ways.
+  if (node && node["control_rate"]) {
+    const YAML::Node rate_node = node["control_rate"];
+    if (dt_given && std::abs(sc.simulation.dt * static_cast<double>(p.control_rate) - 1.0) > 1e-9) {
+      rd.fail(rate_node, "pipeline.control_rate",
+              std::to_string(p.control_rate) + " Hz disagrees with simulation.dt = " + num(sc.simulation.dt) +
+                  " s (the control period; give one of them)");
+    }
+  } else {
+    const double r = std::round(1.0 / sc.simulation.dt);
+    if (!(r >= 1.0) || std::abs(r * sc.simulation.dt - 1.0) > 1e-9) {
+      throw InputError(sc.source + ": simulation.dt: with model quadrotor the control period must be 1 / (an integer "
+                       "rate in Hz), got " + num(sc.simulation.dt) + " s (or give pipeline.control_rate)");
+    }
+    p.control_rate = static_cast<std::int64_t>(r);
+  }
+  sc.simulation.dt = 1.0 / static_cast<double>(p.control_rate);
+  try {
+    p.validate();
+  } catch (const InputError& e) {
+    // "pipeline.<key>: ..." : point at that key when it was given.
+    const std::string what = e.what();
+    const std::string key = what.substr(9, what.find(':') - 9);
+    const YAML::Node at = node && node[key] ? node[key] : node;
+    if (at) throw InputError(rd.where(at) + what);
+    throw InputError(sc.source + ": " + what);
   }
 }
 
@@ -586,7 +702,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     throw InputError(os.str());
   }
   if (!root || root.IsNull()) throw InputError(source + ": empty scenario (expected curve, team, control, simulation)");
-  rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation"});
+  rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation", "vehicle", "pipeline"});
   Scenario sc;
   sc.source = source;
   sc.name = std::filesystem::path(source).stem().string();
@@ -598,6 +714,18 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   // control and simulation first: generators use the seed, validation uses dt.
   if (root["control"]) read_control(rd, root["control"], sc);
   if (root["simulation"]) read_simulation(rd, root["simulation"], sc);
+  const bool dt_given = root["simulation"] && root["simulation"]["dt"];
+  if (sc.model == "quadrotor") {
+    if (root["vehicle"]) read_vehicle(rd, root["vehicle"], sc);
+    read_pipeline(rd, root["pipeline"], dt_given, sc);
+  } else {
+    for (const char* key : {"vehicle", "pipeline"}) {
+      if (root[key]) {
+        rd.fail(root[key], key, std::string("only used with simulation.model: quadrotor (this scenario's model is ") +
+                                    sc.model + ")");
+      }
+    }
+  }
   read_team(rd, root["team"], sc);
   validate(sc);
   return sc;
@@ -684,6 +812,39 @@ std::string to_yaml(const Scenario& sc) {
   out << YAML::Key << "seed" << YAML::Value << sc.seed;
   out << YAML::Key << "convergence_tolerance" << YAML::Value << sc.simulation.convergence_tolerance;
   out << YAML::EndMap;
+  if (sc.model == "quadrotor") {
+    const auto& v = sc.vehicle;
+    out << YAML::Key << "vehicle" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "preset" << YAML::Value << v.preset;
+    out << YAML::Key << "mass" << YAML::Value << v.params.mass;
+    out << YAML::Key << "arm" << YAML::Value << v.params.d;
+    out << YAML::Key << "yaw_coefficient" << YAML::Value << v.params.c;
+    out << YAML::Key << "tau_m" << YAML::Value << v.params.tau_m;
+    out << YAML::Key << "f_max" << YAML::Value << v.params.f_max;
+    out << YAML::Key << "drag" << YAML::Value << v.params.linear_drag;
+    out << YAML::Key << "layout" << YAML::Value << (v.params.layout == dynamics::RotorLayout::plus ? "plus" : "x");
+    out << YAML::Key << "k_q" << YAML::Value << v.gains.k_q;
+    out << YAML::Key << "k_v" << YAML::Value << v.gains.k_v;
+    out << YAML::Key << "k_R" << YAML::Value << v.gains.k_R;
+    out << YAML::Key << "k_Omega" << YAML::Value << v.gains.k_Omega;
+    out << YAML::EndMap;
+    const auto& p = sc.pipeline;
+    out << YAML::Key << "pipeline" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "physics_rate" << YAML::Value << p.physics_rate;
+    out << YAML::Key << "mocap_rate" << YAML::Value << p.mocap_rate;
+    out << YAML::Key << "mocap_noise" << YAML::Value << p.mocap_noise;
+    out << YAML::Key << "mocap_latency" << YAML::Value << p.mocap_latency;
+    out << YAML::Key << "control_rate" << YAML::Value << p.control_rate;
+    out << YAML::Key << "radio_rate" << YAML::Value << p.radio_rate;
+    out << YAML::Key << "radio_latency" << YAML::Value << p.radio_latency;
+    out << YAML::Key << "radio_loss" << YAML::Value << p.radio_loss;
+    out << YAML::Key << "seed" << YAML::Value << p.seed;
+    out << YAML::Key << "acceleration_limit" << YAML::Value;
+    if (p.acceleration_limit) out << *p.acceleration_limit; else out << "none";
+    out << YAML::Key << "velocity_filter" << YAML::Value;
+    if (p.velocity_filter) out << *p.velocity_filter; else out << "none";
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

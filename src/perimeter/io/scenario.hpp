@@ -33,8 +33,10 @@ struct Scenario {
   control::RobotParams defaults;
   std::vector<sim::RobotSpec> robots;
   std::vector<int> robot_lines;  ///< source line of each robot (0: generated)
-  std::string model = "kinematic";
-  sim::SimulationConfig simulation;
+  std::string model = "kinematic";  ///< kinematic or quadrotor
+  sim::SimulationConfig simulation;  ///< quadrotor: dt = 1 / pipeline.control_rate
+  sim::VehicleConfig vehicle;        ///< `vehicle:` (model quadrotor only)
+  sim::PipelineConfig pipeline;      ///< `pipeline:` (model quadrotor only)
   std::uint64_t seed = 1;
   std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
 };

@@ -23,6 +23,7 @@ KinematicSwarm::KinematicSwarm(control::Controller controller, std::vector<Robot
   samples_.resize(n);
   shared_.resize(n);
   outputs_.resize(n);
+  velocities_.assign(n, Vec3::Zero());
   double max_r = 0.0, max_R = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     positions_[i] = robots_[i].position;
@@ -69,6 +70,7 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
     m.W += V;                                                            // eq. (6)
     m.max_V = std::max(m.max_V, V);
     m.sum_speed += out.v.norm();
+    velocities_[i] = out.v;  // eq. (1)
   }
 
   if (!std::isfinite(m.min_distance) && n >= 2 && n <= kAllPairsFallbackMax) {
@@ -101,7 +103,8 @@ std::size_t KinematicSwarm::memory_bytes() const noexcept {
   return robots_.capacity() * sizeof(RobotSpec) + positions_.capacity() * sizeof(Vec3) +
          samples_.capacity() * sizeof(curve::CurveSample) +
          shared_.capacity() * sizeof(control::NeighbourSample) +
-         outputs_.capacity() * sizeof(control::ControlOutput) + grid_.memory_bytes() +
+         outputs_.capacity() * sizeof(control::ControlOutput) + velocities_.capacity() * sizeof(Vec3) +
+         grid_.memory_bytes() +
          candidates_.capacity() * sizeof(std::uint32_t) +
          neighbours_.capacity() * sizeof(control::NeighbourSample);
 }

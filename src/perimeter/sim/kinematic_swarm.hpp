@@ -10,15 +10,9 @@
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
+#include "perimeter/sim/swarm_view.hpp"
 
 namespace perimeter::sim {
-
-/// One robot of a team: a typed id, where it starts, its own parameters.
-struct RobotSpec {
-  int id = 0;
-  Vec3 position{0, 0, 0};  ///< q_i(0) [m]
-  control::RobotParams params;
-};
 
 /// N kinematic robots, eq. (1) q_dot_i = u_i, under the decentralized
 /// controller, stepped with the command held over each control period
@@ -46,6 +40,9 @@ class KinematicSwarm {
   std::span<const Vec3> positions() const noexcept { return positions_; }
   std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
   const control::Controller& controller() const noexcept { return controller_; }
+  /// Velocities q_dot = v of the last compute_commands() (eq. (1)).
+  std::span<const Vec3> velocities() const noexcept { return velocities_; }
+  SwarmView view() const noexcept { return SwarmView{robots_, positions_, velocities_, outputs_}; }
 
   /// First robot whose curve values or command are not finite after the last
   /// compute_commands() (a curve undefined there, e.g. log of a negative).
@@ -61,6 +58,7 @@ class KinematicSwarm {
   std::vector<curve::CurveSample> samples_;
   std::vector<control::NeighbourSample> shared_;  // what neighbours read of robot j
   std::vector<control::ControlOutput> outputs_;
+  std::vector<Vec3> velocities_;
   NeighbourGrid grid_;
   double cell_size_;
   std::vector<std::uint32_t> candidates_;

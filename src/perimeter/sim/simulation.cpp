@@ -36,9 +36,45 @@ metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig&
       throw InputError(os.str());
     }
     run.record(k, m, touching);
-    if (observer) observer->on_state(k, t, swarm, m);
+    if (observer) observer->on_state(k, t, swarm.view(), m);
     if (k == steps) break;
     swarm.advance(config.dt);
+  }
+  return run.summary();
+}
+
+metrics::RunSummary run_quadrotor(QuadrotorSwarm& swarm, const SimulationConfig& config,
+                                  StepObserver* observer) {
+  const double control_dt = swarm.pipeline().control_dt();
+  if (!(std::abs(config.dt - control_dt) <= 1e-12 * control_dt)) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "simulation.dt: " << config.dt << " s is not the control period 1 / pipeline.control_rate = " << control_dt
+       << " s";
+    throw InputError(os.str());
+  }
+  const std::size_t steps = config.steps();
+  metrics::RunMetrics run(swarm.size(), steps, swarm.controller().team().v_max, config.convergence_tolerance);
+  std::vector<metrics::RobotPair> touching;
+  for (std::size_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) * config.dt;
+    touching.clear();
+    const metrics::StepMetrics m = swarm.compute_commands(t, touching);
+    if (const auto bad = swarm.first_non_finite()) {
+      const RobotSpec& r = swarm.robots()[*bad];
+      const Vec3& q = swarm.positions()[*bad];
+      std::ostringstream os;
+      os.precision(17);
+      os << "quadrotor: not finite at robot " << r.id << " (position " << q.x() << ", " << q.y() << ", " << q.z()
+         << ") at t = " << t
+         << " s: the vehicle diverged (check vehicle gains and pipeline rates) or the curve is undefined"
+            " at its estimated position";
+      throw InputError(os.str());
+    }
+    run.record(k, m, touching);
+    if (observer) observer->on_state(k, t, swarm.view(), m);
+    if (k == steps) break;
+    (void)swarm.advance();  // a non-finite state is reported at the next step
   }
   return run.summary();
 }

@@ -5,6 +5,7 @@
 
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/quadrotor_swarm.hpp"
 
 namespace perimeter::sim {
 
@@ -24,14 +25,21 @@ struct SimulationConfig {
 class StepObserver {
  public:
   virtual ~StepObserver() = default;
-  virtual void on_state(std::size_t k, double t, const KinematicSwarm& swarm,
-                        const metrics::StepMetrics& m) = 0;
+  virtual void on_state(std::size_t k, double t, const SwarmView& view, const metrics::StepMetrics& m) = 0;
 };
 
 /// Runs the swarm for config.steps() steps. Throws perimeter::InputError
 /// when a command or curve value becomes non-finite (naming the robot, its
 /// position and the time), so that no NaN reaches any output.
 metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig& config,
+                                  StepObserver* observer = nullptr);
+
+/// The same run loop for quadrotors: the observer and the metrics see every
+/// control step (t = k dt, dt = 1 / pipeline.control_rate), between which
+/// the swarm flies ticks_per_control() physics ticks. Throws
+/// perimeter::InputError when config.dt is not the control period, or a
+/// command or vehicle state becomes non-finite (naming the robot and time).
+metrics::RunSummary run_quadrotor(QuadrotorSwarm& swarm, const SimulationConfig& config,
                                   StepObserver* observer = nullptr);
 
 }  // namespace perimeter::sim

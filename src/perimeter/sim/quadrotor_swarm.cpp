@@ -1,0 +1,374 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/sim/quadrotor_swarm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::sim {
+
+namespace {
+
+constexpr std::size_t kAllPairsFallbackMax = 4096;
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw InputError("pipeline." + field + ": " + what);
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+// splitmix64 (Steele, Lea, Flood 2014): a fixed, portable sequence, so noise
+// and losses repeat bit for bit on every platform (std distributions do not).
+std::uint64_t splitmix64(std::uint64_t& state) noexcept {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// Uniform in [0, 1) with 53 random bits.
+double uniform01(std::uint64_t& state) noexcept {
+  return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
+}
+
+// Two independent N(0, 1) numbers by Box-Muller; u1 in (0, 1] so log is finite.
+void normal_pair(std::uint64_t& state, double& z0, double& z1) noexcept {
+  const double u1 = static_cast<double>((splitmix64(state) >> 11) + 1) * 0x1.0p-53;
+  const double u2 = uniform01(state);
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  const double a = 2.0 * std::numbers::pi * u2;
+  z0 = r * std::cos(a);
+  z1 = r * std::sin(a);
+}
+
+// Independent stream `stream` of `seed`: the state is a hash of both.
+std::uint64_t stream_state(std::uint64_t seed, std::uint64_t stream) noexcept {
+  std::uint64_t s = stream;
+  const std::uint64_t h = splitmix64(s);
+  std::uint64_t t = seed ^ h;
+  return splitmix64(t);
+}
+
+// Latency in whole physics ticks (validate() checked it is a multiple).
+std::int64_t delay_ticks(double latency, std::int64_t physics_rate) noexcept {
+  return static_cast<std::int64_t>(std::llround(latency * static_cast<double>(physics_rate)));
+}
+
+}  // namespace
+
+void PipelineConfig::validate() const {
+  const std::pair<const char*, std::int64_t> rates[] = {{"physics_rate", physics_rate},
+                                                        {"mocap_rate", mocap_rate},
+                                                        {"control_rate", control_rate},
+                                                        {"radio_rate", radio_rate}};
+  for (const auto& [name, r] : rates) {
+    if (r <= 0) fail(name, "expected a rate > 0 [Hz], got " + std::to_string(r));
+  }
+  if (physics_rate > 1'000'000) fail("physics_rate", "expected at most 1000000 Hz, got " + std::to_string(physics_rate));
+  for (const auto& [name, r] : {rates[2], rates[3]}) {
+    if (physics_rate % r != 0) {
+      fail(name, "expected an integer divisor of pipeline.physics_rate = " + std::to_string(physics_rate) +
+                     " Hz, got " + std::to_string(r) + " Hz");
+    }
+  }
+  if (mocap_rate > physics_rate) {
+    fail("mocap_rate", "expected at most pipeline.physics_rate = " + std::to_string(physics_rate) + " Hz, got " +
+                           std::to_string(mocap_rate) + " Hz");
+  }
+  if (!std::isfinite(mocap_noise) || mocap_noise < 0.0) fail("mocap_noise", "expected a number >= 0 [m], got " + num(mocap_noise));
+  for (const auto& [name, lat] : {std::pair<const char*, double>{"mocap_latency", mocap_latency},
+                                  std::pair<const char*, double>{"radio_latency", radio_latency}}) {
+    if (!std::isfinite(lat) || lat < 0.0 || lat > 10.0) fail(name, "expected a number from 0 to 10 [s], got " + num(lat));
+    const double ticks = lat * static_cast<double>(physics_rate);
+    if (std::abs(ticks - std::round(ticks)) > 1e-6) {
+      fail(name, "expected a multiple of the physics period 1 / physics_rate = " + num(physics_dt()) + " s, got " +
+                     num(lat) + " s");
+    }
+  }
+  if (!std::isfinite(radio_loss) || radio_loss < 0.0 || radio_loss >= 1.0) {
+    fail("radio_loss", "expected a probability in [0, 1), got " + num(radio_loss));
+  }
+  if (acceleration_limit && !(std::isfinite(*acceleration_limit) && *acceleration_limit > 0.0)) {
+    fail("acceleration_limit", "expected a number > 0 [m/s^2], got " + num(*acceleration_limit));
+  }
+  if (velocity_filter && !(std::isfinite(*velocity_filter) && *velocity_filter > 0.0)) {
+    fail("velocity_filter", "expected a time constant > 0 [s], got " + num(*velocity_filter));
+  }
+}
+
+QuadrotorSwarm::QuadrotorSwarm(control::Controller controller, std::vector<RobotSpec> robots,
+                               const VehicleConfig& vehicle, const PipelineConfig& pipeline)
+    : controller_(std::move(controller)), robots_(std::move(robots)), vehicle_(vehicle), pipeline_(pipeline),
+      se3_(vehicle.params, vehicle.gains) {
+  pipeline_.validate();
+  mocap_delay_ticks_ = delay_ticks(pipeline_.mocap_latency, pipeline_.physics_rate);
+  radio_delay_ticks_ = delay_ticks(pipeline_.radio_latency, pipeline_.physics_rate);
+  // In flight at once: samples taken within the latency, plus the one due now.
+  cap_mocap_ = static_cast<std::size_t>(mocap_delay_ticks_ * pipeline_.mocap_rate / pipeline_.physics_rate + 2);
+  cap_radio_ = static_cast<std::size_t>(radio_delay_ticks_ / (pipeline_.physics_rate / pipeline_.radio_rate) + 2);
+
+  const std::size_t n = robots_.size();
+  states_.resize(n);
+  positions_.resize(n);
+  velocities_.assign(n, Vec3::Zero());
+  est_position_.resize(n);
+  est_velocity_.assign(n, Vec3::Zero());
+  last_sample_t_.assign(n, 0.0);
+  has_sample_.assign(n, false);
+  mocap_rng_.resize(n);
+  radio_rng_.resize(n);
+  mocap_queue_.resize(n * cap_mocap_);
+  mocap_head_.assign(n, 0);
+  mocap_count_.assign(n, 0);
+  radio_queue_.resize(n * cap_radio_);
+  radio_head_.assign(n, 0);
+  radio_count_.assign(n, 0);
+  shaping_.resize(n);
+  desired_.resize(n);
+  onboard_.resize(n);
+  outputs_.resize(n);
+  samples_.resize(n);
+  shared_.resize(n);
+  max_err_.assign(n, 0.0);
+  sum_err_sq_.assign(n, 0.0);
+  max_tilt_.assign(n, 0.0);
+  sat_ticks_.assign(n, 0);
+  double max_r = 0.0, max_R = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& q0 = robots_[i].position;
+    states_[i] = dynamics::hover_state(vehicle_.params, q0);
+    positions_[i] = q0;
+    // Before the first sample arrives the robot knows where it was placed.
+    est_position_[i] = q0;
+    mocap_rng_[i] = stream_state(pipeline_.seed, 2 * static_cast<std::uint64_t>(i));
+    radio_rng_[i] = stream_state(pipeline_.seed, 2 * static_cast<std::uint64_t>(i) + 1);
+    shaping_[i] = dynamics::make_command_shaping_state(q0);
+    desired_[i].q_d = q0;  // hold the start until the first command
+    onboard_[i] = desired_[i];
+    max_r = std::max(max_r, robots_[i].params.radius);
+    max_R = std::max(max_R, robots_[i].params.sensing_radius);
+  }
+  cell_size_ = std::max({max_R, 2.0 * max_r, 1e-6});
+  neighbours_.reserve(n);
+  candidates_.reserve(n);
+}
+
+void QuadrotorSwarm::sense(std::int64_t k) noexcept {
+  const std::int64_t P = pipeline_.physics_rate, M = pipeline_.mocap_rate;
+  const bool sample_now = k == 0 || (k * M) / P != ((k - 1) * M) / P;
+  const double t = static_cast<double>(k) * pipeline_.physics_dt();
+  const double sd = pipeline_.mocap_noise;
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    MocapSample* q = &mocap_queue_[i * cap_mocap_];
+    if (sample_now) {
+      Vec3 noise(0, 0, 0);
+      if (sd > 0.0) {
+        double z0, z1, z2, unused;
+        normal_pair(mocap_rng_[i], z0, z1);
+        normal_pair(mocap_rng_[i], z2, unused);
+        noise = Vec3(sd * z0, sd * z1, sd * z2);
+      }
+      if (mocap_count_[i] == cap_mocap_) {  // cannot happen with cap_mocap_; keep the newest
+        mocap_head_[i] = (mocap_head_[i] + 1) % cap_mocap_;
+        --mocap_count_[i];
+      }
+      q[(mocap_head_[i] + mocap_count_[i]) % cap_mocap_] =
+          MocapSample{k + mocap_delay_ticks_, t, states_[i].position + noise};
+      ++mocap_count_[i];
+    }
+    while (mocap_count_[i] > 0 && q[mocap_head_[i]].due <= k) {
+      const MocapSample& s = q[mocap_head_[i]];
+      if (has_sample_[i]) {
+        // Finite difference of successive samples over their timestamps,
+        // optionally low-passed (first order, exact for the sample interval).
+        const double h = s.t - last_sample_t_[i];
+        const Vec3 fd = (s.position - est_position_[i]) / h;
+        if (pipeline_.velocity_filter) {
+          est_velocity_[i] += (1.0 - std::exp(-h / *pipeline_.velocity_filter)) * (fd - est_velocity_[i]);
+        } else {
+          est_velocity_[i] = fd;
+        }
+      }
+      est_position_[i] = s.position;
+      last_sample_t_[i] = s.t;
+      has_sample_[i] = true;
+      mocap_head_[i] = (mocap_head_[i] + 1) % cap_mocap_;
+      --mocap_count_[i];
+    }
+  }
+}
+
+void QuadrotorSwarm::control(double t) noexcept {
+  (void)t;
+  const std::size_t n = robots_.size();
+  // One frozen snapshot of the estimates for every robot (two phases).
+  for (std::size_t i = 0; i < n; ++i) {
+    samples_[i] = controller_.curve().evaluate(est_position_[i]);
+    shared_[i] = control::NeighbourSample{est_position_[i], samples_[i].alpha1, samples_[i].alpha2,
+                                          samples_[i].tangent};
+  }
+  grid_.build(est_position_, cell_size_);
+  const double dt = pipeline_.control_dt();
+  for (std::size_t i = 0; i < n; ++i) {
+    candidates_.clear();
+    grid_.candidates(i, candidates_);
+    neighbours_.clear();
+    const double R = robots_[i].params.sensing_radius;
+    for (const std::uint32_t j : candidates_) {
+      if ((est_position_[i] - est_position_[j]).norm() <= R) neighbours_.push_back(shared_[j]);  // Def. 1
+    }
+    controller_.compute(est_position_[i], samples_[i], robots_[i].params, neighbours_, outputs_[i]);
+    desired_[i] = dynamics::shape_command(shaping_[i], outputs_[i].v, dt);  // eq. (8)
+    if (pipeline_.acceleration_limit) {
+      const double a = desired_[i].qddot_d.norm(), cap = *pipeline_.acceleration_limit;
+      if (a > cap) desired_[i].qddot_d *= cap / a;
+    }
+  }
+}
+
+void QuadrotorSwarm::radio(std::int64_t k) noexcept {
+  const std::int64_t period = pipeline_.physics_rate / pipeline_.radio_rate;
+  const bool send = k % period == 0;
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    RadioMessage* q = &radio_queue_[i * cap_radio_];
+    if (send) {
+      const bool lost = pipeline_.radio_loss > 0.0 && uniform01(radio_rng_[i]) < pipeline_.radio_loss;
+      if (!lost) {
+        if (radio_count_[i] == cap_radio_) {
+          radio_head_[i] = (radio_head_[i] + 1) % cap_radio_;
+          --radio_count_[i];
+        }
+        q[(radio_head_[i] + radio_count_[i]) % cap_radio_] = RadioMessage{k + radio_delay_ticks_, desired_[i]};
+        ++radio_count_[i];
+      }
+    }
+    while (radio_count_[i] > 0 && q[radio_head_[i]].due <= k) {
+      onboard_[i] = q[radio_head_[i]].desired;
+      radio_head_[i] = (radio_head_[i] + 1) % cap_radio_;
+      --radio_count_[i];
+    }
+  }
+}
+
+void QuadrotorSwarm::actuate() noexcept {
+  const double dt = pipeline_.physics_dt();
+  constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+  dynamics::Se3Output out;
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    // The on-board controller sees the mocap estimate of position and
+    // velocity and the true attitude and rates (a perfect IMU).
+    dynamics::QuadrotorState seen = states_[i];
+    seen.position = est_position_[i];
+    seen.velocity = est_velocity_[i];
+    se3_.compute(seen, onboard_[i], out);  // eq. (9)
+    const dynamics::Vec4 cmd = se3_.rotor_commands(out, vehicle_.allocation);
+    const dynamics::StepStatus st = dynamics::step(vehicle_.params, states_[i], cmd, dt);
+    const double err = (outputs_[i].v - states_[i].velocity).norm();
+    max_err_[i] = std::max(max_err_[i], err);
+    sum_err_sq_[i] += err * err;
+    const double tilt = std::acos(std::clamp(states_[i].R(2, 2), -1.0, 1.0)) * kRadToDeg;
+    max_tilt_[i] = std::max(max_tilt_[i], tilt);
+    const dynamics::Vec4 exact = dynamics::unmix(vehicle_.params, out.f, out.M);
+    if (st.saturated() || exact.minCoeff() < 0.0 || exact.maxCoeff() > vehicle_.params.f_max) ++sat_ticks_[i];
+  }
+  ++tracked_ticks_;
+}
+
+void QuadrotorSwarm::update_true_state() noexcept {
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    positions_[i] = states_[i].position;
+    velocities_[i] = states_[i].velocity;
+  }
+}
+
+metrics::StepMetrics QuadrotorSwarm::compute_commands(double t, std::vector<metrics::RobotPair>& touching) {
+  sense(tick_);
+  control(t);
+  radio(tick_);
+
+  // The team's figures from the TRUE state.
+  const std::size_t n = robots_.size();
+  metrics::StepMetrics m;
+  m.t = t;
+  truth_grid_.build(positions_, cell_size_);
+  for (std::size_t i = 0; i < n; ++i) {
+    const curve::CurveSample s = controller_.curve().evaluate(positions_[i]);
+    const double V = s.alpha1 * s.alpha1 + s.alpha2 * s.alpha2;  // Lemma 1
+    m.W += V;                                                    // eq. (6)
+    m.max_V = std::max(m.max_V, V);
+    m.sum_speed += velocities_[i].norm();
+    candidates_.clear();
+    truth_grid_.candidates(i, candidates_);
+    for (const std::uint32_t j : candidates_) {
+      if (j <= i) continue;
+      const double dist = (positions_[i] - positions_[j]).norm();
+      m.min_distance = std::min(m.min_distance, dist);
+      const double clearance = dist - robots_[i].params.radius - robots_[j].params.radius;
+      m.min_clearance = std::min(m.min_clearance, clearance);
+      if (clearance <= 0.0) touching.emplace_back(static_cast<std::uint32_t>(i), j);
+    }
+  }
+  if (!std::isfinite(m.min_distance) && n >= 2 && n <= kAllPairsFallbackMax) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const double dist = (positions_[i] - positions_[j]).norm();
+        m.min_distance = std::min(m.min_distance, dist);
+        m.min_clearance = std::min(m.min_clearance, dist - robots_[i].params.radius - robots_[j].params.radius);
+      }
+    }
+  }
+  return m;
+}
+
+bool QuadrotorSwarm::advance() noexcept {
+  const std::int64_t ticks = pipeline_.ticks_per_control();
+  for (std::int64_t s = 0; s < ticks; ++s) {
+    if (s > 0) {  // tick 0 of the period was sensed in compute_commands()
+      sense(tick_);
+      radio(tick_);
+    }
+    actuate();
+    ++tick_;
+  }
+  update_true_state();
+  for (const auto& st : states_) {
+    if (!st.position.allFinite() || !st.velocity.allFinite() || !st.R.allFinite() || !st.Omega.allFinite()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::optional<std::size_t> QuadrotorSwarm::first_non_finite() const noexcept {
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    const auto& st = states_[i];
+    if (!st.position.allFinite() || !st.velocity.allFinite() || !st.R.allFinite() || !st.Omega.allFinite() ||
+        !outputs_[i].finite() || !est_position_[i].allFinite()) {
+      return i;
+    }
+  }
+  return std::nullopt;
+}
+
+std::vector<VehicleTracking> QuadrotorSwarm::tracking() const {
+  std::vector<VehicleTracking> out(robots_.size());
+  const double ticks = static_cast<double>(std::max<std::int64_t>(1, tracked_ticks_));
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    out[i].id = robots_[i].id;
+    out[i].max_velocity_error = max_err_[i];
+    out[i].rms_velocity_error = tracked_ticks_ > 0 ? std::sqrt(sum_err_sq_[i] / ticks) : 0.0;
+    out[i].max_tilt_deg = max_tilt_[i];
+    out[i].saturation_time = static_cast<double>(sat_ticks_[i]) * pipeline_.physics_dt();
+  }
+  return out;
+}
+
+}  // namespace perimeter::sim

@@ -1,0 +1,206 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "perimeter/control/controller.hpp"
+#include "perimeter/core/types.hpp"
+#include "perimeter/dynamics/command_shaping.hpp"
+#include "perimeter/dynamics/quadrotor.hpp"
+#include "perimeter/dynamics/se3_controller.hpp"
+#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/sim/neighbour_grid.hpp"
+#include "perimeter/sim/swarm_view.hpp"
+
+namespace perimeter::sim {
+
+/// Rates, noise and link of the Sec. 5.2 pipeline. Every rate is an integer
+/// number of hertz so that the schedule is exact integer arithmetic on the
+/// physics tick k (t = k / physics_rate).
+struct PipelineConfig {
+  std::int64_t physics_rate = 1000;  ///< rigid body + on-board SE(3), eq. (9) [Hz]
+  std::int64_t mocap_rate = 150;     ///< motion capture [Hz]; need not divide physics_rate
+  double mocap_noise = 1e-3;         ///< std dev of each position coordinate [m]
+  double mocap_latency = 0.0;        ///< [s], a multiple of 1/physics_rate
+  std::int64_t control_rate = 50;    ///< decentralized controller + eq. (8) [Hz]; divides physics_rate
+  std::int64_t radio_rate = 50;      ///< command link [Hz]; divides physics_rate
+  double radio_latency = 0.0;        ///< [s], a multiple of 1/physics_rate
+  double radio_loss = 0.0;           ///< probability that one radio message is lost, [0, 1)
+  std::uint64_t seed = 1;            ///< mocap noise and radio loss, one stream per robot
+  /// Cap on |qddot_d| of eq. (8) [m/s^2]; empty: none (eq. (8) as printed).
+  /// eq. (8) turns a command change du into qddot_d = du / dt: at 50 Hz a
+  /// step of v_max = 0.2 m/s asks for 10 m/s^2 > g, which downwards points
+  /// F = m (g e3 + qddot_d) below the horizon (eq. (9) then flips the
+  /// vehicle), and sideways asks for a 45 degree tilt whose moment exceeds
+  /// what the rotors can give around hover, so that moment-priority
+  /// allocation raises the collective thrust and the vehicle climbs.
+  /// Measured on fig8_quadrotor.yaml (hummingbird, 1 mm noise): with no cap
+  /// vehicles flip; 1 m/s^2 (tilt from feed-forward <= 5.8 degrees) flies
+  /// with max tilt about 13-15 degrees over seeds 1-3.
+  std::optional<double> acceleration_limit = 1.0;
+  /// Time constant [s] of a first-order low-pass on the finite-difference
+  /// velocity, v <- v + (1 - exp(-h / tau)) (fd - v) for samples h apart;
+  /// empty: the raw difference. Raw differences of 1 mm noise at 150 Hz
+  /// have about 0.2 m/s of noise per axis (sqrt(2) 1e-3 * 150): k_v turns
+  /// that into force noise of 15 % of the weight, which with eq. (9)'s
+  /// attitude gains saturates the rotors and flips vehicles
+  /// (fig8_quadrotor.yaml with `velocity_filter: none`). 0.02 s keeps the
+  /// estimate's lag below half a control period.
+  std::optional<double> velocity_filter = 0.02;
+
+  /// Throws perimeter::InputError naming the field (`pipeline.<name>`) when
+  /// a rate is not positive, control_rate or radio_rate does not divide
+  /// physics_rate, mocap_rate exceeds physics_rate, a latency is negative,
+  /// not finite or not a multiple of the physics period, mocap_noise is
+  /// negative or not finite, radio_loss is outside [0, 1), or
+  /// acceleration_limit is not finite and > 0.
+  void validate() const;
+
+  double physics_dt() const noexcept { return 1.0 / static_cast<double>(physics_rate); }
+  double control_dt() const noexcept { return 1.0 / static_cast<double>(control_rate); }
+  /// Physics ticks per control period.
+  std::int64_t ticks_per_control() const noexcept { return physics_rate / control_rate; }
+};
+
+/// The airframe, its on-board controller gains and the wrench allocation.
+struct VehicleConfig {
+  std::string preset = "hummingbird";  ///< hummingbird or crazyflie: where the defaults come from
+  dynamics::QuadrotorParams params = dynamics::QuadrotorParams::hummingbird();
+  dynamics::Se3ControllerParams gains = dynamics::Se3ControllerParams::hummingbird();
+  dynamics::Allocation allocation = dynamics::Allocation::moment_priority;
+};
+
+/// Per-vehicle tracking figures of a run, sampled at every physics step.
+struct VehicleTracking {
+  int id = 0;
+  double max_velocity_error = 0.0;  ///< max |v_cmd - qdot| [m/s], v_cmd the latest command
+  double rms_velocity_error = 0.0;  ///< RMS of the same [m/s]
+  double max_tilt_deg = 0.0;        ///< max angle between b3 and e3 [deg]
+  /// Time [s] during which the exact inverse unmix(f, M) of eq. (9)'s
+  /// wrench left [0, f_max] for some rotor, so that the allocation had to
+  /// give up thrust (moment priority) or clamp.
+  double saturation_time = 0.0;
+};
+
+/// N quadrotors flying the Sec. 5.2 pipeline at every physics tick k:
+///  1. motion capture (mocap_rate; tick k samples when floor(k M / P)
+///     advances, P = physics rate, M = mocap rate): true position +
+///     N(0, mocap_noise^2) per axis, delivered mocap_latency later; on
+///     delivery the estimate becomes the sample and the velocity estimate
+///     the finite difference of the last two samples over their timestamps
+///     (never the true velocity), low-passed by velocity_filter;
+///  2. at control ticks: every robot's command from one frozen snapshot of
+///     the estimates (its own estimate and the estimates of the robots
+///     within its R_i, found with a NeighbourGrid, in increasing index
+///     order), the same control::Controller as the kinematic model, then
+///     eq. (8) shaping of the limited command v into q_d, qdot_d, qddot_d,
+///     with |qddot_d| capped at acceleration_limit;
+///  3. at radio ticks: the latest desired state of each robot is sent,
+///     lost with probability radio_loss, delivered radio_latency later; a
+///     vehicle keeps its last delivered desired state;
+///  4. on board: eq. (9) SE(3) controller on (estimated position and
+///     velocity, true R and Omega: the IMU is taken as perfect), moment-
+///     priority allocation, one dynamics::step() of 1/physics_rate.
+/// Every vehicle starts hovering at its RobotSpec position with the rotors
+/// at hover thrust. Deterministic: same inputs give the same bits.
+class QuadrotorSwarm {
+ public:
+  /// Throws perimeter::InputError for invalid pipeline or vehicle params.
+  QuadrotorSwarm(control::Controller controller, std::vector<RobotSpec> robots, const VehicleConfig& vehicle,
+                 const PipelineConfig& pipeline);
+
+  /// At a control tick: sensing, every robot's command, eq. (8), radio.
+  /// Returns the team's metrics at the TRUE state (W from true positions,
+  /// distances, sum of true speeds) and appends the touching pairs.
+  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching);
+
+  /// Flies one control period: ticks_per_control() physics ticks. Returns
+  /// false (and stops) if a vehicle state became non-finite.
+  bool advance() noexcept;
+
+  std::size_t size() const noexcept { return robots_.size(); }
+  std::span<const RobotSpec> robots() const noexcept { return robots_; }
+  std::span<const Vec3> positions() const noexcept { return positions_; }
+  std::span<const Vec3> velocities() const noexcept { return velocities_; }
+  std::span<const Vec3> estimated_positions() const noexcept { return est_position_; }
+  std::span<const Vec3> estimated_velocities() const noexcept { return est_velocity_; }
+  std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
+  std::span<const dynamics::QuadrotorState> states() const noexcept { return states_; }
+  SwarmView view() const noexcept { return SwarmView{robots_, positions_, velocities_, outputs_}; }
+  const control::Controller& controller() const noexcept { return controller_; }
+  const PipelineConfig& pipeline() const noexcept { return pipeline_; }
+  /// Physics ticks flown so far.
+  std::int64_t tick() const noexcept { return tick_; }
+
+  /// First robot whose command or vehicle state is not finite.
+  std::optional<std::size_t> first_non_finite() const noexcept;
+
+  /// Tracking figures so far, one per robot, in robot order.
+  std::vector<VehicleTracking> tracking() const;
+
+ private:
+  struct MocapSample {
+    std::int64_t due = 0;    // tick at which it is delivered
+    double t = 0.0;          // sample time [s]
+    Vec3 position{0, 0, 0};  // measured position [m]
+  };
+  struct RadioMessage {
+    std::int64_t due = 0;
+    dynamics::DesiredState desired;
+  };
+
+  void sense(std::int64_t k) noexcept;
+  void control(double t) noexcept;
+  void radio(std::int64_t k) noexcept;
+  void actuate() noexcept;
+  void update_true_state() noexcept;
+
+  control::Controller controller_;
+  std::vector<RobotSpec> robots_;
+  VehicleConfig vehicle_;
+  PipelineConfig pipeline_;
+  dynamics::Se3Controller se3_;
+  std::int64_t mocap_delay_ticks_ = 0;
+  std::int64_t radio_delay_ticks_ = 0;
+  std::int64_t tick_ = 0;
+
+  std::vector<dynamics::QuadrotorState> states_;
+  std::vector<Vec3> positions_;   // true
+  std::vector<Vec3> velocities_;  // true
+  std::vector<Vec3> est_position_;
+  std::vector<Vec3> est_velocity_;
+  std::vector<double> last_sample_t_;
+  std::vector<bool> has_sample_;
+  std::vector<std::uint64_t> mocap_rng_;
+  std::vector<std::uint64_t> radio_rng_;
+  // Fixed-capacity FIFOs, one slab per robot (capacity cap_* each).
+  std::size_t cap_mocap_ = 1, cap_radio_ = 1;
+  std::vector<MocapSample> mocap_queue_;
+  std::vector<std::size_t> mocap_head_, mocap_count_;
+  std::vector<RadioMessage> radio_queue_;
+  std::vector<std::size_t> radio_head_, radio_count_;
+  std::vector<dynamics::CommandShapingState> shaping_;
+  std::vector<dynamics::DesiredState> desired_;   // latest shaped, ground side
+  std::vector<dynamics::DesiredState> onboard_;   // latest delivered, vehicle side
+  std::vector<control::ControlOutput> outputs_;
+
+  // Sensing scratch (as KinematicSwarm).
+  std::vector<curve::CurveSample> samples_;
+  std::vector<control::NeighbourSample> shared_;
+  NeighbourGrid grid_;        // on the estimates (sensing)
+  NeighbourGrid truth_grid_;  // on the true positions (metrics)
+  double cell_size_ = 1.0;
+  std::vector<std::uint32_t> candidates_;
+  std::vector<control::NeighbourSample> neighbours_;
+
+  // Tracking accumulators.
+  std::vector<double> max_err_, sum_err_sq_, max_tilt_;
+  std::vector<std::int64_t> sat_ticks_;
+  std::int64_t tracked_ticks_ = 0;
+};
+
+}  // namespace perimeter::sim
