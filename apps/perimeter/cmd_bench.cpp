@@ -1,0 +1,228 @@
+// SPDX-License-Identifier: MIT
+// perimeter bench: throughput of the kinematic swarm (controller, neighbour
+// search and curve evaluation included) for N = 10^2 .. 10^6.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <unordered_map>
+
+#include "apps/perimeter/command.hpp"
+#include "perimeter/core/error.hpp"
+#include "perimeter/curve/expression_function.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
+
+namespace perimeter::cli {
+namespace {
+
+struct BenchOptions {
+  std::vector<std::size_t> sizes{100, 1000, 10000, 100000, 1000000};
+  unsigned threads = 0;
+  double seconds = 1.0;  // target measuring time per case
+  std::string csv;
+  bool quick = false;
+};
+
+// The paper's curve (Sec. 5.3) scaled by s so that N robots fit on it:
+// alpha1 = (0.3 x^4 - 0.03 x^2 y^2 + 0.3 y^4) / s^4 - 1, Phi = -0.5 (x^2 + y^2) / s - 1.
+struct ScaledPaper {
+  double s;
+  curve::Curve preset() const {
+    curve::PaperCurveParams p;
+    const double s4 = s * s * s * s;
+    p.a = 0.3 / s4;
+    p.b = 0.03 / s4;
+    p.c = 0.3 / s4;
+    p.d = -0.5 / s;
+    p.e = 1.0;
+    return curve::make_paper_curve(p);
+  }
+  curve::Curve expression() const {
+    std::ostringstream a1, ph;
+    a1.precision(17);
+    ph.precision(17);
+    const double s4 = s * s * s * s;
+    a1 << (0.3 / s4) << "*x^4 - " << (0.03 / s4) << "*x^2*y^2 + " << (0.3 / s4) << "*y^4 - 1";
+    ph << (-0.5 / s) << "*(x^2 + y^2) - 1";
+    return curve::Curve(curve::make_expression_function(a1.str()), curve::make_expression_function(ph.str()), 1.0);
+  }
+  // The point of Gamma at polar angle theta.
+  Vec3 at(double theta) const {
+    const double c = std::cos(theta), sn = std::sin(theta);
+    const double g = 0.3 * c * c * c * c - 0.03 * c * c * sn * sn + 0.3 * sn * sn * sn * sn;
+    const double r = s * std::pow(1.0 / g, 0.25);
+    const double x = r * c, y = r * sn;
+    return Vec3(x, y, -0.5 * (x * x + y * y) / s - 1.0);  // alpha2 = z - Phi = 0
+  }
+};
+
+// Length of the unit-scale curve (s = 1), by a fine polygon: about 8.6 m.
+double unit_length() {
+  const ScaledPaper u{1.0};
+  double L = 0.0;
+  Vec3 prev = u.at(0.0);
+  for (int k = 1; k <= 20000; ++k) {
+    const Vec3 p = u.at(2.0 * std::numbers::pi * k / 20000.0);
+    L += (p - prev).norm();
+    prev = p;
+  }
+  return L;
+}
+
+struct Case {
+  std::string layout;  // on_curve | cloud
+  std::vector<sim::RobotSpec> robots;
+  ScaledPaper curve{1.0};
+};
+
+std::uint64_t splitmix(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+double uniform(std::uint64_t& x) { return static_cast<double>(splitmix(x) >> 11) * 0x1.0p-53; }
+
+// on_curve: evenly spaced (in angle) on Gamma, about 1.35 m apart
+// (2 r~ + eps = 1.3 < 1.35 < R = 1.4: two neighbours each).
+// cloud: jittered in a tube of radius 1 m about Gamma, bodies apart, about
+// six neighbours within R each.
+Case make_case(const std::string& layout, std::size_t n) {
+  Case c;
+  c.layout = layout;
+  const double spacing = layout == "on_curve" ? 1.35 : 0.61 * 11.5 / 6.0 * std::numbers::pi / std::numbers::pi;
+  const double L = layout == "on_curve" ? spacing * static_cast<double>(n) : 0.61 * static_cast<double>(n);
+  c.curve.s = std::max(1.0, L / unit_length());
+  const control::RobotParams p{0.3, 1.4};
+  std::uint64_t seed = 12345;
+  if (layout == "on_curve") {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double th = 2.0 * std::numbers::pi * (static_cast<double>(i) + 0.5) / static_cast<double>(n);
+      c.robots.push_back({static_cast<int>(i), c.curve.at(th), p});
+    }
+    return c;
+  }
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+  auto key = [](long long x, long long y, long long z) {
+    return (static_cast<std::uint64_t>(x) * 73856093ull) ^ (static_cast<std::uint64_t>(y) * 19349663ull) ^
+           (static_cast<std::uint64_t>(z) * 83492791ull);
+  };
+  const double sep = 0.61;
+  while (c.robots.size() < n) {
+    const Vec3 base = c.curve.at(2.0 * std::numbers::pi * uniform(seed));
+    Vec3 off;
+    do {
+      off = Vec3(2 * uniform(seed) - 1, 2 * uniform(seed) - 1, 2 * uniform(seed) - 1);
+    } while (off.squaredNorm() > 1.0);
+    const Vec3 q = base + off;
+    const auto ix = static_cast<long long>(std::floor(q.x() / sep)), iy = static_cast<long long>(std::floor(q.y() / sep)),
+               iz = static_cast<long long>(std::floor(q.z() / sep));
+    bool ok = true;
+    for (long long dx = -1; dx <= 1 && ok; ++dx)
+      for (long long dy = -1; dy <= 1 && ok; ++dy)
+        for (long long dz = -1; dz <= 1 && ok; ++dz) {
+          const auto it = cells.find(key(ix + dx, iy + dy, iz + dz));
+          if (it == cells.end()) continue;
+          for (const auto j : it->second) ok &= (c.robots[j].position - q).norm() > sep;
+        }
+    if (!ok) continue;
+    cells[key(ix, iy, iz)].push_back(static_cast<std::uint32_t>(c.robots.size()));
+    c.robots.push_back({static_cast<int>(c.robots.size()), q, p});
+  }
+  return c;
+}
+
+long peak_rss_kib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+long current_rss_kib() {
+  std::ifstream f("/proc/self/statm");
+  long pages = 0, resident = 0;
+  f >> pages >> resident;
+  return resident * 4;  // 4 KiB pages
+}
+
+int bench(const BenchOptions& o) {
+  control::TeamParams team;  // r~ = 0.6 would sit on Def. 2's boundary: use 0.61
+  team.augmented_radius = 0.61;
+  team.epsilon = 0.1;
+  team.v_max = 0.2;
+  std::FILE* csv = nullptr;
+  if (!o.csv.empty()) {
+    csv = std::fopen(o.csv.c_str(), "w");
+    if (!csv) throw InputError(o.csv + ": cannot write");
+    std::fputs("layout,curve,robots,threads,steps,robot_steps_per_s,ns_per_robot_step,engine_bytes_per_robot,"
+               "rss_bytes_per_robot,mean_list_length,list_rebuilds\n",
+               csv);
+  }
+  std::printf("%-9s %-10s %9s %7s %6s %14s %10s %12s %12s %8s\n", "layout", "curve", "robots", "threads", "steps",
+              "robot-steps/s", "ns/r-step", "B/robot(eng)", "B/robot(RSS)", "list");
+  for (const std::string layout : {"on_curve", "cloud"}) {
+    for (const std::size_t n : o.sizes) {
+      const Case c = make_case(layout, n);
+      for (const std::string kind : {"preset", "expression"}) {
+        const long rss0 = current_rss_kib();
+        sim::EngineOptions eo;
+        eo.threads = o.threads;
+        sim::SwarmEngine eng(control::Controller(kind == "preset" ? c.curve.preset() : c.curve.expression(), team),
+                             c.robots, eo);
+        std::vector<metrics::RobotPair> touch;
+        // Warm up (first list build), then time whole steps.
+        eng.compute_commands(0.0, touch);
+        eng.advance(0.02);
+        std::size_t steps = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        double elapsed = 0.0;
+        while (elapsed < o.seconds || steps < 3) {
+          touch.clear();
+          eng.compute_commands(0.02 * static_cast<double>(steps + 1), touch);
+          eng.advance(0.02);
+          ++steps;
+          elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        }
+        const double rate = static_cast<double>(n) * static_cast<double>(steps) / elapsed;
+        const double eng_b = static_cast<double>(eng.memory_bytes()) / static_cast<double>(n);
+        const double rss_b = 1024.0 * static_cast<double>(current_rss_kib() - rss0) / static_cast<double>(n);
+        std::printf("%-9s %-10s %9zu %7u %6zu %14.4g %10.1f %12.0f %12.0f %8.1f\n", layout.c_str(), kind.c_str(), n,
+                    eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length());
+        std::fflush(stdout);
+        if (csv) {
+          std::fprintf(csv, "%s,%s,%zu,%u,%zu,%.6g,%.4g,%.1f,%.1f,%.2f,%zu\n", layout.c_str(), kind.c_str(), n,
+                       eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length(),
+                       eng.list_rebuilds());
+        }
+      }
+    }
+  }
+  std::printf("peak RSS of this process: %.1f MB\n", static_cast<double>(peak_rss_kib()) / 1024.0);
+  if (csv) std::fclose(csv);
+  return 0;
+}
+
+void add_bench(CLI::App& app, Action& action) {
+  auto o = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand("bench", "Measure simulator throughput for N = 10^2 .. 10^6 robots");
+  cmd->add_option("--sizes", o->sizes, "Team sizes (default: 100 1000 10000 100000 1000000)");
+  cmd->add_option("--threads,-j", o->threads, "Threads (default 0: all cores)");
+  cmd->add_option("--seconds", o->seconds, "Measuring time per case [s] (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
+  cmd->footer(
+      "\nCases: robots evenly spaced on the paper's curve scaled to fit N (on_curve, two\n"
+      "neighbours each) and a dense cloud in a 1 m tube around it (cloud, ~6 neighbours each),\n"
+      "each with the built-in preset and with the same curve as expressions. Reports\n"
+      "robot-steps/s, ns per robot-step, bytes per robot (engine's own count and RSS growth).");
+  cmd->callback([o, &action] { action = [o] { return bench(*o); }; });
+}
+
+}  // namespace
+
+PERIMETER_COMMAND("bench", add_bench);
+
+}  // namespace perimeter::cli

@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "perimeter/control/controller.hpp"
+#include "perimeter/core/thread_pool.hpp"
+#include "perimeter/core/types.hpp"
+#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/sim/swarm_view.hpp"
+
+namespace perimeter::sim {
+
+/// What a robot was commanded at one step (for logging, original order).
+struct RobotCommand {
+  Vec3 v{0, 0, 0};      ///< limited command [m/s]
+  double alpha1 = 0.0;  ///< alpha1(q_i)
+  double alpha2 = 0.0;  ///< alpha2(q_i)
+  double phi = 1.0;     ///< eq. (5)
+  double lambda = 1.0;
+  double rho = 1.0;
+  control::ModulationState state = control::ModulationState::free;
+};
+
+struct EngineOptions {
+  unsigned threads = 0;     ///< worker threads; 0: one per hardware thread
+  double skin = 0.0;        ///< Verlet skin [m]; 0: 10% of the list radius
+  std::size_t chunk = 2048; ///< robots per work unit: fixed, so results do not depend on `threads`
+};
+
+/// The kinematic swarm of eq. (1) for large teams: the same commands, bit for
+/// bit, as handing each robot every other robot in index order (the
+/// controller ignores those beyond R_i), at a cost linear in N.
+///
+/// How: robots are stored in spatial (cell) order, rebuilt when they have
+/// moved; each robot keeps a Verlet list of the robots within
+/// list_radius = max_i max(R_i, r_i + max_j r_j) + skin, sorted by original
+/// index (the order of the products of eq. (5)); the list is rebuilt before
+/// any robot can have travelled skin / 2. The curve is evaluated once per
+/// robot per step and shared with the neighbours. Work is split into chunks
+/// of a fixed size run on a thread pool; every reduction is per chunk,
+/// combined in chunk order, so any thread count gives the same bytes.
+class SwarmEngine {
+ public:
+  SwarmEngine(control::Controller controller, const std::vector<RobotSpec>& robots,
+              const EngineOptions& options = {});
+
+  /// Phase 1: every command from the current snapshot; the team's metrics
+  /// at this state; appends the pairs (original indices, i < j) whose bodies
+  /// touch.
+  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching);
+
+  /// Phase 2: q <- q + dt v (zero-order hold).
+  void advance(double dt);
+
+  std::size_t size() const noexcept { return q_.size(); }
+  const control::Controller& controller() const noexcept { return controller_; }
+  unsigned threads() const noexcept { return pool_->size(); }
+
+  /// Robot `i` (original index): its id and parameters.
+  int id(std::size_t i) const noexcept { return ids_[i]; }
+  const control::RobotParams& params(std::size_t i) const noexcept { return param_table_[pidx_[slot_of_[i]]]; }
+  const Vec3& position(std::size_t i) const noexcept { return q_[slot_of_[i]]; }
+  const Vec3& velocity(std::size_t i) const noexcept { return v_[slot_of_[i]]; }
+  RobotCommand command(std::size_t i) const noexcept;
+
+  /// First robot (original index) whose command or curve values were not
+  /// finite at the last compute_commands().
+  std::optional<std::size_t> first_non_finite() const noexcept { return first_bad_; }
+
+  /// Bytes held by the engine (state, lists, scratch).
+  std::size_t memory_bytes() const noexcept;
+  std::size_t list_rebuilds() const noexcept { return rebuilds_; }
+  double list_radius() const noexcept { return list_radius_; }
+  /// Average list length at the last rebuild.
+  double mean_list_length() const noexcept;
+
+ private:
+  struct Mods {
+    double phi, lambda, rho;
+  };
+  struct ChunkResult {
+    double W = 0.0, max_V = 0.0, sum_speed = 0.0;
+    double min_distance = 0.0, min_clearance = 0.0;
+    std::size_t first_bad = SIZE_MAX;
+    std::vector<metrics::RobotPair> touching;
+  };
+
+  void rebuild();
+  void permute(const std::vector<std::uint32_t>& new_to_old);
+
+  control::Controller controller_;
+  std::unique_ptr<ThreadPool> pool_;
+  std::size_t chunk_;
+  double skin_;
+  double list_radius_;
+  std::vector<int> ids_;                       // by original index
+  std::vector<control::RobotParams> param_table_;
+  // Per slot (spatial order):
+  std::vector<Vec3> q_, v_, t_;
+  std::vector<double> a1_, a2_;
+  std::vector<Mods> mods_;
+  std::vector<std::uint8_t> state_;
+  std::vector<std::uint32_t> orig_, pidx_;
+  std::vector<float> travelled_;
+  // Verlet lists: slot s's list is chunk_lists_[s / chunk_][nb_begin_[s] ..
+  // + nb_count_[s]] (slots, sorted by original index).
+  std::vector<std::uint32_t> nb_begin_, nb_count_;
+  // By original index:
+  std::vector<std::uint32_t> slot_of_;
+  // Rebuild scratch, kept to avoid reallocation.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sort_;
+  std::vector<std::uint64_t> cell_key_;
+  std::vector<std::uint32_t> cell_start_;
+  std::vector<std::vector<std::uint32_t>> chunk_lists_;
+  std::vector<ChunkResult> results_;
+  bool need_rebuild_ = true;
+  std::size_t rebuilds_ = 0;
+  std::optional<std::size_t> first_bad_;
+  double r_max_ = 0.0;
+};
+
+}  // namespace perimeter::sim

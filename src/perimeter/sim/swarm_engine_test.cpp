@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/sim/swarm_engine.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "perimeter/curve/expression_function.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
+
+namespace perimeter::sim {
+namespace {
+
+control::TeamParams team() {
+  control::TeamParams t;
+  t.augmented_radius = 0.61;
+  t.epsilon = 0.1;
+  t.v_max = 0.25;
+  return t;
+}
+
+// A dense heterogeneous cloud around the paper's curve: every robot has
+// neighbours, every branch of the modulation runs.
+std::vector<RobotSpec> cloud(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-3.5, 3.5), Z(-3.5, -0.5), R(1.3, 2.0), r(0.12, 0.3);
+  std::vector<RobotSpec> robots;
+  while (robots.size() < n) {
+    RobotSpec s{static_cast<int>(1000 + 3 * robots.size()), Vec3(U(rng), U(rng), Z(rng)), {r(rng), R(rng)}};
+    bool ok = true;
+    for (const auto& o : robots) ok &= (o.position - s.position).norm() > 0.61;
+    if (ok) robots.push_back(s);
+  }
+  return robots;
+}
+
+// The engine (cell-ordered storage, Verlet lists, chunks on threads) moves
+// every robot exactly as the reference simulator does (whose commands equal
+// handing each robot every other robot): bit for bit, step after step.
+TEST(SwarmEngine, BitIdenticalToReferenceSimulator) {
+  const auto robots = cloud(260, 4);
+  const control::Controller c(curve::make_paper_curve(), team());
+  KinematicSwarm ref(c, robots);
+  EngineOptions opt;
+  opt.threads = 2;
+  opt.chunk = 37;  // many chunks, uneven last one
+  SwarmEngine eng(c, robots, opt);
+  std::vector<metrics::RobotPair> t1, t2;
+  for (int k = 0; k < 400; ++k) {
+    const auto m1 = ref.compute_commands(0.02 * k, t1);
+    const auto m2 = eng.compute_commands(0.02 * k, t2);
+    for (std::size_t i = 0; i < robots.size(); ++i) {
+      ASSERT_EQ(ref.outputs()[i].v, eng.command(i).v) << "step " << k << " robot " << i;
+      ASSERT_EQ(ref.outputs()[i].phi, eng.command(i).phi);
+      ASSERT_EQ(ref.outputs()[i].rho, eng.command(i).rho);
+    }
+    EXPECT_NEAR(m1.W, m2.W, 1e-12 * m1.W);  // sums in another order
+    EXPECT_EQ(m1.min_distance, m2.min_distance);
+    EXPECT_EQ(m1.min_clearance, m2.min_clearance);
+    ref.advance(0.02);
+    eng.advance(0.02);
+  }
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    EXPECT_EQ(ref.positions()[i], eng.position(i));
+    EXPECT_EQ(eng.id(i), robots[i].id);
+  }
+  EXPECT_GT(eng.list_rebuilds(), 3u);  // lists were reused and rebuilt
+}
+
+// Same scenario on 1, 2 and 3 threads: the same bytes (metrics included).
+TEST(SwarmEngine, ThreadCountDoesNotChangeAnyBit) {
+  const auto robots = cloud(300, 8);
+  const control::Controller c(curve::Curve(curve::make_expression_function("x^2/4 + y^2/2 - 2 + 0.1*sin(x*y)"),
+                                           curve::make_expression_function("0.3*x - 2"), 1.0),
+                              team());
+  std::vector<std::vector<double>> traces;
+  for (const unsigned threads : {1u, 2u, 3u}) {
+    EngineOptions opt;
+    opt.threads = threads;
+    opt.chunk = 64;
+    SwarmEngine eng(c, robots, opt);
+    std::vector<double> trace;
+    std::vector<metrics::RobotPair> touch;
+    for (int k = 0; k < 150; ++k) {
+      const auto m = eng.compute_commands(0.02 * k, touch);
+      trace.insert(trace.end(), {m.W, m.max_V, m.sum_speed, m.min_distance, m.min_clearance});
+      eng.advance(0.02);
+    }
+    for (std::size_t i = 0; i < robots.size(); ++i) {
+      trace.insert(trace.end(), {eng.position(i).x(), eng.position(i).y(), eng.position(i).z()});
+    }
+    traces.push_back(trace);
+  }
+  EXPECT_EQ(traces[0], traces[1]);
+  EXPECT_EQ(traces[0], traces[2]);
+}
+
+TEST(SwarmEngine, ReportsTouchingPairsAndNonFinite) {
+  const control::Controller c(curve::make_paper_curve(), team());
+  SwarmEngine eng(c, {{0, Vec3(2, 0, -1), {0.3, 1.4}}, {1, Vec3(2.5, 0, -1), {0.25, 1.4}}, {2, Vec3(-2, 0, -1), {0.3, 1.4}}});
+  std::vector<metrics::RobotPair> touch;
+  const auto m = eng.compute_commands(0, touch);
+  ASSERT_EQ(touch.size(), 1u);
+  EXPECT_EQ(touch[0], metrics::RobotPair(0, 1));
+  EXPECT_NEAR(m.min_clearance, -0.05, 1e-12);
+  EXPECT_FALSE(eng.first_non_finite());
+  const control::Controller bad(curve::Curve(curve::make_expression_function("x^2 + y^2 - 9"),
+                                             curve::make_expression_function("log(x)"), 1.0),
+                                team());
+  SwarmEngine eng2(bad, {{0, Vec3(2, 0, -1), {0.3, 1.4}}, {7, Vec3(-2, 0, -1), {0.3, 1.4}}});
+  eng2.compute_commands(0, touch);
+  ASSERT_TRUE(eng2.first_non_finite());
+  EXPECT_EQ(*eng2.first_non_finite(), 1u);
+}
+
+}  // namespace
+}  // namespace perimeter::sim
