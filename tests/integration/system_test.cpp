@@ -83,6 +83,42 @@ TEST(Determinism, SameScenarioSameBytes) {
   std::filesystem::remove_all(base);
 }
 
+// The large-team engine writes the same trajectory, byte for byte, as the
+// reference simulator, and the same run folder on 1 and 2 threads (Box2D v3's
+// cross-thread determinism), also with --log-every.
+TEST(Determinism, EngineMatchesReferenceOnAnyThreadCount) {
+  const auto base = std::filesystem::temp_directory_path() / ("perimeter_eng_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  io::Scenario sc = io::parse_scenario(
+      "curve: {preset: paper}\n"
+      "team:\n  augmented_radius: 0.61\n  defaults: {radius: 0.3, sensing_radius: 1.5}\n"
+      "  generate: {layout: random, count: 60, radius: 4.5, z_range: [-3, 0], seed: 11}\n"
+      "simulation: {duration: 20}\n",
+      "crowd.yaml");
+  for (const std::size_t every : {1u, 7u}) {
+    {
+      io::RunWriter w(base / "ref", sc, every);
+      sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+      w.commit(sim::run_kinematic(swarm, sc.simulation, &w), 0.0);
+    }
+    for (const unsigned threads : {1u, 2u}) {
+      sim::EngineOptions opt;
+      opt.threads = threads;
+      opt.chunk = 16;
+      const std::string name = "eng" + std::to_string(threads);
+      io::RunWriter w(base / name, sc, every);
+      sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots, opt);
+      w.commit(sim::run_engine(engine, sc.simulation, &w, every), 0.0);
+    }
+    const std::string ref = slurp(base / "ref" / "trajectory.csv");
+    EXPECT_EQ(ref, slurp(base / "eng1" / "trajectory.csv"));
+    EXPECT_EQ(ref, slurp(base / "eng2" / "trajectory.csv"));
+    EXPECT_EQ(slurp(base / "eng1" / "metrics.csv"), slurp(base / "eng2" / "metrics.csv"));
+    EXPECT_GT(ref.size(), 1000u);
+  }
+  std::filesystem::remove_all(base);
+}
+
 // The trajectory file is an exact zero-order-hold record: parsing it back,
 // q(t + dt) = q(t) + dt v(t) bit for bit (shortest round-trip numbers).
 TEST(RunFolder, TrajectoryIsExactZeroOrderHold) {

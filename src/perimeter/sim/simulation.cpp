@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -39,6 +40,72 @@ metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig&
     if (observer) observer->on_state(k, t, swarm.view(), m);
     if (k == steps) break;
     swarm.advance(config.dt);
+  }
+  return run.summary();
+}
+
+namespace {
+
+// The engine's state in original order, materialised for an observer.
+struct EngineView {
+  std::vector<RobotSpec> robots;
+  std::vector<Vec3> positions, velocities;
+  std::vector<control::ControlOutput> outputs;
+
+  SwarmView fill(const SwarmEngine& e) {
+    const std::size_t n = e.size();
+    robots.resize(n);
+    positions.resize(n);
+    velocities.resize(n);
+    outputs.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      robots[i] = RobotSpec{e.id(i), e.position(i), e.params(i)};
+      positions[i] = e.position(i);
+      const RobotCommand c = e.command(i);
+      velocities[i] = c.v;
+      control::ControlOutput& o = outputs[i];
+      o.v = c.v;
+      o.alpha1 = c.alpha1;
+      o.alpha2 = c.alpha2;
+      o.phi = c.phi;
+      o.lambda = c.lambda;
+      o.rho = c.rho;
+      o.state = c.state;
+    }
+    return SwarmView{robots, positions, velocities, outputs};
+  }
+};
+
+}  // namespace
+
+metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& config, StepObserver* observer,
+                               std::size_t view_every) {
+  const std::size_t steps = config.steps();
+  view_every = std::max<std::size_t>(1, view_every);
+  metrics::RunMetrics run(engine.size(), steps, engine.controller().team().v_max, config.convergence_tolerance);
+  std::vector<metrics::RobotPair> touching;
+  EngineView view;
+  for (std::size_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) * config.dt;
+    touching.clear();
+    const metrics::StepMetrics m = engine.compute_commands(t, touching);
+    if (const auto bad = engine.first_non_finite()) {
+      const Vec3& q = engine.position(*bad);
+      std::ostringstream os;
+      os.precision(17);
+      os << "curve: not finite at robot " << engine.id(*bad) << " (position " << q.x() << ", " << q.y() << ", "
+         << q.z() << ") at t = " << t
+         << " s: alpha1, phi or their gradients are undefined there"
+            " (e.g. log or sqrt of a negative number, or an overflow)";
+      throw InputError(os.str());
+    }
+    run.record(k, m, touching);
+    if (observer) {
+      const bool wanted = k % view_every == 0 || k == steps;
+      observer->on_state(k, t, wanted ? view.fill(engine) : SwarmView{}, m);
+    }
+    if (k == steps) break;
+    engine.advance(config.dt);
   }
   return run.summary();
 }

@@ -6,6 +6,7 @@
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/kinematic_swarm.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter::sim {
 
@@ -33,6 +34,16 @@ class StepObserver {
 /// position and the time), so that no NaN reaches any output.
 metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig& config,
                                   StepObserver* observer = nullptr);
+
+/// The kinematic run on the large-team engine: the same commands and
+/// trajectory as run_kinematic() (bit for bit), at a cost linear in N on
+/// several threads. The observer's view is filled only at steps 0,
+/// view_every, 2 view_every, ... and the last (elsewhere its spans are
+/// empty), so a run that logs rarely keeps its memory per robot small. The
+/// view's outputs carry v, alpha1, alpha2, phi, lambda, rho and the state
+/// (not u).
+metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& config,
+                               StepObserver* observer = nullptr, std::size_t view_every = 1);
 
 /// The same run loop for quadrotors: the observer and the metrics see every
 /// control step (t = k dt, dt = 1 / pipeline.control_rate), between which
