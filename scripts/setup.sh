@@ -8,7 +8,10 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config python3
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-matplotlib python3-numpy   # `perimeter plot` draws with them (/usr/bin/python3)
 )
+# Node for the MCAP read-back test (tests/mcap/): Debian's when none is there.
+command -v node >/dev/null && command -v npm >/dev/null || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -20,6 +23,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# The independent MCAP reader (@mcap/core) and Foxglove's schemas for the
+# export test, pinned by tools/npm/package-lock.json.
+if [ ! -f tools/npm/node_modules/.package-lock.json ] || [ tools/npm/package-lock.json -nt tools/npm/node_modules/.package-lock.json ]; then
+  echo "setup: npm ci in tools/npm/"
+  (cd tools/npm && npm ci --no-audit --no-fund --loglevel=error)
 fi
 
 BUILD_TYPE=${PERIMETER_BUILD_TYPE:-Release}

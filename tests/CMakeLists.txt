@@ -13,3 +13,9 @@ add_test(NAME independent_controller_test
 
 # The Sec. 5 experiments through the quadrotor pipeline (Fig. 8, determinism, scenario sections).
 perimeter_add_test(quadrotor_system_test integration/quadrotor_system_test.cpp LIBS perimeter_io)
+
+# `perimeter plot`, `run --plot` and `export --mcap` (read back by npm's
+# @mcap/core from tools/npm/) as a user runs them.
+add_test(NAME report_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_cli_test.sh
+         $<TARGET_FILE:perimeter> ${PROJECT_SOURCE_DIR})
+set_tests_properties(report_cli_test PROPERTIES TIMEOUT 300)

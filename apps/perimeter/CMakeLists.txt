@@ -5,5 +5,10 @@ add_executable(perimeter main.cpp ${PERIMETER_COMMAND_SOURCES})
 target_include_directories(perimeter PRIVATE ${PROJECT_SOURCE_DIR})
 # build/perimeter: the path the README uses.
 set_target_properties(perimeter PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(perimeter PRIVATE perimeter_io CLI11::CLI11 perimeter_options)
+target_link_libraries(perimeter PRIVATE perimeter_io perimeter_report CLI11::CLI11 perimeter_options)
+# `perimeter plot` finds its drawing script installed (PREFIX/share/perimeter/)
+# or, in a build tree, in the sources.
+target_compile_definitions(perimeter PRIVATE
+  PERIMETER_PLOT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/tools/plot/perimeter_plot.py")
+install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/perimeter_plot.py DESTINATION share/perimeter)
 install(TARGETS perimeter RUNTIME DESTINATION bin)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/perimeter/command.hpp"
+#include "apps/perimeter/plot_runner.hpp"
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/sim/simulation.hpp"
 
@@ -21,6 +22,7 @@ struct RunOptions {
   std::string out_dir;
   std::size_t log_every = 1;
   bool quiet = false;
+  bool plot = false;  ///< --plot: draw the figures right after the run
 };
 
 std::filesystem::path default_out_dir(const std::string& name) {
@@ -90,6 +92,12 @@ int run(const RunOptions& o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer.commit(s, wall, tracking);
   if (!o.quiet) print_summary(sc, s, wall, dir, tracking);
+  if (o.plot) {  // the figures of `perimeter plot DIR`
+    PlotRequest r;
+    r.run_dir = dir.string();
+    r.quiet = o.quiet;
+    return plot_run(r);
+  }
   return 0;
 }
 
@@ -102,6 +110,7 @@ void add_run(CLI::App& app, Action& action) {
                   "Write trajectory and metrics rows every K steps (and the last); summary.json always uses every step")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
+  cmd->add_flag("--plot", o->plot, "Then draw the figures into the run folder, as `perimeter plot DIR`");
   cmd->footer(
       "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho; v is the\n"
       "command for kinematic robots, the true velocity for quadrotors),\n"

@@ -65,8 +65,13 @@ RunWriter::~RunWriter() {
 void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view,
                          const metrics::StepMetrics& m) {
   if (progress_ && (k % 50 == 0 || k == last_step_)) {
-    std::fprintf(stdout, "\r  t = %8.2f s  (%3.0f%%)  W = %-12.6g", t,
-                 100.0 * static_cast<double>(k) / static_cast<double>(std::max<std::size_t>(1, last_step_)), m.W);
+    const auto now = std::chrono::steady_clock::now();
+    if (k == 0) progress_start_ = now;
+    const double elapsed = std::chrono::duration<double>(now - progress_start_).count();
+    const double rate = elapsed > 0 ? static_cast<double>(k) / elapsed : 0.0;  // steps per wall second
+    std::fprintf(stdout, "\r  t = %8.2f s  (%3.0f%%)  W = %-12.6g  %8.3g steps/s  %6.0f s left", t,
+                 100.0 * static_cast<double>(k) / static_cast<double>(std::max<std::size_t>(1, last_step_)), m.W, rate,
+                 rate > 0 ? static_cast<double>(last_step_ - k) / rate : 0.0);
     std::fflush(stdout);
     if (k == last_step_) std::fputs("\r\033[K", stdout);
   }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <span>
@@ -51,6 +52,7 @@ class RunWriter final : public sim::StepObserver {
   std::FILE* metrics_ = nullptr;
   bool committed_ = false;
   bool progress_ = false;
+  std::chrono::steady_clock::time_point progress_start_{};  // step 0: for the rate and time left
   std::string buffer_;
 };
 

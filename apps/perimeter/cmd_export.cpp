@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+// perimeter export RUN_DIR --mcap FILE [--stride K]
+#include <cstdio>
+
+#include "apps/perimeter/command.hpp"
+#include "perimeter/report/mcap_export.hpp"
+
+namespace perimeter::cli {
+namespace {
+
+struct ExportOptions {
+  std::string run_dir;
+  std::string mcap;
+  std::size_t stride = 0;
+  bool quiet = false;
+};
+
+int export_cmd(const ExportOptions& o) {
+  report::McapExportOptions eo;
+  eo.stride = o.stride;
+  const report::McapExportInfo info = report::export_mcap(o.run_dir, o.mcap, eo);
+  if (!o.quiet) {
+    std::printf("wrote %s: %zu robots, %zu of %zu frames (every %zu), %zu messages on /robots, /curve, "
+                "/metrics/W, /metrics/min_distance, /metrics/sum_speed\n",
+                o.mcap.c_str(), info.robots, info.frames_written, info.frames, info.stride, info.messages);
+  }
+  return 0;
+}
+
+void add_export(CLI::App& app, Action& action) {
+  auto o = std::make_shared<ExportOptions>();
+  CLI::App* cmd = app.add_subcommand("export", "Write a run folder as an MCAP file (Foxglove, Lichtblick)");
+  cmd->add_option("run_dir", o->run_dir, "Run folder written by `perimeter run`")->required();
+  cmd->add_option("--mcap", o->mcap, "MCAP file to write")->required();
+  cmd->add_option("--stride", o->stride,
+                  "Export every K-th trajectory frame (default: all, or fewer so that frames x robots <= 2e6)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
+  cmd->footer(
+      "\nChannels (json messages, jsonschema schemas): /robots and /curve (foxglove.SceneUpdate: robots as\n"
+      "spheres of their body diameter coloured free/yielding/emergency stop, Gamma as a line strip),\n"
+      "/metrics/W, /metrics/min_distance [m], /metrics/sum_speed [m/s] ({t, value}). Times in ns from t.");
+  cmd->callback([o, &action] { action = [o] { return export_cmd(*o); }; });
+}
+
+}  // namespace
+
+PERIMETER_COMMAND("export", add_export);
+
+}  // namespace perimeter::cli

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// A run folder as an MCAP file for Foxglove / Lichtblick (mcap_writer.hpp).
+//
+// Channels (message encoding json, schema encoding jsonschema):
+//   /robots               foxglove.SceneUpdate, one per exported frame: entity
+//                         "robots", a sphere of diameter 2 r_i per robot, coloured
+//                         by state (free green, yielding orange, emergency stop
+//                         red); for teams up to 200 robots also entity
+//                         "augmented", translucent spheres of diameter 2 r~.
+//   /curve                foxglove.SceneUpdate, once at the first time: entity
+//                         "curve", Gamma as LINE_STRIPs (curve_trace.hpp), amber
+//                         (visible on dark and light backgrounds).
+//   /metrics/W            perimeter.Scalar {"t", "value"}: W of eq. (6)
+//   /metrics/min_distance perimeter.Scalar [m] (rows where it is set)
+//   /metrics/sum_speed    perimeter.Scalar [m/s]
+// Times: log_time = publish_time = round(t * 1e9) ns from the run's t; the
+// SceneEntity timestamps hold the same time. Frame "world" (z up, metres).
+
+#include <cstddef>
+#include <filesystem>
+
+namespace perimeter::report {
+
+struct McapExportOptions {
+  std::size_t stride = 0;               ///< export every stride-th frame (0: choose from max_spheres)
+  std::size_t max_spheres = 2'000'000;  ///< with stride 0: frames * robots stays below this
+};
+
+struct McapExportInfo {
+  std::size_t robots = 0;
+  std::size_t frames = 0;           ///< frames in trajectory.csv
+  std::size_t frames_written = 0;   ///< /robots messages
+  std::size_t stride = 1;
+  std::size_t messages = 0;         ///< all channels
+};
+
+/// Colour of each state in /robots (RGBA in [0, 1]).
+struct StateColours {
+  static constexpr double free[4] = {0.20, 0.75, 0.30, 1.0};
+  static constexpr double yielding[4] = {1.00, 0.60, 0.00, 1.0};
+  static constexpr double emergency[4] = {0.90, 0.10, 0.10, 1.0};
+};
+
+/// Reads RUN_DIR (scenario.yaml, metrics.csv, trajectory.csv) and writes
+/// `file`. Throws perimeter::InputError for a bad run folder or an
+/// unwritable file.
+McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::filesystem::path& file,
+                           const McapExportOptions& options = {});
+
+}  // namespace perimeter::report

@@ -1,0 +1,211 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/report/plot_data.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <unordered_map>
+
+#include "perimeter/core/error.hpp"
+#include "perimeter/io/run_writer.hpp"
+#include "perimeter/report/run_data.hpp"
+#include "perimeter/sim/neighbour_grid.hpp"
+
+namespace perimeter::report {
+
+std::vector<bool> emergency_flags(const std::vector<Vec3>& positions, const std::vector<double>& sensing_radius,
+                                  double augmented_radius, double epsilon) {
+  const double d1 = 2.0 * augmented_radius + epsilon;  // Def. 4: delta* < 1 below 2 r~ + eps
+  std::vector<bool> flags(positions.size(), false);
+  if (positions.size() < 2) return flags;
+  sim::NeighbourGrid grid;
+  grid.build(positions, d1);
+  std::vector<std::uint32_t> cand;
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    cand.clear();
+    grid.candidates(i, cand);
+    const double reach = std::min(d1, sensing_radius[i]);
+    for (const std::uint32_t j : cand) {
+      const double d = (positions[i] - positions[j]).norm();
+      // Detected (Def. 1: Delta <= R_i) and inside the emergency band (Def. 4).
+      if (d < d1 && d <= reach) {
+        flags[i] = true;
+        break;
+      }
+    }
+  }
+  return flags;
+}
+
+TraceBox trace_box_for(const Vec3& lo, const Vec3& hi) {
+  const double mx = 0.25 * (hi.x() - lo.x()) + 0.5, my = 0.25 * (hi.y() - lo.y()) + 0.5;
+  return TraceBox{lo.x() - mx, hi.x() + mx, lo.y() - my, hi.y() + my};
+}
+
+namespace {
+
+std::FILE* open_out(const std::filesystem::path& p) {
+  std::FILE* f = std::fopen(p.c_str(), "wb");
+  if (!f) throw InputError(p.string() + ": cannot write");
+  return f;
+}
+
+void close_out(std::FILE* f, const std::filesystem::path& p) {
+  if (std::fclose(f) != 0) throw InputError(p.string() + ": cannot write");
+}
+
+std::string num(double v) { return io::format_double(v); }
+std::string opt(const std::optional<double>& v) { return v ? io::format_double(*v) : std::string(); }
+
+}  // namespace
+
+PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::filesystem::path& data_dir,
+                               const PlotDataOptions& o) {
+  if (!std::filesystem::is_directory(run_dir)) {
+    throw InputError(run_dir.string() + ": not a folder (expected a run folder written by `perimeter run`)");
+  }
+  const io::Scenario sc = io::load_scenario_file((run_dir / "scenario.yaml").string());
+  const MetricsTable m = read_metrics_csv(run_dir / "metrics.csv");
+  if (m.size() == 0) throw InputError((run_dir / "metrics.csv").string() + ": no rows");
+
+  PlotDataInfo info;
+  info.robots = sc.robots.size();
+  info.metrics_rows = m.size();
+
+  // Robots drawn one by one: all of a small team, else evenly spaced ones.
+  std::vector<bool> drawn(sc.robots.size(), false);
+  if (sc.robots.size() <= o.all_robots_up_to) {
+    std::fill(drawn.begin(), drawn.end(), true);
+  } else {
+    const std::size_t k = std::max<std::size_t>(1, o.max_robots);
+    for (std::size_t s = 0; s < k; ++s) drawn[s * sc.robots.size() / k] = true;
+  }
+  for (std::size_t i = 0; i < sc.robots.size(); ++i) {
+    if (drawn[i]) info.drawn_ids.push_back(sc.robots[i].id);
+  }
+  std::vector<double> sensing(sc.robots.size());
+  double max_r = 0.0, min_r = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < sc.robots.size(); ++i) {
+    sensing[i] = sc.robots[i].params.sensing_radius;
+    max_r = std::max(max_r, sc.robots[i].params.radius);
+    min_r = std::min(min_r, sc.robots[i].params.radius);
+  }
+
+  // metrics.csv decimated: strided, keeping the last row and the row of the
+  // smallest distance (a narrow dip must not vanish from Fig. 8b).
+  {
+    const std::size_t n = m.size();
+    const std::size_t stride = (n + o.max_metrics_rows - 1) / std::max<std::size_t>(1, o.max_metrics_rows);
+    std::size_t argmin = n;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (m.min_distance[k] && (argmin == n || *m.min_distance[k] < *m.min_distance[argmin])) argmin = k;
+    }
+    const auto p = data_dir / "metrics.csv";
+    std::FILE* f = open_out(p);
+    std::fputs("t,W,min_distance,min_clearance,sum_speed\n", f);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k % std::max<std::size_t>(1, stride) != 0 && k + 1 != n && k != argmin) continue;
+      std::fprintf(f, "%s,%s,%s,%s,%s\n", num(m.t[k]).c_str(), num(m.W[k]).c_str(), opt(m.min_distance[k]).c_str(),
+                   opt(m.min_clearance[k]).c_str(), num(m.sum_speed[k]).c_str());
+    }
+    close_out(f, p);
+  }
+
+  // trajectory.csv: one pass; frames strided so that at most max_frames remain.
+  const std::size_t expected_frames = m.size();
+  info.frame_stride = std::max<std::size_t>(1, (expected_frames + o.max_frames - 1) / std::max<std::size_t>(1, o.max_frames));
+  const auto paths_p = data_dir / "paths.csv", team_p = data_dir / "team.csv";
+  std::FILE* paths = open_out(paths_p);
+  std::FILE* team = open_out(team_p);
+  std::fputs("t,id,x,y,z,phi,lambda,rho,estop\n", paths);
+  std::fputs("t,emergency,yielding\n", team);
+  // Map a row's id to the robot's index in the scenario.
+  std::unordered_map<int, std::size_t> index_of;
+  for (std::size_t i = 0; i < sc.robots.size(); ++i) index_of[sc.robots[i].id] = i;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  std::vector<Vec3> q;
+  std::vector<double> rr;
+  std::size_t frame = 0;
+  const std::string traj = (run_dir / "trajectory.csv").string();
+  auto write_frame = [&](double t, std::span<const TrajectoryRow> rows) {
+    q.resize(rows.size());
+    rr.resize(rows.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto it = index_of.find(rows[k].id);
+      if (it == index_of.end()) {
+        throw InputError(traj + ": t = " + num(t) + ": robot id " + std::to_string(rows[k].id) +
+                         " is not in scenario.yaml");
+      }
+      q[k] = rows[k].q;
+      rr[k] = sensing[it->second];
+    }
+    const std::vector<bool> estop = emergency_flags(q, rr, sc.team.augmented_radius, sc.team.epsilon);
+    std::size_t n_e = 0, n_y = 0;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const TrajectoryRow& r = rows[k];
+      if (estop[k]) {
+        ++n_e;
+      } else if (r.phi < 1.0 || r.lambda < 1.0 || r.rho < 1.0) {
+        ++n_y;  // theta = 1, so some xi < 1 (eq. (5)): yielding to a robot with priority
+      }
+      if (!drawn[index_of[r.id]]) continue;
+      std::fprintf(paths, "%s,%d,%s,%s,%s,%s,%s,%s,%d\n", num(t).c_str(), r.id, num(r.q.x()).c_str(),
+                   num(r.q.y()).c_str(), num(r.q.z()).c_str(), num(r.phi).c_str(), num(r.lambda).c_str(),
+                   num(r.rho).c_str(), estop[k] ? 1 : 0);
+    }
+    std::fprintf(team, "%s,%zu,%zu\n", num(t).c_str(), n_e, n_y);
+  };
+  std::vector<TrajectoryRow> last_rows;
+  double last_t = 0.0;
+  bool last_written = false;
+  info.frames = for_each_frame(run_dir / "trajectory.csv", [&](double t, std::span<const TrajectoryRow> rows) {
+    for (const auto& r : rows) {
+      lo = lo.cwiseMin(r.q);
+      hi = hi.cwiseMax(r.q);
+    }
+    last_written = frame % info.frame_stride == 0;
+    if (last_written) {
+      write_frame(t, rows);
+    } else {
+      last_rows.assign(rows.begin(), rows.end());
+      last_t = t;
+    }
+    ++frame;
+    return true;
+  });
+  if (!last_written && !last_rows.empty()) write_frame(last_t, last_rows);  // the last frame is always drawn
+  close_out(paths, paths_p);
+  close_out(team, team_p);
+  if (info.frames == 0) throw InputError(traj + ": no rows");
+
+  const std::vector<CurvePolyline> pieces = trace_curve(sc.curve, trace_box_for(lo, hi));
+  write_curve_csv(run_dir / "curve.csv", pieces);
+  for (const auto& p : pieces) info.curve_points += p.points.size() + (p.closed ? 1 : 0);
+
+  nlohmann::ordered_json j;
+  j["name"] = sc.name;
+  j["model"] = sc.model;
+  j["robots"] = info.robots;
+  j["drawn_ids"] = info.drawn_ids;
+  j["frames"] = info.frames;
+  j["frame_stride"] = info.frame_stride;
+  j["metrics_rows"] = info.metrics_rows;
+  j["augmented_radius"] = sc.team.augmented_radius;
+  j["epsilon"] = sc.team.epsilon;
+  j["v_max"] = sc.team.v_max;
+  j["min_body_radius"] = min_r;
+  j["max_body_radius"] = max_r;
+  j["dt"] = sc.simulation.dt;
+  j["duration"] = sc.simulation.duration;
+  j["curve_csv"] = (run_dir / "curve.csv").string();
+  const auto p = data_dir / "info.json";
+  std::FILE* f = open_out(p);
+  const std::string text = j.dump(2) + "\n";
+  std::fwrite(text.data(), 1, text.size(), f);
+  close_out(f, p);
+  return info;
+}
+
+}  // namespace perimeter::report

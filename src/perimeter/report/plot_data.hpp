@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The data the figures of `perimeter plot` draw, prepared from a run folder
+// in C++ (fast on 10^4-robot runs) for the plotting script
+// (tools/plot/perimeter_plot.py), which only draws.
+
+#include <cstddef>
+#include <filesystem>
+#include <vector>
+
+#include "perimeter/io/scenario.hpp"
+#include "perimeter/report/curve_trace.hpp"
+
+namespace perimeter::report {
+
+struct PlotDataOptions {
+  std::size_t max_frames = 1500;        ///< trajectory frames kept (evenly strided, last kept)
+  std::size_t max_metrics_rows = 4000;  ///< metrics rows kept (strided; last and min-distance rows kept)
+  std::size_t max_robots = 24;          ///< robots drawn one by one when the team is larger than all_robots_up_to
+  std::size_t all_robots_up_to = 64;    ///< teams up to this size are drawn whole
+};
+
+struct PlotDataInfo {
+  std::size_t robots = 0;              ///< team size
+  std::vector<int> drawn_ids;          ///< robots in paths.csv
+  std::size_t frames = 0;              ///< frames in trajectory.csv
+  std::size_t frame_stride = 1;
+  std::size_t metrics_rows = 0;        ///< rows in metrics.csv
+  std::size_t curve_points = 0;        ///< rows of curve.csv
+};
+
+/// Emergency stop of robot i (theta < 1, Def. 4 and eq. (5)), recomputed
+/// from logged positions: some robot j detected (Delta_ij <= R_i, Def. 1)
+/// lies closer than 2 r~ + eps, where delta*_ij < 1.
+/// Returns one flag per position; linear time in N (spatial hash).
+std::vector<bool> emergency_flags(const std::vector<Vec3>& positions, const std::vector<double>& sensing_radius,
+                                  double augmented_radius, double epsilon);
+
+/// Reads RUN_DIR (scenario.yaml, metrics.csv, trajectory.csv), writes
+/// RUN_DIR/curve.csv (Gamma traced over the robots' extent, see
+/// curve_trace.hpp) and, into `data_dir`: info.json (team and control
+/// parameters, what was decimated), metrics.csv (decimated), paths.csv
+/// (`t,id,x,y,z,phi,lambda,rho,estop` for the drawn robots), team.csv
+/// (`t,emergency,yielding`: robots in each state, whole team). Throws
+/// perimeter::InputError for a missing or malformed run folder.
+PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::filesystem::path& data_dir,
+                               const PlotDataOptions& options = {});
+
+/// The box searched for Gamma: the robots' (x, y) extent over the run
+/// (`lo`, `hi`), grown by 25% and 0.5 m on each side.
+TraceBox trace_box_for(const Vec3& lo, const Vec3& hi);
+
+}  // namespace perimeter::report

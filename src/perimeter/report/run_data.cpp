@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/report/run_data.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::report {
+
+void split_csv(const std::string& line, std::vector<std::string_view>& fields) {
+  fields.clear();
+  std::string_view s(line);
+  if (!s.empty() && s.back() == '\r') s.remove_suffix(1);
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = s.find(',', start);
+    if (comma == std::string_view::npos) {
+      fields.push_back(s.substr(start));
+      return;
+    }
+    fields.push_back(s.substr(start, comma - start));
+    start = comma + 1;
+  }
+}
+
+std::optional<double> parse_field(std::string_view s, const std::string& where) {
+  if (s.empty()) return std::nullopt;
+  double v = 0.0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
+    throw InputError(where + ": expected a number, got '" + std::string(s) + "'");
+  }
+  return v;
+}
+
+namespace {
+
+struct Columns {
+  std::vector<int> index;  // per wanted name: its column, or -1
+};
+
+Columns find_columns(const std::string& header, const std::vector<const char*>& names,
+                     const std::string& file, std::size_t required) {
+  std::vector<std::string_view> f;
+  split_csv(header, f);
+  Columns c;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    int found = -1;
+    for (std::size_t j = 0; j < f.size(); ++j) {
+      if (f[j] == names[k]) found = static_cast<int>(j);
+    }
+    if (found < 0 && k < required) throw InputError(file + ":1: header: missing column '" + names[k] + "'");
+    c.index.push_back(found);
+  }
+  return c;
+}
+
+std::ifstream open_read(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open (is this a run folder written by `perimeter run`?)");
+  return in;
+}
+
+}  // namespace
+
+MetricsTable read_metrics_csv(const std::filesystem::path& path) {
+  std::ifstream in = open_read(path);
+  const std::string file = path.string();
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(file + ": empty file");
+  const Columns c = find_columns(line, {"t", "W", "min_distance", "min_clearance", "sum_speed"}, file, 5);
+  MetricsTable m;
+  std::vector<std::string_view> f;
+  for (std::size_t lineno = 2; std::getline(in, line); ++lineno) {
+    if (line.empty()) continue;
+    split_csv(line, f);
+    const std::string where = file + ":" + std::to_string(lineno);
+    auto field = [&](int k) -> std::optional<double> {
+      const int j = c.index[static_cast<std::size_t>(k)];
+      if (static_cast<std::size_t>(j) >= f.size()) throw InputError(where + ": too few fields");
+      return parse_field(f[static_cast<std::size_t>(j)], where);
+    };
+    auto required = [&](int k, const char* name) {
+      const auto v = field(k);
+      if (!v) throw InputError(where + ": " + name + ": empty");
+      return *v;
+    };
+    m.t.push_back(required(0, "t"));
+    m.W.push_back(required(1, "W"));
+    m.min_distance.push_back(field(2));
+    m.min_clearance.push_back(field(3));
+    m.sum_speed.push_back(required(4, "sum_speed"));
+  }
+  return m;
+}
+
+std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallback& callback) {
+  std::ifstream in = open_read(path);
+  const std::string file = path.string();
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(file + ": empty file");
+  const Columns c = find_columns(
+      line, {"t", "id", "x", "y", "z", "vx", "vy", "vz", "alpha1", "alpha2", "phi", "lambda", "rho"}, file, 13);
+  std::vector<TrajectoryRow> rows;
+  std::vector<std::string_view> f;
+  double frame_t = 0.0;
+  std::size_t frames = 0;
+  double vals[13];
+  for (std::size_t lineno = 2; std::getline(in, line); ++lineno) {
+    if (line.empty()) continue;
+    split_csv(line, f);
+    const std::string_view* fp = f.data();
+    for (std::size_t k = 0; k < 13; ++k) {
+      const std::size_t j = static_cast<std::size_t>(c.index[k]);
+      if (j >= f.size()) throw InputError(file + ":" + std::to_string(lineno) + ": too few fields");
+      const std::string_view s = fp[j];
+      const auto r = std::from_chars(s.data(), s.data() + s.size(), vals[k]);
+      if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(vals[k])) {
+        throw InputError(file + ":" + std::to_string(lineno) + ": expected a number, got '" + std::string(s) + "'");
+      }
+    }
+    if (!rows.empty() && vals[0] != frame_t) {
+      ++frames;
+      if (!callback(frame_t, rows)) return frames;
+      rows.clear();
+    }
+    frame_t = vals[0];
+    TrajectoryRow r;
+    r.id = static_cast<int>(vals[1]);
+    r.q = Vec3(vals[2], vals[3], vals[4]);
+    r.v = Vec3(vals[5], vals[6], vals[7]);
+    r.alpha1 = vals[8];
+    r.alpha2 = vals[9];
+    r.phi = vals[10];
+    r.lambda = vals[11];
+    r.rho = vals[12];
+    rows.push_back(r);
+  }
+  if (!rows.empty()) {
+    ++frames;
+    callback(frame_t, rows);
+  }
+  return frames;
+}
+
+}  // namespace perimeter::report

@@ -1,0 +1,221 @@
+// SPDX-License-Identifier: MIT
+// Reads an MCAP file written by `perimeter export` with an independent
+// reader (npm's @mcap/core, both its stream and its indexed reader) and
+// checks every message against the run folder it came from:
+//   - /metrics/W, /metrics/min_distance, /metrics/sum_speed: one message per
+//     metrics.csv row (min_distance: rows where it is set), log_time =
+//     round(t * 1e9) ns, JSON {t, value} equal to the CSV numbers exactly;
+//   - /robots: one message per trajectory.csv frame (export with --stride 1),
+//     a sphere per row at the row's position, diameter 2 r, coloured by the
+//     state recomputed here by brute force over all pairs (emergency stop:
+//     a robot within min(R, 2 r~ + eps), Def. 4; yielding: phi, lambda or
+//     rho < 1; else free);
+//   - /curve: once, at the first time; every point on the paper's Gamma
+//     (alpha1 = 0.3x^4 - 0.03x^2y^2 + 0.3y^4 - 1 = 0, z = -0.5(x^2+y^2) - 1);
+//   - every scene message is valid under Foxglove's own JSON schema of
+//     foxglove.SceneUpdate (@foxglove/schemas), and the file's embedded
+//     schema uses only names and types that schema has.
+// Usage: node read_mcap.mjs FILE.mcap RUN_DIR NPM_DIR RADIUS AUG_RADIUS EPS SENSING_R
+import { readFileSync } from "node:fs";
+import { createRequire } from "node:module";
+import path from "node:path";
+
+const [file, runDir, npmDir, radiusS, augS, epsS, sensS] = process.argv.slice(2);
+const require = createRequire(path.join(path.resolve(npmDir), "package.json"));
+const { McapStreamReader, McapIndexedReader } = require("@mcap/core");
+const foxglove = require("@foxglove/schemas/jsonschema");
+const radius = Number(radiusS), aug = Number(augS), eps = Number(epsS), sensing = Number(sensS);
+
+let passed = 0, failed = 0;
+const fail = (msg) => { failed++; if (failed <= 20) console.log("FAIL: " + msg); };
+const check = (cond, msg) => (cond ? passed++ : fail(msg));
+const ns = (t) => BigInt(Math.round(t * 1e9));
+
+function readCsv(p) {
+  const lines = readFileSync(p, "utf8").split("\n").filter((l) => l.length);
+  const head = lines[0].split(",");
+  return lines.slice(1).map((l) => {
+    const f = l.split(",");
+    const o = {};
+    head.forEach((h, k) => (o[h] = f[k] === "" ? null : Number(f[k])));
+    return o;
+  });
+}
+
+// ---- read with the stream reader ----
+const bytes = new Uint8Array(readFileSync(file));
+const stream = new McapStreamReader({ validateCrcs: true });
+stream.append(bytes);
+const streamed = { schemas: new Map(), channels: new Map(), messages: [], header: null, footer: null, dataEnd: null };
+for (let r; (r = stream.nextRecord()); ) {
+  if (r.type === "Header") streamed.header = r;
+  else if (r.type === "Schema") streamed.schemas.set(r.id, r);
+  else if (r.type === "Channel") streamed.channels.set(r.id, r);
+  else if (r.type === "Message") streamed.messages.push(r);
+  else if (r.type === "DataEnd") streamed.dataEnd = r;
+  else if (r.type === "Footer") streamed.footer = r;
+}
+check(stream.done(), "stream reader: did not reach the end magic");
+check(streamed.header && streamed.header.library === "perimeter", "header library");
+check(streamed.footer !== null, "footer read");
+
+// ---- and with the indexed reader (summary, chunk indexes, CRCs) ----
+const readable = {
+  size: async () => BigInt(bytes.length),
+  read: async (offset, size) => bytes.subarray(Number(offset), Number(offset + size)),
+};
+const indexed = await McapIndexedReader.Initialize({ readable });
+const byTopic = {};
+for (const [id, ch] of indexed.channelsById) byTopic[ch.topic] = id;
+const topics = ["/robots", "/curve", "/metrics/W", "/metrics/min_distance", "/metrics/sum_speed"];
+for (const t of topics) check(byTopic[t] !== undefined, `channel ${t} in the summary`);
+const indexedMessages = [];
+for await (const m of indexed.readMessages()) indexedMessages.push(m);
+check(indexedMessages.length === streamed.messages.length,
+  `indexed reader read ${indexedMessages.length} messages, stream reader ${streamed.messages.length}`);
+check(indexed.statistics && indexed.statistics.messageCount === BigInt(streamed.messages.length), "statistics.messageCount");
+for (let k = 1; k < indexedMessages.length; k++) {
+  if (indexedMessages[k].logTime < indexedMessages[k - 1].logTime) { fail("indexed messages not in time order"); break; }
+}
+// The same message set from both readers.
+const key = (m) => `${m.channelId}/${m.sequence}/${m.logTime}/${Buffer.from(m.data).toString("base64").length}`;
+const sset = new Set(streamed.messages.map(key));
+check(indexedMessages.every((m) => sset.has(key(m))), "indexed and stream readers see the same messages");
+
+for (const [id, ch] of indexed.channelsById) {
+  check(ch.messageEncoding === "json", `${ch.topic}: message encoding json`);
+  const s = indexed.schemasById.get(ch.schemaId);
+  check(s && s.encoding === "jsonschema", `${ch.topic}: schema encoding jsonschema`);
+  if (ch.topic === "/robots" || ch.topic === "/curve") check(s.name === "foxglove.SceneUpdate", `${ch.topic}: schema name`);
+}
+
+const dec = new TextDecoder();
+const messagesOn = (topic) => streamed.messages.filter((m) => m.channelId === byTopic[topic])
+  .map((m) => ({ m, j: JSON.parse(dec.decode(m.data)) }));
+
+// ---- metrics ----
+const metrics = readCsv(path.join(runDir, "metrics.csv"));
+for (const [topic, col] of [["/metrics/W", "W"], ["/metrics/min_distance", "min_distance"], ["/metrics/sum_speed", "sum_speed"]]) {
+  const rows = metrics.filter((r) => r[col] !== null);
+  const ms = messagesOn(topic);
+  check(ms.length === rows.length, `${topic}: ${ms.length} messages for ${rows.length} rows`);
+  let bad = 0;
+  rows.forEach((r, k) => {
+    const x = ms[k];
+    if (!x || x.m.logTime !== ns(r.t) || x.m.publishTime !== ns(r.t) || x.j.t !== r.t || x.j.value !== r[col] ||
+        x.m.sequence !== k) bad++;
+  });
+  check(bad === 0, `${topic}: ${bad} messages differ from metrics.csv in time, sequence or value`);
+}
+
+// ---- robots ----
+const traj = readCsv(path.join(runDir, "trajectory.csv"));
+const frames = [];
+for (const r of traj) {
+  if (!frames.length || frames[frames.length - 1].t !== r.t) frames.push({ t: r.t, rows: [] });
+  frames[frames.length - 1].rows.push(r);
+}
+const robots = messagesOn("/robots");
+check(robots.length === frames.length, `/robots: ${robots.length} messages for ${frames.length} frames`);
+const d1 = 2 * aug + eps, reach = Math.min(d1, sensing);
+const colourOf = (c) => (c.r === 0.9 && c.g === 0.1 ? "emergency" : c.r === 1 && c.g === 0.6 ? "yielding" :
+  c.r === 0.2 && c.g === 0.75 ? "free" : "?");
+let badPos = 0, badState = 0, badTime = 0, states = { free: 0, yielding: 0, emergency: 0 };
+frames.forEach((f, k) => {
+  const x = robots[k];
+  if (!x) return;
+  const e = x.j.entities.find((en) => en.id === "robots");
+  if (x.m.logTime !== ns(f.t) || BigInt(e.timestamp.sec) * 1000000000n + BigInt(e.timestamp.nsec) !== ns(f.t)) badTime++;
+  if (e.spheres.length !== f.rows.length) { badPos++; return; }
+  f.rows.forEach((r, i) => {
+    const s = e.spheres[i];
+    const p = s.pose.position;
+    if (p.x !== r.x || p.y !== r.y || p.z !== r.z || s.size.x !== 2 * radius || s.size.z !== 2 * radius) badPos++;
+    let estop = false;
+    for (let j = 0; j < f.rows.length && !estop; j++) {
+      if (j === i) continue;
+      const q = f.rows[j];
+      const dx = r.x - q.x, dy = r.y - q.y, dz = r.z - q.z;  // q_i - q_j, rounded as the controller does
+      const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
+      if (d < d1 && d <= reach) estop = true;
+    }
+    const want = estop ? "emergency" : r.phi < 1 || r.lambda < 1 || r.rho < 1 ? "yielding" : "free";
+    states[want]++;
+    if (colourOf(s.color) !== want) badState++;
+  });
+});
+check(badTime === 0, `/robots: ${badTime} messages with the wrong time`);
+check(badPos === 0, `/robots: ${badPos} spheres differ from trajectory.csv`);
+check(badState === 0, `/robots: ${badState} spheres coloured with the wrong state`);
+
+// ---- curve ----
+const curve = messagesOn("/curve");
+check(curve.length === 1 && curve[0].m.logTime === ns(frames[0].t), "/curve: one message at the first time");
+if (curve.length) {
+  const lines = curve[0].j.entities[0].lines;
+  let n = 0, worst = 0, worstZ = 0;
+  for (const l of lines) {
+    check(l.type === 0, "/curve: LINE_STRIP");
+    for (const p of l.points) {
+      n++;
+      const a1 = 0.3 * p.x ** 4 - 0.03 * p.x ** 2 * p.y ** 2 + 0.3 * p.y ** 4 - 1;
+      worst = Math.max(worst, Math.abs(a1));
+      worstZ = Math.max(worstZ, Math.abs(p.z - (-0.5 * (p.x ** 2 + p.y ** 2) - 1)));
+    }
+  }
+  check(n > 100 && worst < 1e-9 && worstZ < 1e-12, `/curve: ${n} points, max |alpha1| ${worst}, max |z - Phi| ${worstZ}`);
+}
+
+// ---- Foxglove's own schema ----
+function validate(schema, v, where, errs) {
+  if (errs.length > 5) return;
+  if (schema.oneOf) {
+    if (!schema.oneOf.some((o) => o.const === v)) errs.push(`${where}: ${v} not one of the constants`);
+    return;
+  }
+  const t = schema.type;
+  const ok = t === undefined || (t === "object" && v && typeof v === "object" && !Array.isArray(v)) ||
+    (t === "array" && Array.isArray(v)) || (t === "string" && typeof v === "string") ||
+    (t === "boolean" && typeof v === "boolean") || (t === "number" && typeof v === "number") ||
+    (t === "integer" && Number.isInteger(v));
+  if (!ok) { errs.push(`${where}: expected ${t}`); return; }
+  if (schema.minimum !== undefined && v < schema.minimum) errs.push(`${where}: below minimum`);
+  if (schema.maximum !== undefined && v > schema.maximum) errs.push(`${where}: above maximum`);
+  if (t === "object") {
+    for (const r of schema.required || []) if (!(r in v)) errs.push(`${where}: missing ${r}`);
+    for (const k of Object.keys(v)) {
+      if (!schema.properties || !(k in schema.properties)) errs.push(`${where}: unknown field ${k}`);
+      else validate(schema.properties[k], v[k], `${where}.${k}`, errs);
+    }
+  }
+  if (t === "array" && schema.items) v.forEach((x, k) => validate(schema.items, x, `${where}[${k}]`, errs));
+}
+let invalid = 0;
+for (const x of [...robots.slice(0, 50), ...robots.slice(-5), ...curve]) {
+  const errs = [];
+  validate(foxglove.SceneUpdate, x.j, "SceneUpdate", errs);
+  if (errs.length) { invalid++; if (invalid <= 2) console.log(errs.join("\n")); }
+}
+check(invalid === 0, `${invalid} scene messages not valid under Foxglove's SceneUpdate schema`);
+// Our embedded schema: every property it names exists, with the same type, in Foxglove's.
+const ours = JSON.parse(dec.decode(indexed.schemasById.get(indexed.channelsById.get(byTopic["/robots"]).schemaId).data));
+function deref(s) { return s && s.$ref ? deref(ours.$defs[s.$ref.split("/").pop()]) : s; }
+function subset(a, b, where, errs) {
+  a = deref(a);
+  if (a.type && b.type && a.type !== b.type) errs.push(`${where}: ${a.type} vs ${b.type}`);
+  if (a.type === "integer" && !b.type && b.oneOf) return;  // enums
+  for (const k of Object.keys(a.properties || {})) {
+    if (!b.properties || !b.properties[k]) errs.push(`${where}.${k}: not in Foxglove's schema`);
+    else subset(a.properties[k], b.properties[k], `${where}.${k}`, errs);
+  }
+  if (a.items && b.items) subset(a.items, b.items, `${where}[]`, errs);
+}
+const serrs = [];
+check(ours.title === "foxglove.SceneUpdate", "embedded schema title");
+subset(ours, foxglove.SceneUpdate, "SceneUpdate", serrs);
+check(serrs.length === 0, "embedded schema vs Foxglove's: " + serrs.join("; "));
+
+console.log(`read ${streamed.messages.length} messages (${robots.length} scenes; states seen: ` +
+  `${states.free} free, ${states.yielding} yielding, ${states.emergency} emergency stop)`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

@@ -1,0 +1,167 @@
+#!/usr/bin/env bash
+# `perimeter plot`, `perimeter run --plot` and `perimeter export --mcap` as a
+# user runs them. Oracles: figure files with their pixel size read from the
+# PNG header; the numbers each figure drew (figures.json) equal the run's
+# summary.json / metrics.csv; Gamma's points satisfy the paper's curve in
+# closed form; emergency stops recounted by brute force over all pairs; the
+# MCAP file read back by an independent reader (npm's @mcap/core).
+# Usage: report_cli_test.sh PERIMETER_BINARY SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+PY=/usr/bin/python3
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# check NAME CMD...: the command must succeed.
+check() { local name=$1; shift; if "$@" >"$WORK/out" 2>&1; then ok; else bad "$name: $(tail -5 "$WORK/out")"; fi; }
+
+# ---- a six-robot run (the built-in default) and its figures ----
+"$BIN" run --out "$WORK/six" --quiet || bad "run default"
+check plot "$BIN" plot "$WORK/six"
+for f in paths3d W min_distance sum_speed modulation; do
+  [ -s "$WORK/six/$f.png" ] && ok || bad "missing $f.png"
+done
+check curve_csv test -s "$WORK/six/curve.csv"
+
+# Pixel sizes from the PNG IHDR chunk, the figure data against the run.
+check figure_data $PY - "$WORK/six" <<'PY'
+import json, math, struct, sys
+d = sys.argv[1]
+def png_size(p):
+    with open(p, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", p
+    return struct.unpack(">II", head[16:24])
+want = {"paths3d": (1800, 1200), "W": (1800, 1200), "min_distance": (1800, 1200), "sum_speed": (1800, 1200),
+        "modulation": (1800, 2200)}
+fig = json.load(open(d + "/figures.json"))
+summ = json.load(open(d + "/summary.json"))
+for name, size in want.items():
+    got = png_size(f"{d}/{name}.png")
+    assert got == size, (name, got, size)
+    rec = fig["figures"][name]
+    assert (rec["width_px"], rec["height_px"]) == size, (name, rec)
+rows = [l.split(",") for l in open(d + "/metrics.csv").read().split("\n")[1:] if l]
+W = fig["figures"]["W"]
+# The W curve ends at summary.json's final_W, starts at initial_W, spans the run.
+assert W["W_last"] == summ["final_W"], (W["W_last"], summ["final_W"])
+assert W["W_first"] == summ["initial_W"], (W["W_first"], summ["initial_W"])
+assert W["t_last"] == float(rows[-1][0]) and W["points"] == len(rows) and W["log"] is False
+D = fig["figures"]["min_distance"]
+assert D["min"] == summ["min_distance"], (D["min"], summ["min_distance"])
+assert D["t_at_min"] == summ["min_distance_time"], (D["t_at_min"], summ["min_distance_time"])
+# Lines: r_i + r_j = 0.6, 2 r~ = 1.2, 2 r~ + eps = 1.3 (default scenario).
+assert abs(D["lines"]["r_i+r_j"] - 0.6) < 1e-15 and abs(D["lines"]["2r~"] - 1.2) < 1e-15
+assert abs(D["lines"]["2r~+eps"] - 1.3) < 1e-12
+S = fig["figures"]["sum_speed"]
+assert abs(S["N_v_max"] - 6 * 0.2) < 1e-15 and S["last"] == float(rows[-1][4])
+P = fig["figures"]["paths3d"]
+traj = [l.split(",") for l in open(d + "/trajectory.csv").read().split("\n")[1:] if l]
+first = {int(r[1]): [float(v) for v in r[2:5]] for r in traj if float(r[0]) == 0.0}
+last_t = float(traj[-1][0])
+last = {int(r[1]): [float(v) for v in r[2:5]] for r in traj if float(r[0]) == last_t}
+assert P["robots"] == sorted(first), P["robots"]
+for k, rid in enumerate(P["robots"]):
+    assert P["starts"][k] == first[rid] and P["ends"][k] == last[rid], rid
+# Gamma: every point on the paper's curve, r(theta) in closed form, z = Phi.
+pts = [[float(v) for v in l.split(",")[1:]] for l in open(d + "/curve.csv").read().split("\n")[1:] if l]
+assert len(pts) > 200 and P["curve_points"] == len(pts)
+for x, y, z in pts:
+    th = math.atan2(y, x); c, s = math.cos(th), math.sin(th)
+    r = (0.3 * c**4 - 0.03 * c**2 * s**2 + 0.3 * s**4) ** -0.25
+    assert abs(math.hypot(x, y) - r) < 1e-9, (x, y)
+    assert abs(z - (-0.5 * (x * x + y * y) - 1.0)) < 1e-12
+assert pts[0] == pts[-1]  # a closed loop
+PY
+
+# Other formats and the log axis.
+check plot_formats "$BIN" plot "$WORK/six" --format svg,pdf --log -q
+check pdf_svg $PY - "$WORK/six" <<'PY'
+import json, sys
+d = sys.argv[1]
+for f in ["paths3d", "W", "min_distance", "sum_speed", "modulation"]:
+    assert open(f"{d}/{f}.pdf", "rb").read(5) == b"%PDF-", f
+    assert b"<svg" in open(f"{d}/{f}.svg", "rb").read(2000), f
+fig = json.load(open(d + "/figures.json"))
+assert fig["figures"]["W"]["log"] is True and fig["figures"]["W"]["files"] == ["W.svg", "W.pdf"]
+PY
+
+# ---- emergency stops: a crowded team, recounted by brute force ----
+"$BIN" run "$SRC/scenarios/crowded_8.yaml" --out "$WORK/crowd" --quiet --log-every 5 || bad "run crowded"
+check plot_crowded "$BIN" plot "$WORK/crowd" -q
+check emergency_count $PY - "$WORK/crowd" <<'PY'
+import json, math, sys
+from collections import defaultdict
+d = sys.argv[1]
+fig = json.load(open(d + "/figures.json"))["figures"]["modulation"]
+# crowded_8: r~ = 0.6, eps = 0.1, R = 1.4 for every robot (README).
+d1, R = 2 * 0.6 + 0.1, 1.4
+frames = defaultdict(list)
+for l in open(d + "/trajectory.csv").read().split("\n")[1:]:
+    if l:
+        f = l.split(",")
+        frames[float(f[0])].append((int(f[1]), float(f[2]), float(f[3]), float(f[4])))
+# Delta_ij as the controller rounds it: sqrt of the sum of squares of
+# q_i - q_j in x, y, z order (the crowded team sits at Delta = 2 r~ + eps,
+# where a more accurate math.dist would round differently).
+def dist(a, b):
+    dx, dy, dz = a[0] - b[0], a[1] - b[1], a[2] - b[2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
+count = defaultdict(int)
+for rows in frames.values():
+    for i, xi, yi, zi in rows:
+        if any(j != i and dist((xi, yi, zi), (xj, yj, zj)) < d1 and dist((xi, yi, zi), (xj, yj, zj)) <= R
+               for j, xj, yj, zj in rows):
+            count[i] += 1
+got = {int(k): v for k, v in fig["emergency_frames"].items()}
+want = {i: count[i] for i in got}
+assert got == want, (got, want)
+assert sum(got.values()) > 0, "the crowded team never stopped?"
+PY
+
+# ---- perimeter run --plot ----
+if "$BIN" run --help | grep -q -- "--plot"; then
+  check run_plot "$BIN" run --out "$WORK/rp" --quiet --plot
+  for f in paths3d W min_distance sum_speed modulation; do
+    [ -s "$WORK/rp/$f.png" ] && ok || bad "run --plot: missing $f.png"
+  done
+else
+  bad "run has no --plot"
+fi
+
+# ---- bad input: exit 2 and a message naming the problem ----
+expect_bad() {
+  local name=$1 pattern=$2; shift 2
+  "$BIN" "$@" >/dev/null 2>"$WORK/err"; local code=$?
+  if [ $code -ne 2 ]; then bad "$name: exit $code, expected 2"; return; fi
+  grep -Eq -- "$pattern" "$WORK/err" && ok || bad "$name: '$(cat "$WORK/err")' does not match /$pattern/"
+}
+expect_bad plot_missing "nope: not a folder" plot "$WORK/nope"
+mkdir -p "$WORK/empty"
+expect_bad plot_empty "scenario.yaml: cannot open" plot "$WORK/empty"
+expect_bad plot_format "format" plot "$WORK/six" --format gif
+cp -r "$WORK/six" "$WORK/broken"
+sed -i '3s/.*/0.04,1,abc,0,0,0,0,0,0,0,1,1,1/' "$WORK/broken/trajectory.csv"
+expect_bad plot_bad_row "trajectory.csv:3: expected a number, got 'abc'" plot "$WORK/broken"
+expect_bad export_no_file "mcap" export "$WORK/six"
+expect_bad export_missing "nope: not a folder" export "$WORK/nope" --mcap "$WORK/x.mcap"
+[ ! -e "$WORK/x.mcap" ] && [ ! -e "$WORK/x.mcap.partial" ] && ok || bad "a failed export left a file"
+
+# ---- MCAP read back by an independent reader ----
+NPM="$SRC/tools/npm"
+if [ -d "$NPM/node_modules/@mcap/core" ] && command -v node >/dev/null; then
+  check export_six "$BIN" export "$WORK/six" --mcap "$WORK/six.mcap" --stride 1
+  check mcap_six node "$SRC/tests/mcap/read_mcap.mjs" "$WORK/six.mcap" "$WORK/six" "$NPM" 0.3 0.6 0.1 1.4
+  check export_crowd "$BIN" export "$WORK/crowd" --mcap "$WORK/crowd.mcap" --stride 1 -q
+  check mcap_crowd node "$SRC/tests/mcap/read_mcap.mjs" "$WORK/crowd.mcap" "$WORK/crowd" "$NPM" 0.3 0.6 0.1 1.4
+  grep -q "emergency" "$WORK/out" && ok || bad "crowd: no state line"
+else
+  bad "no node or tools/npm/node_modules/@mcap/core (scripts/setup.sh runs npm ci there)"
+fi
+
+echo "report CLI: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
