@@ -26,6 +26,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 DPI = 200
@@ -98,7 +99,11 @@ def fig_paths3d(info, paths, curve, out, formats):
     ys = np.concatenate([paths["y"], curve["y"] if curve is not None else []])
     zs = np.concatenate([paths["z"], curve["z"] if curve is not None else []])
     span = [max(1e-9, float(np.ptp(v))) for v in (xs, ys, zs)]
-    ax.set_box_aspect(span)  # equal scale on the three axes, as the paper's Fig. 6
+    # Equal scale on the three axes, as the paper's Fig. 6; a team spread far
+    # in x, y keeps a z axis at least 15% of the widest side, to stay readable.
+    span[2] = max(span[2], 0.15 * max(span))
+    ax.set_box_aspect(span)
+    ax.zaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
     title = f"{info['name']}: {info['robots']} robots"
     if len(ids) < info["robots"]:
         title += f" ({len(ids)} drawn)"
