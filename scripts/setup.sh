@@ -8,6 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config python3
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  chromium   # the viewer's end-to-end test (tests/viewer/), headless
   python3-matplotlib python3-numpy   # `perimeter plot` draws with them (/usr/bin/python3)
 )
 # Node for the MCAP read-back test (tests/mcap/): Debian's when none is there.
@@ -30,6 +31,13 @@ fi
 if [ ! -f tools/npm/node_modules/.package-lock.json ] || [ tools/npm/package-lock.json -nt tools/npm/node_modules/.package-lock.json ]; then
   echo "setup: npm ci in tools/npm/"
   (cd tools/npm && npm ci --no-audit --no-fund --loglevel=error)
+fi
+
+# The viewer's npm packages (three, uplot; playwright-core for its test),
+# pinned by viewer/package-lock.json; the build copies them into build/viewer.
+if [ ! -f viewer/node_modules/.package-lock.json ] || [ viewer/package-lock.json -nt viewer/node_modules/.package-lock.json ]; then
+  echo "setup: npm ci in viewer/"
+  (cd viewer && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
 fi
 
 BUILD_TYPE=${PERIMETER_BUILD_TYPE:-Release}

@@ -19,3 +19,11 @@ perimeter_add_test(quadrotor_system_test integration/quadrotor_system_test.cpp L
 add_test(NAME report_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_cli_test.sh
          $<TARGET_FILE:perimeter> ${PROJECT_SOURCE_DIR})
 set_tests_properties(report_cli_test PROPERTIES TIMEOUT 300)
+
+# The browser viewer end to end: `perimeter view` in real headless Chromium
+# (Debian's /usr/bin/chromium, driven by playwright-core from viewer/node_modules).
+add_test(NAME viewer_test COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.mjs $<TARGET_FILE:perimeter>
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer_out small)
+add_test(NAME viewer_large_test COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.mjs $<TARGET_FILE:perimeter>
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer_out large)
+set_tests_properties(viewer_test viewer_large_test PROPERTIES TIMEOUT 200 RESOURCE_LOCK chromium)
