@@ -12,3 +12,8 @@ target_compile_definitions(perimeter PRIVATE
   PERIMETER_PLOT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/tools/plot/perimeter_plot.py")
 install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/perimeter_plot.py DESTINATION share/perimeter)
 install(TARGETS perimeter RUNTIME DESTINATION bin)
+# The fleet runtime's commands (agent, world, launch) when it is built.
+if(TARGET perimeter_runtime)
+  target_link_libraries(perimeter PRIVATE perimeter_runtime)
+  target_compile_definitions(perimeter PRIVATE PERIMETER_HAVE_RUNTIME=1)
+endif()

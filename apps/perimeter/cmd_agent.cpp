@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+// perimeter agent --scenario S --id K [--domain D] [--speed F] [--loopback]
+//   robot K's controller as its own process, over Cyclone DDS (docs/runtime.md).
+#ifdef PERIMETER_HAVE_RUNTIME
+#include "apps/perimeter/command.hpp"
+#include "perimeter/runtime/agent.hpp"
+
+namespace perimeter::cli {
+namespace {
+
+struct AgentOptions {
+  std::string scenario;
+  runtime::AgentConfig cfg;
+  bool loopback = false;
+  std::vector<std::string> faults;
+};
+
+int agent(AgentOptions& o) {
+  const io::Scenario sc = load_scenario(o.scenario);
+  for (const auto& f : o.faults) runtime::parse_fault_spec(f, o.cfg.faults);
+  if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
+  const auto& stop = runtime::install_stop_signals();
+  return runtime::run_agent(sc, o.cfg, stop);
+}
+
+void add_agent(CLI::App& app, Action& action) {
+  auto o = std::make_shared<AgentOptions>();
+  CLI::App* cmd = app.add_subcommand("agent", "Run one robot's controller as its own process (Cyclone DDS)");
+  cmd->add_option("--scenario,-s", o->scenario, "Scenario file (YAML)")->required();
+  cmd->add_option("--id", o->cfg.id, "Robot id (as in the scenario)")->required();
+  cmd->add_option("--domain", o->cfg.domain, "DDS domain id (default 0)");
+  cmd->add_option("--speed", o->cfg.speed, "World speed factor (world time / wall time; default 1)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--loopback", o->loopback, "Use the loopback interface only (127.0.0.1, no multicast)");
+  cmd->add_option("--pose-timeout", o->cfg.timeouts.own_pose, "[s] no own pose this long: command 0 (default 0.25)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--neighbour-timeout", o->cfg.timeouts.neighbour,
+                  "[s] a silent neighbour counts as stale (kept at its last position; default 0.25)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--fault", o->faults, "Inject faults on received topics: pose:loss=P,delay=S,jitter=S (repeatable)");
+  cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");
+  cmd->footer(
+      "\nSubscribes to rt/perimeter/robot_<j>/pose of every robot of the scenario, computes\n"
+      "its command at each control instant k dt of the world's clock with the library's\n"
+      "controller, publishes rt/perimeter/robot_<K>/cmd_vel and .../status. SIGINT/SIGTERM\n"
+      "stop it cleanly.");
+  cmd->callback([o, &action] { action = [o] { return agent(*o); }; });
+}
+
+}  // namespace
+
+PERIMETER_COMMAND("agent", add_agent);
+
+}  // namespace perimeter::cli
+#endif

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+// perimeter launch S [--out DIR] [--speed F] [--duration T]: the world and one
+// agent per robot as separate processes (docs/runtime.md).
+#ifdef PERIMETER_HAVE_RUNTIME
+#include <unistd.h>
+
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+
+#include "apps/perimeter/command.hpp"
+#include "perimeter/runtime/agent.hpp"
+#include "perimeter/runtime/launch.hpp"
+#include "perimeter/runtime/world.hpp"
+
+namespace perimeter::cli {
+namespace {
+
+struct LaunchOptions {
+  std::string scenario;
+  std::string out;
+  runtime::LaunchConfig cfg;
+  double duration = 0;
+  bool network = false;
+  std::vector<std::string> kills, restarts, faults, blackouts;
+  std::string fault_seed;
+  std::string cmd_timeout, pose_timeout, pose_rate;
+};
+
+int launch(LaunchOptions& o) {
+  const io::Scenario sc = load_scenario(o.scenario);
+  print_warnings(sc);
+  if (o.out.empty()) {
+    const std::time_t now = std::time(nullptr);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+    o.out = "runs/" + sc.name + "-fleet-" + stamp;
+  }
+  o.cfg.out = o.out;
+  o.cfg.scenario_path = std::filesystem::absolute(o.scenario).string();
+  o.cfg.loopback = !o.network;
+  for (const auto& k : o.kills) o.cfg.events.push_back(runtime::parse_agent_event(k, runtime::AgentEvent::Kind::kill, "--kill"));
+  for (const auto& k : o.restarts) {
+    o.cfg.events.push_back(runtime::parse_agent_event(k, runtime::AgentEvent::Kind::restart, "--restart"));
+  }
+  if (o.duration > 0) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.17g", o.duration);
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--duration", b});
+  }
+  runtime::FaultConfig check;  // validate here: exit 2 before any process starts
+  for (const auto& f : o.faults) {
+    runtime::parse_fault_spec(f, check);
+    // pose faults act in the agents (they receive poses); cmd/status in the world.
+    (f.rfind("pose:", 0) == 0 ? o.cfg.agent_args : o.cfg.world_args).insert(
+        (f.rfind("pose:", 0) == 0 ? o.cfg.agent_args : o.cfg.world_args).end(), {"--fault", f});
+  }
+  if (!o.fault_seed.empty()) {
+    o.cfg.agent_args.insert(o.cfg.agent_args.end(), {"--fault-seed", o.fault_seed});
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--fault-seed", o.fault_seed});
+  }
+  for (const auto& b : o.blackouts) {
+    runtime::parse_blackout(b, "--blackout");
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--blackout", b});
+  }
+  if (!o.cmd_timeout.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--cmd-timeout", o.cmd_timeout});
+  if (!o.pose_rate.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--pose-rate", o.pose_rate});
+  if (!o.pose_timeout.empty()) o.cfg.agent_args.insert(o.cfg.agent_args.end(), {"--pose-timeout", o.pose_timeout});
+  char exe[4096];
+  const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (len <= 0) throw std::runtime_error("cannot find the perimeter executable (/proc/self/exe)");
+  exe[len] = '\0';
+  const auto& stop = runtime::install_stop_signals();
+  return runtime::run_launch(sc, o.cfg, exe, stop);
+}
+
+void add_launch(CLI::App& app, Action& action) {
+  auto o = std::make_shared<LaunchOptions>();
+  CLI::App* cmd = app.add_subcommand("launch", "Run the world and one agent process per robot, record a run folder");
+  cmd->add_option("scenario", o->scenario, "Scenario file (YAML)")->required();
+  cmd->add_option("--out,-o", o->out, "Run folder (default: runs/<name>-fleet-<date>-<time>)");
+  cmd->add_option("--speed", o->cfg.speed, "World time / wall time (default 1: real time)")->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", o->duration, "[s] world time to run (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--domain", o->cfg.domain, "DDS domain id (default 0)");
+  cmd->add_flag("--network", o->network,
+                "Use Cyclone's default network configuration (CYCLONEDDS_URI) instead of loopback only");
+  cmd->add_option("--kill", o->kills, "ID@T: kill robot ID's agent (SIGKILL) at world time T [s] (repeatable)");
+  cmd->add_option("--restart", o->restarts, "ID@T: restart robot ID's agent at world time T [s] (repeatable)");
+  cmd->add_option("--fault", o->faults,
+                  "TOPIC:loss=P,delay=S,jitter=S with TOPIC pose|cmd|status: injected loss/delay (repeatable)");
+  cmd->add_option("--blackout", o->blackouts,
+                  "ID@T0:T1: motion capture loses robot ID from world time T0 to T1 [s] (repeatable)");
+  cmd->add_option("--fault-seed", o->fault_seed, "Seed of the injected faults");
+  cmd->add_option("--cmd-timeout", o->cmd_timeout, "[s] world watchdog (default 0.25)");
+  cmd->add_option("--pose-timeout", o->pose_timeout, "[s] agents' own-pose watchdog (default 0.25)");
+  cmd->add_option("--pose-rate", o->pose_rate, "[Hz] motion-capture rate (default 150)");
+  cmd->add_flag("--quiet,-q", o->cfg.quiet, "Print only warnings and errors (the world's output goes to DIR/logs)");
+  cmd->footer(
+      "\nWrites DIR/ as `perimeter run` does (trajectory.csv, metrics.csv, summary.json with a\n"
+      "\"runtime\" section, scenario.yaml) plus events.csv and logs/ (one log per process).");
+  cmd->callback([o, &action] { action = [o] { return launch(*o); }; });
+}
+
+}  // namespace
+
+PERIMETER_COMMAND("launch", add_launch);
+
+}  // namespace perimeter::cli
+#endif

@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: MIT
+// perimeter world --scenario S [--speed F] [--out DIR]: the robots' bodies
+// and motion capture, over Cyclone DDS (docs/runtime.md).
+#ifdef PERIMETER_HAVE_RUNTIME
+#include "apps/perimeter/command.hpp"
+#include "perimeter/runtime/agent.hpp"
+#include "perimeter/runtime/world.hpp"
+
+namespace perimeter::cli {
+namespace {
+
+struct WorldOptions {
+  std::string scenario;
+  runtime::WorldConfig cfg;
+  std::string out;
+  bool loopback = false;
+  double duration = 0;
+  std::vector<std::string> faults;
+  std::vector<std::string> blackouts;
+};
+
+int world(WorldOptions& o) {
+  io::Scenario sc = load_scenario(o.scenario);
+  print_warnings(sc);
+  if (o.duration > 0) sc.simulation.duration = o.duration;
+  for (const auto& f : o.faults) runtime::parse_fault_spec(f, o.cfg.faults);
+  for (const auto& b : o.blackouts) o.cfg.blackouts.push_back(runtime::parse_blackout(b, "--blackout"));
+  if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
+  o.cfg.out = o.out;
+  const auto& stop = runtime::install_stop_signals();
+  return runtime::run_world(sc, o.cfg, stop);
+}
+
+void add_world(CLI::App& app, Action& action) {
+  auto o = std::make_shared<WorldOptions>();
+  CLI::App* cmd = app.add_subcommand("world", "Simulate the robots' bodies and motion capture (Cyclone DDS)");
+  cmd->add_option("--scenario,-s", o->scenario, "Scenario file (YAML)")->required();
+  cmd->add_option("--out,-o", o->out, "Run folder to write (default: none)");
+  cmd->add_option("--domain", o->cfg.domain, "DDS domain id (default 0)");
+  cmd->add_option("--speed", o->cfg.speed, "World time / wall time (default 1: real time)")->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", o->duration, "[s] world time to run (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--pose-rate", o->cfg.pose_rate, "[Hz] motion-capture rate (default 150)")->check(CLI::PositiveNumber);
+  cmd->add_option("--cmd-timeout", o->cfg.cmd_timeout, "[s] no command this long: the robot is stopped (default 0.25)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--start-timeout", o->cfg.start_timeout, "[s] wall: wait for every robot's first command (default 30)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--loopback", o->loopback, "Use the loopback interface only (127.0.0.1, no multicast)");
+  cmd->add_flag("--quiet,-q", o->cfg.quiet, "Print only warnings and errors");
+  cmd->add_option("--fault", o->faults, "Inject faults on received topics: cmd:loss=P,delay=S,jitter=S (repeatable)");
+  cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");
+  cmd->add_option("--blackout", o->blackouts,
+                  "ID@T0:T1: motion capture loses robot ID from world time T0 to T1 [s] (repeatable)");
+  cmd->callback([o, &action] { action = [o] { return world(*o); }; });
+}
+
+}  // namespace
+
+PERIMETER_COMMAND("world", add_world);
+
+}  // namespace perimeter::cli
+#endif

@@ -1,0 +1,39 @@
+# The fleet runtime (docs/runtime.md): one controller process per robot over
+# Eclipse Cyclone DDS, ROS 2-compatible types and topic names. Built only
+# when CycloneDDS (Debian: cyclonedds-dev, cyclonedds-tools for idlc) is found.
+enable_language(C)
+idlc_generate(TARGET perimeter_runtime_idl
+  FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/builtin_interfaces.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/std_msgs.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/geometry_msgs.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/perimeter_msgs.idl
+  INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl
+  DEFAULT_EXTENSIBILITY final)
+
+add_library(perimeter_runtime faults.cpp transport.cpp agent.cpp world.cpp launch.cpp)
+target_link_libraries(perimeter_runtime
+  PUBLIC perimeter_io
+  PRIVATE perimeter_runtime_idl CycloneDDS::ddsc nlohmann_json::nlohmann_json perimeter_options)
+
+perimeter_add_test(faults_test faults_test.cpp LIBS perimeter_runtime)
+perimeter_add_test(agent_core_test agent_core_test.cpp LIBS perimeter_runtime)
+
+# The runtime as a user runs it (tests/runtime/runtime_test.sh): each case
+# on its own DDS domain, loopback only; every process is cleaned up.
+if(PERIMETER_BUILD_TESTS)
+  set(_domain 71)
+  foreach(_case converge kill_restart blackout faults signals)
+    add_test(NAME runtime_${_case}
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
+                     ${PROJECT_SOURCE_DIR} ${_case} ${_domain})
+    set_tests_properties(runtime_${_case} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds)
+    math(EXPR _domain "${_domain} + 1")
+  endforeach()
+  # An independent discovery reader (plain C, Cyclone only, no project code).
+  add_executable(dds_topics ${PROJECT_SOURCE_DIR}/tests/runtime/dds_topics.c)
+  target_link_libraries(dds_topics PRIVATE CycloneDDS::ddsc)
+  add_test(NAME runtime_topics
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
+                   ${PROJECT_SOURCE_DIR} topics ${_domain} $<TARGET_FILE:dds_topics>)
+  set_tests_properties(runtime_topics PROPERTIES TIMEOUT 60 LABELS runtime RESOURCE_LOCK perimeter_dds)
+endif()

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perimeter/control/controller.hpp"
+#include "perimeter/io/scenario.hpp"
+#include "perimeter/runtime/faults.hpp"
+#include "perimeter/runtime/transport.hpp"
+
+namespace perimeter::runtime {
+
+/// Watchdog timeouts, in world time [s] (docs/runtime.md).
+struct AgentTimeouts {
+  double own_pose = 0.25;   ///< no own pose for this long: command 0 (hover)
+  double neighbour = 0.25;  ///< a neighbour silent this long counts as stale (kept as an obstacle)
+  double startup = 2.0;     ///< wait this long (wall) to hear every robot before the first command
+};
+
+/// Robot K's controller without any middleware: poses in, commands out.
+///
+/// A command is computed when an own pose arrives whose stamp reaches the
+/// next control instant k dt (the world stamps poses with its time), with
+/// exactly control::Controller and the last known positions of every other
+/// robot (the controller keeps those within R_K, Def. 1). A neighbour never
+/// heard from is unknown; one heard from and then silent stays where it was
+/// last seen (conservative: a silent robot may still be there).
+class AgentCore {
+ public:
+  /// Throws perimeter::InputError when `id` is not a robot of the scenario.
+  AgentCore(const io::Scenario& scenario, int id, const AgentTimeouts& timeouts, double speed);
+
+  /// A pose sample of robot `robot` (any robot of the scenario; others are ignored).
+  /// `wall`: receive time [s] on the caller's monotonic clock.
+  void on_pose(int robot, double stamp, const Vec3& q, double wall);
+
+  struct Step {
+    bool publish = false;  ///< a command (cmd) is to be published now
+    CmdMsg cmd;
+    StatusMsg status;  ///< always filled
+    bool status_changed = false;  ///< mode or message differ from the last step
+  };
+  /// Decides what to publish at wall time `wall`.
+  Step step(double wall);
+
+  int id() const noexcept { return id_; }
+  AgentMode mode() const noexcept { return mode_; }
+  std::uint32_t commands() const noexcept { return commands_; }
+
+ private:
+  struct Known {
+    double stamp = 0.0;
+    Vec3 q{0, 0, 0};
+  };
+  control::Controller controller_;
+  control::RobotParams self_;
+  int id_;
+  double dt_;
+  double speed_;
+  AgentTimeouts timeouts_;
+  std::vector<int> ids_;          ///< every robot of the scenario, by id
+  std::map<int, Known> known_;    ///< last pose heard of each robot
+  std::optional<double> own_wall_;  ///< wall time of the last own pose
+  std::optional<double> first_wall_;
+  double next_control_ = 0.0;     ///< world time of the next control instant
+  double last_publish_wall_ = -1e300;
+  bool own_new_ = false;
+  CmdMsg last_cmd_;
+  StatusMsg last_status_;
+  AgentMode mode_ = AgentMode::waiting;
+  std::string message_;
+  std::string running_message_;  ///< what the last control step said
+  std::uint32_t commands_ = 0;
+  std::vector<Vec3> neighbours_;
+};
+
+struct AgentConfig {
+  int id = 0;
+  int domain = 0;
+  std::string dds_config;  ///< Cyclone XML (empty: CYCLONEDDS_URI)
+  double speed = 1.0;
+  AgentTimeouts timeouts;
+  FaultConfig faults;      ///< applied to what this agent receives
+  bool verbose = false;
+};
+
+/// Runs robot K's controller over DDS until `stop` becomes true.
+/// Returns the process exit status.
+int run_agent(const io::Scenario& scenario, const AgentConfig& config, const std::atomic<bool>& stop);
+
+/// Installs SIGINT/SIGTERM handlers that set the returned flag.
+const std::atomic<bool>& install_stop_signals();
+
+/// Monotonic wall clock [s].
+double wall_seconds();
+
+}  // namespace perimeter::runtime

@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: MIT
+// Robot K's controller logic without the middleware: what it publishes for
+// given pose samples, against the library's controller called directly.
+#include "perimeter/runtime/agent.hpp"
+
+#include <gtest/gtest.h>
+
+#include "perimeter/core/error.hpp"
+
+namespace perimeter::runtime {
+namespace {
+
+// Three robots: 0 and 1 are 1.35 m apart (within R = 1.4, beyond
+// 2 r~ + eps = 1.3), robot 7 is far away. Robot 1 yields to robot 0 in phi
+// (Def. 6: |alpha1(q_1)| = 13.34 > |alpha1(q_0)| = 12.71), with
+// delta_10 = (1.35^2 - 1.3^2) / (1.4^2 - 1.3^2) = 0.491 (Def. 3): the tests
+// run robot 1's agent.
+const char* kYaml = R"(curve: {preset: paper}
+team:
+  augmented_radius: 0.6
+  epsilon: 0.1
+  robots:
+    - {id: 0, position: [2.6, 0, -0.5]}
+    - {id: 1, position: [2.6, 1.35, -0.5]}
+    - {id: 7, position: [-2.6, 0, -0.5]}
+simulation: {dt: 0.02, duration: 1}
+)";
+
+io::Scenario scenario() { return io::parse_scenario(kYaml, "t.yaml"); }
+
+control::ControlOutput direct(const io::Scenario& sc, const Vec3& q, std::vector<Vec3> others) {
+  const control::Controller c(sc.curve, sc.team);
+  control::ControlOutput out;
+  c.compute(q, sc.robots[1].params, others, out);
+  return out;
+}
+
+TEST(AgentCore, FirstCommandIsTheLibraryControllerOnTheReceivedPoses) {
+  // Given every robot's pose at t = 0, when robot 1 steps, then it publishes
+  // exactly control::Controller's command for q_1 with neighbours {q_0, q_7}.
+  const io::Scenario sc = scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  const AgentCore::Step s0 = a.step(10.0);
+  EXPECT_FALSE(s0.publish);
+  EXPECT_EQ(s0.status.mode, AgentMode::waiting);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.0, r.position, 10.0);
+  const AgentCore::Step s = a.step(10.0);
+  ASSERT_TRUE(s.publish);
+  const auto ref = direct(sc, sc.robots[1].position, {sc.robots[0].position, sc.robots[2].position});
+  EXPECT_EQ(s.cmd.v, ref.v);  // bit for bit
+  EXPECT_EQ(s.cmd.stamp, 0.0);
+  EXPECT_EQ(s.status.detected, 1);  // robot 0 only (Def. 1)
+  EXPECT_EQ(s.status.phi, ref.phi);
+  EXPECT_EQ(s.status.mode, AgentMode::running);
+  EXPECT_NEAR(ref.phi, (1.35 * 1.35 - 1.69) / (1.96 - 1.69), 1e-12);  // the neighbour matters
+}
+
+TEST(AgentCore, CommandsOnlyAtControlInstants) {
+  // Poses every 1/150 s: a command at t = 0, none at 1/150 and 2/150, the
+  // next at 3/150 = dt (1 / 150 s, three per 0.02 s control period).
+  const io::Scenario sc = scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  std::vector<bool> published;
+  for (int j = 0; j < 7; ++j) {
+    const double t = j / 150.0;
+    for (const auto& r : sc.robots) a.on_pose(r.id, t, r.position, 10.0 + t);
+    published.push_back(a.step(10.0 + t).publish);
+  }
+  EXPECT_EQ(published, (std::vector<bool>{true, false, false, true, false, false, true}));
+}
+
+TEST(AgentCore, OwnPoseWatchdogHovers) {
+  // No own pose for more than the timeout (0.25 s world time = 0.05 s wall
+  // at speed 5): the command is zero and the status says hover.
+  const io::Scenario sc = scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 5.0);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.0, r.position, 10.0);
+  ASSERT_TRUE(a.step(10.0).publish);
+  const AgentCore::Step before = a.step(10.049);
+  EXPECT_EQ(before.status.mode, AgentMode::running);
+  EXPECT_NE(before.cmd.v, Vec3::Zero());  // keep-alive: the last command again
+  const AgentCore::Step s = a.step(10.051);
+  EXPECT_EQ(s.status.mode, AgentMode::hover);
+  EXPECT_FALSE(s.status.own_pose_fresh);
+  EXPECT_TRUE(s.status_changed);
+  // Zero commands, one per control period (0.02 s world = 0.004 s wall).
+  const AgentCore::Step z = a.step(10.054);
+  ASSERT_TRUE(z.publish);
+  EXPECT_EQ(z.cmd.v, Vec3::Zero());
+  EXPECT_FALSE(a.step(10.055).publish);
+  // Then poses come back: it runs again.
+  for (const auto& r : sc.robots) a.on_pose(r.id, 1.0, r.position, 10.2);
+  const AgentCore::Step back = a.step(10.2);
+  EXPECT_EQ(back.status.mode, AgentMode::running);
+  EXPECT_TRUE(back.publish);
+  EXPECT_NE(back.cmd.v, Vec3::Zero());
+}
+
+TEST(AgentCore, SilentNeighbourIsKeptWhereItWasLastSeen) {
+  // Robot 0 is heard at t = 0 only; at t = 1 s robot 1's command uses q_0(0)
+  // (stale, counted), not nothing: the same as the controller with q_0.
+  const io::Scenario sc = scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.0, r.position, 10.0);
+  a.step(10.0);
+  const Vec3 q1(2.6, 1.30, -0.5);
+  a.on_pose(1, 1.0, q1, 11.0);
+  a.on_pose(7, 1.0, sc.robots[2].position, 11.0);
+  const AgentCore::Step s = a.step(11.0);
+  ASSERT_TRUE(s.publish);
+  EXPECT_EQ(s.status.stale_neighbours, 1);
+  EXPECT_EQ(s.cmd.v, direct(sc, q1, {sc.robots[0].position, sc.robots[2].position}).v);
+  EXPECT_NE(s.cmd.v, direct(sc, q1, {sc.robots[2].position}).v);
+}
+
+TEST(AgentCore, OlderPoseDoesNotReplaceNewer) {
+  const io::Scenario sc = scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.1, r.position, 10.0);
+  a.on_pose(0, 0.05, Vec3(2.6, 0.6, -0.5), 10.0);  // reordered by jitter: ignored
+  const AgentCore::Step s = a.step(10.0);
+  EXPECT_EQ(s.cmd.v, direct(sc, sc.robots[1].position, {sc.robots[0].position, sc.robots[2].position}).v);
+  EXPECT_NE(s.cmd.v, direct(sc, sc.robots[1].position, {Vec3(2.6, 0.6, -0.5), sc.robots[2].position}).v);
+}
+
+TEST(AgentCore, UnknownIdIsAnInputError) {
+  EXPECT_THROW(AgentCore(scenario(), 3, AgentTimeouts{}, 1.0), InputError);
+}
+
+}  // namespace
+}  // namespace perimeter::runtime

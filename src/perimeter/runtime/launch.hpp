@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "perimeter/io/scenario.hpp"
+
+namespace perimeter::runtime {
+
+/// A scheduled fault of `perimeter launch`: at world time t, kill (SIGKILL)
+/// or restart robot id's agent.
+struct AgentEvent {
+  enum class Kind { kill, restart } kind = Kind::kill;
+  int id = 0;
+  double t = 0.0;  ///< world time [s]
+};
+
+/// Parses "K@T" (robot K at world time T). Throws perimeter::InputError.
+AgentEvent parse_agent_event(const std::string& text, AgentEvent::Kind kind, const std::string& flag);
+
+struct LaunchConfig {
+  std::string scenario_path;        ///< passed to the children
+  std::filesystem::path out;        ///< run folder
+  int domain = 0;
+  bool loopback = true;             ///< children use the loopback-only Cyclone config
+  double speed = 1.0;
+  std::vector<std::string> world_args;  ///< extra arguments for `perimeter world`
+  std::vector<std::string> agent_args;  ///< extra arguments for every `perimeter agent`
+  std::vector<AgentEvent> events;
+  double stop_timeout = 3.0;        ///< [s] wall: SIGTERM, then SIGKILL after this
+  bool quiet = false;
+};
+
+/// Starts the world and one agent per robot as separate processes (this same
+/// binary, `exe`), supervises them, applies the scheduled kills/restarts,
+/// and stops everything when the world finishes (SIGTERM, wait, SIGKILL).
+/// Children die with the launcher (PR_SET_PDEATHSIG). Returns the world's
+/// exit status.
+int run_launch(const io::Scenario& scenario, const LaunchConfig& config, const std::string& exe,
+               const std::atomic<bool>& stop);
+
+}  // namespace perimeter::runtime

@@ -1,0 +1,340 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/runtime/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "perimeter/core/error.hpp"
+#include "perimeter/io/run_writer.hpp"
+#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/runtime/agent.hpp"
+#include "perimeter/runtime/transport.hpp"
+
+namespace perimeter::runtime {
+
+namespace {
+
+/// The run folder of a world run, in the format of `perimeter run`
+/// (DESIGN.md), written under temporary names and renamed by commit().
+class WorldRecorder {
+ public:
+  WorldRecorder(std::filesystem::path dir, const io::Scenario& sc) : dir_(std::move(dir)), sc_(sc) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir_, ec);
+    if (ec || !std::filesystem::is_directory(dir_)) {
+      throw InputError(dir_.string() + ": cannot create the output folder (" + ec.message() + ")");
+    }
+    traj_.open(partial("trajectory.csv"));
+    metrics_.open(partial("metrics.csv"));
+    events_.open(partial("events.csv"));
+    if (!traj_ || !metrics_ || !events_) throw InputError(dir_.string() + ": cannot write (check the --out folder)");
+    traj_ << "t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho\n";
+    metrics_ << "t,W,min_distance,min_clearance,sum_speed\n";
+    events_ << "t,id,event,detail\n";
+  }
+  ~WorldRecorder() {
+    if (committed_) return;
+    std::error_code ec;
+    for (const char* n : kFiles) std::filesystem::remove(partial(n), ec);
+  }
+  void row(double t, int id, const Vec3& q, const Vec3& v, double a1, double a2, const StatusMsg& st) {
+    using io::format_double;
+    traj_ << format_double(t) << ',' << id;
+    for (double x : {q.x(), q.y(), q.z(), v.x(), v.y(), v.z(), a1, a2, st.phi, st.lambda, st.rho}) {
+      traj_ << ',' << format_double(x);
+    }
+    traj_ << '\n';
+  }
+  void metrics(const metrics::StepMetrics& m) {
+    metrics_ << io::format_double(m.t);
+    for (double x : {m.W, m.min_distance, m.min_clearance, m.sum_speed}) {
+      metrics_ << ',';
+      if (std::isfinite(x)) metrics_ << io::format_double(x);
+    }
+    metrics_ << '\n';
+  }
+  void event(double t, int id, const std::string& what, const std::string& detail) {
+    std::string d = detail;
+    std::replace(d.begin(), d.end(), ',', ';');
+    events_ << io::format_double(t) << ',' << id << ',' << what << ',' << d << '\n';
+  }
+  void commit(const std::string& summary) {
+    traj_.close();
+    metrics_.close();
+    events_.close();
+    std::ofstream(partial("summary.json")) << summary << '\n';
+    std::ofstream(partial("scenario.yaml")) << io::to_yaml(sc_);
+    for (const char* n : kFiles) {
+      if (std::string(n) != "summary.json") std::filesystem::rename(partial(n), dir_ / n);
+    }
+    std::filesystem::rename(partial("summary.json"), dir_ / "summary.json");  // last
+    committed_ = true;
+  }
+
+ private:
+  static constexpr const char* kFiles[] = {"trajectory.csv", "metrics.csv", "events.csv", "scenario.yaml",
+                                           "summary.json"};
+  std::filesystem::path partial(const char* n) const { return dir_ / (std::string(n) + ".partial"); }
+  std::filesystem::path dir_;
+  const io::Scenario& sc_;
+  std::ofstream traj_, metrics_, events_;
+  bool committed_ = false;
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) ;
+  return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
+}
+
+}  // namespace
+
+WorldConfig::Blackout parse_blackout(const std::string& text, const std::string& flag) {
+  WorldConfig::Blackout b;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d@%lf:%lf%c", &b.id, &b.t0, &b.t1, &tail) != 3 || !std::isfinite(b.t0) ||
+      !std::isfinite(b.t1) || b.t0 < 0 || b.t1 <= b.t0) {
+    throw InputError(flag + " '" + text + "': expected ID@T0:T1 (robot id, world times in s, T0 < T1)");
+  }
+  return b;
+}
+
+int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<bool>& stop) {
+  if (sc.model != "kinematic") {
+    throw InputError(sc.source + ": simulation.model: the world runs kinematic bodies only, got '" + sc.model + "'");
+  }
+  if (!(cfg.speed > 0) || !std::isfinite(cfg.speed)) throw InputError("--speed: expected a positive number");
+  if (!(cfg.pose_rate > 0)) throw InputError("--pose-rate: expected a positive number [Hz]");
+  const std::size_t n = sc.robots.size();
+  const double dt = sc.simulation.dt;
+  const std::size_t m = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(dt * cfg.pose_rate)));
+  const double h = dt / static_cast<double>(m);  // motion-capture period [s]
+  const std::size_t steps = sc.simulation.steps();
+  const std::size_t ticks = steps * m;
+
+  std::optional<WorldRecorder> rec;
+  if (!cfg.out.empty()) rec.emplace(cfg.out, sc);
+
+  Transport net(cfg.domain, cfg.dds_config);
+  std::map<int, std::size_t> index;
+  for (std::size_t i = 0; i < n; ++i) {
+    index[sc.robots[i].id] = i;
+    net.add_pose_writer(sc.robots[i].id);
+    net.add_cmd_reader(sc.robots[i].id);
+    net.add_status_reader(sc.robots[i].id);
+  }
+  std::vector<Vec3> q(n), v(n, Vec3::Zero());
+  for (std::size_t i = 0; i < n; ++i) q[i] = sc.robots[i].position;
+  std::vector<double> cmd_stamp(n, -1.0), cmd_time(n, -1e300);
+  std::vector<bool> stopped(n, false), heard(n, false);
+  std::vector<StatusMsg> status(n);
+  std::vector<AgentMode> last_mode(n, AgentMode::waiting);
+  std::vector<std::string> last_msg(n);
+  for (std::size_t i = 0; i < n; ++i) status[i].id = sc.robots[i].id;
+
+  FaultLine<CmdMsg> cmd_line(cfg.faults.cmd, cfg.faults.seed * 7919ULL + 1);
+  FaultLine<StatusMsg> status_line(cfg.faults.status, cfg.faults.seed * 7919ULL + 2);
+  constexpr std::size_t kRing = 8192;
+  std::vector<std::pair<std::size_t, double>> pose_wall(kRing, {SIZE_MAX, 0.0});
+  std::vector<double> latency;  // [s] wall, pose published -> command using it received
+  std::uint64_t cmds_received = 0, watchdog_trips = 0;
+
+  const double created_wall = wall_seconds();
+  double start_wall = 0.0;
+  bool started = false;
+  auto world_now = [&] { return started ? (wall_seconds() - start_wall) * cfg.speed : 0.0; };
+  auto event = [&](double t, int id, const char* what, const std::string& detail) {
+    if (rec) rec->event(t, id, what, detail);
+    if (!cfg.quiet) std::fprintf(stderr, "world: t = %.3f s robot %d %s %s\n", t, id, what, detail.c_str());
+  };
+
+  std::vector<CmdMsg> cmds;
+  std::vector<StatusMsg> stats;
+  auto pump = [&] {
+    cmds.clear();
+    stats.clear();
+    net.take(cmds);
+    net.take(stats);
+    // The fault lines run on their own clock (wall x speed since the world
+    // process started), which also advances while the world waits at t = 0.
+    const double wall = wall_seconds();
+    const double line_now = (wall - created_wall) * cfg.speed;
+    const double now = world_now();
+    for (const auto& c : cmds) cmd_line.push(c, line_now);
+    for (const auto& s : stats) status_line.push(s, line_now);
+    CmdMsg c;
+    while (cmd_line.pop(line_now, c)) {
+      const auto it = index.find(c.id);
+      if (it == index.end() || !c.v.allFinite()) continue;
+      const std::size_t i = it->second;
+      if (c.stamp < cmd_stamp[i] - 1e-9) continue;  // older than what we have
+      if (c.stamp > cmd_stamp[i] + 1e-9) {
+        const auto j = static_cast<std::size_t>(std::llround(c.stamp / h));
+        const auto& slot = pose_wall[j % kRing];
+        if (slot.first == j) latency.push_back(wall - slot.second);
+      }
+      ++cmds_received;
+      cmd_stamp[i] = c.stamp;
+      cmd_time[i] = now;
+      v[i] = c.v;
+      heard[i] = true;
+      if (stopped[i]) {
+        stopped[i] = false;
+        event(now, c.id, "commands_resumed", "");
+      }
+    }
+    StatusMsg s;
+    while (status_line.pop(line_now, s)) {
+      const auto it = index.find(s.id);
+      if (it == index.end()) continue;
+      const std::size_t i = it->second;
+      if (s.mode != last_mode[i] || s.message != last_msg[i]) {
+        event(now, s.id, (std::string("agent_") + to_string(s.mode)).c_str(), s.message);
+        last_mode[i] = s.mode;
+        last_msg[i] = s.message;
+      }
+      status[i] = s;
+    }
+  };
+  for (const auto& b : cfg.blackouts) {
+    if (!index.count(b.id)) throw InputError("--blackout: robot " + std::to_string(b.id) + " is not in the scenario");
+  }
+  auto blacked_out = [&](int id, double t) {
+    for (const auto& b : cfg.blackouts) {
+      if (b.id == id && t >= b.t0 && t < b.t1) return true;
+    }
+    return false;
+  };
+  auto publish_poses = [&](std::size_t j, double t) {
+    pose_wall[j % kRing] = {j, wall_seconds()};
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!blacked_out(sc.robots[i].id, t)) net.publish(PoseMsg{sc.robots[i].id, t, q[i]});
+    }
+  };
+
+  // Start: publish the t = 0 poses until every robot has sent a command
+  // (the agents' first commands are computed from exactly these poses).
+  if (!cfg.quiet) {
+    std::fprintf(stderr, "world: %zu robots, dt %g s, poses every %g s (%zu per control period), speed x%g, domain %d\n",
+                 n, dt, h, m, cfg.speed, cfg.domain);
+  }
+  const double wait_start = wall_seconds();
+  for (;;) {
+    if (stop.load()) return 130;
+    publish_poses(0, 0.0);
+    const double until = wall_seconds() + 0.02;
+    while (wall_seconds() < until) {
+      net.wait(0.005);
+      pump();
+    }
+    if (std::all_of(heard.begin(), heard.end(), [](bool b) { return b; })) break;
+    if (wall_seconds() - wait_start > cfg.start_timeout) {
+      std::fprintf(stderr, "world: warning: not every robot sent a command within %g s; starting anyway\n",
+                   cfg.start_timeout);
+      break;
+    }
+  }
+  started = true;
+  start_wall = wall_seconds();
+  for (std::size_t i = 0; i < n; ++i) cmd_time[i] = 0.0;
+
+  metrics::RunMetrics rm(n, steps, sc.team.v_max, sc.simulation.convergence_tolerance);
+  std::set<metrics::RobotPair> touched;  // since the last recorded state
+  double next_print = 0.0;
+  for (std::size_t j = 0;; ++j) {
+    const double t = static_cast<double>(j) * h;
+    const double target = start_wall + t / cfg.speed;
+    for (;;) {
+      pump();
+      const double rest = target - wall_seconds();
+      if (rest <= 0) break;
+      net.wait(std::min(rest, 0.002));
+      if (stop.load()) {
+        std::fprintf(stderr, "world: interrupted at t = %.3f s; no run folder written\n", t);
+        return 130;
+      }
+    }
+    // World watchdog: a robot whose commands stopped arriving is stopped.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!stopped[i] && t - cmd_time[i] > cfg.cmd_timeout) {
+        stopped[i] = true;
+        ++watchdog_trips;
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "no command for %g s: stopped", cfg.cmd_timeout);
+        event(t, sc.robots[i].id, "watchdog_stop", buf);
+      }
+      if (stopped[i]) v[i] = Vec3::Zero();
+    }
+    if (j % m == 0) {
+      const std::size_t k = j / m;
+      metrics::StepMetrics sm;
+      sm.t = static_cast<double>(k) * dt;
+      for (std::size_t i = 0; i < n; ++i) {
+        const curve::CurveSample cs = sc.curve.evaluate(q[i]);
+        const double V = cs.alpha1 * cs.alpha1 + cs.alpha2 * cs.alpha2;  // Lemma 1
+        sm.W += V;                                                       // eq. (6)
+        sm.max_V = std::max(sm.max_V, V);
+        sm.sum_speed += v[i].norm();
+        for (std::size_t l = i + 1; l < n; ++l) {
+          const double d = (q[i] - q[l]).norm();
+          sm.min_distance = std::min(sm.min_distance, d);
+          sm.min_clearance = std::min(sm.min_clearance, d - sc.robots[i].params.radius - sc.robots[l].params.radius);
+        }
+        if (rec) rec->row(sm.t, sc.robots[i].id, q[i], v[i], cs.alpha1, cs.alpha2, status[i]);
+      }
+      if (rec) rec->metrics(sm);
+      rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));
+      touched.clear();
+      if (!cfg.quiet && sm.t >= next_print) {
+        std::fprintf(stderr, "world: t = %7.2f s  W = %-10.4g min clearance %.3f m\n", sm.t, sm.W, sm.min_clearance);
+        next_print += 5.0;
+      }
+    }
+    if (j == ticks) break;
+    publish_poses(j, t);
+    for (std::size_t i = 0; i < n; ++i) q[i] += h * v[i];  // eq. (1), held over h
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t l = i + 1; l < n; ++l) {
+        if ((q[i] - q[l]).norm() <= sc.robots[i].params.radius + sc.robots[l].params.radius) {
+          touched.insert({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(l)});
+        }
+      }
+    }
+  }
+  const double wall = wall_seconds() - start_wall;
+  const metrics::RunSummary s = rm.summary();
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(io::summary_json(sc, s, wall));
+  nlohmann::ordered_json rt;
+  rt["transport"] = "cyclonedds";
+  rt["speed"] = cfg.speed;
+  rt["pose_period"] = h;
+  rt["cmd_timeout"] = cfg.cmd_timeout;
+  rt["commands_received"] = cmds_received;
+  rt["watchdog_stops"] = watchdog_trips;
+  rt["latency_samples"] = latency.size();
+  rt["latency_p50_ms"] = 1e3 * percentile(latency, 0.50);
+  rt["latency_p99_ms"] = 1e3 * percentile(latency, 0.99);
+  rt["latency_max_ms"] = 1e3 * percentile(latency, 1.0);
+  rt["cmd_dropped_injected"] = cmd_line.dropped();
+  rt["status_dropped_injected"] = status_line.dropped();
+  j["runtime"] = rt;
+  if (rec) rec->commit(j.dump(2));
+  if (!cfg.quiet) {
+    std::printf("world: %s: %s, final W %.4g, min clearance %.4f m, collisions %zu, watchdog stops %llu\n",
+                sc.name.c_str(), s.converged ? "converged" : "not converged", s.final_W, s.min_clearance, s.collisions,
+                static_cast<unsigned long long>(watchdog_trips));
+    std::printf("world: pose-to-command latency p50 %.3f ms, p99 %.3f ms (%zu samples, wall clock)\n",
+                1e3 * percentile(latency, 0.5), 1e3 * percentile(latency, 0.99), latency.size());
+    if (!cfg.out.empty()) std::printf("wrote %s/\n", cfg.out.string().c_str());
+  }
+  return 0;
+}
+
+}  // namespace perimeter::runtime

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "perimeter/io/scenario.hpp"
+#include "perimeter/runtime/faults.hpp"
+
+namespace perimeter::runtime {
+
+struct WorldConfig {
+  int domain = 0;
+  std::string dds_config;     ///< Cyclone XML (empty: CYCLONEDDS_URI)
+  double speed = 1.0;         ///< world time / wall time
+  double pose_rate = 150.0;   ///< [Hz] motion-capture rate (rounded to a multiple of 1/dt)
+  double cmd_timeout = 0.25;  ///< [s] world time: no command this long -> the robot is stopped
+  double start_timeout = 30;  ///< [s] wall: wait this long for a first command of every robot
+  FaultConfig faults;         ///< applied to what the world receives (cmd, status)
+  std::filesystem::path out;  ///< run folder (empty: none)
+  /// Motion-capture blackouts: robot `id`'s pose is not published during
+  /// [t0, t1) world time (its agent's own-pose watchdog then hovers it).
+  struct Blackout {
+    int id = 0;
+    double t0 = 0.0, t1 = 0.0;
+  };
+  std::vector<Blackout> blackouts;
+  bool quiet = false;
+};
+
+/// The robots' bodies: kinematic (eq. (1), q += h v with the latest command
+/// of each robot, h = dt / m the motion-capture period), in real time or at
+/// a speed factor, publishing every pose each period; a robot whose
+/// commands stop arriving for cmd_timeout is stopped (world watchdog). Writes
+/// the run folder (trajectory.csv, metrics.csv, summary.json, scenario.yaml,
+/// events.csv, latency.csv) when the run reaches its duration; an
+/// interrupted run writes nothing. Returns the exit status.
+/// Parses "ID@T0:T1". Throws perimeter::InputError naming `flag`.
+WorldConfig::Blackout parse_blackout(const std::string& text, const std::string& flag);
+
+int run_world(const io::Scenario& scenario, const WorldConfig& config, const std::atomic<bool>& stop);
+
+}  // namespace perimeter::runtime

@@ -1,0 +1,148 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: MIT
+# Oracles on fleet-runtime run folders (tests/runtime/runtime_test.sh).
+# Plain Debian python3, no packages.
+import csv, json, math, sys
+
+
+def load(run):
+    rows = list(csv.DictReader(open(f"{run}/trajectory.csv")))
+    summary = json.load(open(f"{run}/summary.json"))
+    return rows, summary
+
+
+def final_positions(rows):
+    t_end = max(float(r["t"]) for r in rows)
+    return {int(r["id"]): (float(r["x"]), float(r["y"]), float(r["z"]))
+            for r in rows if float(r["t"]) == t_end}
+
+
+def cyclic_order(pos):
+    """Robot ids sorted by angle around the z axis, rotated to start at the smallest id."""
+    ids = sorted(pos, key=lambda i: math.atan2(pos[i][1], pos[i][0]))
+    k = ids.index(min(ids))
+    return ids[k:] + ids[:k]
+
+
+def paper_V(p):
+    # The paper's preset (Sec. 5.3): alpha1 = 0.3x^4 - 0.03x^2y^2 + 0.3y^4 - 1,
+    # alpha2 = z + 0.5(x^2 + y^2) + 1... with d = -0.5, e = 1: alpha2 = z - d(x^2+y^2) + e.
+    x, y, z = p
+    a1 = 0.3 * x**4 - 0.03 * x**2 * y**2 + 0.3 * y**4 - 1
+    a2 = z + 0.5 * (x**2 + y**2) + 1.0
+    return a1 * a1 + a2 * a2
+
+
+def speeds(rows, rid, t0, t1):
+    return [math.sqrt(float(r["vx"])**2 + float(r["vy"])**2 + float(r["vz"])**2)
+            for r in rows if int(r["id"]) == rid and t0 <= float(r["t"]) <= t1]
+
+
+def fail(msg):
+    print("FAIL:", msg)
+    sys.exit(1)
+
+
+def converge(fleet, ref):
+    rows, s = load(fleet)
+    rrows, rs = load(ref)
+    print(f"fleet: converged={s['converged']} final_W={s['final_W']:.3g} min_clearance={s['min_clearance']:.4f} "
+          f"collisions={s['collisions']} latency p50={s['runtime']['latency_p50_ms']:.3f} ms "
+          f"p99={s['runtime']['latency_p99_ms']:.3f} ms ({s['runtime']['latency_samples']} samples)")
+    print(f"run:   converged={rs['converged']} final_W={rs['final_W']:.3g} min_clearance={rs['min_clearance']:.4f}")
+    if s["collisions"] != 0 or s["min_clearance"] <= 0:
+        fail("collision in the fleet run")
+    if not s["converged"]:
+        fail("fleet run did not converge")
+    fp, rp = final_positions(rows), final_positions(rrows)
+    # Same curve reached: every final V_i (recomputed here from the paper's
+    # formulas, independently of the C++ curve code) within the tolerance.
+    for i, p in fp.items():
+        if paper_V(p) > 1e-4:
+            fail(f"robot {i} final V = {paper_V(p)} not on the curve")
+    fo, ro = cyclic_order(fp), cyclic_order(rp)
+    print("order around the curve: fleet", fo, "run", ro)
+    if fo != ro:
+        fail("the order around the curve differs from perimeter run")
+    if s["runtime"]["latency_samples"] < 100 or not (0 < s["runtime"]["latency_p50_ms"] <= s["runtime"]["latency_p99_ms"]):
+        fail("latency not measured")
+    # Reported, not asserted: on a loaded machine a scheduling stall longer
+    # than the command timeout stops a robot for a moment (safe by design).
+    print(f"world watchdog stops: {s['runtime']['watchdog_stops']}")
+
+
+def events(run):
+    return list(csv.DictReader(open(f"{run}/events.csv")))
+
+
+def kill_restart(run, rid, t_kill, t_restart, timeout):
+    rows, s = load(run)
+    ev = events(run)
+    print(f"kill/restart: collisions={s['collisions']} min_clearance={s['min_clearance']:.4f} "
+          f"watchdog_stops={s['runtime']['watchdog_stops']}")
+    stops = [float(e["t"]) for e in ev if e["event"] == "watchdog_stop" and int(e["id"]) == rid]
+    if not stops:
+        fail(f"no watchdog_stop for robot {rid}")
+    # The world watchdog trips between t_kill + timeout and t_kill + timeout + 0.2 s (slack: scheduling).
+    if not (t_kill + timeout - 0.05 <= stops[0] <= t_kill + timeout + 0.3):
+        fail(f"watchdog_stop at {stops[0]}, expected about {t_kill + timeout}")
+    dead = speeds(rows, rid, stops[0] + 0.05, t_restart)
+    if not dead or max(dead) != 0.0:
+        fail(f"robot {rid} moved while its agent was dead (max speed {max(dead) if dead else None})")
+    alive_again = speeds(rows, rid, t_restart + 1.5, t_restart + 4)
+    if not alive_again or max(alive_again) < 0.05:
+        fail(f"robot {rid} did not move again after the restart")
+    others = [i for i in {int(r["id"]) for r in rows} if i != rid]
+    if max(max(speeds(rows, i, stops[0] + 0.05, t_restart)) for i in others) < 0.05:
+        fail("the other robots stopped too")
+    if s["collisions"] != 0:
+        fail("collision")
+    if s["runtime"]["watchdog_stops"] != 1:
+        fail("expected exactly one watchdog stop")
+    resumed = [float(e["t"]) for e in ev if e["event"] == "commands_resumed" and int(e["id"]) == rid]
+    if not resumed or resumed[0] < t_restart:
+        fail("no commands_resumed after the restart")
+    print(f"robot {rid}: stopped at t = {stops[0]:.3f} s, resumed at t = {resumed[0]:.3f} s (restart at {t_restart} s)")
+
+
+def blackout(run, rid, t0, t1, timeout):
+    rows, s = load(run)
+    ev = events(run)
+    hover = [float(e["t"]) for e in ev if e["event"] == "agent_hover" and int(e["id"]) == rid]
+    print(f"blackout: hover events {hover}, watchdog_stops={s['runtime']['watchdog_stops']}")
+    if not hover or not (t0 + timeout - 0.05 <= hover[0] <= t0 + timeout + 0.4):
+        fail(f"robot {rid}'s agent did not report hover about {t0 + timeout} s")
+    still = speeds(rows, rid, hover[0] + 0.1, t1)
+    if not still or max(still) != 0.0:
+        fail(f"robot {rid} moved while hovering (max {max(still) if still else None})")
+    # Its agent kept commanding (zero), so the world watchdog did not trip.
+    if s["runtime"]["watchdog_stops"] != 0:
+        fail("the world watchdog tripped: the hovering agent stopped sending commands")
+    back = speeds(rows, rid, t1 + 0.5, t1 + 3)
+    if not back or max(back) < 0.05:
+        fail(f"robot {rid} did not resume after the blackout")
+    if s["collisions"] != 0:
+        fail("collision")
+
+
+def no_collision(run):
+    rows, s = load(run)
+    r = s["runtime"]
+    print(f"faults: converged={s['converged']} final_W={s['final_W']:.3g} min_clearance={s['min_clearance']:.4f} "
+          f"collisions={s['collisions']} cmd dropped={r['cmd_dropped_injected']} "
+          f"latency p50={r['latency_p50_ms']:.2f} p99={r['latency_p99_ms']:.2f} ms")
+    if s["collisions"] != 0 or s["min_clearance"] <= 0:
+        fail("collision under injected faults")
+
+
+if __name__ == "__main__":
+    cmd = sys.argv[1]
+    if cmd == "converge":
+        converge(sys.argv[2], sys.argv[3])
+    elif cmd == "kill_restart":
+        kill_restart(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6]))
+    elif cmd == "blackout":
+        blackout(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6]))
+    elif cmd == "no_collision":
+        no_collision(sys.argv[2])
+    print("ok")

@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# The fleet runtime as a user runs it: `perimeter launch` starts a world and
+# one agent process per robot over Cyclone DDS on the loopback interface.
+# usage: runtime_test.sh PERIMETER SOURCE_DIR CASE DOMAIN
+# Every process this script starts is killed on exit, even on failure.
+set -euo pipefail
+PERIMETER=$1
+SRC=$2
+CASE=$3
+DOMAIN=$4
+SCEN=$SRC/tests/runtime/fleet_scenario.yaml
+CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
+WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
+PIDS=()
+cleanup() {
+  local rc=$?
+  for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  sleep 0.5
+  for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  # No process of this test may survive it: agents and world carry our domain.
+  if pgrep -f -- "--domain $DOMAIN( |$)" >/dev/null 2>&1; then
+    echo "FAIL: processes of domain $DOMAIN survived:"; pgrep -af -- "--domain $DOMAIN( |$)" || true
+    pkill -KILL -f -- "--domain $DOMAIN( |$)" || true
+    rc=1
+  fi
+  if [ $rc -ne 0 ] && [ -d "$WORK" ]; then
+    for f in "$WORK"/*/logs/*.log; do [ -f "$f" ] && { echo "== $f"; tail -20 "$f"; }; done
+  fi
+  rm -rf "$WORK"
+  exit $rc
+}
+trap cleanup EXIT INT TERM
+# Loopback only: unicast discovery on 127.0.0.1 (our --loopback config, which
+# `launch` passes to every child); CYCLONEDDS_URI for anything else.
+export CYCLONEDDS_URI='<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+
+launch() {  # launch OUT ARGS...: runs in the background, waits, returns its status
+  local out=$1; shift
+  "$PERIMETER" launch "$SCEN" --out "$out" --domain "$DOMAIN" "$@" &
+  local pid=$!
+  PIDS+=("$pid")
+  wait "$pid"
+}
+
+case $CASE in
+converge)
+  # World + 6 agents, 50 s of world time at x8: converge with no
+  # collision, and agree with `perimeter run` (same curve, same order).
+  launch "$WORK/fleet" --speed 8 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5
+  "$PERIMETER" run "$SCEN" --out "$WORK/ref" --quiet
+  $CHECK converge "$WORK/fleet" "$WORK/ref"
+  for f in trajectory.csv metrics.csv summary.json scenario.yaml events.csv; do
+    [ -s "$WORK/fleet/$f" ] || { echo "FAIL: $f missing"; exit 1; }
+  done
+  # The whole folder is what `perimeter run` writes: the same columns.
+  [ "$(head -1 "$WORK/fleet/trajectory.csv")" = "$(head -1 "$WORK/ref/trajectory.csv")" ] || { echo "FAIL: header"; exit 1; }
+  [ "$(head -1 "$WORK/fleet/metrics.csv")" = "$(head -1 "$WORK/ref/metrics.csv")" ] || { echo "FAIL: header"; exit 1; }
+  ;;
+kill_restart)
+  # Agent 2 killed (SIGKILL) at t = 6 s, restarted at t = 12 s: the world
+  # watchdog stops robot 2, the others go on (avoiding it), it rejoins.
+  launch "$WORK/fleet" --speed 5 --pose-rate 50 --duration 20 --cmd-timeout 0.5 --pose-timeout 0.5 \
+    --kill 2@6 --restart 2@12
+  $CHECK kill_restart "$WORK/fleet" 2 6 12 0.5
+  ;;
+blackout)
+  # Motion capture loses robot 4 from t = 5 to 9 s: its agent's own-pose
+  # watchdog commands zero (hover), the world watchdog does not trip.
+  launch "$WORK/fleet" --speed 5 --pose-rate 50 --duration 14 --cmd-timeout 0.5 --pose-timeout 0.5 \
+    --blackout 4@5:9
+  $CHECK blackout "$WORK/fleet" 4 5 9 0.5
+  ;;
+faults)
+  # Loss, delay and jitter injected in our transport layer (seeded) on
+  # every topic, inside the envelope of docs/runtime.md: no collision.
+  launch "$WORK/fleet" --speed 5 --pose-rate 50 --duration 20 --cmd-timeout 0.5 --pose-timeout 0.5 --fault-seed 3 \
+    --fault pose:loss=0.2,delay=0.02,jitter=0.02 --fault cmd:loss=0.2,delay=0.02,jitter=0.02 \
+    --fault status:loss=0.2
+  $CHECK no_collision "$WORK/fleet"
+  ;;
+signals)
+  # Clean shutdown: SIGTERM to a running launch stops every child; an agent
+  # alone exits 0 on SIGINT.
+  "$PERIMETER" launch "$SCEN" --out "$WORK/fleet" --domain "$DOMAIN" --speed 1 --quiet &
+  L=$!; PIDS+=("$L")
+  sleep 3
+  kill -TERM "$L"
+  set +e; wait "$L"; st=$?; set -e
+  [ "$st" -ne 0 ] || { echo "FAIL: an interrupted launch must not exit 0"; exit 1; }
+  [ ! -f "$WORK/fleet/summary.json" ] || { echo "FAIL: an interrupted run wrote summary.json"; exit 1; }
+  sleep 0.5
+  if pgrep -f -- "--domain $DOMAIN( |$)" >/dev/null; then echo "FAIL: children survived SIGTERM"; exit 1; fi
+  "$PERIMETER" agent --scenario "$SCEN" --id 0 --domain "$DOMAIN" --loopback 2>"$WORK/agent.err" &
+  A=$!; PIDS+=("$A")
+  sleep 1
+  kill -INT "$A"
+  set +e; wait "$A"; st=$?; set -e
+  [ "$st" -eq 0 ] || { echo "FAIL: agent exit $st on SIGINT"; cat "$WORK/agent.err"; exit 1; }
+  grep -q "agent 0: waiting: waiting for its own pose" "$WORK/agent.err" || { echo "FAIL: no waiting status"; exit 1; }
+  grep -q "agent 0: stopped" "$WORK/agent.err" || { echo "FAIL: no clean stop"; exit 1; }
+  # Bad input: exit 2 with the field named.
+  set +e
+  "$PERIMETER" agent --scenario "$SCEN" --id 42 --domain "$DOMAIN" 2>"$WORK/e1"; s1=$?
+  "$PERIMETER" world --scenario "$SCEN" --domain "$DOMAIN" --fault cmd:loss=2 2>"$WORK/e2"; s2=$?
+  "$PERIMETER" launch "$SCEN" --out "$WORK/x" --domain "$DOMAIN" --kill 9@1 2>"$WORK/e3"; s3=$?
+  "$PERIMETER" world --scenario "$SCEN" --domain "$DOMAIN" --blackout 1@5:2 2>"$WORK/e4"; s4=$?
+  set -e
+  [ $s1 -eq 2 ] && grep -q "robot 42 is not in scenario" "$WORK/e1" || { echo "FAIL: --id 42: $s1"; cat "$WORK/e1"; exit 1; }
+  [ $s2 -eq 2 ] && grep -q "loss: expected a probability" "$WORK/e2" || { echo "FAIL: --fault: $s2"; exit 1; }
+  [ $s3 -eq 2 ] && grep -q "robot 9 is not in the scenario" "$WORK/e3" || { echo "FAIL: --kill: $s3"; cat "$WORK/e3"; exit 1; }
+  [ $s4 -eq 2 ] && grep -q "T0 < T1" "$WORK/e4" || { echo "FAIL: --blackout: $s4"; exit 1; }
+  ;;
+topics)
+  # What a ROS 2 system sees: an independent discovery reader (dds_topics,
+  # Cyclone's built-in DCPSPublication topic, no project code) lists the
+  # writers of a world and one agent: ROS 2 names and types, our QoS.
+  DDS_TOPICS=$5
+  "$PERIMETER" world --scenario "$SCEN" --domain "$DOMAIN" --loopback --quiet &
+  PIDS+=($!)
+  "$PERIMETER" agent --scenario "$SCEN" --id 3 --domain "$DOMAIN" --loopback 2>/dev/null &
+  PIDS+=($!)
+  "$DDS_TOPICS" "$DOMAIN" 3 | grep '^rt/' | sort > "$WORK/topics.txt"
+  cat "$WORK/topics.txt"
+  {
+    for i in 0 1 2 3 4 5; do
+      echo "rt/perimeter/robot_$i/pose geometry_msgs::msg::dds_::PoseStamped_ best_effort volatile"
+    done
+    echo "rt/perimeter/robot_3/cmd_vel geometry_msgs::msg::dds_::TwistStamped_ reliable volatile"
+    echo "rt/perimeter/robot_3/status perimeter_msgs::msg::dds_::RobotStatus_ reliable transient_local"
+  } | sort > "$WORK/expected.txt"
+  diff "$WORK/expected.txt" "$WORK/topics.txt" || { echo "FAIL: topics/types differ from the ROS 2 names"; exit 1; }
+  ;;
+*) echo "unknown case $CASE"; exit 2 ;;
+esac
+echo "ok: $CASE"
