@@ -1,0 +1,272 @@
+// SPDX-License-Identifier: MIT
+// dynamics/: the quadrotor of Sec. 5.1, rotor mixing, the eq. (9) SE(3)
+// controller and the eq. (8) command shaping.
+#include <cmath>
+#include <sstream>
+
+#include "common.hpp"
+#include "perimeter/dynamics/command_shaping.hpp"
+#include "perimeter/dynamics/quadrotor.hpp"
+#include "perimeter/dynamics/se3_controller.hpp"
+
+namespace perimeter::python {
+namespace {
+
+using namespace perimeter::dynamics;
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+void check_dt(double dt, const char* what) {
+  if (!std::isfinite(dt) || !(dt > 0.0)) throw InputError(std::string(what) + ": expected a finite number > 0, got " + num(dt));
+}
+
+Vec4 as_vec4(const DoubleArray& a, const char* what) {
+  if (a.ndim() != 1 || a.shape(0) != 4) throw InputError(std::string(what) + ": expected an array of shape (4,)");
+  return Vec4(a.data()[0], a.data()[1], a.data()[2], a.data()[3]);
+}
+
+/// Integrates `state` (a copy) for `duration` with steps of `dt` under
+/// constant commands (4,) or one row per step (K, 4). Returns the final state
+/// and every state (K + 1 rows) as arrays.
+py::tuple integrate(const QuadrotorParams& params, QuadrotorState state, const DoubleArray& commands, double duration,
+                    double dt) {
+  params.validate();
+  check_dt(dt, "dt");
+  if (!std::isfinite(duration) || duration < 0.0) {
+    throw InputError("duration: expected a finite number >= 0, got " + num(duration));
+  }
+  const double ratio = duration / dt;
+  const double kf = std::round(ratio);
+  if (std::abs(kf - ratio) > 1e-9 * std::max(1.0, ratio)) {
+    throw InputError("duration: " + num(duration) + " s is not a whole number of steps of dt = " + num(dt) + " s");
+  }
+  if (kf > 1e9) throw InputError("duration: more than 10^9 steps of dt");
+  const auto K = static_cast<std::size_t>(kf);
+  const bool per_step = commands.ndim() == 2;
+  if (per_step) {
+    if (commands.shape(1) != 4 || static_cast<std::size_t>(commands.shape(0)) != K) {
+      throw InputError("rotor_commands: expected shape (4,) or (" + std::to_string(K) + ", 4) (one row per step)");
+    }
+  } else if (commands.ndim() != 1 || commands.shape(0) != 4) {
+    throw InputError("rotor_commands: expected shape (4,) or (" + std::to_string(K) + ", 4) (one row per step)");
+  }
+  const auto T = static_cast<py::ssize_t>(K + 1);
+  py::array_t<double> t(T), pos({T, py::ssize_t{3}}), vel({T, py::ssize_t{3}}), R({T, py::ssize_t{3}, py::ssize_t{3}}),
+      Om({T, py::ssize_t{3}}), thr({T, py::ssize_t{4}});
+  py::array_t<bool> sat(static_cast<py::ssize_t>(K));
+  double *pt = t.mutable_data(), *pp = pos.mutable_data(), *pv = vel.mutable_data(), *pR = R.mutable_data(),
+         *pO = Om.mutable_data(), *pf = thr.mutable_data();
+  bool* ps = sat.mutable_data();
+  const double* c = commands.data();
+  {
+    py::gil_scoped_release nogil;
+    auto record = [&](std::size_t k) {
+      pt[k] = static_cast<double>(k) * dt;
+      for (int i = 0; i < 3; ++i) {
+        pp[3 * k + i] = state.position[i];
+        pv[3 * k + i] = state.velocity[i];
+        pO[3 * k + i] = state.Omega[i];
+        for (int j = 0; j < 3; ++j) pR[9 * k + 3 * i + j] = state.R(i, j);
+      }
+      for (int i = 0; i < 4; ++i) pf[4 * k + i] = state.rotor_thrusts[i];
+    };
+    record(0);
+    for (std::size_t k = 0; k < K; ++k) {
+      const double* row = per_step ? c + 4 * k : c;
+      const StepStatus s = step(params, state, Vec4(row[0], row[1], row[2], row[3]), dt);
+      ps[k] = s.saturated();
+      record(k + 1);
+    }
+  }
+  py::dict traj;
+  traj["t"] = t;
+  traj["position"] = pos;
+  traj["velocity"] = vel;
+  traj["R"] = R;
+  traj["Omega"] = Om;
+  traj["rotor_thrusts"] = thr;
+  traj["saturated"] = sat;
+  return py::make_tuple(state, traj);
+}
+
+}  // namespace
+
+void bind_dynamics(py::module_& m) {
+  py::enum_<RotorLayout>(m, "RotorLayout", "Rotor positions and spins (see quadrotor.hpp): plus (Sec. 5.1) or x.")
+      .value("plus", RotorLayout::plus)
+      .value("x", RotorLayout::x);
+  py::enum_<Allocation>(m, "Allocation", "How a wrench (f, M) becomes rotor commands.")
+      .value("unmix", Allocation::unmix, "the exact inverse of mix(); step() clamps each rotor")
+      .value("moment_priority", Allocation::moment_priority, "keep M, give up collective thrust (air mode)");
+
+  py::class_<QuadrotorParams>(m, "QuadrotorParams",
+                              "Physical parameters of one quadrotor (Sec. 5.1). Defaults: the Hummingbird preset.")
+      .def(py::init<>())
+      .def_static("hummingbird", &QuadrotorParams::hummingbird, "AscTec Hummingbird (RotorPy's parameters), plus layout.")
+      .def_static("crazyflie", &QuadrotorParams::crazyflie, "Bitcraze Crazyflie 2.x (RotorPy's parameters), plus layout.")
+      .def_readwrite("mass", &QuadrotorParams::mass, "m [kg]")
+      .def_readwrite("J", &QuadrotorParams::J, "inertia, body frame [kg m^2] (3, 3)")
+      .def_readwrite("d", &QuadrotorParams::d, "centre of mass to rotor axis [m]")
+      .def_readwrite("c", &QuadrotorParams::c, "yaw moment per unit thrust k_m / k_f [m]")
+      .def_readwrite("tau_m", &QuadrotorParams::tau_m, "rotor thrust time constant [s]; 0: instant")
+      .def_readwrite("f_max", &QuadrotorParams::f_max, "maximum thrust of one rotor [N]")
+      .def_readwrite("g", &QuadrotorParams::g, "gravitational acceleration [m/s^2]")
+      .def_readwrite("linear_drag", &QuadrotorParams::linear_drag, "F = -linear_drag v [N s/m]")
+      .def_readwrite("layout", &QuadrotorParams::layout)
+      .def("validate", &QuadrotorParams::validate, "Raises InputError naming the offending field.")
+      .def("hover_thrust", &QuadrotorParams::hover_thrust, "m g / 4 [N]: one rotor's hover thrust.");
+
+  py::class_<QuadrotorState>(m, "QuadrotorState",
+                             "What evolves: world-frame position and velocity, body-to-world R, body rates Omega,\n"
+                             "the rotors' actual thrusts. Arrays are views: state.position[2] = 1 changes the state.")
+      .def(py::init([](const Vec3& position, const Vec3& velocity, const Mat3& R, const Vec3& Omega,
+                       const Vec4& rotor_thrusts) { return QuadrotorState{position, velocity, R, Omega, rotor_thrusts}; }),
+           py::arg("position") = Vec3::Zero().eval(), py::arg("velocity") = Vec3::Zero().eval(),
+           py::arg("R") = Mat3::Identity().eval(), py::arg("Omega") = Vec3::Zero().eval(),
+           py::arg("rotor_thrusts") = Vec4::Zero().eval())
+      .def_readwrite("position", &QuadrotorState::position, "q [m] (3,)")
+      .def_readwrite("velocity", &QuadrotorState::velocity, "qdot [m/s] (3,)")
+      .def_readwrite("R", &QuadrotorState::R, "body to world rotation (3, 3), columns b1 b2 b3")
+      .def_readwrite("Omega", &QuadrotorState::Omega, "body angular velocity [rad/s] (3,)")
+      .def_readwrite("rotor_thrusts", &QuadrotorState::rotor_thrusts, "actual thrust of rotors 1..4 [N] (4,)")
+      .def("copy", [](const QuadrotorState& s) { return s; })
+      .def("__repr__", [](const QuadrotorState& s) {
+        return "QuadrotorState(position=[" + num(s.position.x()) + ", " + num(s.position.y()) + ", " +
+               num(s.position.z()) + "], velocity=[" + num(s.velocity.x()) + ", " + num(s.velocity.y()) + ", " +
+               num(s.velocity.z()) + "], ...)";
+      });
+
+  py::class_<Wrench>(m, "Wrench", "Collective thrust f [N] along b3 and body moments M [N m].")
+      .def(py::init([](double f, const Vec3& M) { return Wrench{f, M}; }), py::arg("f") = 0.0,
+           py::arg("M") = Vec3::Zero().eval())
+      .def_readwrite("f", &Wrench::f)
+      .def_readwrite("M", &Wrench::M);
+
+  py::class_<StepStatus>(m, "StepStatus", "Which rotor commands step() clamped: bit i for rotor i + 1.")
+      .def_readonly("clamped_low", &StepStatus::clamped_low)
+      .def_readonly("clamped_high", &StepStatus::clamped_high)
+      .def("saturated", &StepStatus::saturated);
+
+  m.def("hover_state", &hover_state, py::arg("params"), py::arg("position"),
+        "At rest at `position`, level, rotors at the hover thrust.");
+  m.def("hat", &hat, py::arg("x"), "hat(x) y = x cross y (3, 3).");
+  m.def("vee", &vee, py::arg("A"), "Inverse of hat for a skew-symmetric A.");
+  m.def("mixer_matrix", &mixer_matrix, py::arg("params"), "The 4x4 matrix of Sec. 5.1 for params.layout.");
+  m.def(
+      "mix", [](const QuadrotorParams& p, const DoubleArray& f) { return mix(p, as_vec4(f, "rotor_thrusts")); },
+      py::arg("params"), py::arg("rotor_thrusts"), "[f M] = mixer_matrix [f1..f4] (Sec. 5.1): a Wrench.");
+  m.def("unmix", &unmix, py::arg("params"), py::arg("f"), py::arg("M"),
+        "Exact inverse of mix: the rotor thrusts (4,) for (f, M), unsaturated.");
+  m.def("allocate", &allocate, py::arg("params"), py::arg("f"), py::arg("M"), py::arg("mode") = Allocation::unmix,
+        "Rotor commands (4,) for the wrench (f, M) (see Allocation).");
+  m.def(
+      "step",
+      [](const QuadrotorParams& p, QuadrotorState& state, const DoubleArray& commands, double dt) {
+        p.validate();
+        check_dt(dt, "dt");
+        return step(p, state, as_vec4(commands, "rotor_commands"), dt);
+      },
+      py::arg("params"), py::arg("state"), py::arg("rotor_commands"), py::arg("dt"),
+      "Advances `state` IN PLACE by dt [s] under rotor thrust commands [N] (4,): clamp to [0, f_max],\n"
+      "first-order rotor lag, one RK4 step of the rigid body, re-orthonormalised R. Returns StepStatus.");
+  m.def("integrate", &integrate, py::arg("params"), py::arg("state"), py::arg("rotor_commands"), py::arg("duration"),
+        py::arg("dt") = 1e-3,
+        "Flies a copy of `state` for `duration` [s] in steps of dt [s] (default 1 ms) under rotor commands\n"
+        "(4,) held constant or (K, 4), one row per step. Returns (final QuadrotorState, dict of arrays t,\n"
+        "position, velocity, R, Omega, rotor_thrusts with K + 1 rows, saturated with K).");
+
+  py::class_<Se3ControllerParams>(m, "Se3ControllerParams", "Gains of eq. (9).")
+      .def(py::init([](double k_q, double k_v, double k_R, double k_Omega) {
+             return Se3ControllerParams{k_q, k_v, k_R, k_Omega};
+           }),
+           py::arg("k_q") = 8.0, py::arg("k_v") = 3.6, py::arg("k_R") = 3.55046875, py::arg("k_Omega") = 0.13927)
+      .def_static("hummingbird", &Se3ControllerParams::hummingbird)
+      .def_static("crazyflie", &Se3ControllerParams::crazyflie)
+      .def_readwrite("k_q", &Se3ControllerParams::k_q, "position gain [N/m]")
+      .def_readwrite("k_v", &Se3ControllerParams::k_v, "velocity gain [N s/m]")
+      .def_readwrite("k_R", &Se3ControllerParams::k_R, "attitude gain [N m]")
+      .def_readwrite("k_Omega", &Se3ControllerParams::k_Omega, "angular-rate gain [N m s/rad]")
+      .def("validate", &Se3ControllerParams::validate);
+
+  py::class_<Se3GainDesign>(m, "Se3GainDesign", "Closed-loop targets from which design_gains() derives the gains.")
+      .def(py::init([](double omega_q, double zeta_q, double omega_R, double zeta_R) {
+             return Se3GainDesign{omega_q, zeta_q, omega_R, zeta_R};
+           }),
+           py::arg("omega_q") = 4.0, py::arg("zeta_q") = 0.9, py::arg("omega_R") = 25.0, py::arg("zeta_R") = 0.9)
+      .def_static("hummingbird", &Se3GainDesign::hummingbird)
+      .def_static("crazyflie", &Se3GainDesign::crazyflie)
+      .def_readwrite("omega_q", &Se3GainDesign::omega_q)
+      .def_readwrite("zeta_q", &Se3GainDesign::zeta_q)
+      .def_readwrite("omega_R", &Se3GainDesign::omega_R)
+      .def_readwrite("zeta_R", &Se3GainDesign::zeta_R);
+  m.def("design_gains", &design_gains, py::arg("vehicle"), py::arg("design"), "Gains of eq. (9) for `vehicle`.");
+
+  py::class_<DesiredState>(m, "DesiredState", "The flat outputs the SE(3) controller tracks (eq. (7), (8)), world frame.")
+      .def(py::init([](const Vec3& q_d, const Vec3& qdot_d, const Vec3& qddot_d, double psi_d, const Vec3& Omega_d) {
+             return DesiredState{q_d, qdot_d, qddot_d, psi_d, Omega_d};
+           }),
+           py::arg("q_d") = Vec3::Zero().eval(), py::arg("qdot_d") = Vec3::Zero().eval(),
+           py::arg("qddot_d") = Vec3::Zero().eval(), py::arg("psi_d") = 0.0, py::arg("Omega_d") = Vec3::Zero().eval())
+      .def_readwrite("q_d", &DesiredState::q_d, "[m]")
+      .def_readwrite("qdot_d", &DesiredState::qdot_d, "[m/s]")
+      .def_readwrite("qddot_d", &DesiredState::qddot_d, "[m/s^2]")
+      .def_readwrite("psi_d", &DesiredState::psi_d, "yaw [rad]")
+      .def_readwrite("Omega_d", &DesiredState::Omega_d, "desired body angular velocity [rad/s]");
+
+  py::class_<Se3Output>(m, "Se3Output", "Output of eq. (9).")
+      .def_readonly("f", &Se3Output::f, "collective thrust [N]")
+      .def_readonly("M", &Se3Output::M, "body moments [N m]")
+      .def_readonly("R_d", &Se3Output::R_d, "desired attitude [r1 r2 r3]")
+      .def_readonly("e_R", &Se3Output::e_R, "attitude error")
+      .def_readonly("e_Omega", &Se3Output::e_Omega, "angular-rate error [rad/s]")
+      .def_readonly("F", &Se3Output::F, "desired force vector [N]")
+      .def_readonly("status", &Se3Output::status, "Se3Status bits: 1 zero force, 2 yaw singular, 4 inverted");
+
+  py::class_<Se3Controller>(m, "Se3Controller",
+                            "The on-board geometric controller of Sec. 5.1, eq. (9) (Lee, Leok, McClamroch 2010).\n"
+                            "Se3Controller(vehicle, gains): vehicle is the controller's model (m, g, J).")
+      .def(py::init<const QuadrotorParams&, const Se3ControllerParams&>(),
+           py::arg("vehicle") = QuadrotorParams::hummingbird(), py::arg("gains") = Se3ControllerParams::hummingbird())
+      .def(
+          "compute",
+          [](const Se3Controller& c, const QuadrotorState& s, const DesiredState& d) {
+            Se3Output out;
+            c.compute(s, d, out);
+            return out;
+          },
+          py::arg("state"), py::arg("desired"), "f, M, R_d, e_R, e_Omega, F for a state and a desired state.")
+      .def("rotor_commands", &Se3Controller::rotor_commands, py::arg("out"), py::arg("mode") = Allocation::unmix,
+           "Rotor commands (4,) for (out.f, out.M).")
+      .def_property_readonly("vehicle", &Se3Controller::vehicle)
+      .def_property_readonly("gains", &Se3Controller::gains);
+  m.def(
+      "attitude_error",
+      [](const Mat3& R, const Mat3& R_d) {
+        bool inverted = false;
+        const Vec3 e = attitude_error(R, R_d, inverted);
+        return py::make_tuple(e, inverted);
+      },
+      py::arg("R"), py::arg("R_d"), "(e_R, inverted): e_R = (R_d^T R - R^T R_d)^vee / (2 sqrt(1 + tr(R_d^T R))).");
+
+  py::class_<CommandShapingState>(m, "CommandShapingState", "What eq. (8) remembers between two updates.")
+      .def(py::init([](const Vec3& q_prev, const Vec3& u_prev) { return CommandShapingState{q_prev, u_prev}; }),
+           py::arg("q_prev") = Vec3::Zero().eval(), py::arg("u_prev") = Vec3::Zero().eval())
+      .def_readwrite("q_prev", &CommandShapingState::q_prev)
+      .def_readwrite("u_prev", &CommandShapingState::u_prev);
+  m.def("make_command_shaping_state", &make_command_shaping_state, py::arg("q0"));
+  m.def(
+      "shape_command",
+      [](CommandShapingState& s, const Vec3& u, double dt) {
+        check_dt(dt, "dt");
+        return shape_command(s, u, dt);
+      },
+      py::arg("state"), py::arg("u_t"), py::arg("dt"),
+      "eq. (8): q_d = q_prev + u dt, qdot_d = u, qddot_d = (u - u_prev) / dt; advances `state` in place.");
+}
+
+}  // namespace perimeter::python
