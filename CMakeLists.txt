@@ -4,6 +4,7 @@ project(perimeter VERSION 0.1.0 LANGUAGES CXX)
 
 option(PERIMETER_BUILD_TESTS "Build the test suite" ON)
 option(PERIMETER_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(PERIMETER_BUILD_PYTHON "Build the Python bindings (skipped when pybind11 or Debian's python3 is missing)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -68,6 +69,9 @@ endif()
 add_subdirectory(src/perimeter/view)
 add_subdirectory(src/perimeter/report)
 add_subdirectory(apps/perimeter)
+if(PERIMETER_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 add_subdirectory(viewer ${PROJECT_BINARY_DIR}/viewer-cmake)  # build/viewer/ holds only the page
 add_subdirectory(benchmarks)
 if(PERIMETER_BUILD_TESTS)

@@ -8,6 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config python3
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest   # Python bindings (python/) and their tests
   cyclonedds-dev cyclonedds-tools procps
   chromium   # the viewer's end-to-end test (tests/viewer/), headless
   python3-matplotlib python3-numpy   # `perimeter plot` draws with them (/usr/bin/python3)
