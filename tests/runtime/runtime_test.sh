@@ -8,7 +8,10 @@ set -euo pipefail
 PERIMETER=$1
 SRC=$2
 CASE=$3
-DOMAIN=$4
+# The domain: the case's own (CTest passes a distinct one per case), shifted by
+# a per-run offset so that two test runs on one machine (several build
+# folders) do not talk to each other: 71..230.
+DOMAIN=$(( $4 + 7 * ($$ % 22) ))
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
