@@ -23,6 +23,7 @@ struct RunOptions {
   std::size_t log_every = 1;
   bool quiet = false;
   bool plot = false;  ///< --plot: draw the figures right after the run
+  unsigned threads = 0;  ///< --threads: 0 = all cores (results do not depend on it)
 };
 
 std::filesystem::path default_out_dir(const std::string& name) {
@@ -85,9 +86,11 @@ int run(const RunOptions& o) {
     sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline);
     s = sim::run_quadrotor(swarm, sc.simulation, &writer);
     tracking = swarm.tracking();
-  } else {  // eq. (1)
-    sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
-    s = sim::run_kinematic(swarm, sc.simulation, &writer);
+  } else {  // eq. (1), on the large-team engine (same bytes as the reference simulator)
+    sim::EngineOptions eo;
+    eo.threads = o.threads;
+    sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots, eo);
+    s = sim::run_engine(engine, sc.simulation, &writer, o.log_every);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer.commit(s, wall, tracking);
@@ -110,6 +113,8 @@ void add_run(CLI::App& app, Action& action) {
                   "Write trajectory and metrics rows every K steps (and the last); summary.json always uses every step")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
+  cmd->add_option("--threads,-j", o->threads,
+                  "Worker threads for the kinematic model (default 0: all cores; the results are the same bytes on any count)");
   cmd->add_flag("--plot", o->plot, "Then draw the figures into the run folder, as `perimeter plot DIR`");
   cmd->footer(
       "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho; v is the\n"
