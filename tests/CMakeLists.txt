@@ -27,3 +27,7 @@ add_test(NAME viewer_test COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer
 add_test(NAME viewer_large_test COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.mjs $<TARGET_FILE:perimeter>
          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer_out large)
 set_tests_properties(viewer_test viewer_large_test PROPERTIES TIMEOUT 200 RESOURCE_LOCK chromium)
+
+# `perimeter check` and `perimeter capacity` (issue 5) as a user runs them.
+add_test(NAME analysis_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analysis_cli_test.sh $<TARGET_FILE:perimeter>
+         ${PROJECT_SOURCE_DIR})
