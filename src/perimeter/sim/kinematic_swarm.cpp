@@ -56,7 +56,11 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
     const double R = robots_[i].params.sensing_radius;
     for (const std::uint32_t j : candidates_) {
       const double dist = (positions_[i] - positions_[j]).norm();
-      if (j > i) {
+      // Pairs within one cell side are all found, so the smallest distance is
+      // exact whenever it is at most the cell side; beyond, the all-pairs
+      // fallback below decides (pairs in neighbouring cells but farther than
+      // a side would otherwise give a minimum over an arbitrary subset).
+      if (j > i && dist <= cell_size_) {
         m.min_distance = std::min(m.min_distance, dist);
         const double clearance = dist - robots_[i].params.radius - robots_[j].params.radius;
         m.min_clearance = std::min(m.min_clearance, clearance);

@@ -95,6 +95,22 @@ TEST(SwarmEngine, ThreadCountDoesNotChangeAnyBit) {
   EXPECT_EQ(traces[0], traces[2]);
 }
 
+// A sparse team (every pair farther than any sensing range): both
+// simulators fall back to all pairs and report the exact smallest distance.
+TEST(SwarmEngine, SparseTeamMinimumDistanceIsExact) {
+  const control::Controller c(curve::make_paper_curve(), team());
+  const std::vector<RobotSpec> robots = {{0, Vec3(2.2, 0, -1), {0.3, 1.4}},
+                                         {1, Vec3(0, 2.2, -1), {0.3, 1.4}},
+                                         {2, Vec3(-2.2, 0.3, -1), {0.3, 1.4}}};
+  // Hand values: |0-1| = 2.2 sqrt(2) = 3.111, |1-2| = sqrt(2.2^2 + 1.9^2) = sqrt(8.45) = 2.907,
+  // |0-2| = sqrt(4.4^2 + 0.3^2) = 4.410: the smallest is sqrt(8.45).
+  KinematicSwarm ref(c, robots);
+  SwarmEngine eng(c, robots);
+  std::vector<metrics::RobotPair> touch;
+  EXPECT_DOUBLE_EQ(ref.compute_commands(0, touch).min_distance, std::sqrt(8.45));
+  EXPECT_DOUBLE_EQ(eng.compute_commands(0, touch).min_distance, std::sqrt(8.45));
+}
+
 TEST(SwarmEngine, ReportsTouchingPairsAndNonFinite) {
   const control::Controller c(curve::make_paper_curve(), team());
   SwarmEngine eng(c, {{0, Vec3(2, 0, -1), {0.3, 1.4}}, {1, Vec3(2.5, 0, -1), {0.25, 1.4}}, {2, Vec3(-2, 0, -1), {0.3, 1.4}}});
