@@ -48,14 +48,15 @@ def test_run_equals_cli_run_folder_bit_for_bit(name, log_every, tmp_path, cli):
     np.testing.assert_array_equal(res.lambda_, res.trajectory["lambda"])
     np.testing.assert_array_equal(res.metrics["t"], metrics[:, 0])
     # Team sums (W, sum of speeds) may differ in the last bit: `perimeter run`
-    # sums them in another order (its chunked engine). Its min_distance and
-    # min_clearance now follow the engine's neighbour lists (pairs beyond the
-    # sensing range are not measured), so they are not compared here.
+    # sums them in another order (its chunked engine). The smallest distance
+    # and clearance are exact in both, so equal.
     for k, key in [(0, "W"), (3, "sum_speed")]:
         np.testing.assert_allclose(res.metrics[key], metrics[:, 1 + k], rtol=1e-14, atol=0)
+    for k, key in [(1, "min_distance"), (2, "min_clearance")]:
+        np.testing.assert_array_equal(res.metrics[key], metrics[:, 1 + k])
     # And the summary is summary.json's content (but the wall clock and distances)
     for key, value in res.summary.items():
-        if key in ("wall_seconds", "robot_steps_per_second", "min_distance", "min_clearance", "min_distance_time"):
+        if key in ("wall_seconds", "robot_steps_per_second"):
             continue
         if key in ("initial_W", "final_W", "final_max_V", "tail_max_sum_speed"):
             assert value == pytest.approx(summary[key], rel=1e-14, abs=0), key
