@@ -10,6 +10,20 @@
 
 namespace perimeter::sim {
 
+namespace {
+
+[[noreturn]] void throw_curve_not_finite(int id, const Vec3& q, double t) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "curve: not finite at robot " << id << " (position " << q.x() << ", " << q.y() << ", " << q.z()
+     << ") at t = " << t
+     << " s: alpha1, phi or their gradients are undefined there"
+        " (e.g. log or sqrt of a negative number, or an overflow)";
+  throw InputError(os.str());
+}
+
+}  // namespace
+
 std::size_t SimulationConfig::steps() const noexcept {
   const double ratio = duration / dt;
   return static_cast<std::size_t>(std::ceil(ratio - 1e-9 * ratio));
@@ -26,15 +40,7 @@ metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig&
     touching.clear();
     const metrics::StepMetrics m = swarm.compute_commands(t, touching);
     if (const auto bad = swarm.first_non_finite()) {
-      const RobotSpec& r = swarm.robots()[*bad];
-      const Vec3& q = swarm.positions()[*bad];
-      std::ostringstream os;
-      os.precision(17);
-      os << "curve: not finite at robot " << r.id << " (position " << q.x() << ", " << q.y()
-         << ", " << q.z() << ") at t = " << t
-         << " s: alpha1, phi or their gradients are undefined there"
-            " (e.g. log or sqrt of a negative number, or an overflow)";
-      throw InputError(os.str());
+      throw_curve_not_finite(swarm.robots()[*bad].id, swarm.positions()[*bad], t);
     }
     run.record(k, m, touching);
     if (observer) observer->on_state(k, t, swarm.view(), m);
@@ -89,16 +95,7 @@ metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& conf
     const double t = static_cast<double>(k) * config.dt;
     touching.clear();
     const metrics::StepMetrics m = engine.compute_commands(t, touching);
-    if (const auto bad = engine.first_non_finite()) {
-      const Vec3& q = engine.position(*bad);
-      std::ostringstream os;
-      os.precision(17);
-      os << "curve: not finite at robot " << engine.id(*bad) << " (position " << q.x() << ", " << q.y() << ", "
-         << q.z() << ") at t = " << t
-         << " s: alpha1, phi or their gradients are undefined there"
-            " (e.g. log or sqrt of a negative number, or an overflow)";
-      throw InputError(os.str());
-    }
+    if (const auto bad = engine.first_non_finite()) throw_curve_not_finite(engine.id(*bad), engine.position(*bad), t);
     run.record(k, m, touching);
     if (observer) {
       const bool wanted = k % view_every == 0 || k == steps;
