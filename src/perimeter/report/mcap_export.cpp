@@ -161,12 +161,10 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   for (std::size_t i = 0; i < sc.robots.size(); ++i) sensing[i] = sc.robots[i].params.sensing_radius;
   const bool augmented = sc.robots.size() <= 200;
   const double aug_colour[4] = {0.6, 0.6, 0.9, 0.15};
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   std::vector<Vec3> q;
   std::vector<double> rr;
   std::string b;
   double first_t = 0.0;
-  std::size_t frame = 0;
   const std::string traj = (run_dir / "trajectory.csv").string();
   auto write_frame = [&](double t, std::span<const TrajectoryRow> rows) {
     q.resize(rows.size());
@@ -213,26 +211,15 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     w.write_message(ch_robots, ns, ns, b);
     ++info.frames_written;
   };
-  std::vector<TrajectoryRow> last_rows;
-  double last_t = 0.0;
-  bool last_written = false;
-  info.frames = for_each_frame(run_dir / "trajectory.csv", [&](double t, std::span<const TrajectoryRow> rows) {
-    if (frame == 0) first_t = t;
-    for (const auto& r : rows) {
-      lo = lo.cwiseMin(r.q);
-      hi = hi.cwiseMax(r.q);
-    }
-    last_written = frame % info.stride == 0;
-    if (last_written) {
-      write_frame(t, rows);
-    } else {
-      last_rows.assign(rows.begin(), rows.end());
-      last_t = t;
-    }
-    ++frame;
-    return true;
-  });
-  if (!last_written && !last_rows.empty()) write_frame(last_t, last_rows);
+  bool first = true;
+  const KeptFrames kept = for_each_kept_frame(run_dir / "trajectory.csv", info.stride,
+                                              [&](double t, std::span<const TrajectoryRow> rows) {
+                                                if (first) first_t = t;
+                                                first = false;
+                                                write_frame(t, rows);
+                                              });
+  info.frames = kept.frames;
+  const Vec3 lo = kept.lo, hi = kept.hi;
   if (info.frames == 0) throw InputError(traj + ": no rows");
 
   // Gamma, once, at the first time (written last: its extent is the robots').

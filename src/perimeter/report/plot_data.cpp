@@ -124,10 +124,8 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   // Map a row's id to the robot's index in the scenario.
   std::unordered_map<int, std::size_t> index_of;
   for (std::size_t i = 0; i < sc.robots.size(); ++i) index_of[sc.robots[i].id] = i;
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   std::vector<Vec3> q;
   std::vector<double> rr;
-  std::size_t frame = 0;
   const std::string traj = (run_dir / "trajectory.csv").string();
   auto write_frame = [&](double t, std::span<const TrajectoryRow> rows) {
     q.resize(rows.size());
@@ -157,25 +155,10 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
     }
     std::fprintf(team, "%s,%zu,%zu\n", num(t).c_str(), n_e, n_y);
   };
-  std::vector<TrajectoryRow> last_rows;
-  double last_t = 0.0;
-  bool last_written = false;
-  info.frames = for_each_frame(run_dir / "trajectory.csv", [&](double t, std::span<const TrajectoryRow> rows) {
-    for (const auto& r : rows) {
-      lo = lo.cwiseMin(r.q);
-      hi = hi.cwiseMax(r.q);
-    }
-    last_written = frame % info.frame_stride == 0;
-    if (last_written) {
-      write_frame(t, rows);
-    } else {
-      last_rows.assign(rows.begin(), rows.end());
-      last_t = t;
-    }
-    ++frame;
-    return true;
-  });
-  if (!last_written && !last_rows.empty()) write_frame(last_t, last_rows);  // the last frame is always drawn
+  // The last frame is always drawn.
+  const KeptFrames kept = for_each_kept_frame(run_dir / "trajectory.csv", info.frame_stride, write_frame);
+  info.frames = kept.frames;
+  const Vec3 lo = kept.lo, hi = kept.hi;
   close_out(paths, paths_p);
   close_out(team, team_p);
   if (info.frames == 0) throw InputError(traj + ": no rows");

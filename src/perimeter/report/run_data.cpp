@@ -145,4 +145,30 @@ std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallbac
   return frames;
 }
 
+KeptFrames for_each_kept_frame(const std::filesystem::path& path, std::size_t stride,
+                               const std::function<void(double t, std::span<const TrajectoryRow> rows)>& on_kept) {
+  KeptFrames k;
+  std::vector<TrajectoryRow> last_rows;
+  double last_t = 0.0;
+  bool last_kept = false;
+  std::size_t frame = 0;
+  k.frames = for_each_frame(path, [&](double t, std::span<const TrajectoryRow> rows) {
+    for (const auto& r : rows) {
+      k.lo = k.lo.cwiseMin(r.q);
+      k.hi = k.hi.cwiseMax(r.q);
+    }
+    last_kept = frame % stride == 0;
+    if (last_kept) {
+      on_kept(t, rows);
+    } else {
+      last_rows.assign(rows.begin(), rows.end());
+      last_t = t;
+    }
+    ++frame;
+    return true;
+  });
+  if (!last_kept && !last_rows.empty()) on_kept(last_t, last_rows);
+  return k;
+}
+
 }  // namespace perimeter::report

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -51,6 +52,19 @@ using FrameCallback = std::function<bool(double t, std::span<const TrajectoryRow
 /// are consecutive, as RunWriter writes them). Returns the number of frames
 /// read. Throws perimeter::InputError for a malformed file.
 std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallback& callback);
+
+/// The frames kept by for_each_kept_frame() and the extent of every row read.
+struct KeptFrames {
+  std::size_t frames = 0;  ///< frames in the file
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());   ///< smallest x, y, z of any row
+  Vec3 hi = Vec3::Constant(-std::numeric_limits<double>::infinity());  ///< largest
+};
+
+/// Streams DIR/trajectory.csv and hands `on_kept` frames 0, stride,
+/// 2 stride, ... and always the last one (figures and exports of long runs
+/// keep their end). stride >= 1.
+KeptFrames for_each_kept_frame(const std::filesystem::path& path, std::size_t stride,
+                               const std::function<void(double t, std::span<const TrajectoryRow> rows)>& on_kept);
 
 /// Splits one CSV line into fields (no quoting: run folders have none).
 void split_csv(const std::string& line, std::vector<std::string_view>& fields);
