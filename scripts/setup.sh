@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest   # Python bindings (python/) and their tests
   cyclonedds-dev cyclonedds-tools procps
+  openssl libssl-dev iproute2   # runtime: DDS Security files (security init, verification), netns test
   chromium   # the viewer's end-to-end test (tests/viewer/), headless
   python3-matplotlib python3-numpy   # `perimeter plot` draws with them (/usr/bin/python3)
 )

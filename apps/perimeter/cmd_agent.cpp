@@ -12,6 +12,7 @@ struct AgentOptions {
   std::string scenario;
   runtime::AgentConfig cfg;
   bool loopback = false;
+  std::string security;
   std::vector<std::string> faults;
 };
 
@@ -19,6 +20,7 @@ int agent(AgentOptions& o) {
   const io::Scenario sc = load_scenario(o.scenario);
   for (const auto& f : o.faults) runtime::parse_fault_spec(f, o.cfg.faults);
   if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
+  if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::robot_identity(o.cfg.id));
   const auto& stop = runtime::install_stop_signals();
   return runtime::run_agent(sc, o.cfg, stop);
 }
@@ -32,6 +34,8 @@ void add_agent(CLI::App& app, Action& action) {
   cmd->add_option("--speed", o->cfg.speed, "World speed factor (world time / wall time; default 1)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--loopback", o->loopback, "Use the loopback interface only (127.0.0.1, no multicast)");
+  cmd->add_option("--security", o->security,
+                  "DDS Security folder (`perimeter security init`): use DIR/robot_<id>/ credentials; bad files: exit 2");
   cmd->add_option("--pose-timeout", o->cfg.timeouts.own_pose, "[s] no own pose this long: command 0 (default 0.25)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--neighbour-timeout", o->cfg.timeouts.neighbour,

@@ -22,6 +22,7 @@ struct LaunchOptions {
   runtime::LaunchConfig cfg;
   double duration = 0;
   bool network = false;
+  std::string security;
   std::vector<std::string> kills, restarts, faults, blackouts;
   std::string fault_seed;
   std::string cmd_timeout, pose_timeout, pose_rate;
@@ -39,6 +40,7 @@ int launch(LaunchOptions& o) {
   o.cfg.out = o.out;
   o.cfg.scenario_path = std::filesystem::absolute(o.scenario).string();
   o.cfg.loopback = !o.network;
+  if (!o.security.empty()) o.cfg.security = std::filesystem::absolute(o.security);
   for (const auto& k : o.kills) o.cfg.events.push_back(runtime::parse_agent_event(k, runtime::AgentEvent::Kind::kill, "--kill"));
   for (const auto& k : o.restarts) {
     o.cfg.events.push_back(runtime::parse_agent_event(k, runtime::AgentEvent::Kind::restart, "--restart"));
@@ -85,6 +87,8 @@ void add_launch(CLI::App& app, Action& action) {
   cmd->add_option("--domain", o->cfg.domain, "DDS domain id (default 0)");
   cmd->add_flag("--network", o->network,
                 "Use Cyclone's default network configuration (CYCLONEDDS_URI) instead of loopback only");
+  cmd->add_option("--security", o->security,
+                  "DDS Security folder (`perimeter security init`): authentication, access control, encryption");
   cmd->add_option("--kill", o->kills, "ID@T: kill robot ID's agent (SIGKILL) at world time T [s] (repeatable)");
   cmd->add_option("--restart", o->restarts, "ID@T: restart robot ID's agent at world time T [s] (repeatable)");
   cmd->add_option("--fault", o->faults,
@@ -94,7 +98,7 @@ void add_launch(CLI::App& app, Action& action) {
   cmd->add_option("--fault-seed", o->fault_seed, "Seed of the injected faults");
   cmd->add_option("--cmd-timeout", o->cmd_timeout, "[s] world watchdog (default 0.25)");
   cmd->add_option("--pose-timeout", o->pose_timeout, "[s] agents' own-pose watchdog (default 0.25)");
-  cmd->add_option("--pose-rate", o->pose_rate, "[Hz] motion-capture rate (default 150)");
+  cmd->add_option("--pose-rate", o->pose_rate, "[Hz] motion-capture rate (default: 150 kinematic, pipeline.mocap_rate quadrotor)");
   cmd->add_flag("--quiet,-q", o->cfg.quiet, "Print only warnings and errors (the world's output goes to DIR/logs)");
   cmd->footer(
       "\nWrites DIR/ as `perimeter run` does (trajectory.csv, metrics.csv, summary.json with a\n"

@@ -14,6 +14,7 @@ struct WorldOptions {
   runtime::WorldConfig cfg;
   std::string out;
   bool loopback = false;
+  std::string security;
   double duration = 0;
   std::vector<std::string> faults;
   std::vector<std::string> blackouts;
@@ -26,6 +27,7 @@ int world(WorldOptions& o) {
   for (const auto& f : o.faults) runtime::parse_fault_spec(f, o.cfg.faults);
   for (const auto& b : o.blackouts) o.cfg.blackouts.push_back(runtime::parse_blackout(b, "--blackout"));
   if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
+  if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::kWorldIdentity);
   o.cfg.out = o.out;
   const auto& stop = runtime::install_stop_signals();
   return runtime::run_world(sc, o.cfg, stop);
@@ -40,12 +42,15 @@ void add_world(CLI::App& app, Action& action) {
   cmd->add_option("--speed", o->cfg.speed, "World time / wall time (default 1: real time)")->check(CLI::PositiveNumber);
   cmd->add_option("--duration", o->duration, "[s] world time to run (default: the scenario's)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--pose-rate", o->cfg.pose_rate, "[Hz] motion-capture rate (default 150)")->check(CLI::PositiveNumber);
+  cmd->add_option("--pose-rate", o->cfg.pose_rate, "[Hz] motion-capture rate (default: 150 kinematic, pipeline.mocap_rate quadrotor)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--cmd-timeout", o->cfg.cmd_timeout, "[s] no command this long: the robot is stopped (default 0.25)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--start-timeout", o->cfg.start_timeout, "[s] wall: wait for every robot's first command (default 30)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--loopback", o->loopback, "Use the loopback interface only (127.0.0.1, no multicast)");
+  cmd->add_option("--security", o->security,
+                  "DDS Security folder (`perimeter security init`): use DIR/world/ credentials; bad files: exit 2");
   cmd->add_flag("--quiet,-q", o->cfg.quiet, "Print only warnings and errors");
   cmd->add_option("--fault", o->faults, "Inject faults on received topics: cmd:loss=P,delay=S,jitter=S (repeatable)");
   cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");

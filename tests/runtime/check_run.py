@@ -139,6 +139,45 @@ def no_collision(run):
         fail("collision under injected faults")
 
 
+def quadrotor(run):
+    """The world flew rigid bodies: velocities are the vehicles' (not the
+    commands: nonzero off the command grid, smooth), attitude tilted."""
+    rows, s = load(run)
+    r = s["runtime"]
+    print(f"quadrotor: bodies={r.get('bodies')} physics_rate={r.get('physics_rate')} "
+          f"max_tilt={r.get('max_tilt_deg', 0):.2f} deg")
+    if r.get("bodies") != "quadrotor" or r.get("physics_rate") != 1000:
+        fail("the world did not fly quadrotor bodies")
+    # A rigid body tilts to accelerate: a few degrees, and far from flipping.
+    if not (0.1 < r["max_tilt_deg"] < 30):
+        fail(f"max tilt {r['max_tilt_deg']} deg: not a flying quadrotor")
+    # Commands are clipped to v_max = 0.2: the vehicles track them (no
+    # overshoot beyond 1.5 v_max).
+    sp = [math.sqrt(float(x["vx"])**2 + float(x["vy"])**2 + float(x["vz"])**2) for x in rows]
+    if max(sp) > 0.2 * 1.5:
+        fail(f"speed {max(sp)} far above v_max")
+
+
+def intruded(run, rid):
+    """A fake pose of robot rid (stamp 1e6 s) was accepted: its agent hovered
+    (its real poses now look older than the fake one) and the robot stood
+    still to the end while the others kept moving."""
+    rows, s = load(run)
+    ev = events(run)
+    hover = [float(e["t"]) for e in ev if e["event"] == "agent_hover" and int(e["id"]) == rid]
+    t_end = max(float(r["t"]) for r in rows)
+    tail = speeds(rows, rid, t_end - 1.0, t_end)
+    others = [max(speeds(rows, i, t_end - 1.0, t_end)) for i in {int(r["id"]) for r in rows} if i != rid]
+    print(f"intruded: robot {rid} hover events at {hover[:3]}, its speed over the last 1 s max {max(tail):.3g}, "
+          f"others' max {min(others):.3g}..{max(others):.3g}")
+    if not hover:
+        fail(f"robot {rid}'s agent never hovered: the fake pose changed nothing")
+    if max(tail) != 0.0:
+        fail(f"robot {rid} still moved at the end")
+    if min(others) < 0.05:
+        fail("the other robots stopped too")
+
+
 if __name__ == "__main__":
     cmd = sys.argv[1]
     if cmd == "converge":
@@ -147,6 +186,10 @@ if __name__ == "__main__":
         kill_restart(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6]))
     elif cmd == "blackout":
         blackout(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6]))
+    elif cmd == "quadrotor":
+        quadrotor(sys.argv[2])
+    elif cmd == "intruded":
+        intruded(sys.argv[2], int(sys.argv[3]))
     elif cmd == "no_collision":
         no_collision(sys.argv[2])
     print("ok")

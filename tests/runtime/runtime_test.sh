@@ -10,8 +10,9 @@ SRC=$2
 CASE=$3
 # The domain: the case's own (CTest passes a distinct one per case), shifted by
 # a per-run offset so that two test runs on one machine (several build
-# folders) do not talk to each other: 71..230.
-DOMAIN=$(( $4 + 7 * ($$ % 22) ))
+# folders) do not talk to each other (security_test.sh and netns_test.sh use
+# the same formula over domains 71..80): 71..220.
+DOMAIN=$(( $4 + 10 * ($$ % 15) ))
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
@@ -113,6 +114,19 @@ signals)
   [ $s2 -eq 2 ] && grep -q "loss: expected a probability" "$WORK/e2" || { echo "FAIL: --fault: $s2"; exit 1; }
   [ $s3 -eq 2 ] && grep -q "robot 9 is not in the scenario" "$WORK/e3" || { echo "FAIL: --kill: $s3"; cat "$WORK/e3"; exit 1; }
   [ $s4 -eq 2 ] && grep -q "T0 < T1" "$WORK/e4" || { echo "FAIL: --blackout: $s4"; exit 1; }
+  ;;
+quadrotor)
+  # Quadrotor bodies in the world (simulation.model: quadrotor): cmd_vel ->
+  # eq. (8) -> SE(3) at 1 kHz -> rigid body, mocap at 150 Hz with noise,
+  # poses with the true attitude. Six vehicles converge without collision,
+  # in the order `perimeter run` gives on the same scenario.
+  QSCEN=$SRC/tests/runtime/fleet_quadrotor.yaml
+  "$PERIMETER" launch "$QSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --speed 5 --cmd-timeout 0.5 --pose-timeout 0.5 &
+  L=$!; PIDS+=("$L")
+  wait "$L"
+  "$PERIMETER" run "$QSCEN" --out "$WORK/ref" --quiet
+  $CHECK converge "$WORK/fleet" "$WORK/ref"
+  $CHECK quadrotor "$WORK/fleet"
   ;;
 topics)
   # What a ROS 2 system sees: an independent discovery reader (dds_topics,

@@ -2,6 +2,8 @@
 # Eclipse Cyclone DDS, ROS 2-compatible types and topic names. Built only
 # when CycloneDDS (Debian: cyclonedds-dev, cyclonedds-tools for idlc) is found.
 enable_language(C)
+# DDS Security files are verified with libcrypto before DDS sees them (security.cpp).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 idlc_generate(TARGET perimeter_runtime_idl
   FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/builtin_interfaces.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/std_msgs.idl
@@ -10,10 +12,10 @@ idlc_generate(TARGET perimeter_runtime_idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl
   DEFAULT_EXTENSIBILITY final)
 
-add_library(perimeter_runtime faults.cpp transport.cpp agent.cpp world.cpp launch.cpp)
+add_library(perimeter_runtime faults.cpp transport.cpp agent.cpp world.cpp launch.cpp security.cpp)
 target_link_libraries(perimeter_runtime
   PUBLIC perimeter_io
-  PRIVATE perimeter_runtime_idl CycloneDDS::ddsc nlohmann_json::nlohmann_json perimeter_options)
+  PRIVATE perimeter_runtime_idl CycloneDDS::ddsc OpenSSL::Crypto nlohmann_json::nlohmann_json perimeter_options)
 
 perimeter_add_test(faults_test faults_test.cpp LIBS perimeter_runtime)
 perimeter_add_test(agent_core_test agent_core_test.cpp LIBS perimeter_runtime)
@@ -22,7 +24,7 @@ perimeter_add_test(agent_core_test agent_core_test.cpp LIBS perimeter_runtime)
 # on its own DDS domain, loopback only; every process is cleaned up.
 if(PERIMETER_BUILD_TESTS)
   set(_domain 71)
-  foreach(_case converge kill_restart blackout faults signals)
+  foreach(_case converge kill_restart blackout faults signals quadrotor)
     add_test(NAME runtime_${_case}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                      ${PROJECT_SOURCE_DIR} ${_case} ${_domain})
@@ -36,4 +38,25 @@ if(PERIMETER_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                    ${PROJECT_SOURCE_DIR} topics ${_domain} $<TARGET_FILE:dds_topics>)
   set_tests_properties(runtime_topics PROPERTIES TIMEOUT 60 LABELS runtime RESOURCE_LOCK perimeter_dds)
+
+  # DDS Security (tests/runtime/security_test.sh): an intruder in plain C
+  # (Cyclone + the IDL only) that fakes robot 0's pose.
+  add_executable(dds_inject ${PROJECT_SOURCE_DIR}/tests/runtime/dds_inject.c)
+  target_link_libraries(dds_inject PRIVATE perimeter_runtime_idl CycloneDDS::ddsc)
+  math(EXPR _domain "${_domain} + 1")
+  foreach(_case secure insecure fail_closed)
+    add_test(NAME runtime_security_${_case}
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/security_test.sh $<TARGET_FILE:perimeter>
+                     ${PROJECT_SOURCE_DIR} ${_case} ${_domain} $<TARGET_FILE:dds_inject> $<TARGET_FILE:dds_topics>)
+    set_tests_properties(runtime_security_${_case} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds)
+    math(EXPR _domain "${_domain} + 1")
+  endforeach()
+  # Multi-host on one machine: world and agents in their own network
+  # namespaces over a bridge (root only; exit 77 = skipped otherwise).
+  add_test(NAME runtime_netns
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/netns_test.sh $<TARGET_FILE:perimeter>
+                   ${PROJECT_SOURCE_DIR} ${_domain})
+  set_tests_properties(runtime_netns PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds
+                       SKIP_RETURN_CODE 77)
+  math(EXPR _domain "${_domain} + 1")
 endif()

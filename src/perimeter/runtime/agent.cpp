@@ -147,7 +147,7 @@ AgentCore::Step AgentCore::step(double wall) {
 
 int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<bool>& stop) {
   AgentCore core(sc, cfg.id, cfg.timeouts, cfg.speed);
-  Transport net(cfg.domain, cfg.dds_config);
+  Transport net(cfg.domain, cfg.dds_config, cfg.security ? &*cfg.security : nullptr);
   for (const auto& r : sc.robots) net.add_pose_reader(r.id);
   net.add_cmd_writer(cfg.id);
   net.add_status_writer(cfg.id);

@@ -82,6 +82,7 @@ struct AgentConfig {
   int id = 0;
   int domain = 0;
   std::string dds_config;  ///< Cyclone XML (empty: CYCLONEDDS_URI)
+  std::optional<SecurityFiles> security;  ///< DDS Security (verified), or none
   double speed = 1.0;
   AgentTimeouts timeouts;
   FaultConfig faults;      ///< applied to what this agent receives

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/runtime/agent.hpp"
@@ -66,6 +67,12 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const 
 
 int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::string& exe,
                const std::atomic<bool>& stop) {
+  // Fail closed before any process starts: every identity's files verified.
+  std::optional<SecurityFiles> sec;
+  if (!cfg.security.empty()) {
+    for (const auto& r : sc.robots) verify_security(cfg.security, robot_identity(r.id));
+    sec = verify_security(cfg.security, kWorldIdentity);
+  }
   const std::filesystem::path logs = cfg.out / "logs";
   std::error_code ec;
   std::filesystem::create_directories(logs, ec);
@@ -80,6 +87,7 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
   auto common = [&](std::vector<std::string>& a) {
     a.insert(a.end(), {"--scenario", cfg.scenario_path, "--domain", std::to_string(cfg.domain), "--speed", speed});
     if (cfg.loopback) a.push_back("--loopback");
+    if (sec) a.insert(a.end(), {"--security", cfg.security.string()});
   };
   std::map<int, pid_t> agents;
   auto start_agent = [&](int id) {
@@ -98,7 +106,7 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
   }
 
   // The launcher watches one robot's pose to know the world time.
-  Transport net(cfg.domain, cfg.loopback ? loopback_config() : std::string());
+  Transport net(cfg.domain, cfg.loopback ? loopback_config() : std::string(), sec ? &*sec : nullptr);
   net.add_pose_reader(sc.robots.front().id);
   std::vector<PoseMsg> poses;
   double world_t = 0.0;

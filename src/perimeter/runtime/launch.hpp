@@ -26,6 +26,7 @@ struct LaunchConfig {
   std::filesystem::path out;        ///< run folder
   int domain = 0;
   bool loopback = true;             ///< children use the loopback-only Cyclone config
+  std::filesystem::path security;   ///< DDS Security folder (empty: none), passed to every child
   double speed = 1.0;
   std::vector<std::string> world_args;  ///< extra arguments for `perimeter world`
   std::vector<std::string> agent_args;  ///< extra arguments for every `perimeter agent`

@@ -164,7 +164,7 @@ struct Transport::Impl {
   }
 };
 
-Transport::Transport(int domain, const std::string& config) : impl_(std::make_unique<Impl>()) {
+Transport::Transport(int domain, const std::string& config, const SecurityFiles* security) : impl_(std::make_unique<Impl>()) {
   if (domain < 0 || domain > 232) throw InputError("--domain: expected 0..232, got " + std::to_string(domain));
   const auto d = static_cast<dds_domainid_t>(domain);
   if (!config.empty()) {
@@ -172,8 +172,22 @@ Transport::Transport(int domain, const std::string& config) : impl_(std::make_un
     // An existing domain in this process (a second Transport) is fine.
     if (dom < 0 && dom != DDS_RETCODE_PRECONDITION_NOT_MET) check(dom, "create_domain");
   }
-  impl_->participant = dds_create_participant(d, nullptr, nullptr);
-  check(impl_->participant, "create_participant (check CYCLONEDDS_URI)");
+  if (security == nullptr) {
+    impl_->participant = dds_create_participant(d, nullptr, nullptr);
+    check(impl_->participant, "create_participant (check CYCLONEDDS_URI)");
+  } else {
+    dds_qos_t* q = dds_create_qos();
+    for (const auto& [name, value] : security->dds_properties()) dds_qset_prop(q, name.c_str(), value.c_str());
+    impl_->participant = dds_create_participant(d, q, nullptr);
+    dds_delete_qos(q);
+    if (impl_->participant < 0) {
+      // Fail closed: no insecure participant instead.
+      throw InputError("DDS Security: DDS refused to create the secure participant of identity '" +
+                       security->identity + "' on domain " + std::to_string(domain) + " (" +
+                       dds_strretcode(impl_->participant) + "; the DDS log above says why; files: " +
+                       security->permissions.parent_path().string() + ")");
+    }
+  }
   impl_->waitset = dds_create_waitset(impl_->participant);
   check(impl_->waitset, "create_waitset");
 }
@@ -196,7 +210,10 @@ void Transport::publish(const PoseMsg& m) {
   s.pose.position.x = m.position.x();
   s.pose.position.y = m.position.y();
   s.pose.position.z = m.position.z();
-  s.pose.orientation.w = 1.0;  // kinematic bodies: identity attitude
+  s.pose.orientation.w = m.qw;  // kinematic bodies: identity; quadrotors: the true attitude
+  s.pose.orientation.x = m.qx;
+  s.pose.orientation.y = m.qy;
+  s.pose.orientation.z = m.qz;
   check(dds_write(impl_->writer(Kind::pose, m.id), &s), "write pose");
 }
 
@@ -232,7 +249,8 @@ void Transport::publish(const StatusMsg& m) {
 void Transport::take(std::vector<PoseMsg>& out) {
   impl_->take_all<geometry_msgs_msg_dds__PoseStamped_>(Kind::pose, [&](int id, const auto& s) {
     out.push_back({id, from_time(s.header.stamp.sec, s.header.stamp.nanosec),
-                   Vec3(s.pose.position.x, s.pose.position.y, s.pose.position.z)});
+                   Vec3(s.pose.position.x, s.pose.position.y, s.pose.position.z), s.pose.orientation.w,
+                   s.pose.orientation.x, s.pose.orientation.y, s.pose.orientation.z});
   });
 }
 

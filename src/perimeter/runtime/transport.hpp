@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "perimeter/core/types.hpp"
+#include "perimeter/runtime/security.hpp"
 
 namespace perimeter::runtime {
 
@@ -20,6 +21,7 @@ struct PoseMsg {
   int id = 0;
   double stamp = 0.0;
   Vec3 position{0, 0, 0};
+  double qw = 1.0, qx = 0.0, qy = 0.0, qz = 0.0;  ///< body-to-world attitude (identity: kinematic bodies)
 };
 
 /// A velocity command (twist.linear, world frame). stamp: world time of the
@@ -62,7 +64,10 @@ std::string loopback_config();
 class Transport {
  public:
   /// `config`: Cyclone XML to use for `domain` (empty: CYCLONEDDS_URI / defaults).
-  Transport(int domain, const std::string& config);
+  /// `security`: DDS Security for this participant (verified files, see
+  /// verify_security()); when given, DDS failing to create the secure
+  /// participant is an error (InputError), never an insecure fallback.
+  Transport(int domain, const std::string& config, const SecurityFiles* security = nullptr);
   ~Transport();
   Transport(const Transport&) = delete;
   Transport& operator=(const Transport&) = delete;

@@ -7,10 +7,14 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 #include <thread>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/dynamics/command_shaping.hpp"
+#include "perimeter/dynamics/quadrotor.hpp"
+#include "perimeter/dynamics/se3_controller.hpp"
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/runtime/agent.hpp"
@@ -87,6 +91,112 @@ class WorldRecorder {
   bool committed_ = false;
 };
 
+/// Quadrotor bodies for the world (Sec. 5.1-5.2 on the vehicle side; the
+/// ground controller is the agents): per vehicle, the motion-capture
+/// estimate (noisy sample, finite-difference velocity low-passed as in
+/// sim::QuadrotorSwarm), eq. (8) applied to each new cmd_vel, eq. (9) SE(3)
+/// on board on (estimated position and velocity, true attitude and rates)
+/// and dynamics::step() at pipeline.physics_rate.
+class QuadrotorBodies {
+ public:
+  QuadrotorBodies(const io::Scenario& sc)
+      : vehicle_(sc.vehicle), pipe_(sc.pipeline), se3_(sc.vehicle.params, sc.vehicle.gains) {
+    pipe_.validate();
+    for (const auto& r : sc.robots) {
+      states_.push_back(dynamics::hover_state(vehicle_.params, r.position));
+      shaping_.push_back(dynamics::make_command_shaping_state(r.position));
+      dynamics::DesiredState d;
+      d.q_d = r.position;
+      desired_.push_back(d);
+      est_q_.push_back(r.position);
+      est_v_.push_back(Vec3::Zero());
+      sample_t_.push_back(std::nullopt);
+      rng_.emplace_back(pipe_.seed * 1000003ULL + static_cast<std::uint64_t>(r.id));
+    }
+  }
+  std::int64_t physics_rate() const noexcept { return pipe_.physics_rate; }
+
+  /// eq. (8) on robot i's new command u [m/s] (period dt), |qddot_d| capped.
+  void command(std::size_t i, const Vec3& u, double dt) noexcept {
+    desired_[i] = dynamics::shape_command(shaping_[i], u, dt);  // eq. (8)
+    if (pipe_.acceleration_limit) {
+      const double a = desired_[i].qddot_d.norm(), cap = *pipe_.acceleration_limit;
+      if (a > cap) desired_[i].qddot_d *= cap / a;
+    }
+  }
+  /// The latest motion-capture sample of robot i (what the world publishes).
+  const Vec3& measured(std::size_t i) const noexcept { return est_q_[i]; }
+  /// Physics tick k: motion capture when due (tick k samples when
+  /// floor(k M / P) advances, as sim::QuadrotorSwarm), then every vehicle:
+  /// eq. (9) on the estimate, allocation, one rigid-body step.
+  void tick(std::int64_t k) {
+    const std::int64_t P = pipe_.physics_rate, M = pipe_.mocap_rate;
+    if (k == 0 || (k * M) / P != ((k - 1) * M) / P) {
+      for (std::size_t i = 0; i < states_.size(); ++i) sample(i, static_cast<double>(k) / static_cast<double>(P));
+    }
+    step_all();
+  }
+
+ private:
+  /// Motion capture at time t: robot i's measured position (true +
+  /// N(0, noise^2) per axis) becomes the estimate; velocity by finite difference.
+  void sample(std::size_t i, double t) {
+    Vec3 m = states_[i].position;
+    if (pipe_.mocap_noise > 0) {
+      std::normal_distribution<double> n(0.0, pipe_.mocap_noise);
+      for (int a = 0; a < 3; ++a) m[a] += n(rng_[i]);
+    }
+    if (sample_t_[i]) {
+      const double h = t - *sample_t_[i];
+      const Vec3 fd = (m - est_q_[i]) / h;
+      if (pipe_.velocity_filter) {
+        est_v_[i] += (1.0 - std::exp(-h / *pipe_.velocity_filter)) * (fd - est_v_[i]);
+      } else {
+        est_v_[i] = fd;
+      }
+    }
+    est_q_[i] = m;
+    sample_t_[i] = t;
+  }
+  void step_all() noexcept {
+    const double dt = pipe_.physics_dt();
+    dynamics::Se3Output out;
+    for (std::size_t i = 0; i < states_.size(); ++i) {
+      dynamics::QuadrotorState seen = states_[i];
+      seen.position = est_q_[i];
+      seen.velocity = est_v_[i];
+      se3_.compute(seen, desired_[i], out);  // eq. (9)
+      dynamics::step(vehicle_.params, states_[i], se3_.rotor_commands(out, vehicle_.allocation), dt);
+      const double tilt = std::acos(std::clamp(states_[i].R(2, 2), -1.0, 1.0)) * 180.0 / 3.141592653589793;
+      max_tilt_ = std::max(max_tilt_, tilt);
+    }
+  }
+
+ public:
+  const dynamics::QuadrotorState& state(std::size_t i) const noexcept { return states_[i]; }
+  double max_tilt_deg() const noexcept { return max_tilt_; }
+  /// First vehicle whose state is not finite.
+  std::optional<std::size_t> diverged() const noexcept {
+    for (std::size_t i = 0; i < states_.size(); ++i) {
+      const auto& s = states_[i];
+      if (!s.position.allFinite() || !s.velocity.allFinite() || !s.R.allFinite() || !s.Omega.allFinite()) return i;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  sim::VehicleConfig vehicle_;
+  sim::PipelineConfig pipe_;
+  dynamics::Se3Controller se3_;
+  std::vector<dynamics::QuadrotorState> states_;
+  std::vector<dynamics::CommandShapingState> shaping_;
+  std::vector<dynamics::DesiredState> desired_;
+  std::vector<Vec3> est_q_, est_v_;
+  std::vector<std::optional<double>> sample_t_;
+  std::vector<std::mt19937_64> rng_;
+  double max_tilt_ = 0.0;
+};
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -107,14 +217,17 @@ WorldConfig::Blackout parse_blackout(const std::string& text, const std::string&
 }
 
 int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<bool>& stop) {
-  if (sc.model != "kinematic") {
-    throw InputError(sc.source + ": simulation.model: the world runs kinematic bodies only, got '" + sc.model + "'");
+  const bool quad = sc.model == "quadrotor";
+  if (!quad && sc.model != "kinematic") {
+    throw InputError(sc.source + ": simulation.model: expected kinematic or quadrotor, got '" + sc.model + "'");
   }
   if (!(cfg.speed > 0) || !std::isfinite(cfg.speed)) throw InputError("--speed: expected a positive number");
-  if (!(cfg.pose_rate > 0)) throw InputError("--pose-rate: expected a positive number [Hz]");
+  if (cfg.pose_rate < 0 || !std::isfinite(cfg.pose_rate)) throw InputError("--pose-rate: expected a positive number [Hz]");
+  const double pose_rate =
+      cfg.pose_rate > 0 ? cfg.pose_rate : quad ? static_cast<double>(sc.pipeline.mocap_rate) : 150.0;
   const std::size_t n = sc.robots.size();
   const double dt = sc.simulation.dt;
-  const std::size_t m = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(dt * cfg.pose_rate)));
+  const std::size_t m = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(dt * pose_rate)));
   const double h = dt / static_cast<double>(m);  // motion-capture period [s]
   const std::size_t steps = sc.simulation.steps();
   const std::size_t ticks = steps * m;
@@ -122,7 +235,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   std::optional<WorldRecorder> rec;
   if (!cfg.out.empty()) rec.emplace(cfg.out, sc);
 
-  Transport net(cfg.domain, cfg.dds_config);
+  Transport net(cfg.domain, cfg.dds_config, cfg.security ? &*cfg.security : nullptr);
   std::map<int, std::size_t> index;
   for (std::size_t i = 0; i < n; ++i) {
     index[sc.robots[i].id] = i;
@@ -130,8 +243,12 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     net.add_cmd_reader(sc.robots[i].id);
     net.add_status_reader(sc.robots[i].id);
   }
-  std::vector<Vec3> q(n), v(n, Vec3::Zero());
+  std::vector<Vec3> q(n), v(n, Vec3::Zero());  // true positions; commands in force
+  std::vector<Vec3> vel(n, Vec3::Zero());        // true velocities (kinematic: = v)
   for (std::size_t i = 0; i < n; ++i) q[i] = sc.robots[i].position;
+  std::optional<QuadrotorBodies> quads;
+  if (quad) quads.emplace(sc);
+  std::int64_t physics_tick = 0;  // quadrotor: physics ticks flown
   std::vector<double> cmd_stamp(n, -1.0), cmd_time(n, -1e300);
   std::vector<bool> stopped(n, false), heard(n, false);
   std::vector<StatusMsg> status(n);
@@ -181,9 +298,11 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
         if (slot.first == j) latency.push_back(wall - slot.second);
       }
       ++cmds_received;
+      const bool fresh = c.stamp > cmd_stamp[i] + 1e-9 || cmd_stamp[i] < 0;
       cmd_stamp[i] = c.stamp;
       cmd_time[i] = now;
       v[i] = c.v;
+      if (quads && (fresh || stopped[i])) quads->command(i, c.v, dt);  // eq. (8) on each new command
       heard[i] = true;
       if (stopped[i]) {
         stopped[i] = false;
@@ -265,6 +384,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     for (std::size_t i = 0; i < n; ++i) {
       if (!stopped[i] && t - cmd_time[i] > cfg.cmd_timeout) {
         stopped[i] = true;
+        if (quads) quads->command(i, Vec3::Zero(), dt);  // hold the desired position
         ++watchdog_trips;
         char buf[64];
         std::snprintf(buf, sizeof buf, "no command for %g s: stopped", cfg.cmd_timeout);
@@ -281,13 +401,13 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
         const double V = cs.alpha1 * cs.alpha1 + cs.alpha2 * cs.alpha2;  // Lemma 1
         sm.W += V;                                                       // eq. (6)
         sm.max_V = std::max(sm.max_V, V);
-        sm.sum_speed += v[i].norm();
+        sm.sum_speed += vel[i].norm();
         for (std::size_t l = i + 1; l < n; ++l) {
           const double d = (q[i] - q[l]).norm();
           sm.min_distance = std::min(sm.min_distance, d);
           sm.min_clearance = std::min(sm.min_clearance, d - sc.robots[i].params.radius - sc.robots[l].params.radius);
         }
-        if (rec) rec->row(sm.t, sc.robots[i].id, q[i], v[i], cs.alpha1, cs.alpha2, status[i]);
+        if (rec) rec->row(sm.t, sc.robots[i].id, q[i], vel[i], cs.alpha1, cs.alpha2, status[i]);
       }
       if (rec) rec->metrics(sm);
       rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));
@@ -298,14 +418,44 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       }
     }
     if (j == ticks) break;
-    publish_poses(j, t);
-    for (std::size_t i = 0; i < n; ++i) q[i] += h * v[i];  // eq. (1), held over h
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t l = i + 1; l < n; ++l) {
-        if ((q[i] - q[l]).norm() <= sc.robots[i].params.radius + sc.robots[l].params.radius) {
-          touched.insert({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(l)});
+    auto check_contacts = [&] {
+      for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t l = i + 1; l < n; ++l) {
+          if ((q[i] - q[l]).norm() <= sc.robots[i].params.radius + sc.robots[l].params.radius) {
+            touched.insert({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(l)});
+          }
         }
       }
+    };
+    if (!quads) {
+      publish_poses(j, t);
+      for (std::size_t i = 0; i < n; ++i) q[i] += h * v[i];  // eq. (1), held over h
+      vel = v;
+      check_contacts();
+      continue;
+    }
+    // Quadrotors: publish the latest motion-capture sample (noisy, taken at
+    // pipeline.mocap_rate on physics ticks) with the true attitude, then fly
+    // the physics ticks up to the next pose tick (K_j = round(t_j P)),
+    // checking contacts at every tick.
+    pose_wall[j % kRing] = {j, wall_seconds()};
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 meas = quads->measured(i);
+      if (blacked_out(sc.robots[i].id, t)) continue;
+      const Eigen::Quaterniond att(quads->state(i).R);
+      net.publish(PoseMsg{sc.robots[i].id, t, meas, att.w(), att.x(), att.y(), att.z()});
+    }
+    const auto next_tick = static_cast<std::int64_t>(std::llround(static_cast<double>(j + 1) * h *
+                                                                  static_cast<double>(quads->physics_rate())));
+    for (; physics_tick < next_tick; ++physics_tick) {
+      quads->tick(physics_tick);
+      for (std::size_t i = 0; i < n; ++i) q[i] = quads->state(i).position;
+      check_contacts();
+    }
+    for (std::size_t i = 0; i < n; ++i) vel[i] = quads->state(i).velocity;
+    if (const auto bad = quads->diverged()) {
+      throw InputError(sc.source + ": quadrotor " + std::to_string(sc.robots[*bad].id) + " diverged at t = " +
+                       std::to_string(t) + " s (check vehicle gains and pipeline rates)");
     }
   }
   const double wall = wall_seconds() - start_wall;
@@ -315,6 +465,12 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   rt["transport"] = "cyclonedds";
   rt["speed"] = cfg.speed;
   rt["pose_period"] = h;
+  rt["bodies"] = quad ? "quadrotor" : "kinematic";
+  if (quads) {
+    rt["physics_rate"] = quads->physics_rate();
+    rt["max_tilt_deg"] = quads->max_tilt_deg();
+  }
+  rt["security"] = cfg.security.has_value();
   rt["cmd_timeout"] = cfg.cmd_timeout;
   rt["commands_received"] = cmds_received;
   rt["watchdog_stops"] = watchdog_trips;

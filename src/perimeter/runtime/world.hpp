@@ -3,19 +3,24 @@
 
 #include <atomic>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/runtime/faults.hpp"
+#include "perimeter/runtime/security.hpp"
 
 namespace perimeter::runtime {
 
 struct WorldConfig {
   int domain = 0;
   std::string dds_config;     ///< Cyclone XML (empty: CYCLONEDDS_URI)
+  std::optional<SecurityFiles> security;  ///< DDS Security (verified), or none
   double speed = 1.0;         ///< world time / wall time
-  double pose_rate = 150.0;   ///< [Hz] motion-capture rate (rounded to a multiple of 1/dt)
+  /// [Hz] motion-capture rate (rounded to a multiple of 1/dt); 0: the
+  /// scenario's (kinematic 150, quadrotor pipeline.mocap_rate).
+  double pose_rate = 0.0;
   double cmd_timeout = 0.25;  ///< [s] world time: no command this long -> the robot is stopped
   double start_timeout = 30;  ///< [s] wall: wait this long for a first command of every robot
   FaultConfig faults;         ///< applied to what the world receives (cmd, status)
@@ -31,8 +36,11 @@ struct WorldConfig {
 };
 
 /// The robots' bodies: kinematic (eq. (1), q += h v with the latest command
-/// of each robot, h = dt / m the motion-capture period), in real time or at
-/// a speed factor, publishing every pose each period; a robot whose
+/// of each robot, h = dt / m the motion-capture period) or quadrotors
+/// (`simulation.model: quadrotor`: each new cmd_vel through eq. (8), the
+/// on-board SE(3) controller of eq. (9) and the rigid body at
+/// pipeline.physics_rate, on the mocap estimate; poses are the noisy mocap
+/// samples with the true attitude), in real time or at a speed factor, publishing every pose each period; a robot whose
 /// commands stop arriving for cmd_timeout is stopped (world watchdog). Writes
 /// the run folder (trajectory.csv, metrics.csv, summary.json, scenario.yaml,
 /// events.csv, latency.csv) when the run reaches its duration; an
