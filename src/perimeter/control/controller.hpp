@@ -77,18 +77,43 @@ struct ControlOutput {
   int detected = 0;     ///< |Theta_i|
   ModulationState state = ModulationState::free;
 
-  bool finite() const noexcept;
+  bool finite() const noexcept {
+    return u.allFinite() && v.allFinite() && std::isfinite(phi) && std::isfinite(lambda) &&
+           std::isfinite(rho) && std::isfinite(alpha1) && std::isfinite(alpha2);
+  }
 };
 
 /// f_{alpha_k}(b) of eq. (4): b when g.b >= 0, else b with its component
 /// along g removed. g = grad(alpha_k^2); g = 0 gives b (no division).
-Vec3 project_f(const Vec3& g, const Vec3& b) noexcept;
+/// Inline (defined here) so that the engine's inner loop inlines it.
+inline Vec3 project_f(const Vec3& g, const Vec3& b) noexcept {
+  const double gb = g.dot(b);
+  if (gb >= 0.0) return b;
+  const double gg = g.dot(g);
+  if (!(gg > 0.0)) return b;  // unreachable for finite g (g.b < 0 needs g != 0)
+  return b - (gb / gg) * g;
+}
 
 /// eq. (4): u = -phi f_{a2}(grad a1^2) - lambda f_{a1}(grad a2^2) + rho t.
-Vec3 vector_field(const curve::CurveSample& s, double phi, double lambda, double rho) noexcept;
+inline Vec3 vector_field(const curve::CurveSample& s, double phi, double lambda, double rho) noexcept {
+  const Vec3 grad_a1_sq = (2.0 * s.alpha1) * s.grad_alpha1;  // grad(alpha1^2)
+  const Vec3 grad_a2_sq = (2.0 * s.alpha2) * s.grad_alpha2;  // grad(alpha2^2)
+  return -phi * project_f(grad_a2_sq, grad_a1_sq) - lambda * project_f(grad_a1_sq, grad_a2_sq) +
+         rho * s.tangent;  // eq. (4)
+}
 
 /// The velocity limit (Sec. 5.2).
-Vec3 limit_velocity(const Vec3& u, double v_max, Saturation mode) noexcept;
+/// Sec. 5.2 and READING-NOTES.md.
+inline Vec3 limit_velocity(const Vec3& u, double v_max, Saturation mode) noexcept {
+  const double n = u.norm();
+  switch (mode) {
+    case Saturation::normalize:
+      return n > 0.0 ? Vec3(u * (v_max / n)) : Vec3(0.0, 0.0, 0.0);
+    case Saturation::clip:
+    default:
+      return n > v_max ? Vec3(u * (v_max / n)) : u;
+  }
+}
 
 /// The decentralized controller of Sec. 3: robot i's command from its own
 /// position and parameters and the positions of the neighbours it detects.

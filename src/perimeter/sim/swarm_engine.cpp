@@ -28,11 +28,18 @@ std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) noexce
          static_cast<std::uint64_t>(ix);
 }
 
-template <class T>
-void apply_permutation(std::vector<T>& a, const std::vector<std::uint32_t>& new_to_old, std::vector<T>& scratch) {
-  scratch.resize(a.size());
-  for (std::size_t s = 0; s < a.size(); ++s) scratch[s] = a[new_to_old[s]];
-  a.swap(scratch);
+constexpr std::uint32_t kVisited = 0x80000000u;
+
+// First index in [from, keys.size()) with keys[index] >= lo, given that the
+// answer is at or after `from` (a cursor that only moves forward): a few
+// linear steps, then a binary search over the rest.
+std::size_t advance_cursor(const std::vector<std::uint64_t>& keys, std::size_t from, std::uint64_t lo) noexcept {
+  const std::size_t n = keys.size();
+  for (int k = 0; k < 8; ++k, ++from) {
+    if (from == n || keys[from] >= lo) return from;
+  }
+  return static_cast<std::size_t>(std::lower_bound(keys.begin() + static_cast<std::ptrdiff_t>(from), keys.end(), lo) -
+                                  keys.begin());
 }
 
 }  // namespace
@@ -46,7 +53,7 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   ids_.resize(n);
   q_.resize(n);
   v_.assign(n, Vec3::Zero());
-  t_.assign(n, Vec3::Zero());
+  g_.assign(n, Grads{0.0, 0.0, 0.0, 0.0});
   a1_.assign(n, 0.0);
   a2_.assign(n, 0.0);
   mods_.assign(n, Mods{1.0, 1.0, 1.0});
@@ -81,64 +88,107 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   chunk_lists_.resize(results_.size());
 }
 
-void SwarmEngine::permute(const std::vector<std::uint32_t>& new_to_old) {
-  {
-    std::vector<Vec3> s3;
-    apply_permutation(q_, new_to_old, s3);
-    apply_permutation(v_, new_to_old, s3);
-    apply_permutation(t_, new_to_old, s3);
+curve::CurveSample SwarmEngine::sample(std::size_t s) const noexcept {
+  // The same vectors Curve::evaluate builds, hence the same tangent bits.
+  curve::CurveSample cs;
+  cs.alpha1 = a1_[s];
+  cs.alpha2 = a2_[s];
+  cs.grad_alpha1 = Vec3(g_[s].a1x, g_[s].a1y, 0.0);
+  cs.grad_alpha2 = Vec3(g_[s].a2x, g_[s].a2y, controller_.curve().sigma());
+  cs.tangent = cs.grad_alpha1.cross(cs.grad_alpha2);  // eq. (4), third term
+  return cs;
+}
+
+// Slots sorted by (cell key, original index): a function of the positions
+// only, not of the previous order or the thread count. Between rebuilds few
+// robots change cell, and the others keep their relative order: the movers
+// are sorted alone and merged in (linear), the first build sorts everything.
+void SwarmEngine::order_by_cell() {
+  const std::size_t n = q_.size();
+  const double inv_h = 1.0 / list_radius_;
+  new_key_.resize(n);
+  pool_->parallel_for(n, chunk_, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t s = b; s < e; ++s) {
+      const Vec3& p = q_[s];
+      new_key_[s] = cell_key(cell_coord(p.x(), inv_h), cell_coord(p.y(), inv_h), cell_coord(p.z(), inv_h));
+    }
+  });
+  const bool first = key_.size() != n;
+  moved_.clear();
+  for (std::size_t s = 0; s < n; ++s) {
+    if (first || new_key_[s] != key_[s]) moved_.push_back(Moved{new_key_[s], orig_[s], static_cast<std::uint32_t>(s)});
   }
-  {
-    std::vector<double> sd;
-    apply_permutation(a1_, new_to_old, sd);
-    apply_permutation(a2_, new_to_old, sd);
+  const auto less = [](const Moved& x, const Moved& y) { return x.key != y.key ? x.key < y.key : x.orig < y.orig; };
+  std::sort(moved_.begin(), moved_.end(), less);
+  // Merge the kept slots (already in (key, orig) order) with the movers.
+  new_to_old_.resize(n);
+  key_.resize(n);
+  std::size_t s = 0, m = 0, out = 0;
+  const auto kept = [&](std::size_t slot) { return !first && new_key_[slot] == key_[slot]; };
+  // key_ still holds the old keys here (kept() reads them); it takes the new
+  // ones, in the new order, after the merge.
+  while (out < n) {
+    while (s < n && !kept(s)) ++s;
+    const bool take_kept =
+        s < n && (m == moved_.size() || new_key_[s] < moved_[m].key ||
+                  (new_key_[s] == moved_[m].key && orig_[s] < moved_[m].orig));
+    new_to_old_[out++] = take_kept ? static_cast<std::uint32_t>(s++) : moved_[m++].slot;
   }
-  {
-    std::vector<Mods> sm;
-    apply_permutation(mods_, new_to_old, sm);
+  for (std::size_t k = 0; k < n; ++k) key_[k] = new_key_[new_to_old_[k]];
+  if (first) {  // later rebuilds move few robots: do not keep n entries
+    moved_.clear();
+    moved_.shrink_to_fit();
   }
-  {
-    std::vector<std::uint8_t> s8;
-    apply_permutation(state_, new_to_old, s8);
+}
+
+// Apply new_to_old_ (new slot k takes old slot new_to_old_[k]) to the state
+// that survives a step: positions, original indices, parameter indices.
+// Cycle by cycle, in place; commands, curve values and lists are all
+// recomputed after a rebuild, so they need not move.
+void SwarmEngine::permute_in_place() {
+  const std::size_t n = q_.size();
+  for (std::size_t start = 0; start < n; ++start) {
+    if (new_to_old_[start] & kVisited) continue;
+    const Vec3 q0 = q_[start];
+    const std::uint32_t o0 = orig_[start], p0 = pidx_[start];
+    std::size_t j = start;
+    for (;;) {
+      const std::size_t k = new_to_old_[j];
+      new_to_old_[j] |= kVisited;
+      if (k == start) {
+        q_[j] = q0;
+        orig_[j] = o0;
+        pidx_[j] = p0;
+        break;
+      }
+      q_[j] = q_[k];
+      orig_[j] = orig_[k];
+      pidx_[j] = pidx_[k];
+      j = k;
+    }
   }
-  {
-    std::vector<std::uint32_t> s32;
-    apply_permutation(orig_, new_to_old, s32);
-    apply_permutation(pidx_, new_to_old, s32);
-  }
-  for (std::size_t s = 0; s < orig_.size(); ++s) slot_of_[orig_[s]] = static_cast<std::uint32_t>(s);
+  for (std::size_t s = 0; s < n; ++s) slot_of_[orig_[s]] = static_cast<std::uint32_t>(s);
 }
 
 void SwarmEngine::rebuild() {
   const std::size_t n = q_.size();
-  const double inv_h = 1.0 / list_radius_;
-  // 1. Spatial order: sort by (cell key, original index): a function of the
-  //    state only, not of the previous order or the thread count.
-  sort_.resize(n);
-  for (std::size_t s = 0; s < n; ++s) {
-    const Vec3& p = q_[s];
-    sort_[s] = {cell_key(cell_coord(p.x(), inv_h), cell_coord(p.y(), inv_h), cell_coord(p.z(), inv_h)),
-                orig_[s]};
-  }
-  std::sort(sort_.begin(), sort_.end());
-  {
-    std::vector<std::uint32_t> new_to_old(n);
-    for (std::size_t s = 0; s < n; ++s) new_to_old[s] = slot_of_[sort_[s].second];
-    permute(new_to_old);
-  }
+  // 1. Spatial order.
+  order_by_cell();
+  permute_in_place();
   // 2. Occupied cells in key order, with their first slot.
   cell_key_.clear();
   cell_start_.clear();
   for (std::size_t s = 0; s < n; ++s) {
-    if (cell_key_.empty() || cell_key_.back() != sort_[s].first) {
-      cell_key_.push_back(sort_[s].first);
+    if (cell_key_.empty() || cell_key_.back() != key_[s]) {
+      cell_key_.push_back(key_[s]);
       cell_start_.push_back(static_cast<std::uint32_t>(s));
     }
   }
   cell_start_.push_back(static_cast<std::uint32_t>(n));
   // 3. Verlet lists, chunk by chunk: candidates in the 27 cells around the
   //    robot's cell (9 runs of 3 consecutive keys), kept within list_radius,
-  //    sorted by original index.
+  //    sorted by original index. Slots run in key order, so each run's first
+  //    cell only moves forward: one cursor per run.
   const double r2 = list_radius_ * list_radius_;
   nb_begin_.resize(n);
   nb_count_.resize(n);
@@ -146,27 +196,37 @@ void SwarmEngine::rebuild() {
     std::vector<std::uint32_t>& out = chunk_lists_[c];
     out.clear();
     std::vector<std::uint32_t> cand;
+    std::size_t cursor[9];
+    bool started = false;
     for (std::size_t s = b; s < e; ++s) {
-      const std::uint64_t key = sort_[s].first;
+      const std::uint64_t key = key_[s];
       const auto ix = static_cast<std::int64_t>(key & 0x1FFFFF);
       const auto iy = static_cast<std::int64_t>((key >> 21) & 0x1FFFFF);
       const auto iz = static_cast<std::int64_t>(key >> 42);
       cand.clear();
+      int row = 0;
       for (std::int64_t dz = -1; dz <= 1; ++dz) {
-        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        for (std::int64_t dy = -1; dy <= 1; ++dy, ++row) {
           const std::int64_t y = iy + dy, z = iz + dz;
           if (y < 0 || y > kCellMax || z < 0 || z > kCellMax) continue;
           const std::uint64_t lo = cell_key(std::max<std::int64_t>(ix - 1, 0), y, z);
           const std::uint64_t hi = cell_key(std::min<std::int64_t>(ix + 1, kCellMax), y, z);
-          auto it = std::lower_bound(cell_key_.begin(), cell_key_.end(), lo);
-          for (; it != cell_key_.end() && *it <= hi; ++it) {
-            const auto ci = static_cast<std::size_t>(it - cell_key_.begin());
+          std::size_t& cur = cursor[row];
+          // lo is non-decreasing in the slot's key; restart the cursor when
+          // it is not (a skipped row) or at the chunk's first robot.
+          if (!started || (cur > 0 && cell_key_[cur - 1] >= lo)) {
+            cur = static_cast<std::size_t>(std::lower_bound(cell_key_.begin(), cell_key_.end(), lo) - cell_key_.begin());
+          } else {
+            cur = advance_cursor(cell_key_, cur, lo);
+          }
+          for (std::size_t ci = cur; ci < cell_key_.size() && cell_key_[ci] <= hi; ++ci) {
             for (std::uint32_t j = cell_start_[ci]; j < cell_start_[ci + 1]; ++j) {
               if (j != s && (q_[s] - q_[j]).squaredNorm() <= r2) cand.push_back(j);
             }
           }
         }
       }
+      started = true;
       // The order of eq. (5)'s products: increasing original index.
       std::sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t bb) { return orig_[a] < orig_[bb]; });
       nb_begin_[s] = static_cast<std::uint32_t>(out.size());
@@ -183,13 +243,14 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   const std::size_t n = q_.size();
   if (need_rebuild_) rebuild();
   const curve::Curve& curve = controller_.curve();
+  const double sigma = curve.sigma();
   // Pass 1: what every neighbour derives about robot j (READING-NOTES.md).
   pool_->parallel_for(n, chunk_, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t s = b; s < e; ++s) {
       const curve::CurveSample cs = curve.evaluate(q_[s]);
       a1_[s] = cs.alpha1;
       a2_[s] = cs.alpha2;
-      t_[s] = cs.tangent;
+      g_[s] = Grads{cs.grad_alpha1.x(), cs.grad_alpha1.y(), cs.grad_alpha2.x(), cs.grad_alpha2.y()};
     }
   });
   // Pass 2: every command from the same snapshot, and the metrics per chunk.
@@ -206,12 +267,13 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       const std::uint32_t* list = lists + nb_begin_[s];
       const std::size_t count = nb_count_[s];
       const control::RobotParams& p = param_table_[pidx_[s]];
-      const curve::CurveSample own = curve.evaluate(q_[s]);
+      const curve::CurveSample own = sample(s);  // pass 1's values, not a second evaluation
       controller_.compute_with(
           q_[s], own, p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
           [&](std::size_t k) {
             const std::uint32_t j = list[k];
-            return control::NeighbourSample{q_[j], a1_[j], a2_[j], t_[j]};
+            const Vec3 tj = Vec3(g_[j].a1x, g_[j].a1y, 0.0).cross(Vec3(g_[j].a2x, g_[j].a2y, sigma));
+            return control::NeighbourSample{q_[j], a1_[j], a2_[j], tj};
           },
           out);
       v_[s] = out.v;
@@ -292,11 +354,13 @@ double SwarmEngine::mean_list_length() const noexcept {
 
 std::size_t SwarmEngine::memory_bytes() const noexcept {
   std::size_t b = ids_.capacity() * sizeof(int) + param_table_.capacity() * sizeof(control::RobotParams);
-  b += (q_.capacity() + v_.capacity() + t_.capacity()) * sizeof(Vec3);
+  b += (q_.capacity() + v_.capacity()) * sizeof(Vec3) + g_.capacity() * sizeof(Grads);
+  b += (key_.capacity() + new_key_.capacity()) * sizeof(std::uint64_t) + new_to_old_.capacity() * sizeof(std::uint32_t);
+  b += moved_.capacity() * sizeof(Moved);
   b += (a1_.capacity() + a2_.capacity()) * sizeof(double) + mods_.capacity() * sizeof(Mods);
   b += state_.capacity() + (orig_.capacity() + pidx_.capacity() + slot_of_.capacity()) * sizeof(std::uint32_t);
   b += travelled_.capacity() * sizeof(float) + (nb_begin_.capacity() + nb_count_.capacity()) * sizeof(std::uint32_t);
-  b += sort_.capacity() * sizeof(sort_[0]) + cell_key_.capacity() * sizeof(std::uint64_t) +
+  b += cell_key_.capacity() * sizeof(std::uint64_t) +
        cell_start_.capacity() * sizeof(std::uint32_t);
   for (const auto& l : chunk_lists_) b += l.capacity() * sizeof(std::uint32_t);
   return b;

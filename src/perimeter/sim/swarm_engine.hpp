@@ -41,7 +41,11 @@ struct EngineOptions {
 /// list_radius = max_i max(R_i, r_i + max_j r_j) + skin, sorted by original
 /// index (the order of the products of eq. (5)); the list is rebuilt before
 /// any robot can have travelled skin / 2. The curve is evaluated once per
-/// robot per step and shared with the neighbours. Work is split into chunks
+/// robot per step (alpha1, alpha2 and the four non-constant gradient
+/// components kept; the tangent and the robot's own sample rebuilt from them
+/// exactly as Curve::evaluate forms them) and shared with the neighbours.
+/// Rebuilds are incremental: only robots whose cell changed are re-sorted
+/// and merged into the kept order. Work is split into chunks
 /// of a fixed size run on a thread pool; every reduction is per chunk,
 /// combined in chunk order, so any thread count gives the same bytes.
 class SwarmEngine {
@@ -83,6 +87,11 @@ class SwarmEngine {
   struct Mods {
     double phi, lambda, rho;
   };
+  /// The non-constant components of grad alpha1 = (a1x, a1y, 0) and
+  /// grad alpha2 = (a2x, a2y, sigma), eq. (2).
+  struct Grads {
+    double a1x, a1y, a2x, a2y;
+  };
   struct ChunkResult {
     double W = 0.0, max_V = 0.0, sum_speed = 0.0;
     double min_distance = 0.0, min_clearance = 0.0;
@@ -91,7 +100,9 @@ class SwarmEngine {
   };
 
   void rebuild();
-  void permute(const std::vector<std::uint32_t>& new_to_old);
+  void order_by_cell();
+  void permute_in_place();
+  curve::CurveSample sample(std::size_t s) const noexcept;
 
   control::Controller controller_;
   std::unique_ptr<ThreadPool> pool_;
@@ -101,8 +112,10 @@ class SwarmEngine {
   std::vector<int> ids_;                       // by original index
   std::vector<control::RobotParams> param_table_;
   // Per slot (spatial order):
-  std::vector<Vec3> q_, v_, t_;
+  std::vector<Vec3> q_, v_;
+  std::vector<Grads> g_;
   std::vector<double> a1_, a2_;
+  std::vector<std::uint64_t> key_;  // cell key at the last rebuild (sorted, with orig_ as tie-break)
   std::vector<Mods> mods_;
   std::vector<std::uint8_t> state_;
   std::vector<std::uint32_t> orig_, pidx_;
@@ -113,7 +126,13 @@ class SwarmEngine {
   // By original index:
   std::vector<std::uint32_t> slot_of_;
   // Rebuild scratch, kept to avoid reallocation.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> sort_;
+  std::vector<std::uint64_t> new_key_;
+  std::vector<std::uint32_t> new_to_old_;
+  struct Moved {
+    std::uint64_t key;
+    std::uint32_t orig, slot;
+  };
+  std::vector<Moved> moved_;
   std::vector<std::uint64_t> cell_key_;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::vector<std::uint32_t>> chunk_lists_;
