@@ -31,3 +31,8 @@ set_tests_properties(viewer_test viewer_large_test PROPERTIES TIMEOUT 200 RESOUR
 # `perimeter check` and `perimeter capacity` (issue 5) as a user runs them.
 add_test(NAME analysis_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analysis_cli_test.sh $<TARGET_FILE:perimeter>
          ${PROJECT_SOURCE_DIR})
+
+# `perimeter fit` (issue 5): example sites fitted, checked and run; bad samples get exit 2.
+add_test(NAME fit_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_cli_test.sh $<TARGET_FILE:perimeter>
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(fit_cli_test PROPERTIES TIMEOUT 120)

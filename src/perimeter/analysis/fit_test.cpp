@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: MIT
+// Oracles for `perimeter fit`: a known analytic curve is reproduced; every
+// sample has a certified point of Gamma (alpha1 = 0 and z = Phi, evaluated on
+// the expressions as written to the scenario) within the tolerance; alpha1
+// has one critical point (the check's own finder), a minimum below 0; seeded
+// random star-shaped sets fit and pass `perimeter check`; bad samples are refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "perimeter/analysis/check.hpp"
+#include "perimeter/analysis/fit.hpp"
+#include "perimeter/core/error.hpp"
+#include "perimeter/curve/expression_function.hpp"
+
+namespace perimeter::analysis {
+namespace {
+
+std::vector<SitePoint> rows(const std::vector<Vec3>& v) {
+  std::vector<SitePoint> out;
+  for (std::size_t i = 0; i < v.size(); ++i) out.push_back({v[i], static_cast<int>(i) + 2});
+  return out;
+}
+
+// The certificate: nearest[i] lies on Gamma of the written expressions and
+// within distance[i] <= tolerance of sample i.
+void expect_certified(const FitResult& f, const std::vector<SitePoint>& pts, double tol) {
+  const auto a1 = curve::make_expression_function(f.alpha1);
+  const auto ph = curve::make_expression_function(f.phi);
+  ASSERT_EQ(f.nearest.size(), pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Vec3& q = f.nearest[i];
+    const curve::PlanarGrad g = a1->eval_grad(q.x(), q.y());
+    EXPECT_LE(std::abs(g.value), 1e-9 * std::hypot(g.dx, g.dy)) << "sample " << i;  // alpha1 = 0 (eq. 3)
+    EXPECT_NEAR(q.z(), ph->eval_grad(q.x(), q.y()).value, 1e-12) << "sample " << i;  // alpha2 = z - Phi = 0 (eq. 2)
+    EXPECT_NEAR((q - pts[i].p).norm(), f.distance[i], 1e-12);
+    EXPECT_LE(f.distance[i], tol) << "sample at line " << pts[i].line;
+  }
+}
+
+io::Scenario scenario_of(const FitResult& f, const std::string& name) {
+  const FitTeamParams tp;
+  const FitTeam team = make_fit_team(f, tp, name);
+  return io::parse_scenario(fit_scenario_yaml(f, tp, team, name, name), name);
+}
+
+// The only critical point of alpha1 is the centre: a minimum with alpha1 < 0.
+void expect_single_minimum(const FitResult& f, const io::Scenario& sc) {
+  const Region reg = find_region(sc);
+  const auto cps = find_critical_points(sc.curve.alpha1(), reg);
+  ASSERT_EQ(cps.size(), 1u);
+  EXPECT_EQ(cps[0].kind, "minimum");
+  EXPECT_EQ(cps[0].effect, "repelling");
+  EXPECT_LT(cps[0].alpha1, 0.0);
+  EXPECT_LT((cps[0].p - f.centre).norm(), 1e-6 * f.scale);
+}
+
+TEST(Fit, ReproducesAnEllipseWithAKnownHeight) {
+  // Given exact samples of the ellipse x = 1 + 3 cos t, y = -2 + 2 sin t,
+  // z = 1 + 0.3 cos t + 0.2 sin 2t (t uniform, 90 rows in order)
+  auto ell = [](double t) { return Vec3(1 + 3 * std::cos(t), -2 + 2 * std::sin(t), 1 + 0.3 * std::cos(t) + 0.2 * std::sin(2 * t)); };
+  std::vector<Vec3> v;
+  for (int i = 0; i < 90; ++i) v.push_back(ell(2 * M_PI * i / 90));
+  const auto pts = rows(v);
+  FitParams p;
+  p.tolerance = 2e-4;
+  // When fitted
+  const FitResult f = fit_curve(pts, p, "ellipse");
+  // Then every sample is within 2e-4 m, the centre is the ellipse's (by symmetry
+  // of the polygon and its kernel), and points of the ellipse between the
+  // samples lie on the fitted curve: |alpha1| / |grad alpha1| and |z - Phi|
+  // (first-order distances, exact functions) below 1e-3 m.
+  ASSERT_TRUE(f.within_tolerance) << f.max_distance;
+  EXPECT_TRUE(f.ordered);
+  expect_certified(f, pts, 2e-4);
+  EXPECT_NEAR(f.centre.x(), 1.0, 1e-6);
+  EXPECT_NEAR(f.centre.y(), -2.0, 1e-6);
+  const auto a1 = curve::make_expression_function(f.alpha1);
+  const auto ph = curve::make_expression_function(f.phi);
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 q = ell(2 * M_PI * (i + 0.37) / 500);
+    const curve::PlanarGrad g = a1->eval_grad(q.x(), q.y());
+    EXPECT_LT(std::abs(g.value) / std::hypot(g.dx, g.dy), 1e-3) << i;
+    EXPECT_LT(std::abs(ph->eval_grad(q.x(), q.y()).value - q.z()), 1e-3) << i;
+  }
+  // The ellipse's length, 2 pi sqrt((9 + 4)/2) (1 - ...) ~ 15.865 m in xy; in 3D a little more.
+  EXPECT_GT(f.length, 15.86);
+  EXPECT_LT(f.length, 16.6);
+  const io::Scenario sc = scenario_of(f, "ellipse");
+  expect_single_minimum(f, sc);
+}
+
+TEST(Fit, ExampleSitesFitWithinTheToleranceAndPassTheCheck) {
+  for (const char* site : {"star", "lshape", "kidney"}) {
+    const std::string path = std::string(PERIMETER_SOURCE_DIR) + "/examples/sites/" + site + ".csv";
+    const auto pts = read_site_csv(path);
+    FitParams p;  // tolerance 0.1 m
+    const FitResult f = fit_curve(pts, p, path);
+    ASSERT_TRUE(f.within_tolerance) << site << ": " << f.max_distance;
+    expect_certified(f, pts, p.tolerance);
+    EXPECT_EQ(f.ordered, std::string(site) != "lshape") << site;  // lshape.csv is shuffled
+    const io::Scenario sc = scenario_of(f, site);
+    expect_single_minimum(f, sc);
+    const CheckReport r = check_scenario(sc);
+    for (const auto& fd : r.findings) EXPECT_NE(fd.status, Status::fail) << site << ": " << fd.name << ": " << fd.message;
+  }
+}
+
+TEST(Fit, SeededRandomStarShapedSetsFitAndPassTheCheck) {
+  // Property: r(t) = R0 (1 + sum_k (a_k cos kt + b_k sin kt)), k <= 4, with
+  // sum |a_k| + |b_k| <= 0.35 (positive, smooth), any centre, z varying,
+  // 1 cm noise, rows shuffled for odd seeds.
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    std::normal_distribution<double> noise(0.0, 0.01);
+    const double R0 = 3.0 + 2.0 * (U(rng) + 1.0), cx = 50 * U(rng), cy = 50 * U(rng), z0 = 5 * U(rng);
+    double a[5], b[5], total = 0;
+    for (int k = 1; k <= 4; ++k) { a[k] = U(rng); b[k] = U(rng); total += std::abs(a[k]) + std::abs(b[k]); }
+    const double amp = 0.35 * (0.5 + 0.5 * std::abs(U(rng))) / total;
+    const double zc = U(rng), zs = U(rng);
+    const int n = 30 + static_cast<int>(40 * (U(rng) + 1.0));
+    std::vector<Vec3> v;
+    for (int i = 0; i < n; ++i) {
+      const double t = 2 * M_PI * (i + 0.3 * U(rng)) / n;
+      double r = 1;
+      for (int k = 1; k <= 4; ++k) r += amp * (a[k] * std::cos(k * t) + b[k] * std::sin(k * t));
+      r *= R0;
+      v.emplace_back(cx + r * std::cos(t) + noise(rng), cy + r * std::sin(t) + noise(rng),
+                     z0 + 0.5 * zc * std::cos(t) + 0.5 * zs * std::sin(2 * t) + noise(rng));
+    }
+    if (seed % 2) std::shuffle(v.begin(), v.end(), rng);
+    const auto pts = rows(v);
+    FitParams p;
+    p.tolerance = 0.08;
+    const FitResult f = fit_curve(pts, p, "seed " + std::to_string(seed));
+    ASSERT_TRUE(f.within_tolerance) << "seed " << seed << ": " << f.max_distance;
+    expect_certified(f, pts, p.tolerance);
+    const io::Scenario sc = scenario_of(f, "random");
+    expect_single_minimum(f, sc);
+    CheckOptions co;
+    co.pairs = 600;
+    const CheckReport r = check_scenario(sc, co);
+    EXPECT_TRUE(r.ok()) << "seed " << seed << "\n" << report_text(r);
+  }
+}
+
+std::string thrown(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Fit, BadSamplesAreRefusedWithTheLine) {
+  EXPECT_NE(thrown([] { parse_site_csv("x,y,z\n1,2,3\n1,nan,3\n", "p.csv"); }).find("p.csv:3: field y: expected a finite number"),
+            std::string::npos);
+  EXPECT_NE(thrown([] { parse_site_csv("x,y,z\n1,2,3\n1,2\n", "p.csv"); }).find("p.csv:3: expected 3 fields"), std::string::npos);
+  EXPECT_NE(thrown([] { parse_site_csv("1,2,3\n4,b,6\n", "p.csv"); }).find("p.csv:2: field y: expected a number, got 'b'"),
+            std::string::npos);
+  auto circle = [](int n, double arc) {
+    std::vector<Vec3> v;
+    for (int i = 0; i < n; ++i) {
+      const double t = arc * i / n;
+      v.emplace_back(3 * std::cos(t), 3 * std::sin(t), 0.0);
+    }
+    return v;
+  };
+  const FitParams p;
+  EXPECT_NE(thrown([&] { fit_curve(rows(circle(5, 2 * M_PI)), p, "c"); }).find("at least 6"), std::string::npos);
+  auto dup = circle(20, 2 * M_PI);
+  dup.push_back(dup[4]);
+  EXPECT_NE(thrown([&] { fit_curve(rows(dup), p, "c"); }).find("c:22: the same point as line 6"), std::string::npos);
+  std::vector<Vec3> line;
+  for (int i = 0; i < 10; ++i) line.emplace_back(i, 2 * i, 0);
+  EXPECT_NE(thrown([&] { fit_curve(rows(line), p, "c"); }).find("lie on one line"), std::string::npos);
+  // Half a circle: the closing chord is 6 m against 0.47 m spacing.
+  EXPECT_NE(thrown([&] { fit_curve(rows(circle(20, M_PI)), p, "c"); }).find("do not close"), std::string::npos);
+  // A C-shaped band (an annulus sector of 300 degrees): no point sees all of it.
+  std::vector<Vec3> c;
+  for (int i = 0; i <= 60; ++i) {
+    const double t = (5.0 / 3.0) * M_PI * i / 60;
+    c.emplace_back(5 * std::cos(t), 5 * std::sin(t), 0);
+  }
+  c.emplace_back(4 * std::cos(5.0 / 3.0 * M_PI), 4 * std::sin(5.0 / 3.0 * M_PI), 0);  // the ends, closed
+  for (int i = 60; i >= 0; --i) {
+    const double t = (5.0 / 3.0) * M_PI * i / 60;
+    c.emplace_back(3 * std::cos(t), 3 * std::sin(t), 0);
+  }
+  c.emplace_back(4, 0, 0);
+  EXPECT_NE(thrown([&] { fit_curve(rows(c), p, "c"); }).find("not star-shaped"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace perimeter::analysis

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# `perimeter fit` as a user runs it: the example sites are fitted within the
+# tolerance, the written scenarios pass `perimeter check` (exit 0) and
+# `perimeter run` converges without collision; bad input gets exit 2 and a
+# message naming the file and line.
+# Usage: fit_cli_test.sh PERIMETER_BINARY SOURCE_DIR
+set -u
+BIN=$1
+SRC=$2
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect CODE PATTERN ARGS...: exit CODE, stdout+stderr matches PATTERN.
+expect() {
+  local code=$1 pattern=$2
+  shift 2
+  local out c
+  out=$("$BIN" "$@" 2>&1); c=$?
+  if [ "$c" -ne "$code" ]; then bad "$*: exit $c, expected $code"; echo "$out" | head -20; return; fi
+  if ! grep -Eq -- "$pattern" <<<"$out"; then bad "$*: output does not match /$pattern/"; echo "$out" | head -20; return; fi
+  if grep -qiw 'nan' <<<"$out"; then bad "$*: NaN in output"; return; fi
+  ok
+}
+
+S=$SRC/examples/sites
+for site in star lshape kidney; do
+  expect 0 "within the tolerance 0.1 m" fit "$S/$site.csv" -o "$WORK/$site.yaml"
+  [ -f "$WORK/$site.yaml" ] && ok || bad "$site: no scenario written"
+  # JSON: every sample within the tolerance, computed from the fitted curve.
+  "$BIN" fit --json --no-check "$S/$site.csv" -o "$WORK/$site-j.yaml" >"$WORK/$site.json"
+  if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["within_tolerance"] and j["max_distance"] <= 0.1 and 0 < j["rms_distance"] <= j["max_distance"] and j["harmonics"] >= 1, j' "$WORK/$site.json"; then ok; else bad "$site: fit --json"; fi
+  expect 0 "result: every guarantee holds" check "$WORK/$site.yaml"
+  "$BIN" run "$WORK/$site.yaml" --out "$WORK/run-$site" --quiet --log-every 50 >/dev/null 2>&1 || bad "$site: run failed"
+  if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["converged"] is True and j["collisions"] == 0 and j["deadlock"] is False, j' "$WORK/run-$site/summary.json"; then ok; else bad "$site: run did not converge without collision"; fi
+done
+# lshape.csv is shuffled: reported as such.
+expect 0 "rows not in order: ordered by a nearest-neighbour tour" fit "$S/lshape.csv" -o "$WORK/l2.yaml" --no-check
+# A smaller team on request.
+expect 0 "3 robot\(s\)" fit "$S/star.csv" -o "$WORK/s3.yaml" --robots 3 --no-check
+grep -c "position:" "$WORK/s3.yaml" | grep -qx 3 && ok || bad "--robots 3: not 3 robots in the file"
+
+# Bad input: exit 2, the file and line named.
+expect 2 "cannot open" fit "$WORK/nope.csv" -o "$WORK/x.yaml"
+printf 'x,y,z\n0,0,0\n1,abc,0\n' >"$WORK/bad.csv"
+expect 2 "bad.csv:3: field y: expected a number, got 'abc'" fit "$WORK/bad.csv" -o "$WORK/x.yaml"
+printf 'x,y,z\n0,0,0\n1,nan,0\n' >"$WORK/nan.csv"
+expect 2 "nan.csv:3: field y: expected a finite number" fit "$WORK/nan.csv" -o "$WORK/x.yaml"
+printf 'x,y,z\n0,0,0\n1,2\n' >"$WORK/short.csv"
+expect 2 "short.csv:3: expected 3 fields" fit "$WORK/short.csv" -o "$WORK/x.yaml"
+printf 'x,y,z\n0,0,0\n1,0,0\n1,1,0\n0,1,0\n' >"$WORK/few.csv"
+expect 2 "4 sample\(s\); at least 6" fit "$WORK/few.csv" -o "$WORK/x.yaml"
+/usr/bin/python3 - "$WORK" <<'EOF'
+import math, sys
+w = sys.argv[1]
+def save(name, pts):
+    with open(f"{w}/{name}", "w") as f:
+        f.write("x,y,z\n")
+        for p in pts:
+            f.write("%.6f,%.6f,%.6f\n" % p)
+circle = [(3 * math.cos(2 * math.pi * i / 30), 3 * math.sin(2 * math.pi * i / 30), 1.0) for i in range(30)]
+save("dup.csv", circle[:10] + [circle[3]] + circle[10:])
+save("line.csv", [(i, 2 * i, 0.0) for i in range(10)])
+save("open.csv", [(3 * math.cos(math.pi * i / 20), 3 * math.sin(math.pi * i / 20), 0.0) for i in range(21)])
+c = [(5 * math.cos(t), 5 * math.sin(t), 0.0) for t in [5 / 3 * math.pi * i / 60 for i in range(61)]]
+c += [(4 * math.cos(5 / 3 * math.pi), 4 * math.sin(5 / 3 * math.pi), 0.0)]
+c += [(3 * math.cos(t), 3 * math.sin(t), 0.0) for t in [5 / 3 * math.pi * i / 60 for i in range(60, -1, -1)]]
+c += [(4.0, 0.0, 0.0)]
+save("cshape.csv", c)
+EOF
+expect 2 "dup.csv:12: the same point as line 5" fit "$WORK/dup.csv" -o "$WORK/x.yaml"
+expect 2 "line.csv: the 10 samples lie on one line" fit "$WORK/line.csv" -o "$WORK/x.yaml"
+expect 2 "open.csv: the samples do not close: lines [0-9]+ and [0-9]+ are neighbours" fit "$WORK/open.csv" -o "$WORK/x.yaml"
+expect 2 "cshape.csv: the samples are not star-shaped" fit "$WORK/cshape.csv" -o "$WORK/x.yaml"
+expect 2 "tolerance" fit "$S/star.csv" --tolerance -1 -o "$WORK/x.yaml"
+[ -e "$WORK/x.yaml" ] && bad "a scenario was written for bad input" || ok
+# Not within the tolerance with too few harmonics: exit 1, nothing written.
+expect 1 "NOT within the tolerance" fit "$S/star.csv" --harmonics 2 --tolerance 0.01 -o "$WORK/k2.yaml"
+[ -e "$WORK/k2.yaml" ] && bad "a scenario was written for a fit outside the tolerance" || ok
+
+echo "fit_cli_test: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
