@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // perimeter bench: throughput of the kinematic swarm (controller, neighbour
-// search and curve evaluation included) for N = 10^2 .. 10^6.
+// search and curve evaluation included) for N = 10^2 .. 10^6, and with
+// --model quadrotor of the Sec. 5.2 quadrotor pipeline (vehicle-steps of the
+// 1 kHz loop per second) for N = 6 .. 1000.
 #include <sys/resource.h>
 
 #include <chrono>
@@ -14,13 +16,16 @@
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression_function.hpp"
+#include "perimeter/sim/quadrotor_swarm.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter::cli {
 namespace {
 
 struct BenchOptions {
+  std::string model = "kinematic";  // kinematic | quadrotor
   std::vector<std::size_t> sizes{100, 1000, 10000, 100000, 1000000};
+  bool sizes_given = false;
   unsigned threads = 0;
   double seconds = 1.0;  // target measuring time per case
   std::string csv;
@@ -149,11 +154,70 @@ long current_rss_kib() {
   return resident * 4;  // 4 KiB pages
 }
 
+// The quadrotor pipeline (defaults of PipelineConfig: 1 kHz physics and
+// eq. (9), 150 Hz mocap with 1 mm noise, 50 Hz control and radio), hummingbird
+// preset, robots evenly spaced on the scaled curve and hovering there. One
+// timed unit is a whole control period: compute_commands() (mocap, the
+// decentralized controller on the neighbour grid, eq. (8), radio, metrics)
+// and advance() (20 ticks of every vehicle). A vehicle-step is one vehicle
+// through one 1 kHz tick, so vehicle-steps = N * ticks.
+int bench_quadrotor(const BenchOptions& o, control::TeamParams team) {
+  const std::vector<std::size_t> sizes =
+      o.sizes_given ? o.sizes : std::vector<std::size_t>{6, 100, 1000, 4000};
+  std::FILE* csv = nullptr;
+  if (!o.csv.empty()) {
+    csv = std::fopen(o.csv.c_str(), "w");
+    if (!csv) throw InputError(o.csv + ": cannot write");
+    std::fputs("model,vehicle,robots,threads,physics_rate,control_periods,vehicle_steps,vehicle_steps_per_s,"
+               "ns_per_vehicle_step,real_time_factor\n",
+               csv);
+  }
+  std::printf("%-9s %-11s %7s %7s %8s %16s %12s %12s\n", "model", "vehicle", "robots", "threads", "periods",
+              "vehicle-steps/s", "ns/v-step", "x real time");
+  const sim::VehicleConfig vehicle;  // hummingbird
+  const sim::PipelineConfig pipeline;
+  for (const std::size_t n : sizes) {
+    const Case c = make_case("on_curve", n);
+    sim::QuadrotorSwarmOptions qo;
+    qo.threads = o.threads;
+    sim::QuadrotorSwarm swarm(control::Controller(c.curve.preset(), team), c.robots, vehicle, pipeline, qo);
+    std::vector<metrics::RobotPair> touch;
+    swarm.compute_commands(0.0, touch);  // warm up
+    swarm.advance();
+    const double dt = pipeline.control_dt();
+    std::size_t periods = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    double elapsed = 0.0;
+    while (elapsed < o.seconds || periods < 3) {
+      touch.clear();
+      swarm.compute_commands(dt * static_cast<double>(periods + 1), touch);
+      swarm.advance();
+      ++periods;
+      elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    const double vsteps = static_cast<double>(n) * static_cast<double>(periods) *
+                          static_cast<double>(pipeline.ticks_per_control());
+    const double rate = vsteps / elapsed;
+    const double real_time = static_cast<double>(periods) * dt / elapsed;  // simulated s per wall s
+    std::printf("%-9s %-11s %7zu %7u %8zu %16.4g %12.1f %12.4g\n", "quadrotor", vehicle.preset.c_str(), n,
+                swarm.threads(), periods, rate, 1e9 / rate, real_time);
+    std::fflush(stdout);
+    if (csv) {
+      std::fprintf(csv, "quadrotor,%s,%zu,%u,%lld,%zu,%.0f,%.6g,%.4g,%.4g\n", vehicle.preset.c_str(), n,
+                   swarm.threads(), static_cast<long long>(pipeline.physics_rate), periods, vsteps, rate, 1e9 / rate,
+                   real_time);
+    }
+  }
+  if (csv) std::fclose(csv);
+  return 0;
+}
+
 int bench(const BenchOptions& o) {
   control::TeamParams team;  // r~ = 0.6 would sit on Def. 2's boundary: use 0.61
   team.augmented_radius = 0.61;
   team.epsilon = 0.1;
   team.v_max = 0.2;
+  if (o.model == "quadrotor") return bench_quadrotor(o, team);
   std::FILE* csv = nullptr;
   if (!o.csv.empty()) {
     csv = std::fopen(o.csv.c_str(), "w");
@@ -209,7 +273,10 @@ int bench(const BenchOptions& o) {
 void add_bench(CLI::App& app, Action& action) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand("bench", "Measure simulator throughput for N = 10^2 .. 10^6 robots");
-  cmd->add_option("--sizes", o->sizes, "Team sizes (default: 100 1000 10000 100000 1000000)");
+  cmd->add_option("--model", o->model, "kinematic (default) or quadrotor (the Sec. 5.2 pipeline at 1 kHz)")
+      ->check(CLI::IsMember({"kinematic", "quadrotor"}));
+  cmd->add_option("--sizes", o->sizes,
+                  "Team sizes (default: 100 1000 10000 100000 1000000; quadrotor: 6 100 1000 4000)");
   cmd->add_option("--threads,-j", o->threads, "Threads (default 0: all cores)");
   cmd->add_option("--seconds", o->seconds, "Measuring time per case [s] (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
@@ -217,8 +284,15 @@ void add_bench(CLI::App& app, Action& action) {
       "\nCases: robots evenly spaced on the paper's curve scaled to fit N (on_curve, two\n"
       "neighbours each) and a dense cloud in a 1 m tube around it (cloud, ~6 neighbours each),\n"
       "each with the built-in preset and with the same curve as expressions. Reports\n"
-      "robot-steps/s, ns per robot-step, bytes per robot (engine's own count and RSS growth).");
-  cmd->callback([o, &action] { action = [o] { return bench(*o); }; });
+      "robot-steps/s, ns per robot-step, bytes per robot (engine's own count and RSS growth).\n"
+      "--model quadrotor: hovering hummingbirds on the same curve through the whole Sec. 5.2\n"
+      "pipeline (mocap, controller + eq. (8) at 50 Hz, radio, eq. (9) + rigid body at 1 kHz);\n"
+      "reports vehicle-steps/s (one vehicle through one 1 kHz tick), ns per vehicle-step and\n"
+      "simulated seconds per wall-clock second.");
+  cmd->callback([o, cmd, &action] {
+    o->sizes_given = cmd->count("--sizes") > 0;
+    action = [o] { return bench(*o); };
+  });
 }
 
 }  // namespace

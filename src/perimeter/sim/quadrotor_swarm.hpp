@@ -2,12 +2,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "perimeter/control/controller.hpp"
+#include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/dynamics/command_shaping.hpp"
 #include "perimeter/dynamics/quadrotor.hpp"
@@ -74,6 +76,16 @@ struct VehicleConfig {
   dynamics::Allocation allocation = dynamics::Allocation::moment_priority;
 };
 
+/// How QuadrotorSwarm spreads its work over threads. Every vehicle's 1 kHz
+/// loop (mocap, radio, eq. (9), step()) and every robot's 50 Hz command
+/// depend only on that vehicle's state and on the frozen snapshot of the
+/// estimates, and the team's sums are taken serially in robot order, so the
+/// results are the same bits for any thread count and any chunk size.
+struct QuadrotorSwarmOptions {
+  unsigned threads = 0;     ///< 0: one per hardware thread; 1: everything on the caller
+  std::size_t chunk = 128;  ///< vehicles per work item; teams of at most one chunk run on the caller
+};
+
 /// Per-vehicle tracking figures of a run, sampled at every physics step.
 struct VehicleTracking {
   int id = 0;
@@ -106,12 +118,20 @@ struct VehicleTracking {
 ///     velocity, true R and Omega: the IMU is taken as perfect), moment-
 ///     priority allocation, one dynamics::step() of 1/physics_rate.
 /// Every vehicle starts hovering at its RobotSpec position with the rotors
-/// at hover thrust. Deterministic: same inputs give the same bits.
+/// at hover thrust. Deterministic: same inputs give the same bits, on any
+/// number of threads (QuadrotorSwarmOptions).
 class QuadrotorSwarm {
  public:
   /// Throws perimeter::InputError for invalid pipeline or vehicle params.
   QuadrotorSwarm(control::Controller controller, std::vector<RobotSpec> robots, const VehicleConfig& vehicle,
                  const PipelineConfig& pipeline);
+  /// The same with explicit threading (the default constructor uses
+  /// QuadrotorSwarmOptions{}: all cores for teams larger than one chunk).
+  QuadrotorSwarm(control::Controller controller, std::vector<RobotSpec> robots, const VehicleConfig& vehicle,
+                 const PipelineConfig& pipeline, const QuadrotorSwarmOptions& options);
+  ~QuadrotorSwarm();
+  QuadrotorSwarm(QuadrotorSwarm&&) noexcept;
+  QuadrotorSwarm& operator=(QuadrotorSwarm&&) noexcept;
 
   /// At a control tick: sensing, every robot's command, eq. (8), radio.
   /// Returns the team's metrics at the TRUE state (W from true positions,
@@ -135,6 +155,8 @@ class QuadrotorSwarm {
   const PipelineConfig& pipeline() const noexcept { return pipeline_; }
   /// Physics ticks flown so far.
   std::int64_t tick() const noexcept { return tick_; }
+  /// Threads that fly the vehicles (1 when the team fits in one chunk).
+  unsigned threads() const noexcept { return pool_ ? pool_->size() : 1u; }
 
   /// First robot whose command or vehicle state is not finite.
   std::optional<std::size_t> first_non_finite() const noexcept;
@@ -153,13 +175,26 @@ class QuadrotorSwarm {
     dynamics::DesiredState desired;
   };
 
-  void sense(std::int64_t k) noexcept;
-  void control(double t) noexcept;
-  void radio(std::int64_t k) noexcept;
-  void actuate() noexcept;
+  struct Scratch {  // per chunk, for the 50 Hz commands
+    std::vector<std::uint32_t> candidates;
+    std::vector<control::NeighbourSample> neighbours;
+  };
+
+  // One vehicle's share of a physics tick k (independent of every other vehicle).
+  void sense_one(std::size_t i, std::int64_t k, bool sample_now, double t) noexcept;
+  void radio_one(std::size_t i, std::int64_t k, bool send) noexcept;
+  void actuate_one(std::size_t i) noexcept;
+  void command_one(std::size_t i, Scratch& scratch) noexcept;
+  bool mocap_samples_at(std::int64_t k) const noexcept;
+  bool radio_sends_at(std::int64_t k) const noexcept;
+  /// fn(chunk, begin, end) over the vehicles, on the pool when there is one.
+  void for_chunks(const ThreadPool::ChunkFn& fn);
   void update_true_state() noexcept;
 
   control::Controller controller_;
+  QuadrotorSwarmOptions options_;
+  std::unique_ptr<ThreadPool> pool_;  // null: everything on the caller
+  std::vector<Scratch> scratch_;      // one per chunk
   std::vector<RobotSpec> robots_;
   VehicleConfig vehicle_;
   PipelineConfig pipeline_;
@@ -174,7 +209,7 @@ class QuadrotorSwarm {
   std::vector<Vec3> est_position_;
   std::vector<Vec3> est_velocity_;
   std::vector<double> last_sample_t_;
-  std::vector<bool> has_sample_;
+  std::vector<std::uint8_t> has_sample_;  // not vector<bool>: written from several threads
   std::vector<std::uint64_t> mocap_rng_;
   std::vector<std::uint64_t> radio_rng_;
   // Fixed-capacity FIFOs, one slab per robot (capacity cap_* each).
@@ -194,11 +229,10 @@ class QuadrotorSwarm {
   NeighbourGrid grid_;        // on the estimates (sensing)
   NeighbourGrid truth_grid_;  // on the true positions (metrics)
   double cell_size_ = 1.0;
-  std::vector<std::uint32_t> candidates_;
-  std::vector<control::NeighbourSample> neighbours_;
+  std::vector<std::uint32_t> candidates_;  // metrics (serial)
 
   // Tracking accumulators.
-  std::vector<double> max_err_, sum_err_sq_, max_tilt_;
+  std::vector<double> max_err_, sum_err_sq_, min_cos_tilt_;
   std::vector<std::int64_t> sat_ticks_;
   std::int64_t tracked_ticks_ = 0;
 };
