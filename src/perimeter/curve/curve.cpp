@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/curve/curve.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -88,7 +89,57 @@ class PaperPhi final : public PlanarFunction {
   double d_, e_;
 };
 
+// f(x / s, y / s) times `out` (1 for alpha1, s for Phi), chain rule exact.
+class ScaledFunction final : public PlanarFunction {
+ public:
+  ScaledFunction(std::shared_ptr<const PlanarFunction> f, double s, double out)
+      : f_(std::move(f)), s_(s), inv_s_(1.0 / s), out_(out) {}
+
+  PlanarGrad eval_grad(double x, double y) const noexcept override {
+    const PlanarGrad g = f_->eval_grad(x * inv_s_, y * inv_s_);
+    const double k = out_ * inv_s_;
+    return PlanarGrad{out_ * g.value, k * g.dx, k * g.dy};
+  }
+
+  PlanarHessian eval_hessian(double x, double y) const noexcept override {
+    const PlanarHessian h = f_->eval_hessian(x * inv_s_, y * inv_s_);
+    const double k = out_ * inv_s_, k2 = k * inv_s_;
+    return PlanarHessian{out_ * h.value, k * h.dx, k * h.dy, k2 * h.dxx, k2 * h.dxy, k2 * h.dyy};
+  }
+
+  // The inner expression with every x and y (whole identifiers) replaced
+  // by (x / s) and (y / s).
+  std::string to_expression() const override {
+    const std::string in = f_->to_expression();
+    const std::string sx = "(x/" + format_number(s_) + ")", sy = "(y/" + format_number(s_) + ")";
+    std::string r;
+    const auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      const char c = in[i];
+      const bool alone = (c == 'x' || c == 'y') && (i == 0 || !ident(in[i - 1])) &&
+                         (i + 1 == in.size() || !ident(in[i + 1]));
+      if (alone) {
+        r += c == 'x' ? sx : sy;
+      } else {
+        r += c;
+      }
+    }
+    return out_ == 1.0 ? r : "(" + format_number(out_) + ")*(" + r + ")";
+  }
+
+ private:
+  std::shared_ptr<const PlanarFunction> f_;
+  double s_, inv_s_, out_;
+};
+
 }  // namespace
+
+Curve scale_curve(const Curve& curve, double s) {
+  if (!std::isfinite(s) || !(s > 0.0)) throw InputError("curve.scale: expected a finite number > 0");
+  if (s == 1.0) return curve;
+  return Curve(std::make_shared<ScaledFunction>(curve.alpha1_ptr(), s, 1.0),
+               std::make_shared<ScaledFunction>(curve.phi_ptr(), s, s), curve.sigma());
+}
 
 Curve make_paper_curve(const PaperCurveParams& p) {
   const char* names[] = {"a", "b", "c", "d", "e"};

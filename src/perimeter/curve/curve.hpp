@@ -51,6 +51,8 @@ class Curve {
 
   const PlanarFunction& alpha1() const noexcept { return *alpha1_; }
   const PlanarFunction& phi() const noexcept { return *phi_; }
+  const std::shared_ptr<const PlanarFunction>& alpha1_ptr() const noexcept { return alpha1_; }
+  const std::shared_ptr<const PlanarFunction>& phi_ptr() const noexcept { return phi_; }
   double sigma() const noexcept { return sigma_; }
 
  private:
@@ -73,5 +75,12 @@ struct PaperCurveParams {
 /// Builds the paper preset. Throws perimeter::InputError for non-finite
 /// parameters.
 Curve make_paper_curve(const PaperCurveParams& params = {});
+
+/// The curve scaled about the origin by s > 0: s Gamma, i.e.
+///   alpha1_s(x, y) = alpha1(x / s, y / s),  Phi_s(x, y) = s Phi(x / s, y / s),
+/// so alpha2_s(q) = s alpha2(q / s) (eq. (2)) and the gradients are the
+/// original ones chained by 1/s (exact). s = 1 returns the curve itself.
+/// Throws perimeter::InputError unless s is finite and > 0.
+Curve scale_curve(const Curve& curve, double s);
 
 }  // namespace perimeter::curve

@@ -17,6 +17,7 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression.hpp"
 #include "perimeter/curve/expression_function.hpp"
+#include "perimeter/io/team_layout.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 
 namespace perimeter::io {
@@ -138,26 +139,16 @@ class Reader {
   std::string source_;
 };
 
-// Deterministic uniform numbers in [0, 1) from a seeded 64-bit generator
-// (std::uniform_real_distribution is not specified bit-for-bit).
-class Random {
- public:
-  explicit Random(std::uint64_t seed) : state_(seed) {}
-  double uniform() {
-    // splitmix64
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-53;
-  }
+curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec);
 
- private:
-  std::uint64_t state_;
-};
-
+// The curve section; `scale: s` makes it s Gamma (curve::scale_curve).
 curve::Curve build_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec) {
-  rd.expect_map(node, "curve", {"preset", "a", "b", "c", "d", "e", "alpha1", "phi", "sigma"});
+  rd.expect_map(node, "curve", {"preset", "a", "b", "c", "d", "e", "alpha1", "phi", "sigma", "scale"});
+  if (node["scale"]) spec.scale = rd.positive(node["scale"], "curve.scale");
+  return curve::scale_curve(build_unscaled_curve(rd, node, spec), spec.scale);
+}
+
+curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec) {
   const bool has_preset = bool(node["preset"]);
   const bool has_expr = node["alpha1"] || node["phi"];
   if (has_preset && has_expr) {
@@ -217,8 +208,8 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
               int& next_id, std::vector<RobotEntry>& out) {
   rd.expect_map(g, field, {"layout", "count", "seed", "center", "radius", "spacing", "columns",
                            "phase", "z_range", "min_separation", "body_radius", "sensing_radius",
-                           "first_id"});
-  if (!g["layout"]) rd.fail(g, field + ".layout", "missing (expected ring, grid or random)");
+                           "first_id", "jitter", "box"});
+  if (!g["layout"]) rd.fail(g, field + ".layout", "missing (expected ring, grid, random, on_curve or cloud)");
   if (!g["count"]) rd.fail(g, field + ".count", "missing (how many robots to generate)");
   const std::string layout = rd.text(g["layout"], field + ".layout");
   const long long count = rd.integer(g["count"], field + ".count");
@@ -293,13 +284,9 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
       if (s < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
       seed = static_cast<std::uint64_t>(s);
     }
-    Random rng(seed);
+    SplitMix rng(seed);  // team_layout.hpp: the same numbers on every platform
     // Rejection sampling with a hash of cells of side `sep` (linear in N).
-    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
-    auto key = [&](long long ix, long long iy, long long iz) {
-      return (static_cast<std::uint64_t>(ix) * 73856093ull) ^ (static_cast<std::uint64_t>(iy) * 19349663ull) ^
-             (static_cast<std::uint64_t>(iz) * 83492791ull);
-    };
+    PointHash hash(pts, sep);
     const std::size_t max_attempts = 200 * n + 10000;
     std::size_t attempts = 0;
     while (pts.size() < n) {
@@ -312,28 +299,64 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
       const double r = radius * std::sqrt(rng.uniform());
       const double z = z0 + (z1 - z0) * rng.uniform();
       const Vec3 p(center.x() + r * std::cos(a), center.y() + r * std::sin(a), z);
-      const auto ix = static_cast<long long>(std::floor(p.x() / sep));
-      const auto iy = static_cast<long long>(std::floor(p.y() / sep));
-      const auto iz = static_cast<long long>(std::floor(p.z() / sep));
-      bool ok = true;
-      for (long long dx = -1; dx <= 1 && ok; ++dx)
-        for (long long dy = -1; dy <= 1 && ok; ++dy)
-          for (long long dz = -1; dz <= 1 && ok; ++dz) {
-            const auto it = cells.find(key(ix + dx, iy + dy, iz + dz));
-            if (it == cells.end()) continue;
-            for (const std::uint32_t j : it->second) {
-              if ((pts[j] - p).norm() <= sep) {
-                ok = false;
-                break;
-              }
-            }
-          }
-      if (!ok) continue;
-      cells[key(ix, iy, iz)].push_back(static_cast<std::uint32_t>(pts.size()));
+      if (hash.any_within(p, sep)) continue;
       pts.push_back(p);
+      hash.insert(static_cast<std::uint32_t>(pts.size() - 1));
+    }
+  } else if (layout == "on_curve" || layout == "cloud") {
+    const bool on = layout == "on_curve";
+    if (on) {
+      check_only({"seed", "phase", "jitter", "min_separation", "box"});
+    } else {
+      check_only({"seed", "radius", "min_separation", "box"});
+      if (!g["radius"]) rd.fail(g, field + ".radius", "missing (the tube's radius about Gamma [m])");
+    }
+    if (g["center"]) rd.fail(g["center"], field + ".center", "not used by layout '" + layout + "' (robots go about Gamma)");
+    std::uint64_t seed = sc.seed;
+    if (g["seed"]) {
+      const long long v = rd.integer(g["seed"], field + ".seed");
+      if (v < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
+      seed = static_cast<std::uint64_t>(v);
+    }
+    // Default: Assumption 1(i), separations > 2 r~ + eps.
+    const double d1 = 2.0 * sc.team.augmented_radius + sc.team.epsilon;
+    const double sep = g["min_separation"] ? rd.positive(g["min_separation"], field + ".min_separation") : d1;
+    curve::SamplingBox box;
+    const bool has_box = bool(g["box"]);
+    if (has_box) {
+      const YAML::Node b = g["box"];
+      if (!b.IsSequence() || b.size() != 4) rd.fail(b, field + ".box", "expected [x_min, x_max, y_min, y_max] in metres");
+      box = curve::SamplingBox{rd.number(b[0], field + ".box[0]"), rd.number(b[1], field + ".box[1]"),
+                               rd.number(b[2], field + ".box[2]"), rd.number(b[3], field + ".box[3]")};
+      if (!(box.x_min < box.x_max && box.y_min < box.y_max)) {
+        rd.fail(b, field + ".box", "expected x_min < x_max and y_min < y_max");
+      }
+    }
+    try {
+      const TracedLoop loop = trace_longest_loop(sc.curve, has_box ? &box : nullptr);
+      if (on) {
+        OnCurveLayout o;
+        o.count = n;
+        o.seed = seed;
+        o.min_separation = sep;
+        if (g["phase"]) o.phase = rd.number(g["phase"], field + ".phase");
+        if (g["jitter"]) o.jitter = rd.number(g["jitter"], field + ".jitter");
+        pts = place_on_curve(sc.curve, loop, o);
+      } else {
+        CloudLayout o;
+        o.count = n;
+        o.seed = seed;
+        o.min_separation = sep;
+        o.radius = rd.positive(g["radius"], field + ".radius");
+        pts = place_cloud(loop, o);
+      }
+    } catch (const LayoutError& e) {
+      const YAML::Node at = !e.key().empty() && g[e.key()] ? g[e.key()] : g;
+      rd.fail(at, e.key().empty() ? field : field + "." + e.key(), e.what());
     }
   } else {
-    rd.fail(g["layout"], field + ".layout", "unknown layout '" + layout + "' (expected ring, grid or random)");
+    rd.fail(g["layout"], field + ".layout",
+            "unknown layout '" + layout + "' (expected ring, grid, random, on_curve or cloud)");
   }
   for (const Vec3& p : pts) {
     RobotEntry e;
@@ -781,6 +804,9 @@ std::string to_yaml(const Scenario& sc) {
     out << YAML::Key << "alpha1" << YAML::Value << YAML::DoubleQuoted << sc.curve_spec.alpha1;
     out << YAML::Key << "phi" << YAML::Value << YAML::DoubleQuoted << sc.curve_spec.phi;
     out << YAML::Key << "sigma" << YAML::Value << sc.curve_spec.sigma;
+  }
+  if (sc.curve_spec.scale != 1.0) {
+    out << YAML::Key << "scale" << YAML::Value << sc.curve_spec.scale;
   }
   out << YAML::EndMap;
   out << YAML::Key << "team" << YAML::Value << YAML::BeginMap;

@@ -20,6 +20,7 @@ struct CurveSpec {
   std::string alpha1;  ///< expression in x, y
   std::string phi;     ///< expression in x, y; alpha2 = sigma z - phi
   double sigma = 1.0;
+  double scale = 1.0;  ///< `scale:` the curve is scale * Gamma (curve::scale_curve)
 };
 
 /// A fully resolved scenario: defaults applied, generators expanded,

@@ -1,0 +1,248 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/io/team_layout.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+namespace perimeter::io {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+// A closed loop whose bounding box keeps 5% of the box's side from every
+// edge (so the trace is not clipped by the box).
+bool well_inside(const curve::GammaLoop& l, const curve::SamplingBox& b) {
+  if (!l.closed || l.points.size() < 3) return false;
+  const double mx = 0.05 * (b.x_max - b.x_min), my = 0.05 * (b.y_max - b.y_min);
+  for (const Vec3& p : l.points) {
+    if (p.x() < b.x_min + mx || p.x() > b.x_max - mx || p.y() < b.y_min + my || p.y() > b.y_max - my) return false;
+  }
+  return true;
+}
+
+double loop_length(const curve::GammaLoop& l) {
+  double L = 0.0;
+  for (std::size_t k = 0; k < l.points.size(); ++k) L += (l.points[(k + 1) % l.points.size()] - l.points[k]).norm();
+  return L;
+}
+
+const curve::GammaLoop* longest_closed(const std::vector<curve::GammaLoop>& loops, const curve::SamplingBox& b) {
+  const curve::GammaLoop* best = nullptr;
+  double best_len = -1.0;
+  for (const auto& l : loops) {
+    if (!well_inside(l, b)) continue;
+    const double L = loop_length(l);
+    if (L > best_len) {
+      best_len = L;
+      best = &l;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+std::uint64_t PointHash::hash_cell(long long ix, long long iy, long long iz) noexcept {
+  return (static_cast<std::uint64_t>(ix) * 73856093ull) ^ (static_cast<std::uint64_t>(iy) * 19349663ull) ^
+         (static_cast<std::uint64_t>(iz) * 83492791ull);
+}
+
+bool PointHash::any_within(const Vec3& p, double d) const {
+  bool hit = false;
+  around(p, [&](std::uint32_t j) { hit = hit || (pts_[j] - p).norm() <= d; });
+  return hit;
+}
+
+Vec3 TracedLoop::at(double a) const {
+  a = std::fmod(a, length);
+  if (a < 0.0) a += length;
+  // arc[k] <= a < arc[k + 1] (the last segment closes the loop).
+  const auto it = std::upper_bound(arc.begin(), arc.end(), a);
+  const std::size_t k = static_cast<std::size_t>(it - arc.begin()) - 1;
+  const std::size_t k1 = (k + 1) % points.size();
+  const double seg_end = k + 1 < arc.size() ? arc[k + 1] : length;
+  const double seg = seg_end - arc[k];
+  const double w = seg > 0.0 ? (a - arc[k]) / seg : 0.0;
+  return points[k] + w * (points[k1] - points[k]);
+}
+
+TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBox* box) {
+  curve::GammaSamplingParams p;
+  p.cells = 256;
+  const curve::GammaLoop* found = nullptr;
+  std::vector<curve::GammaLoop> loops;
+  if (box) {
+    p.box = *box;
+    loops = curve::sample_gamma(curve, p);
+    found = longest_closed(loops, p.box);
+    if (!found) {
+      throw LayoutError("box", "no closed piece of Gamma lies inside the box [" + num(box->x_min) + ", " +
+                                   num(box->x_max) + "] x [" + num(box->y_min) + ", " + num(box->y_max) + "]");
+    }
+  } else {
+    for (int k = 0; k <= 31 && !found; ++k) {
+      const double h = std::ldexp(1.0, k);
+      p.box = curve::SamplingBox{-h, h, -h, h};
+      loops = curve::sample_gamma(curve, p);
+      found = longest_closed(loops, p.box);
+    }
+    if (!found) {
+      throw LayoutError("box", "no closed piece of Gamma found about the origin (squares up to 2^31 m): give box: "
+                               "[x_min, x_max, y_min, y_max]");
+    }
+  }
+  // Refine: every segment of the coarse trace cut in 16, each point
+  // projected onto Gamma (so the arc length is that of Gamma, not of the
+  // coarse chords, to ~1e-6 relative).
+  const std::vector<Vec3>& coarse = found->points;
+  std::vector<Vec3> fine;
+  fine.reserve(16 * coarse.size());
+  constexpr int kSub = 16;
+  for (std::size_t k = 0; k < coarse.size(); ++k) {
+    const Vec3& a = coarse[k];
+    const Vec3& b = coarse[(k + 1) % coarse.size()];
+    fine.push_back(a);
+    for (int j = 1; j < kSub; ++j) {
+      Vec3 q = a + (static_cast<double>(j) / kSub) * (b - a);
+      if (project_onto_gamma(curve, q)) fine.push_back(q);
+    }
+  }
+  TracedLoop out;
+  out.box = p.box;
+  out.points = std::move(fine);
+  out.arc.resize(out.points.size());
+  double a = 0.0;
+  for (std::size_t k = 0; k < out.points.size(); ++k) {
+    out.arc[k] = a;
+    a += (out.points[(k + 1) % out.points.size()] - out.points[k]).norm();
+  }
+  out.length = a;
+  return out;
+}
+
+bool project_onto_gamma(const curve::Curve& curve, Vec3& q) {
+  double x = q.x(), y = q.y();
+  const curve::PlanarFunction& a1 = curve.alpha1();
+  bool ok = false;
+  for (int k = 0; k < 60; ++k) {
+    const curve::PlanarGrad g = a1.eval_grad(x, y);
+    if (!std::isfinite(g.value)) return false;
+    if (std::abs(g.value) <= 1e-12) {
+      ok = true;
+      break;
+    }
+    const double gg = g.dx * g.dx + g.dy * g.dy;
+    if (!(gg > 0.0) || !std::isfinite(gg)) return false;
+    x -= g.value * g.dx / gg;
+    y -= g.value * g.dy / gg;
+  }
+  if (!ok) return false;
+  const double z = curve.phi().eval_grad(x, y).value / curve.sigma();  // eq. (2): alpha2 = 0
+  if (!std::isfinite(z)) return false;
+  q = Vec3(x, y, z);
+  return true;
+}
+
+ClosestPair closest_pair(const std::vector<Vec3>& points, double cell) {
+  ClosestPair best{std::numeric_limits<double>::infinity(), 0, 0};
+  PointHash hash(points, cell);
+  for (std::uint32_t k = 0; k < points.size(); ++k) {
+    hash.around(points[k], [&](std::uint32_t j) {
+      const double d = (points[k] - points[j]).norm();
+      if (d < best.distance) best = ClosestPair{d, j, k};
+    });
+    hash.insert(k);
+  }
+  return best;
+}
+
+std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& loop, const OnCurveLayout& o) {
+  if (!(o.phase >= 0.0 && o.phase < 1.0)) throw LayoutError("phase", "expected a number in [0, 1)");
+  if (!(o.jitter >= 0.0) || !std::isfinite(o.jitter)) throw LayoutError("jitter", "expected a number >= 0 [m]");
+  const std::size_t n = o.count;
+  const double spacing = loop.length / static_cast<double>(n);
+  std::vector<Vec3> pts(n);
+  SplitMix rng(o.seed);
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 q = loop.at((static_cast<double>(k) + o.phase) * spacing);
+    if (!project_onto_gamma(curve, q)) {
+      throw LayoutError("", "could not project a point of the traced curve onto Gamma near (" + num(q.x()) + ", " +
+                                num(q.y()) + ") (grad alpha1 = 0 there?)");
+    }
+    if (o.jitter > 0.0) {
+      Vec3 off;
+      do {
+        off = Vec3(2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1);
+      } while (off.squaredNorm() > 1.0);
+      q += o.jitter * off;
+    }
+    pts[k] = q;
+  }
+  if (n >= 2 && o.min_separation > 0.0) {
+    const ClosestPair c = closest_pair(pts, std::max(o.min_separation, spacing));
+    if (c.distance <= o.min_separation) {
+      const double need = static_cast<double>(n) * (o.min_separation + 2.0 * o.jitter);
+      std::ostringstream os;
+      os.precision(6);
+      os << "robots " << c.i << " and " << c.j << " of this generator would start " << c.distance
+         << " m apart, not more than the required " << o.min_separation << " m (Assumption 1: 2 r~ + eps)."
+         << " Gamma is " << loop.length << " m long: spacing " << spacing << " m for " << n << " robots";
+      if (need > loop.length) {
+        os << "; at most " << static_cast<std::size_t>(loop.length / (o.min_separation + 2.0 * o.jitter))
+           << " fit, or scale the curve by curve.scale >= " << need / loop.length << " (times the current scale)";
+      } else {
+        os << " (Gamma passes close to itself there)";
+      }
+      throw LayoutError("count", os.str());
+    }
+  }
+  return pts;
+}
+
+std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
+  if (!(o.radius > 0.0) || !std::isfinite(o.radius)) throw LayoutError("radius", "expected a number > 0 [m]");
+  if (!(o.min_separation > 0.0) || !std::isfinite(o.min_separation)) {
+    throw LayoutError("min_separation", "expected a number > 0 [m]");
+  }
+  const std::size_t n = o.count;
+  std::vector<Vec3> pts;
+  pts.reserve(n);
+  PointHash hash(pts, o.min_separation);
+  SplitMix rng(o.seed);
+  // Random sequential placement jams well before the tube is full: stop
+  // after a long run of rejections rather than after O(N) attempts.
+  constexpr std::size_t kMaxRejectedInARow = 20000;
+  std::size_t rejected = 0;
+  while (pts.size() < n) {
+    if (++rejected > kMaxRejectedInARow) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "could not place " << n << " robots more than " << o.min_separation << " m apart in a tube of radius "
+         << o.radius << " m about Gamma (" << loop.length << " m long; placed " << pts.size()
+         << "): enlarge radius or curve.scale, or lower count";
+      throw LayoutError("count", os.str());
+    }
+    const Vec3 base = loop.at(loop.length * rng.uniform());
+    Vec3 off;
+    do {
+      off = Vec3(2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1);
+    } while (off.squaredNorm() > 1.0);
+    const Vec3 q = base + o.radius * off;
+    if (hash.any_within(q, o.min_separation)) continue;
+    rejected = 0;
+    pts.push_back(q);
+    hash.insert(static_cast<std::uint32_t>(pts.size() - 1));
+  }
+  return pts;
+}
+
+}  // namespace perimeter::io

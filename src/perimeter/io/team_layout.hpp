@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Large, meaningful teams around a curve (issue 4): robots evenly spaced
+// along Gamma, or a dense 3D cloud in a tube around it. Used by the
+// scenario's `team.generate` layouts `on_curve` and `cloud` and by
+// `perimeter bench`.
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "perimeter/core/types.hpp"
+#include "perimeter/curve/curve.hpp"
+#include "perimeter/curve/curve_sampling.hpp"
+
+namespace perimeter::io {
+
+/// A layout that cannot be built; key() is the generator key to blame
+/// ("" for the generator as a whole).
+class LayoutError : public std::runtime_error {
+ public:
+  LayoutError(std::string key, const std::string& what) : std::runtime_error(what), key_(std::move(key)) {}
+  const std::string& key() const noexcept { return key_; }
+
+ private:
+  std::string key_;
+};
+
+/// The longest closed piece of Gamma, as a polyline with cumulative arc
+/// length: points[k] at arc[k] from points[0]; length closes the loop.
+struct TracedLoop {
+  std::vector<Vec3> points;
+  std::vector<double> arc;
+  double length = 0.0;
+  curve::SamplingBox box;  ///< where it was traced
+
+  /// The point at arc length a (taken modulo length), on the polyline.
+  Vec3 at(double a) const;
+};
+
+/// Traces Gamma in `box`, or, when box is null, in growing squares about
+/// the origin (side 2, 4, 8, ... up to 2^31 m) until a closed piece lies
+/// well inside one; the longest closed piece is then re-traced finely.
+/// Throws LayoutError("box", ...) when there is none.
+TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBox* box);
+
+/// Moves q onto Gamma: Newton steps on alpha1 along its exact gradient,
+/// then z = Phi(x, y) / sigma (eq. (2)). False when Newton does not reach
+/// |alpha1| <= 1e-12 (a singular gradient).
+bool project_onto_gamma(const curve::Curve& curve, Vec3& q);
+
+/// Uniform numbers in [0, 1), bit-for-bit the same on every platform
+/// (splitmix64; std::uniform_real_distribution is not specified exactly).
+class SplitMix {
+ public:
+  explicit SplitMix(std::uint64_t seed) : state_(seed) {}
+  double uniform() noexcept {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+struct OnCurveLayout {
+  std::size_t count = 0;
+  double phase = 0.0;          ///< offset of the first robot, a fraction of the loop in [0, 1)
+  double jitter = 0.0;         ///< each robot moved uniformly within a ball of this radius [m]
+  std::uint64_t seed = 1;      ///< for the jitter
+  double min_separation = 0;   ///< required pairwise distance [m] (Assumption 1: > 2 r~ + eps)
+};
+
+/// `count` robots at equal arc-length spacing L / count along the longest
+/// closed piece of Gamma, each projected onto Gamma, then jittered.
+/// Throws LayoutError when two robots would start min_separation or closer
+/// (saying how long Gamma is and which curve.scale would fit them).
+std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& loop, const OnCurveLayout& layout);
+
+struct CloudLayout {
+  std::size_t count = 0;
+  double radius = 1.0;        ///< tube radius about Gamma [m]
+  std::uint64_t seed = 1;
+  double min_separation = 0;  ///< pairwise distance [m], > 0
+};
+
+/// `count` robots uniformly in a tube of `radius` about Gamma (a uniform
+/// point of the loop plus a uniform offset in the ball), every pair more
+/// than min_separation apart (rejection sampling over a cell hash: linear).
+/// Throws LayoutError when they do not fit.
+std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& layout);
+
+/// Points (indices into a vector that may grow) hashed in cells of side h,
+/// for rejection sampling and closest pairs in linear time.
+class PointHash {
+ public:
+  PointHash(const std::vector<Vec3>& pts, double h) : pts_(pts), inv_h_(1.0 / h) {}
+  void insert(std::uint32_t k) { cells_[key(pts_[k])].push_back(k); }
+  /// Whether a stored point lies within distance d <= h of p.
+  bool any_within(const Vec3& p, double d) const;
+  /// Calls f(j) for every stored point in the 27 cells around p.
+  template <class F>
+  void around(const Vec3& p, F&& f) const {
+    const long long ix = coord(p.x()), iy = coord(p.y()), iz = coord(p.z());
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(hash_cell(ix + dx, iy + dy, iz + dz));
+          if (it == cells_.end()) continue;
+          for (const std::uint32_t j : it->second) f(j);
+        }
+  }
+
+ private:
+  static std::uint64_t hash_cell(long long ix, long long iy, long long iz) noexcept;
+  long long coord(double v) const { return static_cast<long long>(std::floor(v * inv_h_)); }
+  std::uint64_t key(const Vec3& p) const { return hash_cell(coord(p.x()), coord(p.y()), coord(p.z())); }
+  const std::vector<Vec3>& pts_;
+  double inv_h_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+/// The smallest pairwise distance of `points` and a pair that has it
+/// (cells of side `cell`, linear in N; exact whenever it is < cell).
+struct ClosestPair {
+  double distance = 0.0;
+  std::size_t i = 0, j = 0;
+};
+ClosestPair closest_pair(const std::vector<Vec3>& points, double cell);
+
+}  // namespace perimeter::io
