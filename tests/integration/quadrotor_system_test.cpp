@@ -90,6 +90,35 @@ TEST(Fig8Quadrotor, SameTeamConvergesAsKinematicRobotsAndAsQuadrotors) {
   EXPECT_NEAR(quad.W[mid], kin.W[mid], 0.2 * kin.W[mid]);
 }
 
+TEST(Fig8Crazyflie, ConvergesWithoutCollision) {
+  // Given the Fig. 8 team flown by Crazyflies (RotorPy's parameters, gains
+  // retuned in the scenario file: omega_q = 0.6 rad/s)
+  io::Scenario sc = io::load_scenario_file(kScenarios + "fig8_crazyflie.yaml");
+  ASSERT_EQ(sc.robots.size(), 6u);
+  EXPECT_EQ(sc.vehicle.params.mass, 0.03);
+  EXPECT_EQ(sc.vehicle.params.tau_m, 0.072);
+  EXPECT_EQ(sc.vehicle.gains.k_q, 0.0108);
+  sc.simulation.duration = kFig8Duration;
+  // When it flies 20 s
+  WRecorder rec;
+  std::vector<sim::VehicleTracking> tr;
+  const metrics::RunSummary s = fly(sc, &rec, &tr);
+  // Then at every control step every pair stays apart by at least
+  // r_i + r_j = 0.6 m (no collision; measured minimum 1.28 m), and W falls
+  // below 1% of W(0) = 5.92 (measured 0.012, seeds 1-3: 0.008-0.016).
+  ASSERT_EQ(rec.min_distance.size(), sc.simulation.steps() + 1);
+  for (std::size_t k = 0; k < rec.min_distance.size(); ++k) {
+    ASSERT_GE(rec.min_distance[k], 0.6) << "step " << k;
+  }
+  EXPECT_EQ(s.collisions, 0u);
+  EXPECT_GE(s.min_clearance, 0.0);
+  EXPECT_LT(rec.W.back(), 0.01 * rec.W.front());
+  for (const auto& v : tr) {
+    EXPECT_LT(v.max_tilt_deg, 20.0) << "vehicle " << v.id;       // measured <= 2.7
+    EXPECT_LT(v.rms_velocity_error, 0.1) << "vehicle " << v.id;  // measured <= 0.065
+  }
+}
+
 TEST(Fig6Quadrotor, ScenarioLoadsAndFlies) {
   io::Scenario sc = io::load_scenario_file(kScenarios + "fig6_6_quadrotor.yaml");
   EXPECT_EQ(sc.model, "quadrotor");
@@ -139,6 +168,49 @@ TEST(QuadrotorDeterminism, SameScenarioSameBytes) {
   other.pipeline.seed = 99;
   write(other, "d");
   EXPECT_NE(a, slurp(base / "d" / "trajectory.csv"));
+  std::filesystem::remove_all(base);
+}
+
+// The 1 kHz loop and the 50 Hz commands run in chunks on a thread pool: 1
+// and 2 threads (and any chunk size) must give the same trajectory bytes.
+// Fig. 8's six vehicles in chunks of 2 (three chunks, so the pool is used),
+// with noise, loss and latencies on; and 300 vehicles on a grid (1.5 m
+// apart, so every robot has neighbours and the sensing grid is exercised).
+TEST(QuadrotorDeterminism, SameBytesOnOneAndTwoThreads) {
+  const auto base = std::filesystem::temp_directory_path() / ("perimeter_qthreads_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  io::Scenario fig8 = io::load_scenario_file(kScenarios + "fig8_quadrotor.yaml");
+  fig8.simulation.duration = 2.0;
+  fig8.pipeline.radio_loss = 0.2;
+  fig8.pipeline.radio_latency = 0.01;
+  fig8.pipeline.mocap_latency = 0.005;
+  const io::Scenario grid = io::parse_scenario(R"(curve: {preset: paper, a: 3e-7, b: 3e-8, c: 3e-7, d: -0.005}
+team:
+  augmented_radius: 0.61
+  defaults: {radius: 0.3, sensing_radius: 1.4}
+  generate: {layout: grid, count: 300, spacing: 1.5, columns: 20, center: [0, 0, -1]}
+simulation: {model: quadrotor, duration: 0.4}
+)",
+                                               "grid300.yaml");
+  ASSERT_EQ(grid.robots.size(), 300u);
+  auto fly_to = [&](const io::Scenario& sc, const sim::QuadrotorSwarmOptions& o, const std::string& name) {
+    sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline, o);
+    io::RunWriter w(base / name, sc, 1);
+    const auto summary = sim::run_quadrotor(swarm, sc.simulation, &w);
+    w.commit(summary, 0.0, swarm.tracking());
+    return std::make_pair(swarm.threads(), slurp(base / name / "trajectory.csv") + slurp(base / name / "summary.json"));
+  };
+  for (const auto& [sc, chunk] : {std::pair{fig8, std::size_t{2}}, std::pair{grid, std::size_t{64}}}) {
+    const auto [t1, one] = fly_to(sc, {1, chunk}, sc.name + "_one");
+    const auto [t2, two] = fly_to(sc, {2, chunk}, sc.name + "_two");
+    const auto [t3, big] = fly_to(sc, {2, 100000}, sc.name + "_one_chunk");  // a single chunk: runs on the caller
+    EXPECT_EQ(t1, 1u);
+    EXPECT_EQ(t2, 2u);  // the pool really ran
+    EXPECT_EQ(t3, 1u);
+    EXPECT_GT(one.size(), 10000u);
+    EXPECT_TRUE(one == two) << sc.name << ": 1 and 2 threads differ";
+    EXPECT_TRUE(one == big) << sc.name << ": chunk size changed the result";
+  }
   std::filesystem::remove_all(base);
 }
 

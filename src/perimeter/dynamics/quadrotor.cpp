@@ -39,11 +39,10 @@ struct Rates {
 struct RigidBodyModel {
   const QuadrotorParams& p;
   Mat3 J_inv;
-  double f_over_m;
   double drag_over_m;
-  Vec3 M;
 
-  Rates operator()(const Vec3& v, const Mat3& R, const Vec3& Omega) const noexcept {
+  /// Rates under the wrench (f, M) of this stage, f_over_m = f / m.
+  Rates operator()(const Vec3& v, const Mat3& R, const Vec3& Omega, double f_over_m, const Vec3& M) const noexcept {
     Rates r;
     r.qdot = v;
     r.vdot = f_over_m * R.col(2) - drag_over_m * v;  // m qdd = f R e3 - m g e3 - drag v
@@ -53,6 +52,19 @@ struct RigidBodyModel {
     return r;
   }
 };
+
+/// Rotor thrusts a fraction `a` = 1 - exp(-s/tau_m) of the way from f0 to
+/// the command, along the lag of `lag` (exact solution at time s).
+Vec4 lagged(MotorLag lag, const Vec4& f0, const Vec4& cmd, double a) noexcept {
+  if (lag == MotorLag::thrust) return f0 + a * (cmd - f0);
+  Vec4 f;
+  for (int i = 0; i < 4; ++i) {
+    const double w0 = std::sqrt(f0(i)), w1 = std::sqrt(cmd(i));  // rotor speed up to the factor sqrt(k)
+    const double w = w0 + a * (w1 - w0);
+    f(i) = w * w;
+  }
+  return f;
+}
 
 /// Newton-Schulz polar iteration, R <- R (3 I - R^T R) / 2, until R^T R = I
 /// to a few ulps (at most 4 iterations; RK4 leaves the error tiny, so one
@@ -196,23 +208,33 @@ StepStatus step(const QuadrotorParams& p, QuadrotorState& s, const Vec4& rotor_c
     }
   }
 
-  // Rotor lag, exact for a command held over the step: tau fdot = f_cmd - f.
-  const double a = p.tau_m > 0.0 ? -std::expm1(-dt / p.tau_m) : 1.0;  // 1 - exp(-dt/tau_m)
-  if (a >= 1.0) {
-    s.rotor_thrusts = cmd;
+  // Rotor lag, exact for a command held over the step (tau fdot = f_cmd - f,
+  // or the same on sqrt(f)): the thrusts at the stage times 0, dt/2, dt.
+  const Vec4 f_start = s.rotor_thrusts.cwiseMax(0.0);  // a state below 0 would have no rotor speed
+  Wrench w0, w_half, w_end;
+  if (p.tau_m > 0.0 && -std::expm1(-dt / p.tau_m) < 1.0) {
+    const double a_half = -std::expm1(-0.5 * dt / p.tau_m);  // 1 - exp(-dt / (2 tau_m))
+    const double a_end = -std::expm1(-dt / p.tau_m);         // 1 - exp(-dt / tau_m)
+    s.rotor_thrusts = lagged(p.lag, f_start, cmd, a_end);
+    w0 = mix(p, f_start);
+    w_half = mix(p, lagged(p.lag, f_start, cmd, a_half));
+    w_end = mix(p, s.rotor_thrusts);
   } else {
-    s.rotor_thrusts += a * (cmd - s.rotor_thrusts);
+    s.rotor_thrusts = cmd;
+    w0 = w_half = w_end = mix(p, cmd);
   }
+  const RigidBodyModel model{p, p.J.inverse(), p.linear_drag / p.mass};
 
-  const Wrench w = mix(p, s.rotor_thrusts);  // held constant over [t, t + dt]
-  const RigidBodyModel model{p, p.J.inverse(), w.f / p.mass, p.linear_drag / p.mass, w.M};
-
-  // Classical RK4 on (q, v, R, Omega), R as a 3x3 matrix.
+  // Classical RK4 on (q, v, R, Omega), R as a 3x3 matrix; the wrench at
+  // each stage's time (t, t + dt/2, t + dt/2, t + dt).
   const double h2 = 0.5 * dt;
-  const Rates k1 = model(s.velocity, s.R, s.Omega);
-  const Rates k2 = model(s.velocity + h2 * k1.vdot, s.R + h2 * k1.Rdot, s.Omega + h2 * k1.Omegadot);
-  const Rates k3 = model(s.velocity + h2 * k2.vdot, s.R + h2 * k2.Rdot, s.Omega + h2 * k2.Omegadot);
-  const Rates k4 = model(s.velocity + dt * k3.vdot, s.R + dt * k3.Rdot, s.Omega + dt * k3.Omegadot);
+  const Rates k1 = model(s.velocity, s.R, s.Omega, w0.f / p.mass, w0.M);
+  const Rates k2 = model(s.velocity + h2 * k1.vdot, s.R + h2 * k1.Rdot, s.Omega + h2 * k1.Omegadot,
+                         w_half.f / p.mass, w_half.M);
+  const Rates k3 = model(s.velocity + h2 * k2.vdot, s.R + h2 * k2.Rdot, s.Omega + h2 * k2.Omegadot,
+                         w_half.f / p.mass, w_half.M);
+  const Rates k4 = model(s.velocity + dt * k3.vdot, s.R + dt * k3.Rdot, s.Omega + dt * k3.Omegadot,
+                         w_end.f / p.mass, w_end.M);
   const double h6 = dt / 6.0;
   s.position += h6 * (k1.qdot + 2.0 * k2.qdot + 2.0 * k3.qdot + k4.qdot);
   s.velocity += h6 * (k1.vdot + 2.0 * k2.vdot + 2.0 * k3.vdot + k4.vdot);

@@ -45,6 +45,17 @@ using Mat4 = Eigen::Matrix4d;
 /// inverse is A^T diag(1 / |row_k|^2) (see unmix()).
 enum class RotorLayout : std::uint8_t { plus, x };
 
+/// What the first-order rotor lag of time constant tau_m acts on.
+enum class MotorLag : std::uint8_t {
+  /// The thrust: tau_m fdot_i = f_cmd,i - f_i (default).
+  thrust,
+  /// The rotor speed w_i, with f_i = k w_i^2 (RotorPy's model:
+  /// tau_m wdot_i = w_cmd,i - w_i): then sqrt(f_i) obeys the same linear
+  /// lag, tau_m d sqrt(f_i)/dt = sqrt(f_cmd,i) - sqrt(f_i), whatever k is,
+  /// so no thrust coefficient is needed.
+  rotor_speed,
+};
+
 /// Physical parameters of one quadrotor (Sec. 5.1). Immutable tuning; call
 /// validate() at the API boundary, the hot functions assume valid params.
 struct QuadrotorParams {
@@ -57,6 +68,7 @@ struct QuadrotorParams {
   double g = 9.81;             ///< gravitational acceleration [m/s^2]
   double linear_drag = 0.0;    ///< world-frame translational drag: F = -linear_drag v [N s/m]
   RotorLayout layout = RotorLayout::plus;
+  MotorLag lag = MotorLag::thrust;  ///< what tau_m lags (see MotorLag)
 
   /// Throws perimeter::InputError naming the offending field and its value
   /// (mass, d, c, f_max > 0; tau_m, g, linear_drag >= 0; all finite; J
@@ -154,14 +166,15 @@ struct StepStatus {
 
 /// Advances `state` by dt [s] under the rotor thrust commands [N]:
 ///  1. each command is clamped to [0, f_max] (NaN counts as 0);
-///  2. rotor thrusts follow the first-order lag tau_m fdot = f_cmd - f,
-///     discretised exactly for a command held over the step:
-///     f <- f + (f_cmd - f)(1 - exp(-dt/tau_m)); tau_m = 0 sets f = f_cmd;
-///  3. the new (end-of-step) rotor thrusts are held constant over [t, t + dt]
-///     and mixed into (f, M). Choosing the end value rather than the exact
-///     interval mean of the lag keeps tau_m = 0 exact and the rotor state
-///     equal to the applied thrust; the price is an O(dt/tau_m) lead of the
-///     applied thrust within one step (dt/2 in time);
+///  2. with the command held over the step, each rotor follows its lag
+///     exactly: for MotorLag::thrust
+///       f(s) = f_cmd + (f(0) - f_cmd) exp(-s/tau_m),  s in [0, dt],
+///     for MotorLag::rotor_speed the same law on sqrt(f); tau_m = 0 gives
+///     f(s) = f_cmd at once. state.rotor_thrusts becomes f(dt);
+///  3. the wrench (f, M) = mix(f(s)) enters the rigid body at the RK4 stage
+///     times s = 0, dt/2, dt, so the step is a fourth-order discretisation
+///     of the continuous-time model (rotor lag included), not of a thrust
+///     held constant over the step;
 ///  4. the rigid body (Sec. 5.1)
 ///       qdot = v,  m vdot = f R e3 - m g e3 - linear_drag v,
 ///       Rdot = R hat(Omega),  J Omegadot = M - Omega x J Omega
@@ -171,6 +184,7 @@ struct StepStatus {
 ///     converge quadratically to the orthogonal polar factor (the closest
 ///     rotation in the Frobenius norm; RK4 leaves ||R^T R - I|| ~ (dt
 ///     |Omega|)^5, one iteration squares it).
+/// Conventions (frames, rotor order, signs): docs/conventions.md.
 /// Preconditions: valid params, dt > 0 finite, state.R a rotation.
 StepStatus step(const QuadrotorParams& params, QuadrotorState& state, const Vec4& rotor_commands,
                 double dt) noexcept;

@@ -344,6 +344,67 @@ TEST(Step, MotorLagReachesOneMinusInverseEAtTau) {
   EXPECT_EQ(s.rotor_thrusts, Vec4(1.1, 1.2, 1.3, 1.4));
 }
 
+TEST(Step, TiltedFlightUnderLaggedThrustMatchesTheClosedForm) {
+  // Omega = 0 and four equal thrusts give M = 0 at every instant (each
+  // moment row of either matrix sums to zero), so R stays R0 and
+  //   m vdot = F_tot(s) R0 e3 - m g e3,
+  // with, per rotor (command c, start f0, e(s) = exp(-s/tau)):
+  //   thrust lag:  f(s) = c + (f0 - c) e(s),
+  //     int_0^t f = c t + (f0 - c) tau (1 - e(t)),
+  //     int_0^t int_0^u f = c t^2/2 + (f0 - c) tau (t - tau (1 - e(t)));
+  //   speed lag:   sqrt f(s) = A + B e(s), A = sqrt c, B = sqrt f0 - A,
+  //     f = A^2 + 2 A B e + B^2 e^2, integrated term by term (e^2 = exp(-2s/tau)).
+  // Then v(t) = v0 + 4 F1(t) R0 e3 / m - g t e3, q(t) = q0 + v0 t + 4 G1(t) R0 e3 / m - g t^2/2 e3.
+  // The step takes the lag at the RK4 stage times, so at 1 kHz it matches to
+  // Simpson's error (2e-8 at tau_m = 5 ms); holding the end-of-step thrust over the
+  // step would be off by ~|df| dt / (2 m) ~ 1e-3 m/s.
+  const Mat3 R0 = Eigen::AngleAxisd(0.4, Vec3(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
+  for (const MotorLag lag : {MotorLag::thrust, MotorLag::rotor_speed}) {
+    for (const double tau : {0.0, 0.005, 0.072}) {
+      QuadrotorParams p = QuadrotorParams::hummingbird();
+      p.tau_m = tau;
+      p.lag = lag;
+      QuadrotorState s;
+      s.position = Vec3(0.3, -0.2, 1.0);
+      s.velocity = Vec3(0.5, 0.1, -0.3);
+      s.R = R0;
+      const double f0 = 0.6 * p.hover_thrust(), c = 1.3 * p.hover_thrust();
+      s.rotor_thrusts = Vec4::Constant(f0);
+      const QuadrotorState start = s;
+      const double t = 1.0;
+      for (int k = 0; k < 1000; ++k) step(p, s, Vec4::Constant(c), kDt);
+      double F1 = c * t, G1 = 0.5 * c * t * t;  // tau = 0: the command at once
+      if (tau > 0.0) {
+        const double e1 = std::exp(-t / tau), e2 = std::exp(-2.0 * t / tau);
+        if (lag == MotorLag::thrust) {
+          F1 = c * t + (f0 - c) * tau * (1.0 - e1);
+          G1 = 0.5 * c * t * t + (f0 - c) * tau * (t - tau * (1.0 - e1));
+        } else {
+          const double A = std::sqrt(c), B = std::sqrt(f0) - A;
+          F1 = A * A * t + 2.0 * A * B * tau * (1.0 - e1) + B * B * 0.5 * tau * (1.0 - e2);
+          G1 = 0.5 * A * A * t * t + 2.0 * A * B * tau * (t - tau * (1.0 - e1)) +
+               B * B * 0.5 * tau * (t - 0.5 * tau * (1.0 - e2));
+        }
+      }
+      const Vec3 b3 = R0.col(2), e3 = Vec3::UnitZ();
+      const Vec3 v = start.velocity + 4.0 * F1 / p.mass * b3 - p.g * t * e3;
+      const Vec3 q = start.position + start.velocity * t + 4.0 * G1 / p.mass * b3 - 0.5 * p.g * t * t * e3;
+      const std::string what = std::string(lag == MotorLag::thrust ? "thrust" : "rotor_speed") +
+                               " lag, tau_m = " + std::to_string(tau);
+      EXPECT_LT((s.velocity - v).norm(), 1e-7) << what;
+      EXPECT_LT((s.position - q).norm(), 1e-7) << what;
+      EXPECT_LT((s.R - R0).cwiseAbs().maxCoeff(), 1e-14) << what;
+      EXPECT_EQ(s.Omega, Vec3::Zero()) << what;
+      // The rotor state is the exact lag at t = 1 s.
+      const double f_end = tau == 0.0 ? c
+                           : lag == MotorLag::thrust
+                               ? c + (f0 - c) * std::exp(-t / tau)
+                               : std::pow(std::sqrt(c) + (std::sqrt(f0) - std::sqrt(c)) * std::exp(-t / tau), 2);
+      EXPECT_NEAR(s.rotor_thrusts(0), f_end, 1e-12) << what;
+    }
+  }
+}
+
 TEST(Step, CommandsAreClampedToZeroAndFmax) {
   QuadrotorParams p = QuadrotorParams::crazyflie();
   p.tau_m = 0.0;
