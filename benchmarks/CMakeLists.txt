@@ -1,7 +1,13 @@
-# Benchmarks: built with the project, never run as tests. They report
+# Benchmarks: built with the project, never run as timed tests. They report
 # throughput; results worth keeping go to benchmarks/results/.
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(controller_benchmark controller_benchmark.cpp)
   target_link_libraries(controller_benchmark PRIVATE perimeter_control benchmark::benchmark perimeter_options)
 endif()
+
+# The independent vectorised numpy swarm (benchmarks/numpy_swarm.py, the
+# baseline of issue 4's comparison) gives the same commands as `perimeter
+# control` (1e-9 relative); its timing run is `numpy_swarm.py PERIMETER bench`.
+add_test(NAME numpy_reference_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/numpy_swarm.py $<TARGET_FILE:perimeter> check)
