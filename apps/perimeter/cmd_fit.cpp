@@ -92,7 +92,7 @@ int fit(const FitCliOptions& o) {
   };
   if (!r.within_tolerance) {
     text += "result: no scenario written: the fitted curve misses a sample by more than the tolerance (raise --tolerance,\n"
-            "        or --harmonics up to " + std::to_string((pts.size() - 1) / 2) + " if the samples are accurate)\n";
+            "        or --harmonics up to 40 if the samples are accurate)\n";
     j["written"] = nullptr;
     return emit(1);
   }

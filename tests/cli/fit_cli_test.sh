@@ -47,8 +47,12 @@ grep -c "position:" "$WORK/s3.yaml" | grep -qx 3 && ok || bad "--robots 3: not 3
 expect 2 "cannot open" fit "$WORK/nope.csv" -o "$WORK/x.yaml"
 printf 'x,y,z\n0,0,0\n1,abc,0\n' >"$WORK/bad.csv"
 expect 2 "bad.csv:3: field y: expected a number, got 'abc'" fit "$WORK/bad.csv" -o "$WORK/x.yaml"
-printf 'x,y,z\n0,0,0\n1,nan,0\n' >"$WORK/nan.csv"
-expect 2 "nan.csv:3: field y: expected a finite number" fit "$WORK/nan.csv" -o "$WORK/x.yaml"
+# (the message quotes the field, so it is checked by hand rather than by expect's NaN guard)
+printf 'x,y,z\n0,0,0\n1,nan,0\n' >"$WORK/nf.csv"
+out=$("$BIN" fit "$WORK/nf.csv" -o "$WORK/x.yaml" 2>&1); c=$?
+[ "$c" -eq 2 ] && grep -q "nf.csv:3: field y: expected a finite number, got 'nan'" <<<"$out" && ok || bad "NaN field: exit $c: $out"
+printf 'x,y,z\n0,0,0\n1,1,inf\n' >"$WORK/inf.csv"
+expect 2 "inf.csv:3: field z: expected a finite number" fit "$WORK/inf.csv" -o "$WORK/x.yaml"
 printf 'x,y,z\n0,0,0\n1,2\n' >"$WORK/short.csv"
 expect 2 "short.csv:3: expected 3 fields" fit "$WORK/short.csv" -o "$WORK/x.yaml"
 printf 'x,y,z\n0,0,0\n1,0,0\n1,1,0\n0,1,0\n' >"$WORK/few.csv"

@@ -730,35 +730,67 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     zsum += w * pts[i].p.z();
   }
   F.zc = zsum / wsum;
+  // Sparse samples (edges longer than 1.5 P/60, P the polygon's length):
+  // pseudo-samples on the polygon's edges with a tenth of the weight keep
+  // the series from wandering between waypoints (e.g. a site given by its
+  // corners). They shape the fit only; the tolerance is on the samples.
+  std::vector<Vec3> at_xyz(n);
+  for (std::size_t i = 0; i < n; ++i) at_xyz[i] = pts[i].p;
+  {
+    const double P = std::accumulate(edge.begin(), edge.end(), 0.0), h = P / 60.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (edge[k] <= 1.5 * h) continue;
+      const int m = static_cast<int>(std::ceil(edge[k] / h)) - 1;
+      const Vec3 a = pts[order[k]].p, b = pts[order[(k + 1) % n]].p;
+      for (int j = 1; j <= m; ++j) {
+        at_xyz.push_back(a + (b - a) * (static_cast<double>(j) / (m + 1)));
+        Sample ps;
+        ps.w = 0.1 * edge[k] / (m + 1);
+        wsum += ps.w;
+        S.push_back(ps);
+      }
+    }
+  }
+  const std::size_t nS = S.size();
   F.s_min = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 u = (p[i] - F.c) / F.L;
+  for (std::size_t i = 0; i < nS; ++i) {
+    const Vec2 u = (xy(at_xyz[i]) - F.c) / F.L;
     S[i].s = u.squaredNorm();
     S[i].r = u.norm();
     S[i].th = std::atan2(u.y(), u.x());
     S[i].w /= wsum;
-    S[i].z = (pts[i].p.z() - F.zc) / F.L;
+    S[i].z = (at_xyz[i].z() - F.zc) / F.L;
     F.s_min = std::min(F.s_min, S[i].s);
   }
   res.scale = F.L;
+  if (nS > n) res.notes.push_back(std::to_string(nS - n) + " pseudo-samples on long polygon edges (weight 0.1) shape the fit between sparse samples");
+
+  // The roughness penalty acts on W's coefficients; a change dW moves Gamma
+  // by about r dW / (2 W) (scaled), so it is taken relative to W's size (the
+  // mean of 1/s): a thin site (W large at its narrow sides) is not over-smoothed.
+  double wbar = 0;
+  for (const auto& sm : S) wbar += sm.w / sm.s;
+  const double lambda_w = params.smoothing / (wbar * wbar);
 
   // ---- the fit for K harmonics
-  const int k_cap = static_cast<int>((n - 1) / 2);
+  // More harmonics than samples is allowed: the roughness penalty then picks
+  // the smoothest series through sparse waypoints (e.g. only the corners).
+  const int k_cap = params.max_harmonics;
   auto build = [&](int K, Model& md, std::string& why) -> bool {
     // 1/r^2 as a Fourier series first: c0 from its minimum.
     Fourier w;
     w.K = K;
     {
-      Eigen::MatrixXd A(static_cast<Eigen::Index>(n), 2 * K + 1);
-      Eigen::VectorXd y(static_cast<Eigen::Index>(n)), sw(static_cast<Eigen::Index>(n));
-      for (std::size_t i = 0; i < n; ++i) {
+      Eigen::MatrixXd A(static_cast<Eigen::Index>(nS), 2 * K + 1);
+      Eigen::VectorXd y(static_cast<Eigen::Index>(nS)), sw(static_cast<Eigen::Index>(nS));
+      for (std::size_t i = 0; i < nS; ++i) {
         const auto r = static_cast<Eigen::Index>(i);
         A(r, 0) = 1.0;
         for (int k = 1; k <= K; ++k) { A(r, 2 * k - 1) = std::cos(k * S[i].th); A(r, 2 * k) = std::sin(k * S[i].th); }
         y[r] = 1.0 / S[i].s;
         sw[r] = std::sqrt(S[i].w) * S[i].s * S[i].r / 2.0;  // d(1/s) ~ 2 dr / r^3
       }
-      w.beta = solve_ls(A, y, sw, K, params.smoothing);
+      w.beta = solve_ls(A, y, sw, K, lambda_w);
     }
     double wmin = std::numeric_limits<double>::infinity();
     for (int j = 0; j < kAngles; ++j) wmin = std::min(wmin, w.even(2 * M_PI * j / kAngles) + w.odd(2 * M_PI * j / kAngles));
@@ -772,7 +804,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     bool ok = false;
     for (int it = 0; it < 40; ++it) {
       m.e2 = kGammaA1 * F.s_min / m.N;
-      fit_a1(m, S, params.smoothing);
+      fit_a1(m, S, lambda_w);
       double gap = 0;
       const int N = blend_order(m.f, n_min, &gap);
       if (N == 0 || N < 0) { m.c0 *= 0.5; continue; }  // W - c0 not positive enough: lower c0
@@ -791,9 +823,9 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     md.eh2 = kGammaPhi * F.s_min / std::max(md.M, 1);
     md.ph.K = K;
     {
-      Eigen::MatrixXd A(static_cast<Eigen::Index>(n), 2 * K + 1);
-      Eigen::VectorXd y(static_cast<Eigen::Index>(n)), sw(static_cast<Eigen::Index>(n));
-      for (std::size_t i = 0; i < n; ++i) {
+      Eigen::MatrixXd A(static_cast<Eigen::Index>(nS), 2 * K + 1);
+      Eigen::VectorXd y(static_cast<Eigen::Index>(nS)), sw(static_cast<Eigen::Index>(nS));
+      for (std::size_t i = 0; i < nS; ++i) {
         // s on Gamma along this ray: a few Newton steps on the scaled F
         double r = S[i].r;
         for (int it = 0; it < 60; ++it) {
@@ -847,9 +879,6 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
 
   const int k_lo = params.harmonics > 0 ? params.harmonics : 1;
   const int k_hi = params.harmonics > 0 ? params.harmonics : std::min(params.max_harmonics, k_cap);
-  if (params.harmonics > k_cap)
-    throw InputError(source + ": --harmonics " + std::to_string(params.harmonics) + " needs at least " +
-                     std::to_string(2 * params.harmonics + 1) + " samples, got " + std::to_string(n));
   Model best;
   bool have = false;
   double best_max = std::numeric_limits<double>::infinity();
@@ -890,7 +919,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
   if (params.harmonics == 0)
     res.notes.push_back("K = " + std::to_string(res.harmonics) + ": the fewest harmonics that bring every sample within " +
                         fmt(params.tolerance) + " m" + (res.within_tolerance ? "" : " (none did, up to K = " + std::to_string(k_hi) + ")"));
-  if (!why_stop.empty()) res.notes.push_back(why_stop);
+  if (!why_stop.empty()) res.notes.push_back("a K was skipped: " + why_stop);
   return res;
 }
 
@@ -937,8 +966,9 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
   T.note = std::to_string(T.starts.size()) + " robot(s) " + fmt(tp.offset) +
            " m outside Gamma along the rays from the centre and 0.5 m above it, evenly spaced";
   // Travel: reach Gamma at a fraction of v_max (the tangential term shares
-  // the speed), then settle; at least 60 s.
-  T.duration = tp.duration > 0 ? tp.duration : std::max(60.0, std::ceil(20.0 * (tp.offset + 0.5) / 0.2 + 30.0));
+  // the speed), then settle (the example sites converge within 25 s from a
+  // 1 m offset); at least 60 s.
+  T.duration = tp.duration > 0 ? tp.duration : std::max(60.0, std::ceil(4.0 * (tp.offset + 0.5) / 0.2 + 30.0));
   return T;
 }
 
