@@ -6,14 +6,22 @@
  * With SECDIR IDENTITY it joins with those DDS Security credentials
  * (SECDIR/IDENTITY/{cert,key,permissions.p7s}, SECDIR/{identity_ca,permissions_ca}.pem,
  * SECDIR/governance.p7s), e.g. another CA's. No project code beyond the IDL.
- * Prints "matched N": the most readers its writer ever matched.
+ * Prints "matched N": the most readers its writer ever matched. SIGTERM or
+ * SIGINT end it early (still printing).
  * usage: dds_inject DOMAIN SECONDS ROBOT X [SECDIR IDENTITY] */
 #include <dds/dds.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "geometry_msgs.h"
+
+static volatile sig_atomic_t stop = 0;
+static void on_signal(int sig) {
+  (void)sig;
+  stop = 1;
+}
 
 static void prop(dds_qos_t* q, const char* name, const char* dir, const char* file) {
   char v[4096];
@@ -26,6 +34,8 @@ int main(int argc, char** argv) {
     fprintf(stderr, "usage: dds_inject DOMAIN SECONDS ROBOT X [SECDIR IDENTITY]\n");
     return 2;
   }
+  signal(SIGTERM, on_signal);
+  signal(SIGINT, on_signal);
   dds_qos_t* pq = NULL;
   if (argc == 7) {
     char f[1024];
@@ -78,7 +88,7 @@ int main(int argc, char** argv) {
   s.pose.orientation.w = 1.0;
   const int n = (int)(atof(argv[2]) / 0.02);
   uint32_t matched = 0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < n && !stop; ++i) {
     dds_publication_matched_status_t st;
     if (dds_get_publication_matched_status(wr, &st) == DDS_RETCODE_OK && st.current_count > matched) {
       matched = st.current_count;

@@ -11,8 +11,8 @@ CASE=$3
 # The domain: the case's own (CTest passes a distinct one per case), shifted by
 # a per-run offset so that two test runs on one machine (several build
 # folders) do not talk to each other (security_test.sh and netns_test.sh use
-# the same formula over domains 71..80): 71..220.
-DOMAIN=$(( $4 + 10 * ($$ % 15) ))
+# the same formula over domains 71..82): 71..214.
+DOMAIN=$(( $4 + 12 * ($$ % 12) ))
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)

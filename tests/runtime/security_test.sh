@@ -15,7 +15,7 @@ set -euo pipefail
 PERIMETER=$1
 SRC=$2
 CASE=$3
-DOMAIN=$(( $4 + 10 * ($$ % 15) ))   # same per-run offset as runtime_test.sh
+DOMAIN=$(( $4 + 12 * ($$ % 12) ))   # same per-run offset as runtime_test.sh
 INJECT=$5
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
@@ -48,17 +48,24 @@ fail() { echo "FAIL: $*"; exit 1; }
 case $CASE in
 secure)
   DDS_TOPICS=$6
-  # 50 s of world time at x8 with authentication, access control and encryption.
+  # 50 s of world time at x4 (runtime_converge runs x8: the handshakes and
+  # encryption cost CPU, and a stall of s wall seconds ages data by 4 s of
+  # world time) with authentication, access control and encryption.
   # The intruder holds another CA's *world* credentials (its own permissions
-  # CA lets it publish every pose): well-formed, but not of this fleet.
-  "$INJECT" "$DOMAIN" 9 0 0.0 "$WORK/other" world >"$WORK/inject.out" 2>"$WORK/inject.err" &
+  # CA lets it publish every pose): well-formed, but not of this fleet. It
+  # stays until the fleet has stopped: with Debian's Cyclone 0.10.2 a secure
+  # participant can crash (gc/recv thread, SIGSEGV) when a participant
+  # whose handshake it refused goes away (docs/runtime.md, "Limits").
+  "$INJECT" "$DOMAIN" 120 0 0.0 "$WORK/other" world >"$WORK/inject.out" 2>"$WORK/inject.err" &
   PIDS+=($!); IPID=$!
   "$DDS_TOPICS" "$DOMAIN" 4 >"$WORK/outsider.txt" 2>&1 &
   PIDS+=($!); TPID=$!
   "$PERIMETER" launch "$SCEN" --out "$WORK/fleet" --domain "$DOMAIN" --security "$WORK/sec" \
-    --speed 8 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5 &
+    --speed 4 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5 &
   L=$!; PIDS+=("$L")
-  wait "$L"
+  set +e; wait "$L"; st=$?; set -e
+  [ $st -eq 0 ] || fail "secure launch exit $st"
+  kill -TERM "$IPID"
   wait "$IPID" || fail "the intruder did not run: $(cat "$WORK/inject.err")"
   wait "$TPID"
   echo "intruder with another CA's credentials: $(cat "$WORK/inject.out")"

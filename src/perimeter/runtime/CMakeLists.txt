@@ -53,10 +53,12 @@ if(PERIMETER_BUILD_TESTS)
   endforeach()
   # Multi-host on one machine: world and agents in their own network
   # namespaces over a bridge (root only; exit 77 = skipped otherwise).
-  add_test(NAME runtime_netns
-           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/netns_test.sh $<TARGET_FILE:perimeter>
-                   ${PROJECT_SOURCE_DIR} ${_domain})
-  set_tests_properties(runtime_netns PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds
-                       SKIP_RETURN_CODE 77)
-  math(EXPR _domain "${_domain} + 1")
+  foreach(_mode plain secure)
+    add_test(NAME runtime_netns_${_mode}
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/netns_test.sh $<TARGET_FILE:perimeter>
+                     ${PROJECT_SOURCE_DIR} ${_domain} ${_mode})
+    set_tests_properties(runtime_netns_${_mode} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds
+                         SKIP_RETURN_CODE 77)
+    math(EXPR _domain "${_domain} + 1")
+  endforeach()
 endif()

@@ -118,11 +118,16 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
     while ((p = waitpid(-1, &st, WNOHANG)) > 0) {
       if (p == world) {
         world_status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        if (WIFSIGNALED(st)) std::fprintf(stderr, "launch: the world (pid %d) died of signal %d\n", p, WTERMSIG(st));
         continue;
       }
       for (auto& [id, pid] : agents) {
         if (pid == p) {
-          if (!cfg.quiet) std::fprintf(stderr, "launch: agent %d (pid %d) exited\n", id, p);
+          if (WIFSIGNALED(st) && WTERMSIG(st) != SIGKILL) {
+            std::fprintf(stderr, "launch: agent %d (pid %d) died of signal %d\n", id, p, WTERMSIG(st));
+          } else if (!cfg.quiet) {
+            std::fprintf(stderr, "launch: agent %d (pid %d) exited\n", id, p);
+          }
           pid = -1;
         }
       }
