@@ -186,6 +186,10 @@ class RotorLayout(enum.Enum):
     plus = 0
     x = 1
 
+class MotorLag(enum.Enum):
+    thrust = 0
+    rotor_speed = 1
+
 class Allocation(enum.Enum):
     unmix = 0
     moment_priority = 1
@@ -200,6 +204,7 @@ class QuadrotorParams:
     g: float
     linear_drag: float
     layout: RotorLayout
+    lag: MotorLag
     def __init__(self) -> None: ...
     @staticmethod
     def hummingbird() -> QuadrotorParams: ...

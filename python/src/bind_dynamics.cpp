@@ -100,6 +100,9 @@ void bind_dynamics(py::module_& m) {
   py::enum_<RotorLayout>(m, "RotorLayout", "Rotor positions and spins (see quadrotor.hpp): plus (Sec. 5.1) or x.")
       .value("plus", RotorLayout::plus)
       .value("x", RotorLayout::x);
+  py::enum_<MotorLag>(m, "MotorLag", "What tau_m lags: thrust (default) or rotor_speed (RotorPy's model; f = k w^2).")
+      .value("thrust", MotorLag::thrust, "tau_m fdot = f_cmd - f")
+      .value("rotor_speed", MotorLag::rotor_speed, "tau_m wdot = w_cmd - w with f = k w^2 (k cancels)");
   py::enum_<Allocation>(m, "Allocation", "How a wrench (f, M) becomes rotor commands.")
       .value("unmix", Allocation::unmix, "the exact inverse of mix(); step() clamps each rotor")
       .value("moment_priority", Allocation::moment_priority, "keep M, give up collective thrust (air mode)");
@@ -113,11 +116,12 @@ void bind_dynamics(py::module_& m) {
       .def_readwrite("J", &QuadrotorParams::J, "inertia, body frame [kg m^2] (3, 3)")
       .def_readwrite("d", &QuadrotorParams::d, "centre of mass to rotor axis [m]")
       .def_readwrite("c", &QuadrotorParams::c, "yaw moment per unit thrust k_m / k_f [m]")
-      .def_readwrite("tau_m", &QuadrotorParams::tau_m, "rotor thrust time constant [s]; 0: instant")
+      .def_readwrite("tau_m", &QuadrotorParams::tau_m, "rotor time constant [s] (of thrust or rotor speed: lag); 0: instant")
       .def_readwrite("f_max", &QuadrotorParams::f_max, "maximum thrust of one rotor [N]")
       .def_readwrite("g", &QuadrotorParams::g, "gravitational acceleration [m/s^2]")
       .def_readwrite("linear_drag", &QuadrotorParams::linear_drag, "F = -linear_drag v [N s/m]")
-      .def_readwrite("layout", &QuadrotorParams::layout)
+      .def_readwrite("layout", &QuadrotorParams::layout, "RotorLayout.plus or .x (docs/conventions.md)")
+      .def_readwrite("lag", &QuadrotorParams::lag, "MotorLag.thrust (default) or .rotor_speed: what tau_m lags")
       .def("validate", &QuadrotorParams::validate, "Raises InputError naming the offending field.")
       .def("hover_thrust", &QuadrotorParams::hover_thrust, "m g / 4 [N]: one rotor's hover thrust.");
 
@@ -173,7 +177,8 @@ void bind_dynamics(py::module_& m) {
       },
       py::arg("params"), py::arg("state"), py::arg("rotor_commands"), py::arg("dt"),
       "Advances `state` IN PLACE by dt [s] under rotor thrust commands [N] (4,): clamp to [0, f_max],\n"
-      "first-order rotor lag, one RK4 step of the rigid body, re-orthonormalised R. Returns StepStatus.");
+      "the exact first-order rotor lag at the RK4 stage times, one RK4 step of the rigid body,\n"
+      "re-orthonormalised R. Returns StepStatus. Conventions: docs/conventions.md.");
   m.def("integrate", &integrate, py::arg("params"), py::arg("state"), py::arg("rotor_commands"), py::arg("duration"),
         py::arg("dt") = 1e-3,
         "Flies a copy of `state` for `duration` [s] in steps of dt [s] (default 1 ms) under rotor commands\n"

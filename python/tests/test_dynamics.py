@@ -46,13 +46,13 @@ def test_climb_with_5_percent_extra_thrust_instant_rotors():
 
 def test_climb_with_rotor_lag_in_closed_form():
     # tau f' = f_c - f from f_h: a(t) = 0.05 g (1 - exp(-t/tau)), so
-    # z(t) = 0.05 g (t^2/2 - tau t + tau^2 (1 - exp(-t/tau))). The thrust is
-    # applied at its end-of-step value (step()): a lead of ~dt/2 in time.
+    # z(t) = 0.05 g (t^2/2 - tau t + tau^2 (1 - exp(-t/tau))). step() takes
+    # the exact lag at the RK4 stage times: Simpson's error only (1.4e-9 m).
     params = p.QuadrotorParams.hummingbird()
     tau, a, t, dt = params.tau_m, 0.05 * G, 1.0, 1e-3
     s, _ = p.integrate(params, p.hover_state(params, np.zeros(3)), np.full(4, 1.05 * params.hover_thrust()), t, dt)
     z = a * (t * t / 2 - tau * t + tau * tau * (1 - math.exp(-t / tau)))
-    assert abs(s.position[2] - z) <= a * dt / 2 * t * 1.01
+    assert abs(s.position[2] - z) <= 1e-8
     assert s.position[2] < 0.5 * a * t * t  # the lag costs height
     np.testing.assert_allclose(s.rotor_thrusts, 1.05 * params.hover_thrust(), rtol=1e-12)
 

@@ -213,11 +213,26 @@ StepStatus step(const QuadrotorParams& p, QuadrotorState& s, const Vec4& rotor_c
   const Vec4 f_start = s.rotor_thrusts.cwiseMax(0.0);  // a state below 0 would have no rotor speed
   Wrench w0, w_half, w_end;
   if (p.tau_m > 0.0 && -std::expm1(-dt / p.tau_m) < 1.0) {
-    const double a_half = -std::expm1(-0.5 * dt / p.tau_m);  // 1 - exp(-dt / (2 tau_m))
     const double a_end = -std::expm1(-dt / p.tau_m);         // 1 - exp(-dt / tau_m)
     s.rotor_thrusts = lagged(p.lag, f_start, cmd, a_end);
+    // The midpoint stages get the thrust that makes RK4's quadrature of the
+    // thrust, dt (f(0) + 4 f_mid + f(dt)) / 6, equal to its exact integral
+    // over the step (the lag is exponential, so Simpson's rule on f(dt/2)
+    // would leave an error ~ dt^5 / tau_m^4 per step, 1e-7 rad/s in Omega
+    // at tau_m = 5 ms). It differs from f(dt/2) by O(dt^4): still 4th order.
+    const double r = p.tau_m / dt;
+    Vec4 mean;  // (1/dt) int_0^dt f
+    if (p.lag == MotorLag::thrust) {
+      mean = cmd + (r * a_end) * (f_start - cmd);
+    } else {
+      const double a2 = -std::expm1(-2.0 * dt / p.tau_m);  // 1 - exp(-2 dt / tau_m)
+      for (int i = 0; i < 4; ++i) {
+        const double w1 = std::sqrt(cmd(i)), b = std::sqrt(f_start(i)) - w1;  // sqrt f = w1 + b e(s)
+        mean(i) = w1 * w1 + 2.0 * w1 * b * r * a_end + b * b * 0.5 * r * a2;
+      }
+    }
     w0 = mix(p, f_start);
-    w_half = mix(p, lagged(p.lag, f_start, cmd, a_half));
+    w_half = mix(p, 0.25 * (6.0 * mean - f_start - s.rotor_thrusts));
     w_end = mix(p, s.rotor_thrusts);
   } else {
     s.rotor_thrusts = cmd;

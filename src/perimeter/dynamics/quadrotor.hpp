@@ -171,10 +171,13 @@ struct StepStatus {
 ///       f(s) = f_cmd + (f(0) - f_cmd) exp(-s/tau_m),  s in [0, dt],
 ///     for MotorLag::rotor_speed the same law on sqrt(f); tau_m = 0 gives
 ///     f(s) = f_cmd at once. state.rotor_thrusts becomes f(dt);
-///  3. the wrench (f, M) = mix(f(s)) enters the rigid body at the RK4 stage
-///     times s = 0, dt/2, dt, so the step is a fourth-order discretisation
-///     of the continuous-time model (rotor lag included), not of a thrust
-///     held constant over the step;
+///  3. the wrench (f, M) = mix(f) enters the rigid body at the RK4 stages:
+///     f(0) at the first, f(dt) at the last, and at the two midpoint stages
+///     the thrust f_mid with dt (f(0) + 4 f_mid + f(dt)) / 6 = int_0^dt f(s) ds
+///     exactly (f_mid = f(dt/2) + O(dt^4); Simpson's rule on the exponential
+///     would leave ~dt^5/tau_m^4 per step), so the step is a fourth-order
+///     discretisation of the continuous-time model, rotor lag included, that
+///     integrates the rotor impulse exactly; tau_m = 0: f = f_cmd throughout;
 ///  4. the rigid body (Sec. 5.1)
 ///       qdot = v,  m vdot = f R e3 - m g e3 - linear_drag v,
 ///       Rdot = R hat(Omega),  J Omegadot = M - Omega x J Omega

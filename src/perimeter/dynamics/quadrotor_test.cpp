@@ -355,9 +355,10 @@ TEST(Step, TiltedFlightUnderLaggedThrustMatchesTheClosedForm) {
   //   speed lag:   sqrt f(s) = A + B e(s), A = sqrt c, B = sqrt f0 - A,
   //     f = A^2 + 2 A B e + B^2 e^2, integrated term by term (e^2 = exp(-2s/tau)).
   // Then v(t) = v0 + 4 F1(t) R0 e3 / m - g t e3, q(t) = q0 + v0 t + 4 G1(t) R0 e3 / m - g t^2/2 e3.
-  // The step takes the lag at the RK4 stage times, so at 1 kHz it matches to
-  // Simpson's error (2e-8 at tau_m = 5 ms); holding the end-of-step thrust over the
-  // step would be off by ~|df| dt / (2 m) ~ 1e-3 m/s.
+  // The step takes the lag at the RK4 stages with the midpoint thrust that
+  // integrates the rotor impulse exactly, so v matches to rounding and q to
+  // RK4's position quadrature (4e-10 m at 1 kHz); holding the end-of-step
+  // thrust over the step would be off by ~|df| dt / (2 m) ~ 1e-3 m/s.
   const Mat3 R0 = Eigen::AngleAxisd(0.4, Vec3(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
   for (const MotorLag lag : {MotorLag::thrust, MotorLag::rotor_speed}) {
     for (const double tau : {0.0, 0.005, 0.072}) {
@@ -391,8 +392,8 @@ TEST(Step, TiltedFlightUnderLaggedThrustMatchesTheClosedForm) {
       const Vec3 q = start.position + start.velocity * t + 4.0 * G1 / p.mass * b3 - 0.5 * p.g * t * t * e3;
       const std::string what = std::string(lag == MotorLag::thrust ? "thrust" : "rotor_speed") +
                                " lag, tau_m = " + std::to_string(tau);
-      EXPECT_LT((s.velocity - v).norm(), 1e-7) << what;
-      EXPECT_LT((s.position - q).norm(), 1e-7) << what;
+      EXPECT_LT((s.velocity - v).norm(), 1e-10) << what;
+      EXPECT_LT((s.position - q).norm(), 1e-9) << what;  // measured <= 4e-10
       EXPECT_LT((s.R - R0).cwiseAbs().maxCoeff(), 1e-14) << what;
       EXPECT_EQ(s.Omega, Vec3::Zero()) << what;
       // The rotor state is the exact lag at t = 1 s.
