@@ -974,6 +974,11 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
 
 std::string fit_scenario_yaml(const FitResult& fit, const FitTeamParams& tp, const FitTeam& team, const std::string& name,
                               const std::string& points_source) {
+  std::string quoted;  // a YAML double-quoted scalar
+  for (const char ch : name) {
+    if (ch == '"' || ch == '\\') quoted += '\\';
+    if (static_cast<unsigned char>(ch) >= 0x20) quoted += ch;
+  }
   std::ostringstream o;
   o << "# Fitted by `perimeter fit " << points_source << "` (docs/curve_tools.md).\n"
     << "# " << fit.order_method << "; centre (" << num(fit.centre.x()) << ", " << num(fit.centre.y()) << "), scale "
@@ -983,7 +988,7 @@ std::string fit_scenario_yaml(const FitResult& fit, const FitTeamParams& tp, con
     << " m; length of Gamma " << fmt(fit.length) << " m.\n"
     << "# alpha1 = kappa (s W - 1), W = c0 + q^N P + q^(N+1) O > 0, increasing along every ray from the centre:\n"
     << "# its only critical point is the centre, a minimum (Assumption 2). alpha2 = z - phi (eq. 2).\n"
-    << "name: " << name << "\n"
+    << "name: \"" << quoted << "\"\n"
     << "curve:\n"
     << "  alpha1: \"" << fit.alpha1 << "\"\n"
     << "  phi: \"" << fit.phi << "\"\n"
