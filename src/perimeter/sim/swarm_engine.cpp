@@ -121,7 +121,10 @@ void SwarmEngine::order_by_cell() {
   const auto less = [](const Moved& x, const Moved& y) { return x.key != y.key ? x.key < y.key : x.orig < y.orig; };
   std::sort(moved_.begin(), moved_.end(), less);
   // Merge the kept slots (already in (key, orig) order) with the movers.
-  new_to_old_.resize(n);
+  // new_to_old is nb_begin_'s storage (rewritten by the list build after
+  // the permutation): no extra 4 bytes per robot.
+  std::vector<std::uint32_t>& new_to_old = nb_begin_;
+  new_to_old.resize(n);
   key_.resize(n);
   std::size_t s = 0, m = 0, out = 0;
   const auto kept = [&](std::size_t slot) { return !first && new_key_[slot] == key_[slot]; };
@@ -132,29 +135,31 @@ void SwarmEngine::order_by_cell() {
     const bool take_kept =
         s < n && (m == moved_.size() || new_key_[s] < moved_[m].key ||
                   (new_key_[s] == moved_[m].key && orig_[s] < moved_[m].orig));
-    new_to_old_[out++] = take_kept ? static_cast<std::uint32_t>(s++) : moved_[m++].slot;
+    new_to_old[out++] = take_kept ? static_cast<std::uint32_t>(s++) : moved_[m++].slot;
   }
-  for (std::size_t k = 0; k < n; ++k) key_[k] = new_key_[new_to_old_[k]];
+  for (std::size_t k = 0; k < n; ++k) key_[k] = new_key_[new_to_old[k]];
+  std::vector<std::uint64_t>().swap(new_key_);  // transient: rebuilds are rare
   if (first) {  // later rebuilds move few robots: do not keep n entries
     moved_.clear();
     moved_.shrink_to_fit();
   }
 }
 
-// Apply new_to_old_ (new slot k takes old slot new_to_old_[k]) to the state
+// Apply new_to_old (new slot k takes old slot new_to_old[k]) to the state
 // that survives a step: positions, original indices, parameter indices.
 // Cycle by cycle, in place; commands, curve values and lists are all
 // recomputed after a rebuild, so they need not move.
 void SwarmEngine::permute_in_place() {
   const std::size_t n = q_.size();
+  std::vector<std::uint32_t>& new_to_old = nb_begin_;  // see order_by_cell()
   for (std::size_t start = 0; start < n; ++start) {
-    if (new_to_old_[start] & kVisited) continue;
+    if (new_to_old[start] & kVisited) continue;
     const Vec3 q0 = q_[start];
     const std::uint32_t o0 = orig_[start], p0 = pidx_[start];
     std::size_t j = start;
     for (;;) {
-      const std::size_t k = new_to_old_[j];
-      new_to_old_[j] |= kVisited;
+      const std::size_t k = new_to_old[j];
+      new_to_old[j] |= kVisited;
       if (k == start) {
         q_[j] = q0;
         orig_[j] = o0;
@@ -355,7 +360,7 @@ double SwarmEngine::mean_list_length() const noexcept {
 std::size_t SwarmEngine::memory_bytes() const noexcept {
   std::size_t b = ids_.capacity() * sizeof(int) + param_table_.capacity() * sizeof(control::RobotParams);
   b += (q_.capacity() + v_.capacity()) * sizeof(Vec3) + g_.capacity() * sizeof(Grads);
-  b += (key_.capacity() + new_key_.capacity()) * sizeof(std::uint64_t) + new_to_old_.capacity() * sizeof(std::uint32_t);
+  b += key_.capacity() * sizeof(std::uint64_t);
   b += moved_.capacity() * sizeof(Moved);
   b += (a1_.capacity() + a2_.capacity()) * sizeof(double) + mods_.capacity() * sizeof(Mods);
   b += state_.capacity() + (orig_.capacity() + pidx_.capacity() + slot_of_.capacity()) * sizeof(std::uint32_t);

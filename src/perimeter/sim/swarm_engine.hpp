@@ -126,8 +126,7 @@ class SwarmEngine {
   // By original index:
   std::vector<std::uint32_t> slot_of_;
   // Rebuild scratch, kept to avoid reallocation.
-  std::vector<std::uint64_t> new_key_;
-  std::vector<std::uint32_t> new_to_old_;
+  std::vector<std::uint64_t> new_key_;  // rebuild scratch, released after each rebuild
   struct Moved {
     std::uint64_t key;
     std::uint32_t orig, slot;
