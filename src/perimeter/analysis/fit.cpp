@@ -198,7 +198,7 @@ std::vector<Vec2> clip(const std::vector<Vec2>& P, const Vec2& nrm, double b) {
 struct EdgeLine {
   Vec2 n;         // unit inward normal (polygon counter-clockwise)
   double b;       // n . x >= b on the inner side
-  std::size_t i;  // first vertex (index into order)
+  std::size_t i;  // first vertex (index into the kept vertices)
 };
 
 // The kernel shrunk by t: {x : n_e . x >= b_e + t for every edge}.
@@ -683,7 +683,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     const Vec2 a = p[order[keep[k]]], b = p[order[keep[(k + 1) % keep.size()]]];
     const Vec2 d = (b - a).normalized();
     const Vec2 nrm(-d.y(), d.x());
-    lines.push_back({nrm, nrm.dot(a), keep[k]});
+    lines.push_back({nrm, nrm.dot(a), k});
   }
   const Vec2 blo = lo - Vec2(extent, extent), bhi = hi + Vec2(extent, extent);
   auto margin_at = [&](const Vec2& c, std::size_t* worst) {
