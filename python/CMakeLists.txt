@@ -76,7 +76,7 @@ set_target_properties(_perimeter PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PERIMETER
 
 # Pure-Python part and stubs beside the extension (copied at configure time;
 # CMake re-runs when they change).
-set(PERIMETER_PY_FILES __init__.py _perimeter.pyi py.typed)
+set(PERIMETER_PY_FILES __init__.py _perimeter.pyi py.typed trajectory.py)
 foreach(f ${PERIMETER_PY_FILES})
   configure_file(perimeter/${f} ${PERIMETER_PY_PACKAGE_DIR}/${f} COPYONLY)
 endforeach()

@@ -36,3 +36,9 @@ add_test(NAME analysis_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ana
 add_test(NAME fit_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_cli_test.sh $<TARGET_FILE:perimeter>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(fit_cli_test PROPERTIES TIMEOUT 120)
+
+# `perimeter run --trajectory csv|binary|none` (issue 4): trajectory.bin equals trajectory.csv bit for bit;
+# plot, export --mcap and view read either.
+add_test(NAME trajectory_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/trajectory_cli_test.sh $<TARGET_FILE:perimeter>
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(trajectory_cli_test PROPERTIES TIMEOUT 120)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// perimeter run [SCENARIO] [--out DIR] [--log-every K] [--quiet]
+// perimeter run [SCENARIO] [--out DIR] [--log-every K] [--trajectory csv|binary|none] [--quiet]
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,6 +21,7 @@ struct RunOptions {
   std::string scenario;
   std::string out_dir;
   std::size_t log_every = 1;
+  std::string trajectory = "csv";  ///< --trajectory: csv | binary | none
   bool quiet = false;
   bool plot = false;  ///< --plot: draw the figures right after the run
   unsigned threads = 0;  ///< --threads: 0 = all cores (results do not depend on it)
@@ -37,7 +38,8 @@ std::filesystem::path default_out_dir(const std::string& name) {
 }
 
 void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double wall,
-                   const std::filesystem::path& dir, const std::vector<sim::VehicleTracking>& tracking) {
+                   const std::filesystem::path& dir, const std::vector<sim::VehicleTracking>& tracking,
+                   io::TrajectoryFormat format) {
   const double rate = wall > 0 ? static_cast<double>(s.robots) * static_cast<double>(s.steps) / wall : 0.0;
   if (s.converged) {
     std::printf("  converged      yes: every V_i <= %g", sc.simulation.convergence_tolerance);
@@ -66,14 +68,17 @@ void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double 
   } else {
     std::printf("  wall time      %.3f s, %.3g robot-steps/s\n", wall, rate);
   }
-  std::printf("wrote %s/ (trajectory.csv, metrics.csv, summary.json, scenario.yaml)\n", dir.string().c_str());
+  const std::string traj = io::trajectory_file_name(format);
+  std::printf("wrote %s/ (%smetrics.csv, summary.json, scenario.yaml)\n", dir.string().c_str(),
+              traj.empty() ? "" : (traj + ", ").c_str());
 }
 
 int run(const RunOptions& o) {
+  const io::TrajectoryFormat format = io::parse_trajectory_format(o.trajectory, "--trajectory");
   const io::Scenario sc = load_scenario(o.scenario);
   print_warnings(sc);
   const std::filesystem::path dir = o.out_dir.empty() ? default_out_dir(sc.name) : std::filesystem::path(o.out_dir);
-  io::RunWriter writer(dir, sc, o.log_every);
+  io::RunWriter writer(dir, sc, o.log_every, format);
   writer.set_progress(!o.quiet && isatty(STDOUT_FILENO));
   if (!o.quiet) {
     std::printf("perimeter run: %s (%zu robots, %s, %zu steps of %g s)\n", sc.name.c_str(), sc.robots.size(),
@@ -94,7 +99,7 @@ int run(const RunOptions& o) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer.commit(s, wall, tracking);
-  if (!o.quiet) print_summary(sc, s, wall, dir, tracking);
+  if (!o.quiet) print_summary(sc, s, wall, dir, tracking, format);
   if (o.plot) {  // the figures of `perimeter plot DIR`
     PlotRequest r;
     r.run_dir = dir.string();
@@ -112,6 +117,9 @@ void add_run(CLI::App& app, Action& action) {
   cmd->add_option("--log-every", o->log_every,
                   "Write trajectory and metrics rows every K steps (and the last); summary.json always uses every step")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--trajectory", o->trajectory,
+                  "Trajectory file: csv (default: trajectory.csv), binary (trajectory.bin: the same float64 values, "
+                  "bit-exact, ~5x smaller and faster; docs/run_folder.md) or none (no trajectory file)");
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
   cmd->add_option("--threads,-j", o->threads,
                   "Worker threads for the kinematic model (default 0: all cores; the results are the same bytes on any count)");
@@ -120,7 +128,10 @@ void add_run(CLI::App& app, Action& action) {
       "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho; v is the\n"
       "command for kinematic robots, the true velocity for quadrotors),\n"
       "DIR/metrics.csv (t,W,min_distance,min_clearance,sum_speed), DIR/summary.json and\n"
-      "DIR/scenario.yaml (the resolved scenario, to repeat the run exactly).");
+      "DIR/scenario.yaml (the resolved scenario, to repeat the run exactly).\n"
+      "--trajectory binary writes DIR/trajectory.bin instead of trajectory.csv (same content; read it\n"
+      "with perimeter.read_trajectory in Python, or numpy alone: docs/run_folder.md); plot, export and\n"
+      "view read either.");
   cmd->callback([o, &action] { action = [o] { return run(*o); }; });
 }
 

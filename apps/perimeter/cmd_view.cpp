@@ -15,6 +15,7 @@
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/view/http_server.hpp"
 #include "perimeter/view/run_scene.hpp"
 
@@ -81,7 +82,7 @@ int view_run(const ViewOptions& o) {
   const io::Scenario sc = io::load_scenario_file((dir / "scenario.yaml").string());
   view::FramesParams fp;
   fp.max_robot_frames = o.max_robot_frames;
-  const view::RunFrames frames = view::read_trajectory(dir / "trajectory.csv", fp);
+  const view::RunFrames frames = view::read_trajectory(io::find_trajectory(dir), fp);  // .bin or .csv
   const std::string summary = fs::is_regular_file(dir / "summary.json") ? read_text(dir / "summary.json") : "";
   std::string scene = view::scene_json(sc, frames, summary);
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -8,6 +8,7 @@ Controller    Controller, TeamParams, RobotParams, ControlOutput, control_step
 Simulator     load_scenario, Scenario, run, RunResult, KinematicSwarm, run_kinematic
 Vehicle       QuadrotorParams, QuadrotorState, hover_state, step, integrate, mix, unmix,
               Se3Controller, Se3ControllerParams, DesiredState, Se3Output
+Run folders   read_trajectory (trajectory.bin of `perimeter run --trajectory binary`, numpy only)
 Errors        InputError (a ValueError): the CLI's `error: <message>` text
 
 Quick start::
@@ -29,8 +30,10 @@ import os as _os
 from ._perimeter import *  # noqa: F401,F403
 from ._perimeter import __doc__ as _ext_doc  # noqa: F401
 from . import _perimeter
+from .trajectory import Trajectory, TrajectoryFormatError, read_trajectory  # noqa: F401
 
-__all__ = [n for n in dir(_perimeter) if not n.startswith("_")] + ["load_scenario", "scenario_yaml"]
+__all__ = [n for n in dir(_perimeter) if not n.startswith("_")] + [
+    "load_scenario", "scenario_yaml", "read_trajectory", "Trajectory", "TrajectoryFormatError"]
 __version__ = "0.1.0"
 
 

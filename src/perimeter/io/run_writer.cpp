@@ -13,7 +13,7 @@ namespace perimeter::io {
 
 namespace {
 
-const char* kFiles[] = {"trajectory.csv", "metrics.csv", "summary.json", "scenario.yaml"};
+const char* kFiles[] = {"trajectory.csv", "trajectory.bin", "metrics.csv", "summary.json", "scenario.yaml"};
 
 std::filesystem::path partial(const std::filesystem::path& dir, const char* name) {
   return dir / (std::string(name) + ".partial");
@@ -39,22 +39,29 @@ std::string format_double(double v) {
   return s;
 }
 
-RunWriter::RunWriter(std::filesystem::path dir, const Scenario& scenario, std::size_t log_every)
+RunWriter::RunWriter(std::filesystem::path dir, const Scenario& scenario, std::size_t log_every,
+                     TrajectoryFormat trajectory)
     : dir_(std::move(dir)), scenario_(scenario), log_every_(log_every == 0 ? 1 : log_every),
-      last_step_(scenario.simulation.steps()) {
+      last_step_(scenario.simulation.steps()), format_(trajectory) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec || !std::filesystem::is_directory(dir_)) {
     throw InputError(dir_.string() + ": cannot create the output folder (" + ec.message() + ")");
   }
-  trajectory_ = open_write(partial(dir_, "trajectory.csv"));
+  if (format_ == TrajectoryFormat::csv) {
+    trajectory_ = open_write(partial(dir_, "trajectory.csv"));
+    std::fputs("t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho\n", trajectory_);
+  } else if (format_ == TrajectoryFormat::binary) {  // the header's ids: the first frame's order
+    binary_ids_.reserve(scenario.robots.size());
+    for (const auto& r : scenario.robots) binary_ids_.push_back(r.id);
+  }
   metrics_ = open_write(partial(dir_, "metrics.csv"));
-  std::fputs("t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho\n", trajectory_);
   std::fputs("t,W,min_distance,min_clearance,sum_speed\n", metrics_);
 }
 
 RunWriter::~RunWriter() {
   if (trajectory_) std::fclose(trajectory_);
+  binary_.reset();
   if (metrics_) std::fclose(metrics_);
   if (!committed_) {
     std::error_code ec;
@@ -81,7 +88,25 @@ void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view,
   const auto vel = view.velocities;
   const auto out = view.outputs;
   const auto robots = view.robots;
-  for (std::size_t i = 0; i < robots.size(); ++i) {
+  if (format_ == TrajectoryFormat::binary) {
+    if (!binary_) {
+      binary_ids_.clear();
+      for (const auto& r : robots) binary_ids_.push_back(r.id);
+      binary_ = std::make_unique<TrajectoryBinWriter>(partial(dir_, "trajectory.bin"), binary_ids_);
+    }
+    frame_.resize(robots.size() * kTrajectoryFields);
+    double* p = frame_.data();
+    for (std::size_t i = 0; i < robots.size(); ++i, p += kTrajectoryFields) {
+      if (robots[i].id != binary_ids_[i]) {  // the header's ids hold for every frame
+        throw InputError((dir_ / "trajectory.bin").string() + ": robot order changed at step " + std::to_string(k));
+      }
+      const double row[kTrajectoryFields] = {pos[i].x(), pos[i].y(), pos[i].z(), vel[i].x(), vel[i].y(), vel[i].z(),
+                                              out[i].alpha1, out[i].alpha2, out[i].phi, out[i].lambda, out[i].rho};
+      std::copy(row, row + kTrajectoryFields, p);
+    }
+    binary_->write_frame(t, k, frame_);
+  }
+  for (std::size_t i = 0; trajectory_ && i < robots.size(); ++i) {
     append(buffer_, t);
     buffer_ += ',';
     buffer_ += std::to_string(robots[i].id);
@@ -92,7 +117,7 @@ void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view,
     }
     buffer_ += '\n';
   }
-  std::fwrite(buffer_.data(), 1, buffer_.size(), trajectory_);
+  if (trajectory_) std::fwrite(buffer_.data(), 1, buffer_.size(), trajectory_);
   buffer_.clear();
   append(buffer_, t);
   // A team whose pairs are all beyond one grid cell reports no distance:
@@ -158,10 +183,14 @@ std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, doubl
 
 void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds,
                        std::span<const sim::VehicleTracking> vehicles) {
-  const bool ok_t = std::fclose(trajectory_) == 0;
+  const bool ok_t = !trajectory_ || std::fclose(trajectory_) == 0;
   const bool ok_m = std::fclose(metrics_) == 0;
   trajectory_ = metrics_ = nullptr;
   if (!ok_t || !ok_m) throw InputError(dir_.string() + ": writing the run failed (disk full?)");
+  if (format_ == TrajectoryFormat::binary && !binary_) {  // no frame logged: a header only
+    binary_ = std::make_unique<TrajectoryBinWriter>(partial(dir_, "trajectory.bin"), binary_ids_);
+  }
+  if (binary_) binary_->close();
   {
     std::ofstream f(partial(dir_, "scenario.yaml"), std::ios::binary);
     f << "# Resolved scenario of this run: defaults applied, generators expanded.\n" << to_yaml(scenario_);
@@ -174,7 +203,13 @@ void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds,
   // with this run's files.
   std::error_code rm_ec;
   std::filesystem::remove(dir_ / "summary.json", rm_ec);
-  for (const char* name : {"trajectory.csv", "metrics.csv", "scenario.yaml", "summary.json"}) {
+  // Readers take whichever trajectory file the folder has: none may be stale.
+  const std::string traj = trajectory_file_name(format_);
+  for (const char* name : {"trajectory.csv", "trajectory.bin"}) {
+    if (traj != name) std::filesystem::remove(dir_ / name, rm_ec);
+  }
+  for (const char* name : {"trajectory.csv", "trajectory.bin", "metrics.csv", "scenario.yaml", "summary.json"}) {
+    if ((std::string_view(name) == "trajectory.csv" || std::string_view(name) == "trajectory.bin") && traj != name) continue;
     std::error_code ec;
     std::filesystem::rename(partial(dir_, name), dir_ / name, ec);
     if (ec) throw InputError((dir_ / name).string() + ": cannot write (" + ec.message() + ")");

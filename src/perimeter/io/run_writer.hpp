@@ -4,10 +4,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/simulation.hpp"
 
@@ -17,21 +20,24 @@ namespace perimeter::io {
 /// round-trip form); "-0" keeps its sign.
 std::string format_double(double v);
 
-/// Writes a run folder (DESIGN.md): trajectory.csv, metrics.csv,
-/// summary.json, scenario.yaml. Files are written under temporary names and
-/// renamed only by commit(), so that a run that fails leaves no half-written
-/// result that looks whole; the destructor removes what was not committed.
+/// Writes a run folder (DESIGN.md): trajectory.csv (or trajectory.bin, or
+/// no trajectory: `trajectory`), metrics.csv, summary.json, scenario.yaml.
+/// Files are written under temporary names and renamed only by commit(), so
+/// that a run that fails leaves no half-written result that looks whole; the
+/// destructor removes what was not committed. commit() also removes a
+/// trajectory file of the other format left in the folder by an older run.
 class RunWriter final : public sim::StepObserver {
  public:
   /// Creates `dir` if needed. Rows are written at steps 0, K, 2K, ... and at
   /// the last step (log_every = K >= 1). Throws perimeter::InputError when
   /// the folder cannot be written.
-  RunWriter(std::filesystem::path dir, const Scenario& scenario, std::size_t log_every);
+  RunWriter(std::filesystem::path dir, const Scenario& scenario, std::size_t log_every,
+            TrajectoryFormat trajectory = TrajectoryFormat::csv);
   ~RunWriter() override;
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
 
-  /// trajectory.csv's vx, vy, vz are view.velocities: the command v for
+  /// trajectory's vx, vy, vz are view.velocities: the command v for
   /// kinematic robots, the true velocity for quadrotors.
   void on_state(std::size_t k, double t, const sim::SwarmView& view, const metrics::StepMetrics& m) override;
 
@@ -48,7 +54,11 @@ class RunWriter final : public sim::StepObserver {
   const Scenario& scenario_;
   std::size_t log_every_;
   std::size_t last_step_;
-  std::FILE* trajectory_ = nullptr;
+  TrajectoryFormat format_;
+  std::FILE* trajectory_ = nullptr;                 // csv
+  std::unique_ptr<TrajectoryBinWriter> binary_;     // binary
+  std::vector<double> frame_;                       // binary: one frame's values
+  std::vector<int> binary_ids_;                     // binary: the ids of every frame, in order
   std::FILE* metrics_ = nullptr;
   bool committed_ = false;
   bool progress_ = false;

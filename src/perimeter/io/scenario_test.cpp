@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -77,6 +78,40 @@ TEST(Scenario, RandomGeneratorIsSeededAndSeparated) {
   }
   const Scenario c = parse_scenario(with_team("  generate: {layout: random, count: 40, radius: 6, seed: 4}\n"), "r.yaml");
   EXPECT_NE(a.robots[0].position, c.robots[0].position);
+}
+
+TEST(Scenario, ResolvedYamlRobotListRoundTripsBitForBit) {
+  // Given explicit robots at awkward doubles (-0, 1e-300, 0.1 + 0.2, a large
+  // coordinate with 17 significant digits) and per-robot radii
+  const Scenario a = parse_scenario(
+      "curve: {preset: paper}\n"
+      "team:\n  augmented_radius: 0.6\n  robots:\n"
+      "    - {id: 3, position: [-0.0, 1e-300, -1.0]}\n"
+      "    - {id: 8, position: [0.30000000000000004, -2.5, -1.0], radius: 0.25, sensing_radius: 1.5}\n"
+      "    - {id: 11, position: [12345.678901234567, 2.0, -1.0]}\n",
+      "x.yaml");
+  // When written and read back
+  const std::string text = to_yaml(a);
+  const Scenario b = parse_scenario(text, "resolved.yaml");
+  // Then every robot field has the same bits (the sign of -0 included)
+  ASSERT_EQ(b.robots.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(b.robots[i].id, a.robots[i].id);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(b.robots[i].position[c]), std::bit_cast<std::uint64_t>(a.robots[i].position[c]));
+    }
+    EXPECT_EQ(b.robots[i].params.radius, a.robots[i].params.radius);
+    EXPECT_EQ(b.robots[i].params.sensing_radius, a.robots[i].params.sensing_radius);
+  }
+  EXPECT_TRUE(std::signbit(b.robots[0].position.x()));
+  // and the list is in the emitter's form (%.17g numbers, one flow map a line)
+  EXPECT_NE(text.find("\n  robots:\n    - {id: 3, position: [-0, 1e-300, -1], radius: "
+                      "0.29999999999999999, sensing_radius: 1.3999999999999999}\n    - {id: 8, position: "
+                      "[0.30000000000000004, -2.5, -1], radius: 0.25, sensing_radius: 1.5}\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("12345.678901234567, 2, -1]"), std::string::npos) << text;
+  EXPECT_NE(text.find("}\ncontrol:\n"), std::string::npos) << text;
 }
 
 TEST(Scenario, ResolvedYamlRoundTrips) {

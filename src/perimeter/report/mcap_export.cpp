@@ -8,6 +8,7 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/report/curve_trace.hpp"
 #include "perimeter/report/mcap_writer.hpp"
 #include "perimeter/report/plot_data.hpp"
@@ -165,7 +166,8 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   std::vector<double> rr;
   std::string b;
   double first_t = 0.0;
-  const std::string traj = (run_dir / "trajectory.csv").string();
+  const std::filesystem::path traj_path = io::find_trajectory(run_dir);  // trajectory.bin or .csv
+  const std::string traj = traj_path.string();
   auto write_frame = [&](double t, std::span<const TrajectoryRow> rows) {
     q.resize(rows.size());
     rr.resize(rows.size());
@@ -212,7 +214,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     ++info.frames_written;
   };
   bool first = true;
-  const KeptFrames kept = for_each_kept_frame(run_dir / "trajectory.csv", info.stride,
+  const KeptFrames kept = for_each_kept_frame(traj_path, info.stride,
                                               [&](double t, std::span<const TrajectoryRow> rows) {
                                                 if (first) first_t = t;
                                                 first = false;

@@ -10,6 +10,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/report/run_data.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 
@@ -113,7 +114,7 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
     close_out(f, p);
   }
 
-  // trajectory.csv: one pass; frames strided so that at most max_frames remain.
+  // The trajectory (trajectory.bin or .csv): one pass; frames strided so that at most max_frames remain.
   const std::size_t expected_frames = m.size();
   info.frame_stride = std::max<std::size_t>(1, (expected_frames + o.max_frames - 1) / std::max<std::size_t>(1, o.max_frames));
   const auto paths_p = data_dir / "paths.csv", team_p = data_dir / "team.csv";
@@ -126,7 +127,8 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   for (std::size_t i = 0; i < sc.robots.size(); ++i) index_of[sc.robots[i].id] = i;
   std::vector<Vec3> q;
   std::vector<double> rr;
-  const std::string traj = (run_dir / "trajectory.csv").string();
+  const std::filesystem::path traj_path = io::find_trajectory(run_dir);  // trajectory.bin or .csv
+  const std::string traj = traj_path.string();
   auto write_frame = [&](double t, std::span<const TrajectoryRow> rows) {
     q.resize(rows.size());
     rr.resize(rows.size());
@@ -156,7 +158,7 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
     std::fprintf(team, "%s,%zu,%zu\n", num(t).c_str(), n_e, n_y);
   };
   // The last frame is always drawn.
-  const KeptFrames kept = for_each_kept_frame(run_dir / "trajectory.csv", info.frame_stride, write_frame);
+  const KeptFrames kept = for_each_kept_frame(traj_path, info.frame_stride, write_frame);
   info.frames = kept.frames;
   const Vec3 lo = kept.lo, hi = kept.hi;
   close_out(paths, paths_p);

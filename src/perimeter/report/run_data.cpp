@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/trajectory_bin.hpp"
 
 namespace perimeter::report {
 
@@ -96,7 +97,37 @@ MetricsTable read_metrics_csv(const std::filesystem::path& path) {
   return m;
 }
 
+namespace {
+
+// trajectory.bin (io/trajectory_bin.hpp): frames in order, rows in id order.
+std::size_t for_each_binary_frame(const std::filesystem::path& path, const FrameCallback& callback) {
+  io::TrajectoryBinReader reader(path);
+  io::TrajectoryFrame f;
+  std::vector<TrajectoryRow> rows(reader.robots());
+  std::size_t frames = 0;
+  while (reader.next(f)) {
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const std::span<const double> v = f.row(i);
+      TrajectoryRow& r = rows[i];
+      r.id = reader.ids()[i];
+      r.q = Vec3(v[0], v[1], v[2]);
+      r.v = Vec3(v[3], v[4], v[5]);
+      r.alpha1 = v[6];
+      r.alpha2 = v[7];
+      r.phi = v[8];
+      r.lambda = v[9];
+      r.rho = v[10];
+    }
+    ++frames;
+    if (!callback(f.t, rows)) return frames;
+  }
+  return frames;
+}
+
+}  // namespace
+
 std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallback& callback) {
+  if (path.extension() == ".bin") return for_each_binary_frame(path, callback);
   std::ifstream in = open_read(path);
   const std::string file = path.string();
   std::string line;

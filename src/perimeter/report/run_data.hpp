@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // Reading a run folder back (DESIGN.md "Run folder"): metrics.csv whole,
-// trajectory.csv one logged frame at a time (a 10^4-robot run's trajectory
-// does not fit comfortably in memory, and plots and exports decimate it).
-// Columns are found by header name, so that files with added columns read.
+// the trajectory (trajectory.csv, or trajectory.bin: io/trajectory_bin.hpp;
+// io::find_trajectory() picks the folder's) one logged frame at a time (a
+// 10^4-robot run's trajectory does not fit comfortably in memory, and plots
+// and exports decimate it). CSV columns are found by header name, so that
+// files with added columns read.
 
 #include <cstdint>
 #include <filesystem>
@@ -48,9 +50,10 @@ struct TrajectoryRow {
 /// order; return false to stop reading.
 using FrameCallback = std::function<bool(double t, std::span<const TrajectoryRow> rows)>;
 
-/// Streams DIR/trajectory.csv frame by frame (rows of one frame share t and
-/// are consecutive, as RunWriter writes them). Returns the number of frames
-/// read. Throws perimeter::InputError for a malformed file.
+/// Streams DIR/trajectory.csv (rows of one frame share t and are
+/// consecutive, as RunWriter writes them) or, for a path ending in .bin,
+/// DIR/trajectory.bin frame by frame. Returns the number of frames read.
+/// Throws perimeter::InputError for a malformed file.
 std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallback& callback);
 
 /// The frames kept by for_each_kept_frame() and the extent of every row read.
@@ -60,7 +63,7 @@ struct KeptFrames {
   Vec3 hi = Vec3::Constant(-std::numeric_limits<double>::infinity());  ///< largest
 };
 
-/// Streams DIR/trajectory.csv and hands `on_kept` frames 0, stride,
+/// Streams the trajectory (as for_each_frame) and hands `on_kept` frames 0, stride,
 /// 2 stride, ... and always the last one (figures and exports of long runs
 /// keep their end). stride >= 1.
 KeptFrames for_each_kept_frame(const std::filesystem::path& path, std::size_t stride,

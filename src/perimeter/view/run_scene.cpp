@@ -12,6 +12,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/curve_sampling.hpp"
+#include "perimeter/io/trajectory_bin.hpp"
 
 namespace perimeter::view {
 namespace {
@@ -47,6 +48,58 @@ void parse_row(const std::string& s, const std::filesystem::path& f, std::size_t
   if (p != end) bad(f, line, "more than 13 columns");
 }
 
+// Kept frame k is the file's frame source[k]: min(F, budget) of them,
+// evenly spaced, first and last included.
+void choose_frames(RunFrames& fr, const FramesParams& params) {
+  const std::size_t budget = std::max<std::size_t>(2, params.max_robot_frames / fr.robots);
+  const std::size_t keep = std::min(fr.logged_frames, budget);
+  for (std::size_t k = 0; k < keep; ++k) {
+    const std::size_t src = keep == 1 ? 0
+                                      : static_cast<std::size_t>(std::llround(static_cast<double>(k) *
+                                                                              static_cast<double>(fr.logged_frames - 1) /
+                                                                              static_cast<double>(keep - 1)));
+    fr.source.push_back(src);
+  }
+  fr.positions.resize(keep * fr.robots * 3);
+  fr.modulation.resize(keep * fr.robots * 3);
+}
+
+// trajectory.bin: the header gives N and F; only the kept frames are read.
+RunFrames read_binary_trajectory(const std::filesystem::path& bin, const FramesParams& params) {
+  io::TrajectoryBinReader reader(bin);
+  RunFrames fr;
+  fr.robots = reader.robots();
+  fr.logged_frames = reader.frames();
+  if (fr.logged_frames == 0) throw InputError(bin.string() + ": no frames");
+  fr.ids = reader.ids();
+  double prev_t = -std::numeric_limits<double>::infinity();
+  for (std::size_t frame = 0; frame < fr.logged_frames; ++frame) {
+    double t = 0;
+    std::uint64_t step = 0;
+    reader.read_time(frame, t, step);
+    if (!(t > prev_t)) {
+      throw InputError(bin.string() + ": frame " + std::to_string(frame) + ": t does not increase from one step to the next");
+    }
+    prev_t = t;
+  }
+  choose_frames(fr, params);
+  io::TrajectoryFrame f;
+  const std::size_t n = fr.robots;
+  for (std::size_t k = 0; k < fr.source.size(); ++k) {
+    reader.read_frame(fr.source[k], f);
+    fr.times.push_back(f.t);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::span<const double> v = f.row(i);
+      const std::size_t o = (k * n + i) * 3;
+      for (std::size_t c = 0; c < 3; ++c) {
+        fr.positions[o + c] = static_cast<float>(v[c]);
+        fr.modulation[o + c] = quantize_modulation(v[8 + c]);
+      }
+    }
+  }
+  return fr;
+}
+
 }  // namespace
 
 std::uint8_t quantize_modulation(double v) noexcept {
@@ -56,6 +109,7 @@ std::uint8_t quantize_modulation(double v) noexcept {
 }
 
 RunFrames read_trajectory(const std::filesystem::path& csv, const FramesParams& params) {
+  if (csv.extension() == ".bin") return read_binary_trajectory(csv, params);
   static const char* kHeader = "t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho";
   std::ifstream in(csv, std::ios::binary);
   if (!in) throw InputError(csv.string() + ": cannot open (is this a run folder? see `perimeter run`)");
@@ -83,17 +137,8 @@ RunFrames read_trajectory(const std::filesystem::path& csv, const FramesParams& 
     bad(csv, rows + 1, std::to_string(rows) + " rows are not a whole number of steps of " + std::to_string(fr.robots) + " robots");
   fr.logged_frames = rows / fr.robots;
   const std::size_t n = fr.robots;
-  const std::size_t budget = std::max<std::size_t>(2, params.max_robot_frames / n);
-  const std::size_t keep = std::min(fr.logged_frames, budget);
-  for (std::size_t k = 0; k < keep; ++k) {
-    const std::size_t src = keep == 1 ? 0
-                                      : static_cast<std::size_t>(std::llround(static_cast<double>(k) *
-                                                                              static_cast<double>(fr.logged_frames - 1) /
-                                                                              static_cast<double>(keep - 1)));
-    fr.source.push_back(src);
-  }
-  fr.positions.resize(keep * n * 3);
-  fr.modulation.resize(keep * n * 3);
+  choose_frames(fr, params);
+  const std::size_t keep = fr.source.size();
 
   // Pass 2: parse the kept steps.
   in.clear();
@@ -145,7 +190,7 @@ std::string scene_json(const io::Scenario& sc, const RunFrames& fr, const std::s
   for (int id : fr.ids) {
     const auto it = by_id.find(id);
     if (it == by_id.end())
-      throw InputError("trajectory.csv: robot id " + std::to_string(id) + " is not in scenario.yaml");
+      throw InputError("trajectory: robot id " + std::to_string(id) + " is not in scenario.yaml");
     robots["id"].push_back(id);
     robots["radius"].push_back(it->second->params.radius);
     robots["sensing_radius"].push_back(it->second->params.sensing_radius);

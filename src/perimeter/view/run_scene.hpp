@@ -29,7 +29,7 @@ std::uint8_t quantize_modulation(double v) noexcept;
 /// The trajectory of a run folder, frame by frame.
 struct RunFrames {
   std::size_t robots = 0;          ///< N: rows per logged step
-  std::size_t logged_frames = 0;   ///< F: logged steps in trajectory.csv
+  std::size_t logged_frames = 0;   ///< F: logged steps in the trajectory file
   std::vector<std::size_t> source;  ///< kept frame k is the file's frame source[k]
   std::vector<double> times;        ///< t of each kept frame [s]
   std::vector<int> ids;             ///< robot ids in file order (the same in every frame)
@@ -38,8 +38,10 @@ struct RunFrames {
 };
 
 /// Reads trajectory.csv (header t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho,
-/// rows grouped by step, the same ids in the same order in each step).
-/// Throws perimeter::InputError naming the file and line of a bad row.
+/// rows grouped by step, the same ids in the same order in each step) or,
+/// for a path ending in .bin, trajectory.bin (io/trajectory_bin.hpp: only
+/// the kept frames are read). Throws perimeter::InputError naming the file
+/// and line (or frame) of a bad row.
 RunFrames read_trajectory(const std::filesystem::path& csv, const FramesParams& params = {});
 
 /// positions (float32) followed by modulation (uint8), little-endian: the

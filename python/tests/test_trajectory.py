@@ -1,0 +1,102 @@
+# SPDX-License-Identifier: MIT
+"""perimeter.read_trajectory (python/perimeter/trajectory.py, numpy only):
+trajectory.bin of `perimeter run --trajectory binary` holds the same doubles,
+bit for bit, as trajectory.csv of the same run; damaged files are errors
+naming the file; the module works copied alone beside numpy."""
+import csv
+import os
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import perimeter
+from conftest import SCENARIO_DIR
+
+
+def run_both(cli, tmp_path, log_every):
+    sc = SCENARIO_DIR / "fig6_6.yaml"
+    for fmt in ("csv", "binary"):
+        r = cli("run", sc, "--out", tmp_path / fmt, "--quiet", "--log-every", log_every, "--trajectory", fmt)
+        assert r.returncode == 0, r.stderr
+    return tmp_path / "csv" / "trajectory.csv", tmp_path / "binary" / "trajectory.bin"
+
+
+def read_csv(path):
+    rows = list(csv.reader(path.open()))
+    assert rows[0] == ["t", "id", *perimeter.trajectory.FIELDS]
+    return np.array([[float(x) for x in r] for r in rows[1:]])  # shortest round-trip text: exact doubles
+
+
+def bits(a):
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.uint64)
+
+
+@pytest.mark.parametrize("log_every", [1, 7])
+def test_binary_equals_csv_of_the_same_run_bit_for_bit(cli, tmp_path, log_every):
+    # Given the same scenario run with --trajectory csv and --trajectory binary
+    csv_path, bin_path = run_both(cli, tmp_path, log_every)
+    assert not (tmp_path / "binary" / "trajectory.csv").exists()
+    a = read_csv(csv_path)
+    tr = perimeter.read_trajectory(bin_path)
+    n = len(tr.ids)
+    a = a.reshape(-1, n, a.shape[1])
+    T = a.shape[0]
+    # 3000 steps of fig6_6: frames 0, K, 2K, ... and the last
+    assert T == len(range(0, 3000, log_every)) + (3000 % log_every != 0)
+    assert tr.positions.shape == (T, n, 3) and tr.velocities.shape == (T, n, 3) and tr.phi.shape == (T, n)
+    # Then every value has the same bits (signs of zeros included)
+    np.testing.assert_array_equal(bits(tr.t), bits(a[:, 0, 0]))
+    np.testing.assert_array_equal(np.broadcast_to(tr.ids, (T, n)), a[:, :, 1])
+    np.testing.assert_array_equal(bits(tr.data), bits(a[:, :, 2:]))
+    np.testing.assert_array_equal(bits(tr.lambda_), bits(a[:, :, 2 + 9]))
+    # step is the simulation step index: t = step dt (dt = 0.02)
+    expected_steps = sorted(set(range(0, 3001, log_every)) | {3000})
+    np.testing.assert_array_equal(tr.step, expected_steps)
+    # A run folder works as the path, and so does the numpy recipe of docs/run_folder.md
+    assert len(perimeter.read_trajectory(bin_path.parent)) == T
+    raw = np.fromfile(bin_path, dtype=np.uint8, count=48)
+    h = int(raw[12:16].view("<u4")[0])
+    N, F = (int(x) for x in raw[16:32].view("<u8"))
+    mm = np.memmap(bin_path, mode="r", offset=h, shape=(F,),
+                   dtype=[("t", "<f8"), ("step", "<u8"), ("data", "<f8", (N, 11))])
+    np.testing.assert_array_equal(bits(mm["data"][:, :, 0:3]), bits(a[:, :, 2:5]))
+
+
+def test_damaged_files_are_errors_naming_the_file(cli, tmp_path):
+    _, bin_path = run_both(cli, tmp_path, 100)
+    good = bin_path.read_bytes()
+    bad = tmp_path / "bad.bin"
+    bad.write_bytes(good[:-1])
+    with pytest.raises(perimeter.InputError, match=r"bad\.bin: .* bytes, expected .* \(truncated or damaged\)"):
+        perimeter.read_trajectory(bad)
+    bad.write_bytes(b"t,id,x,y,z\n")
+    with pytest.raises(ValueError, match=r"bad\.bin: not a trajectory\.bin file \(expected the magic bytes PERIMTRJ"):
+        perimeter.read_trajectory(bad)
+    bad.write_bytes(good[:24] + b"\xff" * 8 + good[32:])
+    with pytest.raises(perimeter.TrajectoryFormatError, match="unfinished file"):
+        perimeter.read_trajectory(bad)
+    bad.write_bytes(good[:8] + b"\x02" + good[9:])
+    with pytest.raises(ValueError, match="format version 2, expected 1"):
+        perimeter.read_trajectory(bad)
+
+
+def test_module_works_alone_with_numpy(cli, tmp_path):
+    # Given trajectory.py copied into an empty folder (no extension module beside it)
+    _, bin_path = run_both(cli, tmp_path, 500)
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    shutil.copy(pathlib.Path(perimeter.trajectory.__file__), alone / "trajectory.py")
+    code = ("import sys, trajectory; tr = trajectory.read_trajectory(sys.argv[1]); "
+            "assert 'perimeter' not in sys.modules; "
+            "print(tr.positions.shape, tr.ids.tolist(), repr(float(tr.positions[-1, 2, 1])))")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    r = subprocess.run(["/usr/bin/python3", "-c", code, str(bin_path)], cwd=alone, env=env,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    tr = perimeter.read_trajectory(bin_path)
+    assert r.stdout.split("[")[0].strip() == str(tr.positions.shape)
+    assert repr(float(tr.positions[-1, 2, 1])) in r.stdout
+    assert str(tr.ids.tolist()) in r.stdout
