@@ -209,11 +209,11 @@ StepStatus step(const QuadrotorParams& p, QuadrotorState& s, const Vec4& rotor_c
   }
 
   // Rotor lag, exact for a command held over the step (tau fdot = f_cmd - f,
-  // or the same on sqrt(f)): the thrusts at the stage times 0, dt/2, dt.
+  // or the same on sqrt(f)): f(0), the midpoint thrust, f(dt) for the stages.
   const Vec4 f_start = s.rotor_thrusts.cwiseMax(0.0);  // a state below 0 would have no rotor speed
   Wrench w0, w_half, w_end;
-  if (p.tau_m > 0.0 && -std::expm1(-dt / p.tau_m) < 1.0) {
-    const double a_end = -std::expm1(-dt / p.tau_m);         // 1 - exp(-dt / tau_m)
+  const double a_end = p.tau_m > 0.0 ? -std::expm1(-dt / p.tau_m) : 1.0;  // 1 - exp(-dt / tau_m)
+  if (a_end < 1.0) {
     s.rotor_thrusts = lagged(p.lag, f_start, cmd, a_end);
     // The midpoint stages get the thrust that makes RK4's quadrature of the
     // thrust, dt (f(0) + 4 f_mid + f(dt)) / 6, equal to its exact integral
@@ -241,7 +241,7 @@ StepStatus step(const QuadrotorParams& p, QuadrotorState& s, const Vec4& rotor_c
   const RigidBodyModel model{p, p.J.inverse(), p.linear_drag / p.mass};
 
   // Classical RK4 on (q, v, R, Omega), R as a 3x3 matrix; the wrench at
-  // each stage's time (t, t + dt/2, t + dt/2, t + dt).
+  // each stage (f(0); f_mid twice; f(dt)).
   const double h2 = 0.5 * dt;
   const Rates k1 = model(s.velocity, s.R, s.Omega, w0.f / p.mass, w0.M);
   const Rates k2 = model(s.velocity + h2 * k1.vdot, s.R + h2 * k1.Rdot, s.Omega + h2 * k1.Omegadot,
