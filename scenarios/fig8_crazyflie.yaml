@@ -13,8 +13,11 @@
 # position loop; with omega_q = 1.2 the team oscillates (RMS velocity error
 # 0.3 m/s, W stuck near 1 after 60 s), with omega_q <= 0.8 and zeta_q = 1
 # it converges. Measured (seeds 1-3): W(20 s) = 0.008-0.016 (W(0) = 5.92),
-# min distance 1.24-1.25 m (>= 2 r = 0.6), max tilt 2.7 deg, no rotor
-# saturation. Gains: k_q = m omega_q^2, k_v = 2 zeta_q omega_q m,
+# min distance 1.24-1.25 m over 60 s (>= 2 r = 0.6), max tilt 2.7 deg, no
+# rotor saturation. W then stays at 0.01-0.02 (seed 1: 0.0085 at 40 s,
+# 0.018 at 60 s): the slower vehicle never brings every V_i below the
+# 1e-4 tolerance, so summary.json says converged: false; the team
+# circulates (sum of speeds ~1.2 = N v_max). Gains: k_q = m omega_q^2, k_v = 2 zeta_q omega_q m,
 # k_R = 2 J tau_m omega_R^2 p, k_Omega = J tau_m (omega_R^2 + 2 zeta_R omega_R p),
 # p = 1/tau_m - 2 zeta_R omega_R, J = 1.43e-5 kg m^2 (README, "How the
 # eq. (9) gains of a preset are tuned"). Pipeline: the defaults.
