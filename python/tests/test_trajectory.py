@@ -44,8 +44,9 @@ def test_binary_equals_csv_of_the_same_run_bit_for_bit(cli, tmp_path, log_every)
     n = len(tr.ids)
     a = a.reshape(-1, n, a.shape[1])
     T = a.shape[0]
-    # 3000 steps of fig6_6: frames 0, K, 2K, ... and the last
-    assert T == len(range(0, 3000, log_every)) + (3000 % log_every != 0)
+    # 3000 steps of fig6_6: frames at steps 0, K, 2K, ... and the last (3000)
+    expected_steps = sorted(set(range(0, 3001, log_every)) | {3000})
+    assert T == len(expected_steps)
     assert tr.positions.shape == (T, n, 3) and tr.velocities.shape == (T, n, 3) and tr.phi.shape == (T, n)
     # Then every value has the same bits (signs of zeros included)
     np.testing.assert_array_equal(bits(tr.t), bits(a[:, 0, 0]))
@@ -53,8 +54,8 @@ def test_binary_equals_csv_of_the_same_run_bit_for_bit(cli, tmp_path, log_every)
     np.testing.assert_array_equal(bits(tr.data), bits(a[:, :, 2:]))
     np.testing.assert_array_equal(bits(tr.lambda_), bits(a[:, :, 2 + 9]))
     # step is the simulation step index: t = step dt (dt = 0.02)
-    expected_steps = sorted(set(range(0, 3001, log_every)) | {3000})
     np.testing.assert_array_equal(tr.step, expected_steps)
+    np.testing.assert_allclose(tr.t, tr.step * 0.02, rtol=1e-12)
     # A run folder works as the path, and so does the numpy recipe of docs/run_folder.md
     assert len(perimeter.read_trajectory(bin_path.parent)) == T
     raw = np.fromfile(bin_path, dtype=np.uint8, count=48)
