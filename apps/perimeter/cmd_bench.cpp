@@ -9,13 +9,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <numbers>
-#include <sstream>
-#include <unordered_map>
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression_function.hpp"
+#include "perimeter/io/team_layout.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 
@@ -32,112 +30,53 @@ struct BenchOptions {
   bool quick = false;
 };
 
-// The paper's curve (Sec. 5.3) scaled by s so that N robots fit on it:
-// alpha1 = (0.3 x^4 - 0.03 x^2 y^2 + 0.3 y^4) / s^4 - 1, Phi = -0.5 (x^2 + y^2) / s - 1.
-struct ScaledPaper {
-  double s;
-  curve::Curve preset() const {
-    curve::PaperCurveParams p;
-    const double s4 = s * s * s * s;
-    p.a = 0.3 / s4;
-    p.b = 0.03 / s4;
-    p.c = 0.3 / s4;
-    p.d = -0.5 / s;
-    p.e = 1.0;
-    return curve::make_paper_curve(p);
-  }
-  curve::Curve expression() const {
-    std::ostringstream a1, ph;
-    a1.precision(17);
-    ph.precision(17);
-    const double s4 = s * s * s * s;
-    a1 << (0.3 / s4) << "*x^4 - " << (0.03 / s4) << "*x^2*y^2 + " << (0.3 / s4) << "*y^4 - 1";
-    ph << (-0.5 / s) << "*(x^2 + y^2) - 1";
-    return curve::Curve(curve::make_expression_function(a1.str()), curve::make_expression_function(ph.str()), 1.0);
-  }
-  // The point of Gamma at polar angle theta.
-  Vec3 at(double theta) const {
-    const double c = std::cos(theta), sn = std::sin(theta);
-    const double g = 0.3 * c * c * c * c - 0.03 * c * c * sn * sn + 0.3 * sn * sn * sn * sn;
-    const double r = s * std::pow(1.0 / g, 0.25);
-    const double x = r * c, y = r * sn;
-    return Vec3(x, y, -0.5 * (x * x + y * y) / s - 1.0);  // alpha2 = z - Phi = 0
-  }
-};
+// The paper's curve (Sec. 5.3) scaled by s (curve::scale_curve, as
+// `curve.scale` does) so that N robots fit on it; 10.2414 m long at s = 1.
+constexpr double kPaperLength = 10.2414;
 
-// Length of the unit-scale curve (s = 1), by a fine polygon: about 8.6 m.
-double unit_length() {
-  const ScaledPaper u{1.0};
-  double L = 0.0;
-  Vec3 prev = u.at(0.0);
-  for (int k = 1; k <= 20000; ++k) {
-    const Vec3 p = u.at(2.0 * std::numbers::pi * k / 20000.0);
-    L += (p - prev).norm();
-    prev = p;
-  }
-  return L;
+curve::Curve paper_expression() {
+  return curve::Curve(curve::make_expression_function("0.3*x^4 - 0.03*x^2*y^2 + 0.3*y^4 - 1"),
+                      curve::make_expression_function("-0.5*(x^2 + y^2) - 1"), 1.0);
 }
 
 struct Case {
   std::string layout;  // on_curve | cloud
   std::vector<sim::RobotSpec> robots;
-  ScaledPaper curve{1.0};
+  double scale = 1.0;
+  curve::Curve preset() const { return curve::scale_curve(curve::make_paper_curve(), scale); }
+  curve::Curve expression() const { return curve::scale_curve(paper_expression(), scale); }
 };
 
-std::uint64_t splitmix(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-double uniform(std::uint64_t& x) { return static_cast<double>(splitmix(x) >> 11) * 0x1.0p-53; }
-
-// on_curve: evenly spaced (in angle) on Gamma, about 1.35 m apart
-// (2 r~ + eps = 1.3 < 1.35 < R = 1.4: two neighbours each).
-// cloud: jittered in a tube of radius 1 m about Gamma, bodies apart, about
-// six neighbours within R each.
+// The scenario generators' layouts (io/team_layout.hpp, `team.generate`):
+// on_curve: evenly spaced on Gamma, 1.35 m apart (2 r~ + eps = 1.32 < 1.35 <
+// R = 1.4: two neighbours each); cloud: a tube of radius 1 m about Gamma with
+// 0.61 m of curve per robot, bodies > 0.61 m apart, about six neighbours
+// within R each.
 Case make_case(const std::string& layout, std::size_t n) {
   Case c;
   c.layout = layout;
-  const double spacing = layout == "on_curve" ? 1.35 : 0.61 * 11.5 / 6.0 * std::numbers::pi / std::numbers::pi;
-  const double L = layout == "on_curve" ? spacing * static_cast<double>(n) : 0.61 * static_cast<double>(n);
-  c.curve.s = std::max(1.0, L / unit_length());
+  const bool on = layout == "on_curve";
+  c.scale = std::max(1.0, (on ? 1.35 : 0.61) * static_cast<double>(n) / kPaperLength);
+  const curve::Curve gamma = c.preset();
+  const io::TracedLoop loop = io::trace_longest_loop(gamma, nullptr);
+  std::vector<Vec3> pts;
+  if (on) {
+    io::OnCurveLayout o;
+    o.count = n;
+    o.phase = 0.5;
+    o.min_separation = 1.32;
+    pts = io::place_on_curve(gamma, loop, o);
+  } else {
+    io::CloudLayout o;
+    o.count = n;
+    o.radius = 1.0;
+    o.min_separation = 0.61;
+    o.seed = 12345;
+    pts = io::place_cloud(loop, o);
+  }
   const control::RobotParams p{0.3, 1.4};
-  std::uint64_t seed = 12345;
-  if (layout == "on_curve") {
-    for (std::size_t i = 0; i < n; ++i) {
-      const double th = 2.0 * std::numbers::pi * (static_cast<double>(i) + 0.5) / static_cast<double>(n);
-      c.robots.push_back({static_cast<int>(i), c.curve.at(th), p});
-    }
-    return c;
-  }
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
-  auto key = [](long long x, long long y, long long z) {
-    return (static_cast<std::uint64_t>(x) * 73856093ull) ^ (static_cast<std::uint64_t>(y) * 19349663ull) ^
-           (static_cast<std::uint64_t>(z) * 83492791ull);
-  };
-  const double sep = 0.61;
-  while (c.robots.size() < n) {
-    const Vec3 base = c.curve.at(2.0 * std::numbers::pi * uniform(seed));
-    Vec3 off;
-    do {
-      off = Vec3(2 * uniform(seed) - 1, 2 * uniform(seed) - 1, 2 * uniform(seed) - 1);
-    } while (off.squaredNorm() > 1.0);
-    const Vec3 q = base + off;
-    const auto ix = static_cast<long long>(std::floor(q.x() / sep)), iy = static_cast<long long>(std::floor(q.y() / sep)),
-               iz = static_cast<long long>(std::floor(q.z() / sep));
-    bool ok = true;
-    for (long long dx = -1; dx <= 1 && ok; ++dx)
-      for (long long dy = -1; dy <= 1 && ok; ++dy)
-        for (long long dz = -1; dz <= 1 && ok; ++dz) {
-          const auto it = cells.find(key(ix + dx, iy + dy, iz + dz));
-          if (it == cells.end()) continue;
-          for (const auto j : it->second) ok &= (c.robots[j].position - q).norm() > sep;
-        }
-    if (!ok) continue;
-    cells[key(ix, iy, iz)].push_back(static_cast<std::uint32_t>(c.robots.size()));
-    c.robots.push_back({static_cast<int>(c.robots.size()), q, p});
-  }
+  c.robots.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) c.robots.push_back({static_cast<int>(i), pts[i], p});
   return c;
 }
 
@@ -180,7 +119,7 @@ int bench_quadrotor(const BenchOptions& o, control::TeamParams team) {
     const Case c = make_case("on_curve", n);
     sim::QuadrotorSwarmOptions qo;
     qo.threads = o.threads;
-    sim::QuadrotorSwarm swarm(control::Controller(c.curve.preset(), team), c.robots, vehicle, pipeline, qo);
+    sim::QuadrotorSwarm swarm(control::Controller(c.preset(), team), c.robots, vehicle, pipeline, qo);
     std::vector<metrics::RobotPair> touch;
     swarm.compute_commands(0.0, touch);  // warm up
     swarm.advance();
@@ -235,7 +174,7 @@ int bench(const BenchOptions& o) {
         const long rss0 = current_rss_kib();
         sim::EngineOptions eo;
         eo.threads = o.threads;
-        sim::SwarmEngine eng(control::Controller(kind == "preset" ? c.curve.preset() : c.curve.expression(), team),
+        sim::SwarmEngine eng(control::Controller(kind == "preset" ? c.preset() : c.expression(), team),
                              c.robots, eo);
         std::vector<metrics::RobotPair> touch;
         // Warm up (first list build), then time whole steps.
