@@ -2,6 +2,9 @@
 // perimeter agent --scenario S --id K [--domain D] [--speed F] [--loopback]
 //   robot K's controller as its own process, over Cyclone DDS (docs/runtime.md).
 #ifdef PERIMETER_HAVE_RUNTIME
+#include <cstdio>
+#include <cstdlib>
+
 #include "apps/perimeter/command.hpp"
 #include "perimeter/runtime/agent.hpp"
 
@@ -22,7 +25,15 @@ int agent(AgentOptions& o) {
   if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
   if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::robot_identity(o.cfg.id));
   const auto& stop = runtime::install_stop_signals();
-  return runtime::run_agent(sc, o.cfg, stop);
+  const int rc = runtime::run_agent(sc, o.cfg, stop);
+  // With DDS Security, skip Cyclone's exit-time cleanup: Debian's Cyclone
+  // 0.10.2 sometimes crashes deleting a secure participant (docs/runtime.md,
+  // "Known defect"); everything of ours is written and flushed by now.
+  if (o.cfg.security) {
+    std::fflush(nullptr);
+    std::_Exit(rc);
+  }
+  return rc;
 }
 
 void add_agent(CLI::App& app, Action& action) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 
@@ -73,7 +74,15 @@ int launch(LaunchOptions& o) {
   if (len <= 0) throw std::runtime_error("cannot find the perimeter executable (/proc/self/exe)");
   exe[len] = '\0';
   const auto& stop = runtime::install_stop_signals();
-  return runtime::run_launch(sc, o.cfg, exe, stop);
+  const int rc = runtime::run_launch(sc, o.cfg, exe, stop);
+  // With DDS Security, skip Cyclone's exit-time cleanup: Debian's Cyclone
+  // 0.10.2 sometimes crashes deleting a secure participant (docs/runtime.md,
+  // "Known defect"); everything of ours is written and flushed by now.
+  if (!o.cfg.security.empty()) {
+    std::fflush(nullptr);
+    std::_Exit(rc);
+  }
+  return rc;
 }
 
 void add_launch(CLI::App& app, Action& action) {

@@ -2,6 +2,9 @@
 // perimeter world --scenario S [--speed F] [--out DIR]: the robots' bodies
 // and motion capture, over Cyclone DDS (docs/runtime.md).
 #ifdef PERIMETER_HAVE_RUNTIME
+#include <cstdio>
+#include <cstdlib>
+
 #include "apps/perimeter/command.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/world.hpp"
@@ -30,7 +33,15 @@ int world(WorldOptions& o) {
   if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::kWorldIdentity);
   o.cfg.out = o.out;
   const auto& stop = runtime::install_stop_signals();
-  return runtime::run_world(sc, o.cfg, stop);
+  const int rc = runtime::run_world(sc, o.cfg, stop);
+  // With DDS Security, skip Cyclone's exit-time cleanup: Debian's Cyclone
+  // 0.10.2 sometimes crashes deleting a secure participant (docs/runtime.md,
+  // "Known defect"); everything of ours is written and flushed by now.
+  if (o.cfg.security) {
+    std::fflush(nullptr);
+    std::_Exit(rc);
+  }
+  return rc;
 }
 
 void add_world(CLI::App& app, Action& action) {

@@ -178,6 +178,18 @@ def intruded(run, rid):
         fail("the other robots stopped too")
 
 
+def not_intruded(run, rid):
+    """The opposite of intruded(): robot rid still moved at the end."""
+    rows, s = load(run)
+    t_end = max(float(r["t"]) for r in rows)
+    tail = speeds(rows, rid, t_end - 1.0, t_end)
+    print(f"not intruded: robot {rid}'s speed over the last 1 s max {max(tail):.3g}, collisions {s['collisions']}")
+    if max(tail) < 0.05:
+        fail(f"robot {rid} stood still at the end, as an accepted fake pose would make it")
+    if s["collisions"] != 0:
+        fail("collision")
+
+
 if __name__ == "__main__":
     cmd = sys.argv[1]
     if cmd == "converge":
@@ -188,6 +200,8 @@ if __name__ == "__main__":
         blackout(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6]))
     elif cmd == "quadrotor":
         quadrotor(sys.argv[2])
+    elif cmd == "not_intruded":
+        not_intruded(sys.argv[2], int(sys.argv[3]))
     elif cmd == "intruded":
         intruded(sys.argv[2], int(sys.argv[3]))
     elif cmd == "no_collision":

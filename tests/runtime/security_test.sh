@@ -48,31 +48,57 @@ fail() { echo "FAIL: $*"; exit 1; }
 case $CASE in
 secure)
   DDS_TOPICS=$6
-  # 50 s of world time at x4 (runtime_converge runs x8: the handshakes and
-  # encryption cost CPU, and a stall of s wall seconds ages data by 4 s of
-  # world time) with authentication, access control and encryption.
-  # The intruder holds another CA's *world* credentials (its own permissions
-  # CA lets it publish every pose): well-formed, but not of this fleet. It
-  # stays until the fleet has stopped: with Debian's Cyclone 0.10.2 a secure
-  # participant can crash (gc/recv thread, SIGSEGV) when a participant
-  # whose handshake it refused goes away (docs/runtime.md, "Limits").
-  "$INJECT" "$DOMAIN" 120 0 0.0 "$WORK/other" world >"$WORK/inject.out" 2>"$WORK/inject.err" &
-  PIDS+=($!); IPID=$!
-  "$DDS_TOPICS" "$DOMAIN" 4 >"$WORK/outsider.txt" 2>&1 &
-  PIDS+=($!); TPID=$!
-  "$PERIMETER" launch "$SCEN" --out "$WORK/fleet" --domain "$DOMAIN" --security "$WORK/sec" \
-    --speed 4 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5 &
-  L=$!; PIDS+=("$L")
-  set +e; wait "$L"; st=$?; set -e
-  [ $st -eq 0 ] || fail "secure launch exit $st"
-  kill -TERM "$IPID"
-  wait "$IPID" || fail "the intruder did not run: $(cat "$WORK/inject.err")"
-  wait "$TPID"
-  echo "intruder with another CA's credentials: $(cat "$WORK/inject.out")"
-  [ "$(cat "$WORK/inject.out")" = "matched 0" ] || fail "the intruder's fake pose writer matched a reader"
-  grep -q "^rt/" "$WORK/outsider.txt" && fail "an insecure outsider sees the fleet's topics: $(grep '^rt/' "$WORK/outsider.txt")"
+  # 1. 50 s of world time at x4 (runtime_converge runs x8: the handshakes
+  # and encryption cost CPU, and a stall of s wall seconds ages data by 4 s
+  # of world time) with authentication, access control and encryption.
+  # (A SIGSEGV of Cyclone 0.10.2, see below, is retried once.)
+  for attempt in 1 2; do
+    rm -rf "$WORK/fleet"
+    "$PERIMETER" launch "$SCEN" --out "$WORK/fleet" --domain "$DOMAIN" --security "$WORK/sec" \
+      --speed 4 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5 &
+    L=$!; PIDS+=("$L")
+    set +e; wait "$L"; st=$?; set -e
+    [ $st -eq 0 ] && break
+    [ $st -eq 139 ] && [ $attempt -eq 1 ] && { echo "KNOWN DEFECT (Cyclone DDS 0.10.2): SIGSEGV in a secure process (attempt 1)"; continue; }
+    fail "secure launch exit $st"
+  done
   "$PERIMETER" run "$SCEN" --out "$WORK/ref" --quiet
   $CHECK converge "$WORK/fleet" "$WORK/ref"
+  # 2. An intruder holding another CA's *world* credentials (its own
+  # permissions CA lets it publish every pose: well-formed, not of this
+  # fleet) publishes fake poses of robot 0 during a short secure run: its
+  # writer matches no reader and robot 0 keeps moving (without security the
+  # same intruder freezes it: case insecure); an insecure outsider
+  # discovers none of the fleet's topics. Debian's Cyclone 0.10.2 may crash
+  # a secure process (SIGSEGV) that refuses such participants
+  # (docs/runtime.md, "Limits"): such an attempt is reported as KNOWN
+  # DEFECT and retried once; two crashes fail the test.
+  for attempt in 1 2; do
+    rm -rf "$WORK/fleet2"
+    "$INJECT" "$DOMAIN" 60 0 0.0 "$WORK/other" world >"$WORK/inject.out" 2>"$WORK/inject.err" &
+    IPID=$!; PIDS+=("$IPID")
+    "$DDS_TOPICS" "$DOMAIN" 3 >"$WORK/outsider.txt" 2>&1 &
+    TPID=$!; PIDS+=("$TPID")
+    "$PERIMETER" launch "$SCEN" --out "$WORK/fleet2" --domain "$DOMAIN" --security "$WORK/sec" --duration 16 \
+      --speed 4 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5 --quiet >"$WORK/launch2.log" 2>&1 &
+    L=$!; PIDS+=("$L")
+    set +e; wait "$L"; st=$?; set -e
+    kill -TERM "$IPID"
+    wait "$IPID" || fail "the intruder did not run: $(cat "$WORK/inject.err")"
+    wait "$TPID" || true
+    [ $st -eq 0 ] && break
+    grep -v "fsm: Begin handshake\|dq.builtin" "$WORK/launch2.log" | tail -5
+    if [ $st -eq 139 ] || grep -q "died of signal 11" "$WORK/launch2.log"; then
+      echo "KNOWN DEFECT (Cyclone DDS 0.10.2): a secure process died of SIGSEGV refusing the intruder (attempt $attempt)"
+      [ $attempt -eq 1 ] && continue
+    fi
+    fail "secure launch with an intruder: exit $st"
+  done
+  echo "intruder with another CA's credentials: $(cat "$WORK/inject.out")"
+  [ "$(cat "$WORK/inject.out")" = "matched 0" ] || fail "the intruder's fake pose writer matched a reader"
+  $CHECK not_intruded "$WORK/fleet2" 0
+  grep -q "^rt/" "$WORK/outsider.txt" && fail "an insecure outsider sees the fleet's topics: $(grep '^rt/' "$WORK/outsider.txt")"
+  echo "insecure outsider: $(grep -c '^rt/' "$WORK/outsider.txt" || true) fleet topics discovered"
   # A robot of the fleet may publish only its own topics: robot 1's
   # credentials cannot make a writer of robot 0's pose (nor of its commands).
   set +e; "$INJECT" "$DOMAIN" 0.1 0 0.0 "$WORK/sec" robot_1 >/dev/null 2>"$WORK/inject1.err"; st=$?; set -e

@@ -106,8 +106,13 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
   }
 
   // The launcher watches one robot's pose to know the world time.
-  Transport net(cfg.domain, cfg.loopback ? loopback_config() : std::string(), sec ? &*sec : nullptr);
-  net.add_pose_reader(sc.robots.front().id);
+  // Only with scheduled kills/restarts: a participant that follows the
+  // world time on one pose topic (none otherwise: one participant fewer).
+  std::optional<Transport> net;
+  if (!cfg.events.empty()) {
+    net.emplace(cfg.domain, cfg.loopback ? loopback_config() : std::string(), sec ? &*sec : nullptr);
+    net->add_pose_reader(sc.robots.front().id);
+  }
   std::vector<PoseMsg> poses;
   double world_t = 0.0;
   std::vector<bool> done(cfg.events.size(), false);
@@ -133,9 +138,13 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
       }
     }
     if (world_status >= 0 || stop.load()) break;
-    net.wait(0.01);
     poses.clear();
-    net.take(poses);
+    if (net) {
+      net->wait(0.01);
+      net->take(poses);
+    } else {
+      usleep(10000);
+    }
     for (const auto& ps : poses) world_t = std::max(world_t, ps.stamp);
     for (std::size_t k = 0; k < cfg.events.size(); ++k) {
       const AgentEvent& e = cfg.events[k];

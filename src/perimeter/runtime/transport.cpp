@@ -109,6 +109,7 @@ struct Transport::Impl {
   std::map<std::pair<Kind, int>, dds_entity_t> writers;
   std::map<std::pair<Kind, int>, dds_entity_t> readers;
   std::uint64_t deadline_missed = 0;
+  bool secure = false;
 
   dds_entity_t topic(Kind k, int id) {
     auto& t = topics[{k, id}];
@@ -180,6 +181,7 @@ Transport::Transport(int domain, const std::string& config, const SecurityFiles*
     for (const auto& [name, value] : security->dds_properties()) dds_qset_prop(q, name.c_str(), value.c_str());
     impl_->participant = dds_create_participant(d, q, nullptr);
     dds_delete_qos(q);
+    impl_->secure = true;
     if (impl_->participant < 0) {
       // Fail closed: no insecure participant instead.
       throw InputError("DDS Security: DDS refused to create the secure participant of identity '" +
@@ -193,7 +195,10 @@ Transport::Transport(int domain, const std::string& config, const SecurityFiles*
 }
 
 Transport::~Transport() {
-  if (impl_ && impl_->participant > 0) dds_delete(impl_->participant);
+  // A secure participant is left to process exit: Debian's Cyclone DDS
+  // 0.10.2 sometimes crashes (SIGSEGV in its gc thread) while deleting one
+  // (docs/runtime.md, "Known defect"); peers then see its lease expire.
+  if (impl_ && impl_->participant > 0 && !impl_->secure) dds_delete(impl_->participant);
 }
 
 void Transport::add_pose_writer(int id) { impl_->add_writer(Kind::pose, id); }
