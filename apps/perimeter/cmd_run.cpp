@@ -119,7 +119,7 @@ void add_run(CLI::App& app, Action& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--trajectory", o->trajectory,
                   "Trajectory file: csv (default: trajectory.csv), binary (trajectory.bin: the same float64 values, "
-                  "bit-exact, ~5x smaller and faster; docs/run_folder.md) or none (no trajectory file)");
+                  "bit-exact, 39% of the CSV's size, 5-8x cheaper to write; docs/run_folder.md) or none (no trajectory file)");
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
   cmd->add_option("--threads,-j", o->threads,
                   "Worker threads for the kinematic model (default 0: all cores; the results are the same bytes on any count)");

@@ -2,7 +2,7 @@
 #pragma once
 // trajectory.bin: the content of trajectory.csv (t, id, x, y, z, vx, vy, vz,
 // alpha1, alpha2, phi, lambda, rho) as raw little-endian float64, bit-exact,
-// for large runs (about 5x smaller than the CSV and written without
+// for large runs (39% of the CSV's size, and written without
 // formatting numbers). Layout (docs/run_folder.md has the table):
 //
 //   offset  size      field
