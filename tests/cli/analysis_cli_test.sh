@@ -7,22 +7,9 @@ BIN=$1
 SRC=$2
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
 
-# expect CODE PATTERN ARGS...: exit CODE, stdout+stderr matches PATTERN.
-expect() {
-  local code=$1 pattern=$2
-  shift 2
-  local out c
-  out=$("$BIN" "$@" 2>&1); c=$?
-  if [ "$c" -ne "$code" ]; then bad "$*: exit $c, expected $code"; echo "$out" | head -20; return; fi
-  if ! grep -Eq -- "$pattern" <<<"$out"; then bad "$*: output does not match /$pattern/"; echo "$out" | head -20; return; fi
-  if grep -qiw 'nan' <<<"$out"; then bad "$*: NaN in output"; return; fi
-  ok
-}
 
 A=$SRC/tests/analysis
 expect 0 "result: every guarantee holds" check "$SRC/scenarios/fig6_6_r14.yaml"
@@ -52,5 +39,4 @@ if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert 
 if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); r=j["rows"][0]; assert j["arc_bound"] == 7 and r["n"] == 6 and r["converged"] == 2 and r["collisions"] == 0, j' "$WORK/cap.json"; then ok; else bad "capacity --json, 6 robots"; fi
 expect 2 "runs" capacity --runs 0 "$SRC/scenarios/fig6_6_r14.yaml"
 
-echo "analysis_cli_test: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish analysis_cli_test

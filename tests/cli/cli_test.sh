@@ -7,11 +7,8 @@ BIN=$1
 SRC=$2
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
 
 # A valid scenario to mutate: two robots on the paper's curve.
 base() {
@@ -188,5 +185,4 @@ if [ $? -eq 0 ] && grep -q '"vehicles"' "$WORK/quad/summary.json" && grep -q '"m
 "$BIN" run "$WORK/quad/scenario.yaml" --out "$WORK/quad2" -q
 cmp -s "$WORK/quad/trajectory.csv" "$WORK/quad2/trajectory.csv" && ok || bad "quadrotor: resolved scenario does not repeat the run"
 
-echo "cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish cli

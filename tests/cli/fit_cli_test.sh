@@ -9,22 +9,9 @@ BIN=$1
 SRC=$2
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
 
-# expect CODE PATTERN ARGS...: exit CODE, stdout+stderr matches PATTERN.
-expect() {
-  local code=$1 pattern=$2
-  shift 2
-  local out c
-  out=$("$BIN" "$@" 2>&1); c=$?
-  if [ "$c" -ne "$code" ]; then bad "$*: exit $c, expected $code"; echo "$out" | head -20; return; fi
-  if ! grep -Eq -- "$pattern" <<<"$out"; then bad "$*: output does not match /$pattern/"; echo "$out" | head -20; return; fi
-  if grep -qiw 'nan' <<<"$out"; then bad "$*: NaN in output"; return; fi
-  ok
-}
 
 S=$SRC/examples/sites
 for site in star lshape kidney; do
@@ -85,5 +72,4 @@ expect 2 "tolerance" fit "$S/star.csv" --tolerance -1 -o "$WORK/x.yaml"
 expect 1 "NOT within the tolerance" fit "$S/star.csv" --harmonics 2 --tolerance 0.01 -o "$WORK/k2.yaml"
 [ -e "$WORK/k2.yaml" ] && bad "a scenario was written for a fit outside the tolerance" || ok
 
-echo "fit_cli_test: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish fit_cli_test
