@@ -11,10 +11,8 @@ PY=/usr/bin/python3
 WORK=$(mktemp -d)
 VIEW_PID=
 trap '[ -n "$VIEW_PID" ] && kill "$VIEW_PID" 2>/dev/null; rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
 
 # expect CODE PATTERN ARGS...: exit CODE, stdout+stderr matches PATTERN.
 expect() {
@@ -133,5 +131,4 @@ expect 2 "trajectory" run "$S" --out "$WORK/x" --trajectory
 [ ! -e "$WORK/x" ] && ok || bad "a refused run created its folder"
 expect 0 "--trajectory.*csv.*binary.*none" run --help
 
-echo "trajectory_cli_test: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish "trajectory_cli_test"

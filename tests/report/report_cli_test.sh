@@ -12,10 +12,8 @@ SRC=$2
 PY=/usr/bin/python3
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# shellcheck source=../cli/lib.sh
+source "$(dirname "$0")/../cli/lib.sh"
 # check NAME CMD...: the command must succeed.
 check() { local name=$1; shift; if "$@" >"$WORK/out" 2>&1; then ok; else bad "$name: $(tail -5 "$WORK/out")"; fi; }
 
@@ -163,5 +161,4 @@ else
   bad "no node or tools/npm/node_modules/@mcap/core (scripts/setup.sh runs npm ci there)"
 fi
 
-echo "report CLI: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish "report CLI"
