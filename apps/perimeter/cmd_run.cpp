@@ -88,14 +88,19 @@ int run(const RunOptions& o) {
   metrics::RunSummary s;
   std::vector<sim::VehicleTracking> tracking;
   if (sc.model == "quadrotor") {  // Sec. 5.2 pipeline
-    sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline);
+    sim::QuadrotorSwarmOptions qo;
+    qo.threads = o.threads;
+    sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline, qo);
     s = sim::run_quadrotor(swarm, sc.simulation, &writer);
     tracking = swarm.tracking();
   } else {  // eq. (1), on the large-team engine (same bytes as the reference simulator)
     sim::EngineOptions eo;
     eo.threads = o.threads;
     sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots, eo);
-    s = sim::run_engine(engine, sc.simulation, &writer, o.log_every);
+    // Without a trajectory file the writer needs no per-robot view (metrics
+    // rows come from the step's metrics): do not materialise N rows per step.
+    const std::size_t view_every = format == io::TrajectoryFormat::none ? 0 : std::max<std::size_t>(1, o.log_every);
+    s = sim::run_engine(engine, sc.simulation, &writer, view_every);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer.commit(s, wall, tracking);
@@ -122,7 +127,7 @@ void add_run(CLI::App& app, Action& action) {
                   "bit-exact, 39% of the CSV's size, 5-8x cheaper to write; docs/run_folder.md) or none (no trajectory file)");
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
   cmd->add_option("--threads,-j", o->threads,
-                  "Worker threads for the kinematic model (default 0: all cores; the results are the same bytes on any count)");
+                  "Worker threads (default 0: all cores; the results are the same bytes on any count)");
   cmd->add_flag("--plot", o->plot, "Then draw the figures into the run folder, as `perimeter plot DIR`");
   cmd->footer(
       "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho; v is the\n"

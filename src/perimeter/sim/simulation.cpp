@@ -87,7 +87,6 @@ struct EngineView {
 metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& config, StepObserver* observer,
                                std::size_t view_every) {
   const std::size_t steps = config.steps();
-  view_every = std::max<std::size_t>(1, view_every);
   metrics::RunMetrics run(engine.size(), steps, engine.controller().team().v_max, config.convergence_tolerance);
   std::vector<metrics::RobotPair> touching;
   EngineView view;
@@ -98,7 +97,7 @@ metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& conf
     if (const auto bad = engine.first_non_finite()) throw_curve_not_finite(engine.id(*bad), engine.position(*bad), t);
     run.record(k, m, touching);
     if (observer) {
-      const bool wanted = k % view_every == 0 || k == steps;
+      const bool wanted = view_every != 0 && (k % view_every == 0 || k == steps);
       observer->on_state(k, t, wanted ? view.fill(engine) : SwarmView{}, m);
     }
     if (k == steps) break;

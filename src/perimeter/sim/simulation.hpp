@@ -39,7 +39,8 @@ metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig&
 /// trajectory as run_kinematic() (bit for bit), at a cost linear in N on
 /// several threads. The observer's view is filled only at steps 0,
 /// view_every, 2 view_every, ... and the last (elsewhere its spans are
-/// empty), so a run that logs rarely keeps its memory per robot small. The
+/// empty), so a run that logs rarely keeps its memory per robot small;
+/// view_every = 0: never (an observer that writes no trajectory). The
 /// view's outputs carry v, alpha1, alpha2, phi, lambda, rho and the state
 /// (not u).
 metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& config,
