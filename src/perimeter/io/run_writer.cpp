@@ -193,7 +193,8 @@ void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds,
   if (binary_) binary_->close();
   {
     std::ofstream f(partial(dir_, "scenario.yaml"), std::ios::binary);
-    f << "# Resolved scenario of this run: defaults applied, generators expanded.\n" << to_yaml(scenario_);
+    f << "# Resolved scenario of this run: defaults applied, generators expanded.\n";
+    write_yaml(f, scenario_);
     std::ofstream g(partial(dir_, "summary.json"), std::ios::binary);
     g << summary_json(scenario_, summary, wall_seconds, vehicles);
     if (!f || !g) throw InputError(dir_.string() + ": writing the run failed (disk full?)");

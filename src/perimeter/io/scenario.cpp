@@ -789,7 +789,7 @@ simulation:
   return text;
 }
 
-std::string to_yaml(const Scenario& sc) {
+void write_yaml(std::ostream& os, const Scenario& sc) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);
   out << YAML::BeginMap;
@@ -874,37 +874,53 @@ std::string to_yaml(const Scenario& sc) {
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
-  std::string text(out.c_str());
-  if (!sc.robots.empty()) {
-    const std::string mark = "\n  robots: " + std::string(kRobotsMark) + "\n";
-    const std::size_t at = text.find(mark);
-    if (at == std::string::npos) throw std::logic_error("to_yaml: robot list placeholder not found");
-    std::string list;
-    list.reserve(sc.robots.size() * 160 + 16);
-    list += "\n  robots:\n";
-    char num[40];
-    auto put = [&](double v) {  // as yaml-cpp's emitter with SetDoublePrecision(17): %.17g
-      const auto r = std::to_chars(num, num + sizeof num, v, std::chars_format::general, 17);
-      list.append(num, r.ptr);
-    };
-    for (const auto& r : sc.robots) {
-      list += "    - {id: ";
-      list += std::to_string(r.id);
-      list += ", position: [";
-      put(r.position.x());
-      list += ", ";
-      put(r.position.y());
-      list += ", ";
-      put(r.position.z());
-      list += "], radius: ";
-      put(r.params.radius);
-      list += ", sensing_radius: ";
-      put(r.params.sensing_radius);
-      list += "}\n";
-    }
-    text.replace(at, mark.size(), list);
+  const std::string text(out.c_str());
+  if (sc.robots.empty()) {
+    os << text << "\n";
+    return;
   }
-  return text + "\n";
+  const std::string mark = "\n  robots: " + std::string(kRobotsMark) + "\n";
+  const std::size_t at = text.find(mark);
+  if (at == std::string::npos) throw std::logic_error("to_yaml: robot list placeholder not found");
+  os.write(text.data(), static_cast<std::streamsize>(at));
+  // Streamed a block at a time: 10^6 robots never sit in memory as text.
+  std::string list;
+  list.reserve(1 << 20);
+  list += "\n  robots:\n";
+  char num[40];
+  auto put = [&](double v) {  // as yaml-cpp's emitter with SetDoublePrecision(17): %.17g
+    const auto r = std::to_chars(num, num + sizeof num, v, std::chars_format::general, 17);
+    list.append(num, r.ptr);
+  };
+  for (const auto& r : sc.robots) {
+    list += "    - {id: ";
+    list += std::to_string(r.id);
+    list += ", position: [";
+    put(r.position.x());
+    list += ", ";
+    put(r.position.y());
+    list += ", ";
+    put(r.position.z());
+    list += "], radius: ";
+    put(r.params.radius);
+    list += ", sensing_radius: ";
+    put(r.params.sensing_radius);
+    list += "}\n";
+    if (list.size() > (1 << 20) - 256) {
+      os.write(list.data(), static_cast<std::streamsize>(list.size()));
+      list.clear();
+    }
+  }
+  os.write(list.data(), static_cast<std::streamsize>(list.size()));
+  const std::size_t rest = at + mark.size();
+  os.write(text.data() + rest, static_cast<std::streamsize>(text.size() - rest));
+  os << "\n";
+}
+
+std::string to_yaml(const Scenario& sc) {
+  std::ostringstream os;
+  write_yaml(os, sc);
+  return os.str();
 }
 
 }  // namespace perimeter::io

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,10 @@ const std::string& default_scenario_yaml();
 /// The resolved scenario as YAML that parse_scenario() reads back to the
 /// same scenario (every number with round-trip precision).
 std::string to_yaml(const Scenario& scenario);
+
+/// to_yaml() written to a stream, the robot list a block at a time (a
+/// 10^6-robot team is never held as one string).
+void write_yaml(std::ostream& os, const Scenario& scenario);
 
 /// Rejects bodies that overlap (Delta_ij <= r_i + r_j), in time linear in
 /// N. `lines[i]` (when not 0) is robot i's source line, for the message.
