@@ -80,7 +80,11 @@ if [ "$MODE" = secure ]; then
   "$PERIMETER" security init --scenario "$SCEN" --out "$WORK/sec" >/dev/null
   SEC=(--security "$WORK/sec")
 fi
-COMMON=(--scenario "$SCEN" --domain "$DOMAIN" --speed 8 "${SEC[@]}")
+# Secure participants encrypt every pose: x4 as in security_test.sh (at x8 a
+# loaded 2-core machine starves them into the own-pose watchdog's hover).
+SPEED=8
+if [ "$MODE" = secure ]; then SPEED=4; fi
+COMMON=(--scenario "$SCEN" --domain "$DOMAIN" --speed "$SPEED" "${SEC[@]}")
 for k in "${!IDS[@]}"; do
   ip netns exec "${NS[$((k + 1))]}" "$PERIMETER" agent "${COMMON[@]}" --id "${IDS[$k]}" --pose-timeout 0.5 \
     >"$WORK/agent_${IDS[$k]}.log" 2>&1 &

@@ -28,7 +28,7 @@ if(PERIMETER_BUILD_TESTS)
     add_test(NAME runtime_${_case}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                      ${PROJECT_SOURCE_DIR} ${_case} ${_domain})
-    set_tests_properties(runtime_${_case} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds)
+    set_tests_properties(runtime_${_case} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE)
     math(EXPR _domain "${_domain} + 1")
   endforeach()
   # An independent discovery reader (plain C, Cyclone only, no project code).
@@ -37,7 +37,7 @@ if(PERIMETER_BUILD_TESTS)
   add_test(NAME runtime_topics
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                    ${PROJECT_SOURCE_DIR} topics ${_domain} $<TARGET_FILE:dds_topics>)
-  set_tests_properties(runtime_topics PROPERTIES TIMEOUT 60 LABELS runtime RESOURCE_LOCK perimeter_dds)
+  set_tests_properties(runtime_topics PROPERTIES TIMEOUT 60 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE)
 
   # DDS Security (tests/runtime/security_test.sh): an intruder in plain C
   # (Cyclone + the IDL only) that fakes robot 0's pose.
@@ -48,7 +48,7 @@ if(PERIMETER_BUILD_TESTS)
     add_test(NAME runtime_security_${_case}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/security_test.sh $<TARGET_FILE:perimeter>
                      ${PROJECT_SOURCE_DIR} ${_case} ${_domain} $<TARGET_FILE:dds_inject> $<TARGET_FILE:dds_topics>)
-    set_tests_properties(runtime_security_${_case} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds)
+    set_tests_properties(runtime_security_${_case} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE)
     math(EXPR _domain "${_domain} + 1")
   endforeach()
   # Multi-host on one machine: world and agents in their own network
@@ -57,7 +57,7 @@ if(PERIMETER_BUILD_TESTS)
     add_test(NAME runtime_netns_${_mode}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/netns_test.sh $<TARGET_FILE:perimeter>
                      ${PROJECT_SOURCE_DIR} ${_domain} ${_mode})
-    set_tests_properties(runtime_netns_${_mode} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds
+    set_tests_properties(runtime_netns_${_mode} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE
                          SKIP_RETURN_CODE 77)
     math(EXPR _domain "${_domain} + 1")
   endforeach()
