@@ -14,17 +14,6 @@ trap '[ -n "$VIEW_PID" ] && kill "$VIEW_PID" 2>/dev/null; rm -rf "$WORK"' EXIT
 # shellcheck source=lib.sh
 source "$(dirname "$0")/lib.sh"
 
-# expect CODE PATTERN ARGS...: exit CODE, stdout+stderr matches PATTERN.
-expect() {
-  local code=$1 pattern=$2
-  shift 2
-  local out c
-  out=$("$BIN" "$@" 2>&1); c=$?
-  if [ "$c" -ne "$code" ]; then bad "$*: exit $c, expected $code"; echo "$out" | head -20; return; fi
-  if ! grep -Eq -- "$pattern" <<<"$out"; then bad "$*: output does not match /$pattern/"; echo "$out" | head -20; return; fi
-  ok
-}
-
 S=$SRC/scenarios/fig6_6.yaml
 # ---- the same run three ways ----
 expect 0 "wrote $WORK/csv/ \(trajectory.csv, metrics.csv, summary.json, scenario.yaml\)" run "$S" --out "$WORK/csv" --log-every 10
