@@ -26,6 +26,7 @@ struct BenchOptions {
   bool sizes_given = false;
   unsigned threads = 0;
   double seconds = 1.0;  // target measuring time per case
+  double skin = 0.0;     // Verlet skin [m]; 0: the engine's default (10% of the list radius)
   std::string csv;
   bool quick = false;
 };
@@ -174,6 +175,7 @@ int bench(const BenchOptions& o) {
         const long rss0 = current_rss_kib();
         sim::EngineOptions eo;
         eo.threads = o.threads;
+        eo.skin = o.skin;
         sim::SwarmEngine eng(control::Controller(kind == "preset" ? c.preset() : c.expression(), team),
                              c.robots, eo);
         std::vector<metrics::RobotPair> touch;
@@ -217,6 +219,8 @@ void add_bench(CLI::App& app, Action& action) {
   cmd->add_option("--sizes", o->sizes,
                   "Team sizes (default: 100 1000 10000 100000 1000000; quadrotor: 6 100 1000 4000)");
   cmd->add_option("--threads,-j", o->threads, "Threads (default 0: all cores)");
+  cmd->add_option("--skin", o->skin, "Kinematic engine's Verlet skin [m] (default: 10% of the list radius)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seconds", o->seconds, "Measuring time per case [s] (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
   cmd->footer(
