@@ -97,10 +97,7 @@ int run(const RunOptions& o) {
     sim::EngineOptions eo;
     eo.threads = o.threads;
     sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots, eo);
-    // Without a trajectory file the writer needs no per-robot view (metrics
-    // rows come from the step's metrics): do not materialise N rows per step.
-    const std::size_t view_every = format == io::TrajectoryFormat::none ? 0 : std::max<std::size_t>(1, o.log_every);
-    s = sim::run_engine(engine, sc.simulation, &writer, view_every);
+    s = sim::run_engine(engine, sc.simulation, &writer, writer.view_every());
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer.commit(s, wall, tracking);

@@ -17,6 +17,7 @@
 
 #include "perimeter/analysis/capacity.hpp"
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/csv_fields.hpp"
 #include "perimeter/curve/expression.hpp"
 #include "perimeter/curve/expression_function.hpp"
 
@@ -46,24 +47,6 @@ std::string fmt(double v, int prec = 4) {
 }
 std::string pt2(const Vec2& p) { return "(" + fmt(p.x(), 6) + ", " + fmt(p.y(), 6) + ")"; }
 
-std::string trim(std::string_view s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return std::string(s.substr(a, b - a));
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(trim(std::string_view(line).substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 Vec2 xy(const Vec3& p) { return {p.x(), p.y()}; }
@@ -560,9 +543,9 @@ std::vector<SitePoint> parse_site_csv(const std::string& text, const std::string
   auto fail = [&](const std::string& what) { throw InputError(source + ":" + std::to_string(line_no) + ": " + what); };
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string t = trim(line);
+    const std::string t = io::trim_field(line);
     if (t.empty() || t[0] == '#') continue;
-    const auto fields = split(t);
+    const auto fields = io::split_fields(t);
     if (first) {
       first = false;
       if (!fields.empty() && (fields[0] == "x" || fields[0] == "X")) {

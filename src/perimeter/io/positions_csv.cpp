@@ -9,31 +9,9 @@
 #include <unordered_map>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/csv_fields.hpp"
 
 namespace perimeter::io {
-
-namespace {
-
-std::string trim(std::string_view s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return std::string(s.substr(a, b - a));
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(trim(std::string_view(line).substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-}  // namespace
 
 std::vector<sim::RobotSpec> parse_positions_csv(const std::string& text, const std::string& source,
                                                 const Scenario& scenario) {
@@ -50,11 +28,11 @@ std::vector<sim::RobotSpec> parse_positions_csv(const std::string& text, const s
   };
   while (std::getline(in, line)) {
     ++line_no;
-    if (trim(line).empty()) continue;
-    const auto fields = split(line);
+    if (trim_field(line).empty()) continue;
+    const auto fields = split_fields(line);
     if (!header) {
       if (fields.size() != 4 || fields[0] != "id" || fields[1] != "x" || fields[2] != "y" || fields[3] != "z") {
-        fail("expected the header 'id,x,y,z', got '" + trim(line) + "'");
+        fail("expected the header 'id,x,y,z', got '" + trim_field(line) + "'");
       }
       header = true;
       continue;

@@ -267,12 +267,16 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     r.first_bad = SIZE_MAX;
     r.touching.clear();
     control::ControlOutput out;
+    // The controller's per-neighbour reports: their distances serve the
+    // metrics below, so each pair's distance is computed once per robot.
+    std::vector<control::NeighbourReport> reports;
     const std::uint32_t* lists = chunk_lists_[c].data();
     for (std::size_t s = b; s < e; ++s) {
       const std::uint32_t* list = lists + nb_begin_[s];
       const std::size_t count = nb_count_[s];
       const control::RobotParams& p = param_table_[pidx_[s]];
       const curve::CurveSample own = sample(s);  // pass 1's values, not a second evaluation
+      if (reports.size() < count) reports.resize(count);
       controller_.compute_with(
           q_[s], own, p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
           [&](std::size_t k) {
@@ -280,7 +284,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
             const Vec3 tj = Vec3(g_[j].a1x, g_[j].a1y, 0.0).cross(Vec3(g_[j].a2x, g_[j].a2y, sigma));
             return control::NeighbourSample{q_[j], a1_[j], a2_[j], tj};
           },
-          out);
+          out, std::span<control::NeighbourReport>(reports.data(), count));
       v_[s] = out.v;
       mods_[s] = Mods{out.phi, out.lambda, out.rho};
       state_[s] = static_cast<std::uint8_t>(out.state);
@@ -293,7 +297,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       for (std::size_t k = 0; k < count; ++k) {
         const std::uint32_t j = list[k];
         if (orig_[j] < orig_[s]) continue;
-        const double dist = (q_[s] - q_[j]).norm();
+        const double dist = reports[k].distance;  // |q_s - q_j|, as the controller computed it
         r.min_distance = std::min(r.min_distance, dist);
         const double clearance = dist - p.radius - param_table_[pidx_[j]].radius;
         r.min_clearance = std::min(r.min_clearance, clearance);
