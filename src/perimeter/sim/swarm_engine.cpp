@@ -262,10 +262,12 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   constexpr double kInf = std::numeric_limits<double>::infinity();
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     ChunkResult& r = results_[c];
-    r.W = r.max_V = r.sum_speed = 0.0;
-    r.min_distance = r.min_clearance = kInf;
-    r.first_bad = SIZE_MAX;
     r.touching.clear();
+    // The reductions live in registers (the stores to v_, mods_ and state_
+    // below could alias a ChunkResult field and would force every partial
+    // sum through memory); the order of the additions is the slot order.
+    double W = 0.0, max_V = 0.0, sum_speed = 0.0, min_distance = kInf, min_clearance = kInf;
+    std::size_t first_bad = SIZE_MAX;
     control::ControlOutput out;
     // The controller's per-neighbour reports: their distances serve the
     // metrics below, so each pair's distance is computed once per robot.
@@ -289,21 +291,27 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       mods_[s] = Mods{out.phi, out.lambda, out.rho};
       state_[s] = static_cast<std::uint8_t>(out.state);
       const double V = own.alpha1 * own.alpha1 + own.alpha2 * own.alpha2;  // Lemma 1
-      r.W += V;                                                            // eq. (6)
-      r.max_V = std::max(r.max_V, V);
-      r.sum_speed += out.v.norm();
-      if (!out.finite() || !q_[s].allFinite()) r.first_bad = std::min<std::size_t>(r.first_bad, orig_[s]);
+      W += V;                                                              // eq. (6)
+      max_V = std::max(max_V, V);
+      sum_speed += out.v.norm();
+      if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
       // Pairs once (lists are symmetric: one radius for the whole team).
       for (std::size_t k = 0; k < count; ++k) {
         const std::uint32_t j = list[k];
         if (orig_[j] < orig_[s]) continue;
         const double dist = reports[k].distance;  // |q_s - q_j|, as the controller computed it
-        r.min_distance = std::min(r.min_distance, dist);
+        min_distance = std::min(min_distance, dist);
         const double clearance = dist - p.radius - param_table_[pidx_[j]].radius;
-        r.min_clearance = std::min(r.min_clearance, clearance);
+        min_clearance = std::min(min_clearance, clearance);
         if (clearance <= 0.0) r.touching.emplace_back(orig_[s], orig_[j]);
       }
     }
+    r.W = W;
+    r.max_V = max_V;
+    r.sum_speed = sum_speed;
+    r.min_distance = min_distance;
+    r.min_clearance = min_clearance;
+    r.first_bad = first_bad;
   });
   metrics::StepMetrics m;
   m.t = t;
