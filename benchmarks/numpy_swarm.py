@@ -22,12 +22,13 @@ A, B, C, D, E = 0.3, 0.03, 0.3, -0.5, 1.0
 
 
 def curve(q, s):
-    """alpha1, alpha2 and their gradients of s Gamma (paper curve), by hand."""
+    """alpha1, alpha2 and their gradients of s Gamma (paper curve), by hand:
+    alpha1_s(q) = s alpha1(q / s), Phi_s(q) = s Phi(q / s) (`curve.scale`)."""
     x, y, z = q[:, 0] / s, q[:, 1] / s, q[:, 2]
-    a1 = A * x**4 - B * x**2 * y**2 + C * y**4 - 1
+    a1 = s * (A * x**4 - B * x**2 * y**2 + C * y**4 - 1)
     g1 = np.zeros_like(q)
-    g1[:, 0] = (4 * A * x**3 - 2 * B * x * y**2) / s
-    g1[:, 1] = (-2 * B * x**2 * y + 4 * C * y**3) / s
+    g1[:, 0] = 4 * A * x**3 - 2 * B * x * y**2
+    g1[:, 1] = -2 * B * x**2 * y + 4 * C * y**3
     phi = s * (D * (x**2 + y**2) - E)
     a2 = z - phi
     g2 = np.empty_like(q)

@@ -170,6 +170,8 @@ void bind_control(py::module_& m) {
                           "delta, delta_star).")
       .def_property_readonly("u", [](const ControlStep& s) { return vec_copy(s.out.u); }, "eq. (4) before the limit [m/s]")
       .def_property_readonly("v", [](const ControlStep& s) { return vec_copy(s.out.v); }, "limited command [m/s]")
+      .def_property_readonly("speed", [](const ControlStep& s) { return s.out.speed; },
+                             "|v| [m/s], exact: min(|u|, v_max) (clip) or v_max (normalize, 0 for u = 0)")
       .def_property_readonly("phi", [](const ControlStep& s) { return s.out.phi; }, "eq. (5): xi_phi theta")
       .def_property_readonly("lambda_", [](const ControlStep& s) { return s.out.lambda; }, "eq. (5): xi_lambda theta")
       .def_property_readonly("rho", [](const ControlStep& s) { return s.out.rho; }, "eq. (5): xi_rho")

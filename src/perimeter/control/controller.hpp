@@ -72,13 +72,14 @@ struct ControlOutput {
   double xi_lambda = 1.0;
   double xi_rho = 1.0;
   double theta = 1.0;   ///< product of |delta*_ij| over Theta_i
+  double speed = 0.0;   ///< |v| [m/s], exact (limited_speed): the team's sum of speeds (Fig. 8c)
   double alpha1 = 0.0;  ///< alpha1(q_i)
   double alpha2 = 0.0;  ///< alpha2(q_i)
   int detected = 0;     ///< |Theta_i|
   ModulationState state = ModulationState::free;
 
   bool finite() const noexcept {
-    return u.allFinite() && v.allFinite() && std::isfinite(phi) && std::isfinite(lambda) &&
+    return u.allFinite() && v.allFinite() && std::isfinite(speed) && std::isfinite(phi) && std::isfinite(lambda) &&
            std::isfinite(rho) && std::isfinite(alpha1) && std::isfinite(alpha2);
   }
 };
@@ -102,16 +103,31 @@ inline Vec3 vector_field(const curve::CurveSample& s, double phi, double lambda,
          rho * s.tangent;  // eq. (4)
 }
 
-/// The velocity limit (Sec. 5.2).
-/// Sec. 5.2 and READING-NOTES.md.
-inline Vec3 limit_velocity(const Vec3& u, double v_max, Saturation mode) noexcept {
-  const double n = u.norm();
+/// The velocity limit (Sec. 5.2 and READING-NOTES.md), given n = |u|.
+inline Vec3 limit_velocity(const Vec3& u, double n, double v_max, Saturation mode) noexcept {
   switch (mode) {
     case Saturation::normalize:
       return n > 0.0 ? Vec3(u * (v_max / n)) : Vec3(0.0, 0.0, 0.0);
     case Saturation::clip:
     default:
       return n > v_max ? Vec3(u * (v_max / n)) : u;
+  }
+}
+
+/// The velocity limit (Sec. 5.2).
+inline Vec3 limit_velocity(const Vec3& u, double v_max, Saturation mode) noexcept {
+  return limit_velocity(u, u.norm(), v_max, mode);
+}
+
+/// |v| of the limited command, exactly (no rounding of |u (v_max / n)|):
+/// min(n, v_max) for clip, v_max (0 for u = 0) for normalize; n = |u|.
+inline double limited_speed(double n, double v_max, Saturation mode) noexcept {
+  switch (mode) {
+    case Saturation::normalize:
+      return n > 0.0 ? v_max : 0.0;
+    case Saturation::clip:
+    default:
+      return n > v_max ? v_max : n;
   }
 }
 
@@ -229,7 +245,9 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
   out.alpha2 = own.alpha2;
   out.detected = detected;
   out.u = vector_field(own, out.phi, out.lambda, out.rho);  // eq. (4)
-  out.v = limit_velocity(out.u, team_.v_max, team_.saturation);
+  const double u_norm = out.u.norm();
+  out.v = limit_velocity(out.u, u_norm, team_.v_max, team_.saturation);  // Sec. 5.2
+  out.speed = limited_speed(u_norm, team_.v_max, team_.saturation);
   if (theta < 1.0) {
     out.state = ModulationState::emergency;
   } else if (xi_phi < 1.0 || xi_lambda < 1.0 || xi_rho < 1.0) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -156,6 +158,34 @@ TEST(LimitVelocity, ClipAndNormalize) {
   EXPECT_NEAR((limit_velocity(small, 0.2, Saturation::normalize) - Vec3(0.12, 0.16, 0)).norm(), 0, 1e-16);
   EXPECT_EQ(limit_velocity(zero, 0.2, Saturation::normalize), zero);  // u = 0 kept at 0
   EXPECT_EQ(limit_velocity(zero, 0.2, Saturation::clip), zero);
+  // |v| by hand: |small| = 0.05, |big| = 5.
+  EXPECT_EQ(limited_speed(small.norm(), 0.2, Saturation::clip), small.norm());
+  EXPECT_EQ(limited_speed(big.norm(), 0.2, Saturation::clip), 0.2);
+  EXPECT_EQ(limited_speed(small.norm(), 0.2, Saturation::normalize), 0.2);
+  EXPECT_EQ(limited_speed(0.0, 0.2, Saturation::normalize), 0.0);
+  EXPECT_EQ(limited_speed(0.0, 0.2, Saturation::clip), 0.0);
+}
+
+TEST(LimitVelocity, SpeedIsTheLimitedCommandsNorm) {
+  // Seeded random u over many magnitudes: out.speed equals |v| to rounding,
+  // and exactly min(|u|, v_max) / v_max.
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  const auto next = [&] {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return static_cast<double>(x >> 11) * 0x1.0p-53 * 2.0 - 1.0;
+  };
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3 u = Vec3(next(), next(), next()) * std::pow(10.0, 3.0 * next());
+    for (const Saturation m : {Saturation::clip, Saturation::normalize}) {
+      const double n = u.norm();
+      const Vec3 v = limit_velocity(u, 0.2, m);
+      const double sp = limited_speed(n, 0.2, m);
+      EXPECT_NEAR(sp, v.norm(), 4e-16 * std::max(1.0, sp));
+      EXPECT_EQ(sp, m == Saturation::clip ? std::min(n, 0.2) : 0.2);
+    }
+  }
 }
 
 TEST(TeamParams, RejectsImpossibleValues) {

@@ -89,7 +89,7 @@ class PaperPhi final : public PlanarFunction {
   double d_, e_;
 };
 
-// f(x / s, y / s) times `out` (1 for alpha1, s for Phi), chain rule exact.
+// f(x / s, y / s) times `out` (s for both alpha1 and Phi), chain rule exact.
 class ScaledFunction final : public PlanarFunction {
  public:
   ScaledFunction(std::shared_ptr<const PlanarFunction> f, double s, double out)
@@ -137,7 +137,7 @@ class ScaledFunction final : public PlanarFunction {
 Curve scale_curve(const Curve& curve, double s) {
   if (!std::isfinite(s) || !(s > 0.0)) throw InputError("curve.scale: expected a finite number > 0");
   if (s == 1.0) return curve;
-  return Curve(std::make_shared<ScaledFunction>(curve.alpha1_ptr(), s, 1.0),
+  return Curve(std::make_shared<ScaledFunction>(curve.alpha1_ptr(), s, s),
                std::make_shared<ScaledFunction>(curve.phi_ptr(), s, s), curve.sigma());
 }
 

@@ -76,10 +76,17 @@ struct PaperCurveParams {
 /// parameters.
 Curve make_paper_curve(const PaperCurveParams& params = {});
 
-/// The curve scaled about the origin by s > 0: s Gamma, i.e.
-///   alpha1_s(x, y) = alpha1(x / s, y / s),  Phi_s(x, y) = s Phi(x / s, y / s),
-/// so alpha2_s(q) = s alpha2(q / s) (eq. (2)) and the gradients are the
-/// original ones chained by 1/s (exact). s = 1 returns the curve itself.
+/// The curve scaled about the origin by s > 0: s Gamma, with the field kept
+/// at the original's speeds:
+///   alpha1_s(x, y) = s alpha1(x / s, y / s),  Phi_s(x, y) = s Phi(x / s, y / s),
+/// so alpha2_s(q) = s alpha2(q / s) (eq. (2)): both level-set functions are
+/// 1-homogeneous, their gradients at s q are the original ones at q, and so
+/// is the tangent t = grad alpha1 x grad alpha2 (eq. (4)): robots circulate
+/// s Gamma at the original's speed, and a robot d metres off s Gamma is
+/// pulled back as one d metres off a curve of the original's shape and local
+/// size would be. (Scaling alpha1's argument alone would shrink t by 1/s and
+/// the attraction by 1/s^2: a large curve would barely move.) Exact chain
+/// rule. s = 1 returns the curve itself.
 /// Throws perimeter::InputError unless s is finite and > 0.
 Curve scale_curve(const Curve& curve, double s);
 

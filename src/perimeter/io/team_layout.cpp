@@ -136,12 +136,20 @@ bool project_onto_gamma(const curve::Curve& curve, Vec3& q) {
   for (int k = 0; k < 60; ++k) {
     const curve::PlanarGrad g = a1.eval_grad(x, y);
     if (!std::isfinite(g.value)) return false;
-    if (std::abs(g.value) <= 1e-12) {
+    if (g.value == 0.0) {
       ok = true;
       break;
     }
     const double gg = g.dx * g.dx + g.dy * g.dy;
     if (!(gg > 0.0) || !std::isfinite(gg)) return false;
+    // Newton's distance to Gamma, |alpha1| / |grad alpha1|, against a
+    // tolerance relative to the point's size: alpha1 has units of its own
+    // (a scaled curve multiplies it), so an absolute bound on it would be
+    // out of reach of rounding on a large curve.
+    if (std::abs(g.value) <= 1e-12 * (1.0 + std::hypot(x, y)) * std::sqrt(gg)) {
+      ok = true;
+      break;
+    }
     x -= g.value * g.dx / gg;
     y -= g.value * g.dy / gg;
   }

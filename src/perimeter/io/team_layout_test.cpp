@@ -28,8 +28,9 @@ curve::Curve circle(double r, double h) {
 }
 
 TEST(ScaleCurve, ChainRuleByHand) {
-  // The paper curve scaled by s is the paper preset with a/s^4, b/s^4,
-  // c/s^4, d/s and e s: alpha1 and alpha2 agree, gradients exactly chained.
+  // The paper curve scaled by s is s times the paper preset with a/s^4,
+  // b/s^4, c/s^4, d/s and e s (alpha1 scaled by s too): alpha1 and alpha2
+  // agree, gradients exactly chained.
   const double s = 3.7;
   const curve::Curve base = curve::make_paper_curve();
   const curve::Curve scaled = curve::scale_curve(base, s);
@@ -43,19 +44,27 @@ TEST(ScaleCurve, ChainRuleByHand) {
   const curve::Curve hand = curve::make_paper_curve(p);
   for (const Vec3 q : {Vec3(1.0, 2.0, -3.0), Vec3(-5.5, 0.25, 4.0), Vec3(7.0, -6.0, 0.5)}) {
     const auto a = scaled.evaluate(q), b = hand.evaluate(q);
-    EXPECT_NEAR(a.alpha1, b.alpha1, 1e-13 * (1 + std::abs(b.alpha1)));
+    EXPECT_NEAR(a.alpha1, s * b.alpha1, 1e-13 * (1 + std::abs(s * b.alpha1)));
     EXPECT_NEAR(a.alpha2, b.alpha2, 1e-13 * (1 + std::abs(b.alpha2)));
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(a.grad_alpha1[k], b.grad_alpha1[k], 1e-13 * (1 + b.grad_alpha1.norm()));
+      EXPECT_NEAR(a.grad_alpha1[k], s * b.grad_alpha1[k], 1e-13 * (1 + s * b.grad_alpha1.norm()));
       EXPECT_NEAR(a.grad_alpha2[k], b.grad_alpha2[k], 1e-13 * (1 + b.grad_alpha2.norm()));
     }
     const auto h1 = scaled.alpha1().eval_hessian(q.x(), q.y()), h2 = hand.alpha1().eval_hessian(q.x(), q.y());
-    EXPECT_NEAR(h1.dxx, h2.dxx, 1e-13);
-    EXPECT_NEAR(h1.dxy, h2.dxy, 1e-13);
-    EXPECT_NEAR(h1.dyy, h2.dyy, 1e-13);
-    // s Gamma: q on the scaled curve iff q / s on the original.
-    EXPECT_NEAR(a.alpha1, base.evaluate(q / s).alpha1, 1e-13);
-    EXPECT_NEAR(a.alpha2, s * base.evaluate(q / s).alpha2, 1e-12);
+    EXPECT_NEAR(h1.dxx, s * h2.dxx, 1e-13);
+    EXPECT_NEAR(h1.dxy, s * h2.dxy, 1e-13);
+    EXPECT_NEAR(h1.dyy, s * h2.dyy, 1e-13);
+    // s Gamma: q on the scaled curve iff q / s on the original; both
+    // functions are 1-homogeneous.
+    const auto o = base.evaluate(q / s);
+    EXPECT_NEAR(a.alpha1, s * o.alpha1, 1e-12 * (1 + std::abs(s * o.alpha1)));
+    EXPECT_NEAR(a.alpha2, s * o.alpha2, 1e-12 * (1 + std::abs(s * o.alpha2)));
+    // The field at s q is the original's at q: same gradients, same tangent.
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(a.grad_alpha1[k], o.grad_alpha1[k], 1e-13 * (1 + o.grad_alpha1.norm()));
+      EXPECT_NEAR(a.grad_alpha2[k], o.grad_alpha2[k], 1e-13 * (1 + o.grad_alpha2.norm()));
+      EXPECT_NEAR(a.tangent[k], o.tangent[k], 1e-13 * (1 + o.tangent.norm()));
+    }
   }
   // The textual form parses back to the same function.
   const auto back = make_expression_function(scaled.alpha1().to_expression());
@@ -168,7 +177,11 @@ TEST(ScenarioLayouts, OnCurveAndCloudFromYaml) {
       "curve: {preset: paper, scale: 20}\nteam:\n  augmented_radius: 0.61\n  epsilon: 0.1\n";
   const Scenario a = parse_scenario(head + "  generate: {layout: on_curve, count: 100}\n", "a.yaml");
   ASSERT_EQ(a.robots.size(), 100u);
-  for (const auto& r : a.robots) EXPECT_LE(std::abs(a.curve.evaluate(r.position).alpha1), 1e-12);
+  for (const auto& r : a.robots) {  // on Gamma: Newton's distance |alpha1| / |grad alpha1| at rounding level
+    const auto cs = a.curve.evaluate(r.position);
+    EXPECT_LE(std::abs(cs.alpha1) / cs.grad_alpha1.norm(), 1e-12 * (1.0 + r.position.head<2>().norm()));
+    EXPECT_LE(std::abs(cs.alpha2), 1e-12 * (1.0 + r.position.norm()));
+  }
   const Scenario b = parse_scenario(head + "  generate: {layout: cloud, count: 300, radius: 1.5, seed: 2}\n", "b.yaml");
   ASSERT_EQ(b.robots.size(), 300u);
   // The resolved scenario repeats the scale and the robots.

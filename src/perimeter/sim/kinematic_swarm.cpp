@@ -73,7 +73,7 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
     const double V = out.alpha1 * out.alpha1 + out.alpha2 * out.alpha2;  // Lemma 1
     m.W += V;                                                            // eq. (6)
     m.max_V = std::max(m.max_V, V);
-    m.sum_speed += out.v.norm();
+    m.sum_speed += out.speed;  // |v_i|
     velocities_[i] = out.v;  // eq. (1)
   }
 

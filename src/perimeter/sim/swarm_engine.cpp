@@ -31,15 +31,26 @@ std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) noexce
 constexpr std::uint32_t kVisited = 0x80000000u;
 
 // First index in [from, keys.size()) with keys[index] >= lo, given that the
-// answer is at or after `from` (a cursor that only moves forward): a few
-// linear steps, then a binary search over the rest.
+// answer is at or after `from` (a cursor that only moves forward): a
+// galloping search, steps of 1, 2, 4, ... from the cursor and then a binary
+// search within the last step, so the cost is logarithmic in how far the
+// cursor moves, not in the array's size, and the probes stay near the
+// cursor in memory.
 std::size_t advance_cursor(const std::vector<std::uint64_t>& keys, std::size_t from, std::uint64_t lo) noexcept {
   const std::size_t n = keys.size();
-  for (int k = 0; k < 8; ++k, ++from) {
-    if (from == n || keys[from] >= lo) return from;
+  if (from == n || keys[from] >= lo) return from;
+  // Invariant: keys[from] < lo.
+  std::size_t step = 1;
+  for (;;) {
+    const std::size_t probe = from + step;
+    if (probe >= n || keys[probe] >= lo) {
+      const auto b = keys.begin();
+      return static_cast<std::size_t>(
+          std::lower_bound(b + static_cast<std::ptrdiff_t>(from + 1), b + static_cast<std::ptrdiff_t>(std::min(probe, n)), lo) - b);
+    }
+    from = probe;
+    step *= 2;
   }
-  return static_cast<std::size_t>(std::lower_bound(keys.begin() + static_cast<std::ptrdiff_t>(from), keys.end(), lo) -
-                                  keys.begin());
 }
 
 }  // namespace
@@ -293,7 +304,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       const double V = own.alpha1 * own.alpha1 + own.alpha2 * own.alpha2;  // Lemma 1
       W += V;                                                              // eq. (6)
       max_V = std::max(max_V, V);
-      sum_speed += out.v.norm();
+      sum_speed += out.speed;  // |v_s|
       if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
       // Pairs once (lists are symmetric: one radius for the whole team).
       for (std::size_t k = 0; k < count; ++k) {
