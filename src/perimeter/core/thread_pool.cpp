@@ -2,6 +2,7 @@
 #include "perimeter/core/thread_pool.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 namespace perimeter {
 
@@ -13,7 +14,7 @@ ThreadPool::ThreadPool(unsigned threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
+    stop_.store(true, std::memory_order_release);
   }
   start_cv_.notify_all();
   for (auto& w : workers_) w.join();
@@ -29,19 +30,50 @@ void ThreadPool::run_chunks() {
   }
 }
 
+namespace {
+
+// How long a thread polls before it blocks on a condition variable.
+constexpr auto kSpin = std::chrono::microseconds(100);
+
+inline void cpu_relax() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+// Polls done() for up to kSpin; true when it became true.
+template <class Done>
+bool spin_until(Done&& done) noexcept {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (unsigned k = 1;; ++k) {
+    if (done()) return true;
+    cpu_relax();
+    if ((k & 63u) == 0 && std::chrono::steady_clock::now() >= until) return done();
+  }
+}
+
+}  // namespace
+
 void ThreadPool::worker_loop() {
   std::size_t seen = 0;
   for (;;) {
-    {
+    const auto started = [&] {
+      return stop_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen;
+    };
+    if (!spin_until(started)) {
       std::unique_lock<std::mutex> lock(mutex_);
-      start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
+      start_cv_.wait(lock, started);
     }
+    if (stop_.load(std::memory_order_acquire)) return;
+    seen = generation_.load(std::memory_order_acquire);
     run_chunks();
-    {
+    if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      // The caller may be blocked (it spun out): wake it under the lock, so
+      // that the wake-up cannot fall between its check and its wait.
       std::lock_guard<std::mutex> lock(mutex_);
-      if (--busy_ == 0) done_cv_.notify_one();
+      done_cv_.notify_one();
     }
   }
 }
@@ -59,13 +91,16 @@ void ThreadPool::parallel_for(std::size_t n, std::size_t chunk, const ChunkFn& f
     n_ = n;
     chunk_ = chunk;
     next_.store(0, std::memory_order_relaxed);
-    busy_ = workers_.size();
-    ++generation_;
+    busy_.store(workers_.size(), std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_acq_rel);  // publishes the loop to spinning workers
   }
   start_cv_.notify_all();
   run_chunks();
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_cv_.wait(lock, [&] { return busy_ == 0; });
+  const auto done = [&] { return busy_.load(std::memory_order_acquire) == 0; };
+  if (!spin_until(done)) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_cv_.wait(lock, done);
+  }
   fn_ = nullptr;
 }
 

@@ -17,7 +17,9 @@ namespace perimeter {
 /// derived from the thread count), so a caller that reduces per chunk and
 /// then combines the chunk results in chunk order gets the same bits on any
 /// number of threads. Chunks are handed out dynamically; each is run by
-/// exactly one thread. The calling thread works too.
+/// exactly one thread. The calling thread works too. Idle workers spin for
+/// a short while (kSpin) before they block, so back-to-back loops start
+/// without a wake-up latency; the caller spins likewise for the last chunk.
 class ThreadPool {
  public:
   /// threads = 0: one per hardware thread. threads = 1: no worker threads,
@@ -47,9 +49,12 @@ class ThreadPool {
   std::mutex mutex_;
   std::condition_variable start_cv_;
   std::condition_variable done_cv_;
-  std::size_t generation_ = 0;
-  std::size_t busy_ = 0;
-  bool stop_ = false;
+  // Written under mutex_; atomic so that a spinning thread can poll them
+  // without it (a loop that follows another within microseconds must not
+  // wait for a futex wake-up: at N = 10^3 a whole step is ~40 us).
+  std::atomic<std::size_t> generation_{0};
+  std::atomic<std::size_t> busy_{0};
+  std::atomic<bool> stop_{false};
   // The current loop.
   const ChunkFn* fn_ = nullptr;
   std::size_t n_ = 0;

@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 namespace perimeter {
@@ -21,6 +24,26 @@ TEST(ThreadPool, VisitsEveryIndexOnce) {
         for (std::size_t i = b; i < e; ++i) ++hits[i];
       });
       for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(hits[i], 1) << i;
+    }
+  }
+}
+
+// Loops back to back (workers still spinning), after pauses longer than the
+// spin (workers blocked), and with chunks that finish long after the
+// caller's: every loop runs every chunk once and returns only when all are
+// done, whichever path woke the threads.
+TEST(ThreadPool, BackToBackAndAfterSleepsRunEveryChunkOnce) {
+  for (const unsigned threads : {2u, 3u}) {
+    ThreadPool pool(threads);
+    std::vector<std::atomic<int>> hits(40);
+    for (int round = 0; round < 300; ++round) {
+      for (auto& h : hits) h.store(0);
+      pool.parallel_for(hits.size() * 8, 8, [&](std::size_t c, std::size_t, std::size_t) {
+        if (round % 50 == 7 && c == 3) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        hits[c].fetch_add(1);
+      });
+      for (std::size_t c = 0; c < hits.size(); ++c) ASSERT_EQ(hits[c].load(), 1) << "round " << round << " chunk " << c;
+      if (round % 60 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(3));  // workers block
     }
   }
 }

@@ -59,7 +59,7 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
                          const EngineOptions& options)
     : controller_(std::move(controller)),
       pool_(std::make_unique<ThreadPool>(options.threads)),
-      chunk_(std::max<std::size_t>(1, options.chunk)) {
+      chunk_(options.chunk > 0 ? options.chunk : EngineOptions::auto_chunk(robots.size())) {
   const std::size_t n = robots.size();
   ids_.resize(n);
   q_.resize(n);

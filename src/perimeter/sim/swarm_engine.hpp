@@ -29,7 +29,17 @@ struct RobotCommand {
 struct EngineOptions {
   unsigned threads = 0;     ///< worker threads; 0: one per hardware thread
   double skin = 0.0;        ///< Verlet skin [m]; 0: 10% of the list radius
-  std::size_t chunk = 2048; ///< robots per work unit: fixed, so results do not depend on `threads`
+  /// Robots per work unit: fixed for a team, so results do not depend on
+  /// `threads`. 0: auto_chunk(N), a function of the team's size only.
+  std::size_t chunk = 0;
+
+  /// 2048 robots from N = 16384 on; smaller teams are cut into about 8
+  /// chunks (multiples of 64, at least 256) so that both cores have work.
+  static std::size_t auto_chunk(std::size_t n) noexcept {
+    if (n >= 8 * 2048) return 2048;
+    const std::size_t c = ((n + 7) / 8 + 63) / 64 * 64;
+    return c < 256 ? 256 : c;
+  }
 };
 
 /// The kinematic swarm of eq. (1) for large teams: the same commands, bit for
