@@ -27,6 +27,7 @@ struct BenchOptions {
   unsigned threads = 0;
   double seconds = 1.0;  // target measuring time per case
   double skin = 0.0;     // Verlet skin [m]; 0: the engine's default (10% of the list radius)
+  std::size_t chunk = 0; // robots per work unit; 0: the engine's default (EngineOptions::auto_chunk)
   std::string csv;
   bool quick = false;
 };
@@ -176,6 +177,7 @@ int bench(const BenchOptions& o) {
         sim::EngineOptions eo;
         eo.threads = o.threads;
         eo.skin = o.skin;
+        eo.chunk = o.chunk;
         sim::SwarmEngine eng(control::Controller(kind == "preset" ? c.preset() : c.expression(), team),
                              c.robots, eo);
         std::vector<metrics::RobotPair> touch;
@@ -221,6 +223,8 @@ void add_bench(CLI::App& app, Action& action) {
   cmd->add_option("--threads,-j", o->threads, "Threads (default 0: all cores)");
   cmd->add_option("--skin", o->skin, "Kinematic engine's Verlet skin [m] (default: 10% of the list radius)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--chunk", o->chunk,
+                  "Kinematic engine's robots per work unit (default 0: about 8 chunks, at least 256 robots each, below 16384 robots; 2048 above)");
   cmd->add_option("--seconds", o->seconds, "Measuring time per case [s] (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
   cmd->footer(

@@ -8,7 +8,8 @@ namespace perimeter {
 
 ThreadPool::ThreadPool(unsigned threads) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  for (unsigned k = 1; k < threads; ++k) workers_.emplace_back([this] { worker_loop(); });
+  blocks_ = std::vector<Block>(threads);
+  for (unsigned k = 1; k < threads; ++k) workers_.emplace_back([this, k] { worker_loop(k); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -20,13 +21,16 @@ ThreadPool::~ThreadPool() {
   for (auto& w : workers_) w.join();
 }
 
-void ThreadPool::run_chunks() {
-  const std::size_t chunks = chunk_count(n_, chunk_);
-  for (;;) {
-    const std::size_t c = next_.fetch_add(1, std::memory_order_relaxed);
-    if (c >= chunks) return;
-    const std::size_t begin = c * chunk_;
-    (*fn_)(c, begin, std::min(n_, begin + chunk_));
+void ThreadPool::run_chunks(unsigned self) {
+  const std::size_t threads = blocks_.size();
+  for (std::size_t k = 0; k < threads; ++k) {  // own block first, then the others'
+    Block& b = blocks_[(self + k) % threads];
+    for (;;) {
+      const std::size_t c = b.next.fetch_add(1, std::memory_order_relaxed);
+      if (c >= b.end) break;
+      const std::size_t begin = c * chunk_;
+      (*fn_)(c, begin, std::min(n_, begin + chunk_));
+    }
   }
 }
 
@@ -56,7 +60,7 @@ bool spin_until(Done&& done) noexcept {
 
 }  // namespace
 
-void ThreadPool::worker_loop() {
+void ThreadPool::worker_loop(unsigned self) {
   std::size_t seen = 0;
   for (;;) {
     const auto started = [&] {
@@ -68,7 +72,7 @@ void ThreadPool::worker_loop() {
     }
     if (stop_.load(std::memory_order_acquire)) return;
     seen = generation_.load(std::memory_order_acquire);
-    run_chunks();
+    run_chunks(self);
     if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       // The caller may be blocked (it spun out): wake it under the lock, so
       // that the wake-up cannot fall between its check and its wait.
@@ -90,12 +94,16 @@ void ThreadPool::parallel_for(std::size_t n, std::size_t chunk, const ChunkFn& f
     fn_ = &fn;
     n_ = n;
     chunk_ = chunk;
-    next_.store(0, std::memory_order_relaxed);
+    const std::size_t chunks = chunk_count(n, chunk), threads = blocks_.size();
+    for (std::size_t t = 0; t < threads; ++t) {
+      blocks_[t].next.store(t * chunks / threads, std::memory_order_relaxed);
+      blocks_[t].end = (t + 1) * chunks / threads;
+    }
     busy_.store(workers_.size(), std::memory_order_relaxed);
     generation_.fetch_add(1, std::memory_order_acq_rel);  // publishes the loop to spinning workers
   }
   start_cv_.notify_all();
-  run_chunks();
+  run_chunks(0);
   const auto done = [&] { return busy_.load(std::memory_order_acquire) == 0; };
   if (!spin_until(done)) {
     std::unique_lock<std::mutex> lock(mutex_);

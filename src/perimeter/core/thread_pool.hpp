@@ -16,7 +16,11 @@ namespace perimeter {
 /// parallel_for() splits [0, n) into chunks of a FIXED size (not a size
 /// derived from the thread count), so a caller that reduces per chunk and
 /// then combines the chunk results in chunk order gets the same bits on any
-/// number of threads. Chunks are handed out dynamically; each is run by
+/// number of threads. Each thread first runs its own contiguous block of
+/// chunks (thread t of T: chunks [t C / T, (t + 1) C / T)), the same block
+/// in every loop of the same size, so the data a thread wrote in one loop is
+/// still in its cache for the next; a thread done with its block takes
+/// unclaimed chunks from the others' (load balance). Each chunk is run by
 /// exactly one thread. The calling thread works too. Idle workers spin for
 /// a short while (kSpin) before they block, so back-to-back loops start
 /// without a wake-up latency; the caller spins likewise for the last chunk.
@@ -42,8 +46,15 @@ class ThreadPool {
   }
 
  private:
-  void worker_loop();
-  void run_chunks();
+  void worker_loop(unsigned self);
+  void run_chunks(unsigned self);
+
+  /// One thread's block of the current loop: [next, end), claimed chunk by
+  /// chunk (by its owner first, then by any thread done with its own).
+  struct alignas(64) Block {
+    std::atomic<std::size_t> next{0};
+    std::size_t end = 0;
+  };
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
@@ -59,7 +70,7 @@ class ThreadPool {
   const ChunkFn* fn_ = nullptr;
   std::size_t n_ = 0;
   std::size_t chunk_ = 1;
-  std::atomic<std::size_t> next_{0};
+  std::vector<Block> blocks_;  // one per thread; index 0 is the caller
 };
 
 }  // namespace perimeter

@@ -34,7 +34,8 @@ struct EngineOptions {
   std::size_t chunk = 0;
 
   /// 2048 robots from N = 16384 on; smaller teams are cut into about 8
-  /// chunks (multiples of 64, at least 256) so that both cores have work.
+  /// chunks (multiples of 64, at least 256: below that a chunk's fixed cost
+  /// shows), so that both cores have work (measured: docs/performance.md).
   static std::size_t auto_chunk(std::size_t n) noexcept {
     if (n >= 8 * 2048) return 2048;
     const std::size_t c = ((n + 7) / 8 + 63) / 64 * 64;
