@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -84,6 +85,13 @@ struct ControlOutput {
   }
 };
 
+/// c ? a : b on the bits, without a branch (both values are already
+/// computed; a mispredicted branch costs more than the select).
+inline double select(bool c, double a, double b) noexcept {
+  const std::uint64_t m = std::uint64_t{0} - static_cast<std::uint64_t>(c);
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & m) | (std::bit_cast<std::uint64_t>(b) & ~m));
+}
+
 /// f_{alpha_k}(b) of eq. (4): b when g.b >= 0, else b with its component
 /// along g removed. g = grad(alpha_k^2); g = 0 gives b (no division).
 /// Inline (defined here) so that the engine's inner loop inlines it.
@@ -163,7 +171,9 @@ class Controller {
 
   /// The core of both overloads, for callers with their own neighbour
   /// storage: position_at(k) gives q_j (k < count) and sample_at(k) what i
-  /// derives about j (called only for detected neighbours).
+  /// derives about j (called only for detected neighbours: Def. 1's test
+  /// stays a branch, since evaluating a neighbour that is not detected costs
+  /// more than a mispredicted branch, measured in a dense cloud).
   template <class PositionAt, class SampleAt>
   void compute_with(const Vec3& q, const curve::CurveSample& own, const RobotParams& self,
                     std::size_t count, PositionAt&& position_at, SampleAt&& sample_at,
@@ -198,37 +208,39 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
 
   double xi_phi = 1.0, xi_lambda = 1.0, xi_rho = 1.0, theta = 1.0;
   int detected = 0;
+  // Defs 3-6 for a detected neighbour j (nb: what i derives about j). The
+  // cases are selected without branches (select() picks one of two values
+  // computed anyway): in a crowd they are data-dependent coin flips.
+  const auto assess = [&](NeighbourReport& rep, const Vec3& diff, double dist, const auto& nb) {
+    const double dist_sq = dist * dist;
+    // Def. 3. With R_i <= 2 r~ + eps the set {d1 <= Delta <= R_i} holds at
+    // most Delta = R_i = d1, where the numerator is 0: delta = 0.
+    rep.delta = select(dist >= d1 && delta_den > 0.0, (dist_sq - d1_sq_) / delta_den, 0.0);
+    // Def. 4: 1 beyond d1, 0 inside d0, the ramp between.
+    rep.delta_star = select(dist > d1, 1.0, select(dist >= d0, (dist_sq - d0_sq_) / star_den, 0.0));
+    // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
+    rep.priority_phi = abs_a1 > std::abs(nb.alpha1);
+    rep.priority_lambda = abs_a2 > std::abs(nb.alpha2);
+    const double lambda_ij = diff.dot(own.tangent);    // Def. 5: Lambda_ij
+    const double lambda_ji = (-diff).dot(nb.tangent);  // Lambda_ji
+    rep.priority_rho = lambda_ij < lambda_ji;
+  };
   for (std::size_t k = 0; k < count; ++k) {
     const Vec3 diff = q - position_at(k);  // q_i - q_j
-    const double dist = diff.norm();    // Delta_ij
+    const double dist = diff.norm();       // Delta_ij
+    const bool in = dist <= R;             // Def. 1: j in Theta_i
     NeighbourReport rep;
     rep.distance = dist;
-    if (dist <= R) {  // Def. 1: j in Theta_i
+    if (in) {
       rep.detected = true;
       ++detected;
-      const auto& nb = sample_at(k);  // binds a temporary too (lifetime extended)
-      const double dist_sq = dist * dist;
-      // Def. 3. With R_i <= 2 r~ + eps the set {d1 <= Delta <= R_i} holds at
-      // most Delta = R_i = d1, where the numerator is 0: delta = 0.
-      rep.delta = (dist >= d1 && delta_den > 0.0) ? (dist_sq - d1_sq_) / delta_den : 0.0;
-      // Def. 4
-      if (dist > d1) {
-        rep.delta_star = 1.0;
-      } else if (dist >= d0) {
-        rep.delta_star = (dist_sq - d0_sq_) / star_den;
-      } else {
-        rep.delta_star = 0.0;
-      }
-      // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
-      rep.priority_phi = abs_a1 > std::abs(nb.alpha1);
-      rep.priority_lambda = abs_a2 > std::abs(nb.alpha2);
-      const double lambda_ij = diff.dot(own.tangent);       // Def. 5: Lambda_ij
-      const double lambda_ji = (-diff).dot(nb.tangent);     // Lambda_ji
-      rep.priority_rho = lambda_ij < lambda_ji;
+      assess(rep, diff, dist, sample_at(k));  // binds a temporary too (lifetime extended)
+      // eq. (5)'s products over Theta_i; a factor 1 (no priority) leaves a
+      // product's bits as they are.
       const double abs_delta = std::abs(rep.delta);
-      if (rep.priority_phi) xi_phi *= abs_delta;
-      if (rep.priority_lambda) xi_lambda *= abs_delta;
-      if (rep.priority_rho) xi_rho *= abs_delta;
+      xi_phi *= select(rep.priority_phi, abs_delta, 1.0);
+      xi_lambda *= select(rep.priority_lambda, abs_delta, 1.0);
+      xi_rho *= select(rep.priority_rho, abs_delta, 1.0);
       theta *= std::abs(rep.delta_star);
     }
     if (!reports.empty()) reports[k] = rep;

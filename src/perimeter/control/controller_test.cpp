@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <limits>
 #include <cstdint>
 #include <cmath>
 #include <random>
@@ -164,6 +166,18 @@ TEST(LimitVelocity, ClipAndNormalize) {
   EXPECT_EQ(limited_speed(small.norm(), 0.2, Saturation::normalize), 0.2);
   EXPECT_EQ(limited_speed(0.0, 0.2, Saturation::normalize), 0.0);
   EXPECT_EQ(limited_speed(0.0, 0.2, Saturation::clip), 0.0);
+}
+
+TEST(Select, PicksTheBitsOfOneValue) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  for (const double a : {1.5, -0.0, 0.0, inf, -inf}) {
+    for (const double b : {2.0, -0.0, -inf}) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(select(true, a, b)), std::bit_cast<std::uint64_t>(a));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(select(false, a, b)), std::bit_cast<std::uint64_t>(b));
+    }
+  }
+  EXPECT_TRUE(std::isnan(select(true, nan, 1.0)));
+  EXPECT_EQ(select(false, nan, 1.0), 1.0);  // the value not selected never leaks
 }
 
 TEST(LimitVelocity, SpeedIsTheLimitedCommandsNorm) {
