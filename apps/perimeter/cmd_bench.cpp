@@ -5,6 +5,7 @@
 // 1 kHz loop per second) for N = 6 .. 1000.
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -196,7 +197,10 @@ int bench(const BenchOptions& o) {
         }
         const double rate = static_cast<double>(n) * static_cast<double>(steps) / elapsed;
         const double eng_b = static_cast<double>(eng.memory_bytes()) / static_cast<double>(n);
-        const double rss_b = 1024.0 * static_cast<double>(current_rss_kib() - rss0) / static_cast<double>(n);
+        // RSS growth over the case; memory the allocator kept from an
+        // earlier case is reused, so growth is a lower bound (never < 0).
+        const double rss_b =
+            1024.0 * static_cast<double>(std::max(0L, current_rss_kib() - rss0)) / static_cast<double>(n);
         std::printf("%-9s %-10s %9zu %7u %6zu %14.4g %10.1f %12.0f %12.0f %8.1f\n", layout.c_str(), kind.c_str(), n,
                     eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length());
         std::fflush(stdout);
