@@ -12,7 +12,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools procps
   openssl libssl-dev iproute2   # runtime: DDS Security files (security init, verification), netns test
   chromium   # the viewer's end-to-end test (tests/viewer/), headless
-  python3-matplotlib python3-numpy   # `perimeter plot` draws with them (/usr/bin/python3)
+  python3-matplotlib   # `perimeter plot` draws with it and python3-numpy (/usr/bin/python3)
 )
 # Node for the MCAP read-back test (tests/mcap/): Debian's when none is there.
 command -v node >/dev/null && command -v npm >/dev/null || PACKAGES+=(nodejs npm)

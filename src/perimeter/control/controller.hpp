@@ -208,23 +208,6 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
 
   double xi_phi = 1.0, xi_lambda = 1.0, xi_rho = 1.0, theta = 1.0;
   int detected = 0;
-  // Defs 3-6 for a detected neighbour j (nb: what i derives about j). The
-  // cases are selected without branches (select() picks one of two values
-  // computed anyway): in a crowd they are data-dependent coin flips.
-  const auto assess = [&](NeighbourReport& rep, const Vec3& diff, double dist, const auto& nb) {
-    const double dist_sq = dist * dist;
-    // Def. 3. With R_i <= 2 r~ + eps the set {d1 <= Delta <= R_i} holds at
-    // most Delta = R_i = d1, where the numerator is 0: delta = 0.
-    rep.delta = select(dist >= d1 && delta_den > 0.0, (dist_sq - d1_sq_) / delta_den, 0.0);
-    // Def. 4: 1 beyond d1, 0 inside d0, the ramp between.
-    rep.delta_star = select(dist > d1, 1.0, select(dist >= d0, (dist_sq - d0_sq_) / star_den, 0.0));
-    // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
-    rep.priority_phi = abs_a1 > std::abs(nb.alpha1);
-    rep.priority_lambda = abs_a2 > std::abs(nb.alpha2);
-    const double lambda_ij = diff.dot(own.tangent);    // Def. 5: Lambda_ij
-    const double lambda_ji = (-diff).dot(nb.tangent);  // Lambda_ji
-    rep.priority_rho = lambda_ij < lambda_ji;
-  };
   for (std::size_t k = 0; k < count; ++k) {
     const Vec3 diff = q - position_at(k);  // q_i - q_j
     const double dist = diff.norm();       // Delta_ij
@@ -234,7 +217,21 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
     if (in) {
       rep.detected = true;
       ++detected;
-      assess(rep, diff, dist, sample_at(k));  // binds a temporary too (lifetime extended)
+      const auto& nb = sample_at(k);  // binds a temporary too (lifetime extended)
+      const double dist_sq = dist * dist;
+      // The cases below are selected without branches (select() picks one of
+      // two values computed anyway): in a crowd they are data-dependent coin
+      // flips. Def. 3. With R_i <= 2 r~ + eps the set {d1 <= Delta <= R_i}
+      // holds at most Delta = R_i = d1, where the numerator is 0: delta = 0.
+      rep.delta = select(dist >= d1 && delta_den > 0.0, (dist_sq - d1_sq_) / delta_den, 0.0);
+      // Def. 4: 1 beyond d1, 0 inside d0, the ramp between.
+      rep.delta_star = select(dist > d1, 1.0, select(dist >= d0, (dist_sq - d0_sq_) / star_den, 0.0));
+      // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
+      rep.priority_phi = abs_a1 > std::abs(nb.alpha1);
+      rep.priority_lambda = abs_a2 > std::abs(nb.alpha2);
+      const double lambda_ij = diff.dot(own.tangent);    // Def. 5: Lambda_ij
+      const double lambda_ji = (-diff).dot(nb.tangent);  // Lambda_ji
+      rep.priority_rho = lambda_ij < lambda_ji;
       // eq. (5)'s products over Theta_i; a factor 1 (no priority) leaves a
       // product's bits as they are.
       const double abs_delta = std::abs(rep.delta);

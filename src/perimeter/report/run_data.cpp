@@ -99,6 +99,21 @@ MetricsTable read_metrics_csv(const std::filesystem::path& path) {
 
 namespace {
 
+// One row from its id and the kTrajectoryFields values x, y, z, vx, vy, vz,
+// alpha1, alpha2, phi, lambda, rho (the order of both trajectory formats).
+TrajectoryRow make_row(int id, const double* v) {
+  TrajectoryRow r;
+  r.id = id;
+  r.q = Vec3(v[0], v[1], v[2]);
+  r.v = Vec3(v[3], v[4], v[5]);
+  r.alpha1 = v[6];
+  r.alpha2 = v[7];
+  r.phi = v[8];
+  r.lambda = v[9];
+  r.rho = v[10];
+  return r;
+}
+
 // trajectory.bin (io/trajectory_bin.hpp): frames in order, rows in id order.
 std::size_t for_each_binary_frame(const std::filesystem::path& path, const FrameCallback& callback) {
   io::TrajectoryBinReader reader(path);
@@ -106,18 +121,7 @@ std::size_t for_each_binary_frame(const std::filesystem::path& path, const Frame
   std::vector<TrajectoryRow> rows(reader.robots());
   std::size_t frames = 0;
   while (reader.next(f)) {
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const std::span<const double> v = f.row(i);
-      TrajectoryRow& r = rows[i];
-      r.id = reader.ids()[i];
-      r.q = Vec3(v[0], v[1], v[2]);
-      r.v = Vec3(v[3], v[4], v[5]);
-      r.alpha1 = v[6];
-      r.alpha2 = v[7];
-      r.phi = v[8];
-      r.lambda = v[9];
-      r.rho = v[10];
-    }
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = make_row(reader.ids()[i], f.row(i).data());
     ++frames;
     if (!callback(f.t, rows)) return frames;
   }
@@ -158,16 +162,7 @@ std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallbac
       rows.clear();
     }
     frame_t = vals[0];
-    TrajectoryRow r;
-    r.id = static_cast<int>(vals[1]);
-    r.q = Vec3(vals[2], vals[3], vals[4]);
-    r.v = Vec3(vals[5], vals[6], vals[7]);
-    r.alpha1 = vals[8];
-    r.alpha2 = vals[9];
-    r.phi = vals[10];
-    r.lambda = vals[11];
-    r.rho = vals[12];
-    rows.push_back(r);
+    rows.push_back(make_row(static_cast<int>(vals[1]), vals + 2));
   }
   if (!rows.empty()) {
     ++frames;

@@ -106,7 +106,7 @@ curve::CurveSample SwarmEngine::sample(std::size_t s) const noexcept {
   cs.alpha2 = a2_[s];
   cs.grad_alpha1 = Vec3(g_[s].a1x, g_[s].a1y, 0.0);
   cs.grad_alpha2 = Vec3(g_[s].a2x, g_[s].a2y, controller_.curve().sigma());
-  cs.tangent = cs.grad_alpha1.cross(cs.grad_alpha2);  // eq. (4), third term
+  cs.tangent = tangent(g_[s], controller_.curve().sigma());
   return cs;
 }
 
@@ -282,7 +282,10 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     control::ControlOutput out;
     // The controller's per-neighbour reports: their distances serve the
     // metrics below, so each pair's distance is computed once per robot.
-    std::vector<control::NeighbourReport> reports;
+    // Kept per chunk across steps (no allocation once the longest list fits);
+    // moved into a local for the loop, so that its data pointer can stay in
+    // a register (the stores to v_, mods_, state_ could alias r.reports).
+    std::vector<control::NeighbourReport> reports = std::move(r.reports);
     const std::uint32_t* lists = chunk_lists_[c].data();
     for (std::size_t s = b; s < e; ++s) {
       const std::uint32_t* list = lists + nb_begin_[s];
@@ -294,8 +297,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
           q_[s], own, p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
           [&](std::size_t k) {
             const std::uint32_t j = list[k];
-            const Vec3 tj = Vec3(g_[j].a1x, g_[j].a1y, 0.0).cross(Vec3(g_[j].a2x, g_[j].a2y, sigma));
-            return control::NeighbourSample{q_[j], a1_[j], a2_[j], tj};
+            return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma)};
           },
           out, std::span<control::NeighbourReport>(reports.data(), count));
       v_[s] = out.v;
@@ -323,6 +325,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     r.min_distance = min_distance;
     r.min_clearance = min_clearance;
     r.first_bad = first_bad;
+    r.reports = std::move(reports);
   });
   metrics::StepMetrics m;
   m.t = t;
@@ -352,7 +355,6 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
 
 void SwarmEngine::advance(double dt) {
   const std::size_t n = q_.size();
-  std::vector<float> chunk_max(results_.size(), 0.0f);
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     float mx = 0.0f;
     for (std::size_t s = b; s < e; ++s) {
@@ -360,9 +362,10 @@ void SwarmEngine::advance(double dt) {
       travelled_[s] += static_cast<float>(v_[s].norm() * dt);
       mx = std::max(mx, travelled_[s]);
     }
-    chunk_max[c] = mx;
+    results_[c].travelled = mx;
   });
-  const float mx = *std::max_element(chunk_max.begin(), chunk_max.end());
+  float mx = 0.0f;
+  for (const ChunkResult& r : results_) mx = std::max(mx, r.travelled);
   // Two robots closing in on each other: their distance shrinks by at most
   // twice the longest path. A 1% margin covers float rounding.
   if (2.0 * static_cast<double>(mx) >= 0.99 * skin_) need_rebuild_ = true;
@@ -391,6 +394,7 @@ std::size_t SwarmEngine::memory_bytes() const noexcept {
   b += cell_key_.capacity() * sizeof(std::uint64_t) +
        cell_start_.capacity() * sizeof(std::uint32_t);
   for (const auto& l : chunk_lists_) b += l.capacity() * sizeof(std::uint32_t);
+  for (const auto& r : results_) b += r.reports.capacity() * sizeof(control::NeighbourReport);
   return b;
 }
 

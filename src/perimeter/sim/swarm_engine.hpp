@@ -108,12 +108,19 @@ class SwarmEngine {
     double min_distance = 0.0, min_clearance = 0.0;
     std::size_t first_bad = SIZE_MAX;
     std::vector<metrics::RobotPair> touching;
+    float travelled = 0.0f;  // advance(): the longest path since the rebuild in the chunk
+    std::vector<control::NeighbourReport> reports;  // pass 2's scratch, kept across steps
   };
 
   void rebuild();
   void order_by_cell();
   void permute_in_place();
   curve::CurveSample sample(std::size_t s) const noexcept;
+  /// t = grad alpha1 x grad alpha2 from pass 1's gradients, exactly as
+  /// Curve::evaluate forms it (eq. (4), third term).
+  static Vec3 tangent(const Grads& g, double sigma) noexcept {
+    return Vec3(g.a1x, g.a1y, 0.0).cross(Vec3(g.a2x, g.a2y, sigma));
+  }
 
   control::Controller controller_;
   std::unique_ptr<ThreadPool> pool_;
