@@ -16,11 +16,16 @@ constexpr std::size_t kAllPairsFallbackMax = 4096;
 
 // Clamping is monotone, so robots within one cell side of each other stay
 // in adjacent (or equal) cells even far out: correctness never depends on
-// the range, only speed does.
+// the range, only speed does. Any double maps to a cell in [0, kCellMax]: +-inf and values beyond the
+// range clamp to the boundary cells, NaN to the lowest (written so that the
+// cast below never sees a value outside the int64 range, which would be
+// undefined behaviour).
 std::int64_t cell_coord(double v, double inv_h) noexcept {
-  const double c = std::floor(v * inv_h);
+  double c = std::floor(v * inv_h);
   const double lo = -static_cast<double>(kCellBias), hi = static_cast<double>(kCellMax - kCellBias);
-  return static_cast<std::int64_t>(std::clamp(c, lo, hi)) + kCellBias;
+  if (!(c > lo)) c = lo;  // also NaN
+  if (c > hi) c = hi;
+  return static_cast<std::int64_t>(c) + kCellBias;
 }
 
 std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) noexcept {
@@ -212,8 +217,11 @@ void SwarmEngine::rebuild() {
     std::vector<std::uint32_t>& out = chunk_lists_[c];
     out.clear();
     std::vector<std::uint32_t> cand;
-    std::size_t cursor[9];
-    bool started = false;
+    // cursor[row] is valid only when have[row]: a row outside the grid (a
+    // robot in a boundary cell) is skipped and leaves its cursor unset, and
+    // the next robot of the chunk must then start that row afresh.
+    std::size_t cursor[9] = {};
+    bool have[9] = {};
     for (std::size_t s = b; s < e; ++s) {
       const std::uint64_t key = key_[s];
       const auto ix = static_cast<std::int64_t>(key & 0x1FFFFF);
@@ -224,17 +232,21 @@ void SwarmEngine::rebuild() {
       for (std::int64_t dz = -1; dz <= 1; ++dz) {
         for (std::int64_t dy = -1; dy <= 1; ++dy, ++row) {
           const std::int64_t y = iy + dy, z = iz + dz;
-          if (y < 0 || y > kCellMax || z < 0 || z > kCellMax) continue;
+          if (y < 0 || y > kCellMax || z < 0 || z > kCellMax) {
+            have[row] = false;
+            continue;
+          }
           const std::uint64_t lo = cell_key(std::max<std::int64_t>(ix - 1, 0), y, z);
           const std::uint64_t hi = cell_key(std::min<std::int64_t>(ix + 1, kCellMax), y, z);
           std::size_t& cur = cursor[row];
           // lo is non-decreasing in the slot's key; restart the cursor when
-          // it is not (a skipped row) or at the chunk's first robot.
-          if (!started || (cur > 0 && cell_key_[cur - 1] >= lo)) {
+          // it is not, after a skipped row, or at the chunk's first robot.
+          if (!have[row] || (cur > 0 && cell_key_[cur - 1] >= lo)) {
             cur = static_cast<std::size_t>(std::lower_bound(cell_key_.begin(), cell_key_.end(), lo) - cell_key_.begin());
           } else {
             cur = advance_cursor(cell_key_, cur, lo);
           }
+          have[row] = true;
           for (std::size_t ci = cur; ci < cell_key_.size() && cell_key_[ci] <= hi; ++ci) {
             for (std::uint32_t j = cell_start_[ci]; j < cell_start_[ci + 1]; ++j) {
               if (j != s && (q_[s] - q_[j]).squaredNorm() <= r2) cand.push_back(j);
@@ -242,7 +254,6 @@ void SwarmEngine::rebuild() {
           }
         }
       }
-      started = true;
       // The order of eq. (5)'s products: increasing original index.
       std::sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t bb) { return orig_[a] < orig_[bb]; });
       nb_begin_[s] = static_cast<std::uint32_t>(out.size());

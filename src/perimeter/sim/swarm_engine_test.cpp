@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "perimeter/curve/expression_function.hpp"
@@ -127,6 +129,58 @@ TEST(SwarmEngine, ReportsTouchingPairsAndNonFinite) {
   eng2.compute_commands(0, touch);
   ASSERT_TRUE(eng2.first_non_finite());
   EXPECT_EQ(*eng2.first_non_finite(), 1u);
+}
+
+
+// Issue 14: robots far out (beyond the cell grid's 2^21 cells per axis, so in
+// clamped boundary cells) at the start of a chunk left that chunk's cursors
+// unset and the list build read out of bounds (a segfault). The engine must
+// match the reference simulator (every pair examined) bit for bit, with far
+// robots in every boundary row and pairs of close robots far out.
+TEST(SwarmEngine, FarRobotsInBoundaryCellsMatchReference) {
+  auto robots = cloud(40, 11);
+  const std::vector<Vec3> far = {Vec3(0, 0, -1e7),       Vec3(0.5, 0, -1e7),    Vec3(2.2, 0, 1e7),
+                                 Vec3(0, -3e6, -1),      Vec3(0, 3e6, -1),      Vec3(-1e7, 0, -1),
+                                 Vec3(1e7, 1e7, 1e7),    Vec3(1e7, 1e7, 1e7 + 0.7), Vec3(-2e6, -2e6, -2e6)};
+  for (std::size_t k = 0; k < far.size(); ++k) robots.push_back({static_cast<int>(5000 + k), far[k], {0.3, 1.4}});
+  const control::Controller c(curve::make_paper_curve(), team());
+  KinematicSwarm ref(c, robots);
+  for (const std::size_t chunk : {2u, 3u, 7u}) {
+    EngineOptions opt;
+    opt.threads = 2;
+    opt.chunk = chunk;
+    SwarmEngine eng(c, robots, opt);
+    std::vector<metrics::RobotPair> t1, t2;
+    const auto m1 = ref.compute_commands(0, t1);
+    const auto m2 = eng.compute_commands(0, t2);
+    for (std::size_t i = 0; i < robots.size(); ++i) {
+      ASSERT_EQ(ref.outputs()[i].v, eng.command(i).v) << "chunk " << chunk << " robot " << i;
+      ASSERT_EQ(ref.outputs()[i].rho, eng.command(i).rho) << "chunk " << chunk << " robot " << i;
+    }
+    EXPECT_EQ(m1.min_distance, m2.min_distance);
+  }
+}
+
+// Coordinates anywhere in the finite range (and inf, NaN: a robot that has
+// already gone bad) map to a cell: the lists still hold exactly the close
+// pairs. Hand count: two pairs of coincident robots at +-1e300, each robot
+// one neighbour; the robots at inf and NaN none: 4 entries over 6 robots.
+TEST(SwarmEngine, AnyCoordinateMapsToACell) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<RobotSpec> robots = {{0, Vec3(1e300, -1e300, 1e300), {0.3, 1.4}},
+                                         {1, Vec3(1e300, -1e300, 1e300), {0.3, 1.4}},
+                                         {2, Vec3(-1e300, 1e300, -1e300), {0.3, 1.4}},
+                                         {3, Vec3(-1e300, 1e300, -1e300), {0.3, 1.4}},
+                                         {4, Vec3(inf, 0, -inf), {0.3, 1.4}},
+                                         {5, Vec3(std::nan(""), 0, 0), {0.3, 1.4}}};
+  const control::Controller c(curve::make_paper_curve(), team());
+  EngineOptions opt;
+  opt.chunk = 2;
+  SwarmEngine eng(c, robots, opt);
+  std::vector<metrics::RobotPair> touch;
+  eng.compute_commands(0, touch);
+  EXPECT_DOUBLE_EQ(eng.mean_list_length(), 4.0 / 6.0);
+  EXPECT_TRUE(eng.first_non_finite());
 }
 
 }  // namespace
