@@ -54,11 +54,11 @@ void BM_ControllerStep(benchmark::State& state) {
   std::uniform_real_distribution<double> U(-0.8, 0.8);
   const Vec3 q(1.4, 0.1, -2.0);
   std::vector<control::NeighbourSample> nb;
-  for (std::size_t j = 0; j < k; ++j) nb.push_back(c.sample(q + Vec3(U(rng), U(rng), U(rng))));
+  for (std::size_t j = 0; j < k; ++j) nb.push_back(c.sample(q + Vec3(U(rng), U(rng), U(rng)), static_cast<int>(j) + 1));
   const curve::CurveSample own = c.curve().evaluate(q);
   control::ControlOutput out;
   for (auto _ : state) {
-    c.compute(q, own, control::RobotParams{0.3, 1.4}, nb, out);
+    c.compute(q, own, 0, control::RobotParams{0.3, 1.4}, nb, out);
     benchmark::DoNotOptimize(out);
   }
   state.SetItemsProcessed(state.iterations());

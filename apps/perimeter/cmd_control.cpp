@@ -19,18 +19,24 @@ int control_step(const ControlOptions& opt) {
   const std::vector<sim::RobotSpec> robots = io::read_positions_csv(opt.positions, sc);
   const control::Controller controller(sc.curve, sc.team);
   std::vector<Vec3> others;
+  std::vector<control::RobotId> other_ids;
   others.reserve(robots.size());
+  other_ids.reserve(robots.size());
   std::string out = "id,ux,uy,uz,phi,lambda,rho,vx,vy,vz\n";
   char buf[64];
   for (std::size_t i = 0; i < robots.size(); ++i) {
     // Robot i is handed every other robot; the controller keeps those within
     // R_i (Def. 1), as its sensing would.
     others.clear();
+    other_ids.clear();
     for (std::size_t j = 0; j < robots.size(); ++j) {
-      if (j != i) others.push_back(robots[j].position);
+      if (j != i) {
+        others.push_back(robots[j].position);
+        other_ids.push_back(robots[j].id);
+      }
     }
     control::ControlOutput o;
-    controller.compute(robots[i].position, robots[i].params, others, o);
+    controller.compute(robots[i].position, robots[i].id, robots[i].params, others, other_ids, o);
     if (!o.finite()) {
       throw InputError(opt.positions + ": robot " + std::to_string(robots[i].id) +
                        ": the curve is not finite at its position (the expressions are undefined there)");

@@ -2,6 +2,8 @@
 // control/: the decentralized controller of Sec. 3 (eq. (4), Defs 1-6, eq. (5)).
 #include "bind_control.hpp"
 
+#include <algorithm>
+
 #include "perimeter/control/controller.hpp"
 
 namespace perimeter::python {
@@ -59,15 +61,22 @@ py::dict team_commands(const Controller& controller, const Points& p, const std:
   {
     py::gil_scoped_release nogil;
     std::vector<Vec3> others;
+    std::vector<control::RobotId> other_ids;
     others.reserve(n);
+    other_ids.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
       // As `perimeter control`: robot i is handed every other robot, in index
-      // order; the controller keeps those within R_i (Def. 1).
+      // order, with its id (Def. 6's ties); the controller keeps those within
+      // R_i (Def. 1).
       others.clear();
+      other_ids.clear();
       for (std::size_t j = 0; j < n; ++j) {
-        if (j != i) others.push_back(positions[j]);
+        if (j != i) {
+          others.push_back(positions[j]);
+          other_ids.push_back(ids[j]);
+        }
       }
-      controller.compute(positions[i], params[i], others, outs[i]);
+      controller.compute(positions[i], ids[i], params[i], others, other_ids, outs[i]);
       if (!bad && !outs[i].finite()) bad = i;
     }
   }
@@ -127,21 +136,25 @@ void bind_control(py::module_& m) {
       .value("emergency", control::ModulationState::emergency, "theta < 1: a neighbour inside 2 r~ + eps (Def. 4)");
 
   py::class_<control::TeamParams>(m, "TeamParams", "Parameters shared by the whole team.")
-      .def(py::init([](double augmented_radius, double epsilon, double v_max, control::Saturation saturation) {
-             return control::TeamParams{augmented_radius, epsilon, v_max, saturation};
+      .def(py::init([](double augmented_radius, double epsilon, double v_max, control::Saturation saturation,
+                       double priority_tolerance) {
+             return control::TeamParams{augmented_radius, epsilon, v_max, saturation, priority_tolerance};
            }),
            py::arg("augmented_radius") = 0.6, py::arg("epsilon") = 0.1, py::arg("v_max") = 0.2,
-           py::arg("saturation") = control::Saturation::clip)
+           py::arg("saturation") = control::Saturation::clip, py::arg("priority_tolerance") = 0.0)
       .def_readwrite("augmented_radius", &control::TeamParams::augmented_radius, "r~ [m] (Def. 2)")
       .def_readwrite("epsilon", &control::TeamParams::epsilon, "eps [m] (Defs 3-4)")
       .def_readwrite("v_max", &control::TeamParams::v_max, "[m/s] velocity limit (Sec. 5.2)")
       .def_readwrite("saturation", &control::TeamParams::saturation)
+      .def_readwrite("priority_tolerance", &control::TeamParams::priority_tolerance,
+                     "[m] Def. 6's tie band for Xi_rho (docs/priority.md); 0: exact ties only")
       .def("validate", &control::TeamParams::validate, "Raises InputError naming the field.")
       .def("__repr__", [](const control::TeamParams& t) {
         return "TeamParams(augmented_radius=" + py::repr(py::float_(t.augmented_radius)).cast<std::string>() +
                ", epsilon=" + py::repr(py::float_(t.epsilon)).cast<std::string>() +
                ", v_max=" + py::repr(py::float_(t.v_max)).cast<std::string>() + ", saturation=" +
-               (t.saturation == control::Saturation::clip ? "clip" : "normalize") + ")";
+               (t.saturation == control::Saturation::clip ? "clip" : "normalize") +
+               ", priority_tolerance=" + py::repr(py::float_(t.priority_tolerance)).cast<std::string>() + ")";
       });
 
   py::class_<RobotParams>(m, "RobotParams", "One robot's own parameters.")
@@ -216,21 +229,42 @@ void bind_control(py::module_& m) {
       .def(py::init<curve::Curve, const control::TeamParams&>(), py::arg("curve"), py::arg("team") = control::TeamParams{})
       .def(
           "compute",
-          [](const Controller& c, const DoubleArray& q, const RobotParams& self, const DoubleArray& neighbours) {
+          [](const Controller& c, const DoubleArray& q, const RobotParams& self, const DoubleArray& neighbours,
+             int id, const py::object& neighbour_ids) {
             const Vec3 qi = as_vec3(q, "q");
             if (!qi.allFinite()) throw InputError("q: expected finite coordinates");
             const Points nb = as_point_list(neighbours, "neighbours");
             require_finite(nb, "neighbours");
             std::vector<Vec3> others(nb.n);
             for (std::size_t j = 0; j < nb.n; ++j) others[j] = nb.at(j);
+            std::vector<control::RobotId> ids(nb.n);
+            if (neighbour_ids.is_none()) {
+              for (std::size_t j = 0; j < nb.n; ++j) ids[j] = id + 1 + static_cast<int>(j);
+            } else {
+              ids = neighbour_ids.cast<std::vector<control::RobotId>>();
+              if (ids.size() != nb.n) {
+                throw InputError("neighbour_ids: expected one id per neighbour (" + std::to_string(nb.n) + "), got " +
+                                 std::to_string(ids.size()));
+              }
+              std::vector<control::RobotId> sorted = ids;
+              sorted.push_back(id);
+              std::sort(sorted.begin(), sorted.end());
+              if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+                throw InputError("neighbour_ids: expected ids distinct from each other and from id = " +
+                                 std::to_string(id) + " (they break Def. 6's ties)");
+              }
+            }
             ControlStep s;
             s.reports.resize(nb.n);
-            c.compute(qi, self, others, s.out, s.reports);
+            c.compute(qi, id, self, others, ids, s.out, s.reports);
             return s;
           },
           py::arg("q"), py::arg("params") = RobotParams{}, py::arg("neighbours") = py::array_t<double>(std::vector<py::ssize_t>{0, 3}),
+          py::arg("id") = 0, py::arg("neighbour_ids") = py::none(),
           "Robot i's step from its position q (3,), its RobotParams and neighbours (m, 3) (any superset of\n"
-          "Theta_i, in a fixed order). Returns a ControlOutput with per-neighbour reports.")
+          "Theta_i, in a fixed order). id is robot i's id and neighbour_ids (m,) the neighbours' ids: on an\n"
+          "exact priority tie (Def. 6) the lower id has priority (docs/priority.md); by default the\n"
+          "neighbours get ids id + 1, ..., id + m. Returns a ControlOutput with per-neighbour reports.")
       .def(
           "compute_team",
           [](const Controller& c, const DoubleArray& positions, const py::object& params) {

@@ -25,6 +25,12 @@ void TeamParams::validate() const {
   require_positive(augmented_radius, "team.augmented_radius");
   require_positive(epsilon, "team.epsilon");
   require_positive(v_max, "control.v_max");
+  if (!std::isfinite(priority_tolerance) || priority_tolerance < 0.0) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "team.priority_tolerance: expected a finite number >= 0 [m], got " << priority_tolerance;
+    throw InputError(os.str());
+  }
 }
 
 // ControlOutput::finite, project_f, vector_field and limit_velocity are inline
@@ -39,25 +45,25 @@ Controller::Controller(curve::Curve curve, const TeamParams& team)
   d1_sq_ = d1 * d1;
 }
 
-NeighbourSample Controller::sample(const Vec3& q) const noexcept {
+NeighbourSample Controller::sample(const Vec3& q, RobotId id) const noexcept {
   const curve::CurveSample s = curve_.evaluate(q);
-  return NeighbourSample{q, s.alpha1, s.alpha2, s.tangent};
+  return NeighbourSample{q, s.alpha1, s.alpha2, s.tangent, id};
 }
 
-void Controller::compute(const Vec3& q, const RobotParams& self,
-                         std::span<const Vec3> neighbours, ControlOutput& out,
-                         std::span<NeighbourReport> reports) const noexcept {
+void Controller::compute(const Vec3& q, RobotId id, const RobotParams& self,
+                         std::span<const Vec3> neighbours, std::span<const RobotId> neighbour_ids,
+                         ControlOutput& out, std::span<NeighbourReport> reports) const noexcept {
   const curve::CurveSample own = curve_.evaluate(q);
   compute_with(
-      q, own, self, neighbours.size(), [&](std::size_t k) -> const Vec3& { return neighbours[k]; },
-      [&](std::size_t k) { return sample(neighbours[k]); }, out, reports);
+      q, own, id, self, neighbours.size(), [&](std::size_t k) -> const Vec3& { return neighbours[k]; },
+      [&](std::size_t k) { return sample(neighbours[k], neighbour_ids[k]); }, out, reports);
 }
 
-void Controller::compute(const Vec3& q, const curve::CurveSample& own, const RobotParams& self,
+void Controller::compute(const Vec3& q, const curve::CurveSample& own, RobotId id, const RobotParams& self,
                          std::span<const NeighbourSample> neighbours, ControlOutput& out,
                          std::span<NeighbourReport> reports) const noexcept {
   compute_with(
-      q, own, self, neighbours.size(),
+      q, own, id, self, neighbours.size(),
       [&](std::size_t k) -> const Vec3& { return neighbours[k].position; },
       [&](std::size_t k) -> const NeighbourSample& { return neighbours[k]; }, out, reports);
 }

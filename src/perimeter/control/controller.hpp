@@ -23,9 +23,16 @@ struct TeamParams {
   double epsilon = 0.1;           ///< eps [m], margin of Defs 3-4 (> 0)
   double v_max = 0.2;             ///< [m/s] velocity limit (Sec. 5.2)
   Saturation saturation = Saturation::clip;
+  /// [m] Def. 6's tie band for Xi_rho (an addition beyond the paper,
+  /// docs/priority.md): when |Lambda_ij - Lambda_ji| <= priority_tolerance
+  /// (|t(q_i)| + |t(q_j)|) / 2 (the two robots' offset along the
+  /// circulation differs by at most about this length), the robot with the
+  /// lower id has priority. 0 (default): only exact ties are decided by id,
+  /// and every other decision is the paper's.
+  double priority_tolerance = 0.0;
 
   /// Throws perimeter::InputError naming the field when a value is not
-  /// finite or not positive.
+  /// finite or not positive (priority_tolerance: not finite or negative).
   void validate() const;
 };
 
@@ -35,14 +42,32 @@ struct RobotParams {
   double sensing_radius = 1.4;  ///< R_i [m] detection radius (Def. 1)
 };
 
+/// A robot's id: it breaks Def. 6's exact ties (the lower id has priority).
+using RobotId = int;
+
 /// What robot i derives about a neighbour j from q_j and the curve (which
-/// every robot knows): alpha1(q_j), alpha2(q_j) and t(q_j).
+/// every robot knows): alpha1(q_j), alpha2(q_j) and t(q_j); and j's id
+/// (what a robot detects of a neighbour: where it is and who it is).
 struct NeighbourSample {
   Vec3 position{0, 0, 0};
   double alpha1 = 0.0;
   double alpha2 = 0.0;
   Vec3 tangent{0, 0, 0};
+  RobotId id = 0;
 };
+
+/// Def. 6 with a total order (docs/priority.md): does j have priority over
+/// i (j in Xi^i, i yields to j)? `own` and `other` are i's and j's values of
+/// the compared quantity, larger meaning "i yields" (|alpha1|, |alpha2|, or
+/// Lambda_ji against Lambda_ij), `band` >= 0 the tie band. Outside the band
+/// the paper's strict comparison decides; inside it (an exact tie when
+/// band = 0) the lower id has priority. For every pair with distinct ids
+/// exactly one of yields(a, b, band, i, j) and yields(b, a, band, j, i) is
+/// true, because a - b = -(b - a) exactly in IEEE arithmetic.
+inline bool yields(double own, double other, double band, RobotId self_id, RobotId other_id) noexcept {
+  const double gap = own - other;
+  return gap > band || (!(gap < -band) && other_id < self_id);
+}
 
 /// Per-neighbour detail of one control step, for debugging and plots.
 struct NeighbourReport {
@@ -156,26 +181,30 @@ class Controller {
   Controller(curve::Curve curve, const TeamParams& team);
 
   /// From positions only: evaluates the curve at q_i and at each neighbour.
+  /// `id` is robot i's id, `neighbour_ids[k]` the id of neighbours[k]
+  /// (the same size; ids distinct: they break Def. 6's ties).
   /// `reports`, when not empty, must have neighbours.size() entries.
-  void compute(const Vec3& q, const RobotParams& self, std::span<const Vec3> neighbours,
-               ControlOutput& out, std::span<NeighbourReport> reports = {}) const noexcept;
+  void compute(const Vec3& q, RobotId id, const RobotParams& self, std::span<const Vec3> neighbours,
+               std::span<const RobotId> neighbour_ids, ControlOutput& out,
+               std::span<NeighbourReport> reports = {}) const noexcept;
 
   /// From precomputed curve samples (a simulator evaluates the curve once
   /// per robot per step and shares it with the neighbours). Same result,
   /// bit for bit, as the overload above.
-  void compute(const Vec3& q, const curve::CurveSample& own, const RobotParams& self,
+  void compute(const Vec3& q, const curve::CurveSample& own, RobotId id, const RobotParams& self,
                std::span<const NeighbourSample> neighbours, ControlOutput& out,
                std::span<NeighbourReport> reports = {}) const noexcept;
 
-  NeighbourSample sample(const Vec3& q) const noexcept;
+  /// What a robot derives about a neighbour with id `id` at q.
+  NeighbourSample sample(const Vec3& q, RobotId id) const noexcept;
 
   /// The core of both overloads, for callers with their own neighbour
   /// storage: position_at(k) gives q_j (k < count) and sample_at(k) what i
-  /// derives about j (called only for detected neighbours: Def. 1's test
+  /// derives about j, its id included (called only for detected neighbours: Def. 1's test
   /// stays a branch, since evaluating a neighbour that is not detected costs
   /// more than a mispredicted branch, measured in a dense cloud).
   template <class PositionAt, class SampleAt>
-  void compute_with(const Vec3& q, const curve::CurveSample& own, const RobotParams& self,
+  void compute_with(const Vec3& q, const curve::CurveSample& own, RobotId id, const RobotParams& self,
                     std::size_t count, PositionAt&& position_at, SampleAt&& sample_at,
                     ControlOutput& out, std::span<NeighbourReport> reports = {}) const noexcept;
 
@@ -194,7 +223,7 @@ class Controller {
 // position_at(k) gives q_j; sample_at(k) the curve values at q_j, asked only
 // for detected neighbours (evaluating the curve is the expensive part).
 template <class PositionAt, class SampleAt>
-inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& own,
+inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& own, RobotId id,
                               const RobotParams& self, std::size_t count,
                               PositionAt&& position_at, SampleAt&& sample_at, ControlOutput& out,
                               std::span<NeighbourReport> reports) const noexcept {
@@ -205,6 +234,8 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
   const double star_den = d1_sq_ - d0_sq_;         // Def. 4 denominator (> 0: eps > 0)
   const double abs_a1 = std::abs(own.alpha1);
   const double abs_a2 = std::abs(own.alpha2);
+  const double tol = team_.priority_tolerance;  // Def. 6's tie band (0: exact ties only)
+  const double own_t = tol > 0.0 ? own.tangent.norm() : 0.0;
 
   double xi_phi = 1.0, xi_lambda = 1.0, xi_rho = 1.0, theta = 1.0;
   int detected = 0;
@@ -227,11 +258,17 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
       // Def. 4: 1 beyond d1, 0 inside d0, the ramp between.
       rep.delta_star = select(dist > d1, 1.0, select(dist >= d0, (dist_sq - d0_sq_) / star_den, 0.0));
       // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
-      rep.priority_phi = abs_a1 > std::abs(nb.alpha1);
-      rep.priority_lambda = abs_a2 > std::abs(nb.alpha2);
+      // A total order (docs/priority.md, beyond the paper): on a tie the
+      // lower id has priority, so of any pair exactly one robot yields.
+      rep.priority_phi = yields(abs_a1, std::abs(nb.alpha1), 0.0, id, nb.id);
+      rep.priority_lambda = yields(abs_a2, std::abs(nb.alpha2), 0.0, id, nb.id);
       const double lambda_ij = diff.dot(own.tangent);    // Def. 5: Lambda_ij
       const double lambda_ji = (-diff).dot(nb.tangent);  // Lambda_ji
-      rep.priority_rho = lambda_ij < lambda_ji;
+      // j ahead (Lambda_ij < Lambda_ji): j has priority. The band scales
+      // with |t| so that it is a length along the circulation; |t_i| + |t_j|
+      // is the same sum (same bits) for both robots of the pair.
+      const double band = tol > 0.0 ? tol * (0.5 * (own_t + nb.tangent.norm())) : 0.0;
+      rep.priority_rho = yields(lambda_ji, lambda_ij, band, id, nb.id);
       // eq. (5)'s products over Theta_i; a factor 1 (no priority) leaves a
       // product's bits as they are.
       const double abs_delta = std::abs(rep.delta);

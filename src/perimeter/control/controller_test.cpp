@@ -59,7 +59,7 @@ TEST(ProjectF, RemovesTheCompetingComponent) {
 TEST(Controller, PaperCurveSingleRobotByHand) {
   const Controller c(curve::make_paper_curve(), team());
   ControlOutput out;
-  c.compute(Vec3(1, 0, 0), RobotParams{}, {}, out);
+  c.compute(Vec3(1, 0, 0), 0, RobotParams{}, {}, {}, out);
   EXPECT_NEAR(out.alpha1, -0.7, 1e-15);
   EXPECT_NEAR(out.alpha2, 1.5, 1e-15);
   EXPECT_NEAR(out.u.x(), 0.84, 1e-14);
@@ -98,8 +98,9 @@ TEST_P(TwoRobotsOnCircle, ModulationByHand) {
   NeighbourReport ri[1], rj[1];
   const Vec3 ni[] = {qj};
   const Vec3 nj[] = {qi};
-  c.compute(qi, p, ni, oi, ri);
-  c.compute(qj, p, nj, oj, rj);
+  const RobotId id_i[] = {0}, id_j[] = {1};  // i has the lower id
+  c.compute(qi, 0, p, ni, id_j, oi, ri);
+  c.compute(qj, 1, p, nj, id_i, oj, rj);
 
   ASSERT_TRUE(ri[0].detected);
   EXPECT_FALSE(ri[0].priority_phi);
@@ -114,14 +115,16 @@ TEST_P(TwoRobotsOnCircle, ModulationByHand) {
   EXPECT_NEAR(oi.u.y(), -6.0 * pc.delta, 1e-14);
   EXPECT_EQ(oi.u.x(), 0.0);
 
-  // Robot j: i is in Xi_phi^j (|alpha1(q_j)| = D^2 > 0), not in Xi_lambda^j
-  // nor Xi_rho^j, so phi_j = delta theta, lambda_j = theta, rho_j = 1 and
-  // u_j = -phi_j f(g1) + t_j with g1 = 2 D^2 (6, -2D, 0) and g2 = 0.
+  // Robot j: i is in Xi_phi^j (|alpha1(q_j)| = D^2 > 0) and, by the tie of
+  // |alpha2| = 0 = 0, in Xi_lambda^j (i's id is lower: the total order of
+  // docs/priority.md), not in Xi_rho^j, so phi_j = delta theta,
+  // lambda_j = delta theta, rho_j = 1 and u_j = -phi_j f(g1) + t_j with
+  // g1 = 2 D^2 (6, -2D, 0) and g2 = 0 (lambda_j multiplies f(g2) = 0).
   EXPECT_TRUE(rj[0].priority_phi);
-  EXPECT_FALSE(rj[0].priority_lambda);
+  EXPECT_TRUE(rj[0].priority_lambda);
   EXPECT_FALSE(rj[0].priority_rho);
   EXPECT_NEAR(oj.phi, pc.delta * pc.delta_star, 1e-15);
-  EXPECT_NEAR(oj.lambda, pc.delta_star, 1e-15);
+  EXPECT_NEAR(oj.lambda, pc.delta * pc.delta_star, 1e-15);
   EXPECT_EQ(oj.rho, 1.0);
   const double D = pc.D;
   const Vec3 expect = -oj.phi * (2.0 * D * D) * Vec3(6, -2 * D, 0) + Vec3(-2 * D, -6, 0);
@@ -137,6 +140,91 @@ INSTANTIATE_TEST_SUITE_P(Branches, TwoRobotsOnCircle,
                                            PairCase{1.1, 0.0, 0.0}, PairCase{1.3, 0.0, 1.0},
                                            PairCase{1.9, (3.61 - 1.69) / 2.31, 1.0}));
 
+// ---- Def. 6 with a total order (docs/priority.md) ----
+
+// Given the circle (alpha1 = x^2 + y^2 - 9 is even, Phi = 0) and a pair
+// mapped onto each other by a half turn about the z axis: q_j = (-x, -y, z).
+// grad alpha1 flips sign, grad alpha2 = (0, 0, 1) does not, so t_j = -t_i and
+// Lambda_ji = (q_j - q_i).t_j = (q_i - q_j).t_i = Lambda_ij EXACTLY; |alpha1|
+// and |alpha2| tie too. Under the paper's strict sets neither robot yields
+// (both rho = 1: the tangential term is never emergency-stopped, and such a
+// pair stays tied for ever). With the total order the higher id yields in
+// all three sets and the lower id in none.
+// Delta^2 = 4 (0.36 + 0.09) = 1.8 > d1^2 = 1.69: delta = 0.11 / 2.31 (R = 2), delta* = 1.
+TEST(PriorityTies, HalfTurnSymmetricPairTiesExactlyAndTheHigherIdYields) {
+  const Controller c(circle(), team());
+  const RobotParams p{0.3, 2.0};
+  const Vec3 qa(0.6, 0.3, 0.1), qb(-0.6, -0.3, 0.1);
+  const curve::CurveSample sa = circle().evaluate(qa), sb = circle().evaluate(qb);
+  ASSERT_EQ((qa - qb).dot(sa.tangent), (qb - qa).dot(sb.tangent));  // the exact tie
+  ASSERT_EQ(std::abs(sa.alpha1), std::abs(sb.alpha1));
+  ASSERT_EQ(std::abs(sa.alpha2), std::abs(sb.alpha2));
+  const double delta = 0.11 / 2.31;
+  for (const auto& [id_a, id_b] : {std::pair<RobotId, RobotId>{0, 1}, {7, 2}, {-3, 4}}) {
+    ControlOutput oa, ob;
+    NeighbourReport ra[1], rb[1];
+    const Vec3 na[] = {qb}, nb[] = {qa};
+    const RobotId ia[] = {id_b}, ib[] = {id_a};
+    c.compute(qa, id_a, p, na, ia, oa, ra);
+    c.compute(qb, id_b, p, nb, ib, ob, rb);
+    const bool a_first = id_a < id_b;
+    const ControlOutput& winner = a_first ? oa : ob;
+    const ControlOutput& loser = a_first ? ob : oa;
+    const NeighbourReport& wr = a_first ? ra[0] : rb[0];
+    const NeighbourReport& lr = a_first ? rb[0] : ra[0];
+    EXPECT_FALSE(wr.priority_phi || wr.priority_lambda || wr.priority_rho);
+    EXPECT_TRUE(lr.priority_phi && lr.priority_lambda && lr.priority_rho);
+    EXPECT_EQ(winner.rho, 1.0);
+    EXPECT_EQ(winner.phi, 1.0);
+    EXPECT_NEAR(loser.rho, delta, 1e-15);     // eq. (5): rho = xi_rho = |delta|
+    EXPECT_NEAR(loser.phi, delta, 1e-15);     // xi_phi theta, theta = 1
+    EXPECT_NEAR(loser.lambda, delta, 1e-15);
+    EXPECT_EQ(loser.state, ModulationState::yielding);
+  }
+}
+
+// Given i at (3, 0, 0) on the circle and j at (3, -1.5, 0) ahead of it:
+// Lambda_ij = -6 D = -9, Lambda_ji = 6 D = 9 (TwoRobotsOnCircle), a gap of
+// 18; |t_i| = 6, |t_j| = |(-3, -6, 0)| = sqrt(45). The band is
+// tol (6 + sqrt(45)) / 2: tol = 1 gives 6.354 < 18 (the paper decides: i
+// yields although its id is lower); tol = 3 gives 19.06 > 18 (a near tie:
+// the lower id, i, has priority and j yields).
+TEST(PriorityTies, BandDecidesNearTiesByIdAndLeavesTheRestToThePaper) {
+  const RobotParams p{0.3, 2.0};
+  const Vec3 qi(3, 0, 0), qj(3, -1.5, 0);
+  const Vec3 ni[] = {qj}, nj[] = {qi};
+  const RobotId id_i[] = {0}, id_j[] = {1};
+  for (const double tol : {0.0, 1.0, 3.0}) {
+    TeamParams t = team();
+    t.priority_tolerance = tol;
+    const Controller c(circle(), t);
+    NeighbourReport ri[1], rj[1];
+    ControlOutput oi, oj;
+    c.compute(qi, 0, p, ni, id_j, oi, ri);
+    c.compute(qj, 1, p, nj, id_i, oj, rj);
+    const bool in_band = tol * 0.5 * (6.0 + std::sqrt(45.0)) >= 18.0;
+    EXPECT_EQ(ri[0].priority_rho, !in_band) << "tol = " << tol;
+    EXPECT_EQ(rj[0].priority_rho, in_band) << "tol = " << tol;
+  }
+}
+
+// yields() over seeded random values, exact ties and values on the band's
+// edge included: of every pair with distinct ids exactly one yields.
+TEST(PriorityTies, ExactlyOneOfEveryPairYields) {
+  std::mt19937_64 rng(613);
+  std::uniform_real_distribution<double> U(-2.0, 2.0);
+  std::uniform_int_distribution<int> I(-5, 5);
+  for (int k = 0; k < 200000; ++k) {
+    double a = U(rng), b = U(rng);
+    const double band = (k % 3 == 0) ? 0.0 : std::abs(U(rng));
+    if (k % 5 == 0) b = a;                       // exact tie
+    if (k % 7 == 0 && band > 0) b = a - band;    // on the band's edge
+    RobotId ia = I(rng), ib = I(rng);
+    if (ia == ib) ++ib;
+    EXPECT_NE(yields(a, b, band, ia, ib), yields(b, a, band, ib, ia)) << a << " " << b << " " << band;
+  }
+}
+
 TEST(Controller, SensingRadiusBelowMarginGivesZeroDelta) {
   // R = 1.0 < d1 = 1.3 (the paper's Sec. 5.3): every detected neighbour has delta = 0,
   // and R = d1 exactly has the single point Delta = d1 with delta = 0 (no 0/0).
@@ -145,7 +233,8 @@ TEST(Controller, SensingRadiusBelowMarginGivesZeroDelta) {
     ControlOutput o;
     NeighbourReport rep[1];
     const Vec3 nb[] = {Vec3(3, -R, 0)};
-    c.compute(Vec3(3, 0, 0), RobotParams{0.3, R}, nb, o, rep);
+    const RobotId nb_id[] = {1};
+    c.compute(Vec3(3, 0, 0), 0, RobotParams{0.3, R}, nb, nb_id, o, rep);
     ASSERT_TRUE(rep[0].detected);
     EXPECT_EQ(rep[0].delta, 0.0);
     EXPECT_EQ(o.rho, 0.0);
@@ -203,6 +292,11 @@ TEST(LimitVelocity, SpeedIsTheLimitedCommandsNorm) {
 }
 
 TEST(TeamParams, RejectsImpossibleValues) {
+  TeamParams bad_tol = team();
+  bad_tol.priority_tolerance = -0.01;
+  EXPECT_THROW(bad_tol.validate(), InputError);
+  bad_tol.priority_tolerance = std::nan("");
+  EXPECT_THROW(bad_tol.validate(), InputError);
   for (const TeamParams& t : {team(0.0), team(0.6, 0.0), team(0.6, -1.0), team(0.6, 0.1, 0.0),
                               team(std::nan(""), 0.1, 0.2), team(0.6, INFINITY, 0.2)}) {
     EXPECT_THROW(t.validate(), InputError);
@@ -236,7 +330,7 @@ TEST(Properties, LyapunovDecreasesWithoutNeighbours) {
     for (int k = 0; k < 2000; ++k) {
       const Vec3 q(U(rng), U(rng), U(rng));
       ControlOutput o;
-      c.compute(q, RobotParams{}, {}, o);
+      c.compute(q, 0, RobotParams{}, {}, {}, o);
       const double dV = testing::lyapunov_rate(cv, q, o.u);
       const double scale = 1e-12 * (1.0 + o.u.squaredNorm());
       EXPECT_LE(dV, scale) << "q = " << q.transpose();
@@ -289,15 +383,17 @@ TEST(Properties, ModulationOnRandomTightTeams) {
       std::vector<std::vector<NeighbourReport>> rep(n, std::vector<NeighbourReport>(n - 1));
       for (int i = 0; i < n; ++i) {
         std::vector<Vec3> others;
+        std::vector<RobotId> ids;
         std::vector<NeighbourSample> samples;
         for (int j = 0; j < n; ++j) {
           if (j == i) continue;
           others.push_back(q[j]);
-          samples.push_back(c.sample(q[j]));
+          ids.push_back(j);
+          samples.push_back(c.sample(q[j], j));
         }
         ControlOutput a, b;
-        c.compute(q[i], p[i], others, a, rep[i]);
-        c.compute(q[i], cv.evaluate(q[i]), p[i], samples, b);
+        c.compute(q[i], i, p[i], others, ids, a, rep[i]);
+        c.compute(q[i], cv.evaluate(q[i]), i, p[i], samples, b);
         ASSERT_TRUE(a.finite());
         for (const double m : {a.phi, a.lambda, a.rho, a.theta}) {
           EXPECT_GE(m, 0.0);
@@ -307,22 +403,18 @@ TEST(Properties, ModulationOnRandomTightTeams) {
         EXPECT_EQ(a.v, b.v);
         EXPECT_LE(a.v.norm(), 0.25 * (1 + 1e-15));
       }
-      // Pairwise selectivity (Def. 6): j in Xi^i <=> i not in Xi^j, where both detect.
+      // Pairwise selectivity (Def. 6 with the total order of docs/priority.md):
+      // j in Xi^i <=> i not in Xi^j for EVERY pair where both detect, ties
+      // included: exactly one robot of each pair yields.
       auto slot = [](int i, int j) { return j < i ? j : j - 1; };
       for (int i = 0; i < n; ++i) {
         for (int j = i + 1; j < n; ++j) {
           const NeighbourReport& a = rep[i][slot(i, j)];
           const NeighbourReport& b = rep[j][slot(j, i)];
           if (!a.detected || !b.detected) continue;
-          const auto si = cv.evaluate(q[i]), sj = cv.evaluate(q[j]);
-          const double lij = (q[i] - q[j]).dot(si.tangent), lji = (q[j] - q[i]).dot(sj.tangent);
-          if (std::abs(std::abs(si.alpha1) - std::abs(sj.alpha1)) > 1e-12) {
-            EXPECT_NE(a.priority_phi, b.priority_phi);
-          }
-          if (std::abs(std::abs(si.alpha2) - std::abs(sj.alpha2)) > 1e-12) {
-            EXPECT_NE(a.priority_lambda, b.priority_lambda);
-          }
-          if (std::abs(lij - lji) > 1e-12) EXPECT_NE(a.priority_rho, b.priority_rho);
+          EXPECT_NE(a.priority_phi, b.priority_phi);
+          EXPECT_NE(a.priority_lambda, b.priority_lambda);
+          EXPECT_NE(a.priority_rho, b.priority_rho);
           ++checked_pairs;
         }
       }
@@ -345,8 +437,9 @@ TEST(Properties, ModulationIsContinuousInDistanceWhenRExceedsMargin) {
       ControlOutput lo, hi;
       const Vec3 a[] = {qi + (d - 1e-9) * dir};
       const Vec3 b[] = {qi + (d + 1e-9) * dir};
-      c.compute(qi, p, a, lo);
-      c.compute(qi, p, b, hi);
+      const RobotId id[] = {1};
+      c.compute(qi, 0, p, a, id, lo);
+      c.compute(qi, 0, p, b, id, hi);
       EXPECT_NEAR(lo.phi, hi.phi, 1e-6) << "at Delta = " << d;
       EXPECT_NEAR(lo.lambda, hi.lambda, 1e-6) << "at Delta = " << d;
       EXPECT_NEAR(lo.rho, hi.rho, 1e-6) << "at Delta = " << d;
@@ -364,11 +457,13 @@ TEST(Properties, RobotBeyondSensingRadiusChangesNothing) {
     const Vec3 qi(1.4 + 0.5 * U(rng), 0.5 * U(rng), -2 + 0.5 * U(rng));
     std::vector<Vec3> nb = {qi + Vec3(0.9, 0.3 * U(rng), 0.2 * U(rng)), qi + Vec3(-0.8, 0.5, 0.1 * U(rng))};
     ControlOutput base;
-    c.compute(qi, p, nb, base);
+    std::vector<RobotId> ids = {1, 2};
+    c.compute(qi, 0, p, nb, ids, base);
     const Vec3 dir = Vec3(U(rng), U(rng), U(rng)).normalized();
     nb.insert(nb.begin() + 1, qi + (1.4 + 1e-9 + 3.0 * (U(rng) + 1)) * dir);  // beyond R_i
+    ids.insert(ids.begin() + 1, 3);
     ControlOutput with_far;
-    c.compute(qi, p, nb, with_far);
+    c.compute(qi, 0, p, nb, ids, with_far);
     EXPECT_EQ(base.u, with_far.u);
     EXPECT_EQ(base.v, with_far.v);
     EXPECT_EQ(base.phi, with_far.phi);

@@ -433,8 +433,17 @@ void read_team(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 }
 
 void read_control(const Reader& rd, const YAML::Node& node, Scenario& sc) {
-  rd.expect_map(node, "control", {"v_max", "saturation"});
+  rd.expect_map(node, "control", {"v_max", "saturation", "priority_tolerance"});
   if (node["v_max"]) sc.team.v_max = rd.positive(node["v_max"], "control.v_max");
+  if (node["priority_tolerance"]) {
+    // Def. 6's tie band (docs/priority.md): a length >= 0.
+    const double tol = rd.number(node["priority_tolerance"], "control.priority_tolerance");
+    if (!(tol >= 0.0)) {
+      rd.fail(node["priority_tolerance"], "control.priority_tolerance",
+              "expected a finite length >= 0 [m], got " + num(tol));
+    }
+    sc.team.priority_tolerance = tol;
+  }
   if (node["saturation"]) {
     const std::string s = rd.text(node["saturation"], "control.saturation");
     if (s == "clip") {
@@ -832,6 +841,7 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
   out << YAML::Key << "v_max" << YAML::Value << sc.team.v_max;
   out << YAML::Key << "saturation" << YAML::Value
       << (sc.team.saturation == control::Saturation::clip ? "clip" : "normalize");
+  out << YAML::Key << "priority_tolerance" << YAML::Value << sc.team.priority_tolerance;
   out << YAML::EndMap;
   out << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "model" << YAML::Value << sc.model;

@@ -42,6 +42,7 @@ AgentCore::AgentCore(const io::Scenario& sc, int id, const AgentTimeouts& timeou
   if (!found) throw InputError("--id: robot " + std::to_string(id) + " is not in scenario " + sc.source);
   if (!(speed > 0) || !std::isfinite(speed)) throw InputError("--speed: expected a positive number");
   neighbours_.reserve(ids_.size());
+  neighbour_ids_.reserve(ids_.size());
   last_cmd_.id = id;
 }
 
@@ -93,10 +94,14 @@ AgentCore::Step AgentCore::step(double wall) {
       // One control step: every other robot at its last known position
       // (Def. 1: the controller keeps those within R_K), in id order.
       neighbours_.clear();
+      neighbour_ids_.clear();
       for (const auto& [rid, k] : known_) {
-        if (rid != id_) neighbours_.push_back(k.q);
+        if (rid != id_) {
+          neighbours_.push_back(k.q);
+          neighbour_ids_.push_back(rid);
+        }
       }
-      controller_.compute(own->second.q, self_, neighbours_, out);
+      controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out);
       if (!out.finite()) {
         mode = AgentMode::hover;
         message = "hover: non-finite command (curve undefined here?)";

@@ -76,6 +76,7 @@ class AgentCore {
   std::string running_message_;  ///< what the last control step said
   std::uint32_t commands_ = 0;
   std::vector<Vec3> neighbours_;
+  std::vector<control::RobotId> neighbour_ids_;  ///< neighbours_[k]'s id (Def. 6's ties)
 };
 
 struct AgentConfig {

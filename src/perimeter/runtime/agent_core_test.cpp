@@ -31,7 +31,8 @@ io::Scenario scenario() { return io::parse_scenario(kYaml, "t.yaml"); }
 control::ControlOutput direct(const io::Scenario& sc, const Vec3& q, std::vector<Vec3> others) {
   const control::Controller c(sc.curve, sc.team);
   control::ControlOutput out;
-  c.compute(q, sc.robots[1].params, others, out);
+  const std::vector<control::RobotId> ids = {sc.robots[0].id, sc.robots[2].id};  // robot 1's neighbours
+  c.compute(q, sc.robots[1].id, sc.robots[1].params, others, ids, out);
   return out;
 }
 

@@ -45,7 +45,7 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
   for (std::size_t i = 0; i < n; ++i) {
     samples_[i] = controller_.curve().evaluate(positions_[i]);
     shared_[i] = control::NeighbourSample{positions_[i], samples_[i].alpha1, samples_[i].alpha2,
-                                          samples_[i].tangent};
+                                          samples_[i].tangent, robots_[i].id};
   }
   grid_.build(positions_, cell_size_);
 
@@ -69,7 +69,7 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
       if (dist <= R) neighbours_.push_back(shared_[j]);  // sensing: Def. 1
     }
     control::ControlOutput& out = outputs_[i];
-    controller_.compute(positions_[i], samples_[i], robots_[i].params, neighbours_, out);
+    controller_.compute(positions_[i], samples_[i], robots_[i].id, robots_[i].params, neighbours_, out);
     const double V = out.alpha1 * out.alpha1 + out.alpha2 * out.alpha2;  // Lemma 1
     m.W += V;                                                            // eq. (6)
     m.max_V = std::max(m.max_V, V);

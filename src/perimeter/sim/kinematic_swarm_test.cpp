@@ -38,11 +38,15 @@ TEST(KinematicSwarm, CommandsEqualAllPairsController) {
     swarm.compute_commands(0.0, touch);
     for (std::size_t i = 0; i < robots.size(); ++i) {
       std::vector<Vec3> others;
+      std::vector<control::RobotId> ids;
       for (std::size_t j = 0; j < robots.size(); ++j) {
-        if (j != i) others.push_back(robots[j].position);
+        if (j != i) {
+          others.push_back(robots[j].position);
+          ids.push_back(robots[j].id);
+        }
       }
       control::ControlOutput o;
-      c.compute(robots[i].position, robots[i].params, others, o);
+      c.compute(robots[i].position, robots[i].id, robots[i].params, others, ids, o);
       EXPECT_EQ(o.u, swarm.outputs()[i].u);
       EXPECT_EQ(o.v, swarm.outputs()[i].v);
       EXPECT_EQ(o.rho, swarm.outputs()[i].rho);

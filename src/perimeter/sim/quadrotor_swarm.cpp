@@ -246,7 +246,8 @@ void QuadrotorSwarm::command_one(std::size_t i, Scratch& scratch) noexcept {
   for (const std::uint32_t j : scratch.candidates) {
     if ((est_position_[i] - est_position_[j]).norm() <= R) scratch.neighbours.push_back(shared_[j]);  // Def. 1
   }
-  controller_.compute(est_position_[i], samples_[i], robots_[i].params, scratch.neighbours, outputs_[i]);
+  controller_.compute(est_position_[i], samples_[i], robots_[i].id, robots_[i].params, scratch.neighbours,
+                      outputs_[i]);
   desired_[i] = dynamics::shape_command(shaping_[i], outputs_[i].v, pipeline_.control_dt());  // eq. (8)
   if (pipeline_.acceleration_limit) {
     const double a = desired_[i].qddot_d.norm(), cap = *pipeline_.acceleration_limit;
@@ -315,7 +316,7 @@ metrics::StepMetrics QuadrotorSwarm::compute_commands(double t, std::vector<metr
       sense_one(i, k, sample_now, tk);
       samples_[i] = controller_.curve().evaluate(est_position_[i]);
       shared_[i] = control::NeighbourSample{est_position_[i], samples_[i].alpha1, samples_[i].alpha2,
-                                            samples_[i].tangent};
+                                            samples_[i].tangent, robots_[i].id};
     }
   });
   grid_.build(est_position_, cell_size_);

@@ -305,10 +305,10 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       const curve::CurveSample own = sample(s);  // pass 1's values, not a second evaluation
       if (reports.size() < count) reports.resize(count);
       controller_.compute_with(
-          q_[s], own, p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
+          q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
           [&](std::size_t k) {
             const std::uint32_t j = list[k];
-            return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma)};
+            return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), ids_[orig_[j]]};
           },
           out, std::span<control::NeighbourReport>(reports.data(), count));
       v_[s] = out.v;
