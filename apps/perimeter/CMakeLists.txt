@@ -5,7 +5,7 @@ add_executable(perimeter main.cpp ${PERIMETER_COMMAND_SOURCES})
 target_include_directories(perimeter PRIVATE ${PROJECT_SOURCE_DIR})
 # build/perimeter: the path the README uses.
 set_target_properties(perimeter PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(perimeter PRIVATE perimeter_io perimeter_analysis perimeter_report perimeter_view CLI11::CLI11 perimeter_options)
+target_link_libraries(perimeter PRIVATE perimeter_io perimeter_analysis perimeter_campaign perimeter_report perimeter_view CLI11::CLI11 perimeter_options)
 # `perimeter plot` finds its drawing script installed (PREFIX/share/perimeter/)
 # or, in a build tree, in the sources.
 target_compile_definitions(perimeter PRIVATE
