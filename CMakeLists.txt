@@ -24,9 +24,13 @@ target_compile_features(perimeter_options INTERFACE cxx_std_20)
 target_compile_options(perimeter_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -ffp-contract=off -fno-fast-math)
+# The sanitizer build (scripts/test.sh builds it in build-asan): ASan and
+# UBSan, with float-cast-overflow (a double outside an integer's range cast
+# to it: not part of gcc's -fsanitize=undefined), every report fatal.
 if(PERIMETER_SANITIZE)
-  target_compile_options(perimeter_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
-  target_link_options(perimeter_options INTERFACE -fsanitize=address,undefined)
+  set(PERIMETER_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
+  target_compile_options(perimeter_options INTERFACE ${PERIMETER_SANITIZE_FLAGS} -fno-omit-frame-pointer)
+  target_link_options(perimeter_options INTERFACE ${PERIMETER_SANITIZE_FLAGS})
 endif()
 
 if(PERIMETER_BUILD_TESTS)
@@ -46,7 +50,9 @@ function(perimeter_add_test name)
   target_compile_definitions(${name} PRIVATE
     PERIMETER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PERIMETER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # LABELS unit: the sanitizer build (scripts/test.sh) runs `ctest -L unit`.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  set_property(GLOBAL APPEND PROPERTY PERIMETER_UNIT_TESTS ${name})
 endfunction()
 
 # Module chain (docs/architecture.md): each module links only the ones below it.
@@ -78,4 +84,8 @@ add_subdirectory(viewer ${PROJECT_BINARY_DIR}/viewer-cmake)  # build/viewer/ hol
 add_subdirectory(benchmarks)
 if(PERIMETER_BUILD_TESTS)
   add_subdirectory(tests)
+  # What the sanitizer build of scripts/test.sh needs: every unit test, the
+  # CLI and the fuzzer (not the runtime's DDS tests, Python or the viewer).
+  get_property(PERIMETER_UNIT_TEST_TARGETS GLOBAL PROPERTY PERIMETER_UNIT_TESTS)
+  add_custom_target(sanitizer_suite DEPENDS ${PERIMETER_UNIT_TEST_TARGETS} perimeter perimeter_fuzz)
 endif()

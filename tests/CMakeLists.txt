@@ -43,3 +43,38 @@ set_tests_properties(fit_cli_test PROPERTIES TIMEOUT 120)
 add_test(NAME trajectory_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/trajectory_cli_test.sh $<TARGET_FILE:perimeter>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(trajectory_cli_test PROPERTIES TIMEOUT 120)
+
+# Fuzzing (docs/fuzzing.md): perimeter_fuzz, a seeded mutation fuzzer over
+# the input surfaces (expressions, scenarios, positions and sites CSV, both
+# trajectory formats). A short bounded run per target, and every input it
+# ever found (tests/fuzz/regressions/TARGET/) replayed. Under the sanitizer
+# build (scripts/test.sh: build-asan) a report fails the test.
+set(PERIMETER_FUZZ_TARGETS expression scenario positions_csv sites_csv fit trajectory_csv trajectory_bin)
+set(PERIMETER_FUZZ_RUNS 4000 CACHE STRING "Mutants per fuzz target in the suite's short run")
+add_executable(perimeter_fuzz fuzz/fuzz_driver.cpp fuzz/fuzz_targets.cpp)
+target_link_libraries(perimeter_fuzz PRIVATE perimeter_io perimeter_report perimeter_view perimeter_analysis
+                      perimeter_options)
+target_compile_definitions(perimeter_fuzz PRIVATE PERIMETER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+foreach(t IN LISTS PERIMETER_FUZZ_TARGETS)
+  set(runs ${PERIMETER_FUZZ_RUNS})
+  if(t STREQUAL "fit")  # a fit takes ~10-30 ms: 1/20 of the mutants
+    math(EXPR runs "${PERIMETER_FUZZ_RUNS} / 20")
+  endif()
+  add_test(NAME fuzz_${t}
+           COMMAND perimeter_fuzz ${t} --runs ${runs} --seconds 60 --seed 1 --timeout 30
+                   --artifacts ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME fuzz_regressions_${t}
+           COMMAND perimeter_fuzz ${t} --timeout 30 --artifacts ${CMAKE_CURRENT_BINARY_DIR}
+                   --replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${t})
+  set_tests_properties(fuzz_${t} fuzz_regressions_${t} PROPERTIES TIMEOUT 120 LABELS fuzz)
+endforeach()
+
+# Issue 14's reproducers through the CLI: limits up front, overflow refused,
+# names that would leave runs/, damaged trajectories, deep YAML.
+add_test(NAME robustness_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/robustness_cli_test.sh
+         $<TARGET_FILE:perimeter> ${PROJECT_SOURCE_DIR})
+set_tests_properties(robustness_cli_test PROPERTIES TIMEOUT 300)
+
+# LABELS cli: the CLI scripts the sanitizer build (scripts/test.sh) runs too.
+set_tests_properties(cli_test analysis_cli_test fit_cli_test trajectory_cli_test robustness_cli_test
+                     PROPERTIES LABELS cli)

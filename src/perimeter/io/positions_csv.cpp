@@ -44,8 +44,8 @@ std::vector<sim::RobotSpec> parse_positions_csv(const std::string& text, const s
       const auto r = std::from_chars(f.data(), f.data() + f.size(), id);
       if (f.empty() || r.ec != std::errc() || r.ptr != f.data() + f.size()) fail("field id: expected an integer, got '" + f + "'");
     }
-    const auto it = index.find(static_cast<int>(id));
-    if (id < 0 || id > 2'000'000'000 || it == index.end()) {
+    const auto it = id < 0 || id > 2'000'000'000 ? index.end() : index.find(static_cast<int>(id));
+    if (it == index.end()) {
       fail("field id: robot " + fields[0] + " is not in the scenario " + scenario.source);
     }
     const std::size_t i = it->second;

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/io/scenario.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -26,8 +28,14 @@ namespace perimeter::io {
 
 namespace {
 
+// Resource limits (docs/limits.md), all checked before anything is
+// allocated or run.
 constexpr std::size_t kMaxSteps = 100'000'000;
 constexpr std::size_t kMaxRobots = 10'000'000;
+constexpr double kMaxPhysicsTicks = 1e10;     // quadrotor: duration * physics_rate
+constexpr double kMinSigma = 1e-6, kMaxSigma = 1e6;  // |curve.sigma|
+constexpr double kMinScale = 1e-6, kMaxScale = 1e6;  // curve.scale
+constexpr std::size_t kMaxNameLength = 200;   // scenario name (a folder name under runs/)
 
 // Numbers in messages: 12 significant digits, so that 0.3 + 0.35 reads 0.65.
 std::string num(double v) {
@@ -143,10 +151,37 @@ class Reader {
 
 curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec);
 
+// The scenario's name becomes a folder name (runs/<name>-<date>-<time>/):
+// one path component of printable characters, never one that leaves runs/.
+// Returns what is wrong, or "" when the name is fine.
+std::string name_problem(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name.size() > kMaxNameLength) {
+    return "is " + std::to_string(name.size()) + " bytes long; expected at most " + std::to_string(kMaxNameLength);
+  }
+  for (const char ch : name) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '/' || c == '\\') return "must not contain a path separator ('/' or '\\'): it names a folder under runs/";
+    if (c < 0x20 || c == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      return std::string("must not contain control characters (found byte ") + hex + ")";
+    }
+  }
+  if (name == "." || name.find("..") != std::string::npos) return "must not contain '..' or be '.'";
+  return "";
+}
+
 // The curve section; `scale: s` makes it s Gamma (curve::scale_curve).
 curve::Curve build_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec) {
   rd.expect_map(node, "curve", {"preset", "a", "b", "c", "d", "e", "alpha1", "phi", "sigma", "scale"});
-  if (node["scale"]) spec.scale = rd.positive(node["scale"], "curve.scale");
+  if (node["scale"]) {
+    spec.scale = rd.positive(node["scale"], "curve.scale");
+    if (!(spec.scale >= kMinScale && spec.scale <= kMaxScale)) {
+      rd.fail(node["scale"], "curve.scale", "expected a number from " + num(kMinScale) + " to " + num(kMaxScale) +
+                                                ", got " + node["scale"].Scalar());
+    }
+  }
   return curve::scale_curve(build_unscaled_curve(rd, node, spec), spec.scale);
 }
 
@@ -191,6 +226,13 @@ curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, Curv
   spec.sigma = node["sigma"] ? rd.number(node["sigma"], "curve.sigma") : 1.0;
   if (spec.sigma == 0.0) {
     rd.fail(node["sigma"], "curve.sigma", "must not be 0 (eq. (2): alpha2 = sigma z - phi with sigma != 0)");
+  }
+  // Gamma lies at z = phi / sigma: a tiny sigma puts it at z = +-inf (phi /
+  // sigma overflows), a huge one flattens it onto z = 0 at machine precision.
+  if (!(std::abs(spec.sigma) >= kMinSigma && std::abs(spec.sigma) <= kMaxSigma)) {
+    rd.fail(node["sigma"], "curve.sigma",
+            "|sigma| = " + num(std::abs(spec.sigma)) + " is outside [" + num(kMinSigma) + ", " + num(kMaxSigma) +
+                "]: Gamma lies at z = phi / sigma (eq. (2)), which overflows or loses all precision");
   }
   return curve::Curve(std::move(alpha1), std::move(phi), spec.sigma);
 }
@@ -286,6 +328,26 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
       if (s < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
       seed = static_cast<std::uint64_t>(s);
     }
+    // Up front, a packing bound: points at mutual distances >= d in a disc
+    // of radius R number at most 2 A / (sqrt(3) d^2) + P / (2 d) + 1
+    // (Groemer's inequality for a convex region of area A = pi R^2 and
+    // perimeter P = 2 pi R); in a cylinder of height H > 0 the balls of
+    // diameter d about them are disjoint and lie in the cylinder grown by
+    // d / 2, so at most 6 (R + d/2)^2 (H + d) / d^3 (volume). A count above
+    // the bound cannot be placed: refused now, not after 200 n attempts.
+    {
+      const double H = z1 - z0;
+      const double bound = H > 0.0 ? 6.0 * (radius + 0.5 * sep) * (radius + 0.5 * sep) * (H + sep) / (sep * sep * sep)
+                                   : 2.0 * std::numbers::pi * radius * radius / (std::sqrt(3.0) * sep * sep) +
+                                         std::numbers::pi * radius / sep + 1.0;
+      if (static_cast<double>(n) > bound) {
+        rd.fail(g["count"], field + ".count",
+                std::to_string(n) + " robots at separation >= " + num(sep) + " m cannot fit in a disc of radius " +
+                    num(radius) + " m" + (H > 0.0 ? " and height " + num(H) + " m" : std::string()) + ": at most " +
+                    num(std::floor(bound)) + (H > 0.0 ? " (volume bound)" : " (Groemer's packing bound)") +
+                    "; enlarge radius or z_range, or lower count or min_separation");
+      }
+    }
     SplitMix rng(seed);  // team_layout.hpp: the same numbers on every platform
     // Rejection sampling with a hash of cells of side `sep` (linear in N).
     PointHash hash(pts, sep);
@@ -378,6 +440,31 @@ void read_team(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (const YAML::Node d = node["defaults"]) {
     rd.expect_map(d, "team.defaults", {"radius", "sensing_radius"});
     read_robot_params(rd, d, "team.defaults", "radius", sc.defaults);
+  }
+  // The team's size from the counts, before any block is expanded: eight
+  // blocks of 10^7 are refused here, not after 8 10^7 robots are made.
+  {
+    double total = 0.0;
+    const YAML::Node list = node["robots"], gen = node["generate"];
+    if (list && list.IsSequence()) total += static_cast<double>(list.size());
+    std::string parts = list && list.IsSequence() ? std::to_string(list.size()) + " listed" : std::string();
+    auto add = [&](const YAML::Node& g, const std::string& field) {
+      if (!g.IsMap() || !g["count"]) return;  // generate() reports it
+      const long long c = rd.integer(g["count"], field + ".count");
+      if (c < 1 || c > static_cast<long long>(kMaxRobots)) {
+        rd.fail(g["count"], field + ".count", "expected an integer from 1 to " + std::to_string(kMaxRobots));
+      }
+      total += static_cast<double>(c);
+      parts += (parts.empty() ? "" : " + ") + std::to_string(c);
+    };
+    if (gen && gen.IsSequence()) {
+      for (std::size_t k = 0; k < gen.size(); ++k) add(gen[k], "team.generate[" + std::to_string(k) + "]");
+    } else if (gen) {
+      add(gen, "team.generate");
+    }
+    if (total > static_cast<double>(kMaxRobots)) {
+      rd.fail(node, "team", parts + " = " + num(total) + " robots; expected at most " + std::to_string(kMaxRobots));
+    }
   }
   std::vector<RobotEntry> entries;
   int max_id = -1;
@@ -472,13 +559,30 @@ void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   }
   if (node["seed"]) {
     const long long s = rd.integer(node["seed"], "simulation.seed");
+}
+
+// The run's length, with the dt the run really uses (a quadrotor's is
+// 1 / pipeline.control_rate, set by read_pipeline): checked before the team
+// is generated or anything is run.
+void check_run_length(const Reader& rd, const YAML::Node& at, const Scenario& sc) {
     if (s < 0) rd.fail(node["seed"], "simulation.seed", "expected an integer >= 0");
     sc.seed = static_cast<std::uint64_t>(s);
   }
   const double steps = sc.simulation.duration / sc.simulation.dt;
   if (!(steps <= static_cast<double>(kMaxSteps))) {
-    rd.fail(node, "simulation", "duration / dt = " + num(steps) + " steps; expected at most " +
-                                    std::to_string(kMaxSteps) + " (raise dt or shorten duration)");
+    rd.fail(at, "simulation", "duration / dt = " + num(sc.simulation.duration) + " s / " + num(sc.simulation.dt) +
+                                  " s = " + num(steps) + " steps; expected at most " + std::to_string(kMaxSteps) +
+                                  (sc.model == "quadrotor" ? " (dt = 1 / pipeline.control_rate; shorten duration)"
+                                                           : " (raise dt or shorten duration)"));
+  }
+  if (sc.model == "quadrotor") {
+    const double ticks = sc.simulation.duration * static_cast<double>(sc.pipeline.physics_rate);
+    if (!(ticks <= kMaxPhysicsTicks)) {
+      rd.fail(at, "simulation", "duration * pipeline.physics_rate = " + num(sc.simulation.duration) + " s * " +
+                                    std::to_string(sc.pipeline.physics_rate) + " Hz = " + num(ticks) +
+                                    " physics ticks; expected at most " + num(kMaxPhysicsTicks) +
+                                    " (shorten duration or lower physics_rate)");
+    }
   }
 }
 
@@ -652,6 +756,7 @@ void validate(Scenario& sc) {
 
   // Curve values at the starts, and Assumption 1.
   sim::NeighbourGrid grid;
+  double W = 0.0;  // eq. (6) at the start
   std::vector<Vec3> pos(n);
   for (std::size_t i = 0; i < n; ++i) pos[i] = sc.robots[i].position;
   std::size_t flat = 0;
@@ -661,6 +766,18 @@ void validate(Scenario& sc) {
         !s.grad_alpha2.allFinite()) {
       throw InputError(sc.source + ": curve: not finite at the start of " + robot_name(sc, i) + " (" +
                        num(pos[i].x()) + ", " + num(pos[i].y()) + ", " + num(pos[i].z()) +
+    // V_i = alpha1^2 + alpha2^2 (Lemma 1) and their sum W (eq. 6) must be
+    // finite: |alpha| beyond ~1.3e154 overflows them to inf, which no
+    // summary can present as a result.
+    const double V = s.alpha1 * s.alpha1 + s.alpha2 * s.alpha2;
+    W += V;
+    if (!std::isfinite(V) || !std::isfinite(W)) {
+      throw InputError(sc.source + ": curve: " +
+                       (std::isfinite(V) ? "W = sum of V_i (eq. 6) overflows at the start of " : "V = alpha1^2 + alpha2^2 (Lemma 1) overflows at the start of ") +
+                       robot_name(sc, i) + " (" + num(pos[i].x()) + ", " + num(pos[i].y()) + ", " + num(pos[i].z()) +
+                       "): alpha1 = " + num(s.alpha1) + ", alpha2 = " + num(s.alpha2) +
+                       " (curve.alpha1 and curve.phi must stay well below 1e154 where the robots are)");
+    }
                        "): the expressions are undefined there");
     }
     if (s.grad_alpha1.squaredNorm() == 0.0) ++flat;
@@ -727,6 +844,14 @@ void check_no_overlap(const std::vector<sim::RobotSpec>& robots, const std::stri
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   Reader rd(source);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own guard (its parser recurses per level): its message is
+    // only "bad file".
+    std::ostringstream os;
+    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1)
+       << ": not valid YAML: nesting too deep (lists or mappings more than " << e.depth()
+       << " levels deep; a scenario needs at most 5)";
+    throw InputError(os.str());
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -740,7 +865,12 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   Scenario sc;
   sc.source = source;
   sc.name = std::filesystem::path(source).stem().string();
-  if (root["name"]) sc.name = rd.text(root["name"], "name");
+  if (root["name"]) {
+    sc.name = rd.text(root["name"], "name");
+    if (const std::string why = name_problem(sc.name); !why.empty()) rd.fail(root["name"], "name", why);
+  } else if (const std::string why = name_problem(sc.name); !why.empty()) {
+    throw InputError(source + ": name: the file name's stem '" + sc.name + "' " + why + " (give 'name:')");
+  }
   if (root["description"]) (void)rd.text(root["description"], "description");
   if (!root["curve"]) rd.fail(root, "curve", "missing section (preset or expressions)");
   if (!root["team"]) rd.fail(root, "team", "missing section (augmented_radius and robots)");
@@ -757,6 +887,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
       if (root[key]) {
         rd.fail(root[key], key, std::string("only used with simulation.model: quadrotor (this scenario's model is ") +
                                     sc.model + ")");
+  check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
       }
     }
   }

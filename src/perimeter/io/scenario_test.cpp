@@ -171,5 +171,86 @@ TEST(Scenario, DefaultScenarioIsThePapersSixRobots) {
   EXPECT_EQ(sc.robots[0].params.sensing_radius, 1.4);
 }
 
+// Issue 14: limits are checked up front and against the numbers the run
+// really uses; the message carries those numbers.
+std::string error_of(const std::string& yaml) {
+  try {
+    (void)parse_scenario(yaml, "t.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioLimits, RobotCapFromTheCountsBeforeExpanding) {
+  std::string gen = "  generate:\n";
+  for (int k = 0; k < 8; ++k) gen += "    - {layout: ring, count: 10000000, radius: 1e7, center: [0, 0, " + std::to_string(k) + "]}\n";
+  const std::string e = error_of(with_team(gen));
+  EXPECT_NE(e.find("team: 10000000 + 10000000 + 10000000 + 10000000 + 10000000 + 10000000 + 10000000 + 10000000 = "
+                   "80000000 robots; expected at most 10000000"),
+            std::string::npos)
+      << e;
+}
+
+TEST(ScenarioLimits, QuadrotorStepCapUsesTheControlRate) {
+  // dt = 1 / control_rate = 1e-6 s: 1e6 s is 1e12 steps (the default dt would give 5e7).
+  const std::string e = error_of(with_team("  robots:\n    - {id: 0, position: [2, 0, -1]}\n") +
+                                 "simulation: {model: quadrotor, duration: 1e6}\n"
+                                 "pipeline: {physics_rate: 1000000, control_rate: 1000000, radio_rate: 1000000}\n");
+  EXPECT_NE(e.find("duration / dt = 1000000 s / 1e-06 s = 1e+12 steps; expected at most 100000000"), std::string::npos) << e;
+}
+
+TEST(ScenarioLimits, RandomPlacementPackingBound) {
+  // Groemer: n <= 2 pi R^2 / (sqrt(3) d^2) + pi R / d + 1; R = 2, d = 1:
+  // 14.510 + 6.283 + 1 = 21.79, so 22 robots cannot be placed in the disc.
+  const std::string body = "  generate: {layout: random, count: N, radius: 2, min_separation: 1, center: [0, 0, -1]}\n";
+  auto with_count = [&](int n) {
+    std::string b = body;
+    b.replace(b.find('N'), 1, std::to_string(n));
+    return with_team(b);
+  };
+  const std::string e = error_of(with_count(22));
+  EXPECT_NE(e.find("22 robots at separation >= 1 m cannot fit in a disc of radius 2 m: at most 21 (Groemer's packing bound)"),
+            std::string::npos)
+      << e;
+  // Below the bound the sampler runs (and 8 fit easily).
+  const Scenario sc = parse_scenario(with_count(8), "t.yaml");
+  EXPECT_EQ(sc.robots.size(), 8u);
+}
+
+TEST(ScenarioLimits, SigmaAndScaleRange) {
+  const std::string team = "team:\n  augmented_radius: 0.61\n  robots:\n    - {id: 0, position: [2.2, 0, -1]}\n";
+  EXPECT_NE(error_of("curve: {alpha1: \"x^2 + y^2 - 4\", phi: \"1\", sigma: 1e-300}\n" + team).find("curve.sigma: |sigma| = 1e-300"),
+            std::string::npos);
+  EXPECT_EQ(error_of("curve: {alpha1: \"x^2 + y^2 - 4\", phi: \"1\", sigma: -1e-6}\n" + team), "");  // the limit itself
+  EXPECT_NE(error_of("curve: {preset: paper, scale: 1e7}\n" + team).find("curve.scale: expected a number from 1e-06 to 1000000"),
+            std::string::npos);
+}
+
+TEST(ScenarioLimits, OverflowingWAtTheStartIsRefused) {
+  // alpha2 = z - 1e154: each V_i = 1e308 is finite, their sum of 3 is not.
+  const std::string e = error_of(
+      "curve: {alpha1: \"x\", phi: \"1e154\"}\nteam:\n  augmented_radius: 0.61\n  robots:\n"
+      "    - {id: 0, position: [2.2, 0, -1]}\n    - {id: 1, position: [-2.2, 0, -1]}\n    - {id: 2, position: [0, 2.2, -1]}\n");
+  EXPECT_NE(e.find("curve: W = sum of V_i (eq. 6) overflows at the start of robot 1"), std::string::npos) << e;
+}
+
+TEST(ScenarioLimits, NamesStayOneFolderUnderRuns) {
+  const std::string rest = with_team("  robots:\n    - {id: 0, position: [2, 0, -1]}\n");
+  for (const char* bad : {"\"../../escaped/x\"", "\"a/b\"", "\"a\\\\b\"", "\"..\"", "\".\"", "\"x..y\"", "\"a\\0b\"",
+                          "\"a\\tb\"", "\"\""}) {
+    const std::string e = error_of(std::string("name: ") + bad + "\n" + rest);
+    EXPECT_NE(e.find("t.yaml:1:7: name: must"), std::string::npos) << bad << ": " << e;
+  }
+  EXPECT_EQ(parse_scenario("name: ok-name_1.v2\n" + rest, "t.yaml").name, "ok-name_1.v2");
+  EXPECT_NE(error_of("name: " + std::string(201, 'a') + "\n" + rest).find("is 201 bytes long; expected at most 200"),
+            std::string::npos);
+}
+
+TEST(ScenarioLimits, DeepNestingIsAMessage) {
+  const std::string e = error_of("curve: " + std::string(100000, '[') + std::string(100000, ']') + "\n");
+  EXPECT_NE(e.find("not valid YAML: nesting too deep"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace perimeter::io

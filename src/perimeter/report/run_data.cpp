@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "perimeter/core/error.hpp"
@@ -99,9 +100,24 @@ MetricsTable read_metrics_csv(const std::filesystem::path& path) {
 
 namespace {
 
+// Positions a trajectory may hold (docs/limits.md): |x|, |y|, |z| <= 1e12 m.
+// Beyond that, extents, differences and squared distances in the figures
+// and exports overflow; such a file is damaged or hand-made, not a run.
+constexpr double kMaxCoordinate = 1e12;
+
 // One row from its id and the kTrajectoryFields values x, y, z, vx, vy, vz,
 // alpha1, alpha2, phi, lambda, rho (the order of both trajectory formats).
-TrajectoryRow make_row(int id, const double* v) {
+// `where` names the file and row for a message.
+template <class Where>
+TrajectoryRow make_row(int id, const double* v, Where&& where) {
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::abs(v[k]) <= kMaxCoordinate)) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", v[k]);
+      throw InputError(where() + ": " + "xyz"[k] + " = " + buf + " m, expected |" + "xyz"[k] +
+                       "| <= 1e12 m (a damaged trajectory?)");
+    }
+  }
   TrajectoryRow r;
   r.id = id;
   r.q = Vec3(v[0], v[1], v[2]);
@@ -121,7 +137,11 @@ std::size_t for_each_binary_frame(const std::filesystem::path& path, const Frame
   std::vector<TrajectoryRow> rows(reader.robots());
   std::size_t frames = 0;
   while (reader.next(f)) {
-    for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = make_row(reader.ids()[i], f.row(i).data());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      rows[i] = make_row(reader.ids()[i], f.row(i).data(), [&] {
+        return path.string() + ": frame " + std::to_string(frames) + ", robot " + std::to_string(reader.ids()[i]);
+      });
+    }
     ++frames;
     if (!callback(f.t, rows)) return frames;
   }
@@ -162,7 +182,14 @@ std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallbac
       rows.clear();
     }
     frame_t = vals[0];
-    rows.push_back(make_row(static_cast<int>(vals[1]), vals + 2));
+    // An id is an integer from 0 to 2^31 - 1 (checked before the cast: a
+    // double outside int's range cast to int is undefined behaviour).
+    if (!(vals[1] >= 0.0 && vals[1] <= 2147483647.0 && vals[1] == std::floor(vals[1]))) {
+      throw InputError(file + ":" + std::to_string(lineno) + ": id: expected an integer from 0 to 2147483647, got '" +
+                       std::string(fp[static_cast<std::size_t>(c.index[1])]) + "'");
+    }
+    rows.push_back(make_row(static_cast<int>(vals[1]), vals + 2,
+                            [&] { return file + ":" + std::to_string(lineno); }));
   }
   if (!rows.empty()) {
     ++frames;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 #include <vector>
 
 #include "perimeter/core/error.hpp"
@@ -19,6 +20,30 @@ namespace {
      << ") at t = " << t
      << " s: alpha1, phi or their gradients are undefined there"
         " (e.g. log or sqrt of a negative number, or an overflow)";
+  throw InputError(os.str());
+}
+
+// W (eq. 6) and V_i (Lemma 1) are sums of squares: alpha1 or alpha2 beyond
+// ~1.3e154 at a robot overflows them to inf even though every command is
+// finite. Such a run is refused like a NaN, naming the robot whose V_i
+// overflowed (or, if every V_i is finite, the sum W).
+template <class AlphaOf>
+void check_metrics_finite(const metrics::StepMetrics& m, std::size_t n, AlphaOf alpha_of, double t) {
+  if (std::isfinite(m.W) && std::isfinite(m.max_V)) return;
+  std::ostringstream os;
+  os.precision(17);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [id, q, a1, a2] = alpha_of(i);
+    const double V = a1 * a1 + a2 * a2;
+    if (!std::isfinite(V)) {
+      os << "curve: V = alpha1^2 + alpha2^2 (Lemma 1) overflows at robot " << id << " (position " << q.x() << ", "
+         << q.y() << ", " << q.z() << ") at t = " << t << " s: alpha1 = " << a1 << ", alpha2 = " << a2
+         << " (|alpha| must stay below ~1.3e154 where the robots fly; scale the curve's expressions down)";
+      throw InputError(os.str());
+    }
+  }
+  os << "curve: W = sum of V_i (eq. 6) overflows at t = " << t << " s (W = " << m.W << ", max V_i = " << m.max_V
+     << "): the curve's values are too large where the robots fly; scale its expressions down";
   throw InputError(os.str());
 }
 
@@ -42,6 +67,9 @@ metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig&
     if (const auto bad = swarm.first_non_finite()) {
       throw_curve_not_finite(swarm.robots()[*bad].id, swarm.positions()[*bad], t);
     }
+    check_metrics_finite(m, swarm.size(), [&](std::size_t i) {
+      return std::tuple(swarm.robots()[i].id, swarm.positions()[i], swarm.outputs()[i].alpha1, swarm.outputs()[i].alpha2);
+    }, t);
     run.record(k, m, touching);
     if (observer) observer->on_state(k, t, swarm.view(), m);
     if (k == steps) break;
@@ -95,6 +123,10 @@ metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& conf
     touching.clear();
     const metrics::StepMetrics m = engine.compute_commands(t, touching);
     if (const auto bad = engine.first_non_finite()) throw_curve_not_finite(engine.id(*bad), engine.position(*bad), t);
+    check_metrics_finite(m, engine.size(), [&](std::size_t i) {
+      const RobotCommand c = engine.command(i);
+      return std::tuple(engine.id(i), engine.position(i), c.alpha1, c.alpha2);
+    }, t);
     run.record(k, m, touching);
     if (observer) {
       const bool wanted = view_every != 0 && (k % view_every == 0 || k == steps);
@@ -134,6 +166,9 @@ metrics::RunSummary run_quadrotor(QuadrotorSwarm& swarm, const SimulationConfig&
             " at its estimated position";
       throw InputError(os.str());
     }
+    check_metrics_finite(m, swarm.size(), [&](std::size_t i) {
+      return std::tuple(swarm.robots()[i].id, swarm.positions()[i], swarm.outputs()[i].alpha1, swarm.outputs()[i].alpha2);
+    }, t);
     run.record(k, m, touching);
     if (observer) observer->on_state(k, t, swarm.view(), m);
     if (k == steps) break;

@@ -17,6 +17,10 @@
 namespace perimeter::view {
 namespace {
 
+// |x|, |y|, |z| <= 1e12 m (docs/limits.md): the viewer sends positions as
+// floats, and a double beyond float's range cast to float is undefined.
+constexpr double kMaxCoordinate = 1e12;
+
 struct Row {
   double t = 0;
   int id = 0;
@@ -46,6 +50,9 @@ void parse_row(const std::string& s, const std::filesystem::path& f, std::size_t
   static const char* names[11] = {"x", "y", "z", "vx", "vy", "vz", "alpha1", "alpha2", "phi", "lambda", "rho"};
   for (int k = 0; k < 11; ++k) field(r.v[k], names[k]);
   if (p != end) bad(f, line, "more than 13 columns");
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::abs(r.v[k]) <= kMaxCoordinate)) bad(f, line, std::string(names[k]) + ": expected |" + names[k] + "| <= 1e12 m");
+  }
 }
 
 // Kept frame k is the file's frame source[k]: min(F, budget) of them,
@@ -92,6 +99,10 @@ RunFrames read_binary_trajectory(const std::filesystem::path& bin, const FramesP
       const std::span<const double> v = f.row(i);
       const std::size_t o = (k * n + i) * 3;
       for (std::size_t c = 0; c < 3; ++c) {
+        if (!(std::abs(v[c]) <= kMaxCoordinate)) {
+          throw InputError(bin.string() + ": frame " + std::to_string(fr.source[k]) + ", robot " +
+                           std::to_string(fr.ids[i]) + ": " + "xyz"[c] + " beyond 1e12 m (a damaged trajectory?)");
+        }
         fr.positions[o + c] = static_cast<float>(v[c]);
         fr.modulation[o + c] = quantize_modulation(v[8 + c]);
       }
