@@ -73,6 +73,18 @@ expect 2 "overflow.yaml: curve: W = sum of V_i \(eq. 6\) overflows at the start 
 sed 's/phi: "1e154"/phi: "1e200"/' "$WORK/overflow.yaml" >"$WORK/overflow_v.yaml"
 expect 2 "curve: V = alpha1\^2 \+ alpha2\^2 \(Lemma 1\) overflows at the start of robot 0" run "$WORK/overflow_v.yaml" --out "$WORK/ov2" -q
 
+# ... and during the run: one step of dt = 1e160 s at v_max = 0.2 m/s takes
+# robot 0 from x = 10 to about -2e159, where V = alpha1^2 + alpha2^2 = x^2 +
+# z^2 ~ 4e318 overflows (the commands and positions stay finite).
+{ printf 'curve: {alpha1: "x", phi: "0"}\n'; team; cat <<'YAML'
+  robots:
+    - {id: 0, position: [10, 0, 0]}
+simulation: {dt: 1e160, duration: 2e160}
+YAML
+} >"$WORK/overflow_run.yaml"
+expect 2 "curve: V = alpha1\^2 \+ alpha2\^2 \(Lemma 1\) overflows at robot 0 \(position -?[0-9.e+]+, [-0-9.e+]+, [-0-9.e+]+\) at t = 1e\+160 s" run "$WORK/overflow_run.yaml" --out "$WORK/ovr"
+[ ! -e "$WORK/ovr/summary.json" ] && ok || bad "overflow during the run: a summary.json was written"
+
 # ---- 3. sigma so small that Gamma lies at z = inf ----
 { printf 'curve: {alpha1: "x^2 + y^2 - 4", phi: "1", sigma: 1e-300}\n'; team; cat <<'YAML'
   robots:
