@@ -2,6 +2,7 @@
 // perimeter campaign CAMPAIGN.yaml [--out DIR] [--scenarios N] [--threads T] [--seed S] [--quiet]
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -74,6 +75,16 @@ int campaign(const CampaignCliOptions& o) {
   ro.threads = o.threads;
   Progress bar(o.quiet);
   ro.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
+  // Checkpoints: a long campaign that is stopped still leaves a consistent
+  // folder for the scenarios finished so far (summary.json "complete": false).
+  ro.checkpoint_every = std::max<std::size_t>(100, spec.scenarios / 10);
+  ro.checkpoint = [&dir](const campaign::Result& part) {
+    try {
+      campaign::write_outputs(part, dir);
+    } catch (const std::exception& e) {  // a checkpoint is a convenience: the campaign goes on
+      std::fprintf(stderr, "\nwarning: checkpoint not written: %s\n", e.what());
+    }
+  };
   if (!o.quiet)
     std::fprintf(stderr, "perimeter campaign: %s, %zu scenarios, seed %llu\n", o.file.c_str(), spec.scenarios,
                  static_cast<unsigned long long>(spec.seed));

@@ -777,8 +777,11 @@ Result run_campaign(const CampaignSpec& spec, const RunOptions& opt) {
   unsigned threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, n)));
   res.threads = threads;
+  res.planned = n;
   res.rows.resize(n);
   res.reproducers.resize(n);
+  std::vector<char> finished(n, 0);
+  std::size_t prefix = 0, last_checkpoint = 0;
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex mu;
@@ -798,11 +801,24 @@ Result run_campaign(const CampaignSpec& spec, const RunOptions& opt) {
         row.verdict = "error";
         row.error = one_line(e.what());
       }
+      std::lock_guard<std::mutex> lock(mu);
       res.rows[i] = std::move(row);
       res.reproducers[i] = std::move(rp);
-      std::lock_guard<std::mutex> lock(mu);
+      finished[i] = 1;
+      while (prefix < n && finished[prefix]) ++prefix;
       ++done;
       if (opt.progress) opt.progress(done, n);
+      if (opt.checkpoint && opt.checkpoint_every && prefix < n && prefix >= last_checkpoint + opt.checkpoint_every) {
+        last_checkpoint = prefix;
+        Result part;
+        part.spec = res.spec;
+        part.planned = n;
+        part.threads = threads;
+        part.rows.assign(res.rows.begin(), res.rows.begin() + static_cast<std::ptrdiff_t>(prefix));
+        part.reproducers.assign(res.reproducers.begin(), res.reproducers.begin() + static_cast<std::ptrdiff_t>(prefix));
+        part.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        opt.checkpoint(part);
+      }
     }
   };
   std::vector<std::thread> pool;
@@ -936,6 +952,7 @@ std::string summary_json(const Result& r) {
   j["source"] = r.spec.source;
   j["seed"] = r.spec.seed;
   j["scenarios"] = t.scenarios;
+  j["complete"] = r.planned == 0 || r.rows.size() >= r.planned;  // false: a checkpoint of a campaign still running
   j["errors"] = t.errors;
   j["verdicts"] = {{"holds", t.holds}, {"caveats", t.caveats}, {"fails", t.fails}};
   j["accepted"] = t.accepted_run;
@@ -966,7 +983,9 @@ std::string summary_text(const Result& r) {
   for (const Row& w : r.rows) t.add(w);
   std::ostringstream o;
   o << "perimeter campaign: " << r.spec.name << " (" << r.spec.source << "), seed " << r.spec.seed << ", " << t.scenarios
-    << " scenarios\n";
+    << " scenarios";
+  if (r.planned > r.rows.size()) o << " (checkpoint: the first " << r.rows.size() << " of " << r.planned << ")";
+  o << "\n";
   o << "  check verdicts   holds " << t.holds << ", holds with caveats " << t.caveats << ", fails " << t.fails;
   if (t.errors) o << ", errors " << t.errors;
   o << "\n";

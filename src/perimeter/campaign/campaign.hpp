@@ -139,10 +139,17 @@ Row evaluate(const CampaignSpec& spec, const Generated& g, Reproducer* repro);
 /// scenario as `perimeter run` does (kinematic model, one thread).
 std::string run_failure(const io::Scenario& sc, metrics::RunSummary* out = nullptr);
 
+struct Result;
+
 struct RunOptions {
   unsigned threads = 0;  ///< 0: one per hardware thread
   std::size_t scenarios = 0;  ///< 0: the spec's
   std::function<void(std::size_t done, std::size_t total)> progress;  ///< called from one thread at a time
+  /// Every `checkpoint_every` finished scenarios (0: never), called with the
+  /// scenarios 0 .. k-1 that are all finished (a partial Result: rows.size()
+  /// < planned), from one thread at a time while the others keep running.
+  std::size_t checkpoint_every = 0;
+  std::function<void(const Result& prefix)> checkpoint;
 };
 
 struct Result {
@@ -151,6 +158,7 @@ struct Result {
   std::vector<Reproducer> reproducers;  ///< by row, empty scenario when none (see Row::reproducer)
   double wall_seconds = 0.0;
   unsigned threads = 1;
+  std::size_t planned = 0;  ///< scenarios asked for; rows.size() < planned in a checkpoint
 };
 
 Result run_campaign(const CampaignSpec& spec, const RunOptions& opt);

@@ -70,6 +70,29 @@ TEST(Campaign, SameBytesOnOneAndTwoThreads) {
   EXPECT_NE(table_csv(run_campaign(other, two)), table_csv(a));
 }
 
+// A checkpoint is the finished prefix of the campaign: its table is the
+// beginning of the final table.
+TEST(Campaign, CheckpointsArePrefixes) {
+  const CampaignSpec spec = parse_campaign(kSmall, "small.yaml");
+  RunOptions o;
+  o.threads = 2;
+  o.checkpoint_every = 3;
+  std::vector<std::string> parts;
+  o.checkpoint = [&](const Result& part) {
+    EXPECT_LT(part.rows.size(), part.planned);
+    EXPECT_NE(summary_json(part).find("\"complete\": false"), std::string::npos);
+    parts.push_back(table_csv(part));
+  };
+  const Result r = run_campaign(spec, o);
+  const std::string full = table_csv(r);
+  EXPECT_NE(summary_json(r).find("\"complete\": true"), std::string::npos);
+  ASSERT_GE(parts.size(), 1u);
+  for (const auto& p : parts) {
+    EXPECT_LT(p.size(), full.size());
+    EXPECT_EQ(full.compare(0, p.size(), p), 0);
+  }
+}
+
 TEST(Campaign, RowsAreConsistent) {
   const CampaignSpec spec = parse_campaign(kSmall, "small.yaml");
   RunOptions o;
