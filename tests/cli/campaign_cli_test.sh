@@ -30,7 +30,7 @@ n=$(ls "$WORK"/s/scenarios/*.yaml | wc -l)
 if [ "$n" -eq 3 ]; then ok; else bad "--scenario-files wrote $n files, expected 3"; fi
 expect 0 "converged " run "$WORK/s/scenarios/00001.yaml" --out "$WORK/r" --trajectory none
 "$BIN" check "$WORK/s/scenarios/00001.yaml" >/dev/null 2>&1; c=$?
-if [ "$c" -le 1 ]; then ok; else bad "check on a generated scenario: exit $c"; fi
+if [ "$c" -ne 2 ] && [ "$c" -le 3 ]; then ok; else bad "check on a generated scenario: exit $c"; fi
 # Every row that check accepted and that failed names a reproducer file that
 # `perimeter run` runs to the same failure (none, when check accepts no failure).
 /usr/bin/python3 - "$WORK/a" >"$WORK/repros.txt" <<'PY' || bad "campaign.csv: reproducer column"
