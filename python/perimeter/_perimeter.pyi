@@ -97,6 +97,7 @@ def make_expression_curve(alpha1: str, phi: str, sigma: float = 1.0) -> Curve: .
 class Saturation(enum.Enum):
     clip = 0
     normalize = 1
+    scaled = 2
 
 class ModulationState(enum.Enum):
     free = 0
@@ -181,7 +182,8 @@ class Controller:
     def team(self) -> TeamParams: ...
 
 def project_f(g: ArrayLike, b: ArrayLike) -> NDArray: ...
-def limit_velocity(u: ArrayLike, v_max: float, mode: Saturation = Saturation.clip) -> NDArray: ...
+def limit_velocity(u: ArrayLike, v_max: float, mode: Saturation = Saturation.clip,
+                   u_free: Optional[ArrayLike] = None) -> NDArray: ...
 def vector_field(sample: CurveSample, phi: float = 1.0, lambda_: float = 1.0, rho: float = 1.0) -> NDArray: ...
 
 # --- dynamics/ ------------------------------------------------------------

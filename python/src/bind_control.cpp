@@ -3,6 +3,7 @@
 #include "bind_control.hpp"
 
 #include <algorithm>
+#include <optional>
 
 #include "perimeter/control/controller.hpp"
 
@@ -128,7 +129,9 @@ py::dict team_commands(const Controller& controller, const Points& p, const std:
 void bind_control(py::module_& m) {
   py::enum_<control::Saturation>(m, "Saturation", "How the command is limited to v_max (Sec. 5.2).")
       .value("clip", control::Saturation::clip, "v = u min(1, v_max / |u|) (default)")
-      .value("normalize", control::Saturation::normalize, "v = v_max u / |u|, u = 0 kept at 0");
+      .value("normalize", control::Saturation::normalize, "v = v_max u / |u|, u = 0 kept at 0")
+      .value("scaled", control::Saturation::scaled,
+             "v = v_max u / max(|u|, |u_free|): normalize for a free robot, slowed by the modulation");
 
   py::enum_<control::ModulationState>(m, "ModulationState", "A robot's mode: emergency stop dominates yielding.")
       .value("free", control::ModulationState::free, "phi = lambda = rho = 1")
@@ -153,7 +156,7 @@ void bind_control(py::module_& m) {
         return "TeamParams(augmented_radius=" + py::repr(py::float_(t.augmented_radius)).cast<std::string>() +
                ", epsilon=" + py::repr(py::float_(t.epsilon)).cast<std::string>() +
                ", v_max=" + py::repr(py::float_(t.v_max)).cast<std::string>() + ", saturation=" +
-               (t.saturation == control::Saturation::clip ? "clip" : "normalize") +
+               control::to_string(t.saturation) +
                ", priority_tolerance=" + py::repr(py::float_(t.priority_tolerance)).cast<std::string>() + ")";
       });
 
@@ -287,8 +290,15 @@ void bind_control(py::module_& m) {
       "f_{alpha_k}(b) of eq. (4): b if g.b >= 0, else b minus its component along g.");
   m.def(
       "limit_velocity",
-      [](const Vec3& u, double v_max, control::Saturation mode) { return control::limit_velocity(u, v_max, mode); },
-      py::arg("u"), py::arg("v_max"), py::arg("mode") = control::Saturation::clip, "The velocity limit (Sec. 5.2).");
+      [](const Vec3& u, double v_max, control::Saturation mode, const std::optional<Vec3>& u_free) {
+        if (mode == control::Saturation::scaled && !u_free) {
+          throw InputError("limit_velocity: mode scaled needs u_free (eq. (4) with phi = lambda = rho = 1)");
+        }
+        const double n = u.norm();
+        return control::limit_velocity(u, n, u_free ? u_free->norm() : n, v_max, mode);
+      },
+      py::arg("u"), py::arg("v_max"), py::arg("mode") = control::Saturation::clip, py::arg("u_free") = py::none(),
+      "The velocity limit (Sec. 5.2); mode scaled also needs u_free, the unmodulated eq. (4).");
   m.def(
       "vector_field",
       [](const curve::CurveSample& s, double phi, double lambda, double rho) {

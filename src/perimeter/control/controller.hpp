@@ -5,17 +5,41 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 #include "perimeter/core/types.hpp"
 #include "perimeter/curve/curve.hpp"
 
 namespace perimeter::control {
 
-/// How the command is limited to v_max (Sec. 5.2; READING-NOTES.md).
+/// How the command is limited to v_max (Sec. 5.2; READING-NOTES.md,
+/// docs/saturation.md).
 enum class Saturation : std::uint8_t {
   clip,       ///< v = u * min(1, v_max / |u|)  (default)
   normalize,  ///< v = v_max u / |u|, the paper's formula, with u = 0 kept at 0
+  scaled,     ///< v = v_max u / max(|u|, |u_free|): normalize for a free robot, slowed by the modulation
 };
+
+/// "clip", "normalize" or "scaled" (the scenario's `control.saturation`).
+inline const char* to_string(Saturation s) noexcept {
+  switch (s) {
+    case Saturation::normalize: return "normalize";
+    case Saturation::scaled: return "scaled";
+    case Saturation::clip:
+    default: return "clip";
+  }
+}
+
+/// The mode named `name`, or false when there is none.
+inline bool parse_saturation(const std::string_view name, Saturation& out) noexcept {
+  for (const Saturation s : {Saturation::clip, Saturation::normalize, Saturation::scaled}) {
+    if (name == to_string(s)) {
+      out = s;
+      return true;
+    }
+  }
+  return false;
+}
 
 /// Parameters shared by the whole team.
 struct TeamParams {
@@ -136,28 +160,44 @@ inline Vec3 vector_field(const curve::CurveSample& s, double phi, double lambda,
          rho * s.tangent;  // eq. (4)
 }
 
-/// The velocity limit (Sec. 5.2 and READING-NOTES.md), given n = |u|.
-inline Vec3 limit_velocity(const Vec3& u, double n, double v_max, Saturation mode) noexcept {
+/// The velocity limit (Sec. 5.2 and READING-NOTES.md), given n = |u| and,
+/// for `scaled`, n_free = |u_free|, the norm of eq. (4) with phi = lambda =
+/// rho = 1 (the robot's command if it detected no neighbour).
+/// scaled (docs/saturation.md, beyond the paper): v = v_max u / max(n, n_free),
+/// so a free robot moves exactly as under `normalize` (u = u_free) and a
+/// modulated one keeps the slowdown of eq. (5) that `normalize` undoes; |v| <= v_max.
+inline Vec3 limit_velocity(const Vec3& u, double n, double n_free, double v_max, Saturation mode) noexcept {
   switch (mode) {
     case Saturation::normalize:
       return n > 0.0 ? Vec3(u * (v_max / n)) : Vec3(0.0, 0.0, 0.0);
+    case Saturation::scaled: {
+      const double m = n > n_free ? n : n_free;
+      return m > 0.0 ? Vec3(u * (v_max / m)) : Vec3(0.0, 0.0, 0.0);
+    }
     case Saturation::clip:
     default:
       return n > v_max ? Vec3(u * (v_max / n)) : u;
   }
 }
 
-/// The velocity limit (Sec. 5.2).
+/// The velocity limit (Sec. 5.2) for clip and normalize (scaled needs u_free:
+/// the overload above).
 inline Vec3 limit_velocity(const Vec3& u, double v_max, Saturation mode) noexcept {
-  return limit_velocity(u, u.norm(), v_max, mode);
+  const double n = u.norm();
+  return limit_velocity(u, n, n, v_max, mode);
 }
 
 /// |v| of the limited command, exactly (no rounding of |u (v_max / n)|):
-/// min(n, v_max) for clip, v_max (0 for u = 0) for normalize; n = |u|.
-inline double limited_speed(double n, double v_max, Saturation mode) noexcept {
+/// min(n, v_max) for clip, v_max (0 for u = 0) for normalize,
+/// v_max n / max(n, n_free) for scaled; n = |u|.
+inline double limited_speed(double n, double n_free, double v_max, Saturation mode) noexcept {
   switch (mode) {
     case Saturation::normalize:
       return n > 0.0 ? v_max : 0.0;
+    case Saturation::scaled: {
+      const double m = n > n_free ? n : n_free;
+      return m > 0.0 ? (n == m ? v_max : n * (v_max / m)) : 0.0;
+    }
     case Saturation::clip:
     default:
       return n > v_max ? v_max : n;
@@ -292,8 +332,11 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
   out.detected = detected;
   out.u = vector_field(own, out.phi, out.lambda, out.rho);  // eq. (4)
   const double u_norm = out.u.norm();
-  out.v = limit_velocity(out.u, u_norm, team_.v_max, team_.saturation);  // Sec. 5.2
-  out.speed = limited_speed(u_norm, team_.v_max, team_.saturation);
+  // scaled: |u_free|, eq. (4) with no modulation (only that mode needs it).
+  const double free_norm =
+      team_.saturation == Saturation::scaled ? vector_field(own, 1.0, 1.0, 1.0).norm() : u_norm;
+  out.v = limit_velocity(out.u, u_norm, free_norm, team_.v_max, team_.saturation);  // Sec. 5.2
+  out.speed = limited_speed(u_norm, free_norm, team_.v_max, team_.saturation);
   if (theta < 1.0) {
     out.state = ModulationState::emergency;
   } else if (xi_phi < 1.0 || xi_lambda < 1.0 || xi_rho < 1.0) {

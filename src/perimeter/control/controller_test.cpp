@@ -250,11 +250,71 @@ TEST(LimitVelocity, ClipAndNormalize) {
   EXPECT_EQ(limit_velocity(zero, 0.2, Saturation::normalize), zero);  // u = 0 kept at 0
   EXPECT_EQ(limit_velocity(zero, 0.2, Saturation::clip), zero);
   // |v| by hand: |small| = 0.05, |big| = 5.
-  EXPECT_EQ(limited_speed(small.norm(), 0.2, Saturation::clip), small.norm());
-  EXPECT_EQ(limited_speed(big.norm(), 0.2, Saturation::clip), 0.2);
-  EXPECT_EQ(limited_speed(small.norm(), 0.2, Saturation::normalize), 0.2);
-  EXPECT_EQ(limited_speed(0.0, 0.2, Saturation::normalize), 0.0);
-  EXPECT_EQ(limited_speed(0.0, 0.2, Saturation::clip), 0.0);
+  EXPECT_EQ(limited_speed(small.norm(), small.norm(), 0.2, Saturation::clip), small.norm());
+  EXPECT_EQ(limited_speed(big.norm(), big.norm(), 0.2, Saturation::clip), 0.2);
+  EXPECT_EQ(limited_speed(small.norm(), small.norm(), 0.2, Saturation::normalize), 0.2);
+  EXPECT_EQ(limited_speed(0.0, 0.0, 0.2, Saturation::normalize), 0.0);
+  EXPECT_EQ(limited_speed(0.0, 0.0, 0.2, Saturation::clip), 0.0);
+}
+
+// scaled (docs/saturation.md): v = v_max u / max(|u|, |u_free|).
+// |u| = 0.05, |u_free| = 0.5: v = 0.2 u / 0.5 = (0.012, 0.016, 0), |v| = 0.02;
+// |u| = 5 > |u_free| = 1: v = 0.2 u / 5 = (0.12, 0.16, 0) (never above v_max);
+// u = u_free: exactly normalize.
+TEST(LimitVelocity, ScaledKeepsTheModulationsSlowdown) {
+  const Vec3 small(0.03, 0.04, 0), big(3, 4, 0), zero(0, 0, 0);
+  EXPECT_NEAR((limit_velocity(small, 0.05, 0.5, 0.2, Saturation::scaled) - Vec3(0.012, 0.016, 0)).norm(), 0, 1e-17);
+  EXPECT_NEAR(limited_speed(0.05, 0.5, 0.2, Saturation::scaled), 0.02, 1e-17);
+  EXPECT_NEAR((limit_velocity(big, 5.0, 1.0, 0.2, Saturation::scaled) - Vec3(0.12, 0.16, 0)).norm(), 0, 1e-16);
+  EXPECT_EQ(limited_speed(5.0, 1.0, 0.2, Saturation::scaled), 0.2);
+  EXPECT_EQ(limit_velocity(small, 0.05, 0.05, 0.2, Saturation::scaled),
+            limit_velocity(small, 0.05, 0.05, 0.2, Saturation::normalize));
+  EXPECT_EQ(limit_velocity(zero, 0.0, 0.0, 0.2, Saturation::scaled), zero);
+  EXPECT_EQ(limited_speed(0.0, 0.0, 0.2, Saturation::scaled), 0.0);
+  for (const Saturation m : {Saturation::clip, Saturation::normalize, Saturation::scaled}) {
+    Saturation back = Saturation::clip;
+    ASSERT_TRUE(parse_saturation(to_string(m), back));
+    EXPECT_EQ(back, m);
+  }
+  Saturation none = Saturation::clip;
+  EXPECT_FALSE(parse_saturation("clamp", none));
+}
+
+// Given i on the circle at (3, 0, 0) yielding to j at (3, -1.5, 0) ahead
+// (rho_i = delta = 0.56 / 2.31, TwoRobotsOnCircle) and u_i = rho_i t_i with
+// t_i = (0, -6, 0): normalize sends v_max t / |t| (full speed: the slowdown
+// of eq. (5) is undone), scaled sends v_max rho_i t / |t| (u_free = t_i).
+TEST(Controller, ScaledSaturationSlowsAYieldingRobotOnGamma) {
+  const RobotParams p{0.3, 2.0};
+  const Vec3 qi(3, 0, 0), qj(3, -1.5, 0);
+  const Vec3 ni[] = {qj}, nj[] = {qi};
+  const RobotId id_i[] = {0}, id_j[] = {1};
+  TeamParams tn = team(), ts = team();
+  tn.saturation = Saturation::normalize;
+  ts.saturation = Saturation::scaled;
+  const Controller cn(circle(), tn), cs(circle(), ts);
+  ControlOutput on, os, onj, osj;
+  cn.compute(qi, 0, p, ni, id_j, on);
+  cs.compute(qi, 0, p, ni, id_j, os);
+  const double delta = 0.56 / 2.31;
+  ASSERT_NEAR(os.rho, delta, 1e-15);
+  EXPECT_NEAR((on.v - Vec3(0, -0.2, 0)).norm(), 0.0, 1e-16);
+  EXPECT_NEAR((os.v - Vec3(0, -0.2 * delta, 0)).norm(), 0.0, 1e-16);
+  EXPECT_NEAR(os.speed, 0.2 * delta, 1e-16);
+  // j yields in phi (|alpha1(q_j)| = D^2 > 0 = |alpha1(q_i)|): phi_j = delta,
+  // u_j = -delta f(g1) + t_j, u_free_j = -f(g1) + t_j (TwoRobotsOnCircle).
+  cs.compute(qj, 1, p, nj, id_i, osj);
+  const double D = 1.5;
+  const Vec3 g1 = 2.0 * D * D * Vec3(6, -2 * D, 0), tj(-2 * D, -6, 0);
+  const Vec3 uj = -delta * g1 + tj, uj_free = -g1 + tj;  // g2 = 0: f(g1) = g1
+  EXPECT_NEAR((osj.v - 0.2 * uj / std::max(uj.norm(), uj_free.norm())).norm(), 0.0, 1e-15);
+  // A robot that detects no one is free: scaled sends exactly what normalize sends.
+  for (const Vec3& q : {Vec3(3, 0, 0.5), Vec3(1, 2, -1), Vec3(-4, 0.3, 2)}) {
+    cn.compute(q, 0, p, {}, {}, onj);
+    cs.compute(q, 0, p, {}, {}, osj);
+    EXPECT_EQ(osj.v, onj.v);
+    EXPECT_EQ(osj.speed, onj.speed);
+  }
 }
 
 TEST(Select, PicksTheBitsOfOneValue) {
@@ -284,7 +344,7 @@ TEST(LimitVelocity, SpeedIsTheLimitedCommandsNorm) {
     for (const Saturation m : {Saturation::clip, Saturation::normalize}) {
       const double n = u.norm();
       const Vec3 v = limit_velocity(u, 0.2, m);
-      const double sp = limited_speed(n, 0.2, m);
+      const double sp = limited_speed(n, n, 0.2, m);
       EXPECT_NEAR(sp, v.norm(), 4e-16 * std::max(1.0, sp));
       EXPECT_EQ(sp, m == Saturation::clip ? std::min(n, 0.2) : 0.2);
     }

@@ -533,12 +533,9 @@ void read_control(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   }
   if (node["saturation"]) {
     const std::string s = rd.text(node["saturation"], "control.saturation");
-    if (s == "clip") {
-      sc.team.saturation = control::Saturation::clip;
-    } else if (s == "normalize") {
-      sc.team.saturation = control::Saturation::normalize;
-    } else {
-      rd.fail(node["saturation"], "control.saturation", "unknown mode '" + s + "' (expected clip or normalize)");
+    if (!control::parse_saturation(s, sc.team.saturation)) {
+      rd.fail(node["saturation"], "control.saturation",
+              "unknown mode '" + s + "' (expected clip, normalize or scaled)");
     }
   }
 }
@@ -970,8 +967,7 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
   out << YAML::EndMap;
   out << YAML::Key << "control" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "v_max" << YAML::Value << sc.team.v_max;
-  out << YAML::Key << "saturation" << YAML::Value
-      << (sc.team.saturation == control::Saturation::clip ? "clip" : "normalize");
+  out << YAML::Key << "saturation" << YAML::Value << control::to_string(sc.team.saturation);
   out << YAML::Key << "priority_tolerance" << YAML::Value << sc.team.priority_tolerance;
   out << YAML::EndMap;
   out << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
