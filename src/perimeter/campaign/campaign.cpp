@@ -369,7 +369,8 @@ CampaignSpec parse_campaign(const std::string& yaml_text, const std::string& sou
         s.saturation.push_back(rd.text(n, "control.saturation"));
       }
       for (const auto& v : s.saturation)
-        if (v != "clip" && v != "normalize") rd.fail(n, "control.saturation", "unknown mode '" + v + "' (expected clip or normalize)");
+        if (v != "clip" && v != "normalize" && v != "scaled")
+          rd.fail(n, "control.saturation", "unknown mode '" + v + "' (expected clip, normalize or scaled)");
     }
   }
   if (root["simulation"]) {
