@@ -995,6 +995,7 @@ std::string summary_text(const Result& r) {
   o << "  rejected that collide or deadlock when run " << rate_text(t.rejected_fail, t.rejected_run) << "\n";
   o << "    (collide " << rate_text(t.rejected_collide, t.rejected_run) << "; deadlock "
     << rate_text(t.rejected_deadlock, t.rejected_run) << ")\n";
+  o << "  rejected that collide or do not converge   " << rate_text(t.rejected_noconv, t.rejected_run) << "\n";
   if (!t.reasons.empty()) {
     o << "  rejections by first failing check:";
     for (const auto& [k, v] : t.reasons) o << " " << k << " " << v << ";";
