@@ -730,7 +730,7 @@ Row evaluate(const CampaignSpec& spec, const Generated& g, Reproducer* repro) {
       if (f.status == analysis::Status::fail && row.first_fail.empty()) row.first_fail = f.group + "." + f.name;
       if (f.status == analysis::Status::warn && row.first_caveat.empty()) row.first_caveat = f.group + "." + f.name;
     }
-  } catch (const InputError& e) {
+  } catch (const std::exception& e) {  // InputError, or anything check throws: this row's error, not the campaign's
     row.verdict = "error";
     row.error = one_line(std::string("check: ") + e.what());
   }
@@ -746,7 +746,7 @@ Row evaluate(const CampaignSpec& spec, const Generated& g, Reproducer* repro) {
     row.deadlock = s.deadlock;
     row.convergence_time = s.converged_time ? *s.converged_time : -1.0;
     row.final_W = s.final_W;
-  } catch (const InputError& e) {
+  } catch (const std::exception& e) {  // e.g. a curve undefined where a robot flies (InputError)
     row.error = one_line(std::string("run: ") + e.what());
     row.failure.clear();
     row.sim_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
