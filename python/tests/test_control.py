@@ -74,7 +74,8 @@ def test_array_positions_and_compute_team_agree_with_csv_path(case):
     ctl = sc.controller()
     for i in range(len(robots)):
         others = np.delete(q, i, axis=0)
-        o = ctl.compute(q[i], robots[i].params, others)
+        other_ids = [r.id for j, r in enumerate(robots) if j != i]
+        o = ctl.compute(q[i], robots[i].params, others, id=robots[i].id, neighbour_ids=other_ids)
         np.testing.assert_array_equal(o.u, a["u"][i])
         np.testing.assert_array_equal(o.v, a["v"][i])
         assert (o.phi, o.lambda_, o.rho, o.theta) == (a["phi"][i], a["lambda"][i], a["rho"][i], a["theta"][i])
@@ -156,3 +157,48 @@ def test_undefined_curve_raises_like_cli():
     ctl = perimeter.Controller(curve)
     with pytest.raises(perimeter.InputError, match=r"robot 1: the curve is not finite at its position"):
         ctl.compute_team(np.array([[1.0, 0, 0], [-1.0, 0, 0]]))
+
+
+def test_exact_tie_the_higher_id_yields_in_every_set():
+    # Given the circle x^2 + y^2 = 9 (alpha2 = z) and a pair mapped onto each
+    # other by a half turn: Lambda_ij == Lambda_ji, |alpha1| and |alpha2| tie
+    # exactly (docs/priority.md). The paper's strict sets let neither yield.
+    curve = perimeter.Curve(perimeter.make_expression_function("x^2 + y^2 - 9"),
+                            perimeter.make_expression_function("0"), 1.0)
+    ctl = perimeter.Controller(curve, perimeter.TeamParams(0.6, 0.1, 0.2))
+    qa, qb = np.array([0.6, 0.3, 0.1]), np.array([-0.6, -0.3, 0.1])
+    p = perimeter.RobotParams(0.3, 2.0)
+    delta = 0.11 / 2.31  # Delta^2 = 1.8, d1^2 = 1.69, R^2 = 4 (Def. 3)
+    for ida, idb in [(0, 1), (7, 2)]:
+        oa = ctl.compute(qa, p, qb[None, :], id=ida, neighbour_ids=[idb])
+        ob = ctl.compute(qb, p, qa[None, :], id=idb, neighbour_ids=[ida])
+        lo, hi = (oa, ob) if ida < idb else (ob, oa)
+        assert (lo.rho, lo.phi, lo.lambda_) == (1.0, 1.0, 1.0)
+        assert hi.rho == pytest.approx(delta, rel=1e-14)
+        assert hi.phi == pytest.approx(delta, rel=1e-14)
+        assert bool(hi.reports["priority_rho"][0]) and not bool(lo.reports["priority_rho"][0])
+    # compute_team gives robot k the id k: the same decisions, bit for bit
+    team = ctl.compute_team(np.array([qa, qb]), p)
+    o0 = ctl.compute(qa, p, qb[None, :], id=0, neighbour_ids=[1])
+    o1 = ctl.compute(qb, p, qa[None, :], id=1, neighbour_ids=[0])
+    np.testing.assert_array_equal(team["v"], np.array([o0.v, o1.v]))
+    # By default the neighbours get ids id + 1, ...: the robot itself wins ties
+    assert ctl.compute(qa, p, qb[None, :]).rho == 1.0
+    with pytest.raises(perimeter.InputError, match="neighbour_ids"):
+        ctl.compute(qa, p, qb[None, :], id=3, neighbour_ids=[3])
+    with pytest.raises(perimeter.InputError, match="neighbour_ids"):
+        ctl.compute(qa, p, qb[None, :], id=3, neighbour_ids=[1, 2])
+
+
+def test_scaled_saturation_equals_normalize_for_a_free_robot():
+    curve = perimeter.make_paper_curve()
+    q = np.array([2.2, 0.3, -1.0])
+    out = {}
+    for mode in (perimeter.Saturation.normalize, perimeter.Saturation.scaled):
+        out[mode] = perimeter.Controller(curve, perimeter.TeamParams(saturation=mode)).compute(q)
+    np.testing.assert_array_equal(out[perimeter.Saturation.normalize].v, out[perimeter.Saturation.scaled].v)
+    u = out[perimeter.Saturation.scaled].u
+    np.testing.assert_array_equal(perimeter.limit_velocity(u, 0.2, perimeter.Saturation.scaled, u_free=u),
+                                  perimeter.limit_velocity(u, 0.2, perimeter.Saturation.normalize))
+    with pytest.raises(perimeter.InputError, match="u_free"):
+        perimeter.limit_velocity(u, 0.2, perimeter.Saturation.scaled)

@@ -50,11 +50,15 @@ TEST_P(Reference, ControlMatchesIndependentImplementation) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     ASSERT_EQ(static_cast<int>(expected[i][0]), robots[i].id);
     std::vector<Vec3> others;
+    std::vector<control::RobotId> ids;
     for (std::size_t j = 0; j < robots.size(); ++j) {
-      if (j != i) others.push_back(robots[j].position);
+      if (j != i) {
+        others.push_back(robots[j].position);
+        ids.push_back(robots[j].id);
+      }
     }
     control::ControlOutput o;
-    c.compute(robots[i].position, robots[i].params, others, o);
+    c.compute(robots[i].position, robots[i].id, robots[i].params, others, ids, o);
     const double got[] = {o.u.x(), o.u.y(), o.u.z(), o.phi, o.lambda, o.rho, o.v.x(), o.v.y(), o.v.z()};
     for (int k = 0; k < 9; ++k) {
       EXPECT_LE(rel(got[k], expected[i][k + 1]), 1e-9) << name << " robot " << robots[i].id << " column " << k;
