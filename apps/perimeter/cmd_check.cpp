@@ -25,9 +25,7 @@ int check(const CheckCliOptions& o) {
   const analysis::CheckReport r = analysis::check_scenario(sc, opt);
   const std::string out = o.json ? analysis::report_json(r) : analysis::report_text(r);
   std::fputs(out.c_str(), stdout);
-  if (!r.ok()) return 1;
-  if (o.strict && r.warnings() > 0) return 1;
-  return 0;
+  return analysis::exit_code(r.verdict(), o.strict);
 }
 
 void add_check(CLI::App& app, Action& action) {
@@ -35,11 +33,19 @@ void add_check(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand("check", "Check the paper's assumptions (curve form, Assumptions 1-3, parameters, capacity)");
   cmd->add_option("scenario", o->scenario, "Scenario file (YAML); default: the built-in six-robot scenario");
   cmd->add_flag("--json", o->json, "Print the report as JSON");
-  cmd->add_flag("--strict", o->strict, "Exit 1 on warnings too");
+  cmd->add_flag("--strict", o->strict, "Caveats fail too (exit 1 instead of 3)");
   cmd->add_option("--pairs", o->pairs, "Assumption 3: number of sampled pairs (default 2000)")->check(CLI::PositiveNumber);
   cmd->add_option("--grid", o->grid, "Cells of the tracing grid along the search box (default 400)")->check(CLI::Range(50, 2000));
-  cmd->footer("\nExit status: 0 every guarantee holds (warnings allowed unless --strict), 1 some does not\n"
-              "(the report says what and where), 2 bad input.");
+  cmd->footer("\nVerdicts and exit status (docs/check.md):\n"
+              "  0  holds: every check passes\n"
+              "  3  holds with caveats: no check fails, some warn ([warn]: e.g. branches of Gamma closer than\n"
+              "     2r~ + eps, a slow circulation speed on Gamma, 2 v_max dt >= eps, a team too large to simulate);\n"
+              "     --strict turns these into 1\n"
+              "  1  fails: some guarantee does not hold (the report says which, where, and a counter-example:\n"
+              "     the robots' ids, positions, the time and the distance they reach)\n"
+              "  2  bad input (no report)\n"
+              "--json prints one entry per check (checks[]: id, status pass|caveat|fail, message,\n"
+              "counter_example) and the verdict, besides the keys of earlier versions (ok, findings, ...).");
   cmd->callback([o, &action] { action = [o] { return check(*o); }; });
 }
 

@@ -1,9 +1,10 @@
-# Holds (a short neck): a Cassini oval (x^2+y^2)^2 - 2a^2(x^2-y^2) + a^4 - b^4
-# with a = 2, b^2 = a^2 + 0.04: a peanut whose neck at x = 0 is
-# 2 sqrt(b^2 - a^2) = 0.4 m wide, less than r_i + r_j = 0.6 m: robots
-# on its two sides never pass within 0.4 m: the arcs diverge on both sides
+# Fails one check (a short neck): a Cassini oval (x^2+y^2)^2 - 2a^2(x^2-y^2)
+# + a^4 - b^4 with a = 2, b^2 = a^2 + 0.04: a peanut whose neck at x = 0 is
+# 0.4 m wide, less than r_i + r_j = 0.6 m. The arcs diverge on both sides
 # of the neck, and of two robots 2r~ apart across it the one with priority
-# moves away (Assumption 3 holds; compare channel.yaml).
+# moves away (Assumption 3's sampled pairs hold; compare channel.yaml), but
+# two robots passing the neck together would be 0.4 m apart: check fails
+# curve.self_distance (Gamma's branches closer than r_i + r_j).
 name: neck
 curve:
   alpha1: "((x^2 + y^2)^2 - 8*(x^2 - y^2) + 16 - 4.04^2)/16"

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <unordered_map>
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/sim/simulation.hpp"
@@ -27,20 +28,104 @@ std::vector<Vec3> lifted_loop(const curve::Curve& c, const LevelComponent& comp)
 
 int chord_packing(const std::vector<Vec3>& loop, double d, int offsets) {
   const std::size_t n = loop.size();
-  if (n < 3) return 0;
-  int best = 0;
-  for (int o = 0; o < offsets; ++o) {
-    const std::size_t start = static_cast<std::size_t>(o) * n / static_cast<std::size_t>(offsets);
-    std::vector<Vec3> placed{loop[start]};
-    for (std::size_t k = 1; k < n; ++k) {
-      const Vec3& p = loop[(start + k) % n];
-      bool far = true;
-      for (const auto& q : placed) far = far && (p - q).norm() >= d;
-      if (far) placed.push_back(p);
+  if (n < 3 || !(d > 0.0) || !std::isfinite(d)) return 0;
+  for (const auto& p : loop)
+    if (!p.allFinite()) return 0;
+  // Arc length at each vertex.
+  std::vector<double> s(n + 1, 0.0);
+  for (std::size_t k = 0; k < n; ++k) s[k + 1] = s[k] + (loop[(k + 1) % n] - loop[k]).norm();
+  const double L = s[n];
+  if (!(L > 0.0) || !std::isfinite(L)) return 0;
+  // Placed robots in a hash grid of cell d: a point is compared only with
+  // the robots of the 27 cells around it (every robot within d).
+  struct Key {
+    long x, y, z;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const noexcept {
+      return static_cast<std::size_t>(k.x * 73856093L ^ k.y * 19349663L ^ k.z * 83492791L);
     }
-    best = std::max(best, static_cast<int>(placed.size()));
+  };
+  auto key = [&](const Vec3& p) { return Key{std::lround(std::floor(p.x() / d)), std::lround(std::floor(p.y() / d)), std::lround(std::floor(p.z() / d))}; };
+  const int offs = std::max(1, std::min(offsets, static_cast<int>(2e7 / static_cast<double>(n) / 4.0)));
+  int best = 0;
+  std::vector<std::pair<double, double>> bad;
+  for (int o = 0; o < offs; ++o) {
+    const std::size_t start = static_cast<std::size_t>(o) * n / static_cast<std::size_t>(offs);
+    std::unordered_map<Key, std::vector<Vec3>, KeyHash> grid;
+    auto place = [&](const Vec3& p) { grid[key(p)].push_back(p); };
+    place(loop[start]);
+    int count = 1;
+    // Walk the segments once around from `start`; on each, the first point
+    // (parameter u in [u0, 1]) at distance >= d from every placed robot:
+    // the placed robots' balls of radius d cut intervals out of [0, 1].
+    double u0 = 0.0;
+    for (std::size_t k = 0; k < n;) {
+      const Vec3& A = loop[(start + k) % n];
+      const Vec3& B = loop[(start + k + 1) % n];
+      const Vec3 AB = B - A;
+      const double ab2 = AB.squaredNorm();
+      bad.clear();
+      const Key ka = key(A), kb = key(B);
+      for (long x = std::min(ka.x, kb.x) - 1; x <= std::max(ka.x, kb.x) + 1; ++x)
+        for (long y = std::min(ka.y, kb.y) - 1; y <= std::max(ka.y, kb.y) + 1; ++y)
+          for (long z = std::min(ka.z, kb.z) - 1; z <= std::max(ka.z, kb.z) + 1; ++z) {
+            const auto it = grid.find(Key{x, y, z});
+            if (it == grid.end()) continue;
+            for (const Vec3& q : it->second) {
+              // |A + u AB - q|^2 < d^2  <=>  ab2 u^2 + 2 b u + c < 0
+              const Vec3 aq = A - q;
+              const double b = AB.dot(aq), c = aq.squaredNorm() - d * d;
+              if (ab2 <= 0.0) { if (c < 0) bad.emplace_back(0.0, 1.0); continue; }
+              const double disc = b * b - ab2 * c;
+              if (disc <= 0.0) continue;
+              const double r = std::sqrt(disc);
+              bad.emplace_back((-b - r) / ab2, (-b + r) / ab2);
+            }
+          }
+      // Smallest u >= u0 outside every bad interval.
+      double u = u0;
+      for (bool moved = true; moved;) {
+        moved = false;
+        for (const auto& [lo, hi] : bad)
+          if (u >= lo && u < hi) { u = hi; moved = true; }
+      }
+      if (u <= 1.0 && k + 1 < n + (u < 1.0 ? 1 : 0)) {
+        const Vec3 p = A + u * AB;
+        // Never past the start: the last segment ends at the first robot,
+        // which the intervals exclude anyway.
+        place(p);
+        ++count;
+        u0 = u + 1e-12;
+        continue;  // same segment: the next robot may fit on it too (long segments)
+      }
+      ++k;
+      u0 = 0.0;
+    }
+    best = std::max(best, count);
   }
   return best;
+}
+
+double packing_spacing(const std::vector<Vec3>& loop, int n, int offsets) {
+  if (n < 1 || loop.size() < 3) return 0.0;
+  double L = 0.0;
+  for (std::size_t k = 0; k < loop.size(); ++k) L += (loop[(k + 1) % loop.size()] - loop[k]).norm();
+  if (!std::isfinite(L) || !(L > 0)) return 0.0;
+  double lo = 0.0, hi = L / n;  // n robots need at least n chords of d: d <= L / n
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (chord_packing(loop, mid, offsets) >= n ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+int convergence_bound(const std::vector<Vec3>& loop, double d1, int chord, double* spacing) {
+  if (chord < 1) return chord;
+  const double sK = packing_spacing(loop, chord, 16);
+  if (spacing) *spacing = sK;
+  return sK < kSpacingMargin * d1 ? chord : chord + 1;
 }
 
 std::vector<Vec3> random_starts(const io::Scenario& sc, const Region& r, int n, std::uint64_t seed) {
@@ -81,8 +166,14 @@ CapacityReport estimate_capacity(const io::Scenario& sc, const CapacityOptions& 
   const LevelComponent& main = R.gamma.components[0];
   const std::vector<Vec3> loop = lifted_loop(sc.curve, main);
   rep.length = lifted_length(sc.curve, main);
-  rep.arc_bound = static_cast<int>(std::floor(rep.length / rep.d1));
+  if (!std::isfinite(rep.length))
+    throw InputError(sc.source + ": curve: Gamma's 3D length is not finite (z = Phi / sigma overflows; sigma = " +
+                     std::to_string(sc.curve.sigma()) + "): no capacity to estimate");
+  const double arc = std::floor(rep.length / rep.d1);
+  if (!(arc < 1e9)) throw InputError(sc.source + ": curve: Gamma is too long to fill (more than 1e9 robots)");
+  rep.arc_bound = static_cast<int>(arc);
   rep.chord_bound = chord_packing(loop, rep.d1);
+  rep.bound = convergence_bound(loop, rep.d1, std::min(rep.arc_bound, rep.chord_bound), &rep.spacing_at_chord);
   const int lo = opt.n_min > 0 ? opt.n_min : std::max(1, rep.chord_bound - 1);
   const int hi = opt.n_max > 0 ? opt.n_max : rep.arc_bound + 1;
   sim::SimulationConfig cfg = sc.simulation;
@@ -94,6 +185,7 @@ CapacityReport estimate_capacity(const io::Scenario& sc, const CapacityOptions& 
   for (int n = lo; n <= hi; ++n) {
     CapacityRow row;
     row.n = n;
+    row.spacing = packing_spacing(loop, n, 16);
     for (int k = 0; k < opt.runs; ++k) {
       ++row.runs;
       const std::uint64_t seed = opt.seed * 1000003ULL + static_cast<std::uint64_t>(n) * 7919ULL + static_cast<std::uint64_t>(k);
@@ -126,11 +218,18 @@ std::string capacity_text(const CapacityReport& r) {
                 "  placement at chord distance %.4g fits %d (chord packing).\n\n",
                 r.length, r.length, r.d1, r.arc_bound, r.d1, r.chord_bound);
   o << b;
+  std::snprintf(b, sizeof b,
+                "convergence bound (what `perimeter check` uses): %d robots fit on Gamma at pairwise distance\n"
+                "  up to %.4g m (%.3g (2r~ + eps)); a team that cannot be spread %.0f%% above 2r~ + eps has no room to\n"
+                "  circulate: %d or more robots are predicted not to converge; at most %d do.\n\n",
+                r.chord_bound, r.spacing_at_chord, r.spacing_at_chord / r.d1, (kSpacingMargin - 1.0) * 100.0, r.bound,
+                std::max(r.bound - 1, 1));
+  o << b;
   std::snprintf(b, sizeof b, "simulated: kinematic swarm, random starts in B, %.4g s per run\n", r.duration);
   o << b;
-  o << "     N  runs  converged+circulating  slow circulation  deadlock  collisions\n";
+  o << "     N  spacing  runs  converged+circulating  slow circulation  deadlock  collisions\n";
   for (const auto& row : r.rows) {
-    std::snprintf(b, sizeof b, "  %4d  %4d  %21d  %16d  %8d  %10d%s\n", row.n, row.runs, row.converged, row.slow,
+    std::snprintf(b, sizeof b, "  %4d  %7.4g  %4d  %21d  %16d  %8d  %10d%s\n", row.n, row.spacing, row.runs, row.converged, row.slow,
                   row.deadlock, row.collisions, row.no_start ? "  (some starts could not be placed in B)" : "");
     o << b;
   }
@@ -157,10 +256,12 @@ std::string capacity_json(const CapacityReport& r) {
   j["d1"] = r.d1;
   j["arc_bound"] = r.arc_bound;
   j["chord_bound"] = r.chord_bound;
+  j["bound"] = r.bound;
+  j["spacing_at_chord_bound"] = r.spacing_at_chord;
   j["duration"] = r.duration;
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& row : r.rows)
-    rows.push_back({{"n", row.n}, {"runs", row.runs}, {"converged", row.converged}, {"slow", row.slow},
+    rows.push_back({{"n", row.n}, {"spacing", row.spacing}, {"runs", row.runs}, {"converged", row.converged}, {"slow", row.slow},
                     {"deadlock", row.deadlock}, {"collisions", row.collisions}, {"no_start", row.no_start}});
   j["rows"] = rows;
   j["seconds"] = r.seconds;

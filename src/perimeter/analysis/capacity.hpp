@@ -29,6 +29,7 @@ struct CapacityOptions {
 
 struct CapacityRow {
   int n = 0;
+  double spacing = 0.0;  ///< packing_spacing(Gamma, n): the largest pairwise distance of n robots on Gamma [m]
   int runs = 0;
   int converged = 0;  ///< converged and circulating
   int slow = 0;       ///< neither converged nor deadlocked
@@ -43,14 +44,33 @@ struct CapacityReport {
   double d1 = 0.0;
   int arc_bound = 0;
   int chord_bound = 0;
+  int bound = 0;        ///< convergence_bound(): teams of >= bound robots are predicted not to converge (check's capacity.team_size)
+  double spacing_at_chord = 0.0;  ///< packing_spacing(Gamma, chord_bound) [m]
   double duration = 0.0;
   std::vector<CapacityRow> rows;
   double seconds = 0.0;
 };
 
 /// Greedy chord packing of robots at pairwise distance >= d on a closed
-/// polyline (3D points, in order), best over `offsets` starting points.
+/// polyline (3D points, in order), best over `offsets` starting points:
+/// each robot at the first point along the polyline (exactly, on its
+/// segments) at distance >= d from every robot already placed, so a
+/// waist where the branches pass closer than d is counted.
 int chord_packing(const std::vector<Vec3>& loop, double d, int offsets = 64);
+
+/// The largest pairwise distance at which the greedy chord packing places
+/// n robots on the loop (bisection on d): n robots fit on Gamma at pairwise
+/// distance d iff d <= packing_spacing(loop, n) (as far as the greedy sees).
+double packing_spacing(const std::vector<Vec3>& loop, int n, int offsets = 64);
+
+/// The convergence bound (docs/check.md): the smallest team predicted not
+/// to converge. `chord` robots fit at pairwise distance >= 2r~ + eps; if
+/// they cannot be spread at least kSpacingMargin (2r~ + eps) apart
+/// (packing_spacing) the ring of robots, each yielding to the one ahead
+/// (Def. 6), has almost no room to circulate and `chord` itself is
+/// predicted not to converge; otherwise chord + 1 is the first that cannot.
+inline constexpr double kSpacingMargin = 1.05;
+int convergence_bound(const std::vector<Vec3>& loop, double d1, int chord, double* spacing = nullptr);
 
 /// N random starts in B at pairwise distance > 2r~ + eps (empty if not found).
 std::vector<Vec3> random_starts(const io::Scenario& sc, const Region& r, int n, std::uint64_t seed);
