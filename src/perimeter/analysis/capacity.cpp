@@ -121,11 +121,18 @@ double packing_spacing(const std::vector<Vec3>& loop, int n, int offsets) {
   return lo;
 }
 
-int convergence_bound(const std::vector<Vec3>& loop, double d1, int chord, double* spacing) {
+int convergence_bound(const std::vector<Vec3>& loop, double d1, int chord, double* spacing, bool* waist) {
   if (chord < 1) return chord;
   const double sK = packing_spacing(loop, chord, 16);
   if (spacing) *spacing = sK;
-  return sK < kSpacingMargin * d1 ? chord : chord + 1;
+  int bound = sK < kSpacingMargin * d1 ? chord : chord + 1;
+  // Two branches of Gamma closer than 2r~ + eps: a robot on one blocks the
+  // other as it passes (measured on the issue-13 peanut: one robot fewer).
+  const SelfDistance sd = gamma_self_distance(loop, 0.5 * M_PI * d1);
+  const bool narrow = sd.found && sd.distance < d1;
+  if (waist) *waist = narrow;
+  if (narrow) bound = std::max(1, bound - 1);
+  return bound;
 }
 
 std::vector<Vec3> random_starts(const io::Scenario& sc, const Region& r, int n, std::uint64_t seed) {

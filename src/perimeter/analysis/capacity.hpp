@@ -69,8 +69,10 @@ double packing_spacing(const std::vector<Vec3>& loop, int n, int offsets = 64);
 /// (packing_spacing) the ring of robots, each yielding to the one ahead
 /// (Def. 6), has almost no room to circulate and `chord` itself is
 /// predicted not to converge; otherwise chord + 1 is the first that cannot.
+/// A waist (Gamma's self-distance below 2r~ + eps) costs one robot more
+/// (`waist` set).
 inline constexpr double kSpacingMargin = 1.05;
-int convergence_bound(const std::vector<Vec3>& loop, double d1, int chord, double* spacing = nullptr);
+int convergence_bound(const std::vector<Vec3>& loop, double d1, int chord, double* spacing = nullptr, bool* waist = nullptr);
 
 /// N random starts in B at pairwise distance > 2r~ + eps (empty if not found).
 std::vector<Vec3> random_starts(const io::Scenario& sc, const Region& r, int n, std::uint64_t seed);

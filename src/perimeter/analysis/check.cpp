@@ -1210,15 +1210,17 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
     // The spacing at the packing (a bisection of packings): skipped for
     // very long curves (then the bound is the packing itself).
     double spacing = 0.0;
-    rep.capacity.bound = chord <= 100000 ? convergence_bound(loop, d1, chord, &spacing) : chord;
+    bool waist = false;
+    rep.capacity.bound = chord <= 100000 ? convergence_bound(loop, d1, chord, &spacing, &waist) : chord;
     const int K = rep.capacity.bound;
     const std::string m = "Gamma is " + fmt(rep.gamma_length) + " m long; at pairwise distance 2r~ + eps = " + fmt(d1) +
                           " m at most " + std::to_string(rep.capacity.chord_bound) + " robots fit on it (chord packing; arc bound floor(L / (2r~ + eps)) = " +
                           std::to_string(rep.capacity.arc_bound) + ")" +
                           (spacing > 0 ? ", and " + std::to_string(chord) + " can be spread at most " + fmt(spacing) + " m apart (" +
-                                             fmt(spacing / d1, 3) + " (2r~ + eps); " + (rep.capacity.bound == chord ? "less" : "not less") +
+                                             fmt(spacing / d1, 3) + " (2r~ + eps); " + (spacing < kSpacingMargin * d1 ? "less" : "not less") +
                                              " than the " + fmt(kSpacingMargin, 3) + " (2r~ + eps) a ring of yielding robots needs to circulate)"
                                        : std::string()) +
+                          (waist ? "; a waist narrower than 2r~ + eps (curve.self_distance) costs one more" : "") +
                           ": the convergence bound is " + std::to_string(rep.capacity.bound);
     if (N >= K && N > 1)
       add("capacity", "team_size", Status::fail,
