@@ -556,15 +556,15 @@ void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   }
   if (node["seed"]) {
     const long long s = rd.integer(node["seed"], "simulation.seed");
+    if (s < 0) rd.fail(node["seed"], "simulation.seed", "expected an integer >= 0");
+    sc.seed = static_cast<std::uint64_t>(s);
+  }
 }
 
 // The run's length, with the dt the run really uses (a quadrotor's is
 // 1 / pipeline.control_rate, set by read_pipeline): checked before the team
 // is generated or anything is run.
 void check_run_length(const Reader& rd, const YAML::Node& at, const Scenario& sc) {
-    if (s < 0) rd.fail(node["seed"], "simulation.seed", "expected an integer >= 0");
-    sc.seed = static_cast<std::uint64_t>(s);
-  }
   const double steps = sc.simulation.duration / sc.simulation.dt;
   if (!(steps <= static_cast<double>(kMaxSteps))) {
     rd.fail(at, "simulation", "duration / dt = " + num(sc.simulation.duration) + " s / " + num(sc.simulation.dt) +
@@ -753,16 +753,19 @@ void validate(Scenario& sc) {
 
   // Curve values at the starts, and Assumption 1.
   sim::NeighbourGrid grid;
-  double W = 0.0;  // eq. (6) at the start
   std::vector<Vec3> pos(n);
   for (std::size_t i = 0; i < n; ++i) pos[i] = sc.robots[i].position;
   std::size_t flat = 0;
+  double W = 0.0;  // eq. (6) at the start
   for (std::size_t i = 0; i < n; ++i) {
     const curve::CurveSample s = sc.curve.evaluate(pos[i]);
     if (!std::isfinite(s.alpha1) || !std::isfinite(s.alpha2) || !s.grad_alpha1.allFinite() ||
         !s.grad_alpha2.allFinite()) {
       throw InputError(sc.source + ": curve: not finite at the start of " + robot_name(sc, i) + " (" +
                        num(pos[i].x()) + ", " + num(pos[i].y()) + ", " + num(pos[i].z()) +
+                       "): the expressions are undefined there");
+    }
+    if (s.grad_alpha1.squaredNorm() == 0.0) ++flat;
     // V_i = alpha1^2 + alpha2^2 (Lemma 1) and their sum W (eq. 6) must be
     // finite: |alpha| beyond ~1.3e154 overflows them to inf, which no
     // summary can present as a result.
@@ -775,9 +778,6 @@ void validate(Scenario& sc) {
                        "): alpha1 = " + num(s.alpha1) + ", alpha2 = " + num(s.alpha2) +
                        " (curve.alpha1 and curve.phi must stay well below 1e154 where the robots are)");
     }
-                       "): the expressions are undefined there");
-    }
-    if (s.grad_alpha1.squaredNorm() == 0.0) ++flat;
   }
   if (flat > 0) {
     sc.warnings.push_back("team: grad alpha1 = 0 at the start of " + std::to_string(flat) +
@@ -841,6 +841,9 @@ void check_no_overlap(const std::vector<sim::RobotSpec>& robots, const std::stri
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   Reader rd(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
   } catch (const YAML::DeepRecursion& e) {
     // yaml-cpp's own guard (its parser recurses per level): its message is
     // only "bad file".
@@ -849,9 +852,6 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
        << ": not valid YAML: nesting too deep (lists or mappings more than " << e.depth()
        << " levels deep; a scenario needs at most 5)";
     throw InputError(os.str());
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
     std::ostringstream os;
     os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": not valid YAML: " << e.msg;
@@ -884,10 +884,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
       if (root[key]) {
         rd.fail(root[key], key, std::string("only used with simulation.model: quadrotor (this scenario's model is ") +
                                     sc.model + ")");
-  check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
       }
     }
   }
+  check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
   read_team(rd, root["team"], sc);
   validate(sc);
   return sc;
