@@ -725,10 +725,14 @@ Row evaluate(const CampaignSpec& spec, const Generated& g, Reproducer* repro) {
     opt.seed = sc.seed;
     const analysis::CheckReport rep = analysis::check_scenario(sc, opt);
     row.capacity_bound = rep.capacity_bound;
-    row.verdict = !rep.ok() ? "fails" : rep.warnings() > 0 ? "caveats" : "holds";
+    switch (rep.verdict()) {  // docs/check.md: holds (exit 0), holds with caveats (3), fails (1)
+      case analysis::Verdict::holds: row.verdict = "holds"; break;
+      case analysis::Verdict::caveats: row.verdict = "caveats"; break;
+      case analysis::Verdict::fails: row.verdict = "fails"; break;
+    }
     for (const auto& f : rep.findings) {
-      if (f.status == analysis::Status::fail && row.first_fail.empty()) row.first_fail = f.group + "." + f.name;
-      if (f.status == analysis::Status::warn && row.first_caveat.empty()) row.first_caveat = f.group + "." + f.name;
+      if (f.status == analysis::Status::fail && row.first_fail.empty()) row.first_fail = f.id();
+      if (f.status == analysis::Status::warn && row.first_caveat.empty()) row.first_caveat = f.id();
     }
   } catch (const std::exception& e) {  // InputError, or anything check throws: this row's error, not the campaign's
     row.verdict = "error";
