@@ -181,32 +181,32 @@ simulation: {dt: 0.04, duration: 3}
   // A budget of 0 runs keeps the team.
   EXPECT_EQ(minimize(sc, "no_convergence", s, 0).robots.size(), sc.robots.size());
 
-  // Issue 13's exact tie with three bystanders far away: if the controller
-  // lets the tied pair collide, the reproducer is that pair (ids 0 and 1).
-  const std::string tie = R"(curve: {alpha1: "((x^2 + y^2)^2 - 8*(x^2 - y^2) - 0.5)/20", phi: "1"}
+  // A collision that needs no tie: robots that sense nothing (R_i = 0.05 m)
+  // and meet where robot 1 converges onto robot 0's path; robots 2 and 3 are
+  // bystanders. The reproducer is the colliding pair, ids kept.
+  const std::string blind = R"(curve: {alpha1: "x^2/9 + y^2/4 - 1", phi: "2"}
 team:
   augmented_radius: 0.6
-  epsilon: 0.1
-  defaults: {radius: 0.3, sensing_radius: 1.4}
+  defaults: {radius: 0.3, sensing_radius: 0.05}
   robots:
-    - {id: 0, position: [3.5, 0, 2]}
-    - {id: 1, position: [-3.5, 0, 2]}
-    - {id: 2, position: [0, 9, 2]}
-    - {id: 3, position: [9, 9, 2]}
-    - {id: 4, position: [-9, 9, 2]}
-simulation: {duration: 120}
+    - {id: 0, position: [3, 0, 2]}
+    - {id: 3, position: [-3, 0, 2]}
+    - {id: 5, position: [0, 2.6, 2]}
+    - {id: 7, position: [3.7, 0, 2]}
+simulation: {dt: 0.04, duration: 30}
 )";
-  const io::Scenario t = io::parse_scenario(tie, "tie.yaml");
+  const io::Scenario t = io::parse_scenario(blind, "blind.yaml");
   metrics::RunSummary ts;
-  if (run_failure(t, &ts) == "collision") {
-    const io::Scenario pair = minimize(t, "collision", ts, 10);
-    ASSERT_EQ(pair.robots.size(), 2u);
-    EXPECT_EQ(pair.robots[0].id, 0);
-    EXPECT_EQ(pair.robots[1].id, 1);
-    std::ostringstream py;
-    io::write_yaml(py, pair);
-    EXPECT_EQ(run_failure(io::parse_scenario(py.str(), "pair.yaml")), "collision");
-  }
+  ASSERT_EQ(run_failure(t, &ts), "collision");
+  const io::Scenario pair = minimize(t, "collision", ts, 10);
+  ASSERT_EQ(pair.robots.size(), 2u);
+  EXPECT_EQ(pair.robots[0].id, 0);
+  EXPECT_EQ(pair.robots[1].id, 7);
+  std::ostringstream py;
+  io::write_yaml(py, pair);
+  metrics::RunSummary ps;
+  EXPECT_EQ(run_failure(io::parse_scenario(py.str(), "pair.yaml"), &ps), "collision");
+  EXPECT_LE(ps.min_clearance, 0.0);
 }
 
 TEST(Campaign, MirroredStartsArePointSymmetric) {
