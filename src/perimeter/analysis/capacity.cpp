@@ -26,11 +26,26 @@ std::vector<Vec3> lifted_loop(const curve::Curve& c, const LevelComponent& comp)
 
 }  // namespace
 
-int chord_packing(const std::vector<Vec3>& loop, double d, int offsets) {
-  const std::size_t n = loop.size();
-  if (n < 3 || !(d > 0.0) || !std::isfinite(d)) return 0;
-  for (const auto& p : loop)
+int chord_packing(const std::vector<Vec3>& coarse, double d, int offsets) {
+  if (coarse.size() < 3 || !(d > 0.0) || !std::isfinite(d)) return 0;
+  for (const auto& p : coarse)
     if (!p.allFinite()) return 0;
+  // Segments no longer than d (linear subdivision: the same polyline), so a
+  // segment's look-up touches a few cells of the hash grid.
+  std::vector<Vec3> loop;
+  {
+    double total = 0.0;
+    for (std::size_t k = 0; k < coarse.size(); ++k) total += (coarse[(k + 1) % coarse.size()] - coarse[k]).norm();
+    if (!std::isfinite(total) || total / d > 5e7) return 0;  // beyond any team size the loader accepts
+    loop.reserve(coarse.size() + static_cast<std::size_t>(total / d) + 1);
+    for (std::size_t k = 0; k < coarse.size(); ++k) {
+      const Vec3& a = coarse[k];
+      const Vec3& b = coarse[(k + 1) % coarse.size()];
+      const int parts = std::max(1, static_cast<int>(std::ceil((b - a).norm() / d)));
+      for (int q = 0; q < parts; ++q) loop.push_back(a + (static_cast<double>(q) / parts) * (b - a));
+    }
+  }
+  const std::size_t n = loop.size();
   // Arc length at each vertex.
   std::vector<double> s(n + 1, 0.0);
   for (std::size_t k = 0; k < n; ++k) s[k + 1] = s[k] + (loop[(k + 1) % n] - loop[k]).norm();
@@ -48,7 +63,10 @@ int chord_packing(const std::vector<Vec3>& loop, double d, int offsets) {
     }
   };
   auto key = [&](const Vec3& p) { return Key{std::lround(std::floor(p.x() / d)), std::lround(std::floor(p.y() / d)), std::lround(std::floor(p.z() / d))}; };
-  const int offs = std::max(1, std::min(offsets, static_cast<int>(2e7 / static_cast<double>(n) / 4.0)));
+  // About 2e7 elementary steps in all: each offset walks n segments and
+  // places up to L / d robots (each a look-up of 27 cells).
+  const double per_offset = static_cast<double>(n) + 30.0 * (L / d);
+  const int offs = std::max(1, std::min(offsets, static_cast<int>(2e7 / per_offset)));
   int best = 0;
   std::vector<std::pair<double, double>> bad;
   for (int o = 0; o < offs; ++o) {
@@ -114,7 +132,7 @@ double packing_spacing(const std::vector<Vec3>& loop, int n, int offsets) {
   for (std::size_t k = 0; k < loop.size(); ++k) L += (loop[(k + 1) % loop.size()] - loop[k]).norm();
   if (!std::isfinite(L) || !(L > 0)) return 0.0;
   double lo = 0.0, hi = L / n;  // n robots need at least n chords of d: d <= L / n
-  for (int it = 0; it < 40; ++it) {
+  for (int it = 0; it < 25; ++it) {  // to L / n 2^-25
     const double mid = 0.5 * (lo + hi);
     (chord_packing(loop, mid, offsets) >= n ? lo : hi) = mid;
   }
@@ -123,7 +141,7 @@ double packing_spacing(const std::vector<Vec3>& loop, int n, int offsets) {
 
 int convergence_bound(const std::vector<Vec3>& loop, double d1, int chord, double* spacing, bool* waist) {
   if (chord < 1) return chord;
-  const double sK = packing_spacing(loop, chord, 16);
+  const double sK = packing_spacing(loop, chord, 8);
   if (spacing) *spacing = sK;
   int bound = sK < kSpacingMargin * d1 ? chord : chord + 1;
   // Two branches of Gamma closer than 2r~ + eps: a robot on one blocks the

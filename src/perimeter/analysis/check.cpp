@@ -1212,17 +1212,23 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
     const double arc = std::isfinite(L) ? std::floor(L / d1) : 0.0;
     rep.capacity_bound = arc >= 0 && arc < 1e9 ? static_cast<int>(arc) : 0;
     rep.capacity.arc_bound = rep.capacity_bound;
-    rep.capacity.chord_bound = chord_packing(loop, d1);
+    // Beyond 2e5 robots the packing costs seconds; on such a long curve the
+    // arc bound stands in (said in the message).
+    const bool packed = rep.capacity.arc_bound <= 200000;
+    rep.capacity.chord_bound = packed ? chord_packing(loop, d1) : rep.capacity.arc_bound;
     const int N = static_cast<int>(sc.robots.size());
     const int chord = std::min(rep.capacity.arc_bound, rep.capacity.chord_bound);
     // The spacing at the packing (a bisection of packings): skipped for
     // very long curves (then the bound is the packing itself).
     double spacing = 0.0;
     bool waist = false;
-    rep.capacity.bound = chord <= 100000 ? convergence_bound(loop, d1, chord, &spacing, &waist) : chord;
+    // (the spacing bisection costs ~25 packings: for more than 5000 robots
+    // the packing itself is the bound, the conservative side)
+    rep.capacity.bound = chord <= 5000 ? convergence_bound(loop, d1, chord, &spacing, &waist) : chord;
     const int K = rep.capacity.bound;
     const std::string m = "Gamma is " + fmt(rep.gamma_length) + " m long; at pairwise distance 2r~ + eps = " + fmt(d1) +
-                          " m at most " + std::to_string(rep.capacity.chord_bound) + " robots fit on it (chord packing; arc bound floor(L / (2r~ + eps)) = " +
+                          " m at most " + std::to_string(rep.capacity.chord_bound) + " robots fit on it (" +
+                          (packed ? "chord packing" : "the arc bound: more than 2e5 robots, not packed") + "; arc bound floor(L / (2r~ + eps)) = " +
                           std::to_string(rep.capacity.arc_bound) + ")" +
                           (spacing > 0 ? ", and " + std::to_string(chord) + " can be spread at most " + fmt(spacing) + " m apart (" +
                                              fmt(spacing / d1, 3) + " (2r~ + eps); " + (spacing < kSpacingMargin * d1 ? "less" : "not less") +
