@@ -168,6 +168,24 @@ TEST(Check, ShortNeckFailsTheSelfDistanceOnly) {
   EXPECT_NEAR(r.critical_points[0].p.x(), -2.0, 1e-9);
 }
 
+TEST(Check, SelfDistanceUsesTheTwoLargestBodies) {
+  // The same 0.4 m neck with bodies of 0.15 m and one of 0.1 m: the worst
+  // r_i + r_j is 0.3 < 0.4, so the neck is only a caveat (< 2r~ + eps),
+  // and it costs one robot of capacity.
+  io::Scenario sc = load("tests/analysis/neck.yaml");
+  sc.robots[0].params.radius = 0.15;
+  sc.robots[1].params.radius = 0.1;
+  const CheckReport r = check_scenario(sc);
+  const Finding& sd = finding(r, "self_distance");
+  EXPECT_EQ(sd.status, Status::warn) << sd.message;
+  ASSERT_TRUE(sd.counter_example && sd.counter_example->limit);
+  EXPECT_NEAR(*sd.counter_example->limit, 1.3, 1e-12);  // compared with 2r~ + eps
+  const CheckReport big = check_scenario(load("tests/analysis/neck.yaml"));
+  EXPECT_EQ(finding(big, "self_distance").status, Status::fail);
+  EXPECT_NEAR(*finding(big, "self_distance").counter_example->limit, 0.6, 1e-12);  // r_i + r_j
+  EXPECT_EQ(r.capacity.bound, big.capacity.bound);  // r~ is the team's: the bound does not see r_i
+}
+
 TEST(Check, PeanutReproducerFailsWithTheWaist) {
   // Issue 13: the waist of ((x^2 + y^2)^2 - 8 (x^2 - y^2) - 0.5) = 0 at x = 0:
   // y^4 + 8 y^2 - 0.5 = 0, y^2 = sqrt(16.5) - 4: 0.498 m wide.
