@@ -236,6 +236,8 @@ TEST(Check, TiltedEllipsePasses) {
   EXPECT_EQ(r.rollouts.runs, 4);
   EXPECT_EQ(r.rollouts.collided, 0);
   EXPECT_GT(r.pair_simulation.runs, 0u);
+  EXPECT_GT(r.pair_simulation.groups, 0u);  // triples in a row on Gamma too (5 robots)
+  EXPECT_EQ(r.pair_simulation.runs, 2 * (r.pair_simulation.pairs + r.pair_simulation.groups));
   EXPECT_EQ(r.pair_simulation.collisions, 0u);
 }
 

@@ -722,6 +722,34 @@ std::vector<std::pair<Vec3, Vec3>> sample_sim_pairs(const io::Scenario& sc, cons
   return out;
 }
 
+// Small groups: three robots in a row on Gamma, consecutive ones
+// 2r~ .. 2r~ + eps apart (a crowded stretch of a converged team).
+std::vector<std::vector<Vec3>> sample_triples(const io::Scenario& sc, const Region& reg, const std::vector<Vec3>& loop,
+                                              std::size_t n, std::uint64_t seed) {
+  const double d0 = 2.0 * sc.team.augmented_radius, eps = sc.team.epsilon;
+  std::vector<std::vector<Vec3>> out;
+  const std::size_t m = loop.size();
+  if (m < 16) return out;
+  std::mt19937_64 rng(seed ^ 0x7219ULL);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (std::size_t attempt = 0; out.size() < n && attempt < 20 * n; ++attempt) {
+    std::size_t i = static_cast<std::size_t>(U(rng) * static_cast<double>(m)) % m;
+    std::vector<Vec3> g{loop[i]};
+    for (int r = 1; r < 3; ++r) {
+      const double d = d0 + U(rng) * eps;
+      std::size_t k = 1;
+      while (k < m && (loop[(i + k) % m] - g.back()).norm() < d) ++k;
+      if (k >= m) break;
+      i = (i + k) % m;
+      g.push_back(loop[i]);
+    }
+    bool ok = g.size() == 3 && (g[0] - g[2]).norm() > d0;
+    for (const auto& q : g) ok = ok && reg.in_B(sc.curve, q);
+    if (ok) out.push_back(g);
+  }
+  return out;
+}
+
 }  // namespace
 
 CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
@@ -1027,7 +1055,29 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
         if (o.deadlock && !o.collided) ++ps.stuck;
       }
     }
-    const std::string base = std::to_string(ps.pairs) + " sampled pairs (on Gamma 2r~ .. 2r~ + eps apart, across narrow branches, near Gamma, in B) simulated in both id orders with the scenario's dynamics (" +
+    // Small groups: triples in a row on Gamma, ids ascending and descending along the row.
+    if (sc.robots.size() >= 3) {
+      control::RobotParams pc = team[2].params;
+      pc.sensing_radius = minR;
+      for (const auto& g : sample_triples(sc, R, loop, std::max<std::size_t>(4, opt.sim_pairs / 8), opt.seed)) {
+        ++ps.groups;
+        for (int order = 0; order < 2; ++order) {
+          ++ps.runs;
+          const std::vector<sim::RobotSpec> three{{order ? 2 : 0, g[0], pa}, {1, g[1], pb}, {order ? 0 : 2, g[2], pc}};
+          const RolloutOutcome o = rollout(sc, three, cfg);
+          if (o.collided || o.error) {
+            ++ps.collisions;
+            if (!hit || o.min_distance < hit->min_distance) hit = o;
+          } else if (o.deadlock && !stuck) {
+            stuck = o;
+          }
+          if (o.deadlock && !o.collided) ++ps.stuck;
+        }
+      }
+    }
+    const std::string base = std::to_string(ps.pairs) + " sampled pairs (on Gamma 2r~ .. 2r~ + eps apart, across narrow branches, near Gamma, in B)" +
+                             (ps.groups ? " and " + std::to_string(ps.groups) + " triples in a row on Gamma" : std::string()) +
+                             " simulated in both id orders with the scenario's dynamics (" +
                              std::string(sat_name(sc.team.saturation)) + ", v_max = " + fmt(sc.team.v_max) +
                              ", dt = " + fmt(sc.simulation.dt) + ", " + fmt(ps.duration) + " s each)";
     auto ce_of = [](const RolloutOutcome& o) {
@@ -1342,7 +1392,7 @@ std::string report_json(const CheckReport& r) {
                            ? json{{"distance", r.self_distance.distance}, {"a", v3(r.self_distance.a)}, {"b", v3(r.self_distance.b)}, {"arc", r.self_distance.arc}}
                            : json(nullptr);
   j["circulation_speed"] = {{"min", r.speed.min}, {"median", r.speed.median}, {"v_max", r.speed.v_max}, {"where_min", v3(r.speed.where_min)}};
-  j["pair_simulation"] = {{"pairs", r.pair_simulation.pairs}, {"runs", r.pair_simulation.runs}, {"collisions", r.pair_simulation.collisions},
+  j["pair_simulation"] = {{"pairs", r.pair_simulation.pairs}, {"groups", r.pair_simulation.groups}, {"runs", r.pair_simulation.runs}, {"collisions", r.pair_simulation.collisions},
                           {"stuck", r.pair_simulation.stuck}, {"duration", r.pair_simulation.duration}};
   j["rollouts"] = {{"skipped", r.rollouts.skipped}, {"reason", r.rollouts.skipped_reason}, {"runs", r.rollouts.runs},
                    {"collided", r.rollouts.collided}, {"deadlocked", r.rollouts.deadlocked}, {"not_converged", r.rollouts.not_converged},

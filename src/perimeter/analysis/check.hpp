@@ -118,7 +118,7 @@ struct RolloutSummary {
 
 /// Sampled pairs (and both id orders) simulated with the real dynamics.
 struct PairSimulation {
-  std::size_t pairs = 0, runs = 0, collisions = 0, stuck = 0;
+  std::size_t pairs = 0, groups = 0, runs = 0, collisions = 0, stuck = 0;  ///< groups: triples in a row on Gamma
   double duration = 0.0;  ///< [s] per run
 };
 
