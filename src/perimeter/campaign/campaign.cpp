@@ -725,12 +725,14 @@ Row evaluate(const CampaignSpec& spec, const Generated& g, Reproducer* repro) {
     opt.seed = sc.seed;
     const analysis::CheckReport rep = analysis::check_scenario(sc, opt);
     row.capacity_bound = rep.capacity_bound;
+    row.convergence_bound = rep.capacity.bound;
     switch (rep.verdict()) {  // docs/check.md: holds (exit 0), holds with caveats (3), fails (1)
       case analysis::Verdict::holds: row.verdict = "holds"; break;
       case analysis::Verdict::caveats: row.verdict = "caveats"; break;
       case analysis::Verdict::fails: row.verdict = "fails"; break;
     }
     for (const auto& f : rep.findings) {
+      if (f.status == analysis::Status::fail) row.fails += (row.fails.empty() ? "" : ";") + f.id();
       if (f.status == analysis::Status::fail && row.first_fail.empty()) row.first_fail = f.id();
       if (f.status == analysis::Status::warn && row.first_caveat.empty()) row.first_caveat = f.id();
     }
@@ -849,11 +851,24 @@ Interval wilson(std::size_t k, std::size_t n) {
   return iv;
 }
 
+bool Row::accepted_without_simulation() const {
+  if (accepted()) return true;
+  if (verdict != "fails" || fails.empty()) return false;
+  std::size_t b = 0;
+  while (b <= fails.size()) {
+    const std::size_t e = std::min(fails.find(';', b), fails.size());
+    const std::string id = fails.substr(b, e - b);
+    if (id != "theorem1.team" && id != "assumption3.pair_dynamics") return false;
+    b = e + 1;
+  }
+  return true;
+}
+
 std::string table_csv(const Result& r) {
   std::ostringstream o;
   o << "index,seed,family,params,start,symmetric,saturation,v_max,dt,duration,radius,augmented_radius,epsilon,"
-       "sensing_radius,size_fraction,robots,capacity_probe,capacity_bound,verdict,first_fail,first_caveat,"
-       "collisions,min_clearance,min_distance,converged,deadlock,convergence_time,final_W,failure,reproducer,"
+       "sensing_radius,size_fraction,robots,capacity_probe,capacity_bound,convergence_bound,verdict,first_fail,"
+       "first_caveat,fails,collisions,min_clearance,min_distance,converged,deadlock,convergence_time,final_W,failure,reproducer,"
        "reproducer_robots,error\n";
   for (const Row& w : r.rows) {
     const bool ran = w.verdict != "error" || w.robots > 0;
@@ -861,7 +876,8 @@ std::string table_csv(const Result& r) {
       << (w.gen.symmetric ? 1 : 0) << "," << w.gen.saturation << "," << num(w.gen.v_max) << "," << num(w.gen.dt) << ","
       << num(w.gen.duration) << "," << num(w.gen.radius) << "," << num(w.gen.augmented_radius) << "," << num(w.gen.epsilon)
       << "," << num(w.gen.sensing_radius) << "," << num(w.gen.size_fraction) << "," << w.robots << "," << w.gen.capacity_probe << ","
-      << w.capacity_bound << "," << w.verdict << "," << w.first_fail << "," << w.first_caveat << ",";
+      << w.capacity_bound << "," << w.convergence_bound << "," << w.verdict << "," << w.first_fail << ","
+      << w.first_caveat << "," << w.fails << ",";
     if (ran && w.error.empty()) {
       o << w.collisions << "," << fixed(w.min_clearance, 9) << "," << fixed(w.min_distance, 9) << ","
         << (w.converged ? 1 : 0) << "," << (w.deadlock ? 1 : 0) << ","
@@ -883,6 +899,9 @@ struct Tally {
   std::size_t under_bound = 0, under_bound_converged = 0;  // accepted, N < capacity bound
   std::size_t rejected_run = 0, rejected_collide = 0, rejected_deadlock = 0, rejected_fail = 0, rejected_noconv = 0;
   std::size_t all_under = 0, all_under_converged = 0;      // any verdict, N < bound, no collision counted
+  // Accepted by the assumptions alone (check's own simulations left out):
+  // how often the analytic part of check alone would have let a failure through.
+  std::size_t analytic_run = 0, analytic_collide = 0, analytic_noconv = 0;
   std::size_t reproducers = 0;
   std::map<std::string, std::size_t> reasons;
 
@@ -892,7 +911,13 @@ struct Tally {
     if (w.verdict == "holds") ++holds;
     if (w.verdict == "caveats") ++caveats;
     if (w.verdict == "fails") { ++fails; ++reasons[w.first_fail]; }
-    const bool under = static_cast<int>(w.robots) < w.capacity_bound;
+    const int bound = w.convergence_bound > 0 ? w.convergence_bound : w.capacity_bound;
+    const bool under = static_cast<int>(w.robots) < bound;
+    if (w.accepted_without_simulation()) {
+      ++analytic_run;
+      if (w.collisions > 0) ++analytic_collide;
+      if (w.collisions > 0 || !w.converged) ++analytic_noconv;
+    }
     if (under) { ++all_under; if (w.converged) ++all_under_converged; }
     if (w.accepted()) {
       ++accepted_run;
@@ -968,6 +993,9 @@ std::string summary_json(const Result& r) {
   j["rejected_that_collide"] = rate_json(t.rejected_collide, t.rejected_run);
   j["rejected_that_deadlock"] = rate_json(t.rejected_deadlock, t.rejected_run);
   j["rejected_that_collide_or_do_not_converge"] = rate_json(t.rejected_noconv, t.rejected_run);
+  j["accepted_without_simulation"] = t.analytic_run;
+  j["collisions_among_accepted_without_simulation"] = rate_json(t.analytic_collide, t.analytic_run);
+  j["failures_among_accepted_without_simulation"] = rate_json(t.analytic_noconv, t.analytic_run);
   nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
   for (const auto& [k, v] : t.reasons) reasons[k] = v;
   j["rejection_reasons"] = reasons;
@@ -1000,6 +1028,9 @@ std::string summary_text(const Result& r) {
   o << "    (collide " << rate_text(t.rejected_collide, t.rejected_run) << "; deadlock "
     << rate_text(t.rejected_deadlock, t.rejected_run) << ")\n";
   o << "  rejected that collide or do not converge   " << rate_text(t.rejected_noconv, t.rejected_run) << "\n";
+  o << "  accepted by the assumptions alone (without check's simulations): " << t.analytic_run << "\n";
+  o << "    of them collide                          " << rate_text(t.analytic_collide, t.analytic_run) << "\n";
+  o << "    of them collide or do not converge       " << rate_text(t.analytic_noconv, t.analytic_run) << "\n";
   if (!t.reasons.empty()) {
     o << "  rejections by first failing check:";
     for (const auto& [k, v] : t.reasons) o << " " << k << " " << v << ";";

@@ -96,10 +96,16 @@ Generated generate(const CampaignSpec& spec, std::size_t index);
 struct Row {
   Generated gen;
   std::size_t robots = 0;
-  int capacity_bound = 0;       ///< CheckReport::capacity_bound
+  int capacity_bound = 0;       ///< CheckReport::capacity_bound (the arc bound floor(L / (2r~ + eps)))
+  int convergence_bound = 0;    ///< CheckReport::capacity.bound: teams of >= this many do not converge
   std::string verdict;          ///< holds, caveats, fails (or "error")
   std::string first_fail;       ///< "group.name" of the first failing check
   std::string first_caveat;     ///< "group.name" of the first warning
+  std::string fails;            ///< every failing check's id, ';'-separated
+
+  /// Would check accept it from the assumptions alone, without its own
+  /// simulations (theorem1.team, assumption3.pair_dynamics)?
+  bool accepted_without_simulation() const;
   std::size_t collisions = 0;
   double min_clearance = 0.0;
   double min_distance = 0.0;
