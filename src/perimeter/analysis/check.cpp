@@ -1211,6 +1211,26 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
     if (step >= eps) add("parameters", "step", Status::fail, "v_max dt = " + fmt(step) + " m >= eps = " + fmt(eps) + " m: a robot can cross the emergency band [2r~, 2r~ + eps] of Def. 4 in one step");
     else if (2 * step >= eps) add("parameters", "step", Status::warn, "2 v_max dt = " + fmt(2 * step) + " m >= eps = " + fmt(eps) + " m: two robots closing head-on can cross the emergency band in one step");
     else add("parameters", "step", Status::pass, "v_max dt = " + fmt(step) + " m, 2 v_max dt = " + fmt(2 * step) + " m < eps = " + fmt(eps) + " m: no pair crosses the emergency band in one step");
+    // The velocity limit (docs/saturation.md): normalize undoes eq. (5)'s slowdown.
+    switch (sc.team.saturation) {
+      case control::Saturation::normalize:
+        add("parameters", "saturation", Status::warn,
+            "saturation normalize (the paper's v_max u / |u|) keeps |v| = v_max for a robot that yields: the "
+            "slowdown of eq. (5) is undone until rho = 0, yielding robots tail the one ahead and teams well under "
+            "capacity often never converge (measured: 47% of 256 random teams converged, against 99% with "
+            "saturation scaled, docs/saturation.md); scaled is the paper's normalisation for a free robot that "
+            "keeps the slowdown");
+        break;
+      case control::Saturation::clip:
+        add("parameters", "saturation", Status::pass,
+            "saturation clip: u min(1, v_max / |u|) (where |u| >> v_max it undoes eq. (5)'s slowdown as normalize "
+            "does; saturation scaled converges most reliably, docs/saturation.md)");
+        break;
+      case control::Saturation::scaled:
+        add("parameters", "saturation", Status::pass,
+            "saturation scaled: v_max u / max(|u|, |u_free|): a free robot at v_max, a yielding one slowed by eq. (5)");
+        break;
+    }
     // Lemma 3: grad alpha1, grad alpha2 linearly independent on Gamma <=> |t| > 0.
     double min_t = std::numeric_limits<double>::infinity(), med_t = 0.0;
     Vec3 where(0, 0, 0);
