@@ -626,15 +626,6 @@ Assumption3Result check_assumption3(const io::Scenario& sc, const Region& reg, s
 
 namespace {
 
-const char* sat_name(control::Saturation s) {
-  switch (s) {
-    case control::Saturation::normalize: return "normalize";
-    case control::Saturation::scaled: return "scaled";
-    case control::Saturation::clip: return "clip";
-  }
-  return "clip";
-}
-
 std::string ids_s(int a, int b) { return "robots " + std::to_string(a) + " and " + std::to_string(b); }
 
 // Pairs of starts for the pair simulations: both on Gamma 2r~ .. 2r~ + eps
@@ -1078,7 +1069,7 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
     const std::string base = std::to_string(ps.pairs) + " sampled pairs (on Gamma 2r~ .. 2r~ + eps apart, across narrow branches, near Gamma, in B)" +
                              (ps.groups ? " and " + std::to_string(ps.groups) + " triples in a row on Gamma" : std::string()) +
                              " simulated in both id orders with the scenario's dynamics (" +
-                             std::string(sat_name(sc.team.saturation)) + ", v_max = " + fmt(sc.team.v_max) +
+                             std::string(control::to_string(sc.team.saturation)) + ", v_max = " + fmt(sc.team.v_max) +
                              ", dt = " + fmt(sc.simulation.dt) + ", " + fmt(ps.duration) + " s each)";
     auto ce_of = [](const RolloutOutcome& o) {
       CounterExample ce;
@@ -1151,7 +1142,7 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
       rs.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
       const std::string base = "the team itself and " + std::to_string(rs.runs - 1) + " copies with the starts moved by at most " + fmt(amp) +
                                " m and the ids permuted, simulated for " + fmt(cfg.duration) + " s (kinematic, " +
-                               sat_name(sc.team.saturation) + ", v_max = " + fmt(sc.team.v_max) +
+                               control::to_string(sc.team.saturation) + ", v_max = " + fmt(sc.team.v_max) +
                                ", dt = " + fmt(cfg.dt) + ")";
       if (bad) {
         const RolloutOutcome& o = *bad;
@@ -1265,7 +1256,7 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
         std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
         rep.speed = {vmin, v[v.size() / 2], vmax, wmin};
         const std::string m = "alone on Gamma a robot moves at |u| = |t| limited to v_max = " + fmt(vmax) + " m/s (" +
-                              sat_name(sc.team.saturation) + "): min " + fmt(vmin) + " m/s at " + pt(wmin) + ", median " +
+                              control::to_string(sc.team.saturation) + "): min " + fmt(vmin) + " m/s at " + pt(wmin) + ", median " +
                               fmt(rep.speed.median) + " m/s";
         if (rep.speed.median < 0.5 * vmax)
           add("parameters", "circulation_speed", Status::warn,
