@@ -1031,19 +1031,22 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
     control::RobotParams pa = team[0].params, pb = team[1].params;
     pa.sensing_radius = pb.sensing_radius = minR;
     std::optional<RolloutOutcome> hit, stuck;
+    // One simulated pair or group: the worst collision and the first stop are kept.
+    auto record = [&](const RolloutOutcome& o) {
+      if (o.collided || o.error) {
+        ++ps.collisions;
+        if (!hit || o.min_distance < hit->min_distance) hit = o;
+      } else if (o.deadlock && !stuck) {
+        stuck = o;
+      }
+      if (o.deadlock && !o.collided) ++ps.stuck;
+    };
     for (const auto& [qa, qb] : pairs) {
       ++ps.pairs;
       for (int order = 0; order < 2; ++order) {
         ++ps.runs;
         const std::vector<sim::RobotSpec> two{{order, qa, pa}, {1 - order, qb, pb}};
-        const RolloutOutcome o = rollout(sc, two, cfg);
-        if (o.collided || o.error) {
-          ++ps.collisions;
-          if (!hit || o.min_distance < hit->min_distance) hit = o;
-        } else if (o.deadlock && !stuck) {
-          stuck = o;
-        }
-        if (o.deadlock && !o.collided) ++ps.stuck;
+        record(rollout(sc, two, cfg));
       }
     }
     // Small groups: triples in a row on Gamma, ids ascending and descending along the row.
@@ -1055,14 +1058,7 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
         for (int order = 0; order < 2; ++order) {
           ++ps.runs;
           const std::vector<sim::RobotSpec> three{{order ? 2 : 0, g[0], pa}, {1, g[1], pb}, {order ? 0 : 2, g[2], pc}};
-          const RolloutOutcome o = rollout(sc, three, cfg);
-          if (o.collided || o.error) {
-            ++ps.collisions;
-            if (!hit || o.min_distance < hit->min_distance) hit = o;
-          } else if (o.deadlock && !stuck) {
-            stuck = o;
-          }
-          if (o.deadlock && !o.collided) ++ps.stuck;
+          record(rollout(sc, three, cfg));
         }
       }
     }

@@ -368,9 +368,11 @@ CampaignSpec parse_campaign(const std::string& yaml_text, const std::string& sou
       } else {
         s.saturation.push_back(rd.text(n, "control.saturation"));
       }
-      for (const auto& v : s.saturation)
-        if (v != "clip" && v != "normalize" && v != "scaled")
+      for (const auto& v : s.saturation) {
+        control::Saturation mode;
+        if (!control::parse_saturation(v, mode))
           rd.fail(n, "control.saturation", "unknown mode '" + v + "' (expected clip, normalize or scaled)");
+      }
     }
   }
   if (root["simulation"]) {
