@@ -7,6 +7,12 @@ perimeter_add_test(tie_test integration/tie_test.cpp LIBS perimeter_io)
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:perimeter>
          ${PROJECT_SOURCE_DIR})
 
+# Every shipped scenario's run folder, byte for byte against the digests
+# recorded before the simulation core was unified (issue 15), on 1 and 2
+# threads (run_digests.py --large adds the 10^6-robot scenario).
+add_test(NAME run_digests_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_digests.py $<TARGET_FILE:perimeter>)
+
 # An independent plain-Python controller (hand-derived gradients) against
 # `perimeter control`, with Debian's system python3 (no packages needed).
 add_test(NAME independent_controller_test
