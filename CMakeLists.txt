@@ -82,6 +82,8 @@ if(PERIMETER_BUILD_PYTHON)
 endif()
 add_subdirectory(viewer ${PROJECT_BINARY_DIR}/viewer-cmake)  # build/viewer/ holds only the page
 add_subdirectory(benchmarks)
+# The installed CMake package: find_package(perimeter) (cmake/PerimeterInstall.cmake).
+include(cmake/PerimeterInstall.cmake)
 if(PERIMETER_BUILD_TESTS)
   add_subdirectory(tests)
   # What the sanitizer build of scripts/test.sh needs: every unit test, the

@@ -84,3 +84,6 @@ set_tests_properties(robustness_cli_test PROPERTIES TIMEOUT 300)
 # LABELS cli: the CLI scripts the sanitizer build (scripts/test.sh) runs too.
 set_tests_properties(cli_test analysis_cli_test fit_cli_test trajectory_cli_test robustness_cli_test
                      PROPERTIES LABELS cli)
+
+# The installed package: `cmake --install` into a temporary prefix, examples/cpp/ built against it (LABELS install).
+add_subdirectory(install)
