@@ -12,16 +12,18 @@
 # Included by the top-level CMakeLists.txt after every module is added. The
 # modules are found here, not listed: every library target of every
 # src/perimeter/<module>/ folder is packaged, so a new module (or a new
-# library in one) is exported without an edit here. Left out:
-#   - runtime/ (the DDS fleet runtime): its interface is the processes
-#     `perimeter agent/world/launch`; packaging it would bring CycloneDDS,
-#     OpenSSL and the IDL-generated library into every consumer;
-#   - testing/ (header-only invariant checks for the project's own tests).
+# library in one) is exported without an edit here. testing/ (header-only:
+# the lemmas' invariant checks, for users' own curves) is installed with
+# perimeter::curve's headers. Left out: runtime/ (the DDS fleet runtime): its
+# interface is the processes `perimeter agent/world/launch`; packaging it
+# would bring CycloneDDS, OpenSSL and the IDL-generated library into every
+# consumer.
 # Tests (tests/install/) build examples/cpp/ against an installed copy.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(PERIMETER_PACKAGE_EXCLUDED_MODULES runtime testing)
+set(PERIMETER_PACKAGE_EXCLUDED_MODULES runtime)
+set(PERIMETER_PACKAGE_HEADER_ONLY_MODULES testing)  # folders without a CMakeLists.txt: headers only
 set(PERIMETER_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/perimeter)
 
 # The libraries of every added src/perimeter/<module>/ folder.
@@ -84,7 +86,7 @@ install(TARGETS ${_perimeter_package_targets} perimeter_options perimeter_packag
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(_module IN LISTS _perimeter_package_modules)
+foreach(_module IN LISTS _perimeter_package_modules PERIMETER_PACKAGE_HEADER_ONLY_MODULES)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/perimeter/${_module}/
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/perimeter/${_module}
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h"

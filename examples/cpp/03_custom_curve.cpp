@@ -5,7 +5,8 @@
 // alone on it, flown by a hand-written zero-order-hold loop
 // q <- q + dt v: with no neighbour, V = alpha1^2 + alpha2^2 decreases
 // (Lemma 1) and the robot settles on Gamma and circulates along it (Lemma 3:
-// t != 0 there). Links perimeter::control only.
+// t != 0 there). Links perimeter::control only (perimeter/testing/ is
+// header-only: the lemmas' invariants, to check a curve of your own).
 //
 // The ellipse x^2/4 + y^2 = 1 lifted onto the surface z = 0.5 sin(x) + 0.2 y.
 // At q = (1, 0.5, 0.2), by hand:
@@ -18,6 +19,7 @@
 #include "perimeter/control/controller.hpp"
 #include "perimeter/curve/curve.hpp"
 #include "perimeter/curve/expression_function.hpp"
+#include "perimeter/testing/invariants.hpp"
 
 using perimeter::Vec3;
 namespace control = perimeter::control;
@@ -53,17 +55,21 @@ int main() {
     const double dt = 0.02;
     const double tolerance = 1e-4;  // the scenarios' convergence_tolerance
     Vec3 q = q0;
-    double previous_V = 0.0, late_max_V = 0.0;
+    double previous_V = 0.0, late_max_V = 0.0, max_rate = -1e300;
     int increases = 0;  // steps at which V grew while above the tolerance
     for (int k = 0; k <= 4500; ++k) {
       controller.compute(q, 0, self, {}, {}, out);
       const double V = out.alpha1 * out.alpha1 + out.alpha2 * out.alpha2;  // Lemma 1
+      // dV/dt = grad V . u at q, the statement of Lemma 1 itself (<= 0).
+      const double rate = perimeter::testing::lyapunov_rate(gamma, q, out.u);
+      if (rate > max_rate) max_rate = rate;
       if (k > 0 && previous_V > tolerance && V > previous_V) ++increases;
       if (k * dt >= 60.0 && V > late_max_V) late_max_V = V;
       if (k % 500 == 0) std::printf("t %.17g V %.17g speed %.17g\n", k * dt, V, out.speed);
       previous_V = V;
       q += dt * out.v;
     }
+    std::printf("max_dV_dt %.17g\n", max_rate);
     std::printf("increases_above_tolerance %d\n", increases);
     std::printf("max_V_after_60s %.17g\n", late_max_V);
     std::printf("final %.17g %.17g %.17g\n", q.x(), q.y(), q.z());

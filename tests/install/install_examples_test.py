@@ -12,8 +12,9 @@ nothing but find_package(perimeter)), runs each example and checks its output:
 - 02_simulate_a_team: the installed `perimeter run` on the default scenario,
   bit for bit (summary.json and metrics.csv); W falls, no collision;
 - 03_custom_curve: alpha1, alpha2, their gradients, the tangent and eq. (4)
-  derived by hand in this file, and Lemma 1 (V does not grow while above the
-  tolerance; the robot settles on Gamma and circulates at v_max).
+  derived by hand in this file, and Lemma 1 (dV/dt < 0 at every step, V does
+  not grow while above the tolerance; the robot settles on Gamma and
+  circulates at v_max).
 
 Also: the headers and the package files are where they belong, and the
 version file accepts 0.1 and refuses 0.2 and 1.0. Standard library only; no
@@ -27,6 +28,7 @@ import io
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -110,12 +112,21 @@ def test(a, tmp):
     # ---- what was installed
     inc = os.path.join(prefix, "include", "perimeter")
     for h in ("core/types.hpp", "curve/curve.hpp", "control/controller.hpp", "sim/simulation.hpp",
-              "io/scenario.hpp", "metrics/run_metrics.hpp"):
+              "io/scenario.hpp", "metrics/run_metrics.hpp", "testing/invariants.hpp"):
         check(os.path.isfile(os.path.join(inc, h)), f"installed include/perimeter/{h}")
     stray = [os.path.join(d, f) for d, _, fs in os.walk(inc) for f in fs
              if "_test" in f or not f.endswith((".hpp", ".h"))]
     check(not stray, f"only headers under include/perimeter (found {stray[:3]})")
     check(not os.path.exists(os.path.join(inc, "runtime")), "the DDS runtime is not part of the package")
+    missing = []
+    for d, _, fs in os.walk(inc):
+        for f in fs:
+            with open(os.path.join(d, f)) as h:
+                for ln in h:
+                    m = re.match(r'\s*#\s*include\s+"(perimeter/[^"]+)"', ln)
+                    if m and not os.path.isfile(os.path.join(prefix, "include", m.group(1))):
+                        missing.append(f"{f} -> {m.group(1)}")
+    check(not missing, f"every header an installed header includes is installed ({missing[:3]})")
     configs = [os.path.join(d, f) for d, _, fs in os.walk(prefix) for f in fs if f == "perimeterConfig.cmake"]
     if not check(len(configs) == 1, f"one perimeterConfig.cmake in the prefix (found {configs})"):
         return
@@ -239,6 +250,8 @@ def test(a, tmp):
     Vs = [s[1] for s in samples]
     check(len(samples) == 10, f"03: V every 10 s ({len(samples)} samples)")
     check(Vs and close(Vs[0], a1 * a1 + a2 * a2, 1e-15), "03: V(q0) = alpha1^2 + alpha2^2")
+    rate = float(out["max_dV_dt"][0][0]) if "max_dV_dt" in out else math.inf
+    check(rate < 0, f"03: dV/dt = grad V . u < 0 at every step (Lemma 1; testing::lyapunov_rate): max {rate:.3g}")
     check(out.get("increases_above_tolerance") == [["0"]],
           f"03: V never grows while above 1e-4 (Lemma 1): {out.get('increases_above_tolerance')}")
     late = float(out["max_V_after_60s"][0][0]) if "max_V_after_60s" in out else math.inf
