@@ -12,9 +12,9 @@
 # Included by the top-level CMakeLists.txt after every module is added. The
 # modules are found here, not listed: every library target of every
 # src/perimeter/<module>/ folder is packaged, so a new module (or a new
-# library in one) is exported without an edit here. testing/ (header-only:
-# the lemmas' invariant checks, for users' own curves) is installed with
-# perimeter::curve's headers. Left out: runtime/ (the DDS fleet runtime): its
+# library in one) is exported without an edit here. testing/ (header-only,
+# no target: the lemmas' invariant checks, for users' own curves) is
+# installed beside the other headers. Left out: runtime/ (the DDS fleet runtime): its
 # interface is the processes `perimeter agent/world/launch`; packaging it
 # would bring CycloneDDS, OpenSSL and the IDL-generated library into every
 # consumer.
