@@ -3,6 +3,11 @@
 add_library(perimeter_analysis
   level_set.cpp
   check.cpp
+  check_assumption2.cpp
+  check_assumption3.cpp
+  check_region.cpp
+  check_report.cpp
+  check_simulations.cpp
   capacity.cpp
   fit.cpp
   fit_distance.cpp
