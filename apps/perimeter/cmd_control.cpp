@@ -16,7 +16,7 @@ struct ControlOptions {
 
 int control_step(const ControlOptions& opt) {
   const io::Scenario sc = load_scenario(opt.scenario);
-  const std::vector<sim::RobotSpec> robots = io::read_positions_csv(opt.positions, sc);
+  const std::vector<config::RobotSpec> robots = io::read_positions_csv(opt.positions, sc);
   const control::Controller controller(sc.curve, sc.team);
   std::vector<Vec3> others;
   std::vector<control::RobotId> other_ids;

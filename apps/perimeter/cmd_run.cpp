@@ -54,7 +54,7 @@ void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double 
               s.min_distance, s.min_distance_time, s.collisions);
   std::printf("  deadlock       %s\n",
               s.deadlock ? "YES: the team stopped off the curve (too many robots for it? Lemma 2)" : "no");
-  if (sc.model == "quadrotor") {
+  if (sc.model == config::Model::quadrotor) {
     double rms = 0.0, tilt = 0.0, sat = 0.0;
     for (const auto& v : tracking) {
       rms = std::max(rms, v.rms_velocity_error);
@@ -82,12 +82,12 @@ int run(const RunOptions& o) {
   writer.set_progress(!o.quiet && isatty(STDOUT_FILENO));
   if (!o.quiet) {
     std::printf("perimeter run: %s (%zu robots, %s, %zu steps of %g s)\n", sc.name.c_str(), sc.robots.size(),
-                sc.model.c_str(), sc.simulation.steps(), sc.simulation.dt);
+                std::string(config::to_string(sc.model)).c_str(), sc.simulation.steps(), sc.simulation.dt);
   }
   const auto t0 = std::chrono::steady_clock::now();
   metrics::RunSummary s;
   std::vector<sim::VehicleTracking> tracking;
-  if (sc.model == "quadrotor") {  // Sec. 5.2 pipeline
+  if (sc.model == config::Model::quadrotor) {  // Sec. 5.2 pipeline
     sim::QuadrotorSwarmOptions qo;
     qo.threads = o.threads;
     sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline, qo);

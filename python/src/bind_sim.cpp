@@ -180,8 +180,8 @@ std::pair<metrics::RunSummary, double> run_collect(KinematicSwarm& swarm, const 
 
 RunResult run_scenario(const io::Scenario& sc, long long log_every) {
   const std::size_t every = check_log_every(log_every);
-  if (sc.model != "kinematic") {
-    throw InputError(sc.source + ": simulation.model: '" + sc.model +
+  if (sc.model != config::Model::kinematic) {
+    throw InputError(sc.source + ": simulation.model: '" + std::string(config::to_string(sc.model)) +
                      "' runs are not available from Python yet (kinematic only)");
   }
   KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
@@ -269,7 +269,9 @@ void bind_sim(py::module_& m) {
       .def_readonly("team", &io::Scenario::team)
       .def_readonly("defaults", &io::Scenario::defaults)
       .def_readonly("robots", &io::Scenario::robots)
-      .def_readonly("model", &io::Scenario::model)
+      .def_property_readonly(
+          "model", [](const io::Scenario& sc) { return std::string(config::to_string(sc.model)); },
+          "simulation.model: 'kinematic' or 'quadrotor'")
       .def_readonly("simulation", &io::Scenario::simulation)
       .def_readonly("seed", &io::Scenario::seed)
       .def_readonly("warnings", &io::Scenario::warnings, "guarantees of the paper this scenario voids")
@@ -288,7 +290,7 @@ void bind_sim(py::module_& m) {
       .def("controller", [](const io::Scenario& sc) { return control::Controller(sc.curve, sc.team); },
            "A Controller for this scenario's curve and team.")
       .def("__repr__", [](const io::Scenario& sc) {
-        return "<Scenario '" + sc.name + "': " + std::to_string(sc.robots.size()) + " robots, " + sc.model + ", " +
+        return "<Scenario '" + sc.name + "': " + std::to_string(sc.robots.size()) + " robots, " + std::string(config::to_string(sc.model)) + ", " +
                std::to_string(sc.simulation.steps()) + " steps>";
       });
 

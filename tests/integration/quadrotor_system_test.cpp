@@ -44,7 +44,7 @@ metrics::RunSummary fly(const io::Scenario& sc, sim::StepObserver* obs = nullptr
 TEST(Fig8Quadrotor, ConvergesWithoutComingCloserThanTwoBodyRadii) {
   // Given the Fig. 8 team (six hummingbirds, R = 1.4, r~ = 0.6) on the pipeline
   io::Scenario sc = io::load_scenario_file(kScenarios + "fig8_quadrotor.yaml");
-  ASSERT_EQ(sc.model, "quadrotor");
+  ASSERT_EQ(sc.model, config::Model::quadrotor);
   ASSERT_EQ(sc.robots.size(), 6u);
   sc.simulation.duration = kFig8Duration;
   // When it flies
@@ -74,7 +74,7 @@ TEST(Fig8Quadrotor, SameTeamConvergesAsKinematicRobotsAndAsQuadrotors) {
   WRecorder quad, kin;
   fly(sc, &quad);
   io::Scenario k = sc;
-  k.model = "kinematic";
+  k.model = config::Model::kinematic;
   sim::KinematicSwarm swarm(control::Controller(k.curve, k.team), k.robots);
   sim::run_kinematic(swarm, k.simulation, &kin);
   // Same curve, same start: the same W(0) (the vehicles start hovering at the
@@ -121,7 +121,7 @@ TEST(Fig8Crazyflie, ConvergesWithoutCollision) {
 
 TEST(Fig6Quadrotor, ScenarioLoadsAndFlies) {
   io::Scenario sc = io::load_scenario_file(kScenarios + "fig6_6_quadrotor.yaml");
-  EXPECT_EQ(sc.model, "quadrotor");
+  EXPECT_EQ(sc.model, config::Model::quadrotor);
   sc.simulation.duration = 2.0;
   const auto s = fly(sc);
   EXPECT_EQ(s.collisions, 0u);

@@ -15,6 +15,7 @@
 
 #include "perimeter/core/types.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/metrics/run_metrics.hpp"
 
 namespace perimeter::campaign {
 

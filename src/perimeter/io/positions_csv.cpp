@@ -13,11 +13,11 @@
 
 namespace perimeter::io {
 
-std::vector<sim::RobotSpec> parse_positions_csv(const std::string& text, const std::string& source,
+std::vector<config::RobotSpec> parse_positions_csv(const std::string& text, const std::string& source,
                                                 const Scenario& scenario) {
   std::unordered_map<int, std::size_t> index;
   for (std::size_t i = 0; i < scenario.robots.size(); ++i) index.emplace(scenario.robots[i].id, i);
-  std::vector<sim::RobotSpec> robots = scenario.robots;
+  std::vector<config::RobotSpec> robots = scenario.robots;
   std::vector<int> seen_line(robots.size(), 0);
   std::istringstream in(text);
   std::string line;
@@ -73,7 +73,7 @@ std::vector<sim::RobotSpec> parse_positions_csv(const std::string& text, const s
   return robots;
 }
 
-std::vector<sim::RobotSpec> read_positions_csv(const std::string& path, const Scenario& scenario) {
+std::vector<config::RobotSpec> read_positions_csv(const std::string& path, const Scenario& scenario) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a positions file (CSV)");
   std::ifstream in(path, std::ios::binary);

@@ -14,10 +14,10 @@ namespace perimeter::io {
 /// file, line and field: wrong header, wrong field count, a number that is
 /// not finite, an id not in the scenario, an id twice or missing, bodies
 /// that overlap.
-std::vector<sim::RobotSpec> read_positions_csv(const std::string& path, const Scenario& scenario);
+std::vector<config::RobotSpec> read_positions_csv(const std::string& path, const Scenario& scenario);
 
 /// The same from text (`source` names it in messages).
-std::vector<sim::RobotSpec> parse_positions_csv(const std::string& text, const std::string& source,
+std::vector<config::RobotSpec> parse_positions_csv(const std::string& text, const std::string& source,
                                                 const Scenario& scenario);
 
 }  // namespace perimeter::io

@@ -136,7 +136,7 @@ std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, doubl
   auto finite_or_null = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
   ordered_json j;
   j["scenario"] = sc.name;
-  j["model"] = sc.model;
+  j["model"] = std::string(config::to_string(sc.model));
   j["robots"] = s.robots;
   j["converged"] = s.converged;
   j["deadlock"] = s.deadlock;
@@ -159,7 +159,7 @@ std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, doubl
   j["wall_seconds"] = wall_seconds;
   const double robot_steps = static_cast<double>(s.robots) * static_cast<double>(s.steps);
   j["robot_steps_per_second"] = wall_seconds > 0 ? robot_steps / wall_seconds : 0.0;
-  if (sc.model == "quadrotor") {
+  if (sc.model == config::Model::quadrotor) {
     const double physics_steps = static_cast<double>(s.steps) * static_cast<double>(sc.pipeline.ticks_per_control());
     j["physics_dt"] = sc.pipeline.physics_dt();
     j["physics_steps"] = static_cast<std::size_t>(physics_steps);

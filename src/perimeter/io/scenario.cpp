@@ -238,7 +238,7 @@ curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, Curv
 }
 
 struct RobotEntry {
-  sim::RobotSpec spec;
+  config::RobotSpec spec;
   int line = 0;
 };
 
@@ -279,124 +279,86 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
       }
     }
   };
+  // The layouts themselves are in team_layout.hpp; here, their keys.
   std::vector<Vec3> pts;
-  pts.reserve(n);
-  if (layout == "ring") {
-    check_only({"radius", "phase"});
-    if (!g["radius"]) rd.fail(g, field + ".radius", "missing (the ring's radius [m])");
-    const double radius = rd.positive(g["radius"], field + ".radius");
-    const double phase = g["phase"] ? rd.number(g["phase"], field + ".phase") : 0.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double a = phase + 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(n);
-      pts.emplace_back(center.x() + radius * std::cos(a), center.y() + radius * std::sin(a), center.z());
-    }
-  } else if (layout == "grid") {
-    check_only({"spacing", "columns"});
-    if (!g["spacing"]) rd.fail(g, field + ".spacing", "missing (distance between neighbours [m])");
-    const double s = rd.positive(g["spacing"], field + ".spacing");
-    long long cols = static_cast<long long>(std::ceil(std::sqrt(static_cast<double>(n))));
-    if (g["columns"]) {
-      cols = rd.integer(g["columns"], field + ".columns");
-      if (cols < 1) rd.fail(g["columns"], field + ".columns", "expected an integer >= 1");
-    }
-    const auto c = static_cast<std::size_t>(cols);
-    const std::size_t rows = (n + c - 1) / c;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double x = (static_cast<double>(k % c) - 0.5 * static_cast<double>(c - 1)) * s;
-      const double y = (static_cast<double>(k / c) - 0.5 * static_cast<double>(rows - 1)) * s;
-      pts.emplace_back(center.x() + x, center.y() + y, center.z());
-    }
-  } else if (layout == "random") {
-    check_only({"seed", "radius", "z_range", "min_separation"});
-    if (!g["radius"]) rd.fail(g, field + ".radius", "missing (radius [m] of the disc around center)");
-    const double radius = rd.positive(g["radius"], field + ".radius");
-    double z0 = center.z(), z1 = center.z();
-    if (g["z_range"]) {
-      const YAML::Node zr = g["z_range"];
-      if (!zr.IsSequence() || zr.size() != 2) rd.fail(zr, field + ".z_range", "expected [z_min, z_max]");
-      z0 = rd.number(zr[0], field + ".z_range[0]");
-      z1 = rd.number(zr[1], field + ".z_range[1]");
-      if (z1 < z0) rd.fail(zr, field + ".z_range", "expected z_min <= z_max");
-    }
-    const double d1 = 2.0 * sc.team.augmented_radius + sc.team.epsilon;
-    // Default: Assumption 1(i), separations > 2 r~ + eps.
-    const double sep = g["min_separation"] ? rd.positive(g["min_separation"], field + ".min_separation")
-                                           : d1 * (1.0 + 1e-6);
-    std::uint64_t seed = sc.seed;
-    if (g["seed"]) {
-      const long long s = rd.integer(g["seed"], field + ".seed");
-      if (s < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
-      seed = static_cast<std::uint64_t>(s);
-    }
-    // Up front, a packing bound: points at mutual distances >= d in a disc
-    // of radius R number at most 2 A / (sqrt(3) d^2) + P / (2 d) + 1
-    // (Groemer's inequality for a convex region of area A = pi R^2 and
-    // perimeter P = 2 pi R); in a cylinder of height H > 0 the balls of
-    // diameter d about them are disjoint and lie in the cylinder grown by
-    // d / 2, so at most 6 (R + d/2)^2 (H + d) / d^3 (volume). A count above
-    // the bound cannot be placed: refused now, not after 200 n attempts.
-    {
-      const double H = z1 - z0;
-      const double bound = H > 0.0 ? 6.0 * (radius + 0.5 * sep) * (radius + 0.5 * sep) * (H + sep) / (sep * sep * sep)
-                                   : 2.0 * std::numbers::pi * radius * radius / (std::sqrt(3.0) * sep * sep) +
-                                         std::numbers::pi * radius / sep + 1.0;
-      if (static_cast<double>(n) > bound) {
-        rd.fail(g["count"], field + ".count",
-                std::to_string(n) + " robots at separation >= " + num(sep) + " m cannot fit in a disc of radius " +
-                    num(radius) + " m" + (H > 0.0 ? " and height " + num(H) + " m" : std::string()) + ": at most " +
-                    num(std::floor(bound)) + (H > 0.0 ? " (volume bound)" : " (Groemer's packing bound)") +
-                    "; enlarge radius or z_range, or lower count or min_separation");
+  try {
+    if (layout == "ring") {
+      check_only({"radius", "phase"});
+      if (!g["radius"]) rd.fail(g, field + ".radius", "missing (the ring's radius [m])");
+      RingLayout o;
+      o.count = n;
+      o.center = center;
+      o.radius = rd.positive(g["radius"], field + ".radius");
+      if (g["phase"]) o.phase = rd.number(g["phase"], field + ".phase");
+      pts = place_ring(o);
+    } else if (layout == "grid") {
+      check_only({"spacing", "columns"});
+      if (!g["spacing"]) rd.fail(g, field + ".spacing", "missing (distance between neighbours [m])");
+      GridLayout o;
+      o.count = n;
+      o.center = center;
+      o.spacing = rd.positive(g["spacing"], field + ".spacing");
+      if (g["columns"]) {
+        const long long cols = rd.integer(g["columns"], field + ".columns");
+        if (cols < 1) rd.fail(g["columns"], field + ".columns", "expected an integer >= 1");
+        o.columns = static_cast<std::size_t>(cols);
       }
-    }
-    SplitMix rng(seed);  // team_layout.hpp: the same numbers on every platform
-    // Rejection sampling with a hash of cells of side `sep` (linear in N).
-    PointHash hash(pts, sep);
-    const std::size_t max_attempts = 200 * n + 10000;
-    std::size_t attempts = 0;
-    while (pts.size() < n) {
-      if (++attempts > max_attempts) {
-        rd.fail(g, field, "could not place " + std::to_string(n) + " robots at separation >= " + num(sep) +
-                              " m in a disc of radius " + num(radius) + " m (placed " +
-                              std::to_string(pts.size()) + "): enlarge radius or z_range, or lower count");
+      pts = place_grid(o);
+    } else if (layout == "random") {
+      check_only({"seed", "radius", "z_range", "min_separation"});
+      if (!g["radius"]) rd.fail(g, field + ".radius", "missing (radius [m] of the disc around center)");
+      RandomLayout o;
+      o.count = n;
+      o.center = center;
+      o.radius = rd.positive(g["radius"], field + ".radius");
+      o.z_min = o.z_max = center.z();
+      if (g["z_range"]) {
+        const YAML::Node zr = g["z_range"];
+        if (!zr.IsSequence() || zr.size() != 2) rd.fail(zr, field + ".z_range", "expected [z_min, z_max]");
+        o.z_min = rd.number(zr[0], field + ".z_range[0]");
+        o.z_max = rd.number(zr[1], field + ".z_range[1]");
+        if (o.z_max < o.z_min) rd.fail(zr, field + ".z_range", "expected z_min <= z_max");
       }
-      const double a = 2.0 * std::numbers::pi * rng.uniform();
-      const double r = radius * std::sqrt(rng.uniform());
-      const double z = z0 + (z1 - z0) * rng.uniform();
-      const Vec3 p(center.x() + r * std::cos(a), center.y() + r * std::sin(a), z);
-      if (hash.any_within(p, sep)) continue;
-      pts.push_back(p);
-      hash.insert(static_cast<std::uint32_t>(pts.size() - 1));
-    }
-  } else if (layout == "on_curve" || layout == "cloud") {
-    const bool on = layout == "on_curve";
-    if (on) {
-      check_only({"seed", "phase", "jitter", "min_separation", "box"});
-    } else {
-      check_only({"seed", "radius", "min_separation", "box"});
-      if (!g["radius"]) rd.fail(g, field + ".radius", "missing (the tube's radius about Gamma [m])");
-    }
-    if (g["center"]) rd.fail(g["center"], field + ".center", "not used by layout '" + layout + "' (robots go about Gamma)");
-    std::uint64_t seed = sc.seed;
-    if (g["seed"]) {
-      const long long v = rd.integer(g["seed"], field + ".seed");
-      if (v < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
-      seed = static_cast<std::uint64_t>(v);
-    }
-    // Default: Assumption 1(i), separations > 2 r~ + eps.
-    const double d1 = 2.0 * sc.team.augmented_radius + sc.team.epsilon;
-    const double sep = g["min_separation"] ? rd.positive(g["min_separation"], field + ".min_separation") : d1;
-    curve::SamplingBox box;
-    const bool has_box = bool(g["box"]);
-    if (has_box) {
-      const YAML::Node b = g["box"];
-      if (!b.IsSequence() || b.size() != 4) rd.fail(b, field + ".box", "expected [x_min, x_max, y_min, y_max] in metres");
-      box = curve::SamplingBox{rd.number(b[0], field + ".box[0]"), rd.number(b[1], field + ".box[1]"),
-                               rd.number(b[2], field + ".box[2]"), rd.number(b[3], field + ".box[3]")};
-      if (!(box.x_min < box.x_max && box.y_min < box.y_max)) {
-        rd.fail(b, field + ".box", "expected x_min < x_max and y_min < y_max");
+      // Default: Assumption 1(i), separations > 2 r~ + eps.
+      const double d1 = 2.0 * sc.team.augmented_radius + sc.team.epsilon;
+      o.min_separation = g["min_separation"] ? rd.positive(g["min_separation"], field + ".min_separation")
+                                             : d1 * (1.0 + 1e-6);
+      o.seed = sc.seed;
+      if (g["seed"]) {
+        const long long v = rd.integer(g["seed"], field + ".seed");
+        if (v < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
+        o.seed = static_cast<std::uint64_t>(v);
       }
-    }
-    try {
+      pts = place_random(o);
+    } else if (layout == "on_curve" || layout == "cloud") {
+      const bool on = layout == "on_curve";
+      if (on) {
+        check_only({"seed", "phase", "jitter", "min_separation", "box"});
+      } else {
+        check_only({"seed", "radius", "min_separation", "box"});
+        if (!g["radius"]) rd.fail(g, field + ".radius", "missing (the tube's radius about Gamma [m])");
+      }
+      if (g["center"]) rd.fail(g["center"], field + ".center", "not used by layout '" + layout + "' (robots go about Gamma)");
+      std::uint64_t seed = sc.seed;
+      if (g["seed"]) {
+        const long long v = rd.integer(g["seed"], field + ".seed");
+        if (v < 0) rd.fail(g["seed"], field + ".seed", "expected an integer >= 0");
+        seed = static_cast<std::uint64_t>(v);
+      }
+      // Default: Assumption 1(i), separations > 2 r~ + eps.
+      const double d1 = 2.0 * sc.team.augmented_radius + sc.team.epsilon;
+      const double sep = g["min_separation"] ? rd.positive(g["min_separation"], field + ".min_separation") : d1;
+      curve::SamplingBox box;
+      const bool has_box = bool(g["box"]);
+      if (has_box) {
+        const YAML::Node b = g["box"];
+        if (!b.IsSequence() || b.size() != 4) rd.fail(b, field + ".box", "expected [x_min, x_max, y_min, y_max] in metres");
+        box = curve::SamplingBox{rd.number(b[0], field + ".box[0]"), rd.number(b[1], field + ".box[1]"),
+                                 rd.number(b[2], field + ".box[2]"), rd.number(b[3], field + ".box[3]")};
+        if (!(box.x_min < box.x_max && box.y_min < box.y_max)) {
+          rd.fail(b, field + ".box", "expected x_min < x_max and y_min < y_max");
+        }
+      }
       const TracedLoop loop = trace_longest_loop(sc.curve, has_box ? &box : nullptr);
       if (on) {
         OnCurveLayout o;
@@ -414,13 +376,13 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
         o.radius = rd.positive(g["radius"], field + ".radius");
         pts = place_cloud(loop, o);
       }
-    } catch (const LayoutError& e) {
-      const YAML::Node at = !e.key().empty() && g[e.key()] ? g[e.key()] : g;
-      rd.fail(at, e.key().empty() ? field : field + "." + e.key(), e.what());
+    } else {
+      rd.fail(g["layout"], field + ".layout",
+              "unknown layout '" + layout + "' (expected ring, grid, random, on_curve or cloud)");
     }
-  } else {
-    rd.fail(g["layout"], field + ".layout",
-            "unknown layout '" + layout + "' (expected ring, grid, random, on_curve or cloud)");
+  } catch (const LayoutError& e) {
+    const YAML::Node at = !e.key().empty() && g[e.key()] ? g[e.key()] : g;
+    rd.fail(at, e.key().empty() ? field : field + "." + e.key(), e.what());
   }
   for (const Vec3& p : pts) {
     RobotEntry e;
@@ -543,9 +505,9 @@ void read_control(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   rd.expect_map(node, "simulation", {"model", "dt", "duration", "seed", "convergence_tolerance"});
   if (node["model"]) {
-    sc.model = rd.text(node["model"], "simulation.model");
-    if (sc.model != "kinematic" && sc.model != "quadrotor") {
-      rd.fail(node["model"], "simulation.model", "unknown model '" + sc.model + "' (expected kinematic or quadrotor)");
+    const std::string m = rd.text(node["model"], "simulation.model");
+    if (!config::parse_model(m, sc.model)) {
+      rd.fail(node["model"], "simulation.model", "unknown model '" + m + "' (expected kinematic or quadrotor)");
     }
   }
   if (node["dt"]) sc.simulation.dt = rd.positive(node["dt"], "simulation.dt");
@@ -569,10 +531,10 @@ void check_run_length(const Reader& rd, const YAML::Node& at, const Scenario& sc
   if (!(steps <= static_cast<double>(kMaxSteps))) {
     rd.fail(at, "simulation", "duration / dt = " + num(sc.simulation.duration) + " s / " + num(sc.simulation.dt) +
                                   " s = " + num(steps) + " steps; expected at most " + std::to_string(kMaxSteps) +
-                                  (sc.model == "quadrotor" ? " (dt = 1 / pipeline.control_rate; shorten duration)"
+                                  (sc.model == config::Model::quadrotor ? " (dt = 1 / pipeline.control_rate; shorten duration)"
                                                            : " (raise dt or shorten duration)"));
   }
-  if (sc.model == "quadrotor") {
+  if (sc.model == config::Model::quadrotor) {
     const double ticks = sc.simulation.duration * static_cast<double>(sc.pipeline.physics_rate);
     if (!(ticks <= kMaxPhysicsTicks)) {
       rd.fail(at, "simulation", "duration * pipeline.physics_rate = " + num(sc.simulation.duration) + " s * " +
@@ -586,7 +548,7 @@ void check_run_length(const Reader& rd, const YAML::Node& at, const Scenario& sc
 void read_vehicle(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   rd.expect_map(node, "vehicle", {"preset", "mass", "arm", "yaw_coefficient", "tau_m", "f_max", "drag", "layout",
                                   "k_q", "k_v", "k_R", "k_Omega"});
-  sim::VehicleConfig& v = sc.vehicle;
+  config::VehicleConfig& v = sc.vehicle;
   if (node["preset"]) {
     v.preset = rd.text(node["preset"], "vehicle.preset");
     if (v.preset == "hummingbird") {
@@ -632,7 +594,7 @@ void read_vehicle(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 }
 
 void read_pipeline(const Reader& rd, const YAML::Node& node, bool dt_given, Scenario& sc) {
-  sim::PipelineConfig& p = sc.pipeline;
+  config::PipelineConfig& p = sc.pipeline;
   p.seed = sc.seed;
   if (node) {
     rd.expect_map(node, "pipeline", {"physics_rate", "mocap_rate", "mocap_noise", "mocap_latency", "control_rate",
@@ -807,7 +769,7 @@ void validate(Scenario& sc) {
 
 }  // namespace
 
-void check_no_overlap(const std::vector<sim::RobotSpec>& robots, const std::string& source,
+void check_no_overlap(const std::vector<config::RobotSpec>& robots, const std::string& source,
                       const std::vector<int>& lines) {
   const std::size_t n = robots.size();
   double max_r = 0.0;
@@ -876,14 +838,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   if (root["control"]) read_control(rd, root["control"], sc);
   if (root["simulation"]) read_simulation(rd, root["simulation"], sc);
   const bool dt_given = root["simulation"] && root["simulation"]["dt"];
-  if (sc.model == "quadrotor") {
+  if (sc.model == config::Model::quadrotor) {
     if (root["vehicle"]) read_vehicle(rd, root["vehicle"], sc);
     read_pipeline(rd, root["pipeline"], dt_given, sc);
   } else {
     for (const char* key : {"vehicle", "pipeline"}) {
       if (root[key]) {
         rd.fail(root[key], key, std::string("only used with simulation.model: quadrotor (this scenario's model is ") +
-                                    sc.model + ")");
+                                    std::string(config::to_string(sc.model)) + ")");
       }
     }
   }
@@ -971,13 +933,13 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
   out << YAML::Key << "priority_tolerance" << YAML::Value << sc.team.priority_tolerance;
   out << YAML::EndMap;
   out << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "model" << YAML::Value << sc.model;
+  out << YAML::Key << "model" << YAML::Value << std::string(config::to_string(sc.model));
   out << YAML::Key << "dt" << YAML::Value << sc.simulation.dt;
   out << YAML::Key << "duration" << YAML::Value << sc.simulation.duration;
   out << YAML::Key << "seed" << YAML::Value << sc.seed;
   out << YAML::Key << "convergence_tolerance" << YAML::Value << sc.simulation.convergence_tolerance;
   out << YAML::EndMap;
-  if (sc.model == "quadrotor") {
+  if (sc.model == config::Model::quadrotor) {
     const auto& v = sc.vehicle;
     out << YAML::Key << "vehicle" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "preset" << YAML::Value << v.preset;

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "perimeter/config/model.hpp"
+#include "perimeter/config/run_config.hpp"
 #include "perimeter/control/controller.hpp"
 #include "perimeter/curve/curve.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
-#include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::io {
 
@@ -33,12 +33,12 @@ struct Scenario {
   curve::Curve curve = curve::make_paper_curve();  ///< built from curve_spec
   control::TeamParams team;
   control::RobotParams defaults;
-  std::vector<sim::RobotSpec> robots;
+  std::vector<config::RobotSpec> robots;
   std::vector<int> robot_lines;  ///< source line of each robot (0: generated)
-  std::string model = "kinematic";  ///< kinematic or quadrotor
-  sim::SimulationConfig simulation;  ///< quadrotor: dt = 1 / pipeline.control_rate
-  sim::VehicleConfig vehicle;        ///< `vehicle:` (model quadrotor only)
-  sim::PipelineConfig pipeline;      ///< `pipeline:` (model quadrotor only)
+  config::Model model = config::Model::kinematic;  ///< `simulation.model`
+  config::SimulationConfig simulation;  ///< quadrotor: dt = 1 / pipeline.control_rate
+  config::VehicleConfig vehicle;        ///< `vehicle:` (model quadrotor only)
+  config::PipelineConfig pipeline;      ///< `pipeline:` (model quadrotor only)
   std::uint64_t seed = 1;
   std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
 };
@@ -63,7 +63,7 @@ void write_yaml(std::ostream& os, const Scenario& scenario);
 
 /// Rejects bodies that overlap (Delta_ij <= r_i + r_j), in time linear in
 /// N. `lines[i]` (when not 0) is robot i's source line, for the message.
-void check_no_overlap(const std::vector<sim::RobotSpec>& robots, const std::string& source,
+void check_no_overlap(const std::vector<config::RobotSpec>& robots, const std::string& source,
                       const std::vector<int>& lines);
 
 }  // namespace perimeter::io

@@ -253,4 +253,84 @@ std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
   return pts;
 }
 
+std::vector<Vec3> place_ring(const RingLayout& o) {
+  const std::size_t n = o.count;
+  std::vector<Vec3> pts;
+  pts.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double a = o.phase + 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(n);
+    pts.emplace_back(o.center.x() + o.radius * std::cos(a), o.center.y() + o.radius * std::sin(a), o.center.z());
+  }
+  return pts;
+}
+
+std::vector<Vec3> place_grid(const GridLayout& o) {
+  const std::size_t n = o.count;
+  const std::size_t c =
+      o.columns > 0 ? o.columns : static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
+  const std::size_t rows = (n + c - 1) / c;
+  std::vector<Vec3> pts;
+  pts.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x = (static_cast<double>(k % c) - 0.5 * static_cast<double>(c - 1)) * o.spacing;
+    const double y = (static_cast<double>(k / c) - 0.5 * static_cast<double>(rows - 1)) * o.spacing;
+    pts.emplace_back(o.center.x() + x, o.center.y() + y, o.center.z());
+  }
+  return pts;
+}
+
+std::vector<Vec3> place_random(const RandomLayout& o) {
+  const std::size_t n = o.count;
+  const double radius = o.radius, sep = o.min_separation, z0 = o.z_min, z1 = o.z_max;
+  auto num12 = [](double v) {  // numbers in messages: 12 significant digits
+    std::ostringstream os;
+    os.precision(12);
+    os << v;
+    return os.str();
+  };
+  // Up front, a packing bound: points at mutual distances >= d in a disc
+  // of radius R number at most 2 A / (sqrt(3) d^2) + P / (2 d) + 1
+  // (Groemer's inequality for a convex region of area A = pi R^2 and
+  // perimeter P = 2 pi R); in a cylinder of height H > 0 the balls of
+  // diameter d about them are disjoint and lie in the cylinder grown by
+  // d / 2, so at most 6 (R + d/2)^2 (H + d) / d^3 (volume). A count above
+  // the bound cannot be placed: refused now, not after 200 n attempts.
+  {
+    const double H = z1 - z0;
+    const double bound = H > 0.0 ? 6.0 * (radius + 0.5 * sep) * (radius + 0.5 * sep) * (H + sep) / (sep * sep * sep)
+                                 : 2.0 * std::numbers::pi * radius * radius / (std::sqrt(3.0) * sep * sep) +
+                                       std::numbers::pi * radius / sep + 1.0;
+    if (static_cast<double>(n) > bound) {
+      throw LayoutError("count", std::to_string(n) + " robots at separation >= " + num12(sep) +
+                                     " m cannot fit in a disc of radius " + num12(radius) + " m" +
+                                     (H > 0.0 ? " and height " + num12(H) + " m" : std::string()) + ": at most " +
+                                     num12(std::floor(bound)) +
+                                     (H > 0.0 ? " (volume bound)" : " (Groemer's packing bound)") +
+                                     "; enlarge radius or z_range, or lower count or min_separation");
+    }
+  }
+  std::vector<Vec3> pts;
+  pts.reserve(n);
+  SplitMix rng(o.seed);  // the same numbers on every platform
+  // Rejection sampling with a hash of cells of side `sep` (linear in N).
+  PointHash hash(pts, sep);
+  const std::size_t max_attempts = 200 * n + 10000;
+  std::size_t attempts = 0;
+  while (pts.size() < n) {
+    if (++attempts > max_attempts) {
+      throw LayoutError("", "could not place " + std::to_string(n) + " robots at separation >= " + num12(sep) +
+                                " m in a disc of radius " + num12(radius) + " m (placed " +
+                                std::to_string(pts.size()) + "): enlarge radius or z_range, or lower count");
+    }
+    const double a = 2.0 * std::numbers::pi * rng.uniform();
+    const double r = radius * std::sqrt(rng.uniform());
+    const double z = z0 + (z1 - z0) * rng.uniform();
+    const Vec3 p(o.center.x() + r * std::cos(a), o.center.y() + r * std::sin(a), z);
+    if (hash.any_within(p, sep)) continue;
+    pts.push_back(p);
+    hash.insert(static_cast<std::uint32_t>(pts.size() - 1));
+  }
+  return pts;
+}
+
 }  // namespace perimeter::io

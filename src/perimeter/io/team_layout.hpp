@@ -134,4 +134,41 @@ struct ClosestPair {
 };
 ClosestPair closest_pair(const std::vector<Vec3>& points, double cell);
 
+// ------------------------------------------------------------------
+// The layouts that do not follow Gamma: `ring`, `grid` and `random`
+// (`team.generate`). Every layout of the scenario is in this file.
+
+struct RingLayout {
+  std::size_t count = 0;
+  Vec3 center{0, 0, 0};
+  double radius = 1.0;  ///< [m]
+  double phase = 0.0;   ///< angle of the first robot [rad]
+};
+/// `count` robots evenly spaced on a horizontal circle about `center`.
+std::vector<Vec3> place_ring(const RingLayout& layout);
+
+struct GridLayout {
+  std::size_t count = 0;
+  Vec3 center{0, 0, 0};
+  double spacing = 1.0;     ///< distance between neighbours [m]
+  std::size_t columns = 0;  ///< 0: ceil(sqrt(count))
+};
+/// `count` robots row by row on a horizontal square grid centred on `center`.
+std::vector<Vec3> place_grid(const GridLayout& layout);
+
+struct RandomLayout {
+  std::size_t count = 0;
+  Vec3 center{0, 0, 0};
+  double radius = 1.0;        ///< of the disc about center [m]
+  double z_min = 0.0, z_max = 0.0;  ///< heights [m]
+  double min_separation = 0;  ///< pairwise distance [m], > 0
+  std::uint64_t seed = 1;
+};
+/// `count` robots uniformly in the cylinder {|xy - center| <= radius,
+/// z_min <= z <= z_max}, every pair at least min_separation apart
+/// (rejection sampling over a cell hash: linear). Throws
+/// LayoutError("count", ...) up front when a packing bound shows they
+/// cannot fit, LayoutError("", ...) after 200 count + 10^4 attempts.
+std::vector<Vec3> place_random(const RandomLayout& layout);
+
 }  // namespace perimeter::io

@@ -171,7 +171,7 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
 
   nlohmann::ordered_json j;
   j["name"] = sc.name;
-  j["model"] = sc.model;
+  j["model"] = std::string(config::to_string(sc.model));
   j["robots"] = info.robots;
   j["drawn_ids"] = info.drawn_ids;
   j["frames"] = info.frames;

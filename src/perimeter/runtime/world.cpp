@@ -217,10 +217,7 @@ WorldConfig::Blackout parse_blackout(const std::string& text, const std::string&
 }
 
 int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<bool>& stop) {
-  const bool quad = sc.model == "quadrotor";
-  if (!quad && sc.model != "kinematic") {
-    throw InputError(sc.source + ": simulation.model: expected kinematic or quadrotor, got '" + sc.model + "'");
-  }
+  const bool quad = sc.model == config::Model::quadrotor;
   if (!(cfg.speed > 0) || !std::isfinite(cfg.speed)) throw InputError("--speed: expected a positive number");
   if (cfg.pose_rate < 0 || !std::isfinite(cfg.pose_rate)) throw InputError("--pose-rate: expected a positive number [Hz]");
   const double pose_rate =

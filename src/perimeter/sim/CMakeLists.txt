@@ -1,5 +1,5 @@
 add_library(perimeter_sim neighbour_grid.cpp kinematic_swarm.cpp quadrotor_swarm.cpp simulation.cpp swarm_engine.cpp)
-target_link_libraries(perimeter_sim PUBLIC perimeter_control perimeter_dynamics perimeter_metrics PRIVATE perimeter_options)
+target_link_libraries(perimeter_sim PUBLIC perimeter_config perimeter_control perimeter_dynamics perimeter_metrics PRIVATE perimeter_options)
 
 perimeter_add_test(neighbour_grid_test neighbour_grid_test.cpp LIBS perimeter_sim)
 perimeter_add_test(kinematic_swarm_test kinematic_swarm_test.cpp LIBS perimeter_sim)

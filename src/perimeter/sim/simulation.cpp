@@ -49,11 +49,6 @@ void check_metrics_finite(const metrics::StepMetrics& m, std::size_t n, AlphaOf 
 
 }  // namespace
 
-std::size_t SimulationConfig::steps() const noexcept {
-  const double ratio = duration / dt;
-  return static_cast<std::size_t>(std::ceil(ratio - 1e-9 * ratio));
-}
-
 metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig& config,
                                   StepObserver* observer) {
   const std::size_t steps = config.steps();

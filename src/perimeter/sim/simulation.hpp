@@ -3,6 +3,7 @@
 
 #include <cstddef>
 
+#include "perimeter/config/run_config.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/kinematic_swarm.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"
@@ -10,16 +11,8 @@
 
 namespace perimeter::sim {
 
-/// What a run is (the scenario's `simulation:` section).
-struct SimulationConfig {
-  double dt = 0.02;                     ///< control period [s] (50 Hz)
-  double duration = 60.0;               ///< [s]
-  double convergence_tolerance = 1e-4;  ///< V_i threshold for `converged`
-
-  /// Number of steps: duration / dt, rounded up (a duration that is a
-  /// multiple of dt up to rounding gives exactly that multiple).
-  std::size_t steps() const noexcept;
-};
+/// What a run is (the scenario's `simulation:` section; config/run_config.hpp).
+using config::SimulationConfig;
 
 /// Receives every state of a run: k = 0 .. steps, with t = k dt, after the
 /// commands of that state are computed.

@@ -3,17 +3,14 @@
 
 #include <span>
 
+#include "perimeter/config/run_config.hpp"
 #include "perimeter/control/controller.hpp"
 #include "perimeter/core/types.hpp"
 
 namespace perimeter::sim {
 
-/// One robot of a team: a typed id, where it starts, its own parameters.
-struct RobotSpec {
-  int id = 0;
-  Vec3 position{0, 0, 0};  ///< q_i(0) [m]
-  control::RobotParams params;
-};
+/// One robot of a team (plain data, config/run_config.hpp).
+using config::RobotSpec;
 
 /// What an observer sees of a team at one control step, whatever the model:
 /// index i refers to the same robot in every span (robots[i].id names it).

@@ -195,7 +195,7 @@ std::string frames_binary(const RunFrames& fr) {
 
 std::string scene_json(const io::Scenario& sc, const RunFrames& fr, const std::string& summary_text) {
   using nlohmann::json;
-  std::map<int, const sim::RobotSpec*> by_id;
+  std::map<int, const config::RobotSpec*> by_id;
   for (const auto& r : sc.robots) by_id[r.id] = &r;
   json robots = {{"id", json::array()}, {"radius", json::array()}, {"sensing_radius", json::array()}};
   for (int id : fr.ids) {
