@@ -164,11 +164,23 @@ bool sites_csv(const std::uint8_t* data, std::size_t size) {
   return read_sites(data, size, pts);
 }
 
+// The fit's automatic search tries K = 1, 2, ... harmonics until every
+// sample is within tolerance (up to 24): on a mutant that never fits it
+// builds and measures all 24 models (~0.2 s). The target caps the search at
+// kFuzzMaxHarmonics, so that one execution costs milliseconds and 10^6 of
+// them fit in a long run: every stage of the fit (reader, ordering,
+// polygon, kernel, model, least squares, distances, the gamma trace) runs
+// on every accepted input; only the larger models are left to the fit
+// tests (analysis/fit_test.cpp, tests/cli/fit_cli_test.sh).
+constexpr int kFuzzMaxHarmonics = 4;
+
 bool fit(const std::uint8_t* data, std::size_t size) {
   std::vector<analysis::SitePoint> pts;
   if (!read_sites(data, size, pts) || pts.size() > 200) return false;
   try {
-    const analysis::FitResult r = analysis::fit_curve(pts, analysis::FitParams{}, "fuzz.csv");
+    analysis::FitParams params;
+    params.max_harmonics = kFuzzMaxHarmonics;
+    const analysis::FitResult r = analysis::fit_curve(pts, params, "fuzz.csv");
     if (!(r.length > 0) || !std::isfinite(r.length)) invariant_failed("fit", "a fitted curve of length " + std::to_string(r.length));
     return true;
   } catch (const InputError&) {
