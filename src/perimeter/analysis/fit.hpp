@@ -7,6 +7,7 @@
 
 #include "perimeter/core/types.hpp"
 #include "perimeter/analysis/level_set.hpp"
+#include "perimeter/control/controller.hpp"
 
 namespace perimeter::analysis {
 
@@ -81,13 +82,12 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
 Vec3 gamma_at(const curve::PlanarFunction& alpha1, const curve::PlanarFunction& phi, const Vec2& centre,
               double scale, double theta);
 
-/// The team written beside the fitted curve.
+/// The team written beside the fitted curve: the controller's own parameter
+/// types, written to the scenario's team and control sections.
 struct FitTeamParams {
   int robots = 0;                ///< 0: about 60% of floor(L / (2 r~ + eps)), at most chord bound - 1
-  double augmented_radius = 0.6; ///< r~ [m]
-  double epsilon = 0.1;          ///< [m]
-  double radius = 0.25;          ///< r_i [m]
-  double sensing_radius = 1.4;   ///< R_i [m]
+  control::TeamParams team;      ///< r~, eps, v_max, saturation, priority_tolerance (the controller's defaults)
+  control::RobotParams robot{0.25, 1.4};  ///< every robot's r_i [m] and R_i [m]
   double offset = 1.0;           ///< [m] starts this far outside Gamma along the rays from c, and 0.5 m above
   double duration = 0.0;         ///< [s]; 0: from the distances to travel
 };

@@ -19,7 +19,7 @@ using namespace fit_detail;
 
 FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::string& source) {
   FitTeam T;
-  const double d1 = 2.0 * tp.augmented_radius + tp.epsilon;
+  const double d1 = 2.0 * tp.team.augmented_radius + tp.team.epsilon;
   T.arc_bound = static_cast<int>(std::floor(fit.length / d1));
   T.chord_bound = chord_packing(fit.gamma, d1);
   int n = tp.robots;
@@ -62,7 +62,7 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
   // Travel: reach Gamma at a fraction of v_max (the tangential term shares
   // the speed), then settle (the example sites converge within 25 s from a
   // 1 m offset); at least 60 s.
-  T.duration = tp.duration > 0 ? tp.duration : std::max(60.0, std::ceil(4.0 * (tp.offset + 0.5) / 0.2 + 30.0));
+  T.duration = tp.duration > 0 ? tp.duration : std::max(60.0, std::ceil(4.0 * (tp.offset + 0.5) / tp.team.v_max + 30.0));
   return T;
 }
 

@@ -156,6 +156,42 @@ std::string thrown(const std::function<void()>& f) {
   return "(no error)";
 }
 
+// FitTeamParams holds the controller's own TeamParams and RobotParams: every
+// field set reaches the scenario (and v_max the duration); the defaults write
+// what `perimeter fit` always wrote.
+TEST(Fit, TheTeamParametersAreWrittenToTheScenario) {
+  std::vector<Vec3> v;
+  for (int i = 0; i < 40; ++i) v.emplace_back(5 * std::cos(2 * M_PI * i / 40), 5 * std::sin(2 * M_PI * i / 40), 1.0);
+  const FitResult f = fit_curve(rows(v), FitParams{}, "circle");
+  ASSERT_TRUE(f.within_tolerance);
+  const FitTeamParams defaults;
+  const std::string plain = fit_scenario_yaml(f, defaults, make_fit_team(f, defaults, "circle"), "circle", "circle");
+  EXPECT_NE(plain.find("control:\n  v_max: 0.2\n  saturation: clip\nsimulation:"), std::string::npos) << plain;
+  EXPECT_NE(plain.find("  defaults: {radius: 0.25, sensing_radius: 1.3999999999999999}\n"), std::string::npos) << plain;
+
+  FitTeamParams tp;
+  tp.team.augmented_radius = 0.5;
+  tp.team.epsilon = 0.2;
+  tp.team.v_max = 0.05;
+  tp.team.saturation = control::Saturation::scaled;
+  tp.team.priority_tolerance = 0.05;
+  tp.robot = {0.2, 1.5};
+  const FitTeam team = make_fit_team(f, tp, "circle");
+  EXPECT_EQ(team.duration, 150.0);  // 4 (offset + 0.5) / v_max + 30
+  const io::Scenario sc = io::parse_scenario(fit_scenario_yaml(f, tp, team, "circle", "circle"), "circle");
+  EXPECT_EQ(sc.team.augmented_radius, 0.5);
+  EXPECT_EQ(sc.team.epsilon, 0.2);
+  EXPECT_EQ(sc.team.v_max, 0.05);
+  EXPECT_EQ(sc.team.saturation, control::Saturation::scaled);
+  EXPECT_EQ(sc.team.priority_tolerance, 0.05);
+  EXPECT_EQ(sc.simulation.duration, 150.0);
+  ASSERT_EQ(sc.robots.size(), team.starts.size());
+  for (const auto& r : sc.robots) {
+    EXPECT_EQ(r.params.radius, 0.2);
+    EXPECT_EQ(r.params.sensing_radius, 1.5);
+  }
+}
+
 TEST(Fit, BadSamplesAreRefusedWithTheLine) {
   EXPECT_NE(thrown([] { parse_site_csv("x,y,z\n1,2,3\n1,nan,3\n", "p.csv"); }).find("p.csv:3: field y: expected a finite number"),
             std::string::npos);
