@@ -73,6 +73,8 @@ target_link_libraries(_perimeter PRIVATE perimeter_io perimeter_options)
 # by the same warnings through perimeter_options.
 target_include_directories(_perimeter SYSTEM PRIVATE ${pybind11_INCLUDE_DIRS})
 set_target_properties(_perimeter PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PERIMETER_PY_PACKAGE_DIR})
+# pybind11 is heavy to parse: the bindings compile as two unity batches.
+set_target_properties(_perimeter PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 3)
 
 # Pure-Python part and stubs beside the extension (copied at configure time;
 # CMake re-runs when they change).
