@@ -19,6 +19,7 @@
 
 #include "perimeter/analysis/check.hpp"
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/yaml_reader.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::campaign {
@@ -122,71 +123,11 @@ const FamilyDef* find_family(const std::string& kind) {
 
 // ---------------------------------------------------------------- reader
 
-class Reader {
+// The project's strict YAML reader (io/yaml_reader.hpp) with the campaign's
+// ranges.
+class Reader : public io::YamlReader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& what) const {
-    std::ostringstream os;
-    os << source_;
-    const YAML::Mark m = node.Mark();
-    if (m.line >= 0) os << ":" << (m.line + 1) << ":" << (m.column + 1);
-    os << ": " << field << ": " << what;
-    throw InputError(os.str());
-  }
-
-  static std::string kind(const YAML::Node& node) {
-    if (node.IsNull()) return "nothing (null)";
-    if (node.IsSequence()) return "a list";
-    if (node.IsMap()) return "a mapping";
-    return "'" + node.Scalar() + "'";
-  }
-
-  void expect_map(const YAML::Node& node, const std::string& field, const std::vector<std::string>& allowed) const {
-    if (!node.IsMap()) fail(node, field.empty() ? "(top level)" : field, "expected a mapping (key: value lines), got " + kind(node));
-    std::set<std::string> seen;
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const YAML::Node key = it->first;
-      if (!key.IsScalar()) fail(key, field, "expected keys to be names");
-      const std::string& k = key.Scalar();
-      const std::string f = field.empty() ? k : field + "." + k;
-      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(key, f, "unknown key '" + k + "' (expected one of: " + list + ")");
-      }
-      if (!seen.insert(k).second) fail(key, f, "key given twice");
-    }
-  }
-
-  double number(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, "expected a number, got " + kind(node));
-    if (node.Tag() == "!") fail(node, field, "expected a number, got the quoted string '" + node.Scalar() + "'");
-    double v = 0.0;
-    try {
-      v = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, field, "expected a number, got '" + node.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) fail(node, field, "expected a finite number, got '" + node.Scalar() + "'");
-    return v;
-  }
-
-  long long integer(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, "expected an integer, got " + kind(node));
-    long long v = 0;
-    try {
-      v = node.as<long long>();
-    } catch (const YAML::Exception&) {
-      fail(node, field, "expected an integer, got '" + node.Scalar() + "'");
-    }
-    return v;
-  }
-
-  std::string text(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, "expected a text value, got " + kind(node));
-    return node.Scalar();
-  }
+  using io::YamlReader::YamlReader;
 
   // A number (a constant) or [lo, hi] with lo <= hi.
   Range range(const YAML::Node& node, const std::string& field, bool integer_values = false) const {
@@ -214,9 +155,6 @@ class Reader {
     if (!lo_ok || r.hi > max) fail(node, field, "expected " + what + ", got [" + num(r.lo) + ", " + num(r.hi) + "]");
     return r;
   }
-
- private:
-  std::string source_;
 };
 
 Family read_family(const Reader& rd, const YAML::Node& node, const std::string& field) {
@@ -296,14 +234,7 @@ StartKind read_start(const Reader& rd, const YAML::Node& node, const std::string
 
 CampaignSpec parse_campaign(const std::string& yaml_text, const std::string& source) {
   const Reader rd(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": invalid YAML: " << e.msg;
-    throw InputError(os.str());
-  }
+  const YAML::Node root = io::load_yaml(yaml_text, source);
   rd.expect_map(root, "", {"name", "seed", "scenarios", "families", "team", "starts", "control", "simulation", "check", "reproducers"});
   CampaignSpec s;
   s.source = source;

@@ -277,7 +277,7 @@ TEST(Campaign, BadFilesNameFileLineAndField) {
   expect_bad("families: [{kind: ellipse}]\nstarts: [{kind: ring, band: 0.1}]\n", "starts[0].band: unknown key");
   expect_bad("scenarios: 10\n", "families: missing");
   expect_bad("families: [{kind: ellipse}]\nscenarios: -1\n", "scenarios: expected an integer from 1");
-  expect_bad("families: [{kind: ellipse]\n", "invalid YAML");
+  expect_bad("families: [{kind: ellipse]\n", "not valid YAML");
 }
 
 TEST(Campaign, WilsonInterval) {

@@ -1,5 +1,5 @@
-add_library(perimeter_io scenario.cpp team_layout.cpp positions_csv.cpp run_writer.cpp trajectory_bin.cpp)
-target_link_libraries(perimeter_io PUBLIC perimeter_sim PRIVATE perimeter_options yaml-cpp nlohmann_json::nlohmann_json)
+add_library(perimeter_io yaml_reader.cpp scenario.cpp team_layout.cpp positions_csv.cpp run_writer.cpp trajectory_bin.cpp)
+target_link_libraries(perimeter_io PUBLIC perimeter_sim yaml-cpp PRIVATE perimeter_options nlohmann_json::nlohmann_json)
 
 perimeter_add_test(scenario_test scenario_test.cpp LIBS perimeter_io)
 perimeter_add_test(team_layout_test team_layout_test.cpp LIBS perimeter_io)

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/io/scenario.hpp"
 
-#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -22,6 +21,7 @@
 #include "perimeter/curve/expression.hpp"
 #include "perimeter/curve/expression_function.hpp"
 #include "perimeter/io/team_layout.hpp"
+#include "perimeter/io/yaml_reader.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 
 namespace perimeter::io {
@@ -45,109 +45,8 @@ std::string num(double v) {
   return os.str();
 }
 
-// Reads one YAML document strictly: every message is "source:line:col: field: ...".
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
-                         const std::string& what) const {
-    std::ostringstream os;
-    os << where(node) << field << ": " << what;
-    throw InputError(os.str());
-  }
-
-  std::string where(const YAML::Node& node) const {
-    std::ostringstream os;
-    os << source_;
-    const YAML::Mark m = node.Mark();
-    if (m.line >= 0) os << ":" << (m.line + 1) << ":" << (m.column + 1);
-    os << ": ";
-    return os.str();
-  }
-
-  int line(const YAML::Node& node) const { return node.Mark().line + 1; }
-
-  const std::string& source() const { return source_; }
-
-  // A map whose keys are all in `allowed`, with no key twice.
-  void expect_map(const YAML::Node& node, const std::string& field,
-                  const std::vector<std::string>& allowed) const {
-    if (!node.IsMap()) fail(node, field, "expected a mapping (key: value lines), got " + kind(node));
-    std::set<std::string> seen;
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const YAML::Node key = it->first;
-      if (!key.IsScalar()) fail(key, field, "expected keys to be names");
-      const std::string& k = key.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(key, field.empty() ? k : field + "." + k,
-             "unknown key '" + k + "' (expected one of: " + list + ")");
-      }
-      if (!seen.insert(k).second) fail(key, join(field, k), "key given twice");
-    }
-  }
-
-  static std::string join(const std::string& field, const std::string& key) {
-    return field.empty() ? key : field + "." + key;
-  }
-
-  static std::string kind(const YAML::Node& node) {
-    if (node.IsNull()) return "nothing (null)";
-    if (node.IsSequence()) return "a list";
-    if (node.IsMap()) return "a mapping";
-    return "'" + node.Scalar() + "'";
-  }
-
-  double number(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, "expected a number, got " + kind(node));
-    if (node.Tag() == "!") fail(node, field, "expected a number, got the quoted string '" + node.Scalar() + "'");
-    double v = 0.0;
-    try {
-      v = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, field, "expected a number, got '" + node.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) fail(node, field, "expected a finite number, got '" + node.Scalar() + "'");
-    return v;
-  }
-
-  double positive(const YAML::Node& node, const std::string& field) const {
-    const double v = number(node, field);
-    if (!(v > 0.0)) fail(node, field, "expected a number > 0, got " + node.Scalar());
-    return v;
-  }
-
-  long long integer(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, "expected an integer, got " + kind(node));
-    if (node.Tag() == "!") fail(node, field, "expected an integer, got the quoted string '" + node.Scalar() + "'");
-    long long v = 0;
-    try {
-      v = node.as<long long>();
-    } catch (const YAML::Exception&) {
-      fail(node, field, "expected an integer, got '" + node.Scalar() + "'");
-    }
-    return v;
-  }
-
-  std::string text(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, "expected a text value, got " + kind(node));
-    return node.Scalar();
-  }
-
-  Vec3 vec3(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() != 3) {
-      fail(node, field, "expected a list of 3 numbers [x, y, z], got " + kind(node) +
-                            (node.IsSequence() ? " of " + std::to_string(node.size()) + " items" : ""));
-    }
-    return Vec3(number(node[0], field + "[0]"), number(node[1], field + "[1]"),
-                number(node[2], field + "[2]"));
-  }
-
- private:
-  std::string source_;
-};
+// Every message is "source:line:col: field: ..." (io/yaml_reader.hpp).
+using Reader = YamlReader;
 
 curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec);
 
@@ -803,22 +702,7 @@ void check_no_overlap(const std::vector<config::RobotSpec>& robots, const std::s
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   Reader rd(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::DeepRecursion& e) {
-    // yaml-cpp's own guard (its parser recurses per level): its message is
-    // only "bad file".
-    std::ostringstream os;
-    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1)
-       << ": not valid YAML: nesting too deep (lists or mappings more than " << e.depth()
-       << " levels deep; a scenario needs at most 5)";
-    throw InputError(os.str());
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream os;
-    os << source << ":" << (e.mark.line + 1) << ":" << (e.mark.column + 1) << ": not valid YAML: " << e.msg;
-    throw InputError(os.str());
-  }
+  const YAML::Node root = load_yaml(yaml_text, source);
   if (!root || root.IsNull()) throw InputError(source + ": empty scenario (expected curve, team, control, simulation)");
   rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation", "vehicle", "pipeline"});
   Scenario sc;
