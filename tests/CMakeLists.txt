@@ -13,6 +13,10 @@ add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh 
 add_test(NAME run_digests_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_digests.py $<TARGET_FILE:perimeter>)
 
+# The README's "What the default run shows" block against `perimeter run`.
+add_test(NAME readme_default_run_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/readme_default_run.py $<TARGET_FILE:perimeter>)
+
 # An independent plain-Python controller (hand-derived gradients) against
 # `perimeter control`, with Debian's system python3 (no packages needed).
 add_test(NAME independent_controller_test
