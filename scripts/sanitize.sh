@@ -28,6 +28,10 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 start=$SECONDS
 cd build-asan
 status=0
-ctest --output-on-failure --parallel "$(nproc)" --timeout 600 -L 'unit|cli|fuzz' "$@" || status=$?
+# fit_cli_test and analysis_cli_test are left to the plain build: they are
+# mostly check's and fit's simulations (80-100 s each under the sanitizers),
+# code the unit tests and the fuzz targets already run sanitized.
+ctest --output-on-failure --parallel "$(nproc)" --timeout 600 -L 'unit|cli|fuzz' \
+  -E '^(fit_cli_test|analysis_cli_test)$' "$@" || status=$?
 echo "sanitize: ran the sanitizer suite in $((SECONDS - start)) s"
 exit $status
