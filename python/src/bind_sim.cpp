@@ -135,31 +135,9 @@ RunResult make_result(const RunBuffers& b, std::span<const RobotSpec> robots, py
   return r;
 }
 
+// summary.json's form (io::run_summary_json, its one definition) as a dict.
 py::dict summary_dict(const metrics::RunSummary& s, std::span<const RobotSpec> robots, double dt, double wall) {
-  auto finite_or_none = [](double v) { return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none()); };
-  py::dict d;
-  d["robots"] = s.robots;
-  d["converged"] = s.converged;
-  d["deadlock"] = s.deadlock;
-  d["initial_W"] = s.initial_W;
-  d["final_W"] = s.final_W;
-  d["final_max_V"] = s.final_max_V;
-  d["converged_time"] = s.converged_time ? py::object(py::float_(*s.converged_time)) : py::object(py::none());
-  d["min_distance"] = finite_or_none(s.min_distance);
-  d["min_distance_time"] = s.min_distance_time;
-  d["min_clearance"] = finite_or_none(s.min_clearance);
-  d["collisions"] = s.collisions;
-  py::list pairs;
-  for (const auto& [a, b] : s.collision_pairs) pairs.append(py::make_tuple(robots[a].id, robots[b].id));
-  d["collision_pairs"] = pairs;
-  d["tail_max_sum_speed"] = s.tail_max_sum_speed;
-  d["steps"] = s.steps;
-  d["dt"] = dt;
-  d["duration"] = static_cast<double>(s.steps) * dt;
-  d["wall_seconds"] = wall;
-  const double robot_steps = static_cast<double>(s.robots) * static_cast<double>(s.steps);
-  d["robot_steps_per_second"] = wall > 0 ? robot_steps / wall : 0.0;
-  return d;
+  return py::module_::import("json").attr("loads")(io::run_summary_json(s, robots, dt, wall));
 }
 
 std::size_t check_log_every(long long log_every) {

@@ -130,38 +130,46 @@ void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view,
   std::fwrite(buffer_.data(), 1, buffer_.size(), metrics_);
 }
 
-std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, double wall_seconds,
-                         std::span<const sim::VehicleTracking> vehicles) {
+namespace {
+
+// The one definition of summary.json: with a scenario (`perimeter run`,
+// Python's run_scenario) its name, model, tolerance and warnings too; without
+// (Python's run of a swarm) the run's figures alone.
+nlohmann::ordered_json summary_object(const Scenario* sc, const metrics::RunSummary& s,
+                                      std::span<const config::RobotSpec> robots, double dt, double wall_seconds,
+                                      std::span<const sim::VehicleTracking> vehicles) {
   using nlohmann::ordered_json;
   auto finite_or_null = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
   ordered_json j;
-  j["scenario"] = sc.name;
-  j["model"] = std::string(config::to_string(sc.model));
+  if (sc) {
+    j["scenario"] = sc->name;
+    j["model"] = std::string(config::to_string(sc->model));
+  }
   j["robots"] = s.robots;
   j["converged"] = s.converged;
   j["deadlock"] = s.deadlock;
   j["initial_W"] = s.initial_W;
   j["final_W"] = s.final_W;
   j["final_max_V"] = s.final_max_V;
-  j["convergence_tolerance"] = sc.simulation.convergence_tolerance;
+  if (sc) j["convergence_tolerance"] = sc->simulation.convergence_tolerance;
   j["converged_time"] = s.converged_time ? ordered_json(*s.converged_time) : ordered_json(nullptr);
   j["min_distance"] = finite_or_null(s.min_distance);
   j["min_distance_time"] = s.min_distance_time;
   j["min_clearance"] = finite_or_null(s.min_clearance);
   j["collisions"] = s.collisions;
   ordered_json pairs = ordered_json::array();
-  for (const auto& [a, b] : s.collision_pairs) pairs.push_back({sc.robots[a].id, sc.robots[b].id});
+  for (const auto& [a, b] : s.collision_pairs) pairs.push_back({robots[a].id, robots[b].id});
   j["collision_pairs"] = pairs;
   j["tail_max_sum_speed"] = s.tail_max_sum_speed;
   j["steps"] = s.steps;
-  j["dt"] = sc.simulation.dt;
-  j["duration"] = static_cast<double>(s.steps) * sc.simulation.dt;
+  j["dt"] = dt;
+  j["duration"] = static_cast<double>(s.steps) * dt;
   j["wall_seconds"] = wall_seconds;
   const double robot_steps = static_cast<double>(s.robots) * static_cast<double>(s.steps);
   j["robot_steps_per_second"] = wall_seconds > 0 ? robot_steps / wall_seconds : 0.0;
-  if (sc.model == config::Model::quadrotor) {
-    const double physics_steps = static_cast<double>(s.steps) * static_cast<double>(sc.pipeline.ticks_per_control());
-    j["physics_dt"] = sc.pipeline.physics_dt();
+  if (sc && sc->model == config::Model::quadrotor) {
+    const double physics_steps = static_cast<double>(s.steps) * static_cast<double>(sc->pipeline.ticks_per_control());
+    j["physics_dt"] = sc->pipeline.physics_dt();
     j["physics_steps"] = static_cast<std::size_t>(physics_steps);
     const double vehicle_steps = static_cast<double>(s.robots) * physics_steps;
     j["vehicle_steps_per_second"] = wall_seconds > 0 ? vehicle_steps / wall_seconds : 0.0;
@@ -177,8 +185,20 @@ std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, doubl
     }
     j["vehicles"] = list;
   }
-  j["warnings"] = sc.warnings;
-  return j.dump(2) + "\n";
+  if (sc) j["warnings"] = sc->warnings;
+  return j;
+}
+
+}  // namespace
+
+std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, double wall_seconds,
+                         std::span<const sim::VehicleTracking> vehicles) {
+  return summary_object(&sc, s, sc.robots, sc.simulation.dt, wall_seconds, vehicles).dump(2) + "\n";
+}
+
+std::string run_summary_json(const metrics::RunSummary& s, std::span<const config::RobotSpec> robots, double dt,
+                             double wall_seconds) {
+  return summary_object(nullptr, s, robots, dt, wall_seconds, {}).dump(2) + "\n";
 }
 
 void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds,

@@ -79,4 +79,10 @@ class RunWriter final : public sim::StepObserver {
 std::string summary_json(const Scenario& scenario, const metrics::RunSummary& s, double wall_seconds,
                          std::span<const sim::VehicleTracking> vehicles = {});
 
+/// The run's own figures in summary.json's form, for a run without a
+/// scenario (Python's run of a swarm): no "scenario", "model",
+/// "convergence_tolerance" or "warnings". `robots` names the collision pairs.
+std::string run_summary_json(const metrics::RunSummary& s, std::span<const config::RobotSpec> robots, double dt,
+                             double wall_seconds);
+
 }  // namespace perimeter::io
