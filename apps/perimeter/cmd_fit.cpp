@@ -43,6 +43,9 @@ void write_atomically(const std::string& path, const std::string& text) {
 }
 
 int fit(const FitCliOptions& o) {
+  if (!o.name.empty()) {
+    if (const std::string why = io::scenario_name_problem(o.name); !why.empty()) throw InputError("--name: " + why);
+  }
   const std::vector<analysis::SitePoint> pts = analysis::read_site_csv(o.points);
   const analysis::FitResult r = analysis::fit_curve(pts, o.fit, o.points);
   const std::filesystem::path in_path(o.points);

@@ -32,6 +32,9 @@ grep -c "position:" "$WORK/s3.yaml" | grep -qx 3 && ok || bad "--robots 3: not 3
 
 # Bad input: exit 2, the file and line named.
 expect 2 "cannot open" fit "$WORK/nope.csv" -o "$WORK/x.yaml"
+# --name is a folder name under runs/: refused before any fitting, naming the option.
+expect 2 "--name: must not contain a path separator" fit "$S/star.csv" -o "$WORK/x.yaml" --name "../escaped"
+expect 2 "--name: must not contain '..'" fit "$S/star.csv" -o "$WORK/x.yaml" --name ".."
 printf 'x,y,z\n0,0,0\n1,abc,0\n' >"$WORK/bad.csv"
 expect 2 "bad.csv:3: field y: expected a number, got 'abc'" fit "$WORK/bad.csv" -o "$WORK/x.yaml"
 # (the message quotes the field, so it is checked by hand rather than by expect's NaN guard)

@@ -36,27 +36,6 @@ using Reader = YamlReader;
 
 curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec);
 
-// The scenario's name becomes a folder name (runs/<name>-<date>-<time>/):
-// one path component of printable characters, never one that leaves runs/.
-// Returns what is wrong, or "" when the name is fine.
-std::string name_problem(const std::string& name) {
-  if (name.empty()) return "must not be empty";
-  if (name.size() > kMaxNameLength) {
-    return "is " + std::to_string(name.size()) + " bytes long; expected at most " + std::to_string(kMaxNameLength);
-  }
-  for (const char ch : name) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '/' || c == '\\') return "must not contain a path separator ('/' or '\\'): it names a folder under runs/";
-    if (c < 0x20 || c == 0x7f) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%02x", c);
-      return std::string("must not contain control characters (found byte ") + hex + ")";
-    }
-  }
-  if (name == "." || name.find("..") != std::string::npos) return "must not contain '..' or be '.'";
-  return "";
-}
-
 // The curve section; `scale: s` makes it s Gamma (curve::scale_curve).
 curve::Curve build_curve(const Reader& rd, const YAML::Node& node, CurveSpec& spec) {
   rd.expect_map(node, "curve", {"preset", "a", "b", "c", "d", "e", "alpha1", "phi", "sigma", "scale"});
@@ -308,6 +287,27 @@ void read_pipeline(const Reader& rd, const YAML::Node& node, bool dt_given, Scen
 
 }  // namespace
 
+// The scenario's name becomes a folder name (runs/<name>-<date>-<time>/):
+// one path component of printable characters, never one that leaves runs/.
+// Returns what is wrong, or "" when the name is fine.
+std::string scenario_name_problem(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name.size() > kMaxNameLength) {
+    return "is " + std::to_string(name.size()) + " bytes long; expected at most " + std::to_string(kMaxNameLength);
+  }
+  for (const char ch : name) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '/' || c == '\\') return "must not contain a path separator ('/' or '\\'): it names a folder under runs/";
+    if (c < 0x20 || c == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      return std::string("must not contain control characters (found byte ") + hex + ")";
+    }
+  }
+  if (name == "." || name.find("..") != std::string::npos) return "must not contain '..' or be '.'";
+  return "";
+}
+
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   Reader rd(source);
   const YAML::Node root = load_yaml(yaml_text, source);
@@ -318,8 +318,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   sc.name = std::filesystem::path(source).stem().string();
   if (root["name"]) {
     sc.name = rd.text(root["name"], "name");
-    if (const std::string why = name_problem(sc.name); !why.empty()) rd.fail(root["name"], "name", why);
-  } else if (const std::string why = name_problem(sc.name); !why.empty()) {
+    if (const std::string why = scenario_name_problem(sc.name); !why.empty()) rd.fail(root["name"], "name", why);
+  } else if (const std::string why = scenario_name_problem(sc.name); !why.empty()) {
     throw InputError(source + ": name: the file name's stem '" + sc.name + "' " + why + " (give 'name:')");
   }
   if (root["description"]) (void)rd.text(root["description"], "description");
