@@ -13,4 +13,5 @@ target_link_libraries(perimeter_curve PUBLIC perimeter_core PRIVATE perimeter_op
 
 perimeter_add_test(curve_test curve_test.cpp LIBS perimeter_curve)
 perimeter_add_test(expression_test expression_test.cpp LIBS perimeter_curve)
+perimeter_add_test(expression_property_test expression_property_test.cpp LIBS perimeter_curve)
 perimeter_add_test(curve_sampling_test curve_sampling_test.cpp LIBS perimeter_curve)
