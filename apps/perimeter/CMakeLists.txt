@@ -13,7 +13,8 @@ target_link_libraries(perimeter PRIVATE perimeter_io perimeter_analysis perimete
 # `perimeter plot` finds its drawing script installed (PREFIX/share/perimeter/)
 # or, in a build tree, in the sources.
 target_compile_definitions(perimeter PRIVATE
-  PERIMETER_PLOT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/tools/plot/perimeter_plot.py")
+  PERIMETER_PLOT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/tools/plot/perimeter_plot.py"
+  PERIMETER_VERSION="${PROJECT_VERSION}")
 install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/perimeter_plot.py DESTINATION share/perimeter)
 install(TARGETS perimeter RUNTIME DESTINATION bin)
 # The fleet runtime's commands (agent, world, launch) when it is built.

@@ -15,6 +15,7 @@
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/run_writer.hpp"
 #include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/view/http_server.hpp"
 #include "perimeter/view/run_scene.hpp"
@@ -74,7 +75,7 @@ void open_browser(const std::string& url) {
 
 int view_run(const ViewOptions& o) {
   const fs::path dir(o.run_dir);
-  if (!fs::is_directory(dir)) throw InputError("view: RUN_DIR: '" + o.run_dir + "' is not a folder");
+  io::check_run_folder(dir);
   if (o.port < 0 || o.port > 65535) throw InputError("view: --port: expected 0..65535, got " + std::to_string(o.port));
   const fs::path page = find_viewer(o.viewer_dir);
 

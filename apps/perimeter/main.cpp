@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
       "  perimeter <command> --help             each command's options\n\n"
       "Exit status: 0 success, 2 bad input (the message names the file, line and field)."};
   app.name("perimeter");
+  app.set_version_flag("--version", std::string("perimeter ") + PERIMETER_VERSION);
   app.require_subcommand(1);
   auto& reg = cli::registry();
   std::sort(reg.begin(), reg.end(), [](const auto& a, const auto& b) { return std::string(a.name) < b.name; });
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

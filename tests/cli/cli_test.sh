@@ -10,6 +10,10 @@ trap 'rm -rf "$WORK"' EXIT
 # shellcheck source=lib.sh
 source "$(dirname "$0")/lib.sh"
 
+# --version: the project's version (CMakeLists.txt project()), exit 0.
+version=$(sed -n 's/^project(perimeter VERSION \([0-9.]*\).*/\1/p' "$2/CMakeLists.txt")
+expect 0 "^perimeter $version\$" --version
+
 # A valid scenario to mutate: two robots on the paper's curve.
 base() {
   cat <<'YAML'

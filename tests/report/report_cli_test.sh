@@ -140,7 +140,8 @@ expect_bad() {
 }
 expect_bad plot_missing "nope: not a folder" plot "$WORK/nope"
 mkdir -p "$WORK/empty"
-expect_bad plot_empty "scenario.yaml: cannot open" plot "$WORK/empty"
+expect_bad plot_empty "empty: not a run folder: it has no scenario.yaml" plot "$WORK/empty"
+expect_bad export_empty "empty: not a run folder" export "$WORK/empty" --mcap "$WORK/x.mcap"
 expect_bad plot_format "format" plot "$WORK/six" --format gif
 cp -r "$WORK/six" "$WORK/broken"
 sed -i '3s/.*/0.04,1,abc,0,0,0,0,0,0,0,1,1,1/' "$WORK/broken/trajectory.csv"

@@ -120,7 +120,7 @@ async function small() {
   // Bad input: exit 2 with a message naming what is wrong.
   const bad = (args) => { try { execFileSync(exe, args, { stdio: 'pipe' }); return { code: 0, err: '' }; } catch (e) { return { code: e.status, err: String(e.stderr) }; } };
   let r = bad(['view', path.join(work, 'no-such-run'), '--no-open']);
-  check(r.code === 2 && /is not a folder/.test(r.err), 'view of a missing folder: exit 2, "is not a folder"');
+  check(r.code === 2 && /: not a folder/.test(r.err), 'view of a missing folder: exit 2, "not a folder"');
   fs.mkdirSync(path.join(work, 'empty-run'), { recursive: true });
   r = bad(['view', path.join(work, 'empty-run'), '--no-open']);
   check(r.code === 2 && /scenario\.yaml/.test(r.err), 'view of a folder without scenario.yaml: exit 2 naming it');

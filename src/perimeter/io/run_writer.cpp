@@ -130,6 +130,17 @@ void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view,
   std::fwrite(buffer_.data(), 1, buffer_.size(), metrics_);
 }
 
+void check_run_folder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    throw InputError(dir.string() + ": not a folder (expected a run folder written by `perimeter run`)");
+  }
+  if (!std::filesystem::is_regular_file(dir / "scenario.yaml", ec)) {
+    throw InputError(dir.string() + ": not a run folder: it has no scenario.yaml (a run folder written by "
+                     "`perimeter run` holds scenario.yaml, metrics.csv, summary.json and a trajectory)");
+  }
+}
+
 namespace {
 
 // The one definition of summary.json: with a scenario (`perimeter run`,

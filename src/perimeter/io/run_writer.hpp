@@ -71,6 +71,12 @@ class RunWriter final : public sim::StepObserver {
   std::string buffer_;
 };
 
+/// Throws perimeter::InputError unless `dir` is a folder holding the
+/// scenario.yaml that `perimeter run` writes into every run folder: "DIR: not
+/// a folder" or "DIR: not a run folder (no scenario.yaml ...)". plot,
+/// export and view call it first.
+void check_run_folder(const std::filesystem::path& dir);
+
 /// summary.json's content (also used by the CLI's printed summary).
 /// With `vehicles` (a quadrotor run) it adds "physics_steps",
 /// "vehicle_steps_per_second" (vehicle physics steps per wall second) and

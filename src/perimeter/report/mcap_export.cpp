@@ -118,9 +118,7 @@ void entity_end_rest(std::string& b) { b += "\"triangles\":[],\"texts\":[],\"mod
 
 McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::filesystem::path& file,
                            const McapExportOptions& o) {
-  if (!std::filesystem::is_directory(run_dir)) {
-    throw InputError(run_dir.string() + ": not a folder (expected a run folder written by `perimeter run`)");
-  }
+  io::check_run_folder(run_dir);
   const io::Scenario sc = io::load_scenario_file((run_dir / "scenario.yaml").string());
   const MetricsTable m = read_metrics_csv(run_dir / "metrics.csv");
   McapExportInfo info;

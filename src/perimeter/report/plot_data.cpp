@@ -64,9 +64,7 @@ std::string opt(const std::optional<double>& v) { return v ? io::format_double(*
 
 PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::filesystem::path& data_dir,
                                const PlotDataOptions& o) {
-  if (!std::filesystem::is_directory(run_dir)) {
-    throw InputError(run_dir.string() + ": not a folder (expected a run folder written by `perimeter run`)");
-  }
+  io::check_run_folder(run_dir);
   const io::Scenario sc = io::load_scenario_file((run_dir / "scenario.yaml").string());
   const MetricsTable m = read_metrics_csv(run_dir / "metrics.csv");
   if (m.size() == 0) throw InputError((run_dir / "metrics.csv").string() + ": no rows");
