@@ -98,16 +98,30 @@ void add_launch(CLI::App& app, Action& action) {
                 "Use Cyclone's default network configuration (CYCLONEDDS_URI) instead of loopback only");
   cmd->add_option("--security", o->security,
                   "DDS Security folder (`perimeter security init`): authentication, access control, encryption");
-  cmd->add_option("--kill", o->kills, "ID@T: kill robot ID's agent (SIGKILL) at world time T [s] (repeatable)");
-  cmd->add_option("--restart", o->restarts, "ID@T: restart robot ID's agent at world time T [s] (repeatable)");
+  cmd->add_option("--kill", o->kills, "ID@T: kill robot ID's agent (SIGKILL) at world time T [s] (repeatable)")
+      ->type_name("ID@T");
+  cmd->add_option("--restart", o->restarts, "ID@T: restart robot ID's agent at world time T [s] (repeatable)")
+      ->type_name("ID@T");
   cmd->add_option("--fault", o->faults,
-                  "TOPIC:loss=P,delay=S,jitter=S with TOPIC pose|cmd|status: injected loss/delay (repeatable)");
+                  "TOPIC:loss=P,delay=S,jitter=S with TOPIC pose|cmd|status: injected loss/delay (repeatable)")
+      ->type_name("TOPIC:SPEC");
   cmd->add_option("--blackout", o->blackouts,
-                  "ID@T0:T1: motion capture loses robot ID from world time T0 to T1 [s] (repeatable)");
-  cmd->add_option("--fault-seed", o->fault_seed, "Seed of the injected faults");
-  cmd->add_option("--cmd-timeout", o->cmd_timeout, "[s] world watchdog (default 0.25)");
-  cmd->add_option("--pose-timeout", o->pose_timeout, "[s] agents' own-pose watchdog (default 0.25)");
-  cmd->add_option("--pose-rate", o->pose_rate, "[Hz] motion-capture rate (default: 150 kinematic, pipeline.mocap_rate quadrotor)");
+                  "ID@T0:T1: motion capture loses robot ID from world time T0 to T1 [s] (repeatable)")
+      ->type_name("ID@T0:T1");
+  // Forwarded as text to the world and agent processes: checked here so
+  // that a bad value is refused before any process starts.
+  cmd->add_option("--fault-seed", o->fault_seed, "Seed of the injected faults")
+      ->type_name("UINT")
+      ->check(number_validator(true));
+  cmd->add_option("--cmd-timeout", o->cmd_timeout, "[s] world watchdog (default 0.25)")
+      ->type_name("SECONDS")
+      ->check(number_validator());
+  cmd->add_option("--pose-timeout", o->pose_timeout, "[s] agents' own-pose watchdog (default 0.25)")
+      ->type_name("SECONDS")
+      ->check(number_validator());
+  cmd->add_option("--pose-rate", o->pose_rate, "[Hz] motion-capture rate (default: 150 kinematic, pipeline.mocap_rate quadrotor)")
+      ->type_name("HZ")
+      ->check(number_validator());
   cmd->add_flag("--quiet,-q", o->cfg.quiet, "Print only warnings and errors (the world's output goes to DIR/logs)");
   cmd->footer(
       "\nWrites DIR/ as `perimeter run` does (trajectory.csv, metrics.csv, summary.json with a\n"

@@ -33,6 +33,11 @@ io::Scenario load_scenario(const std::string& path);
 /// Prints the scenario's warnings on stderr.
 void print_warnings(const io::Scenario& sc);
 
+/// A validator for a text option that holds a number: finite and > 0
+/// (`non_negative`: >= 0), with a message naming what was expected,
+/// "expected a number > 0, got 'abc'" (CLI11's own prints DBL_MAX).
+CLI::Validator number_validator(bool non_negative = false);
+
 }  // namespace perimeter::cli
 
 #define PERIMETER_COMMAND(name, fn) \

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The `perimeter` command line. Subcommands live in cmd_*.cpp.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/error.hpp"
@@ -25,6 +27,23 @@ io::Scenario load_scenario(const std::string& path) {
 
 void print_warnings(const io::Scenario& sc) {
   for (const auto& w : sc.warnings) std::fprintf(stderr, "warning: %s: %s\n", sc.source.c_str(), w.c_str());
+}
+
+CLI::Validator number_validator(bool non_negative) {
+  return CLI::Validator(
+      [non_negative](std::string& text) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        const bool ok = used == text.size() && !text.empty() && std::isfinite(v) && (non_negative ? v >= 0.0 : v > 0.0);
+        if (ok) return "";
+        return std::string("expected a number ") + (non_negative ? ">= 0" : "> 0") + ", got '" + text + "'";
+      },
+      non_negative ? "NONNEGATIVE" : "POSITIVE");
 }
 
 }  // namespace perimeter::cli
