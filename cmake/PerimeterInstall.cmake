@@ -90,7 +90,8 @@ foreach(_module IN LISTS _perimeter_package_modules PERIMETER_PACKAGE_HEADER_ONL
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/perimeter/${_module}/
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/perimeter/${_module}
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h"
-          PATTERN "*_test*" EXCLUDE)
+          PATTERN "*_test*" EXCLUDE
+          PATTERN "*_internal.hpp" EXCLUDE)  # private to their module (expression, fit, check, scenario)
 endforeach()
 install(EXPORT perimeterTargets NAMESPACE perimeter:: DESTINATION ${PERIMETER_INSTALL_CMAKEDIR})
 
