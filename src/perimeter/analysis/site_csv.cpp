@@ -8,6 +8,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "perimeter/io/input_file.hpp"
 #include "perimeter/analysis/fit.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/csv_fields.hpp"
@@ -62,13 +63,7 @@ std::vector<SitePoint> parse_site_csv(const std::string& text, const std::string
 }
 
 std::vector<SitePoint> read_site_csv(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a CSV file of x,y,z rows");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the points file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_site_csv(ss.str(), path);
+  return parse_site_csv(io::read_input_file(path, "points file", "a CSV file of x,y,z rows"), path);
 }
 
 }  // namespace perimeter::analysis

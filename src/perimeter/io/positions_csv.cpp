@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include "perimeter/io/input_file.hpp"
 #include "perimeter/io/positions_csv.hpp"
 
 #include <charconv>
@@ -74,13 +75,7 @@ std::vector<config::RobotSpec> parse_positions_csv(const std::string& text, cons
 }
 
 std::vector<config::RobotSpec> read_positions_csv(const std::string& path, const Scenario& scenario) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a positions file (CSV)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the positions file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_positions_csv(ss.str(), path, scenario);
+  return parse_positions_csv(read_input_file(path, "positions file", "a positions file (CSV)"), path, scenario);
 }
 
 }  // namespace perimeter::io

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include "perimeter/io/input_file.hpp"
 #include "perimeter/io/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -348,13 +349,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
 }
 
 Scenario load_scenario_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a scenario file (YAML)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the scenario file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path);
+  return parse_scenario(read_input_file(path, "scenario file", "a scenario file (YAML)"), path);
 }
 
 }  // namespace perimeter::io
