@@ -2,3 +2,4 @@ add_library(perimeter_metrics run_metrics.cpp)
 target_link_libraries(perimeter_metrics PUBLIC perimeter_core PRIVATE perimeter_options)
 
 perimeter_add_test(run_metrics_test run_metrics_test.cpp LIBS perimeter_metrics)
+perimeter_add_test(team_metrics_test team_metrics_test.cpp LIBS perimeter_metrics)

@@ -16,7 +16,7 @@
 #include "perimeter/dynamics/quadrotor.hpp"
 #include "perimeter/dynamics/se3_controller.hpp"
 #include "perimeter/io/run_writer.hpp"
-#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/transport.hpp"
 
@@ -362,6 +362,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   for (std::size_t i = 0; i < n; ++i) cmd_time[i] = 0.0;
 
   metrics::RunMetrics rm(n, steps, sc.team.v_max, sc.simulation.convergence_tolerance);
+  const auto radius = [&](std::size_t i) { return sc.robots[i].params.radius; };
   std::set<metrics::RobotPair> touched;  // since the last recorded state
   double next_print = 0.0;
   for (std::size_t j = 0;; ++j) {
@@ -391,21 +392,15 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     }
     if (j % m == 0) {
       const std::size_t k = j / m;
-      metrics::StepMetrics sm;
-      sm.t = static_cast<double>(k) * dt;
+      const double tk = static_cast<double>(k) * dt;
+      metrics::TeamAccumulator team;
       for (std::size_t i = 0; i < n; ++i) {
         const curve::CurveSample cs = sc.curve.evaluate(q[i]);
-        const double V = cs.alpha1 * cs.alpha1 + cs.alpha2 * cs.alpha2;  // Lemma 1
-        sm.W += V;                                                       // eq. (6)
-        sm.max_V = std::max(sm.max_V, V);
-        sm.sum_speed += vel[i].norm();
-        for (std::size_t l = i + 1; l < n; ++l) {
-          const double d = (q[i] - q[l]).norm();
-          sm.min_distance = std::min(sm.min_distance, d);
-          sm.min_clearance = std::min(sm.min_clearance, d - sc.robots[i].params.radius - sc.robots[l].params.radius);
-        }
-        if (rec) rec->row(sm.t, sc.robots[i].id, q[i], vel[i], cs.alpha1, cs.alpha2, status[i]);
+        team.add_robot(metrics::lyapunov_V(cs.alpha1, cs.alpha2), vel[i].norm());  // eq. (6)
+        if (rec) rec->row(tk, sc.robots[i].id, q[i], vel[i], cs.alpha1, cs.alpha2, status[i]);
       }
+      metrics::add_all_pairs(team, q, radius);
+      const metrics::StepMetrics sm = team.step(tk);
       if (rec) rec->metrics(sm);
       rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));
       touched.clear();
@@ -418,7 +413,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     auto check_contacts = [&] {
       for (std::size_t i = 0; i < n; ++i) {
         for (std::size_t l = i + 1; l < n; ++l) {
-          if ((q[i] - q[l]).norm() <= sc.robots[i].params.radius + sc.robots[l].params.radius) {
+          if (metrics::touching((q[i] - q[l]).norm(), radius(i), radius(l))) {
             touched.insert({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(l)});
           }
         }

@@ -5,16 +5,9 @@
 #include <cmath>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/metrics/team_metrics.hpp"
 
 namespace perimeter::sim {
-
-namespace {
-
-// All-pairs fallback for the smallest distance, used only when no pair is
-// within one grid cell (a sparse team), and only for small teams.
-constexpr std::size_t kAllPairsFallbackMax = 4096;
-
-}  // namespace
 
 KinematicSwarm::KinematicSwarm(control::Controller controller, std::vector<RobotSpec> robots)
     : controller_(std::move(controller)), robots_(std::move(robots)) {
@@ -38,8 +31,7 @@ KinematicSwarm::KinematicSwarm(control::Controller controller, std::vector<Robot
 metrics::StepMetrics KinematicSwarm::compute_commands(double t,
                                                       std::vector<metrics::RobotPair>& touching) {
   const std::size_t n = robots_.size();
-  metrics::StepMetrics m;
-  m.t = t;
+  metrics::TeamAccumulator m;
   // The curve is evaluated once per robot per step and shared with the
   // neighbours (what robot i derives from q_j alone, READING-NOTES.md).
   for (std::size_t i = 0; i < n; ++i) {
@@ -61,33 +53,18 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
       // fallback below decides (pairs in neighbouring cells but farther than
       // a side would otherwise give a minimum over an arbitrary subset).
       if (j > i && dist <= cell_size_) {
-        m.min_distance = std::min(m.min_distance, dist);
-        const double clearance = dist - robots_[i].params.radius - robots_[j].params.radius;
-        m.min_clearance = std::min(m.min_clearance, clearance);
-        if (clearance <= 0.0) touching.emplace_back(static_cast<std::uint32_t>(i), j);
+        m.add_pair(static_cast<std::uint32_t>(i), j, dist, robots_[i].params.radius, robots_[j].params.radius,
+                   touching);
       }
       if (dist <= R) neighbours_.push_back(shared_[j]);  // sensing: Def. 1
     }
     control::ControlOutput& out = outputs_[i];
     controller_.compute(positions_[i], samples_[i], robots_[i].id, robots_[i].params, neighbours_, out);
-    const double V = out.alpha1 * out.alpha1 + out.alpha2 * out.alpha2;  // Lemma 1
-    m.W += V;                                                            // eq. (6)
-    m.max_V = std::max(m.max_V, V);
-    m.sum_speed += out.speed;  // |v_i|
+    m.add_robot(metrics::lyapunov_V(out.alpha1, out.alpha2), out.speed);  // eq. (6); |v_i|
     velocities_[i] = out.v;  // eq. (1)
   }
-
-  if (!std::isfinite(m.min_distance) && n >= 2 && n <= kAllPairsFallbackMax) {
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const double dist = (positions_[i] - positions_[j]).norm();
-        m.min_distance = std::min(m.min_distance, dist);
-        m.min_clearance =
-            std::min(m.min_clearance, dist - robots_[i].params.radius - robots_[j].params.radius);
-      }
-    }
-  }
-  return m;
+  metrics::add_all_pairs_if_none(m, positions_, [&](std::size_t i) { return robots_[i].params.radius; });
+  return m.step(t);
 }
 
 void KinematicSwarm::advance(double dt) noexcept {

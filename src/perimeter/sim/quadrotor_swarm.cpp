@@ -7,12 +7,11 @@
 #include <sstream>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/metrics/team_metrics.hpp"
 
 namespace perimeter::sim {
 
 namespace {
-
-constexpr std::size_t kAllPairsFallbackMax = 4096;
 
 // splitmix64 (Steele, Lea, Flood 2014): a fixed, portable sequence, so noise
 // and losses repeat bit for bit on every platform (std distributions do not).
@@ -280,36 +279,21 @@ metrics::StepMetrics QuadrotorSwarm::compute_commands(double t, std::vector<metr
   // The team's figures from the TRUE state, serially in robot order (the
   // same sums on any thread count).
   const std::size_t n = robots_.size();
-  metrics::StepMetrics m;
-  m.t = t;
+  metrics::TeamAccumulator m;
   truth_grid_.build(positions_, cell_size_);
   for (std::size_t i = 0; i < n; ++i) {
     const curve::CurveSample s = controller_.curve().evaluate(positions_[i]);
-    const double V = s.alpha1 * s.alpha1 + s.alpha2 * s.alpha2;  // Lemma 1
-    m.W += V;                                                    // eq. (6)
-    m.max_V = std::max(m.max_V, V);
-    m.sum_speed += velocities_[i].norm();
+    m.add_robot(metrics::lyapunov_V(s.alpha1, s.alpha2), velocities_[i].norm());  // eq. (6)
     candidates_.clear();
     truth_grid_.candidates(i, candidates_);
     for (const std::uint32_t j : candidates_) {
       if (j <= i) continue;
-      const double dist = (positions_[i] - positions_[j]).norm();
-      m.min_distance = std::min(m.min_distance, dist);
-      const double clearance = dist - robots_[i].params.radius - robots_[j].params.radius;
-      m.min_clearance = std::min(m.min_clearance, clearance);
-      if (clearance <= 0.0) touching.emplace_back(static_cast<std::uint32_t>(i), j);
+      m.add_pair(static_cast<std::uint32_t>(i), j, (positions_[i] - positions_[j]).norm(), robots_[i].params.radius,
+                 robots_[j].params.radius, touching);
     }
   }
-  if (!std::isfinite(m.min_distance) && n >= 2 && n <= kAllPairsFallbackMax) {
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const double dist = (positions_[i] - positions_[j]).norm();
-        m.min_distance = std::min(m.min_distance, dist);
-        m.min_clearance = std::min(m.min_clearance, dist - robots_[i].params.radius - robots_[j].params.radius);
-      }
-    }
-  }
-  return m;
+  metrics::add_all_pairs_if_none(m, positions_, [&](std::size_t i) { return robots_[i].params.radius; });
+  return m.step(t);
 }
 
 bool QuadrotorSwarm::advance() noexcept {

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <map>
 
 namespace perimeter::sim {
@@ -12,7 +11,6 @@ namespace {
 
 constexpr std::int64_t kCellBias = std::int64_t{1} << 20;  // 21 bits per axis
 constexpr std::int64_t kCellMax = (std::int64_t{1} << 21) - 1;
-constexpr std::size_t kAllPairsFallbackMax = 4096;
 
 // Clamping is monotone, so robots within one cell side of each other stay
 // in adjacent (or equal) cells even far out: correctness never depends on
@@ -281,14 +279,14 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     }
   });
   // Pass 2: every command from the same snapshot, and the metrics per chunk.
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     ChunkResult& r = results_[c];
     r.touching.clear();
-    // The reductions live in registers (the stores to v_, mods_ and state_
-    // below could alias a ChunkResult field and would force every partial
-    // sum through memory); the order of the additions is the slot order.
-    double W = 0.0, max_V = 0.0, sum_speed = 0.0, min_distance = kInf, min_clearance = kInf;
+    // The reductions live in a local, hence in registers (the stores to v_,
+    // mods_ and state_ below could alias a ChunkResult field and would force
+    // every partial sum through memory); the order of the additions is the
+    // slot order.
+    metrics::TeamAccumulator team;
     std::size_t first_bad = SIZE_MAX;
     control::ControlOutput out;
     // The controller's per-neighbour reports: their distances serve the
@@ -314,54 +312,30 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       v_[s] = out.v;
       mods_[s] = Mods{out.phi, out.lambda, out.rho};
       state_[s] = static_cast<std::uint8_t>(out.state);
-      const double V = own.alpha1 * own.alpha1 + own.alpha2 * own.alpha2;  // Lemma 1
-      W += V;                                                              // eq. (6)
-      max_V = std::max(max_V, V);
-      sum_speed += out.speed;  // |v_s|
+      team.add_robot(metrics::lyapunov_V(own.alpha1, own.alpha2), out.speed);  // eq. (6); |v_s|
       if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
       // Pairs once (lists are symmetric: one radius for the whole team).
       for (std::size_t k = 0; k < count; ++k) {
         const std::uint32_t j = list[k];
         if (orig_[j] < orig_[s]) continue;
-        const double dist = reports[k].distance;  // |q_s - q_j|, as the controller computed it
-        min_distance = std::min(min_distance, dist);
-        const double clearance = dist - p.radius - param_table_[pidx_[j]].radius;
-        min_clearance = std::min(min_clearance, clearance);
-        if (clearance <= 0.0) r.touching.emplace_back(orig_[s], orig_[j]);
+        // |q_s - q_j|, as the controller computed it
+        team.add_pair(orig_[s], orig_[j], reports[k].distance, p.radius, param_table_[pidx_[j]].radius, r.touching);
       }
     }
-    r.W = W;
-    r.max_V = max_V;
-    r.sum_speed = sum_speed;
-    r.min_distance = min_distance;
-    r.min_clearance = min_clearance;
+    r.team = team;
     r.first_bad = first_bad;
     r.reports = std::move(reports);
   });
-  metrics::StepMetrics m;
-  m.t = t;
+  metrics::TeamAccumulator m;
   std::size_t bad = SIZE_MAX;
   for (const ChunkResult& r : results_) {  // chunk order: the same bits on any thread count
-    m.W += r.W;
-    m.max_V = std::max(m.max_V, r.max_V);
-    m.sum_speed += r.sum_speed;
-    m.min_distance = std::min(m.min_distance, r.min_distance);
-    m.min_clearance = std::min(m.min_clearance, r.min_clearance);
+    m.combine(r.team);
     bad = std::min(bad, r.first_bad);
     touching.insert(touching.end(), r.touching.begin(), r.touching.end());
   }
   first_bad_ = bad == SIZE_MAX ? std::nullopt : std::optional<std::size_t>(bad);
-  if (!std::isfinite(m.min_distance) && n >= 2 && n <= kAllPairsFallbackMax) {
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const double dist = (q_[i] - q_[j]).norm();
-        m.min_distance = std::min(m.min_distance, dist);
-        m.min_clearance =
-            std::min(m.min_clearance, dist - param_table_[pidx_[i]].radius - param_table_[pidx_[j]].radius);
-      }
-    }
-  }
-  return m;
+  metrics::add_all_pairs_if_none(m, q_, [&](std::size_t s) { return param_table_[pidx_[s]].radius; });
+  return m.step(t);
 }
 
 void SwarmEngine::advance(double dt) {

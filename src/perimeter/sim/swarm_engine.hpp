@@ -10,7 +10,7 @@
 #include "perimeter/control/controller.hpp"
 #include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
-#include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
 namespace perimeter::sim {
@@ -104,8 +104,7 @@ class SwarmEngine {
     double a1x, a1y, a2x, a2y;
   };
   struct ChunkResult {
-    double W = 0.0, max_V = 0.0, sum_speed = 0.0;
-    double min_distance = 0.0, min_clearance = 0.0;
+    metrics::TeamAccumulator team;  // pass 2's figures of the chunk
     std::size_t first_bad = SIZE_MAX;
     std::vector<metrics::RobotPair> touching;
     float travelled = 0.0f;  // advance(): the longest path since the rebuild in the chunk
