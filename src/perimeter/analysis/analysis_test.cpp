@@ -282,7 +282,12 @@ TEST(Check, TiedPairsAreExaminedInBothOrders) {
 TEST(Check, CollisionsInTheDynamicsAreCounterExamples) {
   // A dog bone whose channel is 0.43 m wide: pairs simulated with the real
   // dynamics collide, and the finding names the robots, where and when.
-  const CheckReport r = check_scenario(load("tests/analysis/channel.yaml"));
+  // Whether the 64 sampled pairs include a colliding one depends on the
+  // seed (about half of seeds 1-8 do with core/random.hpp's stream, the same
+  // on every platform); seed 4 does.
+  CheckOptions opt;
+  opt.seed = 4;
+  const CheckReport r = check_scenario(load("tests/analysis/channel.yaml"), opt);
   const Finding& f = finding(r, "pair_dynamics");
   EXPECT_EQ(f.status, Status::fail) << f.message;
   ASSERT_TRUE(f.counter_example.has_value());

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <sstream>
 #include <unordered_map>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/core/random.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::analysis {
@@ -161,15 +161,15 @@ std::vector<Vec3> random_starts(const io::Scenario& sc, const Region& r, int n, 
   for (std::size_t k = 0; k < r.footprint.size(); ++k)
     if (r.footprint[k]) nodes.push_back(k);
   if (nodes.empty()) return {};
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
+  random::Stream rng(seed);  // portable (core/random.hpp)
   for (int attempt = 0; attempt < 200; ++attempt) {
     std::vector<Vec3> pts;
     for (int tries = 0; tries < 20000 && static_cast<int>(pts.size()) < n; ++tries) {
-      const std::size_t k = nodes[static_cast<std::size_t>(U(rng) * static_cast<double>(nodes.size())) % nodes.size()];
+      const std::size_t k = nodes[rng.below(nodes.size())];
       const int i = static_cast<int>(k % (G.nx + 1)), j = static_cast<int>(k / (G.nx + 1));
-      const Vec2 xy = G.node(i, j) + G.h * Vec2(U(rng) - 0.5, U(rng) - 0.5);
-      const double a2 = r.D1 + (0.02 + 0.96 * U(rng)) * (r.D2 - r.D1);
+      const double ux = rng.uniform(), uy = rng.uniform();  // in this order
+      const Vec2 xy = G.node(i, j) + G.h * Vec2(ux - 0.5, uy - 0.5);
+      const double a2 = r.D1 + (0.02 + 0.96 * rng.uniform()) * (r.D2 - r.D1);
       const Vec3 q(xy.x(), xy.y(), (a2 + c.phi().eval_grad(xy.x(), xy.y()).value) / c.sigma());
       if (!r.in_B(c, q)) continue;
       bool far = true;

@@ -4,12 +4,12 @@
 // the other stays, until they separate to 2 r~ + eps ((i)-(iii)).
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <string>
 #include <utility>
 
 #include "perimeter/analysis/check.hpp"
 #include "perimeter/analysis/check_internal.hpp"
+#include "perimeter/core/random.hpp"
 
 namespace perimeter::analysis {
 
@@ -22,8 +22,8 @@ Assumption3Result check_assumption3(const io::Scenario& sc, const Region& reg, s
   const double rsum = worst_radius_sum(sc);
   const double tol = std::max(0.0, sc.team.priority_tolerance);
   const Grid& G = reg.grid;
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
+  random::Stream rng(seed);  // portable (core/random.hpp)
+  const random::Uniform U;
   std::vector<std::size_t> nodes;
   for (std::size_t k = 0; k < reg.footprint.size(); ++k)
     if (reg.footprint[k]) nodes.push_back(k);
@@ -66,7 +66,7 @@ Assumption3Result check_assumption3(const io::Scenario& sc, const Region& reg, s
       }
     }
     // Interleave so that any prefix covers the whole curve.
-    std::shuffle(gamma_pairs.begin(), gamma_pairs.end(), rng);
+    random::shuffle(gamma_pairs.begin(), gamma_pairs.end(), rng);
   }
   Vec3 pending(0, 0, 0);
   bool have_pending = false;

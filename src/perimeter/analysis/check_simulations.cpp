@@ -7,7 +7,6 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -15,6 +14,7 @@
 #include "perimeter/analysis/check.hpp"
 #include "perimeter/analysis/check_internal.hpp"
 #include "perimeter/analysis/rollout.hpp"
+#include "perimeter/core/random.hpp"
 
 namespace perimeter::analysis {
 
@@ -33,8 +33,8 @@ std::vector<std::pair<Vec3, Vec3>> sample_sim_pairs(const io::Scenario& sc, cons
   const curve::Curve& c = sc.curve;
   const double d0 = 2.0 * sc.team.augmented_radius, eps = sc.team.epsilon, d1 = d0 + eps;
   const double rsum = worst_radius_sum(sc);
-  std::mt19937_64 rng(seed ^ 0x5eedULL);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
+  random::Stream rng(seed ^ 0x5eedULL);  // portable (core/random.hpp)
+  const random::Uniform U;
   std::vector<std::pair<Vec3, Vec3>> out;
   auto accept = [&](const Vec3& a, const Vec3& b) {
     if (out.size() >= n || !a.allFinite() || !b.allFinite() || !((a - b).norm() > rsum + 0.01)) return;
@@ -117,8 +117,8 @@ std::vector<std::vector<Vec3>> sample_triples(const io::Scenario& sc, const Regi
   std::vector<std::vector<Vec3>> out;
   const std::size_t m = loop.size();
   if (m < 16) return out;
-  std::mt19937_64 rng(seed ^ 0x7219ULL);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
+  random::Stream rng(seed ^ 0x7219ULL);
+  const random::Uniform U;
   for (std::size_t attempt = 0; out.size() < n && attempt < 20 * n; ++attempt) {
     std::size_t i = static_cast<std::size_t>(U(rng) * static_cast<double>(m)) % m;
     std::vector<Vec3> g{loop[i]};

@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <random>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/core/random.hpp"
 
 namespace perimeter::analysis {
 
@@ -89,18 +89,15 @@ RolloutOutcome rollout(const io::Scenario& sc, const std::vector<sim::RobotSpec>
 
 std::vector<sim::RobotSpec> perturbed_team(const std::vector<sim::RobotSpec>& robots, double amplitude,
                                            double min_separation, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  random::Stream rng(seed);  // portable (core/random.hpp)
   const std::size_t n = robots.size();
   std::vector<int> ids(n);
   for (std::size_t i = 0; i < n; ++i) ids[i] = robots[i].id;
-  std::shuffle(ids.begin(), ids.end(), rng);
+  random::shuffle(ids.begin(), ids.end(), rng);
   for (int attempt = 0; attempt < 6; ++attempt, amplitude *= 0.5) {
     std::vector<sim::RobotSpec> out = robots;
     for (std::size_t i = 0; i < n; ++i) {
-      Vec3 d;
-      do d = Vec3(U(rng), U(rng), U(rng)); while (d.squaredNorm() > 1.0);
-      out[i].position += amplitude * d;
+      out[i].position += amplitude * rng.in_unit_ball();
       out[i].id = ids[i];
     }
     bool ok = true;

@@ -19,6 +19,7 @@
 
 #include "perimeter/analysis/check.hpp"
 #include "perimeter/core/error.hpp"
+#include "perimeter/core/random.hpp"
 #include "perimeter/io/yaml_reader.hpp"
 #include "perimeter/sim/simulation.hpp"
 
@@ -52,20 +53,14 @@ std::string fixed(double v, int prec) {
   return b;
 }
 
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
-// A portable generator: the same draws on every platform (std:: distributions
-// are not specified bit for bit).
+// A portable generator (core/random.hpp): the same draws on every platform.
+// Its state is its last number, x <- splitmix64(x), not random::Stream's
+// x <- x + gamma: kept so that a campaign seed gives the scenarios it gave.
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t next() { return s_ = splitmix(s_); }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+  std::uint64_t next() { return s_ = random::splitmix64(s_); }
+  double uniform() { return random::unit_interval(next()); }  // [0, 1)
   double draw(const Range& r) { const double u = uniform(); return r.constant() ? r.lo : round6(r.lo + (r.hi - r.lo) * u); }
   long long draw_int(const Range& r) {
     const double u = uniform();
@@ -425,7 +420,7 @@ std::string fmt_index(std::size_t i) {
 Generated generate(const CampaignSpec& spec, std::size_t index) {
   Generated g;
   g.index = index;
-  g.seed = splitmix(splitmix(spec.seed) ^ (0xD1B54A32D192ED03ULL * (index + 1)));
+  g.seed = random::splitmix64(random::splitmix64(spec.seed) ^ (0xD1B54A32D192ED03ULL * (index + 1)));
   Rng rng(g.seed);
   // Draws in a fixed order, whatever the values.
   const Family& fam = spec.families[rng.pick(spec.families)];

@@ -3,3 +3,4 @@ target_include_directories(perimeter_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(perimeter_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE perimeter_options)
 
 perimeter_add_test(thread_pool_test thread_pool_test.cpp LIBS perimeter_core)
+perimeter_add_test(random_test random_test.cpp LIBS perimeter_core)

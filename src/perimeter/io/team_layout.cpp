@@ -7,6 +7,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "perimeter/core/random.hpp"
+
 namespace perimeter::io {
 
 namespace {
@@ -179,7 +181,7 @@ std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& lo
   const std::size_t n = o.count;
   const double spacing = loop.length / static_cast<double>(n);
   std::vector<Vec3> pts(n);
-  SplitMix rng(o.seed);
+  random::Stream rng(o.seed);
   for (std::size_t k = 0; k < n; ++k) {
     Vec3 q = loop.at((static_cast<double>(k) + o.phase) * spacing);
     if (!project_onto_gamma(curve, q)) {
@@ -187,11 +189,7 @@ std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& lo
                                 num(q.y()) + ") (grad alpha1 = 0 there?)");
     }
     if (o.jitter > 0.0) {
-      Vec3 off;
-      do {
-        off = Vec3(2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1);
-      } while (off.squaredNorm() > 1.0);
-      q += o.jitter * off;
+      q += o.jitter * rng.in_unit_ball();
     }
     pts[k] = q;
   }
@@ -225,7 +223,7 @@ std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
   std::vector<Vec3> pts;
   pts.reserve(n);
   PointHash hash(pts, o.min_separation);
-  SplitMix rng(o.seed);
+  random::Stream rng(o.seed);
   // Random sequential placement jams well before the tube is full: stop
   // after a long run of rejections rather than after O(N) attempts.
   constexpr std::size_t kMaxRejectedInARow = 20000;
@@ -240,11 +238,7 @@ std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
       throw LayoutError("count", os.str());
     }
     const Vec3 base = loop.at(loop.length * rng.uniform());
-    Vec3 off;
-    do {
-      off = Vec3(2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1);
-    } while (off.squaredNorm() > 1.0);
-    const Vec3 q = base + o.radius * off;
+    const Vec3 q = base + o.radius * rng.in_unit_ball();
     if (hash.any_within(q, o.min_separation)) continue;
     rejected = 0;
     pts.push_back(q);
@@ -311,7 +305,7 @@ std::vector<Vec3> place_random(const RandomLayout& o) {
   }
   std::vector<Vec3> pts;
   pts.reserve(n);
-  SplitMix rng(o.seed);  // the same numbers on every platform
+  random::Stream rng(o.seed);  // the same numbers on every platform (core/random.hpp)
   // Rejection sampling with a hash of cells of side `sep` (linear in N).
   PointHash hash(pts, sep);
   const std::size_t max_attempts = 200 * n + 10000;

@@ -52,23 +52,6 @@ TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBo
 /// |alpha1| <= 1e-12 (a singular gradient).
 bool project_onto_gamma(const curve::Curve& curve, Vec3& q);
 
-/// Uniform numbers in [0, 1), bit-for-bit the same on every platform
-/// (splitmix64; std::uniform_real_distribution is not specified exactly).
-class SplitMix {
- public:
-  explicit SplitMix(std::uint64_t seed) : state_(seed) {}
-  double uniform() noexcept {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-53;
-  }
-
- private:
-  std::uint64_t state_;
-};
-
 struct OnCurveLayout {
   std::size_t count = 0;
   double phase = 0.0;          ///< offset of the first robot, a fraction of the loop in [0, 1)

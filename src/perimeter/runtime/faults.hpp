@@ -3,8 +3,9 @@
 
 #include <cstdint>
 #include <deque>
-#include <random>
 #include <string>
+
+#include "perimeter/core/random.hpp"
 
 namespace perimeter::runtime {
 
@@ -49,11 +50,11 @@ class FaultLine {
       queue_.push_back({now, sample});
       return true;
     }
-    if (f_.loss > 0 && uniform_(rng_) < f_.loss) {
+    if (f_.loss > 0 && rng_.uniform() < f_.loss) {
       ++dropped_;
       return false;
     }
-    const double at = now + f_.delay + (f_.jitter > 0 ? f_.jitter * uniform_(rng_) : 0.0);
+    const double at = now + f_.delay + (f_.jitter > 0 ? f_.jitter * rng_.uniform() : 0.0);
     // Keep delivery order (jitter may reorder samples: a later sample may
     // overtake; insertion keeps the queue sorted by delivery time).
     auto it = queue_.end();
@@ -78,8 +79,7 @@ class FaultLine {
     T sample;
   };
   LinkFaults f_;
-  std::mt19937_64 rng_;
-  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  random::Stream rng_;  // portable (core/random.hpp)
   std::deque<Item> queue_;
   std::uint64_t dropped_ = 0;
 };

@@ -7,11 +7,11 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <set>
 #include <thread>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/core/random.hpp"
 #include "perimeter/dynamics/command_shaping.hpp"
 #include "perimeter/dynamics/quadrotor.hpp"
 #include "perimeter/dynamics/se3_controller.hpp"
@@ -111,7 +111,8 @@ class QuadrotorBodies {
       est_q_.push_back(r.position);
       est_v_.push_back(Vec3::Zero());
       sample_t_.push_back(std::nullopt);
-      rng_.emplace_back(pipe_.seed * 1000003ULL + static_cast<std::uint64_t>(r.id));
+      // Robot i's motion-capture stream, as sim::QuadrotorSwarm's (2 i).
+      rng_.push_back(random::Stream::derive(pipe_.seed, 2 * static_cast<std::uint64_t>(rng_.size())));
     }
   }
   std::int64_t physics_rate() const noexcept { return pipe_.physics_rate; }
@@ -142,10 +143,7 @@ class QuadrotorBodies {
   /// N(0, noise^2) per axis) becomes the estimate; velocity by finite difference.
   void sample(std::size_t i, double t) {
     Vec3 m = states_[i].position;
-    if (pipe_.mocap_noise > 0) {
-      std::normal_distribution<double> n(0.0, pipe_.mocap_noise);
-      for (int a = 0; a < 3; ++a) m[a] += n(rng_[i]);
-    }
+    if (pipe_.mocap_noise > 0) m += pipe_.mocap_noise * rng_[i].normal3();
     if (sample_t_[i]) {
       const double h = t - *sample_t_[i];
       const Vec3 fd = (m - est_q_[i]) / h;
@@ -193,7 +191,7 @@ class QuadrotorBodies {
   std::vector<dynamics::DesiredState> desired_;
   std::vector<Vec3> est_q_, est_v_;
   std::vector<std::optional<double>> sample_t_;
-  std::vector<std::mt19937_64> rng_;
+  std::vector<random::Stream> rng_;
   double max_tilt_ = 0.0;
 };
 

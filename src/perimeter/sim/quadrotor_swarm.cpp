@@ -13,38 +13,6 @@ namespace perimeter::sim {
 
 namespace {
 
-// splitmix64 (Steele, Lea, Flood 2014): a fixed, portable sequence, so noise
-// and losses repeat bit for bit on every platform (std distributions do not).
-std::uint64_t splitmix64(std::uint64_t& state) noexcept {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-// Uniform in [0, 1) with 53 random bits.
-double uniform01(std::uint64_t& state) noexcept {
-  return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
-}
-
-// Two independent N(0, 1) numbers by Box-Muller; u1 in (0, 1] so log is finite.
-void normal_pair(std::uint64_t& state, double& z0, double& z1) noexcept {
-  const double u1 = static_cast<double>((splitmix64(state) >> 11) + 1) * 0x1.0p-53;
-  const double u2 = uniform01(state);
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double a = 2.0 * std::numbers::pi * u2;
-  z0 = r * std::cos(a);
-  z1 = r * std::sin(a);
-}
-
-// Independent stream `stream` of `seed`: the state is a hash of both.
-std::uint64_t stream_state(std::uint64_t seed, std::uint64_t stream) noexcept {
-  std::uint64_t s = stream;
-  const std::uint64_t h = splitmix64(s);
-  std::uint64_t t = seed ^ h;
-  return splitmix64(t);
-}
-
 // Latency in whole physics ticks (validate() checked it is a multiple).
 std::int64_t delay_ticks(double latency, std::int64_t physics_rate) noexcept {
   return static_cast<std::int64_t>(std::llround(latency * static_cast<double>(physics_rate)));
@@ -106,8 +74,9 @@ QuadrotorSwarm::QuadrotorSwarm(control::Controller controller, std::vector<Robot
     positions_[i] = q0;
     // Before the first sample arrives the robot knows where it was placed.
     est_position_[i] = q0;
-    mocap_rng_[i] = stream_state(pipeline_.seed, 2 * static_cast<std::uint64_t>(i));
-    radio_rng_[i] = stream_state(pipeline_.seed, 2 * static_cast<std::uint64_t>(i) + 1);
+    // Portable streams (core/random.hpp): noise and losses repeat bit for bit everywhere.
+    mocap_rng_[i] = random::Stream::derive(pipeline_.seed, 2 * static_cast<std::uint64_t>(i));
+    radio_rng_[i] = random::Stream::derive(pipeline_.seed, 2 * static_cast<std::uint64_t>(i) + 1);
     shaping_[i] = dynamics::make_command_shaping_state(q0);
     desired_[i].q_d = q0;  // hold the start until the first command
     onboard_[i] = desired_[i];
@@ -151,12 +120,7 @@ void QuadrotorSwarm::sense_one(std::size_t i, std::int64_t k, bool sample_now, d
   MocapSample* q = &mocap_queue_[i * cap_mocap_];
   if (sample_now) {
     Vec3 noise(0, 0, 0);
-    if (sd > 0.0) {
-      double z0, z1, z2, unused;
-      normal_pair(mocap_rng_[i], z0, z1);
-      normal_pair(mocap_rng_[i], z2, unused);
-      noise = Vec3(sd * z0, sd * z1, sd * z2);
-    }
+    if (sd > 0.0) noise = sd * mocap_rng_[i].normal3();  // N(0, sd^2) per axis
     if (mocap_count_[i] == cap_mocap_) {  // cannot happen with cap_mocap_; keep the newest
       mocap_head_[i] = (mocap_head_[i] + 1) % cap_mocap_;
       --mocap_count_[i];
@@ -206,7 +170,7 @@ void QuadrotorSwarm::command_one(std::size_t i, Scratch& scratch) noexcept {
 void QuadrotorSwarm::radio_one(std::size_t i, std::int64_t k, bool send) noexcept {
   RadioMessage* q = &radio_queue_[i * cap_radio_];
   if (send) {
-    const bool lost = pipeline_.radio_loss > 0.0 && uniform01(radio_rng_[i]) < pipeline_.radio_loss;
+    const bool lost = pipeline_.radio_loss > 0.0 && radio_rng_[i].uniform() < pipeline_.radio_loss;
     if (!lost) {
       if (radio_count_[i] == cap_radio_) {
         radio_head_[i] = (radio_head_[i] + 1) % cap_radio_;

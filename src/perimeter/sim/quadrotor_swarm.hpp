@@ -10,6 +10,7 @@
 
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/control/controller.hpp"
+#include "perimeter/core/random.hpp"
 #include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/dynamics/command_shaping.hpp"
@@ -160,8 +161,8 @@ class QuadrotorSwarm {
   std::vector<Vec3> est_velocity_;
   std::vector<double> last_sample_t_;
   std::vector<std::uint8_t> has_sample_;  // not vector<bool>: written from several threads
-  std::vector<std::uint64_t> mocap_rng_;
-  std::vector<std::uint64_t> radio_rng_;
+  std::vector<random::Stream> mocap_rng_;
+  std::vector<random::Stream> radio_rng_;
   // Fixed-capacity FIFOs, one slab per robot (capacity cap_* each).
   std::size_t cap_mocap_ = 1, cap_radio_ = 1;
   std::vector<MocapSample> mocap_queue_;
