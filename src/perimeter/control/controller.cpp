@@ -2,21 +2,15 @@
 #include "perimeter/control/controller.hpp"
 
 #include <cmath>
-#include <sstream>
 
-#include "perimeter/core/error.hpp"
+#include "perimeter/core/require.hpp"
 
 namespace perimeter::control {
 
 namespace {
 
 void require_positive(double value, const char* field) {
-  if (!std::isfinite(value) || !(value > 0.0)) {
-    std::ostringstream os;
-    os.precision(17);
-    os << field << ": expected a finite number > 0, got " << value;
-    throw InputError(os.str());
-  }
+  require(std::isfinite(value) && value > 0.0, field, ": expected a finite number > 0, got ", value);
 }
 
 }  // namespace
@@ -25,12 +19,8 @@ void TeamParams::validate() const {
   require_positive(augmented_radius, "team.augmented_radius");
   require_positive(epsilon, "team.epsilon");
   require_positive(v_max, "control.v_max");
-  if (!std::isfinite(priority_tolerance) || priority_tolerance < 0.0) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "team.priority_tolerance: expected a finite number >= 0 [m], got " << priority_tolerance;
-    throw InputError(os.str());
-  }
+  require(std::isfinite(priority_tolerance) && priority_tolerance >= 0.0,
+          "team.priority_tolerance: expected a finite number >= 0 [m], got ", priority_tolerance);
 }
 
 // ControlOutput::finite, project_f, vector_field and limit_velocity are inline

@@ -2,9 +2,8 @@
 #include "perimeter/dynamics/command_shaping.hpp"
 
 #include <cmath>
-#include <sstream>
 
-#include "perimeter/core/error.hpp"
+#include "perimeter/core/require.hpp"
 
 namespace perimeter::dynamics {
 
@@ -21,12 +20,7 @@ DesiredState shape_command(CommandShapingState& state, const Vec3& u_t, double d
 }
 
 void CommandShapingParams::validate() const {
-  if (!(std::isfinite(dt) && dt > 0.0)) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "CommandShapingParams.dt must be finite and > 0 (got " << dt << ")";
-    throw InputError(os.str());
-  }
+  require(std::isfinite(dt) && dt > 0.0, "CommandShapingParams.dt must be finite and > 0 (got ", dt, ")");
 }
 
 CommandShaper::CommandShaper(const CommandShapingParams& params, const Vec3& q0)

@@ -3,21 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include <Eigen/Dense>
 
-#include "perimeter/core/error.hpp"
+#include "perimeter/core/require.hpp"
 
 namespace perimeter::dynamics {
 namespace {
 
 [[noreturn]] void fail(const std::string& field, const std::string& expected, double value) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "QuadrotorParams." << field << " must be " << expected << " (got " << value << ")";
-  throw InputError(os.str());
+  input_error("QuadrotorParams.", field, " must be ", expected, " (got ", value, ")");
 }
 
 void require_positive(const char* field, double v) {

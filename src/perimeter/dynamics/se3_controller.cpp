@@ -3,23 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include <Eigen/Geometry>
 
-#include "perimeter/core/error.hpp"
+#include "perimeter/core/require.hpp"
 
 namespace perimeter::dynamics {
 namespace {
 
 void require_gain(const char* type, const char* field, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) {
-    std::ostringstream os;
-    os.precision(17);
-    os << type << "." << field << " must be finite and > 0 (got " << v << ")";
-    throw InputError(os.str());
-  }
+  require(std::isfinite(v) && v > 0.0, type, ".", field, " must be finite and > 0 (got ", v, ")");
 }
 
 /// Below this |r3 x b| (sine of the angle between thrust axis and heading
@@ -70,13 +64,8 @@ Se3ControllerParams design_gains(const QuadrotorParams& vehicle, const Se3GainDe
     // with p = 1/tau - 2 z w.
     const double tau = vehicle.tau_m;
     const double p = 1.0 / tau - 2.0 * z * w;
-    if (!(p > 0.0)) {
-      std::ostringstream os;
-      os.precision(17);
-      os << "Se3GainDesign.omega_R must satisfy 2 zeta_R omega_R < 1/tau_m = " << 1.0 / tau
-         << " (got omega_R = " << w << ", zeta_R = " << z << ")";
-      throw InputError(os.str());
-    }
+    require(p > 0.0, "Se3GainDesign.omega_R must satisfy 2 zeta_R omega_R < 1/tau_m = ", 1.0 / tau,
+            " (got omega_R = ", w, ", zeta_R = ", z, ")");
     k.k_R = 2.0 * j * tau * w * w * p;
     k.k_Omega = j * tau * (w * w + 2.0 * z * w * p);
   } else {
