@@ -310,9 +310,15 @@ void bind_sim(py::module_& m) {
                              "hold: q_{k+1} = q_k + dt v_k. Step it with compute_commands(t) then advance(dt).")
       .def(py::init<control::Controller, std::vector<RobotSpec>>(), py::arg("controller"), py::arg("robots"))
       .def(py::init([](const io::Scenario& sc) {
+             if (sc.model != config::Model::kinematic) {
+               throw InputError(sc.source + ": simulation.model: '" + std::string(config::to_string(sc.model)) +
+                                "': KinematicSwarm is eq. (1) only; give a kinematic scenario, or "
+                                "KinematicSwarm(scenario.controller(), scenario.robots) to fly this team kinematically");
+             }
              return KinematicSwarm(control::Controller(sc.curve, sc.team), sc.robots);
            }),
-           py::arg("scenario"), "The scenario's team at its start positions.")
+           py::arg("scenario"),
+           "The scenario's team at its start positions (a kinematic scenario: InputError for another model).")
       .def(
           "compute_commands",
           [](KinematicSwarm& s, double t) {

@@ -103,6 +103,16 @@ def test_undefined_curve_mid_run_matches_cli(tmp_path, cli):
     assert str(e.value) == cli_error_message(r.stderr)
 
 
+def test_kinematic_swarm_refuses_a_quadrotor_scenario():
+    quad = perimeter.load_scenario(GOOD + "  model: quadrotor\n")
+    assert quad.model == "quadrotor"
+    with pytest.raises(perimeter.InputError, match="simulation.model: 'quadrotor': KinematicSwarm is eq. \\(1\\) only"):
+        perimeter.KinematicSwarm(quad)
+    # The team itself can still be flown kinematically, on request.
+    swarm = perimeter.KinematicSwarm(quad.controller(), quad.robots)
+    assert swarm.size() == 2
+
+
 def test_api_argument_errors():
     with pytest.raises(perimeter.InputError, match="log_every: expected an integer >= 1, got 0"):
         perimeter.run(perimeter.load_scenario(GOOD), log_every=0)
