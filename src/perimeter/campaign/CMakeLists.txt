@@ -1,6 +1,6 @@
 # perimeter_campaign: Monte-Carlo campaigns of generated scenarios, each
 # checked and run (issue 13, item 5; docs/campaign.md).
-add_library(perimeter_campaign campaign.cpp)
+add_library(perimeter_campaign campaign_spec.cpp campaign_generate.cpp campaign.cpp campaign_output.cpp)
 target_link_libraries(perimeter_campaign PUBLIC perimeter_analysis perimeter_io perimeter_sim
                       PRIVATE perimeter_options nlohmann_json::nlohmann_json yaml-cpp)
 
