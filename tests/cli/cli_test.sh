@@ -14,7 +14,7 @@ source "$(dirname "$0")/lib.sh"
 version=$(sed -n 's/^project(perimeter VERSION \([0-9.]*\).*/\1/p' "$2/CMakeLists.txt")
 expect 0 "^perimeter $version\$" --version
 # launch's forwarded numbers are checked before any process starts (built with the runtime only).
-if "$BIN" launch --help >/dev/null 2>&1; then
+if "$BIN" --help 2>/dev/null | grep -q "^  launch "; then
   expect 2 "--cmd-timeout: expected a number > 0, got 'abc'" launch "$2/scenarios/fig6_2.yaml" --cmd-timeout abc
   expect 2 "--pose-rate: expected a number > 0, got '0'" launch "$2/scenarios/fig6_2.yaml" --pose-rate 0
 fi
