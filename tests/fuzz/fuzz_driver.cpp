@@ -364,6 +364,12 @@ int main(int argc, char** argv) {
     arm();
     const bool ok = execute(*target, input);
     accepted += ok;
+    // A long run says where it is (stderr, every 10^5 mutants), so that a
+    // run stopped early still has a figure.
+    if ((done + 1) % 100000 == 0) {
+      std::fprintf(stderr, "perimeter_fuzz %s: %llu mutants in %.0f s, %zu accepted, no finding so far\n", target->name,
+                   static_cast<unsigned long long>(done + 1), elapsed(), accepted);
+    }
     if (ok) {  // keep accepted mutants: the next ones start from valid inputs
       if (corpus.size() < 4096) {
         corpus.push_back(input);
