@@ -86,13 +86,15 @@ Assumption3Result check_assumption3(const io::Scenario& sc, const Region& reg, s
       have_pending = true;
     } else if (near_curve) {
       const Vec2 p = curve_pts[static_cast<std::size_t>(U(rng) * static_cast<double>(curve_pts.size())) % curve_pts.size()];
-      const Vec2 xy = p + d0 * Vec2(U(rng) - 0.5, U(rng) - 0.5);
+      const double uy = U(rng), ux = U(rng);  // in this order (as g++ drew them), on every compiler
+      const Vec2 xy = p + d0 * Vec2(ux - 0.5, uy - 0.5);
       const double lo = std::max(reg.D1, -0.5 * d1 * std::abs(c.sigma())), hi = std::min(reg.D2, 0.5 * d1 * std::abs(c.sigma()));
       q1 = Vec3(xy.x(), xy.y(), z_for(xy, lo + U(rng) * (hi - lo)));
     } else {
       const std::size_t k = nodes[static_cast<std::size_t>(U(rng) * static_cast<double>(nodes.size())) % nodes.size()];
       const int i = static_cast<int>(k % (G.nx + 1)), j = static_cast<int>(k / (G.nx + 1));
-      const Vec2 xy = G.node(i, j) + G.h * Vec2(U(rng) - 0.5, U(rng) - 0.5);
+      const double uy = U(rng), ux = U(rng);  // in this order (as g++ drew them), on every compiler
+      const Vec2 xy = G.node(i, j) + G.h * Vec2(ux - 0.5, uy - 0.5);
       q1 = Vec3(xy.x(), xy.y(), z_for(xy, reg.D1 + U(rng) * (reg.D2 - reg.D1)));
     }
     if (!reg.in_B(c, q1)) continue;

@@ -78,7 +78,9 @@ std::vector<std::pair<Vec3, Vec3>> sample_sim_pairs(const io::Scenario& sc, cons
     const std::size_t on_gamma = out.size() + (n - out.size()) * 3 / 8;
     while (out.size() < on_gamma) {
       const std::size_t a = static_cast<std::size_t>(U(rng) * static_cast<double>(m)) % m;
-      const auto b = at_distance(a, d0 + U(rng) * eps, U(rng) < 0.5 ? 1 : -1);
+      const int side = U(rng) < 0.5 ? 1 : -1;  // drawn before the distance (as g++ did), on every compiler
+      const double dist = d0 + U(rng) * eps;
+      const auto b = at_distance(a, dist, side);
       const std::size_t before = out.size();
       if (b) accept(loop[a], *b);
       if (out.size() == before && U(rng) < 0.02) break;  // give up on a Gamma outside B
@@ -93,12 +95,14 @@ std::vector<std::pair<Vec3, Vec3>> sample_sim_pairs(const io::Scenario& sc, cons
     double a2;
     if (attempt % 2 == 0 && m > 0) {
       const Vec3& p = loop[static_cast<std::size_t>(U(rng) * static_cast<double>(m)) % m];
-      xy = Vec2(p.x(), p.y()) + d0 * Vec2(U(rng) - 0.5, U(rng) - 0.5);
+      const double uy = U(rng), ux = U(rng);  // in this order (as g++ drew them), on every compiler
+      xy = Vec2(p.x(), p.y()) + d0 * Vec2(ux - 0.5, uy - 0.5);
       const double lo = std::max(reg.D1, -0.5 * d1 * std::abs(c.sigma())), hi = std::min(reg.D2, 0.5 * d1 * std::abs(c.sigma()));
       a2 = lo + U(rng) * (hi - lo);
     } else {
       const std::size_t k = nodes[static_cast<std::size_t>(U(rng) * static_cast<double>(nodes.size())) % nodes.size()];
-      xy = G.node(static_cast<int>(k % (G.nx + 1)), static_cast<int>(k / (G.nx + 1))) + G.h * Vec2(U(rng) - 0.5, U(rng) - 0.5);
+      const double uy = U(rng), ux = U(rng);  // in this order (as g++ drew them), on every compiler
+      xy = G.node(static_cast<int>(k % (G.nx + 1)), static_cast<int>(k / (G.nx + 1))) + G.h * Vec2(ux - 0.5, uy - 0.5);
       a2 = reg.D1 + U(rng) * (reg.D2 - reg.D1);
     }
     const Vec3 q1(xy.x(), xy.y(), (a2 + c.phi().eval_grad(xy.x(), xy.y()).value) / c.sigma());
