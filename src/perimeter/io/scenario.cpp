@@ -1,30 +1,21 @@
 // SPDX-License-Identifier: MIT
-#include "perimeter/io/input_file.hpp"
 #include "perimeter/io/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
-#include <numbers>
-#include <set>
 #include <sstream>
-#include <stdexcept>
-#include <string_view>
-#include <unordered_map>
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression.hpp"
 #include "perimeter/curve/expression_function.hpp"
-#include "perimeter/io/team_layout.hpp"
+#include "perimeter/io/input_file.hpp"
 #include "perimeter/io/scenario_internal.hpp"
 #include "perimeter/io/yaml_reader.hpp"
-#include "perimeter/sim/neighbour_grid.hpp"
 
 namespace perimeter::io {
 

@@ -13,9 +13,9 @@ namespace perimeter::io {
 
 namespace {
 
-std::string num(double v) {
+std::string num(double v, int precision = 6) {
   std::ostringstream os;
-  os.precision(6);
+  os.precision(precision);
   os << v;
   return os.str();
 }
@@ -276,12 +276,7 @@ std::vector<Vec3> place_grid(const GridLayout& o) {
 std::vector<Vec3> place_random(const RandomLayout& o) {
   const std::size_t n = o.count;
   const double radius = o.radius, sep = o.min_separation, z0 = o.z_min, z1 = o.z_max;
-  auto num12 = [](double v) {  // numbers in messages: 12 significant digits
-    std::ostringstream os;
-    os.precision(12);
-    os << v;
-    return os.str();
-  };
+  auto num12 = [](double v) { return num(v, 12); };  // as the scenario reader's messages
   // Up front, a packing bound: points at mutual distances >= d in a disc
   // of radius R number at most 2 A / (sqrt(3) d^2) + P / (2 d) + 1
   // (Groemer's inequality for a convex region of area A = pi R^2 and
