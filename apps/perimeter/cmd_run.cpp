@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
 #include "apps/perimeter/command.hpp"
 #include "apps/perimeter/plot_runner.hpp"
 #include "perimeter/io/run_writer.hpp"
+#include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::cli {
@@ -87,18 +89,15 @@ int run(const RunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   metrics::RunSummary s;
   std::vector<sim::VehicleTracking> tracking;
-  if (sc.model == config::Model::quadrotor) {  // Sec. 5.2 pipeline
-    sim::QuadrotorSwarmOptions qo;
-    qo.threads = o.threads;
-    sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline, qo);
-    s = sim::run_quadrotor(swarm, sc.simulation, &writer);
-    tracking = swarm.tracking();
-  } else {  // eq. (1), on the large-team engine (same bytes as the reference simulator)
-    sim::EngineOptions eo;
-    eo.threads = o.threads;
-    sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots, eo);
-    s = sim::run_engine(engine, sc.simulation, &writer, writer.view_every());
-  }
+  sim::BodySetup setup;  // the registered body model of sc.model (sim/body_registry.hpp)
+  setup.model = sc.model;
+  setup.robots = sc.robots;
+  setup.vehicle = sc.vehicle;
+  setup.pipeline = sc.pipeline;
+  setup.threads = o.threads;
+  const std::unique_ptr<sim::BodyModel> bodies = sim::make_body_model(control::Controller(sc.curve, sc.team), setup);
+  s = sim::run(*bodies, sc.simulation, &writer, writer.view_every());
+  tracking = bodies->tracking();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writer.commit(s, wall, tracking);
   if (!o.quiet) print_summary(sc, s, wall, dir, tracking, format);

@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
     sim::SwarmEngine engine(perimeter::control::Controller(sc.curve, sc.team), sc.robots);
     const std::size_t every = static_cast<std::size_t>(10.0 / sc.simulation.dt + 0.5);
     PrintW observer(every > 0 ? every : 1);
-    const perimeter::metrics::RunSummary s = sim::run_engine(engine, sc.simulation, &observer, 0);
+    const perimeter::metrics::RunSummary s = sim::run(engine, sc.simulation, &observer, 0);
 
     std::printf("initial_W %.17g\n", s.initial_W);
     std::printf("final_W %.17g\n", s.final_W);

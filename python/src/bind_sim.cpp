@@ -145,13 +145,13 @@ std::size_t check_log_every(long long log_every) {
   return static_cast<std::size_t>(log_every);
 }
 
-/// run_kinematic with the collector; the GIL is released while it runs.
+/// sim::run with the collector; the GIL is released while it runs.
 std::pair<metrics::RunSummary, double> run_collect(KinematicSwarm& swarm, const sim::SimulationConfig& config,
                                                    std::size_t log_every, RunBuffers& b) {
   ArrayCollector collector(b, swarm.size(), config.steps(), log_every);
   py::gil_scoped_release nogil;
   const auto t0 = std::chrono::steady_clock::now();
-  metrics::RunSummary s = sim::run_kinematic(swarm, config, &collector);
+  metrics::RunSummary s = sim::run(swarm, config, &collector);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return {std::move(s), wall};
 }

@@ -13,6 +13,7 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter {
@@ -36,7 +37,7 @@ struct WRecorder final : sim::StepObserver {
 metrics::RunSummary fly(const io::Scenario& sc, sim::StepObserver* obs = nullptr,
                         std::vector<sim::VehicleTracking>* tracking = nullptr) {
   sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline);
-  const auto s = sim::run_quadrotor(swarm, sc.simulation, obs);
+  const auto s = sim::run(swarm, sc.simulation, obs);
   if (tracking) *tracking = swarm.tracking();
   return s;
 }
@@ -76,7 +77,7 @@ TEST(Fig8Quadrotor, SameTeamConvergesAsKinematicRobotsAndAsQuadrotors) {
   io::Scenario k = sc;
   k.model = config::Model::kinematic;
   sim::KinematicSwarm swarm(control::Controller(k.curve, k.team), k.robots);
-  sim::run_kinematic(swarm, k.simulation, &kin);
+  sim::run(swarm, k.simulation, &kin);
   // Same curve, same start: the same W(0) (the vehicles start hovering at the
   // robots' positions), and both reach W < 1% W(0).
   ASSERT_EQ(quad.W.size(), kin.W.size());
@@ -196,7 +197,7 @@ simulation: {model: quadrotor, duration: 0.4}
   auto fly_to = [&](const io::Scenario& sc, const sim::QuadrotorSwarmOptions& o, const std::string& name) {
     sim::QuadrotorSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots, sc.vehicle, sc.pipeline, o);
     io::RunWriter w(base / name, sc, 1);
-    const auto summary = sim::run_quadrotor(swarm, sc.simulation, &w);
+    const auto summary = sim::run(swarm, sc.simulation, &w);
     w.commit(summary, 0.0, swarm.tracking());
     return std::make_pair(swarm.threads(), slurp(base / name / "trajectory.csv") + slurp(base / name / "summary.json"));
   };

@@ -9,6 +9,7 @@
 
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter {
@@ -18,7 +19,7 @@ const std::string kScenarios = std::string(PERIMETER_SOURCE_DIR) + "/scenarios/"
 
 metrics::RunSummary run(const io::Scenario& sc) {
   sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
-  return sim::run_kinematic(swarm, sc.simulation);
+  return sim::run(swarm, sc.simulation);
 }
 
 class PaperTeams : public ::testing::TestWithParam<std::string> {};
@@ -67,7 +68,7 @@ TEST(Determinism, SameScenarioSameBytes) {
   auto write = [&](const io::Scenario& sc, const std::string& name) {
     io::RunWriter w(base / name, sc, 1);
     sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
-    const auto s = sim::run_kinematic(swarm, sc.simulation, &w);
+    const auto s = sim::run(swarm, sc.simulation, &w);
     w.commit(s, 0.0);
   };
   const io::Scenario sc = io::parse_scenario(io::default_scenario_yaml(), "<default>");
@@ -99,7 +100,7 @@ TEST(Determinism, EngineMatchesReferenceOnAnyThreadCount) {
     {
       io::RunWriter w(base / "ref", sc, every);
       sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
-      w.commit(sim::run_kinematic(swarm, sc.simulation, &w), 0.0);
+      w.commit(sim::run(swarm, sc.simulation, &w), 0.0);
     }
     for (const unsigned threads : {1u, 2u}) {
       sim::EngineOptions opt;
@@ -108,7 +109,7 @@ TEST(Determinism, EngineMatchesReferenceOnAnyThreadCount) {
       const std::string name = "eng" + std::to_string(threads);
       io::RunWriter w(base / name, sc, every);
       sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots, opt);
-      w.commit(sim::run_engine(engine, sc.simulation, &w, every), 0.0);
+      w.commit(sim::run(engine, sc.simulation, &w, every), 0.0);
     }
     const std::string ref = slurp(base / "ref" / "trajectory.csv");
     EXPECT_EQ(ref, slurp(base / "eng1" / "trajectory.csv"));
@@ -128,7 +129,7 @@ TEST(RunFolder, TrajectoryIsExactZeroOrderHold) {
   {
     io::RunWriter w(dir, sc, 1);
     sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
-    const auto s = sim::run_kinematic(swarm, sc.simulation, &w);
+    const auto s = sim::run(swarm, sc.simulation, &w);
     w.commit(s, 0.0);
   }
   std::ifstream in(dir / "trajectory.csv");

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter {
@@ -62,9 +63,9 @@ TEST_P(SymmetricTeams, NeverCollide) {
   for (const double phase : {0.0, 0.3}) {
     const io::Scenario sc = io::parse_scenario(ring_team(c, n, phase), std::string(c.name) + ".yaml");
     sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
-    const metrics::RunSummary a = sim::run_kinematic(swarm, sc.simulation);
+    const metrics::RunSummary a = sim::run(swarm, sc.simulation);
     sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots);
-    const metrics::RunSummary b = sim::run_engine(engine, sc.simulation);
+    const metrics::RunSummary b = sim::run(engine, sc.simulation);
     EXPECT_EQ(a.collisions, 0u) << c.name << " n = " << n << " phase " << phase;
     EXPECT_GT(a.min_clearance, 0.0) << c.name << " n = " << n << " phase " << phase;
     // The engine and the reference simulator fly the same trajectory, bit for bit.
@@ -94,7 +95,7 @@ simulation: {duration: 120}
 )",
                                              "reproducer.yaml");
   sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
-  const metrics::RunSummary s = sim::run_kinematic(swarm, sc.simulation);
+  const metrics::RunSummary s = sim::run(swarm, sc.simulation);
   EXPECT_EQ(s.collisions, 0u);
   EXPECT_GT(s.min_distance, 0.6);
   EXPECT_TRUE(s.converged);

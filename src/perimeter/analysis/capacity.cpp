@@ -11,6 +11,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/core/random.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::analysis {
@@ -219,7 +220,7 @@ CapacityReport estimate_capacity(const io::Scenario& sc, const CapacityOptions& 
       std::vector<sim::RobotSpec> robots;
       for (int i = 0; i < n; ++i) robots.push_back({i, starts[static_cast<std::size_t>(i)], params});
       sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), robots);
-      const metrics::RunSummary s = sim::run_kinematic(swarm, cfg);
+      const metrics::RunSummary s = sim::run(swarm, cfg);
       if (s.collisions > 0) ++row.collisions;
       if (s.deadlock) ++row.deadlock;
       else if (s.converged) ++row.converged;

@@ -7,6 +7,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/core/random.hpp"
+#include "perimeter/sim/kinematic_swarm.hpp"
 
 namespace perimeter::analysis {
 
@@ -68,7 +69,7 @@ RolloutOutcome rollout(const io::Scenario& sc, const std::vector<sim::RobotSpec>
     control::TeamParams team = sc.team;
     sim::KinematicSwarm swarm(control::Controller(sc.curve, team), robots);
     ClosestPair obs(out);
-    const metrics::RunSummary s = sim::run_kinematic(swarm, cfg, &obs);
+    const metrics::RunSummary s = sim::run(swarm, cfg, &obs);
     out.collided = s.collisions > 0;
     out.converged = s.converged;
     out.deadlock = s.deadlock;

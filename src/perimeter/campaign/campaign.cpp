@@ -37,7 +37,7 @@ std::string run_failure(const io::Scenario& sc, metrics::RunSummary* out) {
   sim::EngineOptions eo;
   eo.threads = 1;  // one scenario per thread: the campaign runs scenarios side by side
   sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots, eo);
-  const metrics::RunSummary s = sim::run_engine(engine, sc.simulation, nullptr, 0);
+  const metrics::RunSummary s = sim::run(engine, sc.simulation, nullptr, 0);
   if (out) *out = s;
   if (s.collisions > 0) return "collision";
   if (!s.converged) return "no_convergence";

@@ -46,7 +46,7 @@ class RunWriter final : public sim::StepObserver {
   void commit(const metrics::RunSummary& summary, double wall_seconds,
               std::span<const sim::VehicleTracking> vehicles = {});
 
-  /// The steps whose per-robot view on_state() reads, for run_engine():
+  /// The steps whose per-robot view on_state() reads, for sim::run():
   /// every log_every-th (and the last), or 0 (never) when no trajectory file
   /// is written (metrics rows come from the step's metrics alone).
   std::size_t view_every() const noexcept { return format_ == TrajectoryFormat::none ? 0 : log_every_; }

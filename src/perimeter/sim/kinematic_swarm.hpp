@@ -9,6 +9,7 @@
 #include "perimeter/control/controller.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/sim/body_model.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
@@ -22,7 +23,7 @@ namespace perimeter::sim {
 /// computed from the same frozen snapshot, then every robot moves. The
 /// sensing layer gives robot i only the robots within its R_i, found with a
 /// NeighbourGrid in time linear in N, in increasing index order.
-class KinematicSwarm {
+class KinematicSwarm final : public BodyModel {
  public:
   /// Robots are kept in the given order (index = position in `robots`).
   KinematicSwarm(control::Controller controller, std::vector<RobotSpec> robots);
@@ -30,23 +31,29 @@ class KinematicSwarm {
   /// Phase 1: every robot's command from the current snapshot. Returns the
   /// team's metrics at this state and appends to `touching` the pairs whose
   /// bodies touch (Delta_ij <= r_i + r_j).
-  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching);
+  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching) override;
 
   /// Phase 2: q <- q + dt v, with v from the last compute_commands().
-  void advance(double dt) noexcept;
+  void advance(double dt) noexcept override;
 
-  std::size_t size() const noexcept { return robots_.size(); }
+  std::size_t size() const noexcept override { return robots_.size(); }
   std::span<const RobotSpec> robots() const noexcept { return robots_; }
   std::span<const Vec3> positions() const noexcept { return positions_; }
   std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
-  const control::Controller& controller() const noexcept { return controller_; }
+  const control::Controller& controller() const noexcept override { return controller_; }
   /// Velocities q_dot = v of the last compute_commands() (eq. (1)).
   std::span<const Vec3> velocities() const noexcept { return velocities_; }
-  SwarmView view() const noexcept { return SwarmView{robots_, positions_, velocities_, outputs_}; }
+  SwarmView view() noexcept override { return SwarmView{robots_, positions_, velocities_, outputs_}; }
 
   /// First robot whose curve values or command are not finite after the last
   /// compute_commands() (a curve undefined there, e.g. log of a negative).
-  std::optional<std::size_t> first_non_finite() const noexcept;
+  std::optional<std::size_t> first_non_finite() const noexcept override;
+  std::string not_finite_message(std::size_t i, double t) const override {
+    return curve_not_finite_message(robots_[i].id, positions_[i], t);
+  }
+  RobotValues values(std::size_t i) const noexcept override {
+    return RobotValues{robots_[i].id, positions_[i], outputs_[i].alpha1, outputs_[i].alpha2};
+  }
 
   /// Bytes held per robot by the simulator's state and scratch.
   std::size_t memory_bytes() const noexcept;

@@ -289,6 +289,31 @@ bool QuadrotorSwarm::advance() noexcept {
   return true;
 }
 
+void QuadrotorSwarm::advance(double) { (void)advance(); }
+
+void QuadrotorSwarm::check_config(const config::SimulationConfig& config) const {
+  const double control_dt = pipeline_.control_dt();
+  if (!(std::abs(config.dt - control_dt) <= 1e-12 * control_dt)) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "simulation.dt: " << config.dt << " s is not the control period 1 / pipeline.control_rate = " << control_dt
+       << " s";
+    throw InputError(os.str());
+  }
+}
+
+std::string QuadrotorSwarm::not_finite_message(std::size_t i, double t) const {
+  const RobotSpec& r = robots_[i];
+  const Vec3& q = positions_[i];
+  std::ostringstream os;
+  os.precision(17);
+  os << "quadrotor: not finite at robot " << r.id << " (position " << q.x() << ", " << q.y() << ", " << q.z()
+     << ") at t = " << t
+     << " s: the vehicle diverged (check vehicle gains and pipeline rates) or the curve is undefined"
+        " at its estimated position";
+  return os.str();
+}
+
 std::optional<std::size_t> QuadrotorSwarm::first_non_finite() const noexcept {
   for (std::size_t i = 0; i < robots_.size(); ++i) {
     const auto& st = states_[i];

@@ -17,6 +17,7 @@
 #include "perimeter/dynamics/quadrotor.hpp"
 #include "perimeter/dynamics/se3_controller.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/sim/body_model.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
@@ -37,17 +38,6 @@ struct QuadrotorSwarmOptions {
   std::size_t chunk = 128;  ///< vehicles per work item; teams of at most one chunk run on the caller
 };
 
-/// Per-vehicle tracking figures of a run, sampled at every physics step.
-struct VehicleTracking {
-  int id = 0;
-  double max_velocity_error = 0.0;  ///< max |v_cmd - qdot| [m/s], v_cmd the latest command
-  double rms_velocity_error = 0.0;  ///< RMS of the same [m/s]
-  double max_tilt_deg = 0.0;        ///< max angle between b3 and e3 [deg]
-  /// Time [s] during which the exact inverse unmix(f, M) of eq. (9)'s
-  /// wrench left [0, f_max] for some rotor, so that the allocation had to
-  /// give up thrust (moment priority) or clamp.
-  double saturation_time = 0.0;
-};
 
 /// N quadrotors flying the Sec. 5.2 pipeline at every physics tick k:
 ///  1. motion capture (mocap_rate; tick k samples when floor(k M / P)
@@ -71,7 +61,7 @@ struct VehicleTracking {
 /// Every vehicle starts hovering at its RobotSpec position with the rotors
 /// at hover thrust. Deterministic: same inputs give the same bits, on any
 /// number of threads (QuadrotorSwarmOptions).
-class QuadrotorSwarm {
+class QuadrotorSwarm final : public BodyModel {
  public:
   /// Throws perimeter::InputError for invalid pipeline or vehicle params.
   QuadrotorSwarm(control::Controller controller, std::vector<RobotSpec> robots, const VehicleConfig& vehicle,
@@ -87,13 +77,18 @@ class QuadrotorSwarm {
   /// At a control tick: sensing, every robot's command, eq. (8), radio.
   /// Returns the team's metrics at the TRUE state (W from true positions,
   /// distances, sum of true speeds) and appends the touching pairs.
-  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching);
+  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching) override;
 
   /// Flies one control period: ticks_per_control() physics ticks. Returns
   /// false (and stops) if a vehicle state became non-finite.
   bool advance() noexcept;
+  /// The run loop's phase 2: advance() (dt is the control period,
+  /// check_config()); a non-finite state is reported at the next step.
+  void advance(double dt) override;
+  /// config.dt must be the control period 1 / pipeline.control_rate.
+  void check_config(const config::SimulationConfig& config) const override;
 
-  std::size_t size() const noexcept { return robots_.size(); }
+  std::size_t size() const noexcept override { return robots_.size(); }
   std::span<const RobotSpec> robots() const noexcept { return robots_; }
   std::span<const Vec3> positions() const noexcept { return positions_; }
   std::span<const Vec3> velocities() const noexcept { return velocities_; }
@@ -101,8 +96,8 @@ class QuadrotorSwarm {
   std::span<const Vec3> estimated_velocities() const noexcept { return est_velocity_; }
   std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
   std::span<const dynamics::QuadrotorState> states() const noexcept { return states_; }
-  SwarmView view() const noexcept { return SwarmView{robots_, positions_, velocities_, outputs_}; }
-  const control::Controller& controller() const noexcept { return controller_; }
+  SwarmView view() noexcept override { return SwarmView{robots_, positions_, velocities_, outputs_}; }
+  const control::Controller& controller() const noexcept override { return controller_; }
   const PipelineConfig& pipeline() const noexcept { return pipeline_; }
   /// Physics ticks flown so far.
   std::int64_t tick() const noexcept { return tick_; }
@@ -110,10 +105,15 @@ class QuadrotorSwarm {
   unsigned threads() const noexcept { return pool_ ? pool_->size() : 1u; }
 
   /// First robot whose command or vehicle state is not finite.
-  std::optional<std::size_t> first_non_finite() const noexcept;
+  std::optional<std::size_t> first_non_finite() const noexcept override;
+  std::string not_finite_message(std::size_t i, double t) const override;
+  /// The true position; alpha1, alpha2 at the estimate (the command's).
+  RobotValues values(std::size_t i) const noexcept override {
+    return RobotValues{robots_[i].id, positions_[i], outputs_[i].alpha1, outputs_[i].alpha2};
+  }
 
   /// Tracking figures so far, one per robot, in robot order.
-  std::vector<VehicleTracking> tracking() const;
+  std::vector<VehicleTracking> tracking() const override;
 
  private:
   struct MocapSample {

@@ -50,7 +50,7 @@ TEST(QuadrotorSwarm, SingleVehicleTracksConstantVelocityCommand) {
   cfg.duration = 6.0;
   // When the pipeline flies 6 s
   Recorder rec;
-  run_quadrotor(swarm, cfg, &rec);
+  run(swarm, cfg, &rec);
   ASSERT_EQ(rec.t.size(), 301u);
   // Then the vehicle tracks the command: eq. (8) turns the first command (a
   // step of 0.2 m/s from hover) into qddot_d = 0.2 / 0.02 = 10 m/s^2 for one
@@ -109,7 +109,7 @@ TEST(QuadrotorSwarm, HoversInPlaceWithoutCommand) {
   QuadrotorSwarm swarm(line_controller(1e-9), {RobotSpec{0, Vec3(1.0, 2.0, 3.0), {}}}, VehicleConfig{}, pipe);
   SimulationConfig cfg;
   cfg.duration = 2.0;
-  run_quadrotor(swarm, cfg);
+  run(swarm, cfg);
   EXPECT_LT((swarm.positions()[0] - Vec3(1.0, 2.0, 3.0)).norm(), 1e-3);
   EXPECT_LT(swarm.tracking()[0].max_tilt_deg, 0.1);
   EXPECT_EQ(swarm.tracking()[0].saturation_time, 0.0);
@@ -156,7 +156,7 @@ TEST(QuadrotorSwarm, RunRejectsDtThatIsNotTheControlPeriod) {
   SimulationConfig cfg;
   cfg.dt = 0.01;
   cfg.duration = 0.1;
-  EXPECT_THROW(run_quadrotor(swarm, cfg), InputError);
+  EXPECT_THROW(run(swarm, cfg), InputError);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/body_model.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 
@@ -22,29 +22,20 @@ class StepObserver {
   virtual void on_state(std::size_t k, double t, const SwarmView& view, const metrics::StepMetrics& m) = 0;
 };
 
-/// Runs the swarm for config.steps() steps. Throws perimeter::InputError
-/// when a command or curve value becomes non-finite (naming the robot, its
-/// position and the time), so that no NaN reaches any output.
-metrics::RunSummary run_kinematic(KinematicSwarm& swarm, const SimulationConfig& config,
-                                  StepObserver* observer = nullptr);
-
-/// The kinematic run on the large-team engine: the same commands and
-/// trajectory as run_kinematic() (bit for bit), at a cost linear in N on
-/// several threads. The observer's view is filled only at steps 0,
-/// view_every, 2 view_every, ... and the last (elsewhere its spans are
-/// empty), so a run that logs rarely keeps its memory per robot small;
-/// view_every = 0: never (an observer that writes no trajectory). The
-/// view's outputs carry v, alpha1, alpha2, phi, lambda, rho and the state
-/// (not u).
-metrics::RunSummary run_engine(SwarmEngine& engine, const SimulationConfig& config,
-                               StepObserver* observer = nullptr, std::size_t view_every = 1);
-
-/// The same run loop for quadrotors: the observer and the metrics see every
-/// control step (t = k dt, dt = 1 / pipeline.control_rate), between which
-/// the swarm flies ticks_per_control() physics ticks. Throws
-/// perimeter::InputError when config.dt is not the control period, or a
-/// command or vehicle state becomes non-finite (naming the robot and time).
-metrics::RunSummary run_quadrotor(QuadrotorSwarm& swarm, const SimulationConfig& config,
-                                  StepObserver* observer = nullptr);
+/// The one run loop, for any body model: for k = 0 .. config.steps(),
+/// t = k dt: bodies.compute_commands(t), the non-finite checks,
+/// metrics::RunMetrics::record, the observer, then bodies.advance(dt)
+/// (not after the last state). Throws perimeter::InputError when
+/// bodies.check_config(config) refuses the config, or a command, state or
+/// curve value becomes non-finite (bodies.not_finite_message: the robot,
+/// its position and the time), or W / V_i overflows, so that no NaN reaches
+/// any output.
+///
+/// The observer's view is bodies.view() only at steps 0, view_every,
+/// 2 view_every, ... and the last (elsewhere its spans are empty), so a run
+/// that logs rarely never materialises the team; view_every = 0: never (an
+/// observer that writes no trajectory).
+metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer = nullptr,
+                        std::size_t view_every = 1);
 
 }  // namespace perimeter::sim

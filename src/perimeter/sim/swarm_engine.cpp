@@ -362,6 +362,29 @@ RobotCommand SwarmEngine::command(std::size_t i) const noexcept {
                       static_cast<control::ModulationState>(state_[s])};
 }
 
+SwarmView SwarmEngine::view() {
+  const std::size_t n = size();
+  view_robots_.resize(n);
+  view_q_.resize(n);
+  view_v_.resize(n);
+  view_out_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    view_robots_[i] = RobotSpec{id(i), position(i), params(i)};
+    view_q_[i] = position(i);
+    const RobotCommand c = command(i);
+    view_v_[i] = c.v;
+    control::ControlOutput& o = view_out_[i];
+    o.v = c.v;
+    o.alpha1 = c.alpha1;
+    o.alpha2 = c.alpha2;
+    o.phi = c.phi;
+    o.lambda = c.lambda;
+    o.rho = c.rho;
+    o.state = c.state;
+  }
+  return SwarmView{view_robots_, view_q_, view_v_, view_out_};
+}
+
 double SwarmEngine::mean_list_length() const noexcept {
   std::size_t total = 0;
   for (const auto& l : chunk_lists_) total += l.size();

@@ -11,6 +11,7 @@
 #include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
+#include "perimeter/sim/body_model.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
 namespace perimeter::sim {
@@ -59,7 +60,7 @@ struct EngineOptions {
 /// and merged into the kept order. Work is split into chunks
 /// of a fixed size run on a thread pool; every reduction is per chunk,
 /// combined in chunk order, so any thread count gives the same bytes.
-class SwarmEngine {
+class SwarmEngine final : public BodyModel {
  public:
   SwarmEngine(control::Controller controller, const std::vector<RobotSpec>& robots,
               const EngineOptions& options = {});
@@ -67,13 +68,13 @@ class SwarmEngine {
   /// Phase 1: every command from the current snapshot; the team's metrics
   /// at this state; appends the pairs (original indices, i < j) whose bodies
   /// touch.
-  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching);
+  metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching) override;
 
   /// Phase 2: q <- q + dt v (zero-order hold).
-  void advance(double dt);
+  void advance(double dt) override;
 
-  std::size_t size() const noexcept { return q_.size(); }
-  const control::Controller& controller() const noexcept { return controller_; }
+  std::size_t size() const noexcept override { return q_.size(); }
+  const control::Controller& controller() const noexcept override { return controller_; }
   unsigned threads() const noexcept { return pool_->size(); }
 
   /// Robot `i` (original index): its id and parameters.
@@ -85,7 +86,19 @@ class SwarmEngine {
 
   /// First robot (original index) whose command or curve values were not
   /// finite at the last compute_commands().
-  std::optional<std::size_t> first_non_finite() const noexcept { return first_bad_; }
+  std::optional<std::size_t> first_non_finite() const noexcept override { return first_bad_; }
+  std::string not_finite_message(std::size_t i, double t) const override {
+    return curve_not_finite_message(id(i), position(i), t);
+  }
+  RobotValues values(std::size_t i) const noexcept override {
+    const std::size_t s = slot_of_[i];
+    return RobotValues{ids_[i], q_[s], a1_[s], a2_[s]};
+  }
+  /// The state in original order, materialised into buffers the engine
+  /// keeps (allocated at the first call): outputs carry v, alpha1, alpha2,
+  /// phi, lambda, rho and the state (not u); velocities are the commands v.
+  /// (Not counted in memory_bytes().)
+  SwarmView view() override;
 
   /// Bytes held by the engine (state, lists, scratch).
   std::size_t memory_bytes() const noexcept;
@@ -156,6 +169,10 @@ class SwarmEngine {
   bool need_rebuild_ = true;
   std::size_t rebuilds_ = 0;
   std::optional<std::size_t> first_bad_;
+  // view()'s buffers, by original index.
+  std::vector<RobotSpec> view_robots_;
+  std::vector<Vec3> view_q_, view_v_;
+  std::vector<control::ControlOutput> view_out_;
   double r_max_ = 0.0;
 };
 

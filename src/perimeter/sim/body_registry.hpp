@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "perimeter/config/model.hpp"
+#include "perimeter/config/run_config.hpp"
+#include "perimeter/control/controller.hpp"
+#include "perimeter/sim/body_model.hpp"
+
+namespace perimeter::sim {
+
+/// Everything a body model may need to be built (a model reads what it uses).
+struct BodySetup {
+  config::Model model = config::Model::kinematic;
+  std::vector<RobotSpec> robots;
+  config::VehicleConfig vehicle;    ///< quadrotor: the airframe
+  config::PipelineConfig pipeline;  ///< quadrotor: rates, noise, link
+  /// Worker threads (0: one per hardware thread; the results are the same
+  /// bits on any count).
+  unsigned threads = 0;
+};
+
+/// The registration of the body models: `simulation.model` -> the
+/// production simulator (kinematic: SwarmEngine, eq. (1); quadrotor:
+/// QuadrotorSwarm, Sec. 5.2). Throws perimeter::InputError for invalid
+/// pipeline or vehicle parameters.
+std::unique_ptr<BodyModel> make_body_model(control::Controller controller, const BodySetup& setup);
+
+}  // namespace perimeter::sim
