@@ -37,6 +37,26 @@ if(PERIMETER_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
+  # The unit tests' build cost (the CI's budget, scripts/test.sh): every
+  # test source is compiled at -O1 (the code under test, in the module
+  # libraries, keeps the build type's flags; with -ffp-contract=off and no
+  # fast-math the optimisation level does not change one IEEE result), on
+  # one precompiled header of GoogleTest, Eigen and the standard headers the
+  # tests use. Measured on controller_test.cpp (g++ 12): 13.3 s of CPU at
+  # -O3, 6.9 s at -O1 with the header.
+  # The sanitizer build compiles the tests at -O0 (the module libraries stay
+  # at its -O1): 12.3 s of CPU instead of 28.8 s for the same file.
+  if(PERIMETER_SANITIZE)
+    set(PERIMETER_TEST_COMPILE_OPTIONS -O0)
+  else()
+    set(PERIMETER_TEST_COMPILE_OPTIONS -O1)
+  endif()
+  add_library(perimeter_test_pch OBJECT cmake/test_pch.cpp)
+  target_link_libraries(perimeter_test_pch PRIVATE GTest::gtest Eigen3::Eigen perimeter_options)
+  target_compile_options(perimeter_test_pch PRIVATE ${PERIMETER_TEST_COMPILE_OPTIONS})
+  target_precompile_headers(perimeter_test_pch PRIVATE
+    <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
+    <algorithm> <cmath> <filesystem> <fstream> <random> <sstream> <string> <vector>)
 endif()
 
 # perimeter_add_test(name source... LIBS lib...)
@@ -47,6 +67,8 @@ function(perimeter_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main perimeter_options)
+  target_compile_options(${name} PRIVATE ${PERIMETER_TEST_COMPILE_OPTIONS})
+  target_precompile_headers(${name} REUSE_FROM perimeter_test_pch)
   target_compile_definitions(${name} PRIVATE
     PERIMETER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PERIMETER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

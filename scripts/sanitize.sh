@@ -28,10 +28,21 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 start=$SECONDS
 cd build-asan
 status=0
-# fit_cli_test and analysis_cli_test are left to the plain build: they are
-# mostly check's and fit's simulations (80-100 s each under the sanitizers),
-# code the unit tests and the fuzz targets already run sanitized.
-ctest --output-on-failure --parallel "$(nproc)" --timeout 600 -L 'unit|cli|fuzz' \
-  -E '^(fit_cli_test|analysis_cli_test)$' "$@" || status=$?
+# Left to the plain build (they run there on every CI run): fit_cli_test and
+# analysis_cli_test (mostly check's and fit's simulations, 80-100 s each
+# under the sanitizers), and the unit tests that repeat a whole campaign,
+# fit or quadrotor run for a second time to compare bytes or a seeded sweep
+# (Fit.SeededRandomStarShaped... 66 s, Campaign.SameBytesOnOneAndTwoThreads
+# 49 s, Fit.ExampleSites... 48 s, QuadrotorDeterminism.SameBytesOn... 13 s,
+# Campaign.RowsAreConsistent 12 s, Campaign.CheckpointsArePrefixes 11 s of
+# CPU under the sanitizers): the code they run is run sanitized by the other
+# Fit, Campaign and Quadrotor tests and the fuzz targets, and a second run
+# on two threads finds no memory error the first did not (ASan is not a race
+# detector).
+skip='^(fit_cli_test|analysis_cli_test'
+skip+='|Fit\.SeededRandomStarShapedSetsFitAndPassTheCheck|Fit\.ExampleSitesFitWithinTheToleranceAndPassTheCheck'
+skip+='|Campaign\.SameBytesOnOneAndTwoThreads|Campaign\.RowsAreConsistent|Campaign\.CheckpointsArePrefixes'
+skip+='|QuadrotorDeterminism\.SameBytesOnOneAndTwoThreads)$'
+ctest --output-on-failure --parallel "$(nproc)" --timeout 600 -L 'unit|cli|fuzz' -E "$skip" "$@" || status=$?
 echo "sanitize: ran the sanitizer suite in $((SECONDS - start)) s"
 exit $status
