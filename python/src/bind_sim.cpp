@@ -8,14 +8,29 @@
 #include "perimeter/io/positions_csv.hpp"
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/io/scenario.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::python {
 namespace {
 
-using sim::KinematicSwarm;
 using sim::RobotSpec;
+
+/// Python's KinematicSwarm (eq. (1)): the production engine (sim::SwarmEngine,
+/// the CLI's, the same bits on any thread count), with the robots as given
+/// and every robot's full ControlOutput kept for `outputs`.
+struct KinematicSwarm {
+  std::vector<RobotSpec> robots;
+  sim::SwarmEngine engine;
+
+  KinematicSwarm(control::Controller controller, std::vector<RobotSpec> r)
+      : robots(std::move(r)), engine(std::move(controller), robots, options()) {}
+  static sim::EngineOptions options() {
+    sim::EngineOptions o;
+    o.full_outputs = true;
+    return o;
+  }
+};
 
 // The observer interface is being generalised (StepObserver::on_state takes
 // the swarm or a SwarmView, depending on the version of sim/): the
@@ -146,12 +161,13 @@ std::size_t check_log_every(long long log_every) {
 }
 
 /// sim::run with the collector; the GIL is released while it runs.
-std::pair<metrics::RunSummary, double> run_collect(KinematicSwarm& swarm, const sim::SimulationConfig& config,
+std::pair<metrics::RunSummary, double> run_collect(sim::SwarmEngine& engine, const sim::SimulationConfig& config,
                                                    std::size_t log_every, RunBuffers& b) {
-  ArrayCollector collector(b, swarm.size(), config.steps(), log_every);
+  ArrayCollector collector(b, engine.size(), config.steps(), log_every);
   py::gil_scoped_release nogil;
   const auto t0 = std::chrono::steady_clock::now();
-  metrics::RunSummary s = sim::run(swarm, config, &collector);
+  // The collector reads the view at the logged steps only.
+  metrics::RunSummary s = sim::run(engine, config, &collector, log_every);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return {std::move(s), wall};
 }
@@ -162,9 +178,9 @@ RunResult run_scenario(const io::Scenario& sc, long long log_every) {
     throw InputError(sc.source + ": simulation.model: '" + std::string(config::to_string(sc.model)) +
                      "' runs are not available from Python yet (kinematic only)");
   }
-  KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+  sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots);  // `perimeter run`'s
   RunBuffers b;
-  const auto [s, wall] = run_collect(swarm, sc.simulation, every, b);
+  const auto [s, wall] = run_collect(engine, sc.simulation, every, b);
   // summary.json's content, as `perimeter run` writes it.
   py::dict summary = py::module_::import("json").attr("loads")(io::summary_json(sc, s, wall));
   return make_result(b, sc.robots, std::move(summary));
@@ -308,14 +324,17 @@ void bind_sim(py::module_& m) {
   py::class_<KinematicSwarm>(m, "KinematicSwarm",
                              "N kinematic robots, eq. (1), under the decentralized controller with a zero-order\n"
                              "hold: q_{k+1} = q_k + dt v_k. Step it with compute_commands(t) then advance(dt).")
-      .def(py::init<control::Controller, std::vector<RobotSpec>>(), py::arg("controller"), py::arg("robots"))
+      .def(py::init([](control::Controller c, std::vector<RobotSpec> robots) {
+             return std::make_unique<KinematicSwarm>(std::move(c), std::move(robots));
+           }),
+           py::arg("controller"), py::arg("robots"))
       .def(py::init([](const io::Scenario& sc) {
              if (sc.model != config::Model::kinematic) {
                throw InputError(sc.source + ": simulation.model: '" + std::string(config::to_string(sc.model)) +
                                 "': KinematicSwarm is eq. (1) only; give a kinematic scenario, or "
                                 "KinematicSwarm(scenario.controller(), scenario.robots) to fly this team kinematically");
              }
-             return KinematicSwarm(control::Controller(sc.curve, sc.team), sc.robots);
+             return std::make_unique<KinematicSwarm>(control::Controller(sc.curve, sc.team), sc.robots);
            }),
            py::arg("scenario"),
            "The scenario's team at its start positions (a kinematic scenario: InputError for another model).")
@@ -326,7 +345,7 @@ void bind_sim(py::module_& m) {
             metrics::StepMetrics mm;
             {
               py::gil_scoped_release nogil;
-              mm = s.compute_commands(t, touching);
+              mm = s.engine.compute_commands(t, touching);
             }
             return py::make_tuple(mm, touching);
           },
@@ -337,21 +356,25 @@ void bind_sim(py::module_& m) {
           "advance",
           [](KinematicSwarm& s, double dt) {
             if (!std::isfinite(dt) || !(dt > 0.0)) throw InputError("dt: expected a finite number > 0");
-            s.advance(dt);
+            s.engine.advance(dt);
           },
           py::arg("dt"), "Phase 2: q <- q + dt v with v from the last compute_commands().")
-      .def("size", &KinematicSwarm::size)
-      .def("__len__", &KinematicSwarm::size)
-      .def_property_readonly("robots", [](const KinematicSwarm& s) {
-        return std::vector<RobotSpec>(s.robots().begin(), s.robots().end());
-      })
-      .def_property_readonly("positions", [](const KinematicSwarm& s) { return positions_of(s.positions()); },
-                             "current positions (N, 3) [m]")
+      .def("size", [](const KinematicSwarm& s) { return s.engine.size(); })
+      .def("__len__", [](const KinematicSwarm& s) { return s.engine.size(); })
+      .def_property_readonly("robots", [](const KinematicSwarm& s) { return s.robots; })
+      .def_property_readonly(
+          "positions",
+          [](const KinematicSwarm& s) {
+            std::vector<Vec3> q(s.engine.size());
+            for (std::size_t i = 0; i < q.size(); ++i) q[i] = s.engine.position(i);
+            return positions_of(q);
+          },
+          "current positions (N, 3) [m]")
       .def_property_readonly(
           "velocities",
           [](const KinematicSwarm& s) {
-            std::vector<Vec3> v(s.size());
-            for (std::size_t i = 0; i < s.size(); ++i) v[i] = s.outputs()[i].v;
+            std::vector<Vec3> v(s.engine.size());
+            for (std::size_t i = 0; i < v.size(); ++i) v[i] = s.engine.output(i).v;
             return positions_of(v);
           },
           "commands v (N, 3) of the last compute_commands() [m/s] (eq. (1): qdot = v)")
@@ -359,14 +382,14 @@ void bind_sim(py::module_& m) {
           "outputs",
           [](const KinematicSwarm& s) {
             py::list l;
-            for (const auto& o : s.outputs()) l.append(ControlStep{o, {}});
+            for (std::size_t i = 0; i < s.engine.size(); ++i) l.append(ControlStep{s.engine.output(i), {}});
             return l;
           },
           "ControlOutput of every robot at the last compute_commands()")
-      .def("first_non_finite", &KinematicSwarm::first_non_finite,
+      .def("first_non_finite", [](const KinematicSwarm& s) { return s.engine.first_non_finite(); },
            "First robot index whose curve values or command are not finite, or None.")
-      .def("memory_bytes", &KinematicSwarm::memory_bytes)
-      .def_property_readonly("controller", &KinematicSwarm::controller);
+      .def("memory_bytes", [](const KinematicSwarm& s) { return s.engine.memory_bytes(); })
+      .def_property_readonly("controller", [](const KinematicSwarm& s) { return s.engine.controller(); });
 
   py::class_<RunResult>(m, "RunResult",
                         "A run as arrays. trajectory: t (T,), positions and velocities (T, N, 3), alpha1, alpha2,\n"
@@ -399,8 +422,8 @@ void bind_sim(py::module_& m) {
         const std::size_t every = check_log_every(log_every);
         if (!std::isfinite(config.dt) || !(config.dt > 0.0)) throw InputError("config.dt: expected a finite number > 0");
         RunBuffers b;
-        const auto [s, wall] = run_collect(swarm, config, every, b);
-        return make_result(b, swarm.robots(), summary_dict(s, swarm.robots(), config.dt, wall));
+        const auto [s, wall] = run_collect(swarm.engine, config, every, b);
+        return make_result(b, swarm.robots, summary_dict(s, swarm.robots, config.dt, wall));
       },
       py::arg("swarm"), py::arg("config"), py::arg("log_every") = 1,
       "Runs `swarm` from its current state for config.steps() steps (the C++ run loop) and returns a\n"

@@ -47,21 +47,15 @@ def test_run_equals_cli_run_folder_bit_for_bit(name, log_every, tmp_path, cli):
         np.testing.assert_array_equal(res.trajectory[key], traj[:, :, 8 + k])
     np.testing.assert_array_equal(res.lambda_, res.trajectory["lambda"])
     np.testing.assert_array_equal(res.metrics["t"], metrics[:, 0])
-    # Team sums (W, sum of speeds) may differ in the last bit: `perimeter run`
-    # sums them in another order (its chunked engine). The smallest distance
-    # and clearance are exact in both, so equal.
-    for k, key in [(0, "W"), (3, "sum_speed")]:
-        np.testing.assert_allclose(res.metrics[key], metrics[:, 1 + k], rtol=1e-14, atol=0)
-    for k, key in [(1, "min_distance"), (2, "min_clearance")]:
+    # The binding runs `perimeter run`'s engine (sim::SwarmEngine): the team
+    # sums (W, sum of speeds, summed in the engine's order) too are the same doubles.
+    for k, key in enumerate(["W", "min_distance", "min_clearance", "sum_speed"]):
         np.testing.assert_array_equal(res.metrics[key], metrics[:, 1 + k])
-    # And the summary is summary.json's content (but the wall clock and distances)
+    # And the summary is summary.json's content (but the wall clock)
     for key, value in res.summary.items():
         if key in ("wall_seconds", "robot_steps_per_second"):
             continue
-        if key in ("initial_W", "final_W", "final_max_V", "tail_max_sum_speed"):
-            assert value == pytest.approx(summary[key], rel=1e-14, abs=0), key
-        else:
-            assert value == summary[key], key
+        assert value == summary[key], key
     # The logged steps: 0, K, 2K, ... and the last
     steps = sc.simulation.steps()
     expected_k = sorted(set(range(0, steps + 1, log_every)) | {steps})

@@ -20,7 +20,7 @@
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/report/run_data.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
 #include "perimeter/view/run_scene.hpp"
 
 namespace perimeter::fuzz {
@@ -137,7 +137,7 @@ bool positions_csv(const std::uint8_t* data, std::size_t size) {
     if (!r.position.allFinite()) invariant_failed("positions_csv", "a non-finite position");
   }
   const control::Controller controller(sc.curve, sc.team);
-  sim::KinematicSwarm swarm(controller, robots);
+  sim::ReferenceSwarm swarm(controller, robots);
   std::vector<metrics::RobotPair> touching;
   (void)swarm.compute_commands(0.0, touching);
   return true;

@@ -13,7 +13,8 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/io/scenario.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
+#include "perimeter/sim/quadrotor_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter {
@@ -76,7 +77,7 @@ TEST(Fig8Quadrotor, SameTeamConvergesAsKinematicRobotsAndAsQuadrotors) {
   fly(sc, &quad);
   io::Scenario k = sc;
   k.model = config::Model::kinematic;
-  sim::KinematicSwarm swarm(control::Controller(k.curve, k.team), k.robots);
+  sim::ReferenceSwarm swarm(control::Controller(k.curve, k.team), k.robots);
   sim::run(swarm, k.simulation, &kin);
   // Same curve, same start: the same W(0) (the vehicles start hovering at the
   // robots' positions), and both reach W < 1% W(0).

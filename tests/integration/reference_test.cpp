@@ -9,7 +9,7 @@
 
 #include "perimeter/io/positions_csv.hpp"
 #include "perimeter/io/scenario.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
 
 namespace perimeter {
 namespace {
@@ -43,7 +43,7 @@ TEST_P(Reference, ControlMatchesIndependentImplementation) {
   const auto expected = read_expected(kDir + name + ".expected.csv");
   ASSERT_EQ(expected.size(), robots.size());
   const control::Controller c(sc.curve, sc.team);
-  sim::KinematicSwarm swarm(c, robots);
+  sim::ReferenceSwarm swarm(c, robots);
   std::vector<metrics::RobotPair> touch;
   swarm.compute_commands(0.0, touch);
   int modulated = 0;

@@ -9,8 +9,9 @@
 
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/io/scenario.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter {
 namespace {
@@ -18,7 +19,7 @@ namespace {
 const std::string kScenarios = std::string(PERIMETER_SOURCE_DIR) + "/scenarios/";
 
 metrics::RunSummary run(const io::Scenario& sc) {
-  sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+  sim::ReferenceSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
   return sim::run(swarm, sc.simulation);
 }
 
@@ -67,7 +68,7 @@ TEST(Determinism, SameScenarioSameBytes) {
   std::filesystem::remove_all(base);
   auto write = [&](const io::Scenario& sc, const std::string& name) {
     io::RunWriter w(base / name, sc, 1);
-    sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+    sim::ReferenceSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
     const auto s = sim::run(swarm, sc.simulation, &w);
     w.commit(s, 0.0);
   };
@@ -99,7 +100,7 @@ TEST(Determinism, EngineMatchesReferenceOnAnyThreadCount) {
   for (const std::size_t every : {1u, 7u}) {
     {
       io::RunWriter w(base / "ref", sc, every);
-      sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+      sim::ReferenceSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
       w.commit(sim::run(swarm, sc.simulation, &w), 0.0);
     }
     for (const unsigned threads : {1u, 2u}) {
@@ -128,7 +129,7 @@ TEST(RunFolder, TrajectoryIsExactZeroOrderHold) {
   sc.simulation.duration = 2.0;
   {
     io::RunWriter w(dir, sc, 1);
-    sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+    sim::ReferenceSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
     const auto s = sim::run(swarm, sc.simulation, &w);
     w.commit(s, 0.0);
   }

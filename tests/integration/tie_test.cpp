@@ -14,8 +14,9 @@
 #include <string>
 
 #include "perimeter/io/scenario.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter {
 namespace {
@@ -62,7 +63,7 @@ TEST_P(SymmetricTeams, NeverCollide) {
   const SymCurve& c = kCurves[ci];
   for (const double phase : {0.0, 0.3}) {
     const io::Scenario sc = io::parse_scenario(ring_team(c, n, phase), std::string(c.name) + ".yaml");
-    sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+    sim::ReferenceSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
     const metrics::RunSummary a = sim::run(swarm, sc.simulation);
     sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots);
     const metrics::RunSummary b = sim::run(engine, sc.simulation);
@@ -94,7 +95,7 @@ team:
 simulation: {duration: 120}
 )",
                                              "reproducer.yaml");
-  sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
+  sim::ReferenceSwarm swarm(control::Controller(sc.curve, sc.team), sc.robots);
   const metrics::RunSummary s = sim::run(swarm, sc.simulation);
   EXPECT_EQ(s.collisions, 0u);
   EXPECT_GT(s.min_distance, 0.6);

@@ -11,7 +11,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/core/random.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 #include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::analysis {
@@ -219,7 +219,7 @@ CapacityReport estimate_capacity(const io::Scenario& sc, const CapacityOptions& 
       if (starts.empty()) { ++row.no_start; continue; }
       std::vector<sim::RobotSpec> robots;
       for (int i = 0; i < n; ++i) robots.push_back({i, starts[static_cast<std::size_t>(i)], params});
-      sim::KinematicSwarm swarm(control::Controller(sc.curve, sc.team), robots);
+      sim::SwarmEngine swarm(control::Controller(sc.curve, sc.team), robots);  // one thread for a team of one chunk
       const metrics::RunSummary s = sim::run(swarm, cfg);
       if (s.collisions > 0) ++row.collisions;
       if (s.deadlock) ++row.deadlock;

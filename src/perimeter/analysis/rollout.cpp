@@ -7,7 +7,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/core/random.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter::analysis {
 
@@ -67,7 +67,7 @@ RolloutOutcome rollout(const io::Scenario& sc, const std::vector<sim::RobotSpec>
   }
   try {
     control::TeamParams team = sc.team;
-    sim::KinematicSwarm swarm(control::Controller(sc.curve, team), robots);
+    sim::SwarmEngine swarm(control::Controller(sc.curve, team), robots);
     ClosestPair obs(out);
     const metrics::RunSummary s = sim::run(swarm, cfg, &obs);
     out.collided = s.collisions > 0;

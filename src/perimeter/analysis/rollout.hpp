@@ -13,7 +13,7 @@
 
 namespace perimeter::analysis {
 
-/// What one simulated run of the real dynamics (sim::KinematicSwarm through
+/// What one simulated run of the real dynamics (sim::SwarmEngine through
 /// sim::run: the scenario's saturation, v_max and dt) amounts to,
 /// with the closest approach named: the pair's ids, their positions, the
 /// time and the distance.

@@ -26,6 +26,7 @@
 #include "perimeter/core/random.hpp"
 #include "perimeter/io/yaml_reader.hpp"
 #include "perimeter/sim/simulation.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter::campaign {
 

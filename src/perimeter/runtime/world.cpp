@@ -19,6 +19,7 @@
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/transport.hpp"
+#include "perimeter/sim/quadrotor_swarm.hpp"
 
 namespace perimeter::runtime {
 

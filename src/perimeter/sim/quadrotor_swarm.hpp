@@ -174,7 +174,7 @@ class QuadrotorSwarm final : public BodyModel {
   std::vector<dynamics::DesiredState> onboard_;   // latest delivered, vehicle side
   std::vector<control::ControlOutput> outputs_;
 
-  // Sensing scratch (as KinematicSwarm).
+  // Sensing scratch.
   std::vector<curve::CurveSample> samples_;
   std::vector<control::NeighbourSample> shared_;
   NeighbourGrid grid_;        // on the estimates (sensing)

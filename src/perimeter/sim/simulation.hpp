@@ -6,8 +6,6 @@
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
-#include "perimeter/sim/quadrotor_swarm.hpp"
-#include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter::sim {
 

@@ -61,9 +61,13 @@ std::size_t advance_cursor(const std::vector<std::uint64_t>& keys, std::size_t f
 SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<RobotSpec>& robots,
                          const EngineOptions& options)
     : controller_(std::move(controller)),
-      pool_(std::make_unique<ThreadPool>(options.threads)),
       chunk_(options.chunk > 0 ? options.chunk : EngineOptions::auto_chunk(robots.size())) {
   const std::size_t n = robots.size();
+  // A team of one chunk runs on the caller (parallel_for would anyway):
+  // no worker threads to start and stop (capacity and check build many
+  // small engines).
+  pool_ = std::make_unique<ThreadPool>(n <= chunk_ ? 1u : options.threads);
+  if (options.full_outputs) full_.resize(n);
   ids_.resize(n);
   q_.resize(n);
   v_.assign(n, Vec3::Zero());
@@ -310,6 +314,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
           },
           out, std::span<control::NeighbourReport>(reports.data(), count));
       v_[s] = out.v;
+      if (!full_.empty()) full_[orig_[s]] = out;  // EngineOptions::full_outputs
       mods_[s] = Mods{out.phi, out.lambda, out.rho};
       state_[s] = static_cast<std::uint8_t>(out.state);
       team.add_robot(metrics::lyapunov_V(own.alpha1, own.alpha2), out.speed);  // eq. (6); |v_s|
@@ -403,6 +408,7 @@ std::size_t SwarmEngine::memory_bytes() const noexcept {
        cell_start_.capacity() * sizeof(std::uint32_t);
   for (const auto& l : chunk_lists_) b += l.capacity() * sizeof(std::uint32_t);
   for (const auto& r : results_) b += r.reports.capacity() * sizeof(control::NeighbourReport);
+  b += full_.capacity() * sizeof(control::ControlOutput);
   return b;
 }
 

@@ -33,6 +33,10 @@ struct EngineOptions {
   /// Robots per work unit: fixed for a team, so results do not depend on
   /// `threads`. 0: auto_chunk(N), a function of the team's size only.
   std::size_t chunk = 0;
+  /// Keep every robot's full control::ControlOutput (u, the xi's, theta,
+  /// |Theta_i|: output()), sizeof(ControlOutput) more bytes per robot; off: the commands
+  /// only (command()).
+  bool full_outputs = false;
 
   /// 2048 robots from N = 16384 on; smaller teams are cut into about 8
   /// chunks (multiples of 64, at least 256: below that a chunk's fixed cost
@@ -83,6 +87,9 @@ class SwarmEngine final : public BodyModel {
   const Vec3& position(std::size_t i) const noexcept { return q_[slot_of_[i]]; }
   const Vec3& velocity(std::size_t i) const noexcept { return v_[slot_of_[i]]; }
   RobotCommand command(std::size_t i) const noexcept;
+  /// Robot `i`'s full output of the last compute_commands(); only with
+  /// EngineOptions::full_outputs.
+  const control::ControlOutput& output(std::size_t i) const noexcept { return full_[i]; }
 
   /// First robot (original index) whose command or curve values were not
   /// finite at the last compute_commands().
@@ -166,6 +173,7 @@ class SwarmEngine final : public BodyModel {
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::vector<std::uint32_t>> chunk_lists_;
   std::vector<ChunkResult> results_;
+  std::vector<control::ControlOutput> full_;  // by original index (EngineOptions::full_outputs)
   bool need_rebuild_ = true;
   std::size_t rebuilds_ = 0;
   std::optional<std::size_t> first_bad_;

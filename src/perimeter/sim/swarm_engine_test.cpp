@@ -8,7 +8,7 @@
 #include <random>
 
 #include "perimeter/curve/expression_function.hpp"
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
 
 namespace perimeter::sim {
 namespace {
@@ -42,7 +42,7 @@ std::vector<RobotSpec> cloud(std::size_t n, std::uint64_t seed) {
 TEST(SwarmEngine, BitIdenticalToReferenceSimulator) {
   const auto robots = cloud(260, 4);
   const control::Controller c(curve::make_paper_curve(), team());
-  KinematicSwarm ref(c, robots);
+  ReferenceSwarm ref(c, robots);
   EngineOptions opt;
   opt.threads = 2;
   opt.chunk = 37;  // many chunks, uneven last one
@@ -106,7 +106,7 @@ TEST(SwarmEngine, SparseTeamMinimumDistanceIsExact) {
                                          {2, Vec3(-2.2, 0.3, -1), {0.3, 1.4}}};
   // Hand values: |0-1| = 2.2 sqrt(2) = 3.111, |1-2| = sqrt(2.2^2 + 1.9^2) = sqrt(8.45) = 2.907,
   // |0-2| = sqrt(4.4^2 + 0.3^2) = 4.410: the smallest is sqrt(8.45).
-  KinematicSwarm ref(c, robots);
+  ReferenceSwarm ref(c, robots);
   SwarmEngine eng(c, robots);
   std::vector<metrics::RobotPair> touch;
   EXPECT_DOUBLE_EQ(ref.compute_commands(0, touch).min_distance, std::sqrt(8.45));
@@ -144,7 +144,7 @@ TEST(SwarmEngine, FarRobotsInBoundaryCellsMatchReference) {
                                  Vec3(1e7, 1e7, 1e7),    Vec3(1e7, 1e7, 1e7 + 0.7), Vec3(-2e6, -2e6, -2e6)};
   for (std::size_t k = 0; k < far.size(); ++k) robots.push_back({static_cast<int>(5000 + k), far[k], {0.3, 1.4}});
   const control::Controller c(curve::make_paper_curve(), team());
-  KinematicSwarm ref(c, robots);
+  ReferenceSwarm ref(c, robots);
   for (const std::size_t chunk : {2u, 3u, 7u}) {
     EngineOptions opt;
     opt.threads = 2;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,7 +21,7 @@ control::TeamParams team() {
 // The simulator's sensing (grid + R_i filter) hands the controller exactly
 // what an all-pairs search would: the commands are bit-identical to calling
 // the controller with every other robot (in index order).
-TEST(KinematicSwarm, CommandsEqualAllPairsController) {
+TEST(ReferenceSwarm, CommandsEqualAllPairsController) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> U(-2.5, 2.5), Z(-3, -1), R(1.3, 2.0), r(0.1, 0.3);
   const control::Controller c(curve::make_paper_curve(), team());
@@ -33,7 +33,7 @@ TEST(KinematicSwarm, CommandsEqualAllPairsController) {
       for (const auto& o : robots) ok &= (o.position - s.position).norm() > 0.61;
       if (ok) robots.push_back(s);
     }
-    KinematicSwarm swarm(c, robots);
+    ReferenceSwarm swarm(c, robots);
     std::vector<metrics::RobotPair> touch;
     swarm.compute_commands(0.0, touch);
     for (std::size_t i = 0; i < robots.size(); ++i) {
@@ -56,12 +56,12 @@ TEST(KinematicSwarm, CommandsEqualAllPairsController) {
 
 // Zero-order hold, eq. (1): q_{k+1} = q_k + dt v_k exactly, and the step
 // metrics agree with a direct computation.
-TEST(KinematicSwarm, ZeroOrderHoldAndMetrics) {
+TEST(ReferenceSwarm, ZeroOrderHoldAndMetrics) {
   const control::Controller c(curve::make_paper_curve(), team());
   std::vector<RobotSpec> robots = {{0, Vec3(2.0, 0.1, -1.0), {0.3, 1.4}},
                                    {1, Vec3(2.0, 1.2, -1.1), {0.25, 1.5}},
                                    {2, Vec3(-1.0, 1.9, -1.3), {0.3, 1.4}}};
-  KinematicSwarm swarm(c, robots);
+  ReferenceSwarm swarm(c, robots);
   std::vector<metrics::RobotPair> touch;
   for (int k = 0; k < 50; ++k) {
     const std::vector<Vec3> before(swarm.positions().begin(), swarm.positions().end());
@@ -84,10 +84,10 @@ TEST(KinematicSwarm, ZeroOrderHoldAndMetrics) {
   EXPECT_TRUE(touch.empty());
 }
 
-TEST(KinematicSwarm, TouchingBodiesAreReported) {
+TEST(ReferenceSwarm, TouchingBodiesAreReported) {
   const control::Controller c(curve::make_paper_curve(), team());
   // 0.5 m apart with radii 0.3 + 0.25: the bodies overlap.
-  KinematicSwarm swarm(c, {{0, Vec3(2, 0, -1), {0.3, 1.4}}, {1, Vec3(2.5, 0, -1), {0.25, 1.4}}});
+  ReferenceSwarm swarm(c, {{0, Vec3(2, 0, -1), {0.3, 1.4}}, {1, Vec3(2.5, 0, -1), {0.25, 1.4}}});
   std::vector<metrics::RobotPair> touch;
   const metrics::StepMetrics m = swarm.compute_commands(0, touch);
   ASSERT_EQ(touch.size(), 1u);

@@ -1,15 +1,14 @@
 // SPDX-License-Identifier: MIT
-#include "perimeter/sim/kinematic_swarm.hpp"
+#include "perimeter/sim/reference_swarm.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "perimeter/core/error.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
 
 namespace perimeter::sim {
 
-KinematicSwarm::KinematicSwarm(control::Controller controller, std::vector<RobotSpec> robots)
+ReferenceSwarm::ReferenceSwarm(control::Controller controller, std::vector<RobotSpec> robots)
     : controller_(std::move(controller)), robots_(std::move(robots)) {
   const std::size_t n = robots_.size();
   positions_.resize(n);
@@ -23,13 +22,14 @@ KinematicSwarm::KinematicSwarm(control::Controller controller, std::vector<Robot
     max_r = std::max(max_r, robots_[i].params.radius);
     max_R = std::max(max_R, robots_[i].params.sensing_radius);
   }
-  // Large enough for every sensing range and for every body contact, so
-  // that both detection and collision counting see every relevant pair.
-  cell_size_ = std::max({max_R, 2.0 * max_r, 1e-6});
+  // Every sensing range and every body contact is within reach, so the
+  // smallest distance is exact whenever it is at most the reach; beyond,
+  // the all-pairs fallback decides (as SwarmEngine, whose lists reach
+  // farther still).
+  pair_reach_ = std::max({max_R, 2.0 * max_r, 1e-6});
 }
 
-metrics::StepMetrics KinematicSwarm::compute_commands(double t,
-                                                      std::vector<metrics::RobotPair>& touching) {
+metrics::StepMetrics ReferenceSwarm::compute_commands(double t, std::vector<metrics::RobotPair>& touching) {
   const std::size_t n = robots_.size();
   metrics::TeamAccumulator m;
   // The curve is evaluated once per robot per step and shared with the
@@ -39,22 +39,15 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
     shared_[i] = control::NeighbourSample{positions_[i], samples_[i].alpha1, samples_[i].alpha2,
                                           samples_[i].tangent, robots_[i].id};
   }
-  grid_.build(positions_, cell_size_);
-
   for (std::size_t i = 0; i < n; ++i) {
-    candidates_.clear();
-    grid_.candidates(i, candidates_);
     neighbours_.clear();
     const double R = robots_[i].params.sensing_radius;
-    for (const std::uint32_t j : candidates_) {
+    for (std::size_t j = 0; j < n; ++j) {  // every pair: O(N^2)
+      if (j == i) continue;
       const double dist = (positions_[i] - positions_[j]).norm();
-      // Pairs within one cell side are all found, so the smallest distance is
-      // exact whenever it is at most the cell side; beyond, the all-pairs
-      // fallback below decides (pairs in neighbouring cells but farther than
-      // a side would otherwise give a minimum over an arbitrary subset).
-      if (j > i && dist <= cell_size_) {
-        m.add_pair(static_cast<std::uint32_t>(i), j, dist, robots_[i].params.radius, robots_[j].params.radius,
-                   touching);
+      if (j > i && dist <= pair_reach_) {
+        m.add_pair(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), dist, robots_[i].params.radius,
+                   robots_[j].params.radius, touching);
       }
       if (dist <= R) neighbours_.push_back(shared_[j]);  // sensing: Def. 1
     }
@@ -67,27 +60,17 @@ metrics::StepMetrics KinematicSwarm::compute_commands(double t,
   return m.step(t);
 }
 
-void KinematicSwarm::advance(double dt) noexcept {
+void ReferenceSwarm::advance(double dt) noexcept {
   for (std::size_t i = 0; i < positions_.size(); ++i) {
     positions_[i] += dt * outputs_[i].v;  // eq. (1), zero-order hold
   }
 }
 
-std::optional<std::size_t> KinematicSwarm::first_non_finite() const noexcept {
+std::optional<std::size_t> ReferenceSwarm::first_non_finite() const noexcept {
   for (std::size_t i = 0; i < outputs_.size(); ++i) {
     if (!outputs_[i].finite() || !positions_[i].allFinite()) return i;
   }
   return std::nullopt;
-}
-
-std::size_t KinematicSwarm::memory_bytes() const noexcept {
-  return robots_.capacity() * sizeof(RobotSpec) + positions_.capacity() * sizeof(Vec3) +
-         samples_.capacity() * sizeof(curve::CurveSample) +
-         shared_.capacity() * sizeof(control::NeighbourSample) +
-         outputs_.capacity() * sizeof(control::ControlOutput) + velocities_.capacity() * sizeof(Vec3) +
-         grid_.memory_bytes() +
-         candidates_.capacity() * sizeof(std::uint32_t) +
-         neighbours_.capacity() * sizeof(control::NeighbourSample);
 }
 
 }  // namespace perimeter::sim

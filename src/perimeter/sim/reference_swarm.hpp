@@ -10,33 +10,37 @@
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
-#include "perimeter/sim/neighbour_grid.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
 namespace perimeter::sim {
 
+/// THE TEST ORACLE of the kinematic model, deliberately simple: O(N^2) per
+/// step, one thread, no spatial structure, for tests only (production runs
+/// use SwarmEngine, which the tests hold to these commands bit for bit).
+///
 /// N kinematic robots, eq. (1) q_dot_i = u_i, under the decentralized
 /// controller, stepped with the command held over each control period
-/// (zero-order hold): q_{k+1} = q_k + dt v_k.
-///
-/// A step has two phases (compute_commands, then advance): every command is
-/// computed from the same frozen snapshot, then every robot moves. The
-/// sensing layer gives robot i only the robots within its R_i, found with a
-/// NeighbourGrid in time linear in N, in increasing index order.
-class KinematicSwarm final : public BodyModel {
+/// (zero-order hold): q_{k+1} = q_k + dt v_k. A step has two phases
+/// (compute_commands, then advance): every command is computed from the
+/// same frozen snapshot, then every robot moves. Robot i is handed every
+/// robot j != i within its R_i (Def. 1), in increasing index order (the
+/// order of eq. (5)'s products), found by looking at every pair.
+class ReferenceSwarm final : public BodyModel {
  public:
   /// Robots are kept in the given order (index = position in `robots`).
-  KinematicSwarm(control::Controller controller, std::vector<RobotSpec> robots);
+  ReferenceSwarm(control::Controller controller, std::vector<RobotSpec> robots);
 
   /// Phase 1: every robot's command from the current snapshot. Returns the
-  /// team's metrics at this state and appends to `touching` the pairs whose
-  /// bodies touch (Delta_ij <= r_i + r_j).
+  /// team's metrics at this state (W and the sum of speeds summed in index
+  /// order) and appends to `touching` the pairs whose bodies touch
+  /// (Delta_ij <= r_i + r_j), i < j, in (i, j) order.
   metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching) override;
 
   /// Phase 2: q <- q + dt v, with v from the last compute_commands().
   void advance(double dt) noexcept override;
 
   std::size_t size() const noexcept override { return robots_.size(); }
+  /// The robots as given (start positions).
   std::span<const RobotSpec> robots() const noexcept { return robots_; }
   std::span<const Vec3> positions() const noexcept { return positions_; }
   std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
@@ -55,9 +59,6 @@ class KinematicSwarm final : public BodyModel {
     return RobotValues{robots_[i].id, positions_[i], outputs_[i].alpha1, outputs_[i].alpha2};
   }
 
-  /// Bytes held per robot by the simulator's state and scratch.
-  std::size_t memory_bytes() const noexcept;
-
  private:
   control::Controller controller_;
   std::vector<RobotSpec> robots_;
@@ -66,9 +67,7 @@ class KinematicSwarm final : public BodyModel {
   std::vector<control::NeighbourSample> shared_;  // what neighbours read of robot j
   std::vector<control::ControlOutput> outputs_;
   std::vector<Vec3> velocities_;
-  NeighbourGrid grid_;
-  double cell_size_;
-  std::vector<std::uint32_t> candidates_;
+  double pair_reach_;  // pairs at most this far apart feed the metrics (as SwarmEngine's lists)
   std::vector<control::NeighbourSample> neighbours_;
 };
 
