@@ -11,15 +11,12 @@
 #include <thread>
 
 #include "perimeter/core/error.hpp"
-#include "perimeter/core/random.hpp"
-#include "perimeter/dynamics/command_shaping.hpp"
 #include "perimeter/dynamics/quadrotor.hpp"
-#include "perimeter/dynamics/se3_controller.hpp"
 #include "perimeter/io/run_writer.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/transport.hpp"
-#include "perimeter/sim/quadrotor_swarm.hpp"
+#include "perimeter/sim/vehicle_pipeline.hpp"
 
 namespace perimeter::runtime {
 
@@ -92,108 +89,62 @@ class WorldRecorder {
   bool committed_ = false;
 };
 
-/// Quadrotor bodies for the world (Sec. 5.1-5.2 on the vehicle side; the
-/// ground controller is the agents): per vehicle, the motion-capture
-/// estimate (noisy sample, finite-difference velocity low-passed as in
-/// sim::QuadrotorSwarm), eq. (8) applied to each new cmd_vel, eq. (9) SE(3)
-/// on board on (estimated position and velocity, true attitude and rates)
-/// and dynamics::step() at pipeline.physics_rate.
+/// Quadrotor bodies for the world: the Sec. 5.2 vehicle pipeline of
+/// sim::QuadrotorSwarm (sim/vehicle_pipeline.hpp, one sim::Vehicle per
+/// robot: motion capture with its latency, finite-difference velocity
+/// low-passed, eq. (8) on each new cmd_vel with the acceleration cap, eq. (9)
+/// SE(3) on board on (estimated position and velocity, true attitude and
+/// rates), dynamics::step() at pipeline.physics_rate), every stage but the
+/// radio: the world's command link is DDS (the agents' cmd_vel through the
+/// world's fault lines), so a shaped command is on board at once
+/// (sim::Vehicle::deliver). The ground controller is the agents.
 class QuadrotorBodies {
  public:
-  QuadrotorBodies(const io::Scenario& sc)
-      : vehicle_(sc.vehicle), pipe_(sc.pipeline), se3_(sc.vehicle.params, sc.vehicle.gains) {
-    pipe_.validate();
-    for (const auto& r : sc.robots) {
-      states_.push_back(dynamics::hover_state(vehicle_.params, r.position));
-      shaping_.push_back(dynamics::make_command_shaping_state(r.position));
-      dynamics::DesiredState d;
-      d.q_d = r.position;
-      desired_.push_back(d);
-      est_q_.push_back(r.position);
-      est_v_.push_back(Vec3::Zero());
-      sample_t_.push_back(std::nullopt);
-      // Robot i's motion-capture stream, as sim::QuadrotorSwarm's (2 i).
-      rng_.push_back(random::Stream::derive(pipe_.seed, 2 * static_cast<std::uint64_t>(rng_.size())));
-    }
+  explicit QuadrotorBodies(const io::Scenario& sc) : pipe_(sc.vehicle, sc.pipeline) {
+    vehicles_.reserve(sc.robots.size());
+    for (std::size_t i = 0; i < sc.robots.size(); ++i) vehicles_.emplace_back(pipe_, sc.robots[i].position, i);
+    v_cmd_.assign(sc.robots.size(), Vec3::Zero());
   }
-  std::int64_t physics_rate() const noexcept { return pipe_.physics_rate; }
+  std::int64_t physics_rate() const noexcept { return pipe_.config().physics_rate; }
 
-  /// eq. (8) on robot i's new command u [m/s] (period dt), |qddot_d| capped.
+  /// eq. (8) on robot i's new command u [m/s] (period dt), |qddot_d| capped; on board at once.
   void command(std::size_t i, const Vec3& u, double dt) noexcept {
-    desired_[i] = dynamics::shape_command(shaping_[i], u, dt);  // eq. (8)
-    if (pipe_.acceleration_limit) {
-      const double a = desired_[i].qddot_d.norm(), cap = *pipe_.acceleration_limit;
-      if (a > cap) desired_[i].qddot_d *= cap / a;
+    vehicles_[i].shape(pipe_, u, dt);  // eq. (8)
+    vehicles_[i].deliver();
+    v_cmd_[i] = u;
+  }
+  /// The latest delivered motion-capture sample of robot i (what the world publishes).
+  const Vec3& measured(std::size_t i) const noexcept { return vehicles_[i].estimated_position(); }
+  /// Physics tick k: every vehicle senses (a sample when the tick samples,
+  /// sim::VehiclePipeline::mocap_samples_at) and flies one tick (eq. (9),
+  /// allocation, one rigid-body step).
+  void tick(std::int64_t k) noexcept {
+    const bool sample = pipe_.mocap_samples_at(k);
+    const double t = pipe_.tick_time(k);
+    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+      vehicles_[i].sense(pipe_, k, sample, t);
+      vehicles_[i].actuate(pipe_, v_cmd_[i]);
     }
   }
-  /// The latest motion-capture sample of robot i (what the world publishes).
-  const Vec3& measured(std::size_t i) const noexcept { return est_q_[i]; }
-  /// Physics tick k: motion capture when due (tick k samples when
-  /// floor(k M / P) advances, as sim::QuadrotorSwarm), then every vehicle:
-  /// eq. (9) on the estimate, allocation, one rigid-body step.
-  void tick(std::int64_t k) {
-    const std::int64_t P = pipe_.physics_rate, M = pipe_.mocap_rate;
-    if (k == 0 || (k * M) / P != ((k - 1) * M) / P) {
-      for (std::size_t i = 0; i < states_.size(); ++i) sample(i, static_cast<double>(k) / static_cast<double>(P));
-    }
-    step_all();
+  const dynamics::QuadrotorState& state(std::size_t i) const noexcept { return vehicles_[i].state(); }
+  /// Max angle between b3 and e3 over every vehicle so far [deg].
+  double max_tilt_deg() const noexcept {
+    double m = 0.0;
+    for (const auto& v : vehicles_) m = std::max(m, v.max_tilt_deg());
+    return m;
   }
-
- private:
-  /// Motion capture at time t: robot i's measured position (true +
-  /// N(0, noise^2) per axis) becomes the estimate; velocity by finite difference.
-  void sample(std::size_t i, double t) {
-    Vec3 m = states_[i].position;
-    if (pipe_.mocap_noise > 0) m += pipe_.mocap_noise * rng_[i].normal3();
-    if (sample_t_[i]) {
-      const double h = t - *sample_t_[i];
-      const Vec3 fd = (m - est_q_[i]) / h;
-      if (pipe_.velocity_filter) {
-        est_v_[i] += (1.0 - std::exp(-h / *pipe_.velocity_filter)) * (fd - est_v_[i]);
-      } else {
-        est_v_[i] = fd;
-      }
-    }
-    est_q_[i] = m;
-    sample_t_[i] = t;
-  }
-  void step_all() noexcept {
-    const double dt = pipe_.physics_dt();
-    dynamics::Se3Output out;
-    for (std::size_t i = 0; i < states_.size(); ++i) {
-      dynamics::QuadrotorState seen = states_[i];
-      seen.position = est_q_[i];
-      seen.velocity = est_v_[i];
-      se3_.compute(seen, desired_[i], out);  // eq. (9)
-      dynamics::step(vehicle_.params, states_[i], se3_.rotor_commands(out, vehicle_.allocation), dt);
-      const double tilt = std::acos(std::clamp(states_[i].R(2, 2), -1.0, 1.0)) * 180.0 / 3.141592653589793;
-      max_tilt_ = std::max(max_tilt_, tilt);
-    }
-  }
-
- public:
-  const dynamics::QuadrotorState& state(std::size_t i) const noexcept { return states_[i]; }
-  double max_tilt_deg() const noexcept { return max_tilt_; }
   /// First vehicle whose state is not finite.
   std::optional<std::size_t> diverged() const noexcept {
-    for (std::size_t i = 0; i < states_.size(); ++i) {
-      const auto& s = states_[i];
-      if (!s.position.allFinite() || !s.velocity.allFinite() || !s.R.allFinite() || !s.Omega.allFinite()) return i;
+    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+      if (!vehicles_[i].finite()) return i;
     }
     return std::nullopt;
   }
 
  private:
-  sim::VehicleConfig vehicle_;
-  sim::PipelineConfig pipe_;
-  dynamics::Se3Controller se3_;
-  std::vector<dynamics::QuadrotorState> states_;
-  std::vector<dynamics::CommandShapingState> shaping_;
-  std::vector<dynamics::DesiredState> desired_;
-  std::vector<Vec3> est_q_, est_v_;
-  std::vector<std::optional<double>> sample_t_;
-  std::vector<random::Stream> rng_;
-  double max_tilt_ = 0.0;
+  sim::VehiclePipeline pipe_;
+  std::vector<sim::Vehicle> vehicles_;
+  std::vector<Vec3> v_cmd_;  // the command in force (tracking figures)
 };
 
 double percentile(std::vector<double> v, double p) {

@@ -1,4 +1,4 @@
-add_library(perimeter_sim body_model.cpp body_registry.cpp neighbour_grid.cpp reference_swarm.cpp quadrotor_swarm.cpp simulation.cpp swarm_engine.cpp)
+add_library(perimeter_sim body_model.cpp body_registry.cpp neighbour_grid.cpp reference_swarm.cpp quadrotor_swarm.cpp simulation.cpp swarm_engine.cpp vehicle_pipeline.cpp)
 target_link_libraries(perimeter_sim PUBLIC perimeter_config perimeter_control perimeter_dynamics perimeter_metrics PRIVATE perimeter_options)
 
 perimeter_add_test(neighbour_grid_test neighbour_grid_test.cpp LIBS perimeter_sim)

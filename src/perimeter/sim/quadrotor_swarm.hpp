@@ -10,23 +10,15 @@
 
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/control/controller.hpp"
-#include "perimeter/core/random.hpp"
 #include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
-#include "perimeter/dynamics/command_shaping.hpp"
-#include "perimeter/dynamics/quadrotor.hpp"
-#include "perimeter/dynamics/se3_controller.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 #include "perimeter/sim/swarm_view.hpp"
+#include "perimeter/sim/vehicle_pipeline.hpp"
 
 namespace perimeter::sim {
-
-/// The pipeline's rates, noise and link, and the airframe (plain data,
-/// config/run_config.hpp).
-using config::PipelineConfig;
-using config::VehicleConfig;
 
 /// How QuadrotorSwarm spreads its work over threads. Every vehicle's 1 kHz
 /// loop (mocap, radio, eq. (9), step()) and every robot's 50 Hz command
@@ -38,8 +30,8 @@ struct QuadrotorSwarmOptions {
   std::size_t chunk = 128;  ///< vehicles per work item; teams of at most one chunk run on the caller
 };
 
-
-/// N quadrotors flying the Sec. 5.2 pipeline at every physics tick k:
+/// N quadrotors flying the Sec. 5.2 pipeline (one sim::Vehicle each, on one
+/// sim::VehiclePipeline: vehicle_pipeline.hpp) at every physics tick k:
 ///  1. motion capture (mocap_rate; tick k samples when floor(k M / P)
 ///     advances, P = physics rate, M = mocap rate): true position +
 ///     N(0, mocap_noise^2) per axis, delivered mocap_latency later; on
@@ -95,10 +87,11 @@ class QuadrotorSwarm final : public BodyModel {
   std::span<const Vec3> estimated_positions() const noexcept { return est_position_; }
   std::span<const Vec3> estimated_velocities() const noexcept { return est_velocity_; }
   std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
-  std::span<const dynamics::QuadrotorState> states() const noexcept { return states_; }
+  /// Every vehicle (its rigid-body state, estimates, desired states).
+  std::span<const Vehicle> vehicles() const noexcept { return vehicles_; }
   SwarmView view() noexcept override { return SwarmView{robots_, positions_, velocities_, outputs_}; }
   const control::Controller& controller() const noexcept override { return controller_; }
-  const PipelineConfig& pipeline() const noexcept { return pipeline_; }
+  const PipelineConfig& pipeline() const noexcept { return pipe_.config(); }
   /// Physics ticks flown so far.
   std::int64_t tick() const noexcept { return tick_; }
   /// Threads that fly the vehicles (1 when the team fits in one chunk).
@@ -116,28 +109,12 @@ class QuadrotorSwarm final : public BodyModel {
   std::vector<VehicleTracking> tracking() const override;
 
  private:
-  struct MocapSample {
-    std::int64_t due = 0;    // tick at which it is delivered
-    double t = 0.0;          // sample time [s]
-    Vec3 position{0, 0, 0};  // measured position [m]
-  };
-  struct RadioMessage {
-    std::int64_t due = 0;
-    dynamics::DesiredState desired;
-  };
-
   struct Scratch {  // per chunk, for the 50 Hz commands
     std::vector<std::uint32_t> candidates;
     std::vector<control::NeighbourSample> neighbours;
   };
 
-  // One vehicle's share of a physics tick k (independent of every other vehicle).
-  void sense_one(std::size_t i, std::int64_t k, bool sample_now, double t) noexcept;
-  void radio_one(std::size_t i, std::int64_t k, bool send) noexcept;
-  void actuate_one(std::size_t i) noexcept;
   void command_one(std::size_t i, Scratch& scratch) noexcept;
-  bool mocap_samples_at(std::int64_t k) const noexcept;
-  bool radio_sends_at(std::int64_t k) const noexcept;
   /// fn(chunk, begin, end) over the vehicles, on the pool when there is one.
   void for_chunks(const ThreadPool::ChunkFn& fn);
   void update_true_state() noexcept;
@@ -147,31 +124,14 @@ class QuadrotorSwarm final : public BodyModel {
   std::unique_ptr<ThreadPool> pool_;  // null: everything on the caller
   std::vector<Scratch> scratch_;      // one per chunk
   std::vector<RobotSpec> robots_;
-  VehicleConfig vehicle_;
-  PipelineConfig pipeline_;
-  dynamics::Se3Controller se3_;
-  std::int64_t mocap_delay_ticks_ = 0;
-  std::int64_t radio_delay_ticks_ = 0;
+  VehiclePipeline pipe_;
   std::int64_t tick_ = 0;
 
-  std::vector<dynamics::QuadrotorState> states_;
-  std::vector<Vec3> positions_;   // true
+  std::vector<Vehicle> vehicles_;
+  std::vector<Vec3> positions_;   // true (copies of the vehicles' states, for the view)
   std::vector<Vec3> velocities_;  // true
-  std::vector<Vec3> est_position_;
+  std::vector<Vec3> est_position_;  // the vehicles' estimates, for sensing
   std::vector<Vec3> est_velocity_;
-  std::vector<double> last_sample_t_;
-  std::vector<std::uint8_t> has_sample_;  // not vector<bool>: written from several threads
-  std::vector<random::Stream> mocap_rng_;
-  std::vector<random::Stream> radio_rng_;
-  // Fixed-capacity FIFOs, one slab per robot (capacity cap_* each).
-  std::size_t cap_mocap_ = 1, cap_radio_ = 1;
-  std::vector<MocapSample> mocap_queue_;
-  std::vector<std::size_t> mocap_head_, mocap_count_;
-  std::vector<RadioMessage> radio_queue_;
-  std::vector<std::size_t> radio_head_, radio_count_;
-  std::vector<dynamics::CommandShapingState> shaping_;
-  std::vector<dynamics::DesiredState> desired_;   // latest shaped, ground side
-  std::vector<dynamics::DesiredState> onboard_;   // latest delivered, vehicle side
   std::vector<control::ControlOutput> outputs_;
 
   // Sensing scratch.
@@ -182,9 +142,6 @@ class QuadrotorSwarm final : public BodyModel {
   double cell_size_ = 1.0;
   std::vector<std::uint32_t> candidates_;  // metrics (serial)
 
-  // Tracking accumulators.
-  std::vector<double> max_err_, sum_err_sq_, min_cos_tilt_;
-  std::vector<std::int64_t> sat_ticks_;
   std::int64_t tracked_ticks_ = 0;
 };
 

@@ -159,5 +159,37 @@ TEST(QuadrotorSwarm, RunRejectsDtThatIsNotTheControlPeriod) {
   EXPECT_THROW(run(swarm, cfg), InputError);
 }
 
+
+// sim::Vehicle, the pipeline the world flies too: a motion-capture sample
+// taken at tick k is the estimate from tick k + latency on, and the
+// velocity estimate is the finite difference of two samples over their
+// timestamps (no filter, no noise: exact).
+TEST(Vehicle, MocapSampleArrivesLatencyTicksLater) {
+  PipelineConfig pipe;
+  pipe.mocap_rate = 100;        // samples at ticks 0, 10, 20, ... (P = 1000)
+  pipe.mocap_latency = 0.005;   // 5 ticks
+  pipe.mocap_noise = 0.0;
+  pipe.velocity_filter.reset();
+  const VehiclePipeline vp(VehicleConfig{}, pipe);
+  ASSERT_EQ(vp.mocap_delay_ticks(), 5);
+  const Vec3 q0(1.0, 2.0, 3.0);
+  Vehicle v(vp, q0, 0);
+  v.shape(vp, Vec3(0.2, 0.0, 0.0), 0.02);  // eq. (8): move along x
+  v.deliver();
+  Vec3 p10(0, 0, 0);
+  for (std::int64_t k = 0; k <= 15; ++k) {
+    if (k == 10) p10 = v.state().position;  // what tick 10 samples (before its step)
+    v.sense(vp, k, vp.mocap_samples_at(k), vp.tick_time(k));
+    if (k < 15) {
+      EXPECT_EQ(v.estimated_position(), q0) << "tick " << k;  // the tick-0 sample (= q0), from tick 5 on
+      EXPECT_EQ(v.estimated_velocity(), Vec3::Zero());
+    }
+    if (k < 15) v.actuate(vp, Vec3(0.2, 0.0, 0.0));
+  }
+  ASSERT_GT(p10.x(), q0.x());  // the vehicle moved
+  EXPECT_EQ(v.estimated_position(), p10);
+  EXPECT_EQ(v.estimated_velocity(), (p10 - q0) / (vp.tick_time(10) - vp.tick_time(0)));
+}
+
 }  // namespace
 }  // namespace perimeter::sim
