@@ -17,6 +17,8 @@ struct FitCliOptions {
   std::string points;
   std::string out;
   std::string name;
+  std::string starts;
+  std::string saturation;
   bool json = false;
   bool no_check = false;
   analysis::FitParams fit;
@@ -45,6 +47,14 @@ void write_atomically(const std::string& path, const std::string& text) {
 int fit(const FitCliOptions& o) {
   if (!o.name.empty()) {
     if (const std::string why = io::scenario_name_problem(o.name); !why.empty()) throw InputError("--name: " + why);
+  }
+  analysis::FitTeamParams team = o.team;
+  if (!o.saturation.empty() && !control::parse_saturation(o.saturation, team.team.saturation))
+    throw InputError("--saturation: expected clip, scaled or normalize, got '" + o.saturation + "'");
+  team.team.validate();
+  if (!o.starts.empty()) {
+    for (const analysis::SitePoint& p : analysis::read_site_csv(o.starts)) team.starts.push_back(p.p);
+    team.starts_source = o.starts;
   }
   const std::vector<analysis::SitePoint> pts = analysis::read_site_csv(o.points);
   const analysis::FitResult r = analysis::fit_curve(pts, o.fit, o.points);
@@ -99,15 +109,15 @@ int fit(const FitCliOptions& o) {
     j["written"] = nullptr;
     return emit(1);
   }
-  const analysis::FitTeam team = analysis::make_fit_team(r, o.team, o.points);
-  const std::string yaml = analysis::fit_scenario_yaml(r, o.team, team, name, o.points);
+  const analysis::FitTeam fteam = analysis::make_fit_team(r, team, o.points);
+  const std::string yaml = analysis::fit_scenario_yaml(r, team, fteam, name, o.points);
   const io::Scenario sc = io::parse_scenario(yaml, out);  // the file as perimeter run will read it
-  j["robots"] = team.starts.size();
-  j["arc_bound"] = team.arc_bound;
-  j["chord_bound"] = team.chord_bound;
-  j["duration"] = team.duration;
-  text += "  team        " + team.note + " (arc bound " + std::to_string(team.arc_bound) + ", chord packing " +
-          std::to_string(team.chord_bound) + "); duration " + g(team.duration) + " s\n";
+  j["robots"] = fteam.starts.size();
+  j["arc_bound"] = fteam.arc_bound;
+  j["chord_bound"] = fteam.chord_bound;
+  j["duration"] = fteam.duration;
+  text += "  team        " + fteam.note + " (arc bound " + std::to_string(fteam.arc_bound) + ", chord packing " +
+          std::to_string(fteam.chord_bound) + "); duration " + g(fteam.duration) + " s\n";
   int code = 0;
   if (!o.no_check) {
     analysis::CheckOptions copt;
@@ -136,22 +146,31 @@ void add_fit(CLI::App& app, Action& action) {
   cmd->add_option("points", o->points, "CSV of x,y,z rows (optional header x,y,z; rows in any order)")->required();
   cmd->add_option("-o,--out", o->out, "Scenario to write (default: <points stem>.yaml in the current folder)");
   cmd->add_option("--tolerance", o->fit.tolerance, "Every sample within this 3D distance of Gamma [m] (default 0.1)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_validator());
   cmd->add_option("--harmonics", o->fit.harmonics, "Harmonics K of the Fourier series (default: the fewest that meet the tolerance)")
       ->check(CLI::Range(1, 40));
-  cmd->add_option("--smoothing", o->fit.smoothing, "Roughness penalty lambda (default 1e-7)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--smoothing", o->fit.smoothing, "Roughness penalty lambda (default 1e-7)")->check(number_validator(true));
   cmd->add_option("--max-gap", o->fit.max_gap, "Samples do not close when one gap exceeds this many median spacings (default 4)")
-      ->check(CLI::Range(1.0001, 1e6));
+      ->check(number_validator())->check(CLI::Range(1.0001, 1e6));
   cmd->add_option("--robots", o->team.robots, "Team size (default: about 60% of floor(L / (2 r~ + eps)))")->check(CLI::Range(1, 100000));
-  cmd->add_option("--offset", o->team.offset, "Starts this far outside Gamma [m] (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--offset", o->team.offset, "Starts this far outside Gamma [m] (default 1)")->check(number_validator());
   cmd->add_option("--duration", o->team.duration, "Simulated seconds in the scenario (default: from the offset)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_validator());
+  cmd->add_option("--starts", o->starts, "CSV of the team's start positions, x,y,z rows (default: evenly spaced --offset outside Gamma)");
+  cmd->add_option("--augmented-radius", o->team.team.augmented_radius, "r~ [m], Def. 2 (default 0.6)")->check(number_validator());
+  cmd->add_option("--epsilon", o->team.team.epsilon, "eps [m], Defs 3-4 (default 0.1)")->check(number_validator());
+  cmd->add_option("--radius", o->team.robot.radius, "Every robot's body radius r_i [m] (default 0.25)")->check(number_validator());
+  cmd->add_option("--sensing-radius", o->team.robot.sensing_radius, "Every robot's sensing radius R_i [m] (default 1.4)")
+      ->check(number_validator());
+  cmd->add_option("--v-max", o->team.team.v_max, "Velocity limit [m/s] (default 0.2)")->check(number_validator());
+  cmd->add_option("--saturation", o->saturation, "How the limit applies: clip | scaled | normalize (default clip)");
   cmd->add_option("--name", o->name, "Scenario name (default: the points file's stem)");
   cmd->add_flag("--no-check", o->no_check, "Do not run perimeter check on the result");
   cmd->add_flag("--json", o->json, "Print the result as JSON");
   cmd->footer("\nThe curve: alpha1 = kappa (s W(theta) - 1) about a centre from which the samples are star-shaped, and\n"
-              "alpha2 = z - Phi(x, y), both smooth expressions (docs/curve_tools.md). The team: r~ = 0.6 m, eps = 0.1 m,\n"
-              "r = 0.25 m, R = 1.4 m, v_max = 0.2 m/s.\n"
+              "alpha2 = z - Phi(x, y), both smooth expressions (docs/curve_tools.md). The team (defaults): r~ = 0.6 m,\n"
+              "eps = 0.1 m, r = 0.25 m, R = 1.4 m, v_max = 0.2 m/s, clip (docs/saturation.md); starts evenly spaced --offset outside Gamma\n"
+              "and 0.5 m above it, or the positions of --starts (pairwise more than 2 r~ + eps apart).\n"
               "Exit status: 0 written and perimeter check passes; 1 not within the tolerance (nothing written) or\n"
               "the check fails (written); 2 bad input (file, CSV, too few/duplicate/collinear samples, not closed,\n"
               "not star-shaped).");

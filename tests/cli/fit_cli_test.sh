@@ -30,6 +30,40 @@ expect 0 "rows not in order: ordered by a nearest-neighbour tour" fit "$S/lshape
 expect 0 "3 robot\(s\)" fit "$S/star.csv" -o "$WORK/s3.yaml" --robots 3 --no-check
 grep -c "position:" "$WORK/s3.yaml" | grep -qx 3 && ok || bad "--robots 3: not 3 robots in the file"
 
+# The team's parameters on request (issue 18): written into the scenario as given.
+expect 0 "wrote" fit "$S/star.csv" -o "$WORK/tp.yaml" --no-check --augmented-radius 0.5 --epsilon 0.05 \
+  --radius 0.2 --sensing-radius 1.3 --v-max 0.3 --saturation scaled
+for want in "augmented_radius: 0.5" "epsilon: 0.05" "defaults: {radius: 0.2, sensing_radius: 1.3}" "v_max: 0.3" \
+  "saturation: scaled"; do
+  grep -qF "$want" "$WORK/tp.yaml" && ok || bad "team parameters: '$want' not in the written scenario"
+done
+expect 0 "result: every guarantee holds" check "$WORK/tp.yaml"
+# The team's starts from a file: written exactly (shortest round-trip form),
+# the duration from the farthest start; they must be Assumption 1 (i) apart.
+printf 'x,y,z\n4.123456789012,0.5,1.25\n-4,0.5,1.25\n0.1,4.5,1.5\n' >"$WORK/starts.csv"
+expect 0 "3 robot\(s\) at the starts of .*starts.csv" fit "$S/star.csv" -o "$WORK/st.yaml" --starts "$WORK/starts.csv"
+grep -qF "position: [4.123456789012, 0.5, 1.25]" "$WORK/st.yaml" && ok || bad "--starts: the first start not written exactly"
+[ "$(grep -c "position:" "$WORK/st.yaml")" = 3 ] && ok || bad "--starts: not 3 robots in the file"
+"$BIN" run "$WORK/st.yaml" --out "$WORK/run-st" --quiet --log-every 50 >/dev/null 2>&1 || bad "--starts: run failed"
+if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["converged"] is True and j["collisions"] == 0, j' "$WORK/run-st/summary.json"; then ok; else bad "--starts: the run did not converge without collision"; fi
+printf 'x,y,z\n4,0,1\n4.5,0,1\n' >"$WORK/close.csv"
+expect 2 "close.csv: starts 0 and 1 are 0.5 m apart \(Assumption 1 \(i\) needs more than 2 r~ \+ eps = 1.3 m\)" \
+  fit "$S/star.csv" -o "$WORK/x.yaml" --starts "$WORK/close.csv"
+expect 2 "starts.csv: --robots 4 but the starts file has 3 positions" fit "$S/star.csv" -o "$WORK/x.yaml" \
+  --starts "$WORK/starts.csv" --robots 4
+/usr/bin/python3 -c 'import math; print("x,y,z"); [print("%.6f,%.6f,1" % (6 * math.cos(k / 40 * 2 * math.pi), 6 * math.sin(k / 40 * 2 * math.pi))) for k in range(40)]' >"$WORK/many.csv"
+expect 2 "many.csv: 40 starts, but at most floor\(L / \(2 r~ \+ eps\)\) = [0-9]+ robots fit on Gamma" \
+  fit "$S/star.csv" -o "$WORK/x.yaml" --starts "$WORK/many.csv"
+expect 2 "cannot open" fit "$S/star.csv" -o "$WORK/x.yaml" --starts "$WORK/none.csv"
+out=$("$BIN" fit "$S/star.csv" -o "$WORK/x.yaml" --v-max nan 2>&1); c=$?
+[ "$c" -eq 2 ] && grep -q -- "--v-max: expected a number > 0, got 'nan'" <<<"$out" && ok || bad "--v-max nan: exit $c: $out"
+expect 2 "--augmented-radius: expected a number > 0, got '0'" fit "$S/star.csv" -o "$WORK/x.yaml" --augmented-radius 0
+expect 2 "--tolerance: expected a number > 0, got 'inf'" fit "$S/star.csv" -o "$WORK/x.yaml" --tolerance inf
+expect 2 "--saturation: expected clip, scaled or normalize, got 'soft'" fit "$S/star.csv" -o "$WORK/x.yaml" --saturation soft
+# The defaults in their shortest exact form (0.6, not 0.59999999999999998).
+grep -qF "augmented_radius: 0.6" "$WORK/s3.yaml" && grep -qF "sensing_radius: 1.4}" "$WORK/s3.yaml" && ok || bad "defaults not in shortest form"
+
+
 # Bad input: exit 2, the file and line named.
 expect 2 "cannot open" fit "$WORK/nope.csv" -o "$WORK/x.yaml"
 # --name is a folder name under runs/: refused before any fitting, naming the option.

@@ -90,17 +90,23 @@ struct FitTeamParams {
   control::RobotParams robot{0.25, 1.4};  ///< every robot's r_i [m] and R_i [m]
   double offset = 1.0;           ///< [m] starts this far outside Gamma along the rays from c, and 0.5 m above
   double duration = 0.0;         ///< [s]; 0: from the distances to travel
+  /// The team's start positions as given (`fit --starts FILE`); empty: the
+  /// evenly spaced starts `offset` outside Gamma.
+  std::vector<Vec3> starts;
+  std::string starts_source;     ///< the file they came from (messages)
 };
 
 struct FitTeam {
   std::vector<Vec3> starts;
+  bool given = false;  ///< the starts are FitTeamParams::starts (written exactly)
   int arc_bound = 0, chord_bound = 0;
   double duration = 0.0;
   std::string note;
 };
 
 /// Starts on the curve offset outwards, evenly spaced in arc length, with
-/// pairwise distances > 2 r~ + eps (Assumption 1 (i)).
+/// pairwise distances > 2 r~ + eps (Assumption 1 (i)); or the given starts,
+/// checked against the same bound and the capacity floor(L / (2 r~ + eps)).
 FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& team, const std::string& source);
 
 /// The scenario (YAML) with the fitted curve and the team.

@@ -33,21 +33,22 @@ std::string fit_scenario_yaml(const FitResult& fit, const FitTeamParams& tp, con
     << "  phi: \"" << fit.phi << "\"\n"
     << "  sigma: 1\n"
     << "team:\n"
-    << "  augmented_radius: " << num(tp.team.augmented_radius) << "\n"
-    << "  epsilon: " << num(tp.team.epsilon) << "\n"
-    << "  defaults: {radius: " << num(tp.robot.radius) << ", sensing_radius: " << num(tp.robot.sensing_radius) << "}\n"
+    << "  augmented_radius: " << shortest(tp.team.augmented_radius) << "\n"
+    << "  epsilon: " << shortest(tp.team.epsilon) << "\n"
+    << "  defaults: {radius: " << shortest(tp.robot.radius) << ", sensing_radius: " << shortest(tp.robot.sensing_radius) << "}\n"
     << "  # " << team.note << " (arc bound " << team.arc_bound << ", chord packing " << team.chord_bound << ")\n"
     << "  robots:\n";
   for (std::size_t i = 0; i < team.starts.size(); ++i) {
     const Vec3& s = team.starts[i];
-    o << "    - {id: " << i << ", position: [" << fmt(s.x(), 10) << ", " << fmt(s.y(), 10) << ", " << fmt(s.z(), 10)
-      << "]}\n";
+    // Given starts (fit --starts) exactly as read; the spaced ones to 10 digits.
+    auto coord = [&](double v) { return team.given ? shortest(v) : fmt(v, 10); };
+    o << "    - {id: " << i << ", position: [" << coord(s.x()) << ", " << coord(s.y()) << ", " << coord(s.z()) << "]}\n";
   }
   // v_max in its shortest exact form (0.2, as the shipped scenarios write it);
   // priority_tolerance only when set (0 is the reader's default).
   o << "control:\n  v_max: " << shortest(tp.team.v_max) << "\n  saturation: " << control::to_string(tp.team.saturation)
     << "\n";
-  if (tp.team.priority_tolerance != 0.0) o << "  priority_tolerance: " << num(tp.team.priority_tolerance) << "\n";
+  if (tp.team.priority_tolerance != 0.0) o << "  priority_tolerance: " << shortest(tp.team.priority_tolerance) << "\n";
   o << "simulation:\n  model: kinematic\n  dt: 0.02\n  duration: " << num(team.duration) << "\n  seed: 1\n";
   return o.str();
 }

@@ -17,11 +17,58 @@ namespace perimeter::analysis {
 
 using namespace fit_detail;
 
+namespace {
+
+/// Reach Gamma from `distance` away at a fraction of v_max (the tangential
+/// term shares the speed), then settle (the example sites converge within
+/// 25 s from a 1 m offset); at least 60 s.
+double travel_duration(const FitTeamParams& tp, double distance) {
+  if (tp.duration > 0) return tp.duration;
+  return std::max(60.0, std::ceil(4.0 * distance / tp.team.v_max + 30.0));
+}
+
+/// `fit --starts`: the given positions, checked against Assumption 1 (i)
+/// (pairwise distances > 2 r~ + eps) and the capacity floor(L / (2 r~ + eps)).
+FitTeam given_team(const FitResult& fit, const FitTeamParams& tp, FitTeam T, double d1, const std::string& source) {
+  const std::string& from = tp.starts_source.empty() ? source : tp.starts_source;
+  const int n = static_cast<int>(tp.starts.size());
+  if (tp.robots > 0 && tp.robots != n)
+    throw InputError(from + ": --robots " + std::to_string(tp.robots) + " but the starts file has " + std::to_string(n) +
+                     " positions (give one or the other)");
+  for (std::size_t a = 0; a < tp.starts.size(); ++a)
+    if (!tp.starts[a].allFinite()) throw InputError(from + ": start " + std::to_string(a) + " is not finite");
+  if (n > T.arc_bound)
+    throw InputError(from + ": " + std::to_string(n) + " starts, but at most floor(L / (2 r~ + eps)) = " +
+                     std::to_string(T.arc_bound) + " robots fit on Gamma (L = " + fmt(fit.length) + " m)");
+  for (std::size_t a = 0; a < tp.starts.size(); ++a)
+    for (std::size_t b = a + 1; b < tp.starts.size(); ++b) {
+      const double d = (tp.starts[a] - tp.starts[b]).norm();
+      if (!(d > d1))
+        throw InputError(from + ": starts " + std::to_string(a) + " and " + std::to_string(b) + " are " + fmt(d) +
+                         " m apart (Assumption 1 (i) needs more than 2 r~ + eps = " + fmt(d1) + " m)");
+    }
+  // The longest way to Gamma: the farthest start from its nearest sample of Gamma.
+  double farthest = 0.0;
+  for (const Vec3& s : tp.starts) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Vec3& g : fit.gamma) nearest = std::min(nearest, (s - g).norm());
+    farthest = std::max(farthest, nearest);
+  }
+  T.starts = tp.starts;
+  T.given = true;
+  T.note = std::to_string(n) + " robot(s) at the starts of " + from + " (at most " + fmt(farthest) + " m from Gamma)";
+  T.duration = travel_duration(tp, farthest);
+  return T;
+}
+
+}  // namespace
+
 FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::string& source) {
   FitTeam T;
   const double d1 = 2.0 * tp.team.augmented_radius + tp.team.epsilon;
   T.arc_bound = static_cast<int>(std::floor(fit.length / d1));
   T.chord_bound = chord_packing(fit.gamma, d1);
+  if (!tp.starts.empty()) return given_team(fit, tp, std::move(T), d1, source);
   int n = tp.robots;
   const bool fixed = n > 0;
   if (!fixed) n = std::clamp(static_cast<int>(std::floor(0.6 * T.arc_bound)), 1, std::max(1, T.chord_bound - 1));
@@ -62,7 +109,7 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
   // Travel: reach Gamma at a fraction of v_max (the tangential term shares
   // the speed), then settle (the example sites converge within 25 s from a
   // 1 m offset); at least 60 s.
-  T.duration = tp.duration > 0 ? tp.duration : std::max(60.0, std::ceil(4.0 * (tp.offset + 0.5) / tp.team.v_max + 30.0));
+  T.duration = travel_duration(tp, tp.offset + 0.5);
   return T;
 }
 

@@ -159,6 +159,35 @@ std::string thrown(const std::function<void()>& f) {
 // FitTeamParams holds the controller's own TeamParams and RobotParams: every
 // field set reaches the scenario (and v_max the duration); the defaults write
 // what `perimeter fit` always wrote.
+TEST(Fit, GivenStartsAreWrittenExactlyAndCheckedAgainstAssumption1) {
+  std::vector<Vec3> v;
+  for (int i = 0; i < 40; ++i) v.emplace_back(5 * std::cos(2 * M_PI * i / 40), 5 * std::sin(2 * M_PI * i / 40), 1.0);
+  const FitResult f = fit_curve(rows(v), FitParams{}, "circle");
+  ASSERT_TRUE(f.within_tolerance);
+  FitTeamParams tp;
+  tp.starts = {Vec3(7.125, 0.0, 1.0), Vec3(-6.0, 0.1234567890123, 1.0), Vec3(0.0, 5.0, 2.5)};
+  tp.starts_source = "starts.csv";
+  const FitTeam team = make_fit_team(f, tp, "circle");
+  ASSERT_TRUE(team.given);
+  ASSERT_EQ(team.starts.size(), 3u);
+  // The farthest start is 2.125 m from Gamma (the radius-5 circle at z = 1;
+  // the others 1 and 1.5 m): ceil(4 * 2.125 / 0.2 + 30) = ceil(72.5) = 73 s.
+  EXPECT_EQ(team.duration, 73.0);
+  const io::Scenario sc = io::parse_scenario(fit_scenario_yaml(f, tp, team, "circle", "circle"), "circle");
+  ASSERT_EQ(sc.robots.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(sc.robots[i].position, tp.starts[i]) << i;  // bit for bit
+
+  FitTeamParams close = tp;
+  close.starts[1] = Vec3(7.5, 0.5, 1.0);  // 0.625 m from start 0 < 2 r~ + eps = 1.3 m
+  EXPECT_THROW(make_fit_team(f, close, "circle"), InputError);
+  FitTeamParams disagree = tp;
+  disagree.robots = 4;
+  EXPECT_THROW(make_fit_team(f, disagree, "circle"), InputError);
+  FitTeamParams many;
+  for (int k = 0; k < 30; ++k) many.starts.emplace_back(8 * std::cos(2 * M_PI * k / 30), 8 * std::sin(2 * M_PI * k / 30), 1.0);
+  EXPECT_THROW(make_fit_team(f, many, "circle"), InputError);  // 30 > floor(31.4 / 1.3) = 24
+}
+
 TEST(Fit, TheTeamParametersAreWrittenToTheScenario) {
   std::vector<Vec3> v;
   for (int i = 0; i < 40; ++i) v.emplace_back(5 * std::cos(2 * M_PI * i / 40), 5 * std::sin(2 * M_PI * i / 40), 1.0);
@@ -167,7 +196,10 @@ TEST(Fit, TheTeamParametersAreWrittenToTheScenario) {
   const FitTeamParams defaults;
   const std::string plain = fit_scenario_yaml(f, defaults, make_fit_team(f, defaults, "circle"), "circle", "circle");
   EXPECT_NE(plain.find("control:\n  v_max: 0.2\n  saturation: clip\nsimulation:"), std::string::npos) << plain;
-  EXPECT_NE(plain.find("  defaults: {radius: 0.25, sensing_radius: 1.3999999999999999}\n"), std::string::npos) << plain;
+  // The team's numbers in their shortest exact form (they read back bit for bit).
+  EXPECT_NE(plain.find("  augmented_radius: 0.6\n  epsilon: 0.1\n  defaults: {radius: 0.25, sensing_radius: 1.4}\n"),
+            std::string::npos)
+      << plain;
 
   FitTeamParams tp;
   tp.team.augmented_radius = 0.5;
