@@ -84,6 +84,7 @@ add_subdirectory(src/perimeter/control)
 add_subdirectory(src/perimeter/dynamics)
 add_subdirectory(src/perimeter/metrics)
 add_subdirectory(src/perimeter/config)
+add_subdirectory(src/perimeter/sensing)
 add_subdirectory(src/perimeter/sim)
 add_subdirectory(src/perimeter/io)
 # The fleet runtime (docs/runtime.md) on Eclipse Cyclone DDS: built when

@@ -95,6 +95,8 @@ int run(const RunOptions& o) {
   setup.vehicle = sc.vehicle;
   setup.pipeline = sc.pipeline;
   setup.threads = o.threads;
+  setup.sensing = sc.sensing;  // the sensing layer (default: exact detection)
+  setup.dt = sc.simulation.dt;
   const std::unique_ptr<sim::BodyModel> bodies = sim::make_body_model(control::Controller(sc.curve, sc.team), setup);
   s = sim::run(*bodies, sc.simulation, &writer, writer.view_every());
   tracking = bodies->tracking();

@@ -179,6 +179,7 @@ RunResult run_scenario(const io::Scenario& sc, long long log_every) {
                      "' runs are not available from Python yet (kinematic only)");
   }
   sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots);  // `perimeter run`'s
+  engine.set_sensing(sc.sensing, sc.simulation.dt);  // the scenario's sensing layer (default: exact)
   RunBuffers b;
   const auto [s, wall] = run_collect(engine, sc.simulation, every, b);
   // summary.json's content, as `perimeter run` writes it.
@@ -334,7 +335,9 @@ void bind_sim(py::module_& m) {
                                 "': KinematicSwarm is eq. (1) only; give a kinematic scenario, or "
                                 "KinematicSwarm(scenario.controller(), scenario.robots) to fly this team kinematically");
              }
-             return std::make_unique<KinematicSwarm>(control::Controller(sc.curve, sc.team), sc.robots);
+             auto swarm = std::make_unique<KinematicSwarm>(control::Controller(sc.curve, sc.team), sc.robots);
+             swarm->engine.set_sensing(sc.sensing, sc.simulation.dt);  // the scenario's sensing layer
+             return swarm;
            }),
            py::arg("scenario"),
            "The scenario's team at its start positions (a kinematic scenario: InputError for another model).")

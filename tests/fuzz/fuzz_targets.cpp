@@ -114,6 +114,13 @@ bool scenario(const std::uint8_t* data, std::size_t size) {
     const io::Scenario back = io::parse_scenario(yaml, "fuzz-written.yaml");
     check_scenario(back, "written and read back");
     if (back.robots.size() != sc.robots.size()) invariant_failed("scenario", "read back with another team size");
+    const auto& a = sc.sensing;
+    const auto& b = back.sensing;
+    if (a.is_default() != b.is_default() ||
+        (!a.is_default() && (a.model != b.model || a.noise != b.noise || a.dropout != b.dropout ||
+                             a.delay != b.delay || a.rate != b.rate || a.seed != b.seed))) {
+      invariant_failed("scenario", "the sensing section read back differs");
+    }
   } catch (const InputError& e) {
     invariant_failed("scenario", std::string("the scenario.yaml written for it is refused: ") + e.what());
   }
@@ -291,7 +298,7 @@ const std::vector<Target>& targets() {
       {"scenario", scenario, {"scenarios/", "tests/reference/*.yaml", "tests/fuzz/seeds/scenario/"},
        {"\n", ": ", "- ", "{", "}", "[", "]", ", ", "1e308", "-1e7", "1e-300", "0", "-1", "nan", ".inf", "null", "~",
         "\"", "'", "&a ", "*a", "!!str ", "name: ", "curve: ", "team: ", "generate: ", "robots: ", "simulation: ",
-        "pipeline: ", "vehicle: ", "control: ", "preset: paper", "alpha1: ", "phi: ", "sigma: ", "scale: ",
+        "pipeline: ", "vehicle: ", "control: ", "sensing: ", "noise: ", "dropout: ", "delay: ", "rate: ", "preset: paper", "alpha1: ", "phi: ", "sigma: ", "scale: ",
         "layout: random", "layout: ring", "layout: grid", "layout: on_curve", "layout: cloud", "count: ",
         "radius: ", "z_range: ", "min_separation: ", "dt: ", "duration: ", "model: quadrotor", "control_rate: ",
         "physics_rate: ", "augmented_radius: ", "sensing_radius: ", "position: ", "id: ", "../", "\\0"}},

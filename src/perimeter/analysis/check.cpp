@@ -330,6 +330,13 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
     if (step >= eps) add("parameters", "step", Status::fail, "v_max dt = " + fmt(step) + " m >= eps = " + fmt(eps) + " m: a robot can cross the emergency band [2r~, 2r~ + eps] of Def. 4 in one step");
     else if (2 * step >= eps) add("parameters", "step", Status::warn, "2 v_max dt = " + fmt(2 * step) + " m >= eps = " + fmt(eps) + " m: two robots closing head-on can cross the emergency band in one step");
     else add("parameters", "step", Status::pass, "v_max dt = " + fmt(step) + " m, 2 v_max dt = " + fmt(2 * step) + " m < eps = " + fmt(eps) + " m: no pair crosses the emergency band in one step");
+    // The sensing layer (docs/sensing.md): every guarantee above assumes exact detection.
+    if (!sc.sensing.is_default()) {
+      add("parameters", "sensing", Status::warn,
+          "this certificate assumes exact sensing (every robot within R_i detected at its exact current position at "
+          "every control step, as Theorem 1 and Assumptions 1-3 do), and the runs above use it; this scenario's "
+          "sensing (" + io::sensing_summary(sc.sensing) + ") is not covered");
+    }
     // The velocity limit (docs/saturation.md): normalize undoes eq. (5)'s slowdown.
     switch (sc.team.saturation) {
       case control::Saturation::normalize:

@@ -16,6 +16,7 @@
 #include "perimeter/io/input_file.hpp"
 #include "perimeter/io/scenario_internal.hpp"
 #include "perimeter/io/yaml_reader.hpp"
+#include "perimeter/sensing/registry.hpp"
 
 namespace perimeter::io {
 
@@ -277,6 +278,39 @@ void read_pipeline(const Reader& rd, const YAML::Node& node, bool dt_given, Scen
   }
 }
 
+// The sensing layer (docs/sensing.md), after the pipeline: the control
+// period is final then (a quadrotor's is 1 / pipeline.control_rate).
+void read_sensing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  config::SensingConfig& s = sc.sensing;
+  s.seed = sc.seed;
+  if (!node) return;
+  rd.expect_map(node, "sensing", {"model", "noise", "dropout", "delay", "rate", "seed"});
+  if (node["model"]) {
+    s.model = rd.text(node["model"], "sensing.model");
+    if (!sensing::has_model(s.model)) {
+      rd.fail(node["model"], "sensing.model", "unknown model '" + s.model + "' (expected " + sensing::model_names() + ")");
+    }
+  }
+  const std::pair<const char*, double*> numbers[] = {{"noise", &s.noise}, {"dropout", &s.dropout}, {"delay", &s.delay}};
+  for (const auto& [key, dst] : numbers) {
+    if (node[key]) *dst = rd.number(node[key], std::string("sensing.") + key);
+  }
+  if (node["rate"]) s.rate = rd.number(node["rate"], "sensing.rate");
+  if (node["seed"]) {
+    const long long v = rd.integer(node["seed"], "sensing.seed");
+    if (v < 0) rd.fail(node["seed"], "sensing.seed", "expected an integer >= 0");
+    s.seed = static_cast<std::uint64_t>(v);
+  }
+  try {
+    s.validate(sc.simulation.dt);
+  } catch (const InputError& e) {
+    // "sensing.<key>: ...": point at that key.
+    const std::string what = e.what();
+    const std::string key = what.substr(8, what.find(':') - 8);
+    throw InputError(rd.where(node[key] ? node[key] : node) + what);
+  }
+}
+
 }  // namespace
 
 // The scenario's name becomes a folder name (runs/<name>-<date>-<time>/):
@@ -304,7 +338,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   Reader rd(source);
   const YAML::Node root = load_yaml(yaml_text, source);
   if (!root || root.IsNull()) throw InputError(source + ": empty scenario (expected curve, team, control, simulation)");
-  rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation", "vehicle", "pipeline"});
+  rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation", "vehicle", "pipeline",
+                             "sensing"});
   Scenario sc;
   sc.source = source;
   sc.name = std::filesystem::path(source).stem().string();
@@ -333,6 +368,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
       }
     }
   }
+  read_sensing(rd, root["sensing"], sc);
   check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
   scenario_detail::read_team(rd, root["team"], sc);
   scenario_detail::validate(sc);

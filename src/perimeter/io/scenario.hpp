@@ -9,6 +9,7 @@
 
 #include "perimeter/config/model.hpp"
 #include "perimeter/config/run_config.hpp"
+#include "perimeter/config/sensing_config.hpp"
 #include "perimeter/control/controller.hpp"
 #include "perimeter/curve/curve.hpp"
 
@@ -39,6 +40,7 @@ struct Scenario {
   config::SimulationConfig simulation;  ///< quadrotor: dt = 1 / pipeline.control_rate
   config::VehicleConfig vehicle;        ///< `vehicle:` (model quadrotor only)
   config::PipelineConfig pipeline;      ///< `pipeline:` (model quadrotor only)
+  config::SensingConfig sensing;        ///< `sensing:` (default: exact detection; seed: simulation.seed)
   std::uint64_t seed = 1;
   std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
 };
@@ -66,6 +68,10 @@ std::string to_yaml(const Scenario& scenario);
 /// to_yaml() written to a stream, the robot list a block at a time (a
 /// 10^6-robot team is never held as one string).
 void write_yaml(std::ostream& os, const Scenario& scenario);
+
+/// "noise 0.02 m, dropout 0.1, delay 0.04 s, rate 25 Hz, model gaussian, seed 3": the
+/// sensing section in words, for warnings.
+std::string sensing_summary(const config::SensingConfig& sensing);
 
 /// Rejects bodies that overlap (Delta_ij <= r_i + r_j), in time linear in
 /// N. `lines[i]` (when not 0) is robot i's source line, for the message.

@@ -145,6 +145,43 @@ TEST(Scenario, WarningsForVoidedGuarantees) {
   EXPECT_NE(sc.warnings[1].find("Assumption 1(i)"), std::string::npos);
 }
 
+// The sensing section (docs/sensing.md): read, a warning, written back only
+// when not default, read back the same.
+TEST(Scenario, SensingSectionReadWrittenOnlyWhenNotDefault) {
+  const std::string team = "  robots:\n    - {id: 0, position: [2.2, 0, -1]}\n    - {id: 1, position: [-2.2, 0, -1]}\n";
+  const Scenario plain = parse_scenario(with_team(team), "p.yaml");
+  EXPECT_TRUE(plain.sensing.is_default());
+  EXPECT_EQ(plain.sensing.seed, plain.seed);  // the default seed: simulation.seed
+  EXPECT_EQ(to_yaml(plain).find("sensing"), std::string::npos);
+  const Scenario sc = parse_scenario(
+      with_team(team) + "sensing: {noise: 0.02, dropout: 0.1, delay: 0.04, rate: 25, seed: 3}\n", "s.yaml");
+  EXPECT_EQ(sc.sensing.noise, 0.02);
+  EXPECT_EQ(sc.sensing.dropout, 0.1);
+  EXPECT_EQ(sc.sensing.delay, 0.04);
+  EXPECT_EQ(sc.sensing.rate, std::optional<double>(25.0));
+  EXPECT_EQ(sc.sensing.seed, 3u);
+  EXPECT_EQ(sc.sensing.delay_steps(sc.simulation.dt), 2);
+  ASSERT_FALSE(sc.warnings.empty());
+  EXPECT_NE(sc.warnings.back().find("assume exact detection"), std::string::npos) << sc.warnings.back();
+  const std::string yaml = to_yaml(sc);
+  EXPECT_NE(yaml.find("sensing:"), std::string::npos);
+  const Scenario back = parse_scenario(yaml, "back.yaml");
+  EXPECT_EQ(back.sensing.noise, sc.sensing.noise);
+  EXPECT_EQ(back.sensing.dropout, sc.sensing.dropout);
+  EXPECT_EQ(back.sensing.delay, sc.sensing.delay);
+  EXPECT_EQ(back.sensing.rate, sc.sensing.rate);
+  EXPECT_EQ(back.sensing.seed, sc.sensing.seed);
+  EXPECT_EQ(to_yaml(back), yaml);
+  try {
+    parse_scenario(with_team(team) + "sensing: {dropout: 2}\n", "d.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("d.yaml:8:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sensing.dropout: expected a probability from 0 to 1, got 2"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Scenario, ErrorsNameFileLineAndField) {
   try {
     parse_scenario(with_team("  robots:\n    - {id: 0, position: [2, 0, -1], radius: -1}\n"), "e.yaml");

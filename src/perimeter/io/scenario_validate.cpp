@@ -66,6 +66,11 @@ void validate(Scenario& sc) {
                           " m: a robot can cross the emergency band of Def. 4 in one step");
   }
   check_no_overlap(sc.robots, sc.source, sc.robot_lines);
+  if (!sc.sensing.is_default()) {
+    sc.warnings.push_back("sensing: " + sensing_summary(sc.sensing) +
+                          ": the paper's guarantees (Theorem 1, Assumptions 1-3) and `perimeter check`'s certificate "
+                          "assume exact detection (docs/sensing.md)");
+  }
 
   // Curve values at the starts, and Assumption 1.
   sim::NeighbourGrid grid;
@@ -156,4 +161,13 @@ void check_no_overlap(const std::vector<config::RobotSpec>& robots, const std::s
     }
   }
 }
+
+// The sensing section in words (scenario.hpp).
+std::string sensing_summary(const config::SensingConfig& s) {
+  using scenario_detail::num;
+  const std::string rate = s.rate ? num(*s.rate) + " Hz" : std::string("every control step");
+  return "noise " + num(s.noise) + " m, dropout " + num(s.dropout) + ", delay " + num(s.delay) + " s, rate " + rate +
+         ", model " + s.model + ", seed " + std::to_string(s.seed);
+}
+
 }  // namespace perimeter::io

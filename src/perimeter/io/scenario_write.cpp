@@ -121,6 +121,17 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
     if (p.velocity_filter) out << *p.velocity_filter; else out << "none";
     out << YAML::EndMap;
   }
+  if (!sc.sensing.is_default()) {  // only then: default run folders keep their bytes
+    const auto& s = sc.sensing;
+    out << YAML::Key << "sensing" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "model" << YAML::Value << s.model;
+    out << YAML::Key << "noise" << YAML::Value << s.noise;
+    out << YAML::Key << "dropout" << YAML::Value << s.dropout;
+    out << YAML::Key << "delay" << YAML::Value << s.delay;
+    if (s.rate) out << YAML::Key << "rate" << YAML::Value << *s.rate;
+    out << YAML::Key << "seed" << YAML::Value << s.seed;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   const std::string text(out.c_str());
   if (sc.robots.empty()) {

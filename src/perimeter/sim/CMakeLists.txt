@@ -1,8 +1,9 @@
 add_library(perimeter_sim body_model.cpp body_registry.cpp neighbour_grid.cpp reference_swarm.cpp quadrotor_swarm.cpp simulation.cpp swarm_engine.cpp vehicle_pipeline.cpp)
-target_link_libraries(perimeter_sim PUBLIC perimeter_config perimeter_control perimeter_dynamics perimeter_metrics PRIVATE perimeter_options)
+target_link_libraries(perimeter_sim PUBLIC perimeter_config perimeter_control perimeter_dynamics perimeter_metrics perimeter_sensing PRIVATE perimeter_options)
 
 perimeter_add_test(neighbour_grid_test neighbour_grid_test.cpp LIBS perimeter_sim)
 perimeter_add_test(reference_swarm_test reference_swarm_test.cpp LIBS perimeter_sim)
 perimeter_add_test(quadrotor_swarm_test quadrotor_swarm_test.cpp LIBS perimeter_sim)
 perimeter_add_test(swarm_engine_test swarm_engine_test.cpp LIBS perimeter_sim)
 perimeter_add_test(simulation_test simulation_test.cpp LIBS perimeter_sim)
+perimeter_add_test(sensing_sim_test sensing_sim_test.cpp LIBS perimeter_sim)

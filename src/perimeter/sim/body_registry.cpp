@@ -11,14 +11,18 @@ std::unique_ptr<BodyModel> make_body_model(control::Controller controller, const
     case config::Model::quadrotor: {  // Sec. 5.2 pipeline
       QuadrotorSwarmOptions o;
       o.threads = setup.threads;
-      return std::make_unique<QuadrotorSwarm>(std::move(controller), setup.robots, setup.vehicle, setup.pipeline, o);
+      auto q = std::make_unique<QuadrotorSwarm>(std::move(controller), setup.robots, setup.vehicle, setup.pipeline, o);
+      q->set_sensing(setup.sensing);
+      return q;
     }
     case config::Model::kinematic:  // eq. (1), on the large-team engine
       break;
   }
   EngineOptions o;
   o.threads = setup.threads;
-  return std::make_unique<SwarmEngine>(std::move(controller), setup.robots, o);
+  auto e = std::make_unique<SwarmEngine>(std::move(controller), setup.robots, o);
+  e->set_sensing(setup.sensing, setup.dt);
+  return e;
 }
 
 }  // namespace perimeter::sim

@@ -6,6 +6,7 @@
 
 #include "perimeter/config/model.hpp"
 #include "perimeter/config/run_config.hpp"
+#include "perimeter/config/sensing_config.hpp"
 #include "perimeter/control/controller.hpp"
 #include "perimeter/sim/body_model.hpp"
 
@@ -20,6 +21,13 @@ struct BodySetup {
   /// Worker threads (0: one per hardware thread; the results are the same
   /// bits on any count).
   unsigned threads = 0;
+  /// The sensing layer (docs/sensing.md; default: exact detection), for
+  /// every model (the quadrotor: on top of its motion-capture estimates).
+  config::SensingConfig sensing;
+  /// The control period [s] the run will use (simulation.dt): the kinematic
+  /// model counts the sensing delay and rate in it (the quadrotor uses
+  /// 1 / pipeline.control_rate, which the run loop checks is the same).
+  double dt = 0.02;
 };
 
 /// The registration of the body models: `simulation.model` -> the

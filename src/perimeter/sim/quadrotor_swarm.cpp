@@ -70,8 +70,18 @@ void QuadrotorSwarm::command_one(std::size_t i, Scratch& scratch) noexcept {
   grid_.candidates(i, scratch.candidates);
   scratch.neighbours.clear();
   const double R = robots_[i].params.sensing_radius;
-  for (const std::uint32_t j : scratch.candidates) {
-    if ((est_position_[i] - est_position_[j]).norm() <= R) scratch.neighbours.push_back(shared_[j]);  // Def. 1
+  if (sensor_.active()) {  // the sensing layer on top of the estimates: range on the estimates, then its model
+    const auto ii = static_cast<std::uint32_t>(i);
+    sensor_.detect(ii, est_position_[i], R, scratch.candidates.size(), [&](std::size_t k) {
+      return std::pair<std::uint32_t, const Vec3&>(scratch.candidates[k], est_position_[scratch.candidates[k]]);
+    });
+    for (const sensing::Detection& d : sensor_.detections(ii)) {
+      scratch.neighbours.push_back(controller_.sample(d.position, robots_[d.index].id));
+    }
+  } else {
+    for (const std::uint32_t j : scratch.candidates) {
+      if ((est_position_[i] - est_position_[j]).norm() <= R) scratch.neighbours.push_back(shared_[j]);  // Def. 1
+    }
   }
   controller_.compute(est_position_[i], samples_[i], robots_[i].id, robots_[i].params, scratch.neighbours,
                       outputs_[i]);
@@ -104,6 +114,7 @@ metrics::StepMetrics QuadrotorSwarm::compute_commands(double t, std::vector<metr
     }
   });
   grid_.build(est_position_, cell_size_);
+  if (sensor_.active()) sensor_.record([&](std::size_t j) -> const Vec3& { return est_position_[j]; });
   // Every command from the snapshot, eq. (8), then the radio.
   for_chunks([&](std::size_t c, std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {

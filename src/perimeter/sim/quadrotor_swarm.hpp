@@ -14,6 +14,7 @@
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
+#include "perimeter/sensing/sensor.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 #include "perimeter/sim/vehicle_pipeline.hpp"
@@ -70,6 +71,14 @@ class QuadrotorSwarm final : public BodyModel {
   /// Returns the team's metrics at the TRUE state (W from true positions,
   /// distances, sum of true speeds) and appends the touching pairs.
   metrics::StepMetrics compute_commands(double t, std::vector<metrics::RobotPair>& touching) override;
+
+  /// The sensing layer (sensing/sensor.hpp) on top of the motion-capture
+  /// estimates, at the control period 1 / pipeline.control_rate; a default
+  /// config keeps today's detection (every estimate within R_i). Throws
+  /// perimeter::InputError for an invalid config.
+  void set_sensing(const config::SensingConfig& config) {
+    sensor_ = sensing::Sensor(config, pipeline_.control_dt(), size());
+  }
 
   /// Flies one control period: ticks_per_control() physics ticks. Returns
   /// false (and stops) if a vehicle state became non-finite.
@@ -141,6 +150,7 @@ class QuadrotorSwarm final : public BodyModel {
   NeighbourGrid truth_grid_;  // on the true positions (metrics)
   double cell_size_ = 1.0;
   std::vector<std::uint32_t> candidates_;  // metrics (serial)
+  sensing::Sensor sensor_;                 // inactive by default: every estimate within R_i
 
   std::int64_t tracked_ticks_ = 0;
 };

@@ -39,6 +39,7 @@ metrics::StepMetrics ReferenceSwarm::compute_commands(double t, std::vector<metr
     shared_[i] = control::NeighbourSample{positions_[i], samples_[i].alpha1, samples_[i].alpha2,
                                           samples_[i].tangent, robots_[i].id};
   }
+  if (sensor_.active()) sensor_.record([&](std::size_t j) -> const Vec3& { return positions_[j]; });
   for (std::size_t i = 0; i < n; ++i) {
     neighbours_.clear();
     const double R = robots_[i].params.sensing_radius;
@@ -49,7 +50,16 @@ metrics::StepMetrics ReferenceSwarm::compute_commands(double t, std::vector<metr
         m.add_pair(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), dist, robots_[i].params.radius,
                    robots_[j].params.radius, touching);
       }
-      if (dist <= R) neighbours_.push_back(shared_[j]);  // sensing: Def. 1
+      if (dist <= R && !sensor_.active()) neighbours_.push_back(shared_[j]);  // exact sensing: Def. 1
+    }
+    if (sensor_.active()) {  // the sensing layer: range on the true positions, then its model
+      sensor_.detect(static_cast<std::uint32_t>(i), positions_[i], R, n - 1, [&](std::size_t k) {
+        const auto j = static_cast<std::uint32_t>(k < i ? k : k + 1);  // every other robot, in index order
+        return std::pair<std::uint32_t, const Vec3&>(j, positions_[j]);
+      });
+      for (const sensing::Detection& d : sensor_.detections(static_cast<std::uint32_t>(i))) {
+        neighbours_.push_back(controller_.sample(d.position, robots_[d.index].id));
+      }
     }
     control::ControlOutput& out = outputs_[i];
     controller_.compute(positions_[i], samples_[i], robots_[i].id, robots_[i].params, neighbours_, out);

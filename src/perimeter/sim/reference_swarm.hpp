@@ -10,6 +10,7 @@
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
+#include "perimeter/sensing/sensor.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
 namespace perimeter::sim {
@@ -38,6 +39,11 @@ class ReferenceSwarm final : public BodyModel {
 
   /// Phase 2: q <- q + dt v, with v from the last compute_commands().
   void advance(double dt) noexcept override;
+
+  /// The sensing layer (sensing/sensor.hpp) for control period dt; a
+  /// default config keeps exact detection. Throws perimeter::InputError for
+  /// an invalid config.
+  void set_sensing(const config::SensingConfig& config, double dt) { sensor_ = sensing::Sensor(config, dt, size()); }
 
   std::size_t size() const noexcept override { return robots_.size(); }
   /// The robots as given (start positions).
@@ -69,6 +75,7 @@ class ReferenceSwarm final : public BodyModel {
   std::vector<Vec3> velocities_;
   double pair_reach_;  // pairs at most this far apart feed the metrics (as SwarmEngine's lists)
   std::vector<control::NeighbourSample> neighbours_;
+  sensing::Sensor sensor_;  // inactive by default: exact detection
 };
 
 }  // namespace perimeter::sim

@@ -282,6 +282,8 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       g_[s] = Grads{cs.grad_alpha1.x(), cs.grad_alpha1.y(), cs.grad_alpha2.x(), cs.grad_alpha2.y()};
     }
   });
+  // The sensing layer's record of this step (by original index).
+  if (sensor_.active()) sensor_.record([&](std::size_t i) -> const Vec3& { return q_[slot_of_[i]]; });
   // Pass 2: every command from the same snapshot, and the metrics per chunk.
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     ChunkResult& r = results_[c];
@@ -306,13 +308,17 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       const control::RobotParams& p = param_table_[pidx_[s]];
       const curve::CurveSample own = sample(s);  // pass 1's values, not a second evaluation
       if (reports.size() < count) reports.resize(count);
-      controller_.compute_with(
-          q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
-          [&](std::size_t k) {
-            const std::uint32_t j = list[k];
-            return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), ids_[orig_[j]]};
-          },
-          out, std::span<control::NeighbourReport>(reports.data(), count));
+      if (sensor_.active()) {
+        sensed_command(s, list, count, own, r, reports.data(), out);
+      } else {  // exact detection: every listed robot's exact position, pass 1's curve values
+        controller_.compute_with(
+            q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
+            [&](std::size_t k) {
+              const std::uint32_t j = list[k];
+              return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), ids_[orig_[j]]};
+            },
+            out, std::span<control::NeighbourReport>(reports.data(), count));
+      }
       v_[s] = out.v;
       if (!full_.empty()) full_[orig_[s]] = out;  // EngineOptions::full_outputs
       mods_[s] = Mods{out.phi, out.lambda, out.rho};
@@ -341,6 +347,21 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   first_bad_ = bad == SIZE_MAX ? std::nullopt : std::optional<std::size_t>(bad);
   metrics::add_all_pairs_if_none(m, q_, [&](std::size_t s) { return param_table_[pidx_[s]].radius; });
   return m.step(t);
+}
+
+void SwarmEngine::sensed_command(std::size_t s, const std::uint32_t* list, std::size_t count,
+                                 const curve::CurveSample& own, ChunkResult& r, control::NeighbourReport* reports,
+                                 control::ControlOutput& out) {
+  const std::uint32_t i = orig_[s];
+  const control::RobotParams& p = param_table_[pidx_[s]];
+  sensor_.detect(i, q_[s], p.sensing_radius, count,
+                 [&](std::size_t k) { return std::pair<std::uint32_t, const Vec3&>(orig_[list[k]], q_[list[k]]); });
+  r.sensed.clear();
+  for (const sensing::Detection& d : sensor_.detections(i)) r.sensed.push_back(controller_.sample(d.position, ids_[d.index]));
+  controller_.compute(q_[s], own, ids_[i], p, r.sensed, out);
+  // The team's figures stay on the true positions (the same expression as
+  // the controller's Delta_ij).
+  for (std::size_t k = 0; k < count; ++k) reports[k].distance = (q_[s] - q_[list[k]]).norm();
 }
 
 void SwarmEngine::advance(double dt) {

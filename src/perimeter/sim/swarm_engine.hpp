@@ -12,6 +12,7 @@
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
+#include "perimeter/sensing/sensor.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
 namespace perimeter::sim {
@@ -77,6 +78,13 @@ class SwarmEngine final : public BodyModel {
   /// Phase 2: q <- q + dt v (zero-order hold).
   void advance(double dt) override;
 
+  /// The sensing layer (sensing/sensor.hpp) for control period dt; a
+  /// default config keeps exact detection (the fast path, the same bytes).
+  /// The range test is on the true current positions, which the Verlet
+  /// lists cover; delayed, noisy or held reports are values, not searches.
+  /// Throws perimeter::InputError for an invalid config.
+  void set_sensing(const config::SensingConfig& config, double dt) { sensor_ = sensing::Sensor(config, dt, size()); }
+
   std::size_t size() const noexcept override { return q_.size(); }
   const control::Controller& controller() const noexcept override { return controller_; }
   unsigned threads() const noexcept { return pool_->size(); }
@@ -129,9 +137,14 @@ class SwarmEngine final : public BodyModel {
     std::vector<metrics::RobotPair> touching;
     float travelled = 0.0f;  // advance(): the longest path since the rebuild in the chunk
     std::vector<control::NeighbourReport> reports;  // pass 2's scratch, kept across steps
+    std::vector<control::NeighbourSample> sensed;    // sensing's scratch: the detections as samples
   };
 
   void rebuild();
+  /// Slot s's command from what the sensing layer detects (its true
+  /// distances to the list go into reports for the metrics).
+  void sensed_command(std::size_t s, const std::uint32_t* list, std::size_t count, const curve::CurveSample& own,
+                      ChunkResult& r, control::NeighbourReport* reports, control::ControlOutput& out);
   void order_by_cell();
   void permute_in_place();
   curve::CurveSample sample(std::size_t s) const noexcept;
@@ -182,6 +195,7 @@ class SwarmEngine final : public BodyModel {
   std::vector<Vec3> view_q_, view_v_;
   std::vector<control::ControlOutput> view_out_;
   double r_max_ = 0.0;
+  sensing::Sensor sensor_;  // inactive by default: exact detection
 };
 
 }  // namespace perimeter::sim
