@@ -141,10 +141,8 @@ class SwarmEngine final : public BodyModel {
   };
 
   void rebuild();
-  /// Slot s's command from what the sensing layer detects (its true
-  /// distances to the list go into reports for the metrics).
-  void sensed_command(std::size_t s, const std::uint32_t* list, std::size_t count, const curve::CurveSample& own,
-                      ChunkResult& r, control::NeighbourReport* reports, control::ControlOutput& out);
+  /// Pass 2 of chunk c (slots b..e) through the active sensing layer.
+  void sensed_chunk(std::size_t c, std::size_t b, std::size_t e);
   void order_by_cell();
   void permute_in_place();
   curve::CurveSample sample(std::size_t s) const noexcept;
