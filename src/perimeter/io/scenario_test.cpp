@@ -152,7 +152,7 @@ TEST(Scenario, SensingSectionReadWrittenOnlyWhenNotDefault) {
   const Scenario plain = parse_scenario(with_team(team), "p.yaml");
   EXPECT_TRUE(plain.sensing.is_default());
   EXPECT_EQ(plain.sensing.seed, plain.seed);  // the default seed: simulation.seed
-  EXPECT_EQ(to_yaml(plain).find("sensing"), std::string::npos);
+  EXPECT_EQ(to_yaml(plain).find("\nsensing:"), std::string::npos);  // (sensing_radius is written)
   const Scenario sc = parse_scenario(
       with_team(team) + "sensing: {noise: 0.02, dropout: 0.1, delay: 0.04, rate: 25, seed: 3}\n", "s.yaml");
   EXPECT_EQ(sc.sensing.noise, 0.02);
@@ -164,7 +164,7 @@ TEST(Scenario, SensingSectionReadWrittenOnlyWhenNotDefault) {
   ASSERT_FALSE(sc.warnings.empty());
   EXPECT_NE(sc.warnings.back().find("assume exact detection"), std::string::npos) << sc.warnings.back();
   const std::string yaml = to_yaml(sc);
-  EXPECT_NE(yaml.find("sensing:"), std::string::npos);
+  EXPECT_NE(yaml.find("\nsensing:"), std::string::npos);
   const Scenario back = parse_scenario(yaml, "back.yaml");
   EXPECT_EQ(back.sensing.noise, sc.sensing.noise);
   EXPECT_EQ(back.sensing.dropout, sc.sensing.dropout);
