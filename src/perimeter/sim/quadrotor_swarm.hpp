@@ -77,7 +77,7 @@ class QuadrotorSwarm final : public BodyModel {
   /// config keeps today's detection (every estimate within R_i). Throws
   /// perimeter::InputError for an invalid config.
   void set_sensing(const config::SensingConfig& config) {
-    sensor_ = sensing::Sensor(config, pipeline_.control_dt(), size());
+    sensor_ = sensing::Sensor(config, pipeline().control_dt(), size());
   }
 
   /// Flies one control period: ticks_per_control() physics ticks. Returns
