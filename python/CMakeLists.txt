@@ -67,7 +67,8 @@ pybind11_add_module(_perimeter MODULE
   src/bind_curve.cpp
   src/bind_control.cpp
   src/bind_sim.cpp
-  src/bind_dynamics.cpp)
+  src/bind_dynamics.cpp
+  src/bind_run_folder.cpp)
 target_link_libraries(_perimeter PRIVATE perimeter_io perimeter_options)
 # pybind11's headers trip -Wshadow/-Wconversion; our own code is still checked
 # by the same warnings through perimeter_options.

@@ -12,7 +12,7 @@
 
 #include "apps/perimeter/command.hpp"
 #include "apps/perimeter/plot_runner.hpp"
-#include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/simulation.hpp"
 

@@ -15,8 +15,7 @@
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/error.hpp"
-#include "perimeter/io/run_writer.hpp"
-#include "perimeter/io/trajectory_bin.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/view/http_server.hpp"
 #include "perimeter/view/run_scene.hpp"
 
@@ -59,13 +58,6 @@ fs::path find_viewer(const std::string& given) {
                    "\nbuild it with scripts/setup.sh (npm ci in viewer/, then cmake --build), or pass --viewer-dir");
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void open_browser(const std::string& url) {
   if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) return;
   pid_t pid;
@@ -80,11 +72,11 @@ int view_run(const ViewOptions& o) {
   const fs::path page = find_viewer(o.viewer_dir);
 
   const auto t0 = std::chrono::steady_clock::now();
-  const io::Scenario sc = io::load_scenario_file((dir / "scenario.yaml").string());
+  const io::Scenario sc = io::load_scenario_file((dir / io::run_folder::kScenarioYaml).string());
   view::FramesParams fp;
   fp.max_robot_frames = o.max_robot_frames;
   const view::RunFrames frames = view::read_trajectory(io::find_trajectory(dir), fp);  // .bin or .csv
-  const std::string summary = fs::is_regular_file(dir / "summary.json") ? read_text(dir / "summary.json") : "";
+  const std::string summary = io::read_summary_json(dir / io::run_folder::kSummaryJson);  // "" when absent
   std::string scene = view::scene_json(sc, frames, summary);
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

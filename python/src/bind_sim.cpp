@@ -6,7 +6,7 @@
 
 #include "bind_control.hpp"
 #include "perimeter/io/positions_csv.hpp"
-#include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 #include "perimeter/sim/simulation.hpp"

@@ -97,6 +97,7 @@ inline py::array_t<double> vectors_out(const std::vector<Vec3>& v, bool single) 
 void bind_curve(py::module_& m);
 void bind_control(py::module_& m);
 void bind_sim(py::module_& m);
+void bind_run_folder(py::module_& m);
 void bind_dynamics(py::module_& m);
 
 }  // namespace perimeter::python

@@ -26,4 +26,5 @@ PYBIND11_MODULE(_perimeter, m) {
   python::bind_control(m);
   python::bind_dynamics(m);
   python::bind_sim(m);
+  python::bind_run_folder(m);
 }

@@ -1,13 +1,11 @@
 # SPDX-License-Identifier: MIT
-"""perimeter.read_trajectory (python/perimeter/trajectory.py, numpy only):
-trajectory.bin of `perimeter run --trajectory binary` holds the same doubles,
-bit for bit, as trajectory.csv of the same run; damaged files are errors
-naming the file; the module works copied alone beside numpy."""
+"""perimeter.read_trajectory (python/perimeter/trajectory.py over the C++
+run-folder reader): trajectory.bin of `perimeter run --trajectory binary`
+holds the same doubles, bit for bit, as trajectory.csv of the same run;
+damaged files are errors naming the file, with the CLI's messages; the
+arrays returned are Python's own and writable."""
 import csv
-import os
-import pathlib
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -84,20 +82,27 @@ def test_damaged_files_are_errors_naming_the_file(cli, tmp_path):
         perimeter.read_trajectory(bad)
 
 
-def test_module_works_alone_with_numpy(cli, tmp_path):
-    # Given trajectory.py copied into an empty folder (no extension module beside it)
+def test_arrays_are_writable_copies_and_errors_are_the_clis(cli, tmp_path):
+    # Given a binary run folder read twice
     _, bin_path = run_both(cli, tmp_path, 500)
-    alone = tmp_path / "alone"
-    alone.mkdir()
-    shutil.copy(pathlib.Path(perimeter.trajectory.__file__), alone / "trajectory.py")
-    code = ("import sys, trajectory; tr = trajectory.read_trajectory(sys.argv[1]); "
-            "assert 'perimeter' not in sys.modules; "
-            "print(tr.positions.shape, tr.ids.tolist(), repr(float(tr.positions[-1, 2, 1])))")
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    r = subprocess.run(["/usr/bin/python3", "-c", code, str(bin_path)], cwd=alone, env=env,
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
     tr = perimeter.read_trajectory(bin_path)
-    assert r.stdout.split("[")[0].strip() == str(tr.positions.shape)
-    assert repr(float(tr.positions[-1, 2, 1])) in r.stdout
-    assert str(tr.ids.tolist()) in r.stdout
+    again = perimeter.read_trajectory(bin_path.parent)
+    # Then every array is writable and owns its memory (no map of the file)
+    for a in (tr.t, tr.step, tr.ids, tr.data):
+        assert a.flags.writeable and a.flags.owndata
+    assert tr.ids.dtype == np.int32 and tr.step.dtype == np.uint64 and tr.data.dtype == np.float64
+    tr.positions[0, 0, 0] += 1.0  # a view of data: writes through
+    assert tr.data[0, 0, 0] == again.data[0, 0, 0] + 1.0
+    # A non-finite value (never written by a run) is the C++ reader's error, as the CLI's
+    raw = bytearray(bin_path.read_bytes())
+    h = int(np.frombuffer(raw[12:16], "<u4")[0])
+    raw[h + 16:h + 24] = np.array([np.nan]).tobytes()  # frame 0, robot 0, x
+    bad = tmp_path / "nan.bin"
+    bad.write_bytes(bytes(raw))
+    with pytest.raises(perimeter.TrajectoryFormatError, match=r"nan\.bin: frame 0: a value is not finite"):
+        perimeter.read_trajectory(bad)
+    run_dir = tmp_path / "nanrun"
+    shutil.copytree(bin_path.parent, run_dir)
+    shutil.copy(bad, run_dir / "trajectory.bin")
+    r = cli("export", run_dir, "--mcap", tmp_path / "x.mcap")
+    assert r.returncode == 2 and "frame 0: a value is not finite" in r.stderr

@@ -19,7 +19,7 @@
 #include "perimeter/io/positions_csv.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/io/trajectory_bin.hpp"
-#include "perimeter/report/run_data.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/sim/reference_swarm.hpp"
 #include "perimeter/view/run_scene.hpp"
 
@@ -227,26 +227,37 @@ void write_file(const std::filesystem::path& p, const std::uint8_t* data, std::s
   if (!out) invariant_failed("trajectory", "cannot write the scratch file " + p.string());
 }
 
-void check_rows(std::span<const report::TrajectoryRow> rows, const char* target) {
+void check_rows(std::span<const io::TrajectoryRow> rows, const char* target) {
   for (const auto& r : rows) {
     if (!r.q.allFinite() || !r.v.allFinite()) invariant_failed(target, "a non-finite row was accepted");
   }
 }
 
-// Every reader of the file: report::for_each_frame (plot, export),
+// Every reader of the file: the run folder's io::for_each_frame (plot,
+// export; with a frame filter, as view reads), io::count_frames,
 // for_each_kept_frame (export --stride), view::read_trajectory (view).
 bool read_all(const std::filesystem::path& p, const char* target) {
   bool any = false;
   try {
     std::size_t seen = 0;
-    const std::size_t frames = report::for_each_frame(p, [&](double t, std::span<const report::TrajectoryRow> rows) {
+    const std::size_t frames = io::for_each_frame(p, [&](double t, std::span<const io::TrajectoryRow> rows) {
       if (!std::isfinite(t)) invariant_failed(target, "a non-finite t was accepted");
       check_rows(rows, target);
       ++seen;
       return true;
     });
     if (frames != seen) invariant_failed(target, "frame count differs from the frames handed out");
-    (void)report::for_each_kept_frame(p, 3, [&](double, std::span<const report::TrajectoryRow> rows) {
+    if (io::count_frames(p) != frames) invariant_failed(target, "count_frames differs from for_each_frame");
+    io::FrameOptions odd;
+    odd.wanted = [](std::size_t k) { return k % 2 == 1; };
+    std::size_t handed = 0;
+    const std::size_t again = io::for_each_frame(p, [&](double, std::span<const io::TrajectoryRow> rows) {
+      check_rows(rows, target);
+      ++handed;
+      return true;
+    }, odd);
+    if (again != frames || handed != frames / 2) invariant_failed(target, "the frame filter handed out other frames");
+    (void)io::for_each_kept_frame(p, 3, [&](double, std::span<const io::TrajectoryRow> rows) {
       check_rows(rows, target);
     });
     any = true;

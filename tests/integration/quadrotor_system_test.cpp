@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "perimeter/core/error.hpp"
-#include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/sim/reference_swarm.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"

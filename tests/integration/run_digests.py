@@ -8,6 +8,10 @@ the run folder with tests/integration/run_digests.txt, recorded before the
 simulation core was refactored. A refactor that changes one bit of one
 trajectory, metric, summary or written scenario fails here.
 
+modulation_state.csv (each robot's ModulationState, issue 15 item 4) is a
+file the run folder gained after the recording: its digests were added from
+the commit that introduced it, every older entry unchanged.
+
 summary.json is hashed without its three wall-clock fields (wall_seconds,
 robot_steps_per_second, vehicle_steps_per_second): they are the only
 figures of a run that are not a function of its inputs.

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/sim/reference_swarm.hpp"
 #include "perimeter/sim/simulation.hpp"

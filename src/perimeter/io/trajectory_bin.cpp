@@ -11,8 +11,8 @@ namespace perimeter::io {
 
 namespace {
 
-constexpr std::size_t kFixedHeader = 48;
-constexpr std::size_t kNamesEnd = kFixedHeader + kTrajectoryFields * kTrajectoryFieldNameSize;  // 224
+constexpr std::size_t kFixedHeader = run_folder::kTrajectoryFixedHeader;
+constexpr std::size_t kNamesEnd = run_folder::kTrajectoryNamesEnd;  // 224
 
 // Little-endian encoding whatever the host (the shifts compile to a plain
 // store on little-endian machines).
@@ -67,8 +67,8 @@ TrajectoryFormat parse_trajectory_format(const std::string& s, const std::string
 
 const char* trajectory_file_name(TrajectoryFormat f) noexcept {
   switch (f) {
-    case TrajectoryFormat::csv: return "trajectory.csv";
-    case TrajectoryFormat::binary: return "trajectory.bin";
+    case TrajectoryFormat::csv: return run_folder::kTrajectoryCsv;
+    case TrajectoryFormat::binary: return run_folder::kTrajectoryBin;
     case TrajectoryFormat::none: break;
   }
   return "";
@@ -76,7 +76,7 @@ const char* trajectory_file_name(TrajectoryFormat f) noexcept {
 
 std::filesystem::path find_trajectory(const std::filesystem::path& run_dir) {
   std::error_code ec;
-  for (const char* name : {"trajectory.bin", "trajectory.csv"}) {
+  for (const char* name : {run_folder::kTrajectoryBin, run_folder::kTrajectoryCsv}) {
     if (std::filesystem::is_regular_file(run_dir / name, ec)) return run_dir / name;
   }
   throw InputError(run_dir.string() +

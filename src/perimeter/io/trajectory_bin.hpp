@@ -1,23 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// trajectory.bin: the content of trajectory.csv (t, id, x, y, z, vx, vy, vz,
-// alpha1, alpha2, phi, lambda, rho) as raw little-endian float64, bit-exact,
-// for large runs (39% of the CSV's size, and written without
-// formatting numbers). Layout (docs/run_folder.md has the table):
-//
-//   offset  size      field
-//   0       8         magic "PERIMTRJ"
-//   8       4  u32    version (1)
-//   12      4  u32    header_size H: offset of frame 0 (a multiple of 8)
-//   16      8  u64    robots N
-//   24      8  u64    frames F (written at close; 2^64-1 while being written)
-//   32      8  u64    frame_size = 16 + 88 N
-//   40      4  u32    field_count (11)
-//   44      4  u32    field_name_size (16)
-//   48      11 x 16   field names, ASCII, NUL-padded: x y z vx vy vz alpha1 alpha2 phi lambda rho
-//   224     4 N i32   robot ids, in the order of every frame's rows
-//   ...               zero padding up to H
-//   H + k frame_size: t (f64) [s], step (u64), N x 11 f64 row-major (robot-major)
+// trajectory.bin's codec, part of the run-folder module (run_folder.hpp):
+// the content of trajectory.csv (t, id, x, y, z, vx, vy, vz, alpha1, alpha2,
+// phi, lambda, rho) as raw little-endian float64, bit-exact, for large runs
+// (39% of the CSV's size, and written without formatting numbers). The
+// layout is in run_folder_schema.hpp (docs/run_folder.md has the table).
 //
 // A whole file has size H + F frame_size exactly; the reader checks it, so a
 // truncated or unfinished file is an error, never a short trajectory. In
@@ -31,6 +18,8 @@
 #include <span>
 #include <string>
 #include <vector>
+
+#include "perimeter/io/run_folder_schema.hpp"
 
 namespace perimeter::io {
 
@@ -50,15 +39,13 @@ const char* trajectory_file_name(TrajectoryFormat f) noexcept;
 /// `--trajectory none`), naming the folder.
 std::filesystem::path find_trajectory(const std::filesystem::path& run_dir);
 
-/// Field layout of version 1.
-inline constexpr char kTrajectoryMagic[8] = {'P', 'E', 'R', 'I', 'M', 'T', 'R', 'J'};
-inline constexpr std::uint32_t kTrajectoryVersion = 1;
-inline constexpr std::size_t kTrajectoryFields = 11;
-inline constexpr std::size_t kTrajectoryFieldNameSize = 16;
-inline constexpr std::array<const char*, kTrajectoryFields> kTrajectoryFieldNames = {
-    "x", "y", "z", "vx", "vy", "vz", "alpha1", "alpha2", "phi", "lambda", "rho"};
-/// Frame count while the file is being written (never a valid count).
-inline constexpr std::uint64_t kTrajectoryUnfinished = ~std::uint64_t{0};
+/// Field layout of version 1 (run_folder_schema.hpp).
+using run_folder::kTrajectoryFieldNames;
+using run_folder::kTrajectoryFieldNameSize;
+using run_folder::kTrajectoryFields;
+using run_folder::kTrajectoryMagic;
+using run_folder::kTrajectoryUnfinished;
+using run_folder::kTrajectoryVersion;
 
 /// Bytes of the header of a file of n robots (a multiple of 8).
 std::size_t trajectory_header_size(std::size_t robots) noexcept;

@@ -6,13 +6,11 @@
 #include <unordered_map>
 
 #include "perimeter/core/error.hpp"
-#include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
-#include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/report/curve_trace.hpp"
 #include "perimeter/report/mcap_writer.hpp"
 #include "perimeter/report/plot_data.hpp"
-#include "perimeter/report/run_data.hpp"
 
 namespace perimeter::report {
 
@@ -119,8 +117,8 @@ void entity_end_rest(std::string& b) { b += "\"triangles\":[],\"texts\":[],\"mod
 McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::filesystem::path& file,
                            const McapExportOptions& o) {
   io::check_run_folder(run_dir);
-  const io::Scenario sc = io::load_scenario_file((run_dir / "scenario.yaml").string());
-  const MetricsTable m = read_metrics_csv(run_dir / "metrics.csv");
+  const io::Scenario sc = io::load_scenario_file((run_dir / io::run_folder::kScenarioYaml).string());
+  const io::MetricsTable m = io::read_metrics_csv(run_dir / io::run_folder::kMetricsCsv);
   McapExportInfo info;
   info.robots = sc.robots.size();
   if (o.stride > 0) {
@@ -160,14 +158,15 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   for (std::size_t i = 0; i < sc.robots.size(); ++i) sensing[i] = sc.robots[i].params.sensing_radius;
   const bool augmented = sc.robots.size() <= 200;
   const double aug_colour[4] = {0.6, 0.6, 0.9, 0.15};
-  std::vector<Vec3> q;
   std::vector<double> rr;
+  FrameStates states;
   std::string b;
   double first_t = 0.0;
   const std::filesystem::path traj_path = io::find_trajectory(run_dir);  // trajectory.bin or .csv
   const std::string traj = traj_path.string();
-  auto write_frame = [&](double t, std::span<const TrajectoryRow> rows) {
-    q.resize(rows.size());
+  io::FrameOptions fo;
+  if (const auto sp = io::find_modulation_state(run_dir)) fo.states = *sp;
+  auto write_frame = [&](double t, std::span<const io::TrajectoryRow> rows) {
     rr.resize(rows.size());
     std::vector<double> diameter(rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -176,21 +175,20 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
         throw InputError(traj + ": t = " + io::format_double(t) + ": robot id " + std::to_string(rows[k].id) +
                          " is not in scenario.yaml");
       }
-      q[k] = rows[k].q;
       rr[k] = sensing[it->second];
       diameter[k] = 2.0 * sc.robots[it->second].params.radius;
     }
-    const std::vector<bool> estop = emergency_flags(q, rr, sc.team.augmented_radius, sc.team.epsilon);
+    frame_states(rows, rr, sc.team.augmented_radius, sc.team.epsilon, false, states);
     const std::uint64_t ns = to_ns(t);
     b.clear();
     b += "{\"deletions\":[],\"entities\":[";
     entity_begin(b, ns, "robots");
     b += "\"spheres\":[";
     for (std::size_t k = 0; k < rows.size(); ++k) {
-      const TrajectoryRow& r = rows[k];
-      const double* c = estop[k] ? StateColours::emergency
-                        : (r.phi < 1.0 || r.lambda < 1.0 || r.rho < 1.0) ? StateColours::yielding
-                                                                          : StateColours::free;
+      const io::TrajectoryRow& r = rows[k];
+      const double* c = states.emergency[k]   ? StateColours::emergency
+                        : states.yielding[k] ? StateColours::yielding
+                                             : StateColours::free;
       if (k) b += ',';
       sphere(b, r.q, diameter[k], c);
     }
@@ -212,12 +210,12 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     ++info.frames_written;
   };
   bool first = true;
-  const KeptFrames kept = for_each_kept_frame(traj_path, info.stride,
-                                              [&](double t, std::span<const TrajectoryRow> rows) {
+  const io::KeptFrames kept = io::for_each_kept_frame(traj_path, info.stride,
+                                              [&](double t, std::span<const io::TrajectoryRow> rows) {
                                                 if (first) first_t = t;
                                                 first = false;
                                                 write_frame(t, rows);
-                                              });
+                                              }, fo);
   info.frames = kept.frames;
   const Vec3 lo = kept.lo, hi = kept.hi;
   if (info.frames == 0) throw InputError(traj + ": no rows");

@@ -9,9 +9,7 @@
 #include <unordered_map>
 
 #include "perimeter/core/error.hpp"
-#include "perimeter/io/run_writer.hpp"
-#include "perimeter/io/trajectory_bin.hpp"
-#include "perimeter/report/run_data.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
 
 namespace perimeter::report {
@@ -40,6 +38,31 @@ std::vector<bool> emergency_flags(const std::vector<Vec3>& positions, const std:
   return flags;
 }
 
+void frame_states(std::span<const io::TrajectoryRow> rows, const std::vector<double>& sensing,
+                  double augmented_radius, double epsilon, bool rederive, FrameStates& out) {
+  const std::size_t n = rows.size();
+  out.recorded = !rederive && n > 0;
+  for (const auto& r : rows) out.recorded = out.recorded && r.state.has_value();
+  out.emergency.assign(n, false);
+  out.yielding.assign(n, false);
+  if (out.recorded) {
+    for (std::size_t k = 0; k < n; ++k) {
+      out.emergency[k] = *rows[k].state == control::ModulationState::emergency;
+      out.yielding[k] = *rows[k].state == control::ModulationState::yielding;
+    }
+    return;
+  }
+  std::vector<Vec3> q(n);
+  for (std::size_t k = 0; k < n; ++k) q[k] = rows[k].q;
+  const std::vector<bool> estop = emergency_flags(q, sensing, augmented_radius, epsilon);
+  for (std::size_t k = 0; k < n; ++k) {
+    const io::TrajectoryRow& r = rows[k];
+    out.emergency[k] = estop[k];
+    // theta = 1, so some xi < 1 (eq. (5)): yielding to a robot with priority
+    out.yielding[k] = !estop[k] && (r.phi < 1.0 || r.lambda < 1.0 || r.rho < 1.0);
+  }
+}
+
 TraceBox trace_box_for(const Vec3& lo, const Vec3& hi) {
   const double mx = 0.25 * (hi.x() - lo.x()) + 0.5, my = 0.25 * (hi.y() - lo.y()) + 0.5;
   return TraceBox{lo.x() - mx, hi.x() + mx, lo.y() - my, hi.y() + my};
@@ -65,9 +88,9 @@ std::string opt(const std::optional<double>& v) { return v ? io::format_double(*
 PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::filesystem::path& data_dir,
                                const PlotDataOptions& o) {
   io::check_run_folder(run_dir);
-  const io::Scenario sc = io::load_scenario_file((run_dir / "scenario.yaml").string());
-  const MetricsTable m = read_metrics_csv(run_dir / "metrics.csv");
-  if (m.size() == 0) throw InputError((run_dir / "metrics.csv").string() + ": no rows");
+  const io::Scenario sc = io::load_scenario_file((run_dir / io::run_folder::kScenarioYaml).string());
+  const io::MetricsTable m = io::read_metrics_csv(run_dir / io::run_folder::kMetricsCsv);
+  if (m.size() == 0) throw InputError((run_dir / io::run_folder::kMetricsCsv).string() + ": no rows");
 
   PlotDataInfo info;
   info.robots = sc.robots.size();
@@ -123,12 +146,13 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   // Map a row's id to the robot's index in the scenario.
   std::unordered_map<int, std::size_t> index_of;
   for (std::size_t i = 0; i < sc.robots.size(); ++i) index_of[sc.robots[i].id] = i;
-  std::vector<Vec3> q;
   std::vector<double> rr;
+  FrameStates states;
   const std::filesystem::path traj_path = io::find_trajectory(run_dir);  // trajectory.bin or .csv
   const std::string traj = traj_path.string();
-  auto write_frame = [&](double t, std::span<const TrajectoryRow> rows) {
-    q.resize(rows.size());
+  io::FrameOptions fo;
+  if (const auto sp = io::find_modulation_state(run_dir)) fo.states = *sp;
+  auto write_frame = [&](double t, std::span<const io::TrajectoryRow> rows) {
     rr.resize(rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto it = index_of.find(rows[k].id);
@@ -136,27 +160,24 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
         throw InputError(traj + ": t = " + num(t) + ": robot id " + std::to_string(rows[k].id) +
                          " is not in scenario.yaml");
       }
-      q[k] = rows[k].q;
       rr[k] = sensing[it->second];
     }
-    const std::vector<bool> estop = emergency_flags(q, rr, sc.team.augmented_radius, sc.team.epsilon);
+    frame_states(rows, rr, sc.team.augmented_radius, sc.team.epsilon, o.rederive_states, states);
+    info.states_recorded = states.recorded;
     std::size_t n_e = 0, n_y = 0;
     for (std::size_t k = 0; k < rows.size(); ++k) {
-      const TrajectoryRow& r = rows[k];
-      if (estop[k]) {
-        ++n_e;
-      } else if (r.phi < 1.0 || r.lambda < 1.0 || r.rho < 1.0) {
-        ++n_y;  // theta = 1, so some xi < 1 (eq. (5)): yielding to a robot with priority
-      }
+      const io::TrajectoryRow& r = rows[k];
+      n_e += states.emergency[k] ? 1 : 0;
+      n_y += states.yielding[k] ? 1 : 0;
       if (!drawn[index_of[r.id]]) continue;
       std::fprintf(paths, "%s,%d,%s,%s,%s,%s,%s,%s,%d\n", num(t).c_str(), r.id, num(r.q.x()).c_str(),
                    num(r.q.y()).c_str(), num(r.q.z()).c_str(), num(r.phi).c_str(), num(r.lambda).c_str(),
-                   num(r.rho).c_str(), estop[k] ? 1 : 0);
+                   num(r.rho).c_str(), states.emergency[k] ? 1 : 0);
     }
     std::fprintf(team, "%s,%zu,%zu\n", num(t).c_str(), n_e, n_y);
   };
   // The last frame is always drawn.
-  const KeptFrames kept = for_each_kept_frame(traj_path, info.frame_stride, write_frame);
+  const io::KeptFrames kept = io::for_each_kept_frame(traj_path, info.frame_stride, write_frame, fo);
   info.frames = kept.frames;
   const Vec3 lo = kept.lo, hi = kept.hi;
   close_out(paths, paths_p);
@@ -183,6 +204,7 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   j["dt"] = sc.simulation.dt;
   j["duration"] = sc.simulation.duration;
   j["curve_csv"] = (run_dir / "curve.csv").string();
+  j["states"] = info.states_recorded ? "recorded" : "re-derived";
   const auto p = data_dir / "info.json";
   std::FILE* f = open_out(p);
   const std::string text = j.dump(2) + "\n";

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/report/curve_trace.hpp"
 
@@ -18,6 +19,10 @@ struct PlotDataOptions {
   std::size_t max_metrics_rows = 4000;  ///< metrics rows kept (strided; last and min-distance rows kept)
   std::size_t max_robots = 24;          ///< robots drawn one by one when the team is larger than all_robots_up_to
   std::size_t all_robots_up_to = 64;    ///< teams up to this size are drawn whole
+  /// Re-derive the emergency stops from positions even when the folder
+  /// recorded the robots' states (modulation_state.csv): older folders'
+  /// path, for comparing the two.
+  bool rederive_states = false;
 };
 
 struct PlotDataInfo {
@@ -27,6 +32,7 @@ struct PlotDataInfo {
   std::size_t frame_stride = 1;
   std::size_t metrics_rows = 0;        ///< rows in metrics.csv
   std::size_t curve_points = 0;        ///< rows of curve.csv
+  bool states_recorded = false;        ///< the states came from modulation_state.csv
 };
 
 /// Emergency stop of robot i (theta < 1, Def. 4 and eq. (5)), recomputed
@@ -36,12 +42,30 @@ struct PlotDataInfo {
 std::vector<bool> emergency_flags(const std::vector<Vec3>& positions, const std::vector<double>& sensing_radius,
                                   double augmented_radius, double epsilon);
 
+/// One frame's robots in each state: emergency stop (theta < 1, Def. 4 and
+/// eq. (5)) and yielding (theta = 1 and some xi < 1: a neighbour with
+/// priority, Def. 6).
+struct FrameStates {
+  std::vector<bool> emergency;
+  std::vector<bool> yielding;
+  bool recorded = false;  ///< from the rows' recorded ModulationState, not re-derived
+};
+
+/// The states of one frame's rows: the ModulationState the controller
+/// recorded (modulation_state.csv) when the rows carry it and `rederive` is
+/// false; else (folders written before it existed) re-derived:
+/// emergency_flags() from the positions (`sensing`: each row's R_i), and
+/// yielding where phi, lambda or rho < 1 without an emergency stop.
+void frame_states(std::span<const io::TrajectoryRow> rows, const std::vector<double>& sensing,
+                  double augmented_radius, double epsilon, bool rederive, FrameStates& out);
+
 /// Reads RUN_DIR (scenario.yaml, metrics.csv, trajectory.csv), writes
 /// RUN_DIR/curve.csv (Gamma traced over the robots' extent, see
 /// curve_trace.hpp) and, into `data_dir`: info.json (team and control
 /// parameters, what was decimated), metrics.csv (decimated), paths.csv
 /// (`t,id,x,y,z,phi,lambda,rho,estop` for the drawn robots), team.csv
-/// (`t,emergency,yielding`: robots in each state, whole team). Throws
+/// (`t,emergency,yielding`: robots in each state, whole team; frame_states()).
+/// info.json's "states" says whether they were "recorded" or "re-derived". Throws
 /// perimeter::InputError for a missing or malformed run folder.
 PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::filesystem::path& data_dir,
                                const PlotDataOptions& options = {});

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression_function.hpp"
 #include "perimeter/report/curve_trace.hpp"
 #include "perimeter/report/plot_data.hpp"
-#include "perimeter/report/run_data.hpp"
+#include "perimeter/io/run_folder.hpp"
+#include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter::report {
 namespace {
@@ -120,7 +122,7 @@ class RunFiles : public ::testing::Test {
 
 TEST_F(RunFiles, MetricsWithEmptyFields) {
   const auto p = write("metrics.csv", "t,W,min_distance,min_clearance,sum_speed\n0,2.5,,,0.4\n0.02,1.5,1.3,0.7,0.35\n");
-  const MetricsTable m = read_metrics_csv(p);
+  const io::MetricsTable m = io::read_metrics_csv(p);
   ASSERT_EQ(m.size(), 2u);
   EXPECT_FALSE(m.min_distance[0].has_value());
   EXPECT_EQ(*m.min_distance[1], 1.3);
@@ -131,13 +133,13 @@ TEST_F(RunFiles, MetricsWithEmptyFields) {
 TEST_F(RunFiles, MalformedRowNamesFileAndLine) {
   const auto p = write("metrics.csv", "t,W,min_distance,min_clearance,sum_speed\n0,2.5,,,0.4\n0.02,abc,1.3,0.7,0.35\n");
   try {
-    read_metrics_csv(p);
+    io::read_metrics_csv(p);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("metrics.csv:3: expected a number, got 'abc'"), std::string::npos) << e.what();
   }
   const auto q = write("m2.csv", "t,W,sum_speed\n");
-  EXPECT_THROW(read_metrics_csv(q), InputError);
+  EXPECT_THROW(io::read_metrics_csv(q), InputError);
 }
 
 TEST_F(RunFiles, FramesAreGroupedByTime) {
@@ -150,7 +152,7 @@ TEST_F(RunFiles, FramesAreGroupedByTime) {
   std::vector<double> ts;
   std::vector<std::size_t> sizes;
   double phi = 0, x = 0;
-  const std::size_t n = for_each_frame(p, [&](double t, std::span<const TrajectoryRow> rows) {
+  const std::size_t n = io::for_each_frame(p, [&](double t, std::span<const io::TrajectoryRow> rows) {
     ts.push_back(t);
     sizes.push_back(rows.size());
     phi = rows[0].phi;
@@ -162,6 +164,97 @@ TEST_F(RunFiles, FramesAreGroupedByTime) {
   EXPECT_EQ(sizes, (std::vector<std::size_t>{2, 2}));
   EXPECT_EQ(phi, 0.5);
   EXPECT_EQ(x, 4.5);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// crowded_8 (eight robots on the paper's curve: emergency stops and
+// yielding all along) simulated into a run folder, kinematic: the controller
+// sees the logged positions exactly, so the recorded states (Def. 4, Def. 6)
+// and their re-derivation from positions must agree.
+fs::path crowded_run(const fs::path& dir, double duration) {
+  io::Scenario sc = io::load_scenario_file(std::string(PERIMETER_SOURCE_DIR) + "/scenarios/crowded_8.yaml");
+  sc.simulation.duration = duration;
+  io::RunWriter w(dir, sc, 5);
+  sim::SwarmEngine swarm(control::Controller(sc.curve, sc.team), sc.robots);  // as `perimeter run`
+  const auto s = sim::run(swarm, sc.simulation, &w);
+  w.commit(s, 0.0);
+  return dir;
+}
+
+TEST_F(RunFiles, RecordedStatesGiveTheFiguresOfTheirRederivation) {
+  // Given a new run folder (with modulation_state.csv)
+  const fs::path run = crowded_run(dir_ / "run", 30.0);
+  ASSERT_TRUE(fs::exists(run / io::run_folder::kModulationStateCsv));
+  fs::create_directories(dir_ / "recorded");
+  fs::create_directories(dir_ / "rederived");
+  fs::create_directories(dir_ / "old");
+  // When plotted from the recorded states and with the states re-derived
+  const PlotDataInfo a = prepare_plot_data(run, dir_ / "recorded");
+  PlotDataOptions o;
+  o.rederive_states = true;
+  const PlotDataInfo b = prepare_plot_data(run, dir_ / "rederived", o);
+  EXPECT_TRUE(a.states_recorded);
+  EXPECT_FALSE(b.states_recorded);
+  // Then paths.csv and team.csv are the same bytes
+  const std::string team = slurp(dir_ / "recorded" / "team.csv");
+  EXPECT_EQ(slurp(dir_ / "recorded" / "paths.csv"), slurp(dir_ / "rederived" / "paths.csv"));
+  EXPECT_EQ(team, slurp(dir_ / "rederived" / "team.csv"));
+  // and both states occur (the comparison is not vacuous): some frame has
+  // an emergency stop, some a robot yielding.
+  std::istringstream rows(team);
+  std::string line;
+  std::getline(rows, line);
+  std::size_t emergencies = 0, yielding = 0;
+  while (std::getline(rows, line)) {
+    const auto c1 = line.find(','), c2 = line.rfind(',');
+    emergencies += std::stoul(line.substr(c1 + 1, c2 - c1 - 1));
+    yielding += std::stoul(line.substr(c2 + 1));
+  }
+  EXPECT_GT(emergencies, 0u);
+  EXPECT_GT(yielding, 0u);
+  EXPECT_NE(slurp(dir_ / "recorded" / "info.json").find("\"states\": \"recorded\""), std::string::npos);
+  // A folder of an older version (no modulation_state.csv) takes the fallback.
+  fs::remove(run / io::run_folder::kModulationStateCsv);
+  const PlotDataInfo c = prepare_plot_data(run, dir_ / "old");
+  EXPECT_FALSE(c.states_recorded);
+  EXPECT_EQ(slurp(dir_ / "old" / "team.csv"), team);
+  EXPECT_NE(slurp(dir_ / "old" / "info.json").find("\"states\": \"re-derived\""), std::string::npos);
+}
+
+TEST_F(RunFiles, RecordedStatesWinOverPositions) {
+  // Given a run folder whose recorded state says emergency where the
+  // positions show none (as a noisy sensor or a quadrotor's motion capture can)
+  const fs::path run = crowded_run(dir_ / "run", 1.0);
+  std::string states = slurp(run / io::run_folder::kModulationStateCsv);
+  const std::size_t row = states.find('\n') + 1;  // t = 0, robot 0: free at the start
+  ASSERT_EQ(states.substr(row, 9), "0,0,free\n");
+  states.replace(row, 9, "0,0,emergency\n");
+  std::ofstream(run / io::run_folder::kModulationStateCsv, std::ios::binary) << states;
+  fs::create_directories(dir_ / "plot");
+  prepare_plot_data(run, dir_ / "plot");
+  // Then the figure shows the recorded stop
+  const std::string paths = slurp(dir_ / "plot" / "paths.csv");
+  const std::size_t first = paths.find('\n') + 1;
+  EXPECT_EQ(paths.substr(first, 4), "0,0,");
+  EXPECT_EQ(paths.substr(paths.find('\n', first) - 2, 2), ",1");
+  EXPECT_EQ(slurp(dir_ / "plot" / "team.csv").substr(0, 27), "t,emergency,yielding\n0,1,0\n");
+  // and a state file that does not match the trajectory is an error naming it
+  states.replace(row, 14, "0,3,emergency\n");
+  std::ofstream(run / io::run_folder::kModulationStateCsv, std::ios::binary) << states;
+  try {
+    prepare_plot_data(run, dir_ / "plot");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("modulation_state.csv:2: t, id = 0, 3, expected the trajectory's row t = 0, robot 0"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

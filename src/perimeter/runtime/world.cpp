@@ -12,7 +12,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/dynamics/quadrotor.hpp"
-#include "perimeter/io/run_writer.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/transport.hpp"
@@ -22,72 +22,17 @@ namespace perimeter::runtime {
 
 namespace {
 
-/// The run folder of a world run, in the format of `perimeter run`
-/// (DESIGN.md), written under temporary names and renamed by commit().
-class WorldRecorder {
- public:
-  WorldRecorder(std::filesystem::path dir, const io::Scenario& sc) : dir_(std::move(dir)), sc_(sc) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir_, ec);
-    if (ec || !std::filesystem::is_directory(dir_)) {
-      throw InputError(dir_.string() + ": cannot create the output folder (" + ec.message() + ")");
-    }
-    traj_.open(partial("trajectory.csv"));
-    metrics_.open(partial("metrics.csv"));
-    events_.open(partial("events.csv"));
-    if (!traj_ || !metrics_ || !events_) throw InputError(dir_.string() + ": cannot write (check the --out folder)");
-    traj_ << "t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho\n";
-    metrics_ << "t,W,min_distance,min_clearance,sum_speed\n";
-    events_ << "t,id,event,detail\n";
-  }
-  ~WorldRecorder() {
-    if (committed_) return;
-    std::error_code ec;
-    for (const char* n : kFiles) std::filesystem::remove(partial(n), ec);
-  }
-  void row(double t, int id, const Vec3& q, const Vec3& v, double a1, double a2, const StatusMsg& st) {
-    using io::format_double;
-    traj_ << format_double(t) << ',' << id;
-    for (double x : {q.x(), q.y(), q.z(), v.x(), v.y(), v.z(), a1, a2, st.phi, st.lambda, st.rho}) {
-      traj_ << ',' << format_double(x);
-    }
-    traj_ << '\n';
-  }
-  void metrics(const metrics::StepMetrics& m) {
-    metrics_ << io::format_double(m.t);
-    for (double x : {m.W, m.min_distance, m.min_clearance, m.sum_speed}) {
-      metrics_ << ',';
-      if (std::isfinite(x)) metrics_ << io::format_double(x);
-    }
-    metrics_ << '\n';
-  }
-  void event(double t, int id, const std::string& what, const std::string& detail) {
-    std::string d = detail;
-    std::replace(d.begin(), d.end(), ',', ';');
-    events_ << io::format_double(t) << ',' << id << ',' << what << ',' << d << '\n';
-  }
-  void commit(const std::string& summary) {
-    traj_.close();
-    metrics_.close();
-    events_.close();
-    std::ofstream(partial("summary.json")) << summary << '\n';
-    std::ofstream(partial("scenario.yaml")) << io::to_yaml(sc_);
-    for (const char* n : kFiles) {
-      if (std::string(n) != "summary.json") std::filesystem::rename(partial(n), dir_ / n);
-    }
-    std::filesystem::rename(partial("summary.json"), dir_ / "summary.json");  // last
-    committed_ = true;
-  }
-
- private:
-  static constexpr const char* kFiles[] = {"trajectory.csv", "metrics.csv", "events.csv", "scenario.yaml",
-                                           "summary.json"};
-  std::filesystem::path partial(const char* n) const { return dir_ / (std::string(n) + ".partial"); }
-  std::filesystem::path dir_;
-  const io::Scenario& sc_;
-  std::ofstream traj_, metrics_, events_;
-  bool committed_ = false;
-};
+/// The run folder of a world run (io/run_folder.hpp, the format of
+/// `perimeter run`): trajectory.csv, metrics.csv, events.csv, scenario.yaml,
+/// summary.json. No modulation_state.csv: the agents' StatusMsg carries phi,
+/// lambda and rho but not the ModulationState (plot re-derives it).
+io::RunFolderWriter::Options world_folder_options() {
+  io::RunFolderWriter::Options o;
+  o.trajectory = io::TrajectoryFormat::csv;
+  o.modulation_state = false;
+  o.events = true;
+  return o;
+}
 
 /// Quadrotor bodies for the world: the Sec. 5.2 vehicle pipeline of
 /// sim::QuadrotorSwarm (sim/vehicle_pipeline.hpp, one sim::Vehicle per
@@ -179,8 +124,11 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   const std::size_t steps = sc.simulation.steps();
   const std::size_t ticks = steps * m;
 
-  std::optional<WorldRecorder> rec;
-  if (!cfg.out.empty()) rec.emplace(cfg.out, sc);
+  std::optional<io::RunFolderWriter> rec;
+  if (!cfg.out.empty()) rec.emplace(cfg.out, world_folder_options());
+  std::vector<int> rec_ids;      // a recorded frame's ids and fields (run_folder::kTrajectoryFieldNames)
+  std::vector<double> rec_fields;
+  for (const auto& r : sc.robots) rec_ids.push_back(r.id);
 
   Transport net(cfg.domain, cfg.dds_config, cfg.security ? &*cfg.security : nullptr);
   std::map<int, std::size_t> index;
@@ -215,7 +163,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   bool started = false;
   auto world_now = [&] { return started ? (wall_seconds() - start_wall) * cfg.speed : 0.0; };
   auto event = [&](double t, int id, const char* what, const std::string& detail) {
-    if (rec) rec->event(t, id, what, detail);
+    if (rec) rec->write_event(t, id, what, detail);
     if (!cfg.quiet) std::fprintf(stderr, "world: t = %.3f s robot %d %s %s\n", t, id, what, detail.c_str());
   };
 
@@ -344,14 +292,18 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       const std::size_t k = j / m;
       const double tk = static_cast<double>(k) * dt;
       metrics::TeamAccumulator team;
+      rec_fields.clear();
       for (std::size_t i = 0; i < n; ++i) {
         const curve::CurveSample cs = sc.curve.evaluate(q[i]);
         team.add_robot(metrics::lyapunov_V(cs.alpha1, cs.alpha2), vel[i].norm());  // eq. (6)
-        if (rec) rec->row(tk, sc.robots[i].id, q[i], vel[i], cs.alpha1, cs.alpha2, status[i]);
+        const StatusMsg& st = status[i];
+        rec_fields.insert(rec_fields.end(), {q[i].x(), q[i].y(), q[i].z(), vel[i].x(), vel[i].y(), vel[i].z(),
+                                             cs.alpha1, cs.alpha2, st.phi, st.lambda, st.rho});
       }
+      if (rec) rec->write_frame(tk, k, rec_ids, rec_fields);
       metrics::add_all_pairs(team, q, radius);
       const metrics::StepMetrics sm = team.step(tk);
-      if (rec) rec->metrics(sm);
+      if (rec) rec->write_metrics(sm.t, sm);
       rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));
       touched.clear();
       if (!cfg.quiet && sm.t >= next_print) {
@@ -423,7 +375,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   rt["cmd_dropped_injected"] = cmd_line.dropped();
   rt["status_dropped_injected"] = status_line.dropped();
   j["runtime"] = rt;
-  if (rec) rec->commit(j.dump(2));
+  if (rec) rec->commit(io::scenario_yaml_text(sc), j.dump(2) + "\n");
   if (!cfg.quiet) {
     std::printf("world: %s: %s, final W %.4g, min clearance %.4f m, collisions %zu, watchdog stops %llu\n",
                 sc.name.c_str(), s.converged ? "converged" : "not converged", s.final_W, s.min_clearance, s.collisions,

@@ -12,48 +12,10 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/curve_sampling.hpp"
-#include "perimeter/io/trajectory_bin.hpp"
+#include "perimeter/io/run_folder.hpp"
 
 namespace perimeter::view {
 namespace {
-
-// |x|, |y|, |z| <= 1e12 m (docs/limits.md): the viewer sends positions as
-// floats, and a double beyond float's range cast to float is undefined.
-constexpr double kMaxCoordinate = 1e12;
-
-struct Row {
-  double t = 0;
-  int id = 0;
-  double v[11] = {};  // x y z vx vy vz alpha1 alpha2 phi lambda rho
-};
-
-[[noreturn]] void bad(const std::filesystem::path& f, std::size_t line, const std::string& what) {
-  throw InputError(f.string() + ":" + std::to_string(line) + ": " + what);
-}
-
-// Parses a trajectory row; `full` false reads only t (skipped frames).
-void parse_row(const std::string& s, const std::filesystem::path& f, std::size_t line, bool full, Row& r) {
-  const char* p = s.data();
-  const char* end = p + s.size();
-  auto field = [&](double& out, const char* name) {
-    const auto res = std::from_chars(p, end, out);
-    if (res.ec != std::errc() || !std::isfinite(out)) bad(f, line, std::string("expected a finite number for ") + name);
-    p = res.ptr;
-    if (p < end && *p == ',') ++p;
-    else if (p != end) bad(f, line, std::string("unexpected text after ") + name);
-  };
-  field(r.t, "t");
-  if (!full) return;
-  const auto res = std::from_chars(p, end, r.id);
-  if (res.ec != std::errc() || res.ptr == end || *res.ptr != ',') bad(f, line, "expected an integer id");
-  p = res.ptr + 1;
-  static const char* names[11] = {"x", "y", "z", "vx", "vy", "vz", "alpha1", "alpha2", "phi", "lambda", "rho"};
-  for (int k = 0; k < 11; ++k) field(r.v[k], names[k]);
-  if (p != end) bad(f, line, "more than 13 columns");
-  for (int k = 0; k < 3; ++k) {
-    if (!(std::abs(r.v[k]) <= kMaxCoordinate)) bad(f, line, std::string(names[k]) + ": expected |" + names[k] + "| <= 1e12 m");
-  }
-}
 
 // Kept frame k is the file's frame source[k]: min(F, budget) of them,
 // evenly spaced, first and last included.
@@ -71,46 +33,6 @@ void choose_frames(RunFrames& fr, const FramesParams& params) {
   fr.modulation.resize(keep * fr.robots * 3);
 }
 
-// trajectory.bin: the header gives N and F; only the kept frames are read.
-RunFrames read_binary_trajectory(const std::filesystem::path& bin, const FramesParams& params) {
-  io::TrajectoryBinReader reader(bin);
-  RunFrames fr;
-  fr.robots = reader.robots();
-  fr.logged_frames = reader.frames();
-  if (fr.logged_frames == 0) throw InputError(bin.string() + ": no frames");
-  fr.ids = reader.ids();
-  double prev_t = -std::numeric_limits<double>::infinity();
-  for (std::size_t frame = 0; frame < fr.logged_frames; ++frame) {
-    double t = 0;
-    std::uint64_t step = 0;
-    reader.read_time(frame, t, step);
-    if (!(t > prev_t)) {
-      throw InputError(bin.string() + ": frame " + std::to_string(frame) + ": t does not increase from one step to the next");
-    }
-    prev_t = t;
-  }
-  choose_frames(fr, params);
-  io::TrajectoryFrame f;
-  const std::size_t n = fr.robots;
-  for (std::size_t k = 0; k < fr.source.size(); ++k) {
-    reader.read_frame(fr.source[k], f);
-    fr.times.push_back(f.t);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::span<const double> v = f.row(i);
-      const std::size_t o = (k * n + i) * 3;
-      for (std::size_t c = 0; c < 3; ++c) {
-        if (!(std::abs(v[c]) <= kMaxCoordinate)) {
-          throw InputError(bin.string() + ": frame " + std::to_string(fr.source[k]) + ", robot " +
-                           std::to_string(fr.ids[i]) + ": " + "xyz"[c] + " beyond 1e12 m (a damaged trajectory?)");
-        }
-        fr.positions[o + c] = static_cast<float>(v[c]);
-        fr.modulation[o + c] = quantize_modulation(v[8 + c]);
-      }
-    }
-  }
-  return fr;
-}
-
 }  // namespace
 
 std::uint8_t quantize_modulation(double v) noexcept {
@@ -119,68 +41,37 @@ std::uint8_t quantize_modulation(double v) noexcept {
   return static_cast<std::uint8_t>(1 + std::min(253.0, std::floor(253.0 * v)));
 }
 
-RunFrames read_trajectory(const std::filesystem::path& csv, const FramesParams& params) {
-  if (csv.extension() == ".bin") return read_binary_trajectory(csv, params);
-  static const char* kHeader = "t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho";
-  std::ifstream in(csv, std::ios::binary);
-  if (!in) throw InputError(csv.string() + ": cannot open (is this a run folder? see `perimeter run`)");
-  std::string line;
-  if (!std::getline(in, line) || line != kHeader) bad(csv, 1, std::string("expected the header ") + kHeader);
-
-  // Pass 1: rows and rows per step (the first step's).
+RunFrames read_trajectory(const std::filesystem::path& path, const FramesParams& params) {
+  // Pass 1: the frame count (trajectory.bin: its header); pass 2: the kept
+  // frames, through the run folder's reader (io/run_folder.hpp), which
+  // checks every frame's shape and values.
   RunFrames fr;
-  std::size_t rows = 0;
-  double t0 = 0;
-  bool first_done = false;
-  Row r;
-  while (std::getline(in, line)) {
-    if (line.empty()) bad(csv, rows + 2, "empty line");
-    if (!first_done) {
-      parse_row(line, csv, rows + 2, false, r);
-      if (rows == 0) t0 = r.t;
-      if (r.t != t0) first_done = true;
-      else fr.robots = rows + 1;
+  fr.logged_frames = io::count_frames(path);
+  if (fr.logged_frames == 0) throw InputError(path.string() + ": no frames (a trajectory with a header only)");
+  io::FrameOptions o;
+  std::size_t k = 0;  // next kept frame
+  o.wanted = [&](std::size_t frame) {
+    return fr.source.empty() ? frame == 0 : k < fr.source.size() && fr.source[k] == frame;
+  };
+  io::for_each_frame(path, [&](double t, std::span<const io::TrajectoryRow> rows) {
+    if (fr.source.empty()) {  // frame 0 gives N and the ids
+      fr.robots = rows.size();
+      for (const auto& r : rows) fr.ids.push_back(r.id);
+      choose_frames(fr, params);
     }
-    ++rows;
-  }
-  if (rows == 0) bad(csv, 2, "no rows");
-  if (rows % fr.robots != 0)
-    bad(csv, rows + 1, std::to_string(rows) + " rows are not a whole number of steps of " + std::to_string(fr.robots) + " robots");
-  fr.logged_frames = rows / fr.robots;
-  const std::size_t n = fr.robots;
-  choose_frames(fr, params);
-  const std::size_t keep = fr.source.size();
-
-  // Pass 2: parse the kept steps.
-  in.clear();
-  in.seekg(0);
-  std::getline(in, line);
-  std::size_t k = 0;
-  double prev_t = -std::numeric_limits<double>::infinity();
-  for (std::size_t frame = 0; frame < fr.logged_frames && k < keep; ++frame) {
-    const bool kept = fr.source[k] == frame;
+    const std::size_t n = fr.robots;
+    fr.times.push_back(t);
     for (std::size_t i = 0; i < n; ++i) {
-      std::getline(in, line);
-      const std::size_t lineno = frame * n + i + 2;
-      parse_row(line, csv, lineno, kept, r);
-      if (i == 0) {
-        if (!(r.t > prev_t)) bad(csv, lineno, "t does not increase from one step to the next");
-        prev_t = r.t;
-        if (kept) fr.times.push_back(r.t);
-      } else if (r.t != prev_t) {
-        bad(csv, lineno, "step of " + std::to_string(n) + " robots ends early (t changes)");
-      }
-      if (!kept) continue;
-      if (frame == 0) fr.ids.push_back(r.id);
-      else if (fr.ids[i] != r.id) bad(csv, lineno, "robot order differs from the first step's");
-      const std::size_t o = (k * n + i) * 3;
-      for (int c = 0; c < 3; ++c) {
-        fr.positions[o + c] = static_cast<float>(r.v[c]);
-        fr.modulation[o + c] = quantize_modulation(r.v[8 + c]);
+      const std::size_t off = (k * n + i) * 3;
+      const double mod[3] = {rows[i].phi, rows[i].lambda, rows[i].rho};
+      for (std::size_t c = 0; c < 3; ++c) {
+        fr.positions[off + c] = static_cast<float>(rows[i].q[static_cast<Eigen::Index>(c)]);  // |q| <= 1e12 m: checked
+        fr.modulation[off + c] = quantize_modulation(mod[c]);
       }
     }
-    if (kept) ++k;
-  }
+    ++k;
+    return k < fr.source.size();
+  }, o);
   return fr;
 }
 

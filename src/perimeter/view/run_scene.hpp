@@ -37,12 +37,11 @@ struct RunFrames {
   std::vector<std::uint8_t> modulation;  ///< [frame][robot][phi lambda rho], quantize_modulation()
 };
 
-/// Reads trajectory.csv (header t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho,
-/// rows grouped by step, the same ids in the same order in each step) or,
-/// for a path ending in .bin, trajectory.bin (io/trajectory_bin.hpp: only
-/// the kept frames are read). Throws perimeter::InputError naming the file
-/// and line (or frame) of a bad row.
-RunFrames read_trajectory(const std::filesystem::path& csv, const FramesParams& params = {});
+/// Reads trajectory.csv or, for a path ending in .bin, trajectory.bin
+/// through the run folder's reader (io/run_folder.hpp: io::for_each_frame,
+/// only the kept frames decoded). Throws perimeter::InputError naming the
+/// file and line (or frame) of a bad row.
+RunFrames read_trajectory(const std::filesystem::path& path, const FramesParams& params = {});
 
 /// positions (float32) followed by modulation (uint8), little-endian: the
 /// body of /api/frames.bin.

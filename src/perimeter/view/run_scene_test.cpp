@@ -100,13 +100,23 @@ TEST(ReadTrajectory, BadFilesNameTheLine) {
     fs::remove(p);
     return m;
   };
-  EXPECT_NE(message("t,x\n").find(":1: expected the header"), std::string::npos);
+  EXPECT_NE(message("t,x\n").find(":1: header: missing column 'id'"), std::string::npos);
   std::string s = small_run();
   s.replace(s.find("0.5,3,1,1,-1"), 12, "0.5,3,1,zz,-1");
-  EXPECT_NE(message(s).find(":6: expected a finite number for y"), std::string::npos);  // step 1, robot 1
+  EXPECT_NE(message(s).find(":6: expected a number, got 'zz'"), std::string::npos);  // step 1, robot 1
   std::string ragged = small_run();
   ragged.resize(ragged.rfind('\n', ragged.size() - 2) + 1);  // drop the last row
-  EXPECT_NE(message(ragged).find("not a whole number of steps of 3 robots"), std::string::npos);
+  EXPECT_NE(message(ragged).find(":16: the step at t = 2 has 2 rows, expected 3 (the first step's robots)"),
+            std::string::npos)
+      << message(ragged);
+  std::string swapped = small_run();  // step 1 lists robot 5 before robot 3
+  swapped.replace(swapped.find("0.5,3,"), 6, "0.5,9,");
+  EXPECT_NE(message(swapped).find(":6: robot id 9 where the first step has robot 3"), std::string::npos);
+  EXPECT_NE(message(kHeader).find("no frames"), std::string::npos);
+  std::string back = small_run();  // step 2 at t = 0.25 < 0.5
+  for (std::size_t at = back.find("\n1,"); at != std::string::npos; at = back.find("\n1,")) back.replace(at, 3, "\n0.25,");
+  EXPECT_NE(message(back).find(":8: t = 0.25 does not increase from one step to the next"), std::string::npos)
+      << message(back);
 }
 
 TEST(SceneJson, RobotsCurveAndSurfaceOfTheDefaultScenario) {
