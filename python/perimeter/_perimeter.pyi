@@ -434,11 +434,3 @@ class RunResult:
 
 def run(scenario: Scenario, log_every: int = 1) -> RunResult: ...
 def run_kinematic(swarm: KinematicSwarm, config: SimulationConfig, log_every: int = 1) -> RunResult: ...
-
-def _read_trajectory_bin(path: str) -> tuple[NDArray, NDArray, NDArray, NDArray]: ...
-
-class run_folder:
-    TRAJECTORY_FIELDS: tuple[str, ...]
-    TRAJECTORY_BIN: str
-    TRAJECTORY_CSV: str
-    MODULATION_STATE_CSV: str

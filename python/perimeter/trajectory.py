@@ -18,7 +18,7 @@ import numpy as _np
 from . import _perimeter
 from ._perimeter import InputError as _Base
 
-FIELDS = tuple(_perimeter.run_folder.TRAJECTORY_FIELDS)
+FIELDS = tuple(_perimeter._run_folder.TRAJECTORY_FIELDS)
 MAGIC = b"PERIMTRJ"
 
 
@@ -77,7 +77,7 @@ def read_trajectory(path):
     """
     path = _os.fspath(path)
     if _os.path.isdir(path):
-        path = _os.path.join(path, _perimeter.run_folder.TRAJECTORY_BIN)
+        path = _os.path.join(path, _perimeter._run_folder.TRAJECTORY_BIN)
     try:
         t, step, ids, data = _perimeter._read_trajectory_bin(path)
     except TrajectoryFormatError:

@@ -39,7 +39,7 @@ void bind_run_folder(py::module_& m) {
   m.def("_read_trajectory_bin", &read_trajectory_bin, py::arg("path"),
         "trajectory.bin read by the C++ reader (io::TrajectoryBinReader): (t, step, ids, data (F, N, 11)), "
         "writable arrays. perimeter.read_trajectory wraps it.");
-  py::module_ schema = m.def_submodule("run_folder", "The run folder's schema (io/run_folder_schema.hpp).");
+  py::module_ schema = m.def_submodule("_run_folder", "The run folder's schema (io/run_folder_schema.hpp).");
   py::list fields;
   for (const char* f : io::run_folder::kTrajectoryFieldNames) fields.append(f);
   schema.attr("TRAJECTORY_FIELDS") = py::tuple(fields);
