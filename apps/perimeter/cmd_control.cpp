@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "apps/perimeter/command.hpp"
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/positions_csv.hpp"
 
@@ -43,8 +44,8 @@ int control_step(const ControlOptions& opt) {
     }
     out += std::to_string(robots[i].id);
     for (const double v : {o.u.x(), o.u.y(), o.u.z(), o.phi, o.lambda, o.rho, o.v.x(), o.v.y(), o.v.z()}) {
-      std::snprintf(buf, sizeof buf, ",%.17g", v);
-      out += buf;
+      out += ',';
+      format::append_general(out, v, 17);
     }
     out += '\n';
   }

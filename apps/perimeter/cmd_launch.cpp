@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "apps/perimeter/command.hpp"
+#include "perimeter/core/format.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/launch.hpp"
 #include "perimeter/runtime/world.hpp"
@@ -47,9 +48,7 @@ int launch(LaunchOptions& o) {
     o.cfg.events.push_back(runtime::parse_agent_event(k, runtime::AgentEvent::Kind::restart, "--restart"));
   }
   if (o.duration > 0) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.17g", o.duration);
-    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--duration", b});
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--duration", format::general(o.duration, 17)});
   }
   runtime::FaultConfig check;  // validate here: exit 2 before any process starts
   for (const auto& f : o.faults) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "perimeter/core/format.hpp"
 #include "perimeter/dynamics/command_shaping.hpp"
 #include "perimeter/dynamics/quadrotor.hpp"
 #include "perimeter/dynamics/se3_controller.hpp"
@@ -14,12 +15,7 @@ namespace {
 
 using namespace perimeter::dynamics;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return format::general(v, 17); }  // core/format.hpp
 
 void check_dt(double dt, const char* what) {
   if (!std::isfinite(dt) || !(dt > 0.0)) throw InputError(std::string(what) + ": expected a finite number > 0, got " + num(dt));

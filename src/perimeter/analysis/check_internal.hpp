@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/analysis/check.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/io/scenario.hpp"
@@ -20,13 +21,7 @@ namespace perimeter::analysis::check_detail {
 
 // Never prints nan or inf as a figure (issue 14): a non-finite value is
 // named as such.
-inline std::string fmt(double v, int prec = 4) {
-  if (std::isnan(v)) return "(not a number)";
-  if (std::isinf(v)) return v > 0 ? "(+infinite)" : "(-infinite)";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", prec, v);
-  return b;
-}
+inline std::string fmt(double v, int prec = 4) { return format::general_or_named(v, prec); }  // core/format.hpp
 inline std::string pt(const Vec2& p) { return "(" + fmt(p.x()) + ", " + fmt(p.y()) + ")"; }
 inline std::string pt(const Vec3& p) { return "(" + fmt(p.x()) + ", " + fmt(p.y()) + ", " + fmt(p.z()) + ")"; }
 

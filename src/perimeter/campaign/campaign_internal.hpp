@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/campaign/campaign.hpp"
 #include "perimeter/core/random.hpp"
 
@@ -18,28 +19,21 @@ namespace perimeter::campaign::detail {
 
 // ---------------------------------------------------------------- numbers
 
-// Shortest text that reads back to the same double.
-inline std::string num(double v) {
-  char b[64];
-  const auto res = std::to_chars(b, b + sizeof b, v);
-  return std::string(b, res.ptr);
-}
+// Shortest text that reads back to the same double (core/format.hpp).
+inline std::string num(double v) { return format::shortest(v); }
 
 // v rounded to 6 significant digits (drawn values are rounded before use, so
 // that the scenario file states them exactly and briefly).
 inline double round6(double v) {
-  char b[64];
-  const auto res = std::to_chars(b, b + sizeof b, v, std::chars_format::general, 6);
+  const std::string s = format::general(v, 6);
   double out = v;
-  std::from_chars(b, res.ptr, out);
+  std::from_chars(s.data(), s.data() + s.size(), out);
   return out;
 }
 
 inline std::string fixed(double v, int prec) {
   if (!std::isfinite(v)) return "";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", prec, v);
-  return b;
+  return format::general(v, prec);
 }
 
 // A portable generator (core/random.hpp): the same draws on every platform.

@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 
 namespace perimeter::config {
@@ -16,12 +17,7 @@ namespace {
   throw InputError("pipeline." + field + ": " + what);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return format::general(v, 12); }  // core/format.hpp
 
 }  // namespace
 

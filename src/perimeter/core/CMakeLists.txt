@@ -4,3 +4,4 @@ target_link_libraries(perimeter_core PUBLIC Eigen3::Eigen Threads::Threads PRIVA
 
 perimeter_add_test(thread_pool_test thread_pool_test.cpp LIBS perimeter_core)
 perimeter_add_test(random_test random_test.cpp LIBS perimeter_core)
+perimeter_add_test(format_test format_test.cpp LIBS perimeter_core)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 
 namespace perimeter::curve {
@@ -20,12 +21,7 @@ Curve::Curve(std::shared_ptr<const PlanarFunction> alpha1, std::shared_ptr<const
 
 namespace {
 
-std::string format_number(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string format_number(double v) { return format::general(v, 17); }  // core/format.hpp
 
 // alpha1 = a x^4 - b x^2 y^2 + c y^4 - 1 (Sec. 5.3).
 class PaperAlpha1 final : public PlanarFunction {

@@ -32,10 +32,6 @@
 
 namespace perimeter::io {
 
-/// Formats a double so that it reads back to the same double (shortest
-/// round-trip form); "-0" keeps its sign.
-std::string format_double(double v);
-
 /// "free", "yielding", "emergency": modulation_state.csv's words.
 const char* modulation_state_name(control::ModulationState s) noexcept;
 

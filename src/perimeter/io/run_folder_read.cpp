@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
 
@@ -159,9 +160,7 @@ template <class Where>
 void make_row(int id, const double* v, Where&& where, TrajectoryRow& r) {
   for (int k = 0; k < 3; ++k) {
     if (!(std::abs(v[k]) <= kMaxCoordinate)) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.17g", v[k]);
-      throw InputError(where() + ": " + "xyz"[k] + " = " + buf + " m, expected |" + "xyz"[k] +
+      throw InputError(where() + ": " + "xyz"[k] + " = " + format::general(v[k], 17) + " m, expected |" + "xyz"[k] +
                        "| <= 1e12 m (a damaged trajectory?)");
     }
   }
@@ -191,7 +190,7 @@ class StateStream {
       ++lineno_;
       if (!std::getline(in_, line_)) {
         throw InputError(file_ + ":" + std::to_string(lineno_) + ": ends before the trajectory (expected the row of t = " +
-                         format_double(t) + ", robot " + std::to_string(id) + ")");
+                         format::shortest(t) + ", robot " + std::to_string(id) + ")");
       }
       if (!line_.empty()) break;
     }
@@ -206,7 +205,7 @@ class StateStream {
     const std::optional<double> row_id = parse_field(field(1), where);
     if (!row_t || !row_id || *row_t != t || parse_id(*row_id, field(1), where) != id) {
       throw InputError(where + ": t, id = " + std::string(field(0)) + ", " + std::string(field(1)) +
-                       ", expected the trajectory's row t = " + format_double(t) + ", robot " + std::to_string(id));
+                       ", expected the trajectory's row t = " + format::shortest(t) + ", robot " + std::to_string(id));
     }
     const std::string_view s = field(2);
     if (s == "free") return control::ModulationState::free;
@@ -284,7 +283,7 @@ std::size_t for_each_csv_frame(const std::filesystem::path& path, const FrameCal
   auto where = [&](std::size_t lineno) { return file + ":" + std::to_string(lineno); };
   auto end_frame = [&](std::size_t lineno) {
     if (frames > 0 && in_frame != first_ids.size()) {
-      throw InputError(where(lineno) + ": the step at t = " + format_double(frame_t) + " has " +
+      throw InputError(where(lineno) + ": the step at t = " + format::shortest(frame_t) + " has " +
                        std::to_string(in_frame) + " rows, expected " + std::to_string(first_ids.size()) +
                        " (the first step's robots)");
     }

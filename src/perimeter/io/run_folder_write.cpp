@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
 
@@ -19,11 +20,7 @@ std::FILE* open_write(const std::filesystem::path& p) {
   return f;
 }
 
-void append(std::string& buf, double v) {
-  char tmp[32];
-  const auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-  buf.append(tmp, r.ptr);
-}
+void append(std::string& buf, double v) { format::append_shortest(buf, v); }
 
 template <std::size_t N>
 void put_header(std::FILE* f, const std::array<const char*, N>& columns) {
@@ -39,12 +36,6 @@ bool close_file(std::FILE*& f) {
 }
 
 }  // namespace
-
-std::string format_double(double v) {
-  std::string s;
-  append(s, v);
-  return s;
-}
 
 const char* modulation_state_name(control::ModulationState s) noexcept {
   switch (s) {

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/io/yaml_reader.hpp"
 
@@ -26,12 +27,7 @@ constexpr double kMinScale = 1e-6, kMaxScale = 1e6;  // curve.scale
 constexpr std::size_t kMaxNameLength = 200;   // scenario name (a folder name under runs/)
 
 // Numbers in messages: 12 significant digits, so that 0.3 + 0.35 reads 0.65.
-inline std::string num(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
+inline std::string num(double v) { return format::general(v, 12); }  // core/format.hpp
 
 
 /// `team:` (robots listed and generated; ids, lines). Uses sc.seed, sc.team

@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/io/scenario.hpp"
 
 namespace perimeter::io {
@@ -146,11 +147,7 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
   std::string list;
   list.reserve(1 << 20);
   list += "\n  robots:\n";
-  char num[40];
-  auto put = [&](double v) {  // as yaml-cpp's emitter with SetDoublePrecision(17): %.17g
-    const auto r = std::to_chars(num, num + sizeof num, v, std::chars_format::general, 17);
-    list.append(num, r.ptr);
-  };
+  auto put = [&](double v) { format::append_general(list, v, 17); };  // as yaml-cpp's emitter with SetDoublePrecision(17): %.17g
   for (const auto& r : sc.robots) {
     list += "    - {id: ";
     list += std::to_string(r.id);

@@ -7,18 +7,14 @@
 #include <numbers>
 #include <sstream>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/random.hpp"
 
 namespace perimeter::io {
 
 namespace {
 
-std::string num(double v, int precision = 6) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
+std::string num(double v, int precision = 6) { return format::general(v, precision); }  // core/format.hpp
 
 // A closed loop whose bounding box keeps 5% of the box's side from every
 // edge (so the trace is not clipped by the box).
@@ -198,13 +194,12 @@ std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& lo
     if (c.distance <= o.min_separation) {
       const double need = static_cast<double>(n) * (o.min_separation + 2.0 * o.jitter);
       std::ostringstream os;
-      os.precision(6);
-      os << "robots " << c.i << " and " << c.j << " of this generator would start " << c.distance
-         << " m apart, not more than the required " << o.min_separation << " m (Assumption 1: 2 r~ + eps)."
-         << " Gamma is " << loop.length << " m long: spacing " << spacing << " m for " << n << " robots";
+      os << "robots " << c.i << " and " << c.j << " of this generator would start " << num(c.distance)
+         << " m apart, not more than the required " << num(o.min_separation) << " m (Assumption 1: 2 r~ + eps)."
+         << " Gamma is " << num(loop.length) << " m long: spacing " << num(spacing) << " m for " << n << " robots";
       if (need > loop.length) {
         os << "; at most " << static_cast<std::size_t>(loop.length / (o.min_separation + 2.0 * o.jitter))
-           << " fit, or scale the curve by curve.scale >= " << need / loop.length << " (times the current scale)";
+           << " fit, or scale the curve by curve.scale >= " << num(need / loop.length) << " (times the current scale)";
       } else {
         os << " (Gamma passes close to itself there)";
       }
@@ -231,9 +226,8 @@ std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
   while (pts.size() < n) {
     if (++rejected > kMaxRejectedInARow) {
       std::ostringstream os;
-      os.precision(6);
-      os << "could not place " << n << " robots more than " << o.min_separation << " m apart in a tube of radius "
-         << o.radius << " m about Gamma (" << loop.length << " m long; placed " << pts.size()
+      os << "could not place " << n << " robots more than " << num(o.min_separation) << " m apart in a tube of radius "
+         << num(o.radius) << " m about Gamma (" << num(loop.length) << " m long; placed " << pts.size()
          << "): enlarge radius or curve.scale, or lower count";
       throw LayoutError("count", os.str());
     }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/curve_sampling.hpp"
 
@@ -66,12 +67,19 @@ void write_curve_csv(const std::filesystem::path& path, const std::vector<CurveP
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw InputError(path.string() + ": cannot write");
   std::fputs("component,x,y,z\n", f);
+  std::string line;
   for (std::size_t c = 0; c < pieces.size(); ++c) {
     const auto& pts = pieces[c].points;
     const std::size_t n = pts.size() + (pieces[c].closed ? 1 : 0);
     for (std::size_t k = 0; k < n; ++k) {
       const Vec3& q = pts[k % pts.size()];
-      std::fprintf(f, "%zu,%.17g,%.17g,%.17g\n", c, q.x(), q.y(), q.z());
+      line = std::to_string(c);
+      for (const double v : {q.x(), q.y(), q.z()}) {
+        line += ',';
+        format::append_general(line, v, 17);
+      }
+      line += '\n';
+      std::fputs(line.c_str(), f);
     }
   }
   const bool ok = std::fclose(f) == 0;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
@@ -56,7 +57,7 @@ const char* kScalarSchema = R"({
 
 std::uint64_t to_ns(double t) { return static_cast<std::uint64_t>(std::llround(t * 1e9)); }
 
-void num(std::string& b, double v) { b += io::format_double(v); }
+void num(std::string& b, double v) { format::append_shortest(b, v); }
 
 void time_json(std::string& b, std::uint64_t ns) {
   b += "{\"sec\":";
@@ -172,7 +173,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto it = index_of.find(rows[k].id);
       if (it == index_of.end()) {
-        throw InputError(traj + ": t = " + io::format_double(t) + ": robot id " + std::to_string(rows[k].id) +
+        throw InputError(traj + ": t = " + format::shortest(t) + ": robot id " + std::to_string(rows[k].id) +
                          " is not in scenario.yaml");
       }
       rr[k] = sensing[it->second];

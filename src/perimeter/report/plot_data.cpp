@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
 #include "perimeter/sim/neighbour_grid.hpp"
@@ -80,8 +81,8 @@ void close_out(std::FILE* f, const std::filesystem::path& p) {
   if (std::fclose(f) != 0) throw InputError(p.string() + ": cannot write");
 }
 
-std::string num(double v) { return io::format_double(v); }
-std::string opt(const std::optional<double>& v) { return v ? io::format_double(*v) : std::string(); }
+std::string num(double v) { return format::shortest(v); }
+std::string opt(const std::optional<double>& v) { return v ? format::shortest(*v) : std::string(); }
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 
 namespace perimeter::runtime {
@@ -48,9 +49,8 @@ void parse_fault_spec(const std::string& spec, FaultConfig& config, const std::s
 }
 
 std::string fault_spec(const char* topic, const LinkFaults& f) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%s:loss=%.17g,delay=%.17g,jitter=%.17g", topic, f.loss, f.delay, f.jitter);
-  return buf;
+  return std::string(topic) + ":loss=" + format::general(f.loss, 17) + ",delay=" + format::general(f.delay, 17) +
+         ",jitter=" + format::general(f.jitter, 17);
 }
 
 }  // namespace perimeter::runtime

@@ -13,6 +13,7 @@
 #include <map>
 #include <optional>
 
+#include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/transport.hpp"
@@ -82,8 +83,7 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
     for (const auto& r : sc.robots) found = found || r.id == e.id;
     if (!found) throw InputError("--kill/--restart: robot " + std::to_string(e.id) + " is not in the scenario");
   }
-  char speed[32];
-  std::snprintf(speed, sizeof speed, "%.17g", cfg.speed);
+  const std::string speed = format::general(cfg.speed, 17);
   auto common = [&](std::vector<std::string>& a) {
     a.insert(a.end(), {"--scenario", cfg.scenario_path, "--domain", std::to_string(cfg.domain), "--speed", speed});
     if (cfg.loopback) a.push_back("--loopback");

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+#include "perimeter/core/format.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "perimeter/core/random.hpp"
+
+namespace perimeter::format {
+namespace {
+
+// Doubles of every kind: random bit patterns (subnormals, huge, tiny),
+// short decimals, and the special values.
+std::vector<double> samples() {
+  std::vector<double> v = {0.0, -0.0, 0.1, 0.2, 0.3, 0.65, 1.0 / 3.0, 1e21, 1e-7, 123456789012345678.0,
+                           5e-324, std::numeric_limits<double>::max(), std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()};
+  random::Stream rng(7);
+  for (int k = 0; k < 20000; ++k) {
+    const double d = std::bit_cast<double>(rng.next());
+    v.push_back(d);
+    v.push_back(static_cast<double>(static_cast<std::int64_t>(rng.next() % 2000001) - 1000000) / 1000.0);
+  }
+  return v;
+}
+
+TEST(Format, GeneralIsPrintfsPercentGAndTheStreamsPrecision) {
+  for (const int p : {1, 4, 6, 12, 17}) {
+    for (const double v : samples()) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.*g", p, v);
+      std::ostringstream os;
+      os.precision(p);
+      os << v;
+      ASSERT_EQ(general(v, p), b) << p << " " << b;
+      ASSERT_EQ(general(v, p), os.str()) << p << " " << b;
+    }
+  }
+}
+
+TEST(Format, ShortestReadsBackToTheSameBitsAndIsNoLongerThan17Digits) {
+  for (const double v : samples()) {
+    if (!std::isfinite(v)) continue;
+    const std::string s = shortest(v);
+    double back = 0.0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), back);
+    ASSERT_EQ(r.ptr, s.data() + s.size()) << s;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(back), std::bit_cast<std::uint64_t>(v)) << s;
+    ASSERT_LE(s.size(), general(v, 17).size() + 1) << s;  // never longer than %.17g (the exponent form aside)
+  }
+  EXPECT_EQ(shortest(0.2), "0.2");
+  EXPECT_EQ(general(0.2, 17), "0.20000000000000001");
+  EXPECT_EQ(shortest(-0.0), "-0");
+  std::string s = "x=";
+  append_shortest(s, 1.5);
+  append_general(s, 2.0 / 3.0, 4);
+  EXPECT_EQ(s, "x=1.50.6667");
+}
+
+TEST(Format, GeneralOrNamedNeverPrintsNanOrInf) {
+  EXPECT_EQ(general_or_named(std::numeric_limits<double>::quiet_NaN(), 4), "(not a number)");
+  EXPECT_EQ(general_or_named(std::numeric_limits<double>::infinity(), 4), "(+infinite)");
+  EXPECT_EQ(general_or_named(-std::numeric_limits<double>::infinity(), 4), "(-infinite)");
+  EXPECT_EQ(general_or_named(0.123456, 4), "0.1235");
+}
+
+}  // namespace
+}  // namespace perimeter::format
