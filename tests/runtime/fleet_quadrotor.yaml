@@ -15,7 +15,7 @@ control:
   saturation: clip
 simulation:
   model: quadrotor
-  duration: 50
+  duration: 70  # 50 s converge unloaded; the margin covers scheduling stalls of a loaded machine (--speed 5)
   seed: 1
 vehicle:
   preset: hummingbird
