@@ -27,6 +27,20 @@ double travel_duration(const FitTeamParams& tp, double distance) {
   return std::max(60.0, std::ceil(4.0 * distance / tp.team.v_max + 30.0));
 }
 
+/// The closest pair of `s` (indices a < b and their distance; d = inf for
+/// fewer than two points): Assumption 1 (i)'s test of a team's starts.
+struct ClosestPair {
+  std::size_t a = 0, b = 0;
+  double d = std::numeric_limits<double>::infinity();
+};
+ClosestPair closest_pair(const std::vector<Vec3>& s) {
+  ClosestPair c;
+  for (std::size_t a = 0; a < s.size(); ++a)
+    for (std::size_t b = a + 1; b < s.size(); ++b)
+      if (const double d = (s[a] - s[b]).norm(); d < c.d) c = {a, b, d};
+  return c;
+}
+
 /// `fit --starts`: the given positions, checked against Assumption 1 (i)
 /// (pairwise distances > 2 r~ + eps) and the capacity floor(L / (2 r~ + eps)).
 FitTeam given_team(const FitResult& fit, const FitTeamParams& tp, FitTeam T, double d1, const std::string& source) {
@@ -40,13 +54,9 @@ FitTeam given_team(const FitResult& fit, const FitTeamParams& tp, FitTeam T, dou
   if (n > T.arc_bound)
     throw InputError(from + ": " + std::to_string(n) + " starts, but at most floor(L / (2 r~ + eps)) = " +
                      std::to_string(T.arc_bound) + " robots fit on Gamma (L = " + fmt(fit.length) + " m)");
-  for (std::size_t a = 0; a < tp.starts.size(); ++a)
-    for (std::size_t b = a + 1; b < tp.starts.size(); ++b) {
-      const double d = (tp.starts[a] - tp.starts[b]).norm();
-      if (!(d > d1))
-        throw InputError(from + ": starts " + std::to_string(a) + " and " + std::to_string(b) + " are " + fmt(d) +
-                         " m apart (Assumption 1 (i) needs more than 2 r~ + eps = " + fmt(d1) + " m)");
-    }
+  if (const ClosestPair c = closest_pair(tp.starts); !(c.d > d1))
+    throw InputError(from + ": starts " + std::to_string(c.a) + " and " + std::to_string(c.b) + " are " + fmt(c.d) +
+                     " m apart (Assumption 1 (i) needs more than 2 r~ + eps = " + fmt(d1) + " m)");
   // The longest way to Gamma: the farthest start from its nearest sample of Gamma.
   double farthest = 0.0;
   for (const Vec3& s : tp.starts) {
@@ -94,9 +104,7 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
       const double f = (target - arc[j]) / std::max(arc[j + 1] - arc[j], 1e-300);
       s.push_back(loop[j] + f * (loop[(j + 1) % loop.size()] - loop[j]));
     }
-    double dmin = std::numeric_limits<double>::infinity();
-    for (std::size_t a = 0; a < s.size(); ++a)
-      for (std::size_t b = a + 1; b < s.size(); ++b) dmin = std::min(dmin, (s[a] - s[b]).norm());
+    const double dmin = closest_pair(s).d;
     if (dmin > 1.05 * d1) { T.starts = s; break; }
     if (fixed)
       throw InputError(source + ": --robots " + std::to_string(n) + ": evenly spaced starts " + fmt(tp.offset) +
