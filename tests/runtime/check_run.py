@@ -60,6 +60,7 @@ def converge(fleet, ref):
     for i, p in fp.items():
         if paper_V(p) > 1e-4:
             fail(f"robot {i} final V = {paper_V(p)} not on the curve")
+    modulation_states(fleet, rows, ref)
     fo, ro = cyclic_order(fp), cyclic_order(rp)
     print("order around the curve: fleet", fo, "run", ro)
     if fo != ro:
@@ -69,6 +70,30 @@ def converge(fleet, ref):
     # Reported, not asserted: on a loaded machine a scheduling stall longer
     # than the command timeout stops a robot for a moment (safe by design).
     print(f"world watchdog stops: {s['runtime']['watchdog_stops']}")
+
+
+def modulation_states(fleet, rows, ref):
+    """The world's modulation_state.csv holds, per trajectory row, the state
+    the robot's agent reported (RobotStatus_.modulation_state): the same
+    rows as trajectory.csv, only the three words, and per robot about as
+    many yielding steps as perimeter run's controller decided on the same
+    scenario (the agents' states lag the world's frames by up to a step)."""
+    ms = list(csv.DictReader(open(f"{fleet}/modulation_state.csv")))
+    if [(r["t"], r["id"]) for r in ms] != [(r["t"], r["id"]) for r in rows]:
+        fail("modulation_state.csv rows are not trajectory.csv's (t, id)")
+    if not {r["state"] for r in ms} <= {"free", "yielding", "emergency"}:
+        fail(f"unknown states {sorted({r['state'] for r in ms})}")
+    ref_ms = list(csv.DictReader(open(f"{ref}/modulation_state.csv")))
+    def yielding(m):
+        c = {}
+        for r in m:
+            c[r["id"]] = c.get(r["id"], 0) + (r["state"] != "free")
+        return c
+    got, want = yielding(ms), yielding(ref_ms)
+    print("non-free steps per robot: fleet", got, "run", want)
+    for i, w in want.items():
+        if abs(got.get(i, 0) - w) > 0.4 * w + 20:
+            fail(f"robot {i}: {got.get(i, 0)} non-free steps in the fleet, {w} in perimeter run")
 
 
 def events(run):

@@ -119,6 +119,7 @@ AgentCore::Step AgentCore::step(double wall) {
       last_status_.alpha1 = out.alpha1;
       last_status_.alpha2 = out.alpha2;
       last_status_.detected = out.detected;
+      last_status_.modulation_state = static_cast<std::uint8_t>(out.state);
     } else if ((wall - last_publish_wall_) * speed_ >= 2 * dt_ && commands_ > 0) {
       // Keep-alive: resend the last command while no new pose arrives
       // (the world waiting at t = 0, a command lost before discovery).

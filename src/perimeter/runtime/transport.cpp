@@ -248,6 +248,7 @@ void Transport::publish(const StatusMsg& m) {
   s.alpha2 = m.alpha2;
   s.commands = m.commands;
   s.message = const_cast<char*>(m.message.c_str());
+  s.modulation_state = m.modulation_state;
   check(dds_write(impl_->writer(Kind::status, m.id), &s), "write status");
 }
 
@@ -282,6 +283,7 @@ void Transport::take(std::vector<StatusMsg>& out) {
     m.alpha2 = s.alpha2;
     m.commands = s.commands;
     m.message = s.message ? s.message : "";
+    m.modulation_state = s.modulation_state;
     out.push_back(std::move(m));
   });
 }

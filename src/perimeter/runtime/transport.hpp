@@ -47,6 +47,10 @@ struct StatusMsg {
   double alpha1 = 0.0, alpha2 = 0.0;
   std::uint32_t commands = 0;
   std::string message;
+  /// The controller's ModulationState of the last command (0 free, 1
+  /// yielding, 2 emergency: control::ModulationState's values), written by
+  /// the world as modulation_state.csv.
+  std::uint8_t modulation_state = 0;
 };
 
 /// Timing of a world-time stamp as builtin_interfaces/Time (sec, nanosec).

@@ -23,15 +23,27 @@ namespace perimeter::runtime {
 namespace {
 
 /// The run folder of a world run (io/run_folder.hpp, the format of
-/// `perimeter run`): trajectory.csv, metrics.csv, events.csv, scenario.yaml,
-/// summary.json. No modulation_state.csv: the agents' StatusMsg carries phi,
-/// lambda and rho but not the ModulationState (plot re-derives it).
+/// `perimeter run`): trajectory.csv, modulation_state.csv, metrics.csv,
+/// events.csv, scenario.yaml, summary.json. phi, lambda, rho and the
+/// modulation state are what each agent's last status reported (the
+/// controller's own decision, not re-derived here).
 io::RunFolderWriter::Options world_folder_options() {
   io::RunFolderWriter::Options o;
   o.trajectory = io::TrajectoryFormat::csv;
-  o.modulation_state = false;
+  o.modulation_state = true;
   o.events = true;
   return o;
+}
+
+/// The ModulationState a status message reports, or nullopt for a value no
+/// controller sends (bad input on the wire: the world keeps the previous one).
+std::optional<control::ModulationState> reported_state(std::uint8_t v) noexcept {
+  switch (v) {
+    case static_cast<std::uint8_t>(control::ModulationState::free): return control::ModulationState::free;
+    case static_cast<std::uint8_t>(control::ModulationState::yielding): return control::ModulationState::yielding;
+    case static_cast<std::uint8_t>(control::ModulationState::emergency): return control::ModulationState::emergency;
+    default: return std::nullopt;
+  }
 }
 
 /// Quadrotor bodies for the world: the Sec. 5.2 vehicle pipeline of
@@ -147,6 +159,8 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   std::vector<double> cmd_stamp(n, -1.0), cmd_time(n, -1e300);
   std::vector<bool> stopped(n, false), heard(n, false);
   std::vector<StatusMsg> status(n);
+  std::vector<control::ModulationState> mod_state(n, control::ModulationState::free);
+  std::uint64_t bad_status = 0;  // status messages with an unknown modulation state
   std::vector<AgentMode> last_mode(n, AgentMode::waiting);
   std::vector<std::string> last_msg(n);
   for (std::size_t i = 0; i < n; ++i) status[i].id = sc.robots[i].id;
@@ -213,6 +227,11 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
         event(now, s.id, (std::string("agent_") + to_string(s.mode)).c_str(), s.message);
         last_mode[i] = s.mode;
         last_msg[i] = s.message;
+      }
+      if (const auto ms = reported_state(s.modulation_state)) {
+        mod_state[i] = *ms;
+      } else {
+        ++bad_status;
       }
       status[i] = s;
     }
@@ -300,7 +319,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
         rec_fields.insert(rec_fields.end(), {q[i].x(), q[i].y(), q[i].z(), vel[i].x(), vel[i].y(), vel[i].z(),
                                              cs.alpha1, cs.alpha2, st.phi, st.lambda, st.rho});
       }
-      if (rec) rec->write_frame(tk, k, rec_ids, rec_fields);
+      if (rec) rec->write_frame(tk, k, rec_ids, rec_fields, mod_state);
       metrics::add_all_pairs(team, q, radius);
       const metrics::StepMetrics sm = team.step(tk);
       if (rec) rec->write_metrics(sm.t, sm);
@@ -374,6 +393,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   rt["latency_max_ms"] = 1e3 * percentile(latency, 1.0);
   rt["cmd_dropped_injected"] = cmd_line.dropped();
   rt["status_dropped_injected"] = status_line.dropped();
+  rt["status_bad_modulation_state"] = bad_status;
   j["runtime"] = rt;
   if (rec) rec->commit(io::scenario_yaml_text(sc), j.dump(2) + "\n");
   if (!cfg.quiet) {
