@@ -24,7 +24,6 @@ int control_step(const ControlOptions& opt) {
   others.reserve(robots.size());
   other_ids.reserve(robots.size());
   std::string out = "id,ux,uy,uz,phi,lambda,rho,vx,vy,vz\n";
-  char buf[64];
   for (std::size_t i = 0; i < robots.size(); ++i) {
     // Robot i is handed every other robot; the controller keeps those within
     // R_i (Def. 1), as its sensing would.

@@ -14,7 +14,7 @@ idlc_generate(TARGET perimeter_runtime_idl
 
 add_library(perimeter_runtime faults.cpp transport.cpp agent.cpp world.cpp launch.cpp security.cpp)
 target_link_libraries(perimeter_runtime
-  PUBLIC perimeter_io
+  PUBLIC perimeter_io perimeter_sensing
   PRIVATE perimeter_runtime_idl CycloneDDS::ddsc OpenSSL::Crypto nlohmann_json::nlohmann_json perimeter_options)
 
 perimeter_add_test(faults_test faults_test.cpp LIBS perimeter_runtime)

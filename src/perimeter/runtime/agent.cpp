@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/runtime/agent.hpp"
 
+#include <algorithm>
 #include <csignal>
 #include <chrono>
 #include <cmath>
@@ -43,6 +44,14 @@ AgentCore::AgentCore(const io::Scenario& sc, int id, const AgentTimeouts& timeou
   if (!(speed > 0) || !std::isfinite(speed)) throw InputError("--speed: expected a positive number");
   neighbours_.reserve(ids_.size());
   neighbour_ids_.reserve(ids_.size());
+  for (std::size_t i = 0; i < ids_.size(); ++i) {
+    if (ids_[i] == id) own_index_ = static_cast<std::uint32_t>(i);
+  }
+  if (!sc.sensing.is_default()) {
+    sensor_ = sensing::Sensor(sc.sensing, dt_, ids_.size());
+    seen_.assign(ids_.size(), Vec3::Zero());
+    known_since_.assign(ids_.size(), -1);
+  }
   last_cmd_.id = id;
 }
 
@@ -57,6 +66,47 @@ void AgentCore::on_pose(int robot, double stamp, const Vec3& q, double wall) {
   if (robot == id_) {
     own_wall_ = wall;
     own_new_ = true;
+  }
+}
+
+void AgentCore::gather_neighbours(double t) {
+  neighbours_.clear();
+  neighbour_ids_.clear();
+  if (!sensor_.active()) {
+    // Exact sensing: every other robot at its last known position (Def. 1:
+    // the controller keeps those within R_K), in id order.
+    for (const auto& [rid, k] : known_) {
+      if (rid != id_) {
+        neighbours_.push_back(k.q);
+        neighbour_ids_.push_back(rid);
+      }
+    }
+    return;
+  }
+  // The sensing layer (sensing/sensor.hpp), one record() per control step
+  // up to this one.
+  const auto k = static_cast<std::int64_t>(std::llround(t / dt_));
+  for (std::size_t i = 0; i < ids_.size(); ++i) {
+    const auto it = known_.find(ids_[i]);
+    if (it == known_.end()) continue;
+    seen_[i] = it->second.q;
+    if (known_since_[i] < 0) known_since_[i] = std::max<std::int64_t>(0, sensor_.step() + 1);
+  }
+  while (sensor_.step() < k) sensor_.record([&](std::size_t j) -> const Vec3& { return seen_[j]; });
+  // Candidates: robots known now and already at the delayed step (before it
+  // the Sensor would report a position never received), in index order.
+  std::vector<std::uint32_t>& cand = candidates_;
+  cand.clear();
+  for (std::size_t j = 0; j < ids_.size(); ++j) {
+    if (j != own_index_ && known_since_[j] >= 0 && known_since_[j] <= std::max<std::int64_t>(0, k - sensor_.delay_steps())) {
+      cand.push_back(static_cast<std::uint32_t>(j));
+    }
+  }
+  sensor_.detect(own_index_, seen_[own_index_], self_.sensing_radius, cand.size(),
+                 [&](std::size_t c) { return std::pair<std::size_t, Vec3>(cand[c], seen_[cand[c]]); });
+  for (const sensing::Detection& d : sensor_.detections(own_index_)) {
+    neighbours_.push_back(d.position);
+    neighbour_ids_.push_back(ids_[d.index]);
   }
 }
 
@@ -91,16 +141,7 @@ AgentCore::Step AgentCore::step(double wall) {
       if (rid != id_ && t - k.stamp > timeouts_.neighbour) ++stale;
     }
     if (own_new_ && t >= next_control_ - kStampTolerance) {
-      // One control step: every other robot at its last known position
-      // (Def. 1: the controller keeps those within R_K), in id order.
-      neighbours_.clear();
-      neighbour_ids_.clear();
-      for (const auto& [rid, k] : known_) {
-        if (rid != id_) {
-          neighbours_.push_back(k.q);
-          neighbour_ids_.push_back(rid);
-        }
-      }
+      gather_neighbours(t);
       controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out);
       if (!out.finite()) {
         mode = AgentMode::hover;

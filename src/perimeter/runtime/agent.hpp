@@ -11,6 +11,7 @@
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/runtime/faults.hpp"
 #include "perimeter/runtime/transport.hpp"
+#include "perimeter/sensing/sensor.hpp"
 
 namespace perimeter::runtime {
 
@@ -29,6 +30,16 @@ struct AgentTimeouts {
 /// robot (the controller keeps those within R_K, Def. 1). A neighbour never
 /// heard from is unknown; one heard from and then silent stays where it was
 /// last seen (conservative: a silent robot may still be there).
+///
+/// A scenario with a `sensing:` section (docs/sensing.md) is applied here,
+/// between what arrives on the network and the controller, exactly as the
+/// simulators apply it: a sensing::Sensor over the robots in scenario order,
+/// recorded once per control step k (k = round(stamp / dt) of the own pose;
+/// steps skipped while no own pose arrived are recorded with the positions
+/// known then), detections from the neighbours within R_K measured from
+/// their positions delay_steps() steps earlier, noise and dropout drawn from
+/// (seed, k, i, j) alone, so the same as `perimeter run` draws. On hardware,
+/// where detections are real, leave the section out.
 class AgentCore {
  public:
   /// Throws perimeter::InputError when `id` is not a robot of the scenario.
@@ -77,6 +88,16 @@ class AgentCore {
   std::uint32_t commands_ = 0;
   std::vector<Vec3> neighbours_;
   std::vector<control::RobotId> neighbour_ids_;  ///< neighbours_[k]'s id (Def. 6's ties)
+
+  /// The neighbours handed to the controller at control step k: every other
+  /// known robot at its last known position (exact sensing), or the
+  /// Sensor's detections (a `sensing:` section).
+  void gather_neighbours(double t);
+  sensing::Sensor sensor_;          ///< inactive for exact sensing
+  std::uint32_t own_index_ = 0;     ///< this robot's index in ids_ (the Sensor's i)
+  std::vector<Vec3> seen_;          ///< last known position of each robot, by index (Sensor input)
+  std::vector<std::int64_t> known_since_;  ///< first step at which each robot was known (-1: never)
+  std::vector<std::uint32_t> candidates_;  ///< scratch: the Sensor's candidates
 };
 
 struct AgentConfig {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/sensing/registry.hpp"
 
 namespace perimeter::runtime {
 namespace {
@@ -122,6 +123,74 @@ TEST(AgentCore, OlderPoseDoesNotReplaceNewer) {
   const AgentCore::Step s = a.step(10.0);
   EXPECT_EQ(s.cmd.v, direct(sc, sc.robots[1].position, {sc.robots[0].position, sc.robots[2].position}).v);
   EXPECT_NE(s.cmd.v, direct(sc, sc.robots[1].position, {Vec3(2.6, 0.6, -0.5), sc.robots[2].position}).v);
+}
+
+// The scenario's sensing: section is applied between the network and the
+// controller, with the simulators' layer (sensing/sensor.hpp): oracles from
+// the sensing model called directly and the controller on its reports.
+control::ControlOutput direct_with(const io::Scenario& sc, const Vec3& q, const std::vector<Vec3>& others,
+                                   const std::vector<control::RobotId>& ids) {
+  const control::Controller c(sc.curve, sc.team);
+  control::ControlOutput out;
+  c.compute(q, sc.robots[1].id, sc.robots[1].params, others, ids, out);
+  return out;
+}
+
+io::Scenario sensing_scenario(const std::string& section) {
+  return io::parse_scenario(std::string(kYaml) + "sensing: " + section + "\n", "t.yaml");
+}
+
+TEST(AgentCoreSensing, NoisyDetectionIsTheModelsReportOfTheNeighbourInRange) {
+  // Robot 1 (index 1) detects robot 0 (index 0, 1.35 m away, within R = 1.4)
+  // at step 0: the command is the controller's on exactly the position the
+  // gaussian model reports for (seed 3, step 0, i = 1, j = 0); robot 7 is
+  // out of range and never measured.
+  const io::Scenario sc = sensing_scenario("{noise: 0.05, seed: 3}");
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.0, r.position, 10.0);
+  const AgentCore::Step s = a.step(10.0);
+  ASSERT_TRUE(s.publish);
+  const auto model = sensing::make_model(sc.sensing);
+  Vec3 reported;
+  ASSERT_TRUE(model->measure(sensing::Query{0, 1, 0, sc.robots[0].position}, reported));
+  EXPECT_NE(reported, sc.robots[0].position);
+  const auto ref = direct_with(sc, sc.robots[1].position, {reported}, {0});
+  EXPECT_EQ(s.cmd.v, ref.v);  // bit for bit
+  EXPECT_NE(s.cmd.v, direct_with(sc, sc.robots[1].position, {sc.robots[0].position}, {0}).v);
+  // Step 3 (t = 0.06 s): a fresh draw for (3, 1, 0).
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.06, r.position, 10.06);
+  const AgentCore::Step s3 = a.step(10.06);
+  ASSERT_TRUE(s3.publish);
+  ASSERT_TRUE(model->measure(sensing::Query{3, 1, 0, sc.robots[0].position}, reported));
+  EXPECT_EQ(s3.cmd.v, direct_with(sc, sc.robots[1].position, {reported}, {0}).v);
+}
+
+TEST(AgentCoreSensing, DelayReportsTheNeighbourAsItWasDelayStepsEarlier) {
+  // delay 0.04 s = 2 control steps: at step k robot 1 sees robot 0 where it
+  // was at step k - 2 (k - 2 < 0: at step 0), while the range is judged on
+  // the current positions.
+  const io::Scenario sc = sensing_scenario("{delay: 0.04}");
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  auto q0 = [](int k) { return Vec3(2.6, 0.01 * k, -0.5); };
+  for (int k = 0; k <= 4; ++k) {
+    const double t = 0.02 * k;
+    a.on_pose(0, t, q0(k), 10.0 + t);
+    a.on_pose(1, t, sc.robots[1].position, 10.0 + t);
+    a.on_pose(7, t, sc.robots[2].position, 10.0 + t);
+    const AgentCore::Step s = a.step(10.0 + t);
+    ASSERT_TRUE(s.publish) << k;
+    EXPECT_EQ(s.cmd.v, direct_with(sc, sc.robots[1].position, {q0(std::max(0, k - 2))}, {0}).v) << k;
+  }
+}
+
+TEST(AgentCoreSensing, FullDropoutLeavesTheRobotAlone) {
+  const io::Scenario sc = sensing_scenario("{dropout: 1}");
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.0, r.position, 10.0);
+  const AgentCore::Step s = a.step(10.0);
+  ASSERT_TRUE(s.publish);
+  EXPECT_EQ(s.status.detected, 0);
+  EXPECT_EQ(s.cmd.v, direct_with(sc, sc.robots[1].position, {}, {}).v);
 }
 
 TEST(AgentCore, UnknownIdIsAnInputError) {
