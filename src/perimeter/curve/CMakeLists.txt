@@ -1,4 +1,5 @@
 add_library(perimeter_curve
+  arc_length.cpp
   curve.cpp
   curve_sampling.cpp
   expression.cpp
@@ -15,3 +16,4 @@ perimeter_add_test(curve_test curve_test.cpp LIBS perimeter_curve)
 perimeter_add_test(expression_test expression_test.cpp LIBS perimeter_curve)
 perimeter_add_test(expression_property_test expression_property_test.cpp LIBS perimeter_curve)
 perimeter_add_test(curve_sampling_test curve_sampling_test.cpp LIBS perimeter_curve)
+perimeter_add_test(arc_length_test arc_length_test.cpp LIBS perimeter_curve)

@@ -204,4 +204,75 @@ HeightGrid sample_alpha2_surface(const Curve& curve, const SamplingBox& box, int
   return g;
 }
 
+const GammaLoop* longest_closed_well_inside(const std::vector<GammaLoop>& loops, const SamplingBox& b) {
+  const GammaLoop* best = nullptr;
+  double best_len = -1.0;
+  const double mx = 0.05 * (b.x_max - b.x_min), my = 0.05 * (b.y_max - b.y_min);
+  for (const auto& l : loops) {
+    if (!l.closed || l.points.size() < 3) continue;
+    bool inside = true;
+    for (const Vec3& p : l.points) {
+      if (p.x() < b.x_min + mx || p.x() > b.x_max - mx || p.y() < b.y_min + my || p.y() > b.y_max - my) {
+        inside = false;
+        break;
+      }
+    }
+    if (!inside) continue;
+    double len = 0.0;
+    for (std::size_t k = 0; k < l.points.size(); ++k) len += (l.points[(k + 1) % l.points.size()] - l.points[k]).norm();
+    if (len > best_len) {
+      best_len = len;
+      best = &l;
+    }
+  }
+  return best;
+}
+
+std::optional<GammaSamplingParams> locate_gamma(const Curve& curve, std::vector<GammaLoop>* loops_out, int cells) {
+  GammaSamplingParams p;
+  p.cells = cells;
+  std::vector<GammaLoop> loops;
+  for (int k = 0; k <= 31; ++k) {
+    const double h = std::ldexp(1.0, k);
+    p.box = SamplingBox{-h, h, -h, h};
+    loops = sample_gamma(curve, p);
+    if (longest_closed_well_inside(loops, p.box)) {
+      if (loops_out) *loops_out = std::move(loops);
+      return p;
+    }
+  }
+  return std::nullopt;
+}
+
+bool move_onto_gamma(const Curve& curve, Vec3& q) {
+  double x = q.x(), y = q.y();
+  const PlanarFunction& a1 = curve.alpha1();
+  bool ok = false;
+  for (int k = 0; k < 60; ++k) {
+    const PlanarGrad g = a1.eval_grad(x, y);
+    if (!std::isfinite(g.value)) return false;
+    if (g.value == 0.0) {
+      ok = true;
+      break;
+    }
+    const double gg = g.dx * g.dx + g.dy * g.dy;
+    if (!(gg > 0.0) || !std::isfinite(gg)) return false;
+    // Newton's distance to Gamma, |alpha1| / |grad alpha1|, against a
+    // tolerance relative to the point's size: alpha1 has units of its own
+    // (a scaled curve multiplies it), so an absolute bound on it would be
+    // out of reach of rounding on a large curve.
+    if (std::abs(g.value) <= 1e-12 * (1.0 + std::hypot(x, y)) * std::sqrt(gg)) {
+      ok = true;
+      break;
+    }
+    x -= g.value * g.dx / gg;
+    y -= g.value * g.dy / gg;
+  }
+  if (!ok) return false;
+  const double z = curve.phi().eval_grad(x, y).value / curve.sigma();  // eq. (2): alpha2 = 0
+  if (!std::isfinite(z)) return false;
+  q = Vec3(x, y, z);
+  return true;
+}
+
 }  // namespace perimeter::curve

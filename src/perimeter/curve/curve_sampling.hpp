@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "perimeter/core/types.hpp"
@@ -50,6 +51,25 @@ struct GammaLoop {
 /// where Newton does not reach the tolerance (a singular gradient) are left
 /// out. Loops are returned longest first.
 std::vector<GammaLoop> sample_gamma(const Curve& curve, const GammaSamplingParams& params);
+
+/// The longest closed loop whose points all keep 5% of the box's side from
+/// every edge (so the trace is not clipped by the box); null when none is.
+const GammaLoop* longest_closed_well_inside(const std::vector<GammaLoop>& loops, const SamplingBox& box);
+
+/// Where a scenario's curve is sought when no box is given (the one search
+/// of every tool: the on_curve / cloud layouts, the runs' arc length): squares
+/// [-2^k, 2^k]^2 about the origin, k = 0 .. 31, each sampled with `cells`
+/// cells, until one holds a closed loop well inside it
+/// (longest_closed_well_inside). Returns those params (the box found) and,
+/// through `loops`, that box's sample_gamma; nullopt when no square up to
+/// 2^31 m holds one.
+std::optional<GammaSamplingParams> locate_gamma(const Curve& curve, std::vector<GammaLoop>* loops = nullptr, int cells = 256);
+
+/// Moves q onto Gamma: Newton steps on alpha1 along its exact gradient (to
+/// |alpha1| / |grad alpha1| <= 1e-12 (1 + |(x, y)|), at most 60 steps), then
+/// z = Phi(x, y) / sigma (eq. (2)). False (q unchanged) when Newton does not
+/// converge (a singular gradient, a non-finite value).
+bool move_onto_gamma(const Curve& curve, Vec3& q);
 
 /// The surface alpha2 = 0, z = Phi(x, y) / sigma (eq. (2)), on a regular grid.
 struct HeightGrid {

@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Arc-length parametrisation of one closed loop of Gamma = {alpha1 = 0} ∩
+// {alpha2 = 0} (eq. (3)): a robot's phase along the perimeter, s in [0, L),
+// increasing along the circulation t = grad alpha1 x grad alpha2 (eq. (4),
+// third term). Used for the surveillance metrics (metrics/surveillance) and
+// for spacing robots along Gamma.
+//
+// The loop is a closed polyline p_0 .. p_{M-1} (segment k joins p_k and
+// p_{k+1 mod M}); s is measured along the polyline from p_0. A point's phase
+// is that of its closest point on the polyline. ArcLength::of_curve refines
+// sample_gamma's trace until every chord is within a small sagitta of Gamma
+// (each bisection point projected onto Gamma), so L and s are Gamma's to
+// ~1e-9 relative on smooth curves.
+
+#include <cstdint>
+#include <vector>
+
+#include "perimeter/core/types.hpp"
+#include "perimeter/curve/curve.hpp"
+#include "perimeter/curve/curve_sampling.hpp"
+
+namespace perimeter::curve {
+
+/// Arc-length parametrisation of one closed loop of Gamma (a polyline from
+/// sample_gamma, ordered along the circulation t = grad a1 x grad a2).
+/// Immutable after construction; every query is const noexcept, thread-safe
+/// and allocation-free.
+class ArcLength {
+ public:
+  /// Throws perimeter::InputError unless the loop is closed, has >= 3
+  /// points, every point is finite and the length is > 0.
+  explicit ArcLength(const GammaLoop& loop);
+
+  /// The longest closed loop of sample_gamma(curve, params), refined (see
+  /// the file comment); throws InputError when there is none.
+  static ArcLength of_curve(const Curve& curve, const GammaSamplingParams& params);
+
+  /// The same, in the box locate_gamma(curve) finds (the search every tool
+  /// uses for a scenario's curve: on_curve/cloud layouts, runs' metrics).
+  static ArcLength of_curve(const Curve& curve);
+
+  double length() const noexcept { return length_; }  ///< L [m]
+
+  struct Projection {
+    double s = 0;       ///< arc length of the closest point [m], in [0, L)
+    double distance = 0;  ///< |q - point| [m]; +infinity when q is not finite
+    Vec3 point{};       ///< the closest point of the polyline
+  };
+
+  /// Closest point of the closed polyline, s in [0, L). Exact (over every
+  /// segment) through a uniform xy grid of the segments: O(1) for points near
+  /// Gamma, O(M) for points far outside Gamma's xy bounding box. Ties go to
+  /// the lowest segment index. A non-finite q gives s = 0, distance = +inf.
+  Projection project(const Vec3& q) const noexcept;
+
+  /// Same, searching only segments within `window` m of arc length around
+  /// s_hint: O(window / h + log M), allocation-free (for on-board use each
+  /// control step). window >= L / 2 searches every segment.
+  Projection project_near(const Vec3& q, double s_hint, double window) const noexcept;
+
+  /// The polyline's point at arc length s (taken modulo L; a non-finite s
+  /// gives p_0).
+  Vec3 point_at(double s) const noexcept;
+
+  /// Arc length travelled from `from` to `to` along the circulation, in
+  /// [0, L): (to - from) mod L.
+  double ahead(double from, double to) const noexcept;
+
+  /// s taken modulo L, in [0, L) (a non-finite s gives 0).
+  double wrap(double s) const noexcept;
+
+  const std::vector<Vec3>& points() const noexcept { return points_; }
+  /// arc()[k] = arc length of points()[k] from points()[0] (arc()[0] = 0).
+  const std::vector<double>& arc() const noexcept { return arc_; }
+  std::size_t segments() const noexcept { return points_.size(); }
+  /// The longest segment [m] (h of the O(window / h) bound).
+  double max_segment() const noexcept { return max_segment_; }
+
+ private:
+  void build();
+  void closest_on_segment(std::size_t k, const Vec3& q, double& best_d2, std::size_t& best_k,
+                          double& best_t) const noexcept;
+  Projection make_projection(std::size_t k, double t, double d2) const noexcept;
+  std::size_t segment_of(double s) const noexcept;  ///< k with arc[k] <= s < arc[k+1] (s in [0, L))
+
+  std::vector<Vec3> points_;
+  std::vector<double> arc_;
+  double length_ = 0.0;
+  double max_segment_ = 0.0;
+
+  // Uniform xy grid over the segments' bounding boxes (CSR: the segments of
+  // cell c are cell_items_[cell_start_[c] .. cell_start_[c + 1])).
+  double gx0_ = 0.0, gy0_ = 0.0, cell_ = 1.0;
+  std::int64_t nx_ = 0, ny_ = 0;
+  std::vector<std::uint32_t> cell_start_;
+  std::vector<std::uint32_t> cell_items_;
+};
+
+}  // namespace perimeter::curve
