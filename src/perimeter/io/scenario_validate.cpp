@@ -9,7 +9,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/scenario_internal.hpp"
-#include "perimeter/sim/neighbour_grid.hpp"
+#include "perimeter/core/spatial_hash.hpp"
 
 namespace perimeter::io {
 
@@ -73,7 +73,7 @@ void validate(Scenario& sc) {
   }
 
   // Curve values at the starts, and Assumption 1.
-  sim::NeighbourGrid grid;
+  spatial::NeighbourGrid grid;
   std::vector<Vec3> pos(n);
   for (std::size_t i = 0; i < n; ++i) pos[i] = sc.robots[i].position;
   std::size_t flat = 0;
@@ -139,7 +139,7 @@ void check_no_overlap(const std::vector<config::RobotSpec>& robots, const std::s
     max_r = std::max(max_r, robots[i].params.radius);
     pos[i] = robots[i].position;
   }
-  sim::NeighbourGrid grid;
+  spatial::NeighbourGrid grid;
   grid.build(pos, std::max(2.0 * max_r, 1e-9));
   std::vector<std::uint32_t> cand;
   auto name = [&](std::size_t i) {

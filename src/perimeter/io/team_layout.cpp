@@ -9,6 +9,7 @@
 
 #include "perimeter/core/format.hpp"
 #include "perimeter/core/random.hpp"
+#include "perimeter/core/spatial_hash.hpp"
 
 namespace perimeter::io {
 
@@ -48,17 +49,6 @@ const curve::GammaLoop* longest_closed(const std::vector<curve::GammaLoop>& loop
 }
 
 }  // namespace
-
-std::uint64_t PointHash::hash_cell(long long ix, long long iy, long long iz) noexcept {
-  return (static_cast<std::uint64_t>(ix) * 73856093ull) ^ (static_cast<std::uint64_t>(iy) * 19349663ull) ^
-         (static_cast<std::uint64_t>(iz) * 83492791ull);
-}
-
-bool PointHash::any_within(const Vec3& p, double d) const {
-  bool hit = false;
-  around(p, [&](std::uint32_t j) { hit = hit || (pts_[j] - p).norm() <= d; });
-  return hit;
-}
 
 Vec3 TracedLoop::at(double a) const {
   a = std::fmod(a, length);
@@ -160,7 +150,7 @@ bool project_onto_gamma(const curve::Curve& curve, Vec3& q) {
 
 ClosestPair closest_pair(const std::vector<Vec3>& points, double cell) {
   ClosestPair best{std::numeric_limits<double>::infinity(), 0, 0};
-  PointHash hash(points, cell);
+  spatial::PointHash hash(points, cell);
   for (std::uint32_t k = 0; k < points.size(); ++k) {
     hash.around(points[k], [&](std::uint32_t j) {
       const double d = (points[k] - points[j]).norm();
@@ -217,7 +207,7 @@ std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
   const std::size_t n = o.count;
   std::vector<Vec3> pts;
   pts.reserve(n);
-  PointHash hash(pts, o.min_separation);
+  spatial::PointHash hash(pts, o.min_separation);
   random::Stream rng(o.seed);
   // Random sequential placement jams well before the tube is full: stop
   // after a long run of rejections rather than after O(N) attempts.
@@ -296,7 +286,7 @@ std::vector<Vec3> place_random(const RandomLayout& o) {
   pts.reserve(n);
   random::Stream rng(o.seed);  // the same numbers on every platform (core/random.hpp)
   // Rejection sampling with a hash of cells of side `sep` (linear in N).
-  PointHash hash(pts, sep);
+  spatial::PointHash hash(pts, sep);
   const std::size_t max_attempts = 200 * n + 10000;
   std::size_t attempts = 0;
   while (pts.size() < n) {

@@ -9,7 +9,6 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "perimeter/core/types.hpp"
@@ -78,36 +77,6 @@ struct CloudLayout {
 /// than min_separation apart (rejection sampling over a cell hash: linear).
 /// Throws LayoutError when they do not fit.
 std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& layout);
-
-/// Points (indices into a vector that may grow) hashed in cells of side h,
-/// for rejection sampling and closest pairs in linear time.
-class PointHash {
- public:
-  PointHash(const std::vector<Vec3>& pts, double h) : pts_(pts), inv_h_(1.0 / h) {}
-  void insert(std::uint32_t k) { cells_[key(pts_[k])].push_back(k); }
-  /// Whether a stored point lies within distance d <= h of p.
-  bool any_within(const Vec3& p, double d) const;
-  /// Calls f(j) for every stored point in the 27 cells around p.
-  template <class F>
-  void around(const Vec3& p, F&& f) const {
-    const long long ix = coord(p.x()), iy = coord(p.y()), iz = coord(p.z());
-    for (long long dx = -1; dx <= 1; ++dx)
-      for (long long dy = -1; dy <= 1; ++dy)
-        for (long long dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(hash_cell(ix + dx, iy + dy, iz + dz));
-          if (it == cells_.end()) continue;
-          for (const std::uint32_t j : it->second) f(j);
-        }
-  }
-
- private:
-  static std::uint64_t hash_cell(long long ix, long long iy, long long iz) noexcept;
-  long long coord(double v) const { return static_cast<long long>(std::floor(v * inv_h_)); }
-  std::uint64_t key(const Vec3& p) const { return hash_cell(coord(p.x()), coord(p.y()), coord(p.z())); }
-  const std::vector<Vec3>& pts_;
-  double inv_h_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
-};
 
 /// The smallest pairwise distance of `points` and a pair that has it
 /// (cells of side `cell`, linear in N; exact whenever it is < cell).

@@ -11,7 +11,7 @@
 #include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
-#include "perimeter/sim/neighbour_grid.hpp"
+#include "perimeter/core/spatial_hash.hpp"
 
 namespace perimeter::report {
 
@@ -20,7 +20,7 @@ std::vector<bool> emergency_flags(const std::vector<Vec3>& positions, const std:
   const double d1 = 2.0 * augmented_radius + epsilon;  // Def. 4: delta* < 1 below 2 r~ + eps
   std::vector<bool> flags(positions.size(), false);
   if (positions.size() < 2) return flags;
-  sim::NeighbourGrid grid;
+  spatial::NeighbourGrid grid;
   grid.build(positions, d1);
   std::vector<std::uint32_t> cand;
   for (std::size_t i = 0; i < positions.size(); ++i) {

@@ -1,7 +1,6 @@
-add_library(perimeter_sim body_model.cpp body_registry.cpp neighbour_grid.cpp reference_swarm.cpp quadrotor_swarm.cpp simulation.cpp swarm_engine.cpp vehicle_pipeline.cpp)
+add_library(perimeter_sim body_model.cpp body_registry.cpp reference_swarm.cpp quadrotor_swarm.cpp simulation.cpp swarm_engine.cpp vehicle_pipeline.cpp)
 target_link_libraries(perimeter_sim PUBLIC perimeter_config perimeter_control perimeter_dynamics perimeter_metrics perimeter_sensing PRIVATE perimeter_options)
 
-perimeter_add_test(neighbour_grid_test neighbour_grid_test.cpp LIBS perimeter_sim)
 perimeter_add_test(reference_swarm_test reference_swarm_test.cpp LIBS perimeter_sim)
 perimeter_add_test(quadrotor_swarm_test quadrotor_swarm_test.cpp LIBS perimeter_sim)
 perimeter_add_test(swarm_engine_test swarm_engine_test.cpp LIBS perimeter_sim)

@@ -15,7 +15,7 @@
 #include "perimeter/metrics/run_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
 #include "perimeter/sensing/sensor.hpp"
-#include "perimeter/sim/neighbour_grid.hpp"
+#include "perimeter/core/spatial_hash.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 #include "perimeter/sim/vehicle_pipeline.hpp"
 
@@ -146,8 +146,8 @@ class QuadrotorSwarm final : public BodyModel {
   // Sensing scratch.
   std::vector<curve::CurveSample> samples_;
   std::vector<control::NeighbourSample> shared_;
-  NeighbourGrid grid_;        // on the estimates (sensing)
-  NeighbourGrid truth_grid_;  // on the true positions (metrics)
+  spatial::NeighbourGrid grid_;        // on the estimates (sensing)
+  spatial::NeighbourGrid truth_grid_;  // on the true positions (metrics)
   double cell_size_ = 1.0;
   std::vector<std::uint32_t> candidates_;  // metrics (serial)
   sensing::Sensor sensor_;                 // inactive by default: every estimate within R_i

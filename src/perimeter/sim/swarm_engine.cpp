@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/sim/swarm_engine.hpp"
 
+#include "perimeter/core/spatial_hash.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -12,18 +14,12 @@ namespace {
 constexpr std::int64_t kCellBias = std::int64_t{1} << 20;  // 21 bits per axis
 constexpr std::int64_t kCellMax = (std::int64_t{1} << 21) - 1;
 
-// Clamping is monotone, so robots within one cell side of each other stay
-// in adjacent (or equal) cells even far out: correctness never depends on
-// the range, only speed does. Any double maps to a cell in [0, kCellMax]: +-inf and values beyond the
-// range clamp to the boundary cells, NaN to the lowest (written so that the
-// cast below never sees a value outside the int64 range, which would be
-// undefined behaviour).
+// Cells of the robot layout: spatial::cell_coord (core/spatial_hash.hpp)
+// clamped to 21 bits per axis, so any double (+-inf, NaN included) maps to a
+// cell in [0, kCellMax]; far-away robots share boundary cells, which costs
+// only time.
 std::int64_t cell_coord(double v, double inv_h) noexcept {
-  double c = std::floor(v * inv_h);
-  const double lo = -static_cast<double>(kCellBias), hi = static_cast<double>(kCellMax - kCellBias);
-  if (!(c > lo)) c = lo;  // also NaN
-  if (c > hi) c = hi;
-  return static_cast<std::int64_t>(c) + kCellBias;
+  return spatial::cell_coord(v, inv_h, -kCellBias, kCellMax - kCellBias) + kCellBias;
 }
 
 std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) noexcept {

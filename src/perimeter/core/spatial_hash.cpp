@@ -1,30 +1,38 @@
 // SPDX-License-Identifier: MIT
-#include "perimeter/sim/neighbour_grid.hpp"
+#include "perimeter/core/spatial_hash.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace perimeter::sim {
+namespace perimeter::spatial {
 
-namespace {
-
-// Cell coordinates are clamped so that far-away (but finite) positions
-// cannot overflow; robots beyond ±2^30 cells share boundary cells, which
-// only costs time.
-std::int32_t cell_coord(double v, double inv_h) noexcept {
-  const double c = std::floor(v * inv_h);
-  constexpr double kLimit = 1073741824.0;  // 2^30
-  return static_cast<std::int32_t>(std::clamp(c, -kLimit, kLimit));
+std::int64_t cell_coord(double v, double inv_h, std::int64_t lo, std::int64_t hi) noexcept {
+  double c = std::floor(v * inv_h);
+  // Written so that the cast never sees a value outside [lo, hi] (a NaN or
+  // an out-of-range double would be undefined behaviour).
+  if (!(c > static_cast<double>(lo))) return lo;  // also NaN
+  if (c > static_cast<double>(hi)) return hi;
+  return static_cast<std::int64_t>(c);
 }
 
-}  // namespace
+Cell cell_of(const Vec3& p, double inv_h) noexcept {
+  // Clamped to +-2^30 so neighbours (+-1) of a boundary cell stay in int32.
+  constexpr std::int64_t kLimit = std::int64_t{1} << 30;
+  return {static_cast<std::int32_t>(cell_coord(p.x(), inv_h, -kLimit, kLimit)),
+          static_cast<std::int32_t>(cell_coord(p.y(), inv_h, -kLimit, kLimit)),
+          static_cast<std::int32_t>(cell_coord(p.z(), inv_h, -kLimit, kLimit))};
+}
 
-std::uint32_t NeighbourGrid::bucket_of(const Cell& c) const noexcept {
+std::uint32_t cell_hash(const Cell& c) noexcept {
   // Teschner et al. (2003) spatial hash primes.
-  const std::uint32_t h = (static_cast<std::uint32_t>(c[0]) * 73856093u) ^
-                          (static_cast<std::uint32_t>(c[1]) * 19349663u) ^
-                          (static_cast<std::uint32_t>(c[2]) * 83492791u);
-  return h & mask_;
+  return (static_cast<std::uint32_t>(c[0]) * 73856093u) ^ (static_cast<std::uint32_t>(c[1]) * 19349663u) ^
+         (static_cast<std::uint32_t>(c[2]) * 83492791u);
+}
+
+bool PointHash::any_within(const Vec3& p, double d) const {
+  bool hit = false;
+  around(p, [&](std::uint32_t j) { hit = hit || (pts_[j] - p).norm() <= d; });
+  return hit;
 }
 
 void NeighbourGrid::build(std::span<const Vec3> positions, double cell_size) {
@@ -40,7 +48,7 @@ void NeighbourGrid::build(std::span<const Vec3> positions, double cell_size) {
   bucket_start_.assign(static_cast<std::size_t>(buckets) + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& p = positions[i];
-    cells_[i] = {cell_coord(p.x(), inv_h), cell_coord(p.y(), inv_h), cell_coord(p.z(), inv_h)};
+    cells_[i] = cell_of(p, inv_h);
     ++bucket_start_[bucket_of(cells_[i]) + 1];
   }
   for (std::size_t b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
@@ -83,4 +91,4 @@ std::size_t NeighbourGrid::memory_bytes() const noexcept {
          (bucket_start_.capacity() + order_.capacity() + fill_.capacity()) * sizeof(std::uint32_t);
 }
 
-}  // namespace perimeter::sim
+}  // namespace perimeter::spatial
