@@ -60,7 +60,15 @@ class NeighbourGrid {
   std::size_t memory_bytes() const noexcept;
 
  private:
-  std::uint32_t bucket_of(const Cell& c) const noexcept { return cell_hash(c) & mask_; }
+  /// A row-linear bucket: the (y, z) row hashed (Teschner et al.'s primes),
+  /// plus x. Cells next to each other along x fall in consecutive buckets,
+  /// so a query's 27 cells are 9 runs of 3 and neighbouring queries share
+  /// them in the cache (at 10^6 robots a fully mixed hash made every probe
+  /// a cache miss: 5x slower), while rows still land at random offsets.
+  std::uint32_t bucket_of(const Cell& c) const noexcept {
+    const std::uint32_t row = (static_cast<std::uint32_t>(c[1]) * 19349663u) ^ (static_cast<std::uint32_t>(c[2]) * 83492791u);
+    return (row + static_cast<std::uint32_t>(c[0])) & mask_;
+  }
 
   double cell_size_ = 1.0;
   std::uint32_t mask_ = 0;

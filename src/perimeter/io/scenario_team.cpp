@@ -3,6 +3,8 @@
 // keys; the layouts themselves are in team_layout.cpp), the count limit
 // checked before any block is expanded, unique ids.
 #include <algorithm>
+#include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -10,6 +12,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/scenario_internal.hpp"
+#include "perimeter/io/team_file.hpp"
 #include "perimeter/io/team_layout.hpp"
 
 namespace perimeter::io::scenario_detail {
@@ -29,12 +32,67 @@ void read_robot_params(const Reader& rd, const YAML::Node& node, const std::stri
   if (node["sensing_radius"]) p.sensing_radius = rd.positive(node["sensing_radius"], field + ".sensing_radius");
 }
 
+bool is_file_block(const YAML::Node& g) {
+  return g.IsMap() && g["layout"] && g["layout"].IsScalar() && g["layout"].Scalar() == "file";
+}
+
+/// `layout: file`'s file: `path` relative to the scenario file's folder
+/// (team_file.hpp), at most `limit` robots.
+TeamFile read_file_block(const Reader& rd, const YAML::Node& g, const std::string& field, std::size_t limit) {
+  rd.expect_map(g, field, {"layout", "path", "count", "body_radius", "sensing_radius", "first_id"});
+  if (!g["path"]) rd.fail(g, field + ".path", "missing (a .csv or .npy file of robot positions)");
+  const std::string given = rd.text(g["path"], field + ".path");
+  std::filesystem::path path(given);
+  if (path.is_relative()) path = std::filesystem::path(rd.source()).parent_path() / path;
+  try {
+    return read_team_file(path.string(), limit);
+  } catch (const InputError& e) {
+    rd.fail(g["path"], field + ".path", e.what());
+  }
+  return {};  // not reached: fail() throws
+}
+
+/// The robots of a `layout: file` block (read beforehand, so that the
+/// team's size is known before anything else is expanded).
+void generate_from_file(const Reader& rd, const YAML::Node& g, const std::string& field, const Scenario& sc,
+                        const TeamFile& file, int& next_id, std::vector<RobotEntry>& out) {
+  control::RobotParams params = sc.defaults;
+  read_robot_params(rd, g, field, "body_radius", params);
+  if (g["count"]) {
+    const long long c = rd.integer(g["count"], field + ".count");
+    if (c != static_cast<long long>(file.positions.size())) {
+      rd.fail(g["count"], field + ".count",
+              "the file holds " + std::to_string(file.positions.size()) + " robots, not " + std::to_string(c));
+    }
+  }
+  if (g["first_id"]) {
+    if (!file.ids.empty()) rd.fail(g["first_id"], field + ".first_id", "not used: the file has an id column");
+    const long long f = rd.integer(g["first_id"], field + ".first_id");
+    if (f < 0 || f > 2'000'000'000) rd.fail(g["first_id"], field + ".first_id", "expected an integer from 0 to 2000000000");
+    next_id = static_cast<int>(f);
+  }
+  out.reserve(out.size() + file.positions.size());
+  for (std::size_t k = 0; k < file.positions.size(); ++k) {
+    RobotEntry e;
+    e.spec.id = file.ids.empty() ? next_id++ : static_cast<int>(file.ids[k]);
+    e.spec.position = file.positions[k];
+    e.spec.params = params;
+    if (!file.radius.empty()) e.spec.params.radius = file.radius[k];
+    if (!file.sensing_radius.empty()) e.spec.params.sensing_radius = file.sensing_radius[k];
+    e.line = 0;
+    out.push_back(e);
+  }
+  if (!file.ids.empty()) {
+    for (const long long id : file.ids) next_id = std::max(next_id, static_cast<int>(id) + 1);
+  }
+}
+
 void generate(const Reader& rd, const YAML::Node& g, const std::string& field, const Scenario& sc,
               int& next_id, std::vector<RobotEntry>& out) {
   rd.expect_map(g, field, {"layout", "count", "seed", "center", "radius", "spacing", "columns",
                            "phase", "z_range", "min_separation", "body_radius", "sensing_radius",
                            "first_id", "jitter", "box"});
-  if (!g["layout"]) rd.fail(g, field + ".layout", "missing (expected ring, grid, random, on_curve or cloud)");
+  if (!g["layout"]) rd.fail(g, field + ".layout", "missing (expected ring, grid, random, on_curve, cloud or file)");
   if (!g["count"]) rd.fail(g, field + ".count", "missing (how many robots to generate)");
   const std::string layout = rd.text(g["layout"], field + ".layout");
   const long long count = rd.integer(g["count"], field + ".count");
@@ -159,7 +217,7 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
       }
     } else {
       rd.fail(g["layout"], field + ".layout",
-              "unknown layout '" + layout + "' (expected ring, grid, random, on_curve or cloud)");
+              "unknown layout '" + layout + "' (expected ring, grid, random, on_curve, cloud or file)");
     }
   } catch (const LayoutError& e) {
     const YAML::Node at = !e.key().empty() && g[e.key()] ? g[e.key()] : g;
@@ -187,13 +245,25 @@ void read_team(const YamlReader& rd, const YAML::Node& node, Scenario& sc) {
     read_robot_params(rd, d, "team.defaults", "radius", sc.defaults);
   }
   // The team's size from the counts, before any block is expanded: eight
-  // blocks of 10^7 are refused here, not after 8 10^7 robots are made.
+  // blocks of 10^7 are refused here, not after 8 10^7 robots are made. A
+  // `layout: file` block is read here, never past the robots still allowed.
+  std::map<std::size_t, TeamFile> files;  // by block index
   {
     double total = 0.0;
     const YAML::Node list = node["robots"], gen = node["generate"];
     if (list && list.IsSequence()) total += static_cast<double>(list.size());
     std::string parts = list && list.IsSequence() ? std::to_string(list.size()) + " listed" : std::string();
+    std::size_t block = 0;
     auto add = [&](const YAML::Node& g, const std::string& field) {
+      const std::size_t k = block++;
+      if (is_file_block(g)) {
+        const std::size_t left = total >= static_cast<double>(kMaxRobots) ? 0 : kMaxRobots - static_cast<std::size_t>(total);
+        TeamFile f = read_file_block(rd, g, field, left);
+        total += static_cast<double>(f.positions.size());
+        parts += (parts.empty() ? "" : " + ") + std::to_string(f.positions.size());
+        files.emplace(k, std::move(f));
+        return;
+      }
       if (!g.IsMap() || !g["count"]) return;  // generate() reports it
       const long long c = rd.integer(g["count"], field + ".count");
       if (c < 1 || c > static_cast<long long>(kMaxRobots)) {
@@ -238,12 +308,17 @@ void read_team(const YamlReader& rd, const YAML::Node& node, Scenario& sc) {
   }
   if (const YAML::Node gen = node["generate"]) {
     int next_id = max_id + 1;
-    if (gen.IsSequence()) {
-      for (std::size_t k = 0; k < gen.size(); ++k) {
-        generate(rd, gen[k], "team.generate[" + std::to_string(k) + "]", sc, next_id, entries);
+    auto expand = [&](std::size_t k, const YAML::Node& g, const std::string& field) {
+      if (const auto f = files.find(k); f != files.end()) {
+        generate_from_file(rd, g, field, sc, f->second, next_id, entries);
+      } else {
+        generate(rd, g, field, sc, next_id, entries);
       }
+    };
+    if (gen.IsSequence()) {
+      for (std::size_t k = 0; k < gen.size(); ++k) expand(k, gen[k], "team.generate[" + std::to_string(k) + "]");
     } else {
-      generate(rd, gen, "team.generate", sc, next_id, entries);
+      expand(0, gen, "team.generate");
     }
   }
   if (entries.empty()) rd.fail(node, "team", "no robots: give 'robots' (a list) or 'generate'");
