@@ -12,6 +12,8 @@
 
 #include "apps/perimeter/command.hpp"
 #include "apps/perimeter/plot_runner.hpp"
+#include "perimeter/core/error.hpp"
+#include "perimeter/io/output_estimate.hpp"
 #include "perimeter/io/run_folder.hpp"
 #include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/simulation.hpp"
@@ -27,7 +29,50 @@ struct RunOptions {
   bool quiet = false;
   bool plot = false;  ///< --plot: draw the figures right after the run
   unsigned threads = 0;  ///< --threads: 0 = all cores (results do not depend on it)
+  std::string max_output = "1G";  ///< --max-output: refuse a run folder expected to be larger
 };
+
+/// Refuses, before anything is written, a run whose per-step files are
+/// expected to exceed --max-output, naming what would fit (issue 18);
+/// announces an estimate above 100 MB.
+void check_output_size(const io::Scenario& sc, const RunOptions& o, io::TrajectoryFormat format, double limit) {
+  const std::uint64_t steps = sc.simulation.steps();
+  const io::OutputEstimate e = io::estimate_run_output(sc.robots.size(), steps, o.log_every, format);
+  if (e.total() <= limit) {
+    if (!o.quiet && e.total() > 1e8) {
+      std::printf("perimeter run: expect about %s of output (%llu logged steps x %zu robots)\n",
+                  io::human_bytes(e.total()).c_str(), static_cast<unsigned long long>(e.logged_steps), sc.robots.size());
+    }
+    return;
+  }
+  // What fits: the binary trajectory, the smallest stride of 1, 2, 5 x 10^j
+  // times the current one, no trajectory.
+  std::string options;
+  if (format == io::TrajectoryFormat::csv) {
+    const double bin = io::estimate_run_output(sc.robots.size(), steps, o.log_every, io::TrajectoryFormat::binary).total();
+    if (bin <= limit) options += "--trajectory binary (about " + io::human_bytes(bin) + "), ";
+  }
+  bool found = false;
+  for (std::uint64_t decade = 1; !found && decade <= steps; decade *= 10) {
+    for (const std::uint64_t m : {1u, 2u, 5u}) {
+      const std::uint64_t k = m * decade * o.log_every;
+      if (k <= o.log_every || k > steps) continue;
+      const double t = io::estimate_run_output(sc.robots.size(), steps, k, format).total();
+      if (t <= limit) {
+        options += "--log-every " + std::to_string(k) + " (about " + io::human_bytes(t) + "), ";
+        found = true;
+        break;
+      }
+    }
+  }
+  options += "--trajectory none (about " +
+             io::human_bytes(io::estimate_run_output(sc.robots.size(), steps, o.log_every, io::TrajectoryFormat::none).total()) +
+             ")";
+  throw InputError("perimeter run: " + sc.source + " would write about " + io::human_bytes(e.total()) + " (" +
+                   std::to_string(e.logged_steps) + " logged steps x " + std::to_string(sc.robots.size()) +
+                   " robots), more than --max-output " + o.max_output + "; choose " + options +
+                   ", or raise --max-output (none: no limit)");
+}
 
 std::filesystem::path default_out_dir(const std::string& name) {
   const std::time_t now = std::time(nullptr);
@@ -77,8 +122,10 @@ void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double 
 
 int run(const RunOptions& o) {
   const io::TrajectoryFormat format = io::parse_trajectory_format(o.trajectory, "--trajectory");
+  const double max_output = io::parse_byte_size(o.max_output, "--max-output");
   const io::Scenario sc = load_scenario(o.scenario);
   print_warnings(sc);
+  check_output_size(sc, o, format, max_output);
   const std::filesystem::path dir = o.out_dir.empty() ? default_out_dir(sc.name) : std::filesystem::path(o.out_dir);
   io::RunWriter writer(dir, sc, o.log_every, format);
   writer.set_progress(!o.quiet && isatty(STDOUT_FILENO));
@@ -126,6 +173,10 @@ void add_run(CLI::App& app, Action& action) {
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but warnings and errors");
   cmd->add_option("--threads,-j", o->threads,
                   "Worker threads (default 0: all cores; the results are the same bytes on any count)");
+  cmd->add_option("--max-output", o->max_output,
+                  "Refuse to start when the run folder is expected to exceed SIZE (K, M, G, T: decimal; none: no "
+                  "limit); the message says which --trajectory or --log-every fits")
+      ->default_str("1G");
   cmd->add_flag("--plot", o->plot, "Then draw the figures into the run folder, as `perimeter plot DIR`");
   cmd->footer(
       "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho; v is the\n"

@@ -196,4 +196,22 @@ if [ $? -eq 0 ] && grep -q '"vehicles"' "$WORK/quad/summary.json" && grep -q '"m
 "$BIN" run "$WORK/quad/scenario.yaml" --out "$WORK/quad2" -q
 cmp -s "$WORK/quad/trajectory.csv" "$WORK/quad2/trajectory.csv" && ok || bad "quadrotor: resolved scenario does not repeat the run"
 
+# Large teams (issue 18): a run folder expected above --max-output (1 GB by
+# default) is refused before anything is written, naming what fits.
+expect 2 "would write about 2.2 GB \(1001 logged steps x 10000 robots\), more than --max-output 1G; choose --log-every 5 \(about 434 MB\), --trajectory none" \
+  run "$SRC/scenarios/swarm_1e4_on_curve.yaml" --out "$WORK/big"
+[ ! -e "$WORK/big" ] && ok || bad "a refused run made its folder"
+expect 2 "choose --trajectory binary \(about 1.0 GB\)" run "$SRC/scenarios/swarm_1e4_on_curve.yaml" --max-output 1.1G --out "$WORK/big"
+expect 2 "--max-output '12Q': expected a size in bytes" run --max-output 12Q --out "$WORK/big"
+# The default run writes 4.0 MB (estimated 4.1): under 5M it runs, under 4M it is refused.
+expect 0 "wrote" run --max-output 5M --out "$WORK/est"
+expect 2 "would write about 4.1 MB \(3001 logged steps x 6 robots\), more than --max-output 4M; choose --trajectory binary \(about 2.2 MB\)" run --max-output 4M --out "$WORK/est2"
+# A team from a positions file (CSV with ids, NumPy .npy): the robots where the file puts them.
+printf 'id,x,y,z\n4,2.6,0,-0.5\n9,-2.6,0,-0.5\n' >"$WORK/team.csv"
+printf 'curve: {preset: paper}\nteam:\n  augmented_radius: 0.61\n  generate: {layout: file, path: team.csv}\nsimulation: {duration: 0.1}\n' >"$WORK/team.yaml"
+expect 0 "wrote" run "$WORK/team.yaml" --out "$WORK/team"
+[ "$(sed -n 2,3p "$WORK/team/trajectory.csv" | cut -d, -f2-5 | tr '\n' ' ')" = "4,2.6,0,-0.5 9,-2.6,0,-0.5 " ] && ok || bad "team file: $(head -3 "$WORK/team/trajectory.csv")"
+printf 'x,y,z\n2.6,0,-inf\n' >"$WORK/team.csv"
+expect 2 "team.generate.path: .*team.csv:2: column z: expected a finite number, got '-inf'" run "$WORK/team.yaml" --out "$WORK/team2"
+
 finish cli

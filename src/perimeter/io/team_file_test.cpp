@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
-// A team given as a positions file (CSV or NumPy .npy): values read back
-// exactly, every kind of bad file refused with the file, line/row and
-// column named, and `team.generate: {layout: file}` in a scenario.
+// Large teams (issue 18). A team given as a positions file (CSV or NumPy
+// .npy): values read back exactly, every kind of bad file refused with the
+// file, line/row and column named, `team.generate: {layout: file}` in a
+// scenario. The run-folder size estimate `perimeter run` checks against
+// --max-output: exact for trajectory.bin, against files actually written.
 #include "perimeter/io/team_file.hpp"
 
 #include <gtest/gtest.h>
@@ -11,7 +13,11 @@
 #include <fstream>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/output_estimate.hpp"
+#include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/sim/body_registry.hpp"
+#include "perimeter/sim/simulation.hpp"
 
 namespace perimeter::io {
 namespace {
@@ -159,6 +165,63 @@ TEST_F(TeamFileScenario, BadBlocksNameTheField) {
   // Overlapping robots from a file are refused like listed ones.
   write("a.csv", "x,y,z\n2.6,0,-0.5\n2.7,0,-0.5\n");
   EXPECT_NE(error("{layout: file, path: a.csv}").find("overlap"), std::string::npos);
+}
+
+TEST(OutputEstimate, LoggedStepsAndBinarySizeByHand) {
+  // 3000 steps logged every 7: states 0, 7, ..., 2996 (429 of them) and the last, 3000.
+  EXPECT_EQ(estimate_run_output(6, 3000, 7, TrajectoryFormat::binary).logged_steps, 430u);
+  EXPECT_EQ(estimate_run_output(6, 3000, 1, TrajectoryFormat::csv).logged_steps, 3001u);
+  EXPECT_EQ(estimate_run_output(6, 3000, 3000, TrajectoryFormat::csv).logged_steps, 2u);
+  const OutputEstimate b = estimate_run_output(6, 3000, 1, TrajectoryFormat::binary);
+  EXPECT_EQ(b.trajectory, static_cast<double>(trajectory_header_size(6) + 3001 * (16 + 88 * 6)));
+  const OutputEstimate none = estimate_run_output(6, 3000, 1, TrajectoryFormat::none);
+  EXPECT_EQ(none.trajectory, 0.0);
+  EXPECT_EQ(none.modulation_state, 0.0);
+  EXPECT_GT(none.metrics, 0.0);
+}
+
+TEST(OutputEstimate, SizesParseInDecimalUnits) {
+  EXPECT_EQ(parse_byte_size("1G", "--max-output"), 1e9);
+  EXPECT_EQ(parse_byte_size("500MB", "--max-output"), 5e8);
+  EXPECT_EQ(parse_byte_size("2.5k", "--max-output"), 2500.0);
+  EXPECT_EQ(parse_byte_size("0", "--max-output"), 0.0);
+  EXPECT_TRUE(std::isinf(parse_byte_size("none", "--max-output")));
+  for (const char* bad : {"", "-1G", "1Q", "nan", "1GG", "G"}) {
+    EXPECT_THROW(parse_byte_size(bad, "--max-output"), InputError) << bad;
+  }
+  EXPECT_EQ(human_bytes(2.1e9), "2.1 GB");
+  EXPECT_EQ(human_bytes(42e6), "42 MB");
+  EXPECT_EQ(human_bytes(999), "999 B");
+}
+
+TEST(OutputEstimate, MatchesTheFilesARunWrites) {
+  // The default run (six robots, 3000 steps) as `perimeter run` writes it:
+  // trajectory.bin to the byte; the CSV estimate within 10% of the file
+  // (200 B a row against the measured ~192).
+  const Scenario sc = parse_scenario(default_scenario_yaml(), "<default>");
+  const auto dir = std::filesystem::temp_directory_path() / ("perimeter-estimate-" + std::to_string(::getpid()));
+  for (const TrajectoryFormat f : {TrajectoryFormat::binary, TrajectoryFormat::csv}) {
+    std::filesystem::remove_all(dir);
+    RunWriter writer(dir, sc, 1, f);
+    sim::BodySetup setup;
+    setup.model = sc.model;
+    setup.robots = sc.robots;
+    setup.dt = sc.simulation.dt;
+    setup.threads = 1;
+    const auto bodies = sim::make_body_model(control::Controller(sc.curve, sc.team), setup);
+    const metrics::RunSummary s = sim::run(*bodies, sc.simulation, &writer, writer.view_every());
+    writer.commit(s, 0.0, {});
+    const OutputEstimate e = estimate_run_output(sc.robots.size(), sc.simulation.steps(), 1, f);
+    const auto actual = static_cast<double>(std::filesystem::file_size(dir / trajectory_file_name(f)));
+    const auto states = static_cast<double>(std::filesystem::file_size(dir / "modulation_state.csv"));
+    if (f == TrajectoryFormat::binary) {
+      EXPECT_EQ(e.trajectory, actual);
+    } else {
+      EXPECT_NEAR(e.trajectory, actual, 0.1 * actual);
+    }
+    EXPECT_NEAR(e.modulation_state, states, 0.15 * states);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// How much a run folder will hold, before the run writes it (issue 18: a
+// 10^4-robot scenario wrote 2.1 GB of CSV by default without a word).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "perimeter/io/trajectory_bin.hpp"
+
+namespace perimeter::io {
+
+/// Expected bytes of a `perimeter run` folder's per-step files.
+struct OutputEstimate {
+  std::uint64_t logged_steps = 0;  ///< states logged: 0, K, 2K, ... and the last
+  double trajectory = 0.0;         ///< trajectory.csv / .bin [bytes] (0 for none)
+  double modulation_state = 0.0;   ///< modulation_state.csv [bytes]
+  double metrics = 0.0;            ///< metrics.csv [bytes]
+  double total() const noexcept { return trajectory + modulation_state + metrics; }
+};
+
+/// The estimate for `robots` robots over `steps` control steps logged every
+/// `log_every` (>= 1). Binary trajectories are exact (16 + 88 n bytes a
+/// frame, trajectory_bin.hpp); CSV rows are counted at 200 bytes (the
+/// default run's measure: 192 bytes a row of 13 shortest-form numbers),
+/// modulation_state rows at 16 bytes, metrics rows at 80 bytes.
+OutputEstimate estimate_run_output(std::size_t robots, std::uint64_t steps, std::size_t log_every,
+                                   TrajectoryFormat format) noexcept;
+
+/// "2.1 GB", "42 MB", "900 kB" (decimal units, two significant digits at most).
+std::string human_bytes(double bytes);
+
+/// Parses a size limit: a number with an optional K, M, G or T suffix
+/// (decimal: 1G = 10^9 bytes; a B after it allowed: "500MB"), or "none"
+/// (no limit, returned as +inf). Throws perimeter::InputError naming
+/// `option` for anything else (negative, NaN, an unknown suffix).
+double parse_byte_size(const std::string& text, const std::string& option);
+
+}  // namespace perimeter::io
