@@ -17,6 +17,7 @@
 #include "perimeter/io/run_folder.hpp"
 #include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/simulation.hpp"
+#include "perimeter/io/scenario_run.hpp"
 
 namespace perimeter::cli {
 namespace {
@@ -133,21 +134,11 @@ int run(const RunOptions& o) {
     std::printf("perimeter run: %s (%zu robots, %s, %zu steps of %g s)\n", sc.name.c_str(), sc.robots.size(),
                 std::string(config::to_string(sc.model)).c_str(), sc.simulation.steps(), sc.simulation.dt);
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  metrics::RunSummary s;
-  std::vector<sim::VehicleTracking> tracking;
-  sim::BodySetup setup;  // the registered body model of sc.model (sim/body_registry.hpp)
-  setup.model = sc.model;
-  setup.robots = sc.robots;
-  setup.vehicle = sc.vehicle;
-  setup.pipeline = sc.pipeline;
-  setup.threads = o.threads;
-  setup.sensing = sc.sensing;  // the sensing layer (default: exact detection)
-  setup.dt = sc.simulation.dt;
-  const std::unique_ptr<sim::BodyModel> bodies = sim::make_body_model(control::Controller(sc.curve, sc.team), setup);
-  s = sim::run(*bodies, sc.simulation, &writer, writer.view_every());
-  tracking = bodies->tracking();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The run Python's perimeter.run makes too (io/scenario_run.hpp).
+  const io::ScenarioRun result = io::run_scenario(sc, &writer, writer.view_every(), o.threads);
+  const metrics::RunSummary& s = result.summary;
+  const std::vector<sim::VehicleTracking>& tracking = result.tracking;
+  const double wall = result.wall_seconds;
   writer.commit(s, wall, tracking);
   if (!o.quiet) print_summary(sc, s, wall, dir, tracking, format);
   if (o.plot) {  // the figures of `perimeter plot DIR`

@@ -8,7 +8,8 @@ Controller    Controller, TeamParams, RobotParams, ControlOutput, control_step
 Simulator     load_scenario, Scenario, run, RunResult, KinematicSwarm, run_kinematic
 Vehicle       QuadrotorParams, QuadrotorState, hover_state, step, integrate, mix, unmix,
               Se3Controller, Se3ControllerParams, DesiredState, Se3Output
-Run folders   read_trajectory (trajectory.bin of `perimeter run --trajectory binary`, the C++ reader)
+Run folders   run(scenario, out=DIR) writes one (as `perimeter run --out DIR`); read_trajectory
+              reads trajectory.csv or trajectory.bin of a run folder (the C++ reader)
 Errors        InputError (a ValueError): the CLI's `error: <message>` text
 
 Quick start::

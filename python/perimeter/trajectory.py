@@ -1,10 +1,12 @@
 # SPDX-License-Identifier: MIT
-"""Reading a run folder's trajectory.bin (``perimeter run --trajectory binary``).
+"""Reading a run folder's trajectory: trajectory.csv (``perimeter run``'s
+default) or trajectory.bin (``--trajectory binary``).
 
 ``perimeter.read_trajectory`` calls the C++ reader of the run-folder module
-(``src/perimeter/io/run_folder.hpp``: ``io::TrajectoryBinReader``, the one
+(``src/perimeter/io/run_folder.hpp``: ``io::for_each_frame`` for
+trajectory.csv, ``io::TrajectoryBinReader`` for trajectory.bin, the ones
 that ``perimeter plot``, ``export`` and ``view`` use) through the extension
-module, so that Python checks a file exactly as the CLI does. Layout
+module, so that Python checks a file exactly as the CLI does. trajectory.bin's layout
 (docs/run_folder.md): a header (magic ``PERIMTRJ``, version 1, header size
 H, robots N, frames F, frame size 16 + 88 N, 11 field names of 16 bytes), N
 int32 ids, padding to H, then F frames of ``t`` (f64), ``step`` (u64) and
@@ -23,14 +25,17 @@ MAGIC = b"PERIMTRJ"
 
 
 class TrajectoryFormatError(_Base):
-    """A file that is not a whole trajectory.bin (the message names it)."""
+    """A folder that is not a run folder, or a file that is not a whole
+    trajectory.csv / trajectory.bin (the message names it and what is missing)."""
 
 
 class Trajectory:
-    """A trajectory.bin read into memory.
+    """A run's trajectory (trajectory.csv or trajectory.bin) read into memory.
 
-    t (F,) [s], step (F,) uint64, ids (N,) int32, data (F, N, 11) float64
-    (writable arrays that Python owns), and views of data: positions /
+    path: the file read; t (F,) [s], step (F,) uint64 (the step index, t =
+    step dt; for trajectory.csv outside a run folder, None: no dt to count
+    in), ids (N,) int32, data (F, N, 11) float64 (writable arrays that
+    Python owns; the same doubles from either format), and views of data: positions /
     velocities (F, N, 3), alpha1, alpha2, phi, lambda_, rho (F, N).
     ``field(name)`` gives any column by its name of trajectory.csv.
     """
@@ -68,20 +73,23 @@ def frame_dtype(robots):
 
 
 def read_trajectory(path):
-    """Reads DIR/trajectory.bin (or a run folder holding one) as a Trajectory.
+    """Reads a run folder's trajectory (trajectory.bin if it has one, else
+    trajectory.csv, as `perimeter plot` does), or a trajectory file given by
+    its path (.bin: trajectory.bin's format, anything else: trajectory.csv's),
+    as a Trajectory.
 
     Raises TrajectoryFormatError (a perimeter.InputError, a ValueError)
-    naming the file when it is not a whole trajectory.bin (wrong magic or
-    version, truncated, unfinished, a non-finite value): the C++ reader's
-    message, the CLI's text.
+    naming the path: "not a run folder" and what is missing (no such
+    folder, no scenario.yaml, no trajectory file: a `--trajectory none`
+    run), or a file that is not a whole trajectory (wrong magic or version,
+    truncated, unfinished, a malformed row, a non-finite value): the C++
+    reader's message, the CLI's text.
     """
     path = _os.fspath(path)
-    if _os.path.isdir(path):
-        path = _os.path.join(path, _perimeter._run_folder.TRAJECTORY_BIN)
     try:
-        t, step, ids, data = _perimeter._read_trajectory_bin(path)
+        file, t, step, ids, data = _perimeter._read_trajectory(path)
     except TrajectoryFormatError:
         raise
     except _Base as e:
         raise TrajectoryFormatError(str(e)) from None
-    return Trajectory(path, t, step, ids, data)
+    return Trajectory(file, t, step, ids, data)

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 // The run folder's reader for Python (io/run_folder.hpp): trajectory.bin
-// into numpy arrays that Python owns (perimeter.read_trajectory wraps it).
+// and trajectory.csv into numpy arrays that Python owns (perimeter.read_trajectory
+// wraps it).
+#include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <optional>
 
 #include "common.hpp"
 #include "perimeter/io/run_folder.hpp"
@@ -33,12 +37,81 @@ py::tuple read_trajectory_bin(const std::string& path) {
   return py::make_tuple(t, step, ids, data);
 }
 
+// trajectory.csv through the run folder's one reader (io::for_each_frame):
+// the same tuple; step = round(t / dt) with dt of the folder's scenario.yaml
+// (`dt`: none when the file is read outside a run folder, step is None).
+py::tuple read_trajectory_csv(const std::filesystem::path& path, std::optional<double> dt) {
+  std::vector<double> t, values;
+  std::vector<std::int32_t> ids;
+  constexpr std::size_t fields = io::run_folder::kTrajectoryFields;
+  {
+    py::gil_scoped_release nogil;
+    io::for_each_frame(path, [&](double ft, std::span<const io::TrajectoryRow> rows) {
+      if (t.empty()) {
+        for (const auto& r : rows) ids.push_back(r.id);
+      }
+      t.push_back(ft);
+      for (const auto& r : rows) {
+        const double row[fields] = {r.q.x(), r.q.y(), r.q.z(), r.v.x(), r.v.y(), r.v.z(),
+                                    r.alpha1, r.alpha2, r.phi, r.lambda, r.rho};
+        values.insert(values.end(), row, row + fields);
+      }
+      return true;
+    });
+  }
+  const auto f = static_cast<py::ssize_t>(t.size());
+  const auto n = static_cast<py::ssize_t>(ids.size());
+  py::array_t<double> ta(f);
+  py::array_t<std::int32_t> ida(n);
+  py::array_t<double> data({f, n, static_cast<py::ssize_t>(fields)});
+  std::copy(t.begin(), t.end(), ta.mutable_data());
+  std::copy(ids.begin(), ids.end(), ida.mutable_data());
+  std::copy(values.begin(), values.end(), data.mutable_data());
+  py::object step = py::none();
+  if (dt) {
+    py::array_t<std::uint64_t> sa(f);
+    for (py::ssize_t k = 0; k < f; ++k) sa.mutable_data()[k] = static_cast<std::uint64_t>(std::llround(t[k] / *dt));
+    step = sa;
+  }
+  return py::make_tuple(ta, step, ida, data);
+}
+
+// read_trajectory: a run folder (its trajectory.bin or trajectory.csv, as
+// plot, export and view find it) or a trajectory file. Returns (file, t,
+// step, ids, data).
+py::tuple read_trajectory(const std::string& where) {
+  namespace fs = std::filesystem;
+  const fs::path p(where);
+  std::error_code ec;
+  if (!fs::exists(p, ec)) {
+    throw InputError(where + ": not a run folder: no such file or folder (expected a run folder written by "
+                     "`perimeter run` or perimeter.run(..., out=DIR), or its trajectory.csv or trajectory.bin)");
+  }
+  fs::path file = p;
+  if (fs::is_directory(p, ec)) {
+    io::check_run_folder(p);     // "DIR: not a run folder: it has no scenario.yaml ..."
+    file = io::find_trajectory(p);  // "DIR: no trajectory.csv nor trajectory.bin (a run with --trajectory none? ...)"
+  }
+  if (file.extension() == ".bin") {
+    py::tuple r = read_trajectory_bin(file.string());
+    return py::make_tuple(file.string(), r[0], r[1], r[2], r[3]);
+  }
+  std::optional<double> dt;
+  const fs::path scenario = file.parent_path() / io::run_folder::kScenarioYaml;
+  if (fs::is_regular_file(scenario, ec)) dt = io::load_scenario_file(scenario.string()).simulation.dt;
+  py::tuple r = read_trajectory_csv(file, dt);
+  return py::make_tuple(file.string(), r[0], r[1], r[2], r[3]);
+}
+
 }  // namespace
 
 void bind_run_folder(py::module_& m) {
   m.def("_read_trajectory_bin", &read_trajectory_bin, py::arg("path"),
         "trajectory.bin read by the C++ reader (io::TrajectoryBinReader): (t, step, ids, data (F, N, 11)), "
         "writable arrays. perimeter.read_trajectory wraps it.");
+  m.def("_read_trajectory", &read_trajectory, py::arg("path"),
+        "A run folder's trajectory (trajectory.bin or trajectory.csv) or a trajectory file, read by the C++\n"
+        "run-folder reader: (file, t, step or None, ids, data (F, N, 11)). perimeter.read_trajectory wraps it.");
   py::module_ schema = m.def_submodule("_run_folder", "The run folder's schema (io/run_folder_schema.hpp).");
   py::list fields;
   for (const char* f : io::run_folder::kTrajectoryFieldNames) fields.append(f);

@@ -2,12 +2,14 @@
 // sim/ and io/: scenarios, the kinematic swarm (eq. (1)), the run loop with an
 // observer that collects numpy arrays, and `perimeter control` for a team.
 #include <chrono>
+#include <optional>
 #include <type_traits>
 
 #include "bind_control.hpp"
 #include "perimeter/io/positions_csv.hpp"
 #include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/io/scenario_run.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 #include "perimeter/sim/simulation.hpp"
 
@@ -172,18 +174,42 @@ std::pair<metrics::RunSummary, double> run_collect(sim::SwarmEngine& engine, con
   return {std::move(s), wall};
 }
 
-RunResult run_scenario(const io::Scenario& sc, long long log_every) {
-  const std::size_t every = check_log_every(log_every);
-  if (sc.model != config::Model::kinematic) {
-    throw InputError(sc.source + ": simulation.model: '" + std::string(config::to_string(sc.model)) +
-                     "' runs are not available from Python yet (kinematic only)");
+/// Hands every state to the collector and, when Python asked for a run
+/// folder, to `perimeter run`'s own writer (io::RunWriter).
+class FanOut final : public sim::StepObserver {
+ public:
+  FanOut(sim::StepObserver& a, sim::StepObserver* b) : a_(a), b_(b) {}
+  void on_state(std::size_t k, double t, const sim::SwarmView& view, const metrics::StepMetrics& m) override {
+    a_.on_state(k, t, view, m);
+    if (b_) b_->on_state(k, t, view, m);
   }
-  sim::SwarmEngine engine(control::Controller(sc.curve, sc.team), sc.robots);  // `perimeter run`'s
-  engine.set_sensing(sc.sensing, sc.simulation.dt);  // the scenario's sensing layer (default: exact)
+
+ private:
+  sim::StepObserver& a_;
+  sim::StepObserver* b_;
+};
+
+RunResult run_scenario(const io::Scenario& sc, long long log_every, const py::object& out,
+                       const std::string& trajectory, unsigned threads) {
+  const std::size_t every = check_log_every(log_every);
+  const io::TrajectoryFormat format = io::parse_trajectory_format(trajectory, "trajectory");
+  std::optional<io::RunWriter> writer;  // `perimeter run --out DIR --trajectory FORMAT --log-every K`'s files
+  if (!out.is_none()) {
+    const std::string dir = py::str(py::module_::import("os").attr("fspath")(out));
+    writer.emplace(dir, sc, every, format);
+  }
   RunBuffers b;
-  const auto [s, wall] = run_collect(engine, sc.simulation, every, b);
+  ArrayCollector collector(b, sc.robots.size(), sc.simulation.steps(), every);
+  FanOut observers(collector, writer ? &*writer : nullptr);
+  io::ScenarioRun r;
+  {
+    py::gil_scoped_release nogil;
+    // The CLI's run (io/scenario_run.hpp): the scenario's body model, the one run loop.
+    r = io::run_scenario(sc, &observers, every, threads);
+    if (writer) writer->commit(r.summary, r.wall_seconds, r.tracking);
+  }
   // summary.json's content, as `perimeter run` writes it.
-  py::dict summary = py::module_::import("json").attr("loads")(io::summary_json(sc, s, wall));
+  py::dict summary = py::module_::import("json").attr("loads")(io::summary_json(sc, r.summary, r.wall_seconds, r.tracking));
   return make_result(b, sc.robots, std::move(summary));
 }
 
@@ -332,8 +358,9 @@ void bind_sim(py::module_& m) {
       .def(py::init([](const io::Scenario& sc) {
              if (sc.model != config::Model::kinematic) {
                throw InputError(sc.source + ": simulation.model: '" + std::string(config::to_string(sc.model)) +
-                                "': KinematicSwarm is eq. (1) only; give a kinematic scenario, or "
-                                "KinematicSwarm(scenario.controller(), scenario.robots) to fly this team kinematically");
+                                "': KinematicSwarm is eq. (1) only; use perimeter.run(scenario) to fly this scenario "
+                                "as `perimeter run` does, or KinematicSwarm(scenario.controller(), scenario.robots) "
+                                "to fly its team kinematically");
              }
              auto swarm = std::make_unique<KinematicSwarm>(control::Controller(sc.curve, sc.team), sc.robots);
              swarm->engine.set_sensing(sc.sensing, sc.simulation.dt);  // the scenario's sensing layer
@@ -416,9 +443,14 @@ void bind_sim(py::module_& m) {
                std::to_string(py::len(r.ids)) + " robots>";
       });
 
-  m.def("run", &run_scenario, py::arg("scenario"), py::arg("log_every") = 1,
-        "Runs a Scenario as `perimeter run` does and returns a RunResult (trajectory rows at steps\n"
-        "0, K, 2K, ... and the last, K = log_every; the summary always uses every step).");
+  m.def("run", &run_scenario, py::arg("scenario"), py::arg("log_every") = 1, py::arg("out") = py::none(),
+        py::arg("trajectory") = "csv", py::arg("threads") = 0u,
+        "Runs a Scenario exactly as `perimeter run` does (any simulation.model: kinematic, or quadrotor\n"
+        "through the Sec. 5.2 pipeline; the same numbers bit for bit) and returns a RunResult: trajectory\n"
+        "rows at steps 0, K, 2K, ... and the last, K = log_every; the summary always uses every step.\n"
+        "out: a folder to write the run folder into, as `perimeter run --out DIR --log-every K\n"
+        "--trajectory FORMAT` (trajectory: 'csv', 'binary' or 'none'), so that `perimeter plot`, `view`\n"
+        "and `export` read it. threads: 0 = all cores (the results do not depend on it).");
   m.def(
       "run_kinematic",
       [](KinematicSwarm& swarm, const sim::SimulationConfig& config, long long log_every) {

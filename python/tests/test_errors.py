@@ -108,6 +108,10 @@ def test_kinematic_swarm_refuses_a_quadrotor_scenario():
     assert quad.model == "quadrotor"
     with pytest.raises(perimeter.InputError, match="simulation.model: 'quadrotor': KinematicSwarm is eq. \\(1\\) only"):
         perimeter.KinematicSwarm(quad)
+    with pytest.raises(ValueError, match=r"use perimeter.run\(scenario\) to fly this scenario"):
+        perimeter.KinematicSwarm(quad)
+    # perimeter.run flies it through the Sec. 5.2 pipeline (test_sim.py: bit for bit the CLI's run)
+    assert perimeter.run(quad, log_every=50).summary["model"] == "quadrotor"
     # The team itself can still be flown kinematically, on request.
     swarm = perimeter.KinematicSwarm(quad.controller(), quad.robots)
     assert swarm.size() == 2

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 """The simulator from Python: run() equals `perimeter run`'s run folder bit
-for bit (trajectory.csv, metrics.csv, summary.json), manual stepping with
+for bit (trajectory.csv, metrics.csv, summary.json; kinematic and quadrotor
+scenarios), manual stepping with
 compute_commands / advance equals run(), dict scenarios equal their YAML."""
 import csv
 import json
@@ -12,6 +13,8 @@ import perimeter
 from conftest import SCENARIO_DIR
 
 SCENARIOS = ["fig6_6.yaml", "fig6_4_r14.yaml", "crowded_8.yaml"]
+# The quadrotor pipeline (Sec. 5.2) once: 1 s of the 2 cores' budget per run
+CASES = [(n, k) for n in SCENARIOS for k in (1, 7)] + [("fig8_quadrotor.yaml", 7)]
 
 
 def read_run_folder(d, n):
@@ -25,8 +28,7 @@ def read_run_folder(d, n):
     return a, mm, json.loads((d / "summary.json").read_text())
 
 
-@pytest.mark.parametrize("name", SCENARIOS)
-@pytest.mark.parametrize("log_every", [1, 7])
+@pytest.mark.parametrize("name, log_every", CASES)
 def test_run_equals_cli_run_folder_bit_for_bit(name, log_every, tmp_path, cli):
     # Given a shipped scenario, run by the CLI and by the binding
     path = SCENARIO_DIR / name
@@ -53,7 +55,7 @@ def test_run_equals_cli_run_folder_bit_for_bit(name, log_every, tmp_path, cli):
         np.testing.assert_array_equal(res.metrics[key], metrics[:, 1 + k])
     # And the summary is summary.json's content (but the wall clock)
     for key, value in res.summary.items():
-        if key in ("wall_seconds", "robot_steps_per_second"):
+        if key in ("wall_seconds", "robot_steps_per_second", "vehicle_steps_per_second"):
             continue
         assert value == summary[key], key
     # The logged steps: 0, K, 2K, ... and the last
