@@ -7,6 +7,7 @@
 // (python3-matplotlib, python3-numpy). Figures and figures.json (what each
 // figure drew) go into RUN_DIR.
 #include "apps/perimeter/plot_runner.hpp"
+#include "perimeter/io/run_folder.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -89,10 +90,11 @@ void add_plot(CLI::App& app, Action& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->footer(
-      "\nWrites into RUN_DIR: paths3d, W, fig8_W, fig8_min_distance, fig8_sum_speed and modulation\n"
+      "\nWrites into RUN_DIR: paths3d, W, min_distance, sum_speed and modulation\n"
       "(.png 1800x1200 px by default; also .svg/.pdf), curve.csv (points of Gamma) and figures.json\n"
       "(what each figure drew). Needs /usr/bin/python3 with python3-matplotlib and python3-numpy\n"
-      "(scripts/setup.sh installs them); PERIMETER_PYTHON overrides the interpreter.");
+      "(scripts/setup.sh installs them); PERIMETER_PYTHON overrides the interpreter. The files an earlier\n"
+      "plot listed in figures.json are removed first, and so are they when a new run is written there.");
   cmd->callback([o, &action] { action = [o] { return plot_cmd(*o); }; });
 }
 
@@ -121,6 +123,9 @@ int plot_run(const PlotRequest& r) {
 
   report::PlotDataOptions po;
   po.max_frames = r.max_frames;
+  // Figures of an earlier plot go first: one in a format not asked for now
+  // would stay beside the new ones (only in a run folder: summary.json).
+  if (std::error_code ec; fs::is_regular_file(dir / "summary.json", ec)) io::remove_previous_figures(dir);
   const report::PlotDataInfo info = report::prepare_plot_data(dir, data, po);
 
   std::string formats;

@@ -86,6 +86,20 @@ for f in ["paths3d", "W", "min_distance", "sum_speed", "modulation"]:
     assert b"<svg" in open(f"{d}/{f}.svg", "rb").read(2000), f
 fig = json.load(open(d + "/figures.json"))
 assert fig["figures"]["W"]["log"] is True and fig["figures"]["W"]["files"] == ["W.svg", "W.pdf"]
+# The first plot's .png files went with it: only what this plot drew is left.
+import os
+assert not [f for f in os.listdir(d) if f.endswith(".png")], os.listdir(d)
+PY
+# `plot --help` names exactly the figures plot writes.
+"$BIN" plot --help >"$WORK/plot_help.txt"
+check plot_help_names_the_figures $PY - "$WORK/six" "$WORK/plot_help.txt" <<'PY'
+import json, re, sys
+fig = json.load(open(sys.argv[1] + "/figures.json"))
+text = " ".join(open(sys.argv[2]).read().split())
+m = re.search(r"Writes into RUN_DIR: (.*?) \(\.png", text)
+assert m, text
+named = [n.strip() for n in re.split(r",| and ", m.group(1)) if n.strip()]
+assert sorted(named) == sorted(fig["figures"]), (named, sorted(fig["figures"]))
 PY
 
 # ---- emergency stops: a crowded team, recounted by brute force ----

@@ -236,4 +236,12 @@ KeptFrames for_each_kept_frame(const std::filesystem::path& path, std::size_t st
                                const std::function<void(double t, std::span<const TrajectoryRow> rows)>& on_kept,
                                const FrameOptions& options = {});
 
+/// Removes what an earlier `perimeter plot` drew into `dir`: every file
+/// that its figures.json lists (plain names only: nothing outside `dir`),
+/// figures.json and curve.csv. Called when a run is committed into a
+/// folder (its figures would belong to the previous run) and before plot
+/// draws again (a figure in a format not asked for this time would stay).
+/// Other files are left alone. Returns how many files were removed.
+std::size_t remove_previous_figures(const std::filesystem::path& dir);
+
 }  // namespace perimeter::io

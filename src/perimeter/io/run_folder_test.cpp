@@ -154,6 +154,33 @@ TEST(RunFolder, CommitRemovesWhatAnOlderRunLeftAndAFailedRunLeavesNothing) {
   for (const auto& e : fs::directory_iterator(d)) EXPECT_NE(e.path().extension(), ".partial") << e.path();
 }
 
+TEST(RunFolder, CommitRemovesTheFiguresOfAnEarlierPlotAndNothingElse) {
+  // A plot's figures.json lists each figure's files; committing a new run
+  // into the folder removes them, figures.json and curve.csv, and leaves a
+  // user's own files, a listed path out of the folder and unlisted files.
+  const fs::path d = temp_dir("figures");
+  write_run(d, TrajectoryFormat::csv);
+  const fs::path outside = temp_dir("figures-outside") / "keep.png";
+  for (const char* f : {"W.png", "W.svg", "idle.pdf", "curve.csv", "notes.txt", "other.png"}) {
+    std::ofstream(d / f) << "x";
+  }
+  std::ofstream(outside) << "x";
+  std::ofstream(d / "figures.json") << R"({"run": "r", "figures": {"W": {"files": ["W.png", "W.svg"]},
+    "idle": {"files": ["idle.pdf", "../figures-outside/keep.png", "/etc/passwd", ".."]}, "bad": 3}})";
+  EXPECT_EQ(remove_previous_figures(d), 5u);
+  for (const char* f : {"W.png", "W.svg", "idle.pdf", "curve.csv", "figures.json"}) EXPECT_FALSE(fs::exists(d / f)) << f;
+  for (const char* f : {"notes.txt", "other.png", "summary.json"}) EXPECT_TRUE(fs::exists(d / f)) << f;
+  EXPECT_TRUE(fs::exists(outside));
+  // Through a commit, and with a figures.json that is not JSON.
+  std::ofstream(d / "W.png") << "x";
+  std::ofstream(d / "figures.json") << R"({"figures": {"W": {"files": ["W.png"]}}})";
+  write_run(d, TrajectoryFormat::binary);
+  EXPECT_FALSE(fs::exists(d / "W.png"));
+  std::ofstream(d / "figures.json") << "{not json";
+  EXPECT_EQ(remove_previous_figures(d), 1u);  // figures.json itself
+  EXPECT_TRUE(fs::exists(d / "notes.txt"));
+}
+
 TEST(RunFolder, BadStateFilesAndSummariesNameTheFileAndField) {
   const fs::path d = temp_dir("bad");
   write_run(d, TrajectoryFormat::csv);

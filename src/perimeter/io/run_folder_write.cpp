@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "perimeter/core/format.hpp"
@@ -168,6 +169,34 @@ void RunFolderWriter::write_event(double t, int id, const std::string& event, co
   std::fwrite(buffer_.data(), 1, buffer_.size(), events_);
 }
 
+std::size_t remove_previous_figures(const std::filesystem::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  auto remove = [&](const std::filesystem::path& p) {
+    if (std::filesystem::is_regular_file(p, ec) && std::filesystem::remove(p, ec)) ++removed;
+  };
+  const auto index = dir / "figures.json";
+  if (std::filesystem::is_regular_file(index, ec)) {
+    std::ifstream in(index);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object() && j.contains("figures") && j["figures"].is_object()) {
+      for (const auto& [name, fig] : j["figures"].items()) {
+        if (!fig.is_object() || !fig.contains("files") || !fig["files"].is_array()) continue;
+        for (const auto& f : fig["files"]) {
+          if (!f.is_string()) continue;
+          const std::string file = f.get<std::string>();
+          // A plain file name of this folder, never a path out of it.
+          if (file.empty() || file == "." || file == ".." || file.find('/') != std::string::npos) continue;
+          remove(dir / file);
+        }
+      }
+    }
+    remove(index);
+  }
+  remove(dir / "curve.csv");
+  return removed;
+}
+
 void RunFolderWriter::commit(const std::string& scenario_yaml, const std::string& summary_json) {
   const bool ok_t = close_file(trajectory_);
   const bool ok_s = close_file(states_);
@@ -204,6 +233,7 @@ void RunFolderWriter::commit(const std::string& scenario_yaml, const std::string
   for (const auto& f : files) {
     if (!f.written) std::filesystem::remove(dir_ / f.name, rm_ec);
   }
+  remove_previous_figures(dir_);  // an earlier run's figures would pass for this run's
   for (const auto& f : files) {
     if (!f.written) continue;
     std::error_code ec;
