@@ -232,10 +232,9 @@ void bind_control(py::module_& m) {
       .def(py::init<curve::Curve, const control::TeamParams&>(), py::arg("curve"), py::arg("team") = control::TeamParams{})
       .def(
           "compute",
-          [](const Controller& c, const DoubleArray& q, const RobotParams& self, const DoubleArray& neighbours,
+          [](const Controller& c, const ArrayLike& q, const RobotParams& self, const ArrayLike& neighbours,
              int id, const py::object& neighbour_ids) {
             const Vec3 qi = as_vec3(q, "q");
-            if (!qi.allFinite()) throw InputError("q: expected finite coordinates");
             const Points nb = as_point_list(neighbours, "neighbours");
             require_finite(nb, "neighbours");
             std::vector<Vec3> others(nb.n);
@@ -260,17 +259,22 @@ void bind_control(py::module_& m) {
             ControlStep s;
             s.reports.resize(nb.n);
             c.compute(qi, id, self, others, ids, s.out, s.reports);
+            if (!s.out.finite()) {  // as compute_team and `perimeter control`: no NaN command
+              throw InputError("q: the curve is not finite at " + values_text(qi.data(), 3) +
+                               " (the expressions are undefined there)");
+            }
             return s;
           },
-          py::arg("q"), py::arg("params") = RobotParams{}, py::arg("neighbours") = py::array_t<double>(std::vector<py::ssize_t>{0, 3}),
+          py::arg("q"), py::arg("params") = RobotParams{}, py::arg("neighbours") = ArrayLike{py::array_t<double>(std::vector<py::ssize_t>{0, 3})},
           py::arg("id") = 0, py::arg("neighbour_ids") = py::none(),
           "Robot i's step from its position q (3,), its RobotParams and neighbours (m, 3) (any superset of\n"
           "Theta_i, in a fixed order). id is robot i's id and neighbour_ids (m,) the neighbours' ids: on an\n"
           "exact priority tie (Def. 6) the lower id has priority (docs/priority.md); by default the\n"
-          "neighbours get ids id + 1, ..., id + m. Returns a ControlOutput with per-neighbour reports.")
+          "neighbours get ids id + 1, ..., id + m. Returns a ControlOutput with per-neighbour reports.\n"
+          "Raises InputError naming q where the curve is undefined (as compute_team).")
       .def(
           "compute_team",
-          [](const Controller& c, const DoubleArray& positions, const py::object& params) {
+          [](const Controller& c, const ArrayLike& positions, const py::object& params) {
             const Points p = as_point_list(positions, "positions");
             require_finite(p, "positions");
             std::vector<int> ids(p.n);
@@ -286,11 +290,16 @@ void bind_control(py::module_& m) {
       .def_property_readonly("team", &Controller::team);
 
   m.def(
-      "project_f", [](const Vec3& g, const Vec3& b) { return control::project_f(g, b); }, py::arg("g"), py::arg("b"),
+      "project_f",
+      [](const ArrayLike& g, const ArrayLike& b) { return control::project_f(as_vec3(g, "g"), as_vec3(b, "b")); },
+      py::arg("g"), py::arg("b"),
       "f_{alpha_k}(b) of eq. (4): b if g.b >= 0, else b minus its component along g.");
   m.def(
       "limit_velocity",
-      [](const Vec3& u, double v_max, control::Saturation mode, const std::optional<Vec3>& u_free) {
+      [](const ArrayLike& u_in, double v_max, control::Saturation mode, const py::object& u_free_in) {
+        const Vec3 u = as_vec3(u_in, "u");
+        std::optional<Vec3> u_free;
+        if (!u_free_in.is_none()) u_free = as_vec3(ArrayLike{u_free_in}, "u_free");
         if (mode == control::Saturation::scaled && !u_free) {
           throw InputError("limit_velocity: mode scaled needs u_free (eq. (4) with phi = lambda = rho = 1)");
         }

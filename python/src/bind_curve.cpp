@@ -33,7 +33,7 @@ std::shared_ptr<const PlanarFunction> as_function(const py::object& f, const std
 
 // Vectorised evaluation over (3,) or (n, 3) points.
 template <class F>
-py::object per_point_scalar(const Curve& c, const DoubleArray& q, F&& f) {
+py::object per_point_scalar(const Curve& c, const ArrayLike& q, F&& f) {
   const Points p = as_points(q, "points");
   std::vector<double> out(p.n);
   {
@@ -44,7 +44,7 @@ py::object per_point_scalar(const Curve& c, const DoubleArray& q, F&& f) {
 }
 
 template <class F>
-py::array_t<double> per_point_vector(const Curve& c, const DoubleArray& q, F&& f) {
+py::array_t<double> per_point_vector(const Curve& c, const ArrayLike& q, F&& f) {
   const Points p = as_points(q, "points");
   std::vector<Vec3> out(p.n);
   {
@@ -55,7 +55,7 @@ py::array_t<double> per_point_vector(const Curve& c, const DoubleArray& q, F&& f
 }
 
 // Hessians (3x3, world frame) of alpha1 (x, y only) and of alpha2 = sigma z - phi.
-py::array_t<double> hessians(const Curve& c, const DoubleArray& q, bool of_alpha2) {
+py::array_t<double> hessians(const Curve& c, const ArrayLike& q, bool of_alpha2) {
   const Points p = as_points(q, "points");
   py::array_t<double> a = p.single ? new_array({3, 3}) : new_array({static_cast<py::ssize_t>(p.n), 3, 3});
   double* d = a.mutable_data();
@@ -183,48 +183,50 @@ void bind_curve(py::module_& m) {
              return Curve(as_function(alpha1, "curve.alpha1"), as_function(phi, "curve.phi"), sigma);
            }),
            py::arg("alpha1"), py::arg("phi"), py::arg("sigma") = 1.0)
-      .def("evaluate", &Curve::evaluate, py::arg("q"), "CurveSample at one point q (3,).")
+      .def(
+          "evaluate", [](const Curve& c, const ArrayLike& q) { return c.evaluate(as_vec3(q, "q", false)); },
+          py::arg("q"), "CurveSample at one point q (3,).")
       .def(
           "alpha1",
-          [](const Curve& c, const DoubleArray& q) {
+          [](const Curve& c, const ArrayLike& q) {
             return per_point_scalar(c, q, [](const Curve& cc, const Vec3& x) { return cc.evaluate(x).alpha1; });
           },
           py::arg("points"), "alpha1 at (3,) -> float or (n, 3) -> (n,).")
       .def(
           "alpha2",
-          [](const Curve& c, const DoubleArray& q) {
+          [](const Curve& c, const ArrayLike& q) {
             return per_point_scalar(c, q, [](const Curve& cc, const Vec3& x) { return cc.evaluate(x).alpha2; });
           },
           py::arg("points"), "alpha2 = sigma z - Phi(x, y) (eq. (2)) at (3,) -> float or (n, 3) -> (n,).")
       .def(
           "lyapunov",
-          [](const Curve& c, const DoubleArray& q) {
+          [](const Curve& c, const ArrayLike& q) {
             return per_point_scalar(c, q, [](const Curve& cc, const Vec3& x) { return cc.lyapunov(x); });
           },
           py::arg("points"), "V = alpha1^2 + alpha2^2 (Lemma 1) at (3,) -> float or (n, 3) -> (n,).")
       .def(
           "grad_alpha1",
-          [](const Curve& c, const DoubleArray& q) {
+          [](const Curve& c, const ArrayLike& q) {
             return per_point_vector(c, q, [](const Curve& cc, const Vec3& x) { return cc.evaluate(x).grad_alpha1; });
           },
           py::arg("points"), "Exact gradient of alpha1: (3,) -> (3,) or (n, 3) -> (n, 3).")
       .def(
           "grad_alpha2",
-          [](const Curve& c, const DoubleArray& q) {
+          [](const Curve& c, const ArrayLike& q) {
             return per_point_vector(c, q, [](const Curve& cc, const Vec3& x) { return cc.evaluate(x).grad_alpha2; });
           },
           py::arg("points"), "Exact gradient of alpha2, (-dPhi/dx, -dPhi/dy, sigma): (3,) -> (3,) or (n, 3) -> (n, 3).")
       .def(
           "tangent",
-          [](const Curve& c, const DoubleArray& q) {
+          [](const Curve& c, const ArrayLike& q) {
             return per_point_vector(c, q, [](const Curve& cc, const Vec3& x) { return cc.evaluate(x).tangent; });
           },
           py::arg("points"), "t = grad alpha1 x grad alpha2 (eq. (4), not normalised): (3,) or (n, 3).")
       .def(
-          "hessian_alpha1", [](const Curve& c, const DoubleArray& q) { return hessians(c, q, false); },
+          "hessian_alpha1", [](const Curve& c, const ArrayLike& q) { return hessians(c, q, false); },
           py::arg("points"), "Exact Hessian of alpha1 in (x, y, z): (3,) -> (3, 3) or (n, 3) -> (n, 3, 3).")
       .def(
-          "hessian_alpha2", [](const Curve& c, const DoubleArray& q) { return hessians(c, q, true); },
+          "hessian_alpha2", [](const Curve& c, const ArrayLike& q) { return hessians(c, q, true); },
           py::arg("points"), "Exact Hessian of alpha2 = sigma z - Phi: (3,) -> (3, 3) or (n, 3) -> (n, 3, 3).")
       .def_property_readonly("sigma", &Curve::sigma)
       .def_property_readonly("alpha1_expression", [](const Curve& c) { return c.alpha1().to_expression(); },

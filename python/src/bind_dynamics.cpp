@@ -21,17 +21,43 @@ void check_dt(double dt, const char* what) {
   if (!std::isfinite(dt) || !(dt > 0.0)) throw InputError(std::string(what) + ": expected a finite number > 0, got " + num(dt));
 }
 
-Vec4 as_vec4(const DoubleArray& a, const char* what) {
-  if (a.ndim() != 1 || a.shape(0) != 4) throw InputError(std::string(what) + ": expected an array of shape (4,)");
-  return Vec4(a.data()[0], a.data()[1], a.data()[2], a.data()[3]);
+/// InputError naming `what`.position etc. unless every value of the state is finite.
+void check_state(const QuadrotorState& s, const std::string& what) {
+  require_finite_values(s.position.data(), 3, what + ".position");
+  require_finite_values(s.velocity.data(), 3, what + ".velocity");
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = s.R;  // numpy's order in the message
+  require_finite_values(R.data(), 9, what + ".R");
+  require_finite_values(s.Omega.data(), 3, what + ".Omega");
+  require_finite_values(s.rotor_thrusts.data(), 4, what + ".rotor_thrusts");
+}
+
+void check_desired(const DesiredState& d, const std::string& what) {
+  require_finite_values(d.q_d.data(), 3, what + ".q_d");
+  require_finite_values(d.qdot_d.data(), 3, what + ".qdot_d");
+  require_finite_values(d.qddot_d.data(), 3, what + ".qddot_d");
+  require_finite_values(&d.psi_d, 1, what + ".psi_d");
+  require_finite_values(d.Omega_d.data(), 3, what + ".Omega_d");
+}
+
+ArrayLike zeros(py::ssize_t n) {
+  py::array_t<double> a(n);
+  std::fill(a.mutable_data(), a.mutable_data() + n, 0.0);
+  return ArrayLike{a};
+}
+
+ArrayLike identity3() {
+  py::array_t<double> a({py::ssize_t{3}, py::ssize_t{3}});
+  for (int i = 0; i < 9; ++i) a.mutable_data()[i] = i % 4 == 0 ? 1.0 : 0.0;
+  return ArrayLike{a};
 }
 
 /// Integrates `state` (a copy) for `duration` with steps of `dt` under
 /// constant commands (4,) or one row per step (K, 4). Returns the final state
 /// and every state (K + 1 rows) as arrays.
-py::tuple integrate(const QuadrotorParams& params, QuadrotorState state, const DoubleArray& commands, double duration,
+py::tuple integrate(const QuadrotorParams& params, QuadrotorState state, const ArrayLike& rotor_commands, double duration,
                     double dt) {
   params.validate();
+  check_state(state, "state");
   check_dt(dt, "dt");
   if (!std::isfinite(duration) || duration < 0.0) {
     throw InputError("duration: expected a finite number >= 0, got " + num(duration));
@@ -43,14 +69,14 @@ py::tuple integrate(const QuadrotorParams& params, QuadrotorState state, const D
   }
   if (kf > 1e9) throw InputError("duration: more than 10^9 steps of dt");
   const auto K = static_cast<std::size_t>(kf);
+  const std::string expected = "(4,) or (" + std::to_string(K) + ", 4) (one row per step)";
+  const DoubleArray commands = as_array(rotor_commands.obj, "rotor_commands", expected);
   const bool per_step = commands.ndim() == 2;
-  if (per_step) {
-    if (commands.shape(1) != 4 || static_cast<std::size_t>(commands.shape(0)) != K) {
-      throw InputError("rotor_commands: expected shape (4,) or (" + std::to_string(K) + ", 4) (one row per step)");
-    }
-  } else if (commands.ndim() != 1 || commands.shape(0) != 4) {
-    throw InputError("rotor_commands: expected shape (4,) or (" + std::to_string(K) + ", 4) (one row per step)");
+  if (per_step ? (commands.shape(1) != 4 || static_cast<std::size_t>(commands.shape(0)) != K)
+               : (commands.ndim() != 1 || commands.shape(0) != 4)) {
+    shape_error("rotor_commands", expected, commands);
   }
+  require_finite_values(commands.data(), static_cast<std::size_t>(commands.size()), "rotor_commands");
   const auto T = static_cast<py::ssize_t>(K + 1);
   py::array_t<double> t(T), pos({T, py::ssize_t{3}}), vel({T, py::ssize_t{3}}), R({T, py::ssize_t{3}, py::ssize_t{3}}),
       Om({T, py::ssize_t{3}}), thr({T, py::ssize_t{4}});
@@ -103,13 +129,14 @@ void bind_dynamics(py::module_& m) {
       .value("unmix", Allocation::unmix, "the exact inverse of mix(); step() clamps each rotor")
       .value("moment_priority", Allocation::moment_priority, "keep M, give up collective thrust (air mode)");
 
-  py::class_<QuadrotorParams>(m, "QuadrotorParams",
-                              "Physical parameters of one quadrotor (Sec. 5.1). Defaults: the Hummingbird preset.")
+  py::class_<QuadrotorParams> params_class(m, "QuadrotorParams",
+                                          "Physical parameters of one quadrotor (Sec. 5.1). Defaults: the Hummingbird preset.");
+  def_view(params_class, "J", &QuadrotorParams::J, "inertia, body frame [kg m^2] (3, 3)");
+  params_class
       .def(py::init<>())
       .def_static("hummingbird", &QuadrotorParams::hummingbird, "AscTec Hummingbird (RotorPy's parameters), plus layout.")
       .def_static("crazyflie", &QuadrotorParams::crazyflie, "Bitcraze Crazyflie 2.x (RotorPy's parameters), plus layout.")
       .def_readwrite("mass", &QuadrotorParams::mass, "m [kg]")
-      .def_readwrite("J", &QuadrotorParams::J, "inertia, body frame [kg m^2] (3, 3)")
       .def_readwrite("d", &QuadrotorParams::d, "centre of mass to rotor axis [m]")
       .def_readwrite("c", &QuadrotorParams::c, "yaw moment per unit thrust k_m / k_f [m]")
       .def_readwrite("tau_m", &QuadrotorParams::tau_m, "rotor time constant [s] (of thrust or rotor speed: lag); 0: instant")
@@ -121,19 +148,25 @@ void bind_dynamics(py::module_& m) {
       .def("validate", &QuadrotorParams::validate, "Raises InputError naming the offending field.")
       .def("hover_thrust", &QuadrotorParams::hover_thrust, "m g / 4 [N]: one rotor's hover thrust.");
 
-  py::class_<QuadrotorState>(m, "QuadrotorState",
-                             "What evolves: world-frame position and velocity, body-to-world R, body rates Omega,\n"
-                             "the rotors' actual thrusts. Arrays are views: state.position[2] = 1 changes the state.")
-      .def(py::init([](const Vec3& position, const Vec3& velocity, const Mat3& R, const Vec3& Omega,
-                       const Vec4& rotor_thrusts) { return QuadrotorState{position, velocity, R, Omega, rotor_thrusts}; }),
-           py::arg("position") = Vec3::Zero().eval(), py::arg("velocity") = Vec3::Zero().eval(),
-           py::arg("R") = Mat3::Identity().eval(), py::arg("Omega") = Vec3::Zero().eval(),
-           py::arg("rotor_thrusts") = Vec4::Zero().eval())
-      .def_readwrite("position", &QuadrotorState::position, "q [m] (3,)")
-      .def_readwrite("velocity", &QuadrotorState::velocity, "qdot [m/s] (3,)")
-      .def_readwrite("R", &QuadrotorState::R, "body to world rotation (3, 3), columns b1 b2 b3")
-      .def_readwrite("Omega", &QuadrotorState::Omega, "body angular velocity [rad/s] (3,)")
-      .def_readwrite("rotor_thrusts", &QuadrotorState::rotor_thrusts, "actual thrust of rotors 1..4 [N] (4,)")
+  py::class_<QuadrotorState> state_class(
+      m, "QuadrotorState",
+      "What evolves: world-frame position and velocity, body-to-world R, body rates Omega,\n"
+      "the rotors' actual thrusts. The array attributes are writable views: state.position[2] = 1\n"
+      "changes the state (assigning a whole array works too). Non-finite values raise InputError\n"
+      "naming the argument, here and in step, integrate and Se3Controller.compute.");
+  def_view(state_class, "position", &QuadrotorState::position, "q [m] (3,)");
+  def_view(state_class, "velocity", &QuadrotorState::velocity, "qdot [m/s] (3,)");
+  def_view(state_class, "R", &QuadrotorState::R, "body to world rotation (3, 3), columns b1 b2 b3");
+  def_view(state_class, "Omega", &QuadrotorState::Omega, "body angular velocity [rad/s] (3,)");
+  def_view(state_class, "rotor_thrusts", &QuadrotorState::rotor_thrusts, "actual thrust of rotors 1..4 [N] (4,)");
+  state_class
+      .def(py::init([](const ArrayLike& position, const ArrayLike& velocity, const ArrayLike& R, const ArrayLike& Omega,
+                       const ArrayLike& rotor_thrusts) {
+             return QuadrotorState{as_vec3(position, "position"), as_vec3(velocity, "velocity"), as_fixed<Mat3>(R, "R"),
+                                   as_vec3(Omega, "Omega"), as_fixed<Vec4>(rotor_thrusts, "rotor_thrusts")};
+           }),
+           py::arg("position") = zeros(3), py::arg("velocity") = zeros(3), py::arg("R") = identity3(),
+           py::arg("Omega") = zeros(3), py::arg("rotor_thrusts") = zeros(4))
       .def("copy", [](const QuadrotorState& s) { return s; })
       .def("__repr__", [](const QuadrotorState& s) {
         return "QuadrotorState(position=[" + num(s.position.x()) + ", " + num(s.position.y()) + ", " +
@@ -141,35 +174,56 @@ void bind_dynamics(py::module_& m) {
                num(s.velocity.z()) + "], ...)";
       });
 
-  py::class_<Wrench>(m, "Wrench", "Collective thrust f [N] along b3 and body moments M [N m].")
-      .def(py::init([](double f, const Vec3& M) { return Wrench{f, M}; }), py::arg("f") = 0.0,
-           py::arg("M") = Vec3::Zero().eval())
-      .def_readwrite("f", &Wrench::f)
-      .def_readwrite("M", &Wrench::M);
+  py::class_<Wrench> wrench(m, "Wrench", "Collective thrust f [N] along b3 and body moments M [N m].");
+  wrench.def(py::init([](double f, const ArrayLike& M) { return Wrench{f, as_vec3(M, "M")}; }), py::arg("f") = 0.0,
+             py::arg("M") = zeros(3))
+      .def_readwrite("f", &Wrench::f);
+  def_view(wrench, "M", &Wrench::M, "body moments [N m] (3,)");
 
   py::class_<StepStatus>(m, "StepStatus", "Which rotor commands step() clamped: bit i for rotor i + 1.")
       .def_readonly("clamped_low", &StepStatus::clamped_low)
       .def_readonly("clamped_high", &StepStatus::clamped_high)
       .def("saturated", &StepStatus::saturated);
 
-  m.def("hover_state", &hover_state, py::arg("params"), py::arg("position"),
+  m.def(
+      "hover_state",
+      [](const QuadrotorParams& p, const ArrayLike& position) {
+        p.validate();
+        return hover_state(p, as_vec3(position, "position"));
+      },
+      py::arg("params"), py::arg("position"),
         "At rest at `position`, level, rotors at the hover thrust.");
-  m.def("hat", &hat, py::arg("x"), "hat(x) y = x cross y (3, 3).");
-  m.def("vee", &vee, py::arg("A"), "Inverse of hat for a skew-symmetric A.");
+  m.def(
+      "hat", [](const ArrayLike& x) { return hat(as_vec3(x, "x")); }, py::arg("x"), "hat(x) y = x cross y (3, 3).");
+  m.def(
+      "vee", [](const ArrayLike& A) { return vee(as_fixed<Mat3>(A, "A")); }, py::arg("A"), "Inverse of hat for a skew-symmetric A.");
   m.def("mixer_matrix", &mixer_matrix, py::arg("params"), "The 4x4 matrix of Sec. 5.1 for params.layout.");
   m.def(
-      "mix", [](const QuadrotorParams& p, const DoubleArray& f) { return mix(p, as_vec4(f, "rotor_thrusts")); },
+      "mix", [](const QuadrotorParams& p, const ArrayLike& f) { return mix(p, as_fixed<Vec4>(f, "rotor_thrusts")); },
       py::arg("params"), py::arg("rotor_thrusts"), "[f M] = mixer_matrix [f1..f4] (Sec. 5.1): a Wrench.");
-  m.def("unmix", &unmix, py::arg("params"), py::arg("f"), py::arg("M"),
+  m.def(
+      "unmix",
+      [](const QuadrotorParams& p, double f, const ArrayLike& M) {
+        require_finite_values(&f, 1, "f");
+        return unmix(p, f, as_vec3(M, "M"));
+      },
+      py::arg("params"), py::arg("f"), py::arg("M"),
         "Exact inverse of mix: the rotor thrusts (4,) for (f, M), unsaturated.");
-  m.def("allocate", &allocate, py::arg("params"), py::arg("f"), py::arg("M"), py::arg("mode") = Allocation::unmix,
+  m.def(
+      "allocate",
+      [](const QuadrotorParams& p, double f, const ArrayLike& M, Allocation mode) {
+        require_finite_values(&f, 1, "f");
+        return allocate(p, f, as_vec3(M, "M"), mode);
+      },
+      py::arg("params"), py::arg("f"), py::arg("M"), py::arg("mode") = Allocation::unmix,
         "Rotor commands (4,) for the wrench (f, M) (see Allocation).");
   m.def(
       "step",
-      [](const QuadrotorParams& p, QuadrotorState& state, const DoubleArray& commands, double dt) {
+      [](const QuadrotorParams& p, QuadrotorState& state, const ArrayLike& commands, double dt) {
         p.validate();
+        check_state(state, "state");
         check_dt(dt, "dt");
-        return step(p, state, as_vec4(commands, "rotor_commands"), dt);
+        return step(p, state, as_fixed<Vec4>(commands, "rotor_commands"), dt);
       },
       py::arg("params"), py::arg("state"), py::arg("rotor_commands"), py::arg("dt"),
       "Advances `state` IN PLACE by dt [s] under rotor thrust commands [N] (4,): clamp to [0, f_max],\n"
@@ -207,17 +261,22 @@ void bind_dynamics(py::module_& m) {
       .def_readwrite("zeta_R", &Se3GainDesign::zeta_R);
   m.def("design_gains", &design_gains, py::arg("vehicle"), py::arg("design"), "Gains of eq. (9) for `vehicle`.");
 
-  py::class_<DesiredState>(m, "DesiredState", "The flat outputs the SE(3) controller tracks (eq. (7), (8)), world frame.")
-      .def(py::init([](const Vec3& q_d, const Vec3& qdot_d, const Vec3& qddot_d, double psi_d, const Vec3& Omega_d) {
-             return DesiredState{q_d, qdot_d, qddot_d, psi_d, Omega_d};
+  py::class_<DesiredState> desired(m, "DesiredState",
+                                   "The flat outputs the SE(3) controller tracks (eq. (7), (8)), world frame.");
+  desired
+      .def(py::init([](const ArrayLike& q_d, const ArrayLike& qdot_d, const ArrayLike& qddot_d, double psi_d,
+                       const ArrayLike& Omega_d) {
+             require_finite_values(&psi_d, 1, "psi_d");
+             return DesiredState{as_vec3(q_d, "q_d"), as_vec3(qdot_d, "qdot_d"), as_vec3(qddot_d, "qddot_d"), psi_d,
+                                 as_vec3(Omega_d, "Omega_d")};
            }),
-           py::arg("q_d") = Vec3::Zero().eval(), py::arg("qdot_d") = Vec3::Zero().eval(),
-           py::arg("qddot_d") = Vec3::Zero().eval(), py::arg("psi_d") = 0.0, py::arg("Omega_d") = Vec3::Zero().eval())
-      .def_readwrite("q_d", &DesiredState::q_d, "[m]")
-      .def_readwrite("qdot_d", &DesiredState::qdot_d, "[m/s]")
-      .def_readwrite("qddot_d", &DesiredState::qddot_d, "[m/s^2]")
-      .def_readwrite("psi_d", &DesiredState::psi_d, "yaw [rad]")
-      .def_readwrite("Omega_d", &DesiredState::Omega_d, "desired body angular velocity [rad/s]");
+           py::arg("q_d") = zeros(3), py::arg("qdot_d") = zeros(3), py::arg("qddot_d") = zeros(3), py::arg("psi_d") = 0.0,
+           py::arg("Omega_d") = zeros(3))
+      .def_readwrite("psi_d", &DesiredState::psi_d, "yaw [rad]");
+  def_view(desired, "q_d", &DesiredState::q_d, "[m] (3,)");
+  def_view(desired, "qdot_d", &DesiredState::qdot_d, "[m/s] (3,)");
+  def_view(desired, "qddot_d", &DesiredState::qddot_d, "[m/s^2] (3,)");
+  def_view(desired, "Omega_d", &DesiredState::Omega_d, "desired body angular velocity [rad/s] (3,)");
 
   py::class_<Se3Output>(m, "Se3Output", "Output of eq. (9).")
       .def_readonly("f", &Se3Output::f, "collective thrust [N]")
@@ -236,6 +295,8 @@ void bind_dynamics(py::module_& m) {
       .def(
           "compute",
           [](const Se3Controller& c, const QuadrotorState& s, const DesiredState& d) {
+            check_state(s, "state");
+            check_desired(d, "desired");
             Se3Output out;
             c.compute(s, d, out);
             return out;
@@ -247,24 +308,28 @@ void bind_dynamics(py::module_& m) {
       .def_property_readonly("gains", &Se3Controller::gains);
   m.def(
       "attitude_error",
-      [](const Mat3& R, const Mat3& R_d) {
+      [](const ArrayLike& R, const ArrayLike& R_d) {
         bool inverted = false;
-        const Vec3 e = attitude_error(R, R_d, inverted);
+        const Vec3 e = attitude_error(as_fixed<Mat3>(R, "R"), as_fixed<Mat3>(R_d, "R_d"), inverted);
         return py::make_tuple(e, inverted);
       },
       py::arg("R"), py::arg("R_d"), "(e_R, inverted): e_R = (R_d^T R - R^T R_d)^vee / (2 sqrt(1 + tr(R_d^T R))).");
 
-  py::class_<CommandShapingState>(m, "CommandShapingState", "What eq. (8) remembers between two updates.")
-      .def(py::init([](const Vec3& q_prev, const Vec3& u_prev) { return CommandShapingState{q_prev, u_prev}; }),
-           py::arg("q_prev") = Vec3::Zero().eval(), py::arg("u_prev") = Vec3::Zero().eval())
-      .def_readwrite("q_prev", &CommandShapingState::q_prev)
-      .def_readwrite("u_prev", &CommandShapingState::u_prev);
-  m.def("make_command_shaping_state", &make_command_shaping_state, py::arg("q0"));
+  py::class_<CommandShapingState> shaping(m, "CommandShapingState", "What eq. (8) remembers between two updates.");
+  shaping.def(py::init([](const ArrayLike& q_prev, const ArrayLike& u_prev) {
+                return CommandShapingState{as_vec3(q_prev, "q_prev"), as_vec3(u_prev, "u_prev")};
+              }),
+              py::arg("q_prev") = zeros(3), py::arg("u_prev") = zeros(3));
+  def_view(shaping, "q_prev", &CommandShapingState::q_prev, "q_d of the last update [m] (3,)");
+  def_view(shaping, "u_prev", &CommandShapingState::u_prev, "u of the last update [m/s] (3,)");
+  m.def(
+      "make_command_shaping_state", [](const ArrayLike& q0) { return make_command_shaping_state(as_vec3(q0, "q0")); },
+      py::arg("q0"), "The state of eq. (8) before the first command: at q0, u_prev = 0.");
   m.def(
       "shape_command",
-      [](CommandShapingState& s, const Vec3& u, double dt) {
+      [](CommandShapingState& s, const ArrayLike& u, double dt) {
         check_dt(dt, "dt");
-        return shape_command(s, u, dt);
+        return shape_command(s, as_vec3(u, "u_t"), dt);
       },
       py::arg("state"), py::arg("u_t"), py::arg("dt"),
       "eq. (8): q_d = q_prev + u dt, qdot_d = u, qddot_d = (u - u_prev) / dt; advances `state` in place.");

@@ -233,8 +233,7 @@ std::vector<RobotSpec> robots_at(const io::Scenario& sc, const py::object& posit
     const std::string path = py::str(py::module_::import("os").attr("fspath")(positions));
     return io::read_positions_csv(path, sc);
   }
-  const DoubleArray a = positions.cast<DoubleArray>();
-  const Points p = as_point_list(a, "positions");
+  const Points p = as_point_list(ArrayLike{positions}, "positions");
   require_finite(p, "positions");
   if (p.n != sc.robots.size()) {
     throw InputError("positions: expected one row per robot of the scenario (" + std::to_string(sc.robots.size()) +
@@ -250,15 +249,16 @@ std::vector<RobotSpec> robots_at(const io::Scenario& sc, const py::object& posit
 }  // namespace
 
 void bind_sim(py::module_& m) {
-  py::class_<RobotSpec>(m, "RobotSpec", "One robot of a team: an id, where it starts, its own parameters.")
-      .def(py::init([](int id, const Vec3& position, const control::RobotParams& params) {
-             return RobotSpec{id, position, params};
+  py::class_<RobotSpec> robot_spec(m, "RobotSpec", "One robot of a team: an id, where it starts, its own parameters.");
+  robot_spec
+      .def(py::init([](int id, const ArrayLike& position, const control::RobotParams& params) {
+             return RobotSpec{id, as_vec3(position, "position"), params};
            }),
            py::arg("id"), py::arg("position"), py::arg("params") = control::RobotParams{})
       .def_readwrite("id", &RobotSpec::id)
-      .def_readwrite("position", &RobotSpec::position, "q_i(0) [m]")
-      .def_readwrite("params", &RobotSpec::params)
-      .def("__repr__", [](const RobotSpec& r) {
+      .def_readwrite("params", &RobotSpec::params);
+  def_view(robot_spec, "position", &RobotSpec::position, "q_i(0) [m] (3,)");
+  robot_spec.def("__repr__", [](const RobotSpec& r) {
         auto f = [](double x) { return py::repr(py::float_(x)).cast<std::string>(); };
         return "RobotSpec(id=" + std::to_string(r.id) + ", position=[" + f(r.position.x()) + ", " +
                f(r.position.y()) + ", " + f(r.position.z()) + "], radius=" + f(r.params.radius) +

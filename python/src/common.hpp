@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -21,11 +22,63 @@ namespace py = pybind11;
 /// A C-contiguous float64 view of any array-like (lists, ints are converted).
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+/// An argument taken as any Python object and converted in the function's
+/// body, so that a wrong shape or type is an error naming the argument and
+/// the expected shape (as_array, as_vec3, ...), not pybind11's generic
+/// "incompatible function arguments". Shown as numpy.typing.ArrayLike.
+struct ArrayLike {
+  py::object obj;
+};
+
+/// "(2,)", "(4, 3)": numpy's spelling of a shape.
+inline std::string shape_text(const py::array& a) {
+  std::string shape = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+  shape += a.ndim() == 1 ? ",)" : ")";
+  return shape;
+}
+
+/// The one wording of a shape error: "WHAT: expected an array of shape
+/// EXPECTED, got shape (..)" (InputError, a ValueError).
+[[noreturn]] inline void shape_error(const std::string& what, const std::string& expected, const py::array& got) {
+  throw InputError(what + ": expected an array of shape " + expected + ", got shape " + shape_text(got));
+}
+
+/// `o` as a float64 array; TypeError naming `what` and the expected shape
+/// when it is not numbers (None, a str, an object numpy cannot convert).
+inline DoubleArray as_array(const py::handle& o, const std::string& what, const std::string& expected) {
+  auto type_error = [&] {
+    return py::type_error(what + ": expected an array of shape " + expected + " of numbers, got " +
+                          std::string(py::str(py::type::handle_of(o).attr("__name__"))));
+  };
+  if (o.is_none() || py::isinstance<py::str>(o) || py::isinstance<py::bytes>(o)) throw type_error();
+  DoubleArray a = DoubleArray::ensure(o);
+  if (!a) throw type_error();
+  return a;
+}
+
+/// "[1, nan, 0]": values for messages.
+inline std::string values_text(const double* v, std::size_t n) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < n; ++i) {
+    s += (i ? ", " : "") + std::string(py::str(py::float_(v[i])));
+  }
+  return s + "]";
+}
+
+/// InputError "WHAT: expected finite values, got [...]" unless every value is finite.
+inline void require_finite_values(const double* v, std::size_t n, const std::string& what) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) throw InputError(what + ": expected finite values, got " + values_text(v, n));
+  }
+}
+
 /// Points given as (3,) or (n, 3).
 struct Points {
   const double* data = nullptr;
   std::size_t n = 0;
   bool single = false;  ///< the input was one (3,) point
+  DoubleArray keep{};   ///< the converted array `data` points into (when converted here)
   Vec3 at(std::size_t i) const { return Vec3(data[3 * i], data[3 * i + 1], data[3 * i + 2]); }
 };
 
@@ -39,36 +92,77 @@ inline Points as_points(const DoubleArray& a, const char* what) {
   } else if (a.ndim() == 2 && a.shape(1) == 3) {
     p.n = static_cast<std::size_t>(a.shape(0));
   } else {
-    std::string shape = "(";
-    for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
-    shape += a.ndim() == 1 ? ",)" : ")";
-    throw InputError(std::string(what) + ": expected an array of shape (3,) or (n, 3), got shape " + shape);
+    shape_error(what, "(3,) or (n, 3)", a);
   }
   return p;
 }
 
-/// (n, 3) points only (an empty (0, 3) array is fine).
+inline Points as_points(const ArrayLike& o, const char* what) {
+  DoubleArray a = as_array(o.obj, what, "(3,) or (n, 3)");
+  Points p = as_points(a, what);
+  p.keep = std::move(a);
+  return p;
+}
+
+/// (n, 3) points only (an empty (0,) or (0, 3) array is fine).
 inline Points as_point_list(const DoubleArray& a, const char* what) {
   if (a.ndim() == 1 && a.shape(0) == 0) return Points{a.data(), 0, false};
-  Points p = as_points(a, what);
-  if (p.single && a.ndim() == 1) {
-    throw InputError(std::string(what) + ": expected an array of shape (m, 3), got shape (3,)");
-  }
+  if (a.ndim() != 2 || a.shape(1) != 3) shape_error(what, "(n, 3)", a);
+  return Points{a.data(), static_cast<std::size_t>(a.shape(0)), false};
+}
+
+inline Points as_point_list(const ArrayLike& o, const char* what) {
+  DoubleArray a = as_array(o.obj, what, "(n, 3)");
+  Points p = as_point_list(a, what);
+  p.keep = std::move(a);
   return p;
 }
 
 inline void require_finite(const Points& p, const char* what) {
   for (std::size_t i = 0; i < 3 * p.n; ++i) {
     if (!std::isfinite(p.data[i])) {
-      throw InputError(std::string(what) + ": row " + std::to_string(i / 3) + ": expected finite coordinates");
+      throw InputError(std::string(what) + ": row " + std::to_string(i / 3) + ": expected finite values, got " +
+                       values_text(p.data + 3 * (i / 3), 3));
     }
   }
 }
 
+/// A fixed-size vector or matrix argument (Eigen, row-major from numpy's
+/// C order) of shape (R,) or (R, C), finite unless `finite` is false.
+template <class M>
+M as_fixed(const ArrayLike& o, const std::string& what, bool finite = true) {
+  constexpr int R = M::RowsAtCompileTime, C = M::ColsAtCompileTime;
+  const std::string expected =
+      C == 1 ? "(" + std::to_string(R) + ",)" : "(" + std::to_string(R) + ", " + std::to_string(C) + ")";
+  const DoubleArray a = as_array(o.obj, what, expected);
+  const bool ok = C == 1 ? (a.ndim() == 1 && a.shape(0) == R) : (a.ndim() == 2 && a.shape(0) == R && a.shape(1) == C);
+  if (!ok) shape_error(what, expected, a);
+  if (finite) require_finite_values(a.data(), static_cast<std::size_t>(R * C), what);
+  M m;
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j) m(i, j) = a.data()[i * C + j];
+  return m;
+}
+
+inline Vec3 as_vec3(const ArrayLike& o, const std::string& what, bool finite = true) { return as_fixed<Vec3>(o, what, finite); }
+
+/// (3,) only (from an already converted array).
 inline Vec3 as_vec3(const DoubleArray& a, const char* what) {
-  const Points p = as_points(a, what);
-  if (!p.single) throw InputError(std::string(what) + ": expected an array of shape (3,)");
-  return p.at(0);
+  if (a.ndim() != 1 || a.shape(0) != 3) shape_error(what, "(3,)", a);
+  return Vec3(a.data()[0], a.data()[1], a.data()[2]);
+}
+
+/// A read-write attribute for a fixed-size Eigen member: reading gives a
+/// writable numpy VIEW of the member (obj.position[2] = 1 changes obj; the
+/// view keeps obj alive), assigning converts with as_fixed (shape checked,
+/// finite unless `finite` is false) naming the attribute.
+template <class C, class M>
+void def_view(py::class_<C>& cls, const char* name, M C::*member, const std::string& doc, bool finite = true) {
+  const std::string what = name;
+  cls.def_property(
+      name, py::cpp_function([member](C& c) -> M& { return c.*member; }, py::return_value_policy::reference_internal),
+      py::cpp_function([member, what, finite](C& c, const ArrayLike& v) { c.*member = as_fixed<M>(v, what, finite); }),
+      (doc + " -- a writable view: x." + name + "[i] = v changes x").c_str());
 }
 
 /// A new float64 array of the given shape.
@@ -101,3 +195,19 @@ void bind_run_folder(py::module_& m);
 void bind_dynamics(py::module_& m);
 
 }  // namespace perimeter::python
+
+namespace pybind11::detail {
+/// perimeter::python::ArrayLike: any object, converted by the function
+/// itself (so that errors name the argument).
+template <>
+struct type_caster<perimeter::python::ArrayLike> {
+  PYBIND11_TYPE_CASTER(perimeter::python::ArrayLike, const_name("numpy.typing.ArrayLike"));
+  bool load(handle src, bool) {
+    value.obj = reinterpret_borrow<object>(src);
+    return true;
+  }
+  static handle cast(const perimeter::python::ArrayLike& v, return_value_policy, handle) {
+    return v.obj.inc_ref();
+  }
+};
+}  // namespace pybind11::detail

@@ -146,7 +146,7 @@ def test_compute_team_params_forms_and_errors():
         ctl.compute_team(q, [perimeter.RobotParams()])
     with pytest.raises(perimeter.InputError, match=r"positions: expected an array of shape"):
         ctl.compute_team(np.zeros((2, 2)))
-    with pytest.raises(perimeter.InputError, match=r"q: expected finite coordinates"):
+    with pytest.raises(perimeter.InputError, match=r"q: expected finite values, got \[nan, 0.0, 0.0\]"):
         ctl.compute(np.array([np.nan, 0, 0]))
     with pytest.raises(perimeter.InputError, match=r"team.epsilon: expected a finite number > 0, got -1"):
         perimeter.Controller(perimeter.make_paper_curve(), perimeter.TeamParams(epsilon=-1))

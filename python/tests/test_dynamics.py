@@ -79,7 +79,7 @@ def test_per_step_commands():
     cmds[:50] *= 1.1  # 50 ms at a = 0.1 g, then hover: constant climb rate 0.05 * 0.1 g
     s, traj = p.integrate(params, p.hover_state(params, np.zeros(3)), cmds, 0.1, 1e-3)
     assert s.velocity[2] == pytest.approx(0.1 * G * 0.05, rel=1e-12)
-    with pytest.raises(p.InputError, match=r"rotor_commands: expected shape \(4,\) or \(100, 4\)"):
+    with pytest.raises(p.InputError, match=r"rotor_commands: expected an array of shape \(4,\) or \(100, 4\) \(one row per step\), got shape \(10, 4\)"):
         p.integrate(params, s, cmds[:10], 0.1, 1e-3)
     with pytest.raises(p.InputError, match="not a whole number of steps"):
         p.integrate(params, s, cmds[0], 0.1005, 1e-3)

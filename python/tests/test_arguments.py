@@ -1,0 +1,188 @@
+# SPDX-License-Identifier: MIT
+"""numpy conventions of the API (issue 18): the array attributes of states
+and parameters are writable views of the C++ object (reading and writing);
+non-finite vehicle states, commands and desired states raise ValueError
+naming the argument; wrong shapes raise ValueError and wrong types
+TypeError, both naming the argument and the expected shape in one wording:
+"NAME: expected an array of shape S, got shape T"."""
+import numpy as np
+import pytest
+
+import perimeter as p
+
+NAN = float("nan")
+
+
+def test_state_arrays_are_writable_views():
+    # Given a state and a view of its position
+    s = p.QuadrotorState(position=[1.0, 2.0, 3.0])
+    q = s.position
+    assert q.flags.writeable and not q.flags.owndata
+    # When the view is written (the docstring's example)
+    s.position[2] = 1.0
+    # Then the state changed, and the earlier view sees it (one object, no copies)
+    assert list(s.position) == [1.0, 2.0, 1.0] and q[2] == 1.0
+    s.R[0, 1] = 0.5  # (3, 3) in numpy's [row, column] order, whatever Eigen's storage
+    assert s.R[0, 1] == 0.5 and s.R[1, 0] == 0.0
+    s.rotor_thrusts[3] = 2.5
+    s.velocity += 1.0  # in place
+    s.Omega[:] = [0.1, 0.2, 0.3]
+    c = s.copy()
+    assert list(c.rotor_thrusts) == [0, 0, 0, 2.5] and list(c.velocity) == [1, 1, 1] and list(c.Omega) == [0.1, 0.2, 0.3]
+    assert c.R[0, 1] == 0.5
+    c.position[0] = 9.0  # a copy is its own object
+    assert s.position[0] == 1.0
+    # Assigning a whole array also works, and is checked
+    s.position = [4.0, 5.0, 6.0]
+    assert list(q) == [4.0, 5.0, 6.0]
+    with pytest.raises(ValueError, match=r"^position: expected an array of shape \(3,\), got shape \(2,\)$"):
+        s.position = [1.0, 2.0]
+    with pytest.raises(ValueError, match=r"^R: expected finite values"):
+        s.R = np.full((3, 3), NAN)
+
+
+def test_a_view_keeps_its_state_alive():
+    q = p.QuadrotorState(position=[7.0, 8.0, 9.0]).position  # the state has no other reference
+    import gc
+    gc.collect()
+    assert list(q) == [7.0, 8.0, 9.0]
+
+
+def test_written_state_is_what_step_flies():
+    # Given a hovering vehicle with instant rotors, moved 1 m up through the view
+    params = p.QuadrotorParams.hummingbird()
+    params.tau_m = 0.0
+    s = p.hover_state(params, np.zeros(3))
+    s.position[2] = 1.0
+    s.velocity[0] = 0.5
+    # When it flies 0.1 s at the hover thrust (no net force: uniform motion)
+    p.step(params, s, np.full(4, params.hover_thrust()), 0.1)
+    # Then it started from the written state: z = 1, x = 0.5 * 0.1
+    assert s.position[2] == pytest.approx(1.0, abs=1e-12)
+    assert s.position[0] == pytest.approx(0.05, rel=1e-12)
+
+
+def test_params_J_is_a_writable_view():
+    # Given the Hummingbird's J (3.65e-3 on the diagonal)
+    params = p.QuadrotorParams.hummingbird()
+    assert params.J[0, 0] == 3.65e-3 and params.J.flags.writeable
+    # When J_xx is doubled through the view
+    params.J[0, 0] *= 2
+    # Then the angular acceleration about x under a pure roll moment halves
+    # (J w' = M; integrate 1 ms from rest: w_x = M_x dt / J_xx)
+    params.tau_m = 0.0
+    M_x = 1e-3  # [N m], a pure roll moment at the hover thrust (unmix: the exact inverse of mix)
+    f = p.unmix(params, 4 * params.hover_thrust(), [M_x, 0.0, 0.0])
+    np.testing.assert_allclose(p.mix(params, f).M, [M_x, 0, 0], atol=1e-15)
+    s, _ = p.integrate(params, p.hover_state(params, np.zeros(3)), f, 1e-3, dt=1e-3)
+    assert s.Omega[0] == pytest.approx(M_x * 1e-3 / (2 * 3.65e-3), rel=1e-9)
+    params.J = np.diag([1e-3, 2e-3, 3e-3])
+    assert list(np.diag(params.J)) == [1e-3, 2e-3, 3e-3]
+    with pytest.raises(ValueError, match=r"^J: expected an array of shape \(3, 3\), got shape \(3,\)$"):
+        params.J = [1, 2, 3]
+
+
+def test_other_vectors_are_views_too():
+    d = p.DesiredState()
+    d.q_d[1] = 2.0
+    assert d.q_d[1] == 2.0
+    w = p.Wrench(1.0, [0, 0, 0])
+    w.M[2] = 0.5
+    assert w.M[2] == 0.5
+    r = p.RobotSpec(3, [1.0, 2.0, 3.0])
+    r.position[0] = -1.0
+    assert list(r.position) == [-1.0, 2.0, 3.0]
+
+
+BAD_STATES = {
+    "position": dict(position=[NAN, 0, 0]),
+    "velocity": dict(velocity=[0, np.inf, 0]),
+    "R": dict(R=[[1, 0, 0], [0, 1, 0], [0, 0, NAN]]),
+    "Omega": dict(Omega=[0, 0, -np.inf]),
+    "rotor_thrusts": dict(rotor_thrusts=[1, 1, NAN, 1]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_STATES))
+def test_no_nan_state_is_accepted(name):
+    params = p.QuadrotorParams.hummingbird()
+    # The constructor refuses it, naming the argument
+    with pytest.raises(ValueError, match=rf"^{name}: expected finite values, got \["):
+        p.QuadrotorState(**BAD_STATES[name])
+    # A state made non-finite through its views is refused by whatever would fly it
+    s = p.hover_state(params, np.zeros(3))
+    getattr(s, name).flat[-1] = NAN
+    hov = np.full(4, params.hover_thrust())
+    with pytest.raises(ValueError, match=rf"^state\.{name}: expected finite values"):
+        p.step(params, s, hov, 1e-3)
+    with pytest.raises(ValueError, match=rf"^state\.{name}: expected finite values"):
+        p.integrate(params, s, hov, 0.01)
+    with pytest.raises(ValueError, match=rf"^state\.{name}: expected finite values"):
+        p.Se3Controller().compute(s, p.DesiredState())
+
+
+def test_no_nan_in_other_vehicle_arguments():
+    params = p.QuadrotorParams.hummingbird()
+    s = p.hover_state(params, np.zeros(3))
+    with pytest.raises(ValueError, match=r"^position: expected finite values, got \[0.0, nan, 0.0\]$"):
+        p.hover_state(params, [0, NAN, 0])
+    with pytest.raises(ValueError, match=r"^rotor_commands: expected finite values"):
+        p.step(params, s, [1, 1, 1, NAN], 1e-3)
+    with pytest.raises(ValueError, match=r"^rotor_commands: expected finite values"):
+        p.integrate(params, s, np.full((10, 4), NAN), 0.01)
+    with pytest.raises(ValueError, match=r"^q_d: expected finite values"):
+        p.DesiredState(q_d=[0, 0, NAN])
+    d = p.DesiredState()
+    d.qddot_d[0] = np.inf
+    with pytest.raises(ValueError, match=r"^desired\.qddot_d: expected finite values"):
+        p.Se3Controller().compute(s, d)
+    # The state is untouched by a refused step
+    assert list(s.position) == [0, 0, 0]
+
+
+def test_controller_compute_refuses_an_undefined_curve_as_compute_team():
+    # phi = log(x) is undefined at x = -1: compute names the position, compute_team the robot
+    ctl = p.Controller(p.make_expression_curve("x^2 + y^2 - 1", "log(x)"))
+    with pytest.raises(ValueError, match=r"^q: the curve is not finite at \[-1.0, 0.0, 0.0\] \(the expressions are undefined there\)$"):
+        ctl.compute([-1.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match=r"^robot 0: the curve is not finite at its position \(the expressions are undefined there\)$"):
+        ctl.compute_team([[-1.0, 0.0, 0.0]])
+    out = ctl.compute([1.0, 0.0, 0.5])  # defined: alpha1 = 0, alpha2 = 0.5 - log(1) = 0.5
+    assert out.alpha1 == 0.0 and out.alpha2 == 0.5 and out.finite()
+
+
+SHAPES = [
+    # (call, argument, expected shape, shape given)
+    (lambda a: p.QuadrotorState(position=a), "position", r"\(3,\)", np.zeros(4)),
+    (lambda a: p.QuadrotorState(R=a), "R", r"\(3, 3\)", np.zeros((3, 4))),
+    (lambda a: p.QuadrotorState(rotor_thrusts=a), "rotor_thrusts", r"\(4,\)", np.zeros(3)),
+    (lambda a: p.hover_state(p.QuadrotorParams(), a), "position", r"\(3,\)", np.zeros((1, 3))),
+    (lambda a: p.step(p.QuadrotorParams(), p.QuadrotorState(), a, 1e-3), "rotor_commands", r"\(4,\)", np.zeros(3)),
+    (lambda a: p.mix(p.QuadrotorParams(), a), "rotor_thrusts", r"\(4,\)", np.zeros(5)),
+    (lambda a: p.DesiredState(q_d=a), "q_d", r"\(3,\)", np.zeros(2)),
+    (lambda a: p.Wrench(1.0, a), "M", r"\(3,\)", np.zeros(2)),
+    (lambda a: p.attitude_error(a, np.eye(3)), "R", r"\(3, 3\)", np.eye(2)),
+    (lambda a: p.make_paper_curve().evaluate(a), "q", r"\(3,\)", np.zeros((2, 3))),
+    (lambda a: p.make_paper_curve().alpha1(a), "points", r"\(3,\) or \(n, 3\)", np.zeros(2)),
+    (lambda a: p.Controller(p.make_paper_curve()).compute(a), "q", r"\(3,\)", np.zeros(2)),
+    (lambda a: p.Controller(p.make_paper_curve()).compute([3, 0, 0], neighbours=a), "neighbours", r"\(n, 3\)", np.zeros(3)),
+    (lambda a: p.Controller(p.make_paper_curve()).compute_team(a), "positions", r"\(n, 3\)", np.zeros(3)),
+    (lambda a: p.RobotSpec(0, a), "position", r"\(3,\)", np.zeros(2)),
+]
+
+
+def shape_of(a):
+    return "(" + ", ".join(map(str, a.shape)) + ("," if a.ndim == 1 else "") + ")"
+
+
+@pytest.mark.parametrize("k", range(len(SHAPES)))
+def test_wrong_shapes_and_types_name_the_argument(k):
+    call, name, expected, given = SHAPES[k]
+    got = shape_of(given).replace("(", r"\(").replace(")", r"\)")
+    # A wrong shape: ValueError (perimeter.InputError), the one wording
+    with pytest.raises(ValueError, match=rf"^{name}: expected an array of shape {expected}, got shape {got}"):
+        call(given)
+    # Not numbers at all: TypeError naming the argument and the expected shape
+    for bad, type_name in (("abc", "str"), (None, "NoneType"), ({"x": 1}, "dict")):
+        with pytest.raises(TypeError, match=rf"^{name}: expected an array of shape {expected} of numbers, got {type_name}$"):
+            call(bad)
