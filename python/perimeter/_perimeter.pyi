@@ -225,6 +225,7 @@ class QuadrotorState:
     R: NDArray
     Omega: NDArray
     rotor_thrusts: NDArray
+    quaternion: NDArray
     def __init__(self, position: ArrayLike = ..., velocity: ArrayLike = ..., R: ArrayLike = ...,
                  Omega: ArrayLike = ..., rotor_thrusts: ArrayLike = ...) -> None: ...
     def copy(self) -> QuadrotorState: ...

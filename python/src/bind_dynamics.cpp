@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // dynamics/: the quadrotor of Sec. 5.1, rotor mixing, the eq. (9) SE(3)
 // controller and the eq. (8) command shaping.
+#include <Eigen/Geometry>
 #include <cmath>
 #include <sstream>
 
@@ -167,6 +168,25 @@ void bind_dynamics(py::module_& m) {
            }),
            py::arg("position") = zeros(3), py::arg("velocity") = zeros(3), py::arg("R") = identity3(),
            py::arg("Omega") = zeros(3), py::arg("rotor_thrusts") = zeros(4))
+      .def_property(
+          "quaternion",
+          [](const QuadrotorState& s) {
+            Eigen::Quaterniond q(s.R);
+            q.normalize();
+            if (q.w() < 0.0) q.coeffs() *= -1.0;  // one of q, -q: w >= 0
+            py::array_t<double> a(4);
+            for (int i = 0; i < 4; ++i) a.mutable_data()[i] = q.coeffs()[i];
+            return a;
+          },
+          [](QuadrotorState& s, const ArrayLike& v) {
+            const Vec4 c = as_fixed<Vec4>(v, "quaternion");
+            const double n = c.norm();
+            if (!(n > 1e-12)) throw InputError("quaternion: expected a non-zero (x, y, z, w), got norm " + num(n));
+            s.R = Eigen::Quaterniond(c[3] / n, c[0] / n, c[1] / n, c[2] / n).toRotationMatrix();
+          },
+          "The attitude R as a unit quaternion (x, y, z, w), scalar LAST (RotorPy's state['q'], scipy's\n"
+          "Rotation.as_quat), w >= 0 -- a copy: assign a (4,) array to set R (normalised), e.g.\n"
+          "state.quaternion = rotorpy_state['q'].")
       .def("copy", [](const QuadrotorState& s) { return s; })
       .def("__repr__", [](const QuadrotorState& s) {
         return "QuadrotorState(position=[" + num(s.position.x()) + ", " + num(s.position.y()) + ", " +

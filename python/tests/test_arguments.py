@@ -186,3 +186,33 @@ def test_wrong_shapes_and_types_name_the_argument(k):
     for bad, type_name in (("abc", "str"), (None, "NoneType"), ({"x": 1}, "dict")):
         with pytest.raises(TypeError, match=rf"^{name}: expected an array of shape {expected} of numbers, got {type_name}$"):
             call(bad)
+
+
+def test_quaternion_in_and_out():
+    # A quarter turn about z: R = [[0, -1, 0], [1, 0, 0], [0, 0, 1]], q = (0, 0, sin 45, cos 45) (x, y, z, w)
+    s = p.QuadrotorState(R=[[0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    h = np.sqrt(0.5)
+    np.testing.assert_allclose(s.quaternion, [0, 0, h, h], atol=1e-16)
+    # -q is the same rotation: given with w < 0, read back with w >= 0
+    s.quaternion = [0, 0, -2 * h, -2 * h]  # not unit: normalised
+    np.testing.assert_allclose(s.quaternion, [0, 0, h, h], atol=1e-16)
+    np.testing.assert_allclose(s.R, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
+    # Half a turn about x: q = (1, 0, 0, 0), R = diag(1, -1, -1)
+    s.quaternion = [1, 0, 0, 0]
+    np.testing.assert_allclose(s.R, np.diag([1.0, -1.0, -1.0]), atol=1e-16)
+    # Round trips over seeded random rotations (Rodrigues' formula as the oracle)
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = rng.uniform(0, np.pi)
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+        s.R = R
+        np.testing.assert_allclose(s.quaternion, [*(np.sin(angle / 2) * axis), np.cos(angle / 2)], atol=1e-14)
+        s.quaternion = s.quaternion
+        np.testing.assert_allclose(s.R, R, atol=1e-14)
+    with pytest.raises(ValueError, match=r"^quaternion: expected a non-zero \(x, y, z, w\), got norm 0$"):
+        s.quaternion = [0, 0, 0, 0]
+    with pytest.raises(ValueError, match=r"^quaternion: expected an array of shape \(4,\), got shape \(3,\)$"):
+        s.quaternion = [0, 0, 1]
