@@ -56,10 +56,10 @@ set_tests_properties(trajectory_cli_test PROPERTIES TIMEOUT 120)
 
 # Fuzzing (docs/fuzzing.md): perimeter_fuzz, a seeded mutation fuzzer over
 # the input surfaces (expressions, scenarios, positions and sites CSV, both
-# trajectory formats). A short bounded run per target, and every input it
+# trajectory formats, team files). A short bounded run per target, and every input it
 # ever found (tests/fuzz/regressions/TARGET/) replayed. Under the sanitizer
 # build (scripts/test.sh: build-asan) a report fails the test.
-set(PERIMETER_FUZZ_TARGETS expression scenario positions_csv sites_csv fit trajectory_csv trajectory_bin)
+set(PERIMETER_FUZZ_TARGETS expression scenario positions_csv sites_csv fit trajectory_csv trajectory_bin team_csv team_npy)
 set(PERIMETER_FUZZ_RUNS 4000 CACHE STRING "Mutants per fuzz target in the suite's short run")
 add_executable(perimeter_fuzz fuzz/fuzz_driver.cpp fuzz/fuzz_targets.cpp)
 target_link_libraries(perimeter_fuzz PRIVATE perimeter_io perimeter_report perimeter_view perimeter_analysis

@@ -17,6 +17,7 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression.hpp"
 #include "perimeter/io/positions_csv.hpp"
+#include "perimeter/io/team_file.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/io/trajectory_bin.hpp"
 #include "perimeter/io/run_folder.hpp"
@@ -149,6 +150,39 @@ bool positions_csv(const std::uint8_t* data, std::size_t size) {
   (void)swarm.compute_commands(0.0, touching);
   return true;
 }
+
+// ------------------------------------------------------------- team files
+
+// `team.generate: {layout: file, path: P}` (io/team_file.hpp): a CSV or a
+// NumPy .npy of positions. Accepted: at least one robot, at most the limit,
+// every value finite, every optional column one value per robot.
+bool team_file(const std::uint8_t* data, std::size_t size, const char* source) {
+  constexpr std::size_t kLimit = 5000;
+  io::TeamFile f;
+  try {
+    f = io::parse_team_file(std::string(reinterpret_cast<const char*>(data), size), source, kLimit);
+  } catch (const InputError&) {
+    return false;
+  }
+  const std::size_t n = f.positions.size();
+  if (n == 0 || n > kLimit) invariant_failed(source, "accepted " + std::to_string(n) + " robots");
+  for (const Vec3& p : f.positions) {
+    if (!p.allFinite()) invariant_failed(source, "a non-finite position");
+  }
+  for (const auto* col : {&f.radius, &f.sensing_radius}) {
+    if (!col->empty() && col->size() != n) invariant_failed(source, "a column of another length");
+    for (const double r : *col) {
+      if (!(r > 0.0) || !std::isfinite(r)) invariant_failed(source, "a radius that is not finite and > 0");
+    }
+  }
+  if (!f.ids.empty() && f.ids.size() != n) invariant_failed(source, "an id column of another length");
+  for (const long long id : f.ids) {
+    if (id < 0 || id > 2'000'000'000) invariant_failed(source, "an id out of range");
+  }
+  return true;
+}
+bool team_csv(const std::uint8_t* data, std::size_t size) { return team_file(data, size, "fuzz.csv"); }
+bool team_npy(const std::uint8_t* data, std::size_t size) { return team_file(data, size, "fuzz.npy"); }
 
 // -------------------------------------------------------------- sites CSV
 
@@ -323,6 +357,11 @@ const std::vector<Target>& targets() {
       {"trajectory_csv", trajectory_csv, {"tests/fuzz/seeds/trajectory_csv/"},
        {"\n", ",", "1e308", "-1e308", "1e300", "0.5", "nan", "inf", "-1", "2147483648", "0", "0.02"}},
       {"trajectory_bin", trajectory_bin, {"tests/fuzz/seeds/trajectory_bin/"}, {}},
+      {"team_csv", team_csv, {"tests/fuzz/seeds/team_csv/"},
+       {"x,y,z\n", "id,", "radius,", "sensing_radius,", "\n", ",", "1e308", "-1e308", "nan", "inf", "0", "-1",
+        "2147483648", "1e-320", "\r\n", " "}},
+      {"team_npy", team_npy, {"tests/fuzz/seeds/team_npy/"},
+       {"'<f8'", "'<f4'", "'>f8'", "True", "False", "(2, 3)", "(0, 3)", "(3,)", "(99999999999, 3)", "\x93NUMPY"}},
   };
   return t;
 }
