@@ -17,10 +17,14 @@ struct AgentOptions {
   bool loopback = false;
   std::string security;
   std::vector<std::string> faults;
+  CLI::Option* pose_timeout_opt = nullptr;
+  CLI::Option* neighbour_timeout_opt = nullptr;
 };
 
 int agent(AgentOptions& o) {
   const io::Scenario sc = load_scenario(o.scenario);
+  o.cfg.timeouts.own_pose_given = o.pose_timeout_opt != nullptr && o.pose_timeout_opt->count() > 0;
+  o.cfg.timeouts.neighbour_given = o.neighbour_timeout_opt != nullptr && o.neighbour_timeout_opt->count() > 0;
   for (const auto& f : o.faults) runtime::parse_fault_spec(f, o.cfg.faults);
   if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
   if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::robot_identity(o.cfg.id));
@@ -47,11 +51,14 @@ void add_agent(CLI::App& app, Action& action) {
   cmd->add_flag("--loopback", o->loopback, "Use the loopback interface only (127.0.0.1, no multicast)");
   cmd->add_option("--security", o->security,
                   "DDS Security folder (`perimeter security init`): use DIR/robot_<id>/ credentials; bad files: exit 2");
-  cmd->add_option("--pose-timeout", o->cfg.timeouts.own_pose, "[s] no own pose this long: command 0 (default 0.25)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--neighbour-timeout", o->cfg.timeouts.neighbour,
-                  "[s] a silent neighbour counts as stale (kept at its last position; default 0.25)")
-      ->check(CLI::PositiveNumber);
+  o->pose_timeout_opt = cmd->add_option("--pose-timeout", o->cfg.timeouts.own_pose,
+                                        "[s] no own pose this long: command 0 (default 0.25; with flight: the scenario's "
+                                        "flight.failsafe.pose_timeout)")
+                             ->check(CLI::PositiveNumber);
+  o->neighbour_timeout_opt = cmd->add_option("--neighbour-timeout", o->cfg.timeouts.neighbour,
+                                             "[s] a silent neighbour counts as stale (kept at its last position; default 0.25; "
+                                             "with flight: hover, then land, after flight.failsafe.neighbour_timeout)")
+                                  ->check(CLI::PositiveNumber);
   cmd->add_option("--fault", o->faults, "Inject faults on received topics: pose:loss=P,delay=S,jitter=S (repeatable)");
   cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");
   cmd->footer(

@@ -4,10 +4,12 @@
 #ifdef PERIMETER_HAVE_RUNTIME
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/format.hpp"
@@ -28,6 +30,8 @@ struct LaunchOptions {
   std::vector<std::string> kills, restarts, faults, blackouts;
   std::string fault_seed;
   std::string cmd_timeout, pose_timeout, pose_rate;
+  std::vector<std::string> ops;
+  std::string clock, stamp_offset, stamp_jitter, heartbeat;
 };
 
 int launch(LaunchOptions& o) {
@@ -68,6 +72,19 @@ int launch(LaunchOptions& o) {
   if (!o.cmd_timeout.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--cmd-timeout", o.cmd_timeout});
   if (!o.pose_rate.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--pose-rate", o.pose_rate});
   if (!o.pose_timeout.empty()) o.cfg.agent_args.insert(o.cfg.agent_args.end(), {"--pose-timeout", o.pose_timeout});
+  for (const auto& e : o.ops) o.cfg.operator_events.push_back(runtime::parse_operator_event(e, "--op"));
+  if (!o.heartbeat.empty()) {
+    o.cfg.heartbeat_until = o.heartbeat == "end" ? std::numeric_limits<double>::infinity() : std::stod(o.heartbeat);
+  }
+  if (!o.clock.empty()) {
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--clock", o.clock});
+    o.cfg.system_clock = o.clock == "system";
+  }
+  if (!o.stamp_offset.empty()) {
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--stamp-offset", o.stamp_offset});
+    o.cfg.stamp_offset = std::stod(o.stamp_offset);
+  }
+  if (!o.stamp_jitter.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--stamp-jitter", o.stamp_jitter});
   char exe[4096];
   const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (len <= 0) throw std::runtime_error("cannot find the perimeter executable (/proc/self/exe)");
@@ -121,6 +138,43 @@ void add_launch(CLI::App& app, Action& action) {
   cmd->add_option("--pose-rate", o->pose_rate, "[Hz] motion-capture rate (default: 150 kinematic, pipeline.mocap_rate quadrotor)")
       ->type_name("HZ")
       ->check(number_validator());
+  cmd->add_option("--op", o->ops,
+                  "CMD@T or CMD:ID@T: send operator command CMD (takeoff start hold resume land stop reset) to every "
+                  "robot or robot ID at world time T [s] (repeatable; docs/flying.md)")
+      ->type_name("CMD[:ID]@T");
+  cmd->add_option("--heartbeat", o->heartbeat,
+                  "T|end: send operator heartbeats (10 Hz) until world time T (flight.failsafe.operator_timeout)")
+      ->type_name("T|end")
+      ->check(CLI::Validator(
+          [](std::string& t) -> std::string {
+            if (t == "end") return "";
+            try {
+              std::size_t used = 0;
+              const double v = std::stod(t, &used);
+              if (used == t.size() && std::isfinite(v) && v >= 0) return "";
+            } catch (const std::exception&) {
+            }
+            return "expected a world time >= 0 [s] or 'end', got '" + t + "'";
+          },
+          "T|end"));
+  cmd->add_option("--clock", o->clock, "Pose stamps: world (default) or system (passed to the world)")
+      ->check(CLI::IsMember({"world", "system"}));
+  cmd->add_option("--stamp-offset", o->stamp_offset, "[s] the world adds this to every pose stamp")
+      ->type_name("SECONDS")
+      ->check(CLI::Validator(
+          [](std::string& t) -> std::string {
+            try {
+              std::size_t used = 0;
+              const double v = std::stod(t, &used);
+              if (used == t.size() && std::isfinite(v)) return "";
+            } catch (const std::exception&) {
+            }
+            return "expected a finite number [s], got '" + t + "'";
+          },
+          "SECONDS"));
+  cmd->add_option("--stamp-jitter", o->stamp_jitter, "[s] the world jitters every pose stamp by U(-J, J)")
+      ->type_name("SECONDS")
+      ->check(number_validator(true));
   cmd->add_flag("--quiet,-q", o->cfg.quiet, "Print only warnings and errors (the world's output goes to DIR/logs)");
   cmd->footer(
       "\nWrites DIR/ as `perimeter run` does (trajectory.csv, metrics.csv, summary.json with a\n"

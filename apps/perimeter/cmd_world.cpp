@@ -21,6 +21,7 @@ struct WorldOptions {
   double duration = 0;
   std::vector<std::string> faults;
   std::vector<std::string> blackouts;
+  std::string clock = "world";
 };
 
 int world(WorldOptions& o) {
@@ -32,6 +33,7 @@ int world(WorldOptions& o) {
   if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
   if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::kWorldIdentity);
   o.cfg.out = o.out;
+  o.cfg.system_clock = o.clock == "system";
   const auto& stop = runtime::install_stop_signals();
   const int rc = runtime::run_world(sc, o.cfg, stop);
   // With DDS Security, skip Cyclone's exit-time cleanup: Debian's Cyclone
@@ -67,6 +69,12 @@ void add_world(CLI::App& app, Action& action) {
   cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");
   cmd->add_option("--blackout", o->blackouts,
                   "ID@T0:T1: motion capture loses robot ID from world time T0 to T1 [s] (repeatable)");
+  cmd->add_option("--clock", o->clock, "Pose stamps: world (time from 0, default) or system (CLOCK_REALTIME at the start + world time)")
+      ->check(CLI::IsMember({"world", "system"}));
+  cmd->add_option("--stamp-offset", o->cfg.stamp_offset, "[s] added to every pose stamp (a foreign clock, for tests)");
+  cmd->add_option("--stamp-jitter", o->cfg.stamp_jitter,
+                  "[s] uniform jitter in [-J, J] added to every pose stamp (seeded by --fault-seed; J < half a pose period)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([o, &action] { action = [o] { return world(*o); }; });
 }
 

@@ -339,7 +339,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   const YAML::Node root = load_yaml(yaml_text, source);
   if (!root || root.IsNull()) throw InputError(source + ": empty scenario (expected curve, team, control, simulation)");
   rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation", "vehicle", "pipeline",
-                             "sensing"});
+                             "sensing", "flight"});
   Scenario sc;
   sc.source = source;
   sc.name = std::filesystem::path(source).stem().string();
@@ -369,9 +369,11 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     }
   }
   read_sensing(rd, root["sensing"], sc);
+  scenario_detail::read_flight(rd, root["flight"], sc);
   check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
   scenario_detail::read_team(rd, root["team"], sc);
   scenario_detail::validate(sc);
+  scenario_detail::validate_flight(rd, root["flight"], sc);
   return sc;
 }
 

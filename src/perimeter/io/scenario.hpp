@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "perimeter/config/flight_config.hpp"
 #include "perimeter/config/model.hpp"
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/config/sensing_config.hpp"
@@ -41,6 +42,7 @@ struct Scenario {
   config::VehicleConfig vehicle;        ///< `vehicle:` (model quadrotor only)
   config::PipelineConfig pipeline;      ///< `pipeline:` (model quadrotor only)
   config::SensingConfig sensing;        ///< `sensing:` (default: exact detection; seed: simulation.seed)
+  config::FlightConfig flight;          ///< `flight:` (docs/flying.md; enabled only when given)
   std::uint64_t seed = 1;
   std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
 };

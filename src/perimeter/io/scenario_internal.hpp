@@ -38,4 +38,12 @@ void read_team(const YamlReader& rd, const YAML::Node& node, Scenario& sc);
 /// guarantees are warnings (sc.warnings; the run still happens).
 void validate(Scenario& sc);
 
+/// `flight:` (scenario_flight.cpp, docs/flying.md): read_flight after the
+/// simulation section, validate_flight once the team is resolved (the
+/// flight plan needs the robots), write_flight into scenario.yaml (only
+/// when the section was given).
+void read_flight(const YamlReader& rd, const YAML::Node& node, Scenario& sc);
+void validate_flight(const YamlReader& rd, const YAML::Node& node, Scenario& sc);
+void write_flight(YAML::Emitter& out, const Scenario& sc);
+
 }  // namespace perimeter::io::scenario_detail

@@ -12,6 +12,7 @@
 
 #include "perimeter/core/format.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/io/scenario_internal.hpp"
 
 namespace perimeter::io {
 
@@ -133,6 +134,7 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
     out << YAML::Key << "seed" << YAML::Value << s.seed;
     out << YAML::EndMap;
   }
+  scenario_detail::write_flight(out, sc);
   out << YAML::EndMap;
   const std::string text(out.c_str());
   if (sc.robots.empty()) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "perimeter/core/error.hpp"
 
@@ -53,20 +54,95 @@ AgentCore::AgentCore(const io::Scenario& sc, int id, const AgentTimeouts& timeou
     known_since_.assign(ids_.size(), -1);
   }
   last_cmd_.id = id;
+  if (sc.flight.enabled) {
+    config::FlightConfig f = sc.flight;
+    if (timeouts.own_pose_given) f.failsafe.pose_timeout = timeouts.own_pose;
+    if (timeouts.neighbour_given) f.failsafe.neighbour_timeout = timeouts.neighbour;
+    timeouts_.own_pose = f.failsafe.pose_timeout;
+    std::size_t index = 0;
+    for (std::size_t i = 0; i < sc.robots.size(); ++i) {
+      if (sc.robots[i].id == id) index = i;
+      order_.push_back(sc.robots[i].id);
+    }
+    ops_.emplace(f, sc.robots, index);
+    clock_.emplace(f.failsafe.future_stamp, f.failsafe.stale_stamp);
+    in_pos_.resize(order_.size());
+    in_age_.resize(order_.size());
+  }
 }
 
-void AgentCore::on_pose(int robot, double stamp, const Vec3& q, double wall) {
-  auto it = known_.find(robot);
-  if (it != known_.end() && stamp < it->second.stamp) return;  // out of order: keep the newest
+bool AgentCore::on_pose(int robot, double stamp, const Vec3& q, double wall) {
   bool listed = false;
   for (int r : ids_) listed = listed || r == robot;
-  if (!listed) return;
-  known_[robot] = {stamp, q};
+  if (!listed) {
+    ++counters_.rejected_unknown;
+    return false;
+  }
+  if (!q.allFinite() || !std::isfinite(stamp)) {
+    ++counters_.rejected_nan;
+    return false;
+  }
+  if (clock_) {
+    switch (clock_->observe(stamp, wall * speed_)) {
+      case SourceClock::Verdict::future: ++counters_.rejected_future; return false;
+      case SourceClock::Verdict::stale: ++counters_.rejected_stale; return false;
+      default: break;
+    }
+  }
+  auto it = known_.find(robot);
+  if (it != known_.end() && stamp < it->second.stamp) return true;  // out of order: keep the newest
+  known_[robot] = {stamp, q, wall};
   if (!first_wall_) first_wall_ = wall;
   if (robot == id_) {
     own_wall_ = wall;
     own_new_ = true;
   }
+  return true;
+}
+
+void AgentCore::on_heartbeat(double wall) { heartbeat_wall_ = wall; }
+
+void AgentCore::on_operator(const OperatorMsg& m, double wall, double receipt_system) {
+  if (!ops_ || (m.target != -1 && m.target != id_)) return;
+  ++counters_.operator_commands;
+  const auto c = static_cast<OperatorCommand>(m.command);
+  if (m.command > static_cast<std::uint8_t>(OperatorCommand::reset)) return;
+  if (c == OperatorCommand::heartbeat) {
+    on_heartbeat(wall);
+    return;
+  }
+  const FlightState before = ops_->state();
+  ops_->command(c, wall * speed_, flight_input(wall));
+  if (ops_->state() != before || c == OperatorCommand::stop) {
+    pending_issue_lag_ = receipt_system - m.stamp;
+    pending_wall_ = wall;
+  }
+}
+
+FlightInput AgentCore::flight_input(double wall) {
+  FlightInput in;
+  in.now = wall * speed_;
+  const auto own = known_.find(id_);
+  if (own != known_.end()) {
+    in.own = own->second.q;
+    in.own_age = (wall - own->second.wall) * speed_;
+  }
+  for (std::size_t j = 0; j < order_.size(); ++j) {
+    const auto it = known_.find(order_[j]);
+    if (it == known_.end()) {
+      in_pos_[j].reset();
+      in_age_[j] = std::numeric_limits<double>::infinity();
+    } else {
+      in_pos_[j] = it->second.q;
+      // By stamps against the own pose (one source clock), plus the own pose's age.
+      in_age_[j] = own == known_.end() ? (wall - it->second.wall) * speed_
+                                       : std::max(0.0, own->second.stamp - it->second.stamp) + in.own_age;
+    }
+  }
+  in.robots = in_pos_;
+  in.robot_age = in_age_;
+  if (heartbeat_wall_) in.heartbeat_age = (wall - *heartbeat_wall_) * speed_;
+  return in;
 }
 
 void AgentCore::gather_neighbours(double t) {
@@ -111,6 +187,7 @@ void AgentCore::gather_neighbours(double t) {
 }
 
 AgentCore::Step AgentCore::step(double wall) {
+  if (ops_) return step_flight(wall);
   Step s;
   AgentMode mode = AgentMode::waiting;
   std::string message;
@@ -177,7 +254,14 @@ AgentCore::Step AgentCore::step(double wall) {
     last_publish_wall_ = wall;
     last_cmd_ = s.cmd;
   }
-  s.status_changed = mode != mode_ || message != message_;
+  fill_status(s, mode, message, stale);
+  s.status.own_pose_fresh = mode != AgentMode::hover && own != known_.end();
+  return s;
+}
+
+void AgentCore::fill_status(Step& s, AgentMode mode, const std::string& message, int stale) {
+  const auto own = known_.find(id_);
+  s.status_changed = s.status_changed || mode != mode_ || message != message_;
   mode_ = mode;
   message_ = message;
   StatusMsg& st = s.status;
@@ -185,10 +269,97 @@ AgentCore::Step AgentCore::step(double wall) {
   st.id = id_;
   st.stamp = own == known_.end() ? 0.0 : own->second.stamp;
   st.mode = mode;
-  st.own_pose_fresh = mode != AgentMode::hover && own != known_.end();
+  st.own_pose_fresh = own != known_.end();
   st.stale_neighbours = stale;
   st.commands = commands_;
   st.message = message;
+  st.rejected_nan = counters_.rejected_nan;
+  st.rejected_unknown = counters_.rejected_unknown;
+  st.rejected_future = counters_.rejected_future;
+  st.rejected_stale = counters_.rejected_stale;
+  st.operator_commands = counters_.operator_commands;
+  st.reaction = reaction_;
+  if (clock_) st.clock_offset = clock_->offset();
+  if (ops_) {
+    st.flight_state = static_cast<std::uint8_t>(ops_->state());
+    st.flight_reason = ops_->reason();
+    st.transitions = ops_->transitions();
+  }
+}
+
+AgentCore::Step AgentCore::step_flight(double wall) {
+  Step s;
+  const FlightState before = ops_->state();
+  const std::string reason_before = ops_->reason();
+  FlightInput in = flight_input(wall);
+  ops_->update(in);
+  const auto own = known_.find(id_);
+  const bool fresh = own != known_.end() && in.own_age <= timeouts_.own_pose;
+  int stale = 0;
+  for (std::size_t j = 0; j < order_.size(); ++j) stale += order_[j] != id_ && !(in_age_[j] <= timeouts_.neighbour);
+  const bool control_instant = fresh && own_new_ && own->second.stamp >= next_control_ - kStampTolerance;
+  // A stop, hold or failsafe acts at once, not at the next control instant.
+  const FlightState st = ops_->state();
+  const bool urgent = st != published_state_ && (st == FlightState::emergency_stop || st == FlightState::hold ||
+                                                  st == FlightState::failsafe_hover);
+  const bool blind = !fresh && (wall - last_publish_wall_) * speed_ >= dt_;
+  const double t = own == known_.end() ? 0.0 : own->second.stamp;
+  if (control_instant || urgent || blind) {
+    Vec3 v = Vec3::Zero();
+    if (ops_->wants_controller() && fresh) {
+      neighbours_.clear();
+      neighbour_ids_.clear();
+      for (const auto& [rid, k] : known_) {
+        if (rid != id_) {
+          neighbours_.push_back(k.q);
+          neighbour_ids_.push_back(rid);
+        }
+      }
+      control::ControlOutput out;
+      controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out);
+      if (out.finite()) {
+        v = out.v;
+        last_status_.phi = out.phi;
+        last_status_.lambda = out.lambda;
+        last_status_.rho = out.rho;
+        last_status_.alpha1 = out.alpha1;
+        last_status_.alpha2 = out.alpha2;
+        last_status_.detected = out.detected;
+      }
+    } else {
+      v = ops_->command_velocity(in);
+    }
+    v = ops_->vet(in.own, v, in.now);
+    if (!v.allFinite()) v = Vec3::Zero();
+    s.publish = true;
+    s.cmd = {id_, t, v};
+    if (control_instant) next_control_ = (std::floor(t / dt_ + kStampTolerance) + 1.0) * dt_;
+  } else if ((wall - last_publish_wall_) * speed_ >= 2 * dt_ && commands_ > 0) {
+    s.publish = true;  // keep-alive (the world waiting at t = 0)
+    s.cmd = last_cmd_;
+  } else if (commands_ == 0 && own != known_.end() && (wall - last_publish_wall_) * speed_ >= dt_) {
+    s.publish = true;  // idle before the first control instant: 0, so the world starts
+    s.cmd = {id_, t, Vec3::Zero()};
+  }
+  own_new_ = false;
+  if (s.publish) {
+    ++commands_;
+    last_publish_wall_ = wall;
+    last_cmd_ = s.cmd;
+    published_state_ = ops_->state();
+    if (pending_issue_lag_) {
+      reaction_ = *pending_issue_lag_ + (wall - pending_wall_);
+      pending_issue_lag_.reset();
+    }
+  }
+  const AgentMode mode = own == known_.end() ? AgentMode::waiting
+                         : (ops_->state() == FlightState::failsafe_hover || ops_->state() == FlightState::emergency_stop)
+                             ? AgentMode::hover
+                             : AgentMode::running;
+  s.status_changed = ops_->state() != before || ops_->reason() != reason_before;
+  std::string message = std::string(to_string(ops_->state())) + ": " + ops_->reason();
+  fill_status(s, mode, message, stale);
+  s.status.own_pose_fresh = fresh;
   return s;
 }
 
@@ -198,6 +369,9 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   for (const auto& r : sc.robots) net.add_pose_reader(r.id);
   net.add_cmd_writer(cfg.id);
   net.add_status_writer(cfg.id);
+  if (core.flight_ops()) net.add_operator_reader();
+  std::vector<OperatorMsg> ops;
+  std::uint64_t heartbeats = 0, heartbeats_seen = 0;
   FaultLine<PoseMsg> line(cfg.faults.pose, cfg.faults.seed * 1000003ULL + static_cast<std::uint64_t>(cfg.id));
   std::vector<PoseMsg> poses;
   const double t0 = wall_seconds();
@@ -215,6 +389,19 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
     PoseMsg p;
     const double wall = wall_seconds();
     while (line.pop(now, p)) core.on_pose(p.id, p.stamp, p.position, wall);
+    if (core.flight_ops()) {
+      ops.clear();
+      net.take(ops, heartbeats);
+      if (heartbeats != heartbeats_seen) {
+        heartbeats_seen = heartbeats;
+        core.on_heartbeat(wall);
+      }
+      for (const auto& m : ops) {
+        core.on_operator(m, wall, system_seconds());
+        std::fprintf(stderr, "agent %d: operator %s (target %d, from %s)\n", cfg.id,
+                     to_string(static_cast<OperatorCommand>(m.command)), m.target, m.source.c_str());
+      }
+    }
     const AgentCore::Step s = core.step(wall);
     if (s.publish) net.publish(s.cmd);
     // Status: with every command (the world records its modulation), on every
@@ -226,6 +413,9 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
     if (s.status_changed) {
       std::fprintf(stderr, "agent %d: %s%s%s\n", cfg.id, to_string(s.status.mode), s.status.message.empty() ? "" : ": ",
                    s.status.message.c_str());
+      if (s.status.reaction >= 0 && core.flight_ops()) {
+        std::fprintf(stderr, "agent %d: reaction to the last operator command %.3f ms (wall)\n", cfg.id, 1e3 * s.status.reaction);
+      }
     }
   }
   StatusMsg bye;

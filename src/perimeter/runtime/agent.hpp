@@ -10,6 +10,7 @@
 #include "perimeter/control/controller.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/runtime/faults.hpp"
+#include "perimeter/runtime/flight_ops.hpp"
 #include "perimeter/runtime/transport.hpp"
 #include "perimeter/sensing/sensor.hpp"
 
@@ -20,9 +21,25 @@ struct AgentTimeouts {
   double own_pose = 0.25;   ///< no own pose for this long: command 0 (hover)
   double neighbour = 0.25;  ///< a neighbour silent this long counts as stale (kept as an obstacle)
   double startup = 2.0;     ///< wait this long (wall) to hear every robot before the first command
+  /// With flight operations, the scenario's flight.failsafe.pose_timeout
+  /// and neighbour_timeout apply unless these are set (--pose-timeout,
+  /// --neighbour-timeout given).
+  bool own_pose_given = false;
+  bool neighbour_given = false;
 };
 
 /// Robot K's controller without any middleware: poses in, commands out.
+///
+/// Every pose sample passes a gate first (docs/flying.md, "Bad input"): not
+/// finite, from a robot not in the scenario, or (with flight operations)
+/// stamped far ahead of or behind the source clock's estimate (SourceClock):
+/// refused and counted in the status, never seen by the controller; the
+/// robot then simply is not heard, and the watchdogs act.
+///
+/// With a `flight:` section the agent runs flight operations (FlightOps:
+/// idle, takeoff, go to start, perimeter, land, failsafes, emergency stop)
+/// driven by on_operator(); without one it flies the perimeter from the
+/// first pose, as before.
 ///
 /// A command is computed when an own pose arrives whose stamp reaches the
 /// next control instant k dt (the world stamps poses with its time), with
@@ -47,7 +64,18 @@ class AgentCore {
 
   /// A pose sample of robot `robot` (any robot of the scenario; others are ignored).
   /// `wall`: receive time [s] on the caller's monotonic clock.
-  void on_pose(int robot, double stamp, const Vec3& q, double wall);
+  /// Returns false when the sample was refused by the gate (counted).
+  bool on_pose(int robot, double stamp, const Vec3& q, double wall);
+
+  /// An operator command (OperatorMsg) received at `wall`; `receipt_system`:
+  /// the system clock then (with the command's stamp, the reaction time).
+  /// Ignored when addressed to another robot or without flight operations.
+  void on_operator(const OperatorMsg& m, double wall, double receipt_system);
+  /// An operator heartbeat received at `wall`.
+  void on_heartbeat(double wall);
+
+  bool flight_ops() const noexcept { return ops_.has_value(); }
+  const FlightOps* ops() const noexcept { return ops_ ? &*ops_ : nullptr; }
 
   struct Step {
     bool publish = false;  ///< a command (cmd) is to be published now
@@ -66,7 +94,11 @@ class AgentCore {
   struct Known {
     double stamp = 0.0;
     Vec3 q{0, 0, 0};
+    double wall = 0.0;  ///< when it arrived
   };
+  Step step_flight(double wall);
+  FlightInput flight_input(double wall);
+  void fill_status(Step& s, AgentMode mode, const std::string& message, int stale);
   control::Controller controller_;
   control::RobotParams self_;
   int id_;
@@ -98,6 +130,18 @@ class AgentCore {
   std::vector<Vec3> seen_;          ///< last known position of each robot, by index (Sensor input)
   std::vector<std::int64_t> known_since_;  ///< first step at which each robot was known (-1: never)
   std::vector<std::uint32_t> candidates_;  ///< scratch: the Sensor's candidates
+  // Flight operations and the input gate.
+  std::optional<FlightOps> ops_;
+  std::optional<SourceClock> clock_;
+  std::vector<int> order_;                      ///< scenario order -> id
+  std::vector<std::optional<Vec3>> in_pos_;     ///< flight_input()'s storage
+  std::vector<double> in_age_;
+  std::optional<double> heartbeat_wall_;
+  StatusMsg counters_;                          ///< rejected_* and operator_commands
+  std::optional<double> pending_issue_lag_;     ///< [s] issued -> received, of a command not yet acted on
+  double pending_wall_ = 0.0;
+  double reaction_ = -1.0;
+  FlightState published_state_ = FlightState::idle;
 };
 
 struct AgentConfig {

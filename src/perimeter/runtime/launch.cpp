@@ -36,6 +36,31 @@ AgentEvent parse_agent_event(const std::string& text, AgentEvent::Kind kind, con
   return e;
 }
 
+OperatorEvent parse_operator_event(const std::string& text, const std::string& flag) {
+  const auto at = text.rfind('@');
+  auto fail = [&](const std::string& why) {
+    throw InputError(flag + " '" + text + "': " + why +
+                     " (expected CMD@T or CMD:ID@T, CMD one of takeoff start hold resume land stop reset, T world time in s)");
+  };
+  if (at == std::string::npos) fail("no '@'");
+  std::string head = text.substr(0, at);
+  OperatorEvent e;
+  const auto colon = head.find(':');
+  if (colon != std::string::npos) {
+    const std::string id = head.substr(colon + 1);
+    auto r = std::from_chars(id.data(), id.data() + id.size(), e.target);
+    if (r.ec != std::errc() || r.ptr != id.data() + id.size() || e.target < 0) fail("bad robot id '" + id + "'");
+    head = head.substr(0, colon);
+  }
+  OperatorCommand c;
+  if (!parse_operator_command(head, c) || c == OperatorCommand::heartbeat) fail("unknown command '" + head + "'");
+  e.command = static_cast<std::uint8_t>(c);
+  const char* b = text.data() + at + 1;
+  auto r = std::from_chars(b, text.data() + text.size(), e.t);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(e.t) || e.t < 0) fail("bad time");
+  return e;
+}
+
 namespace {
 
 pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::filesystem::path& log) {
@@ -109,10 +134,23 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
   // Only with scheduled kills/restarts: a participant that follows the
   // world time on one pose topic (none otherwise: one participant fewer).
   std::optional<Transport> net;
-  if (!cfg.events.empty()) {
+  const bool operate = !cfg.operator_events.empty() || cfg.heartbeat_until >= 0;
+  for (const auto& e : cfg.operator_events) {
+    bool found = e.target == -1;
+    for (const auto& r : sc.robots) found = found || r.id == e.target;
+    if (!found) throw InputError("--op: robot " + std::to_string(e.target) + " is not in the scenario");
+  }
+  if (cfg.system_clock && (!cfg.events.empty() || !cfg.operator_events.empty())) {
+    throw InputError("--kill/--restart/--op follow the world time on the pose stamps: they need --clock world");
+  }
+  if (!cfg.events.empty() || operate) {
     net.emplace(cfg.domain, cfg.loopback ? loopback_config() : std::string(), sec ? &*sec : nullptr);
     net->add_pose_reader(sc.robots.front().id);
+    if (operate) net->add_operator_writer();
   }
+  std::vector<bool> op_done(cfg.operator_events.size(), false);
+  std::uint32_t op_seq = 0;
+  double last_heartbeat = -1e300;
   std::vector<PoseMsg> poses;
   double world_t = 0.0;
   std::vector<bool> done(cfg.events.size(), false);
@@ -145,7 +183,25 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
     } else {
       usleep(10000);
     }
-    for (const auto& ps : poses) world_t = std::max(world_t, ps.stamp);
+    for (const auto& ps : poses) world_t = std::max(world_t, ps.stamp - cfg.stamp_offset);
+    if (net && operate) {
+      const double w = wall_seconds();
+      if (world_t <= cfg.heartbeat_until && w - last_heartbeat >= 0.1) {
+        net->publish(OperatorMsg{-1, 0, ++op_seq, system_seconds(), "launch"}, true);
+        last_heartbeat = w;
+      }
+      for (std::size_t k = 0; k < cfg.operator_events.size(); ++k) {
+        const OperatorEvent& e = cfg.operator_events[k];
+        if (op_done[k] || world_t < e.t) continue;
+        op_done[k] = true;
+        net->publish(OperatorMsg{e.target, e.command, ++op_seq, system_seconds(), "launch"}, false);
+        if (!cfg.quiet) {
+          std::fprintf(stderr, "launch: t = %.2f s: operator %s to %s\n", world_t,
+                       to_string(static_cast<OperatorCommand>(e.command)),
+                       e.target < 0 ? "every robot" : ("robot " + std::to_string(e.target)).c_str());
+        }
+      }
+    }
     for (std::size_t k = 0; k < cfg.events.size(); ++k) {
       const AgentEvent& e = cfg.events[k];
       if (done[k] || world_t < e.t) continue;

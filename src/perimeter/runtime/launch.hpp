@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -21,6 +22,17 @@ struct AgentEvent {
 /// Parses "K@T" (robot K at world time T). Throws perimeter::InputError.
 AgentEvent parse_agent_event(const std::string& text, AgentEvent::Kind kind, const std::string& flag);
 
+/// A scheduled operator command of `perimeter launch` (--op CMD[:ID]@T):
+/// sent on rt/perimeter/fleet/command at world time t.
+struct OperatorEvent {
+  std::uint8_t command = 0;  ///< runtime::OperatorCommand
+  int target = -1;           ///< robot id, -1: every robot
+  double t = 0.0;            ///< world time [s]
+};
+
+/// Parses "takeoff@1", "stop:2@12.5". Throws perimeter::InputError naming `flag`.
+OperatorEvent parse_operator_event(const std::string& text, const std::string& flag);
+
 struct LaunchConfig {
   std::string scenario_path;        ///< passed to the children
   std::filesystem::path out;        ///< run folder
@@ -31,6 +43,12 @@ struct LaunchConfig {
   std::vector<std::string> world_args;  ///< extra arguments for `perimeter world`
   std::vector<std::string> agent_args;  ///< extra arguments for every `perimeter agent`
   std::vector<AgentEvent> events;
+  std::vector<OperatorEvent> operator_events;
+  /// [s] world time: send operator heartbeats (10 Hz wall) from the start
+  /// until then (< 0: none; +inf: to the end).
+  double heartbeat_until = -1.0;
+  double stamp_offset = 0.0;   ///< the world's --stamp-offset (subtracted from stamps to follow world time)
+  bool system_clock = false;   ///< the world's --clock system (then nothing can be scheduled)
   double stop_timeout = 3.0;        ///< [s] wall: SIGTERM, then SIGKILL after this
   bool quiet = false;
 };

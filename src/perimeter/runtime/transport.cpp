@@ -3,6 +3,8 @@
 
 #include <dds/dds.h>
 
+#include <time.h>
+
 #include <cmath>
 #include <map>
 
@@ -15,6 +17,14 @@ namespace perimeter::runtime {
 std::string pose_topic(int id) { return "rt/perimeter/robot_" + std::to_string(id) + "/pose"; }
 std::string cmd_topic(int id) { return "rt/perimeter/robot_" + std::to_string(id) + "/cmd_vel"; }
 std::string status_topic(int id) { return "rt/perimeter/robot_" + std::to_string(id) + "/status"; }
+std::string fleet_command_topic() { return "rt/perimeter/fleet/command"; }
+std::string fleet_heartbeat_topic() { return "rt/perimeter/fleet/heartbeat"; }
+
+double system_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 const char* to_string(AgentMode m) noexcept {
   switch (m) {
@@ -61,7 +71,7 @@ void check(dds_return_t rc, const char* what) {
   if (rc < 0) throw InputError(std::string("DDS: ") + what + " failed: " + dds_strretcode(rc));
 }
 
-enum class Kind { pose, cmd, status };
+enum class Kind { pose, cmd, status, op_cmd, op_heartbeat };
 
 dds_qos_t* make_qos(Kind k) {
   dds_qos_t* q = dds_create_qos();
@@ -80,6 +90,14 @@ dds_qos_t* make_qos(Kind k) {
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       break;
+    case Kind::op_cmd:  // every command delivered, none overwritten by the next
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 32);
+      break;
+    case Kind::op_heartbeat:
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      break;
   }
   return q;
 }
@@ -89,12 +107,21 @@ const dds_topic_descriptor_t* descriptor(Kind k) {
     case Kind::pose: return &geometry_msgs_msg_dds__PoseStamped__desc;
     case Kind::cmd: return &geometry_msgs_msg_dds__TwistStamped__desc;
     case Kind::status: return &perimeter_msgs_msg_dds__RobotStatus__desc;
+    case Kind::op_cmd:
+    case Kind::op_heartbeat: return &perimeter_msgs_msg_dds__FleetCommand__desc;
   }
   return nullptr;
 }
 
 std::string topic_name(Kind k, int id) {
-  return k == Kind::pose ? pose_topic(id) : k == Kind::cmd ? cmd_topic(id) : status_topic(id);
+  switch (k) {
+    case Kind::pose: return pose_topic(id);
+    case Kind::cmd: return cmd_topic(id);
+    case Kind::status: return status_topic(id);
+    case Kind::op_cmd: return fleet_command_topic();
+    case Kind::op_heartbeat: return fleet_heartbeat_topic();
+  }
+  return "";
 }
 
 char kWorldFrame[] = "world";
@@ -207,6 +234,48 @@ void Transport::add_status_writer(int id) { impl_->add_writer(Kind::status, id);
 void Transport::add_pose_reader(int id) { impl_->add_reader(Kind::pose, id); }
 void Transport::add_cmd_reader(int id) { impl_->add_reader(Kind::cmd, id); }
 void Transport::add_status_reader(int id) { impl_->add_reader(Kind::status, id); }
+void Transport::add_operator_writer() {
+  impl_->add_writer(Kind::op_cmd, -1);
+  impl_->add_writer(Kind::op_heartbeat, -1);
+}
+void Transport::add_operator_reader() {
+  impl_->add_reader(Kind::op_cmd, -1);
+  impl_->add_reader(Kind::op_heartbeat, -1);
+}
+
+void Transport::publish(const OperatorMsg& m, bool heartbeat) {
+  perimeter_msgs_msg_dds__FleetCommand_ s{};
+  to_time(m.stamp, s.header.stamp.sec, s.header.stamp.nanosec);
+  s.header.frame_id = kEmpty;
+  s.target = m.target;
+  s.command = m.command;
+  s.seq = m.sequence;
+  s.source = const_cast<char*>(m.source.c_str());
+  check(dds_write(impl_->writer(heartbeat ? Kind::op_heartbeat : Kind::op_cmd, -1), &s), "write fleet command");
+}
+
+void Transport::take(std::vector<OperatorMsg>& out, std::uint64_t& heartbeats) {
+  impl_->take_all<perimeter_msgs_msg_dds__FleetCommand_>(Kind::op_heartbeat, [&](int, const auto&) { ++heartbeats; });
+  impl_->take_all<perimeter_msgs_msg_dds__FleetCommand_>(Kind::op_cmd, [&](int, const auto& s) {
+    OperatorMsg m;
+    m.target = s.target;
+    m.command = s.command;
+    m.sequence = s.seq;
+    m.stamp = from_time(s.header.stamp.sec, s.header.stamp.nanosec);
+    m.source = s.source ? s.source : "";
+    out.push_back(std::move(m));
+  });
+}
+
+std::uint32_t Transport::operator_readers_matched() {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(impl_->writer(Kind::op_cmd, -1), &st) != DDS_RETCODE_OK) return 0;
+  return st.current_count;
+}
+
+bool Transport::wait_operator_acks(double seconds) {
+  return dds_wait_for_acks(impl_->writer(Kind::op_cmd, -1), static_cast<dds_duration_t>(seconds * 1e9)) == DDS_RETCODE_OK;
+}
 
 void Transport::publish(const PoseMsg& m) {
   geometry_msgs_msg_dds__PoseStamped_ s{};
@@ -249,6 +318,16 @@ void Transport::publish(const StatusMsg& m) {
   s.commands = m.commands;
   s.message = const_cast<char*>(m.message.c_str());
   s.modulation_state = m.modulation_state;
+  s.flight_state = m.flight_state;
+  s.flight_reason = const_cast<char*>(m.flight_reason.c_str());
+  s.transitions = m.transitions;
+  s.rejected_nan = m.rejected_nan;
+  s.rejected_unknown = m.rejected_unknown;
+  s.rejected_future = m.rejected_future;
+  s.rejected_stale = m.rejected_stale;
+  s.clock_offset = m.clock_offset;
+  s.reaction = m.reaction;
+  s.operator_commands = m.operator_commands;
   check(dds_write(impl_->writer(Kind::status, m.id), &s), "write status");
 }
 
@@ -284,6 +363,16 @@ void Transport::take(std::vector<StatusMsg>& out) {
     m.commands = s.commands;
     m.message = s.message ? s.message : "";
     m.modulation_state = s.modulation_state;
+    m.flight_state = s.flight_state;
+    m.flight_reason = s.flight_reason ? s.flight_reason : "";
+    m.transitions = s.transitions;
+    m.rejected_nan = s.rejected_nan;
+    m.rejected_unknown = s.rejected_unknown;
+    m.rejected_future = s.rejected_future;
+    m.rejected_stale = s.rejected_stale;
+    m.clock_offset = s.clock_offset;
+    m.reaction = s.reaction;
+    m.operator_commands = s.operator_commands;
     out.push_back(std::move(m));
   });
 }

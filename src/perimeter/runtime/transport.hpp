@@ -15,6 +15,11 @@ namespace perimeter::runtime {
 std::string pose_topic(int id);     ///< rt/perimeter/robot_<id>/pose    geometry_msgs/PoseStamped
 std::string cmd_topic(int id);      ///< rt/perimeter/robot_<id>/cmd_vel geometry_msgs/TwistStamped
 std::string status_topic(int id);   ///< rt/perimeter/robot_<id>/status  perimeter_msgs/RobotStatus
+/// The operator's topics (docs/flying.md), perimeter_msgs/FleetCommand:
+/// rt/perimeter/fleet/command (reliable, keep last 32) and
+/// rt/perimeter/fleet/heartbeat (best effort, keep last 1).
+std::string fleet_command_topic();
+std::string fleet_heartbeat_topic();
 
 /// A robot's pose as the world publishes it (frame "world"). stamp: world time [s].
 struct PoseMsg {
@@ -51,7 +56,30 @@ struct StatusMsg {
   /// yielding, 2 emergency: control::ModulationState's values), written by
   /// the world as modulation_state.csv.
   std::uint8_t modulation_state = 0;
+  // Appended for flight operations (docs/flying.md); 0 / "" without them.
+  std::uint8_t flight_state = 0;   ///< runtime::FlightState
+  std::string flight_reason;       ///< why the last transition happened
+  std::uint32_t transitions = 0;
+  std::uint32_t rejected_nan = 0;      ///< pose samples refused: not finite
+  std::uint32_t rejected_unknown = 0;  ///< from a robot not in the scenario
+  std::uint32_t rejected_future = 0;   ///< stamp ahead of the source clock's estimate
+  std::uint32_t rejected_stale = 0;    ///< stamp behind it
+  double clock_offset = 0.0;       ///< [s] stamp minus the agent's clock (world time scale)
+  double reaction = -1.0;          ///< [s] wall: last operator command, issued -> first command after it (-1: none)
+  std::uint32_t operator_commands = 0;
 };
+
+/// perimeter_msgs/FleetCommand: an operator's command to one robot or all.
+struct OperatorMsg {
+  int target = -1;              ///< robot id, or -1: every robot
+  std::uint8_t command = 0;     ///< runtime::OperatorCommand
+  std::uint32_t sequence = 0;
+  double stamp = 0.0;           ///< [s] the operator's system clock (CLOCK_REALTIME) at issue
+  std::string source;           ///< who sent it ("perimeter fleet", "launch")
+};
+
+/// CLOCK_REALTIME [s] (the stamps of operator commands; and of poses with --clock system).
+double system_seconds();
 
 /// Timing of a world-time stamp as builtin_interfaces/Time (sec, nanosec).
 void to_time(double t, std::int32_t& sec, std::uint32_t& nanosec) noexcept;
@@ -82,15 +110,25 @@ class Transport {
   void add_pose_reader(int id);
   void add_cmd_reader(int id);
   void add_status_reader(int id);
+  void add_operator_writer();   ///< fleet/command and fleet/heartbeat
+  void add_operator_reader();
 
   void publish(const PoseMsg& m);  ///< needs add_pose_writer(m.id)
   void publish(const CmdMsg& m);
   void publish(const StatusMsg& m);
+  void publish(const OperatorMsg& m, bool heartbeat);  ///< needs add_operator_writer()
 
   /// Appends every sample received since the last call.
   void take(std::vector<PoseMsg>& out);
   void take(std::vector<CmdMsg>& out);
   void take(std::vector<StatusMsg>& out);
+  /// Operator commands; heartbeats are counted into `heartbeats` (not appended).
+  void take(std::vector<OperatorMsg>& out, std::uint64_t& heartbeats);
+
+  /// Readers matched by the operator command writer (a one-shot operator waits for them).
+  std::uint32_t operator_readers_matched();
+  /// Blocks until every matched reliable reader acknowledged the operator commands, or `seconds` pass.
+  bool wait_operator_acks(double seconds);
 
   /// Blocks until data is available on any reader or `seconds` (wall) pass.
   void wait(double seconds);

@@ -153,8 +153,25 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   std::vector<Vec3> q(n), v(n, Vec3::Zero());  // true positions; commands in force
   std::vector<Vec3> vel(n, Vec3::Zero());        // true velocities (kinematic: = v)
   for (std::size_t i = 0; i < n; ++i) q[i] = sc.robots[i].position;
+  // Flight operations (docs/flying.md): kinematic bodies stand on their
+  // pads on the floor until they take off, and never go below it.
+  const bool on_floor = sc.flight.enabled && !quad;
+  if (on_floor) {
+    for (std::size_t i = 0; i < n; ++i) q[i] = sc.flight.pad(sc.robots, i);
+  }
   std::optional<QuadrotorBodies> quads;
   if (quad) quads.emplace(sc);
+  if (!(std::isfinite(cfg.stamp_offset) && std::isfinite(cfg.stamp_jitter) && cfg.stamp_jitter >= 0 &&
+        cfg.stamp_jitter < 0.5 * dt / static_cast<double>(m))) {
+    throw InputError("--stamp-jitter: expected a finite jitter >= 0 and below half a pose period (" +
+                     std::to_string(0.5 * dt / static_cast<double>(m)) + " s); --stamp-offset: a finite number [s]");
+  }
+  // Stamps: base + t (+ jitter); the base moves to the system clock when the world clock starts.
+  double stamp_base = cfg.stamp_offset + (cfg.system_clock ? system_seconds() : 0.0);
+  random::Stream stamp_rng(cfg.faults.seed * 7919ULL + 3);
+  auto stamp_of = [&](double t) {
+    return stamp_base + t + (cfg.stamp_jitter > 0 ? cfg.stamp_jitter * (2.0 * stamp_rng.uniform() - 1.0) : 0.0);
+  };
   std::int64_t physics_tick = 0;  // quadrotor: physics ticks flown
   std::vector<double> cmd_stamp(n, -1.0), cmd_time(n, -1e300);
   std::vector<bool> stopped(n, false), heard(n, false);
@@ -202,9 +219,10 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       const std::size_t i = it->second;
       if (c.stamp < cmd_stamp[i] - 1e-9) continue;  // older than what we have
       if (c.stamp > cmd_stamp[i] + 1e-9) {
-        const auto j = static_cast<std::size_t>(std::llround(c.stamp / h));
+        const long long jj = std::llround((c.stamp - stamp_base) / h);
+        const auto j = static_cast<std::size_t>(std::max(0LL, jj));
         const auto& slot = pose_wall[j % kRing];
-        if (slot.first == j) latency.push_back(wall - slot.second);
+        if (jj >= 0 && slot.first == j) latency.push_back(wall - slot.second);
       }
       ++cmds_received;
       const bool fresh = c.stamp > cmd_stamp[i] + 1e-9 || cmd_stamp[i] < 0;
@@ -248,7 +266,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   auto publish_poses = [&](std::size_t j, double t) {
     pose_wall[j % kRing] = {j, wall_seconds()};
     for (std::size_t i = 0; i < n; ++i) {
-      if (!blacked_out(sc.robots[i].id, t)) net.publish(PoseMsg{sc.robots[i].id, t, q[i]});
+      if (!blacked_out(sc.robots[i].id, t)) net.publish(PoseMsg{sc.robots[i].id, stamp_of(t), q[i]});
     }
   };
 
@@ -276,6 +294,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   }
   started = true;
   start_wall = wall_seconds();
+  if (cfg.system_clock) stamp_base = cfg.stamp_offset + system_seconds();
   for (std::size_t i = 0; i < n; ++i) cmd_time[i] = 0.0;
 
   metrics::RunMetrics rm(n, steps, sc.team.v_max, sc.simulation.convergence_tolerance);
@@ -344,6 +363,14 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       publish_poses(j, t);
       for (std::size_t i = 0; i < n; ++i) q[i] += h * v[i];  // eq. (1), held over h
       vel = v;
+      if (on_floor) {
+        for (std::size_t i = 0; i < n; ++i) {
+          if (q[i].z() < sc.flight.ground) {  // the floor stops a descending body
+            q[i].z() = sc.flight.ground;
+            vel[i].z() = 0.0;
+          }
+        }
+      }
       check_contacts();
       continue;
     }
@@ -356,7 +383,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       const Vec3 meas = quads->measured(i);
       if (blacked_out(sc.robots[i].id, t)) continue;
       const Eigen::Quaterniond att(quads->state(i).R);
-      net.publish(PoseMsg{sc.robots[i].id, t, meas, att.w(), att.x(), att.y(), att.z()});
+      net.publish(PoseMsg{sc.robots[i].id, stamp_of(t), meas, att.w(), att.x(), att.y(), att.z()});
     }
     const auto next_tick = static_cast<std::int64_t>(std::llround(static_cast<double>(j + 1) * h *
                                                                   static_cast<double>(quads->physics_rate())));
@@ -385,6 +412,9 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   }
   rt["security"] = cfg.security.has_value();
   rt["cmd_timeout"] = cfg.cmd_timeout;
+  rt["clock"] = cfg.system_clock ? "system" : "world";
+  rt["stamp_offset"] = cfg.stamp_offset;
+  rt["stamp_jitter"] = cfg.stamp_jitter;
   rt["commands_received"] = cmds_received;
   rt["watchdog_stops"] = watchdog_trips;
   rt["latency_samples"] = latency.size();

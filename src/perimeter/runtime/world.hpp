@@ -33,6 +33,14 @@ struct WorldConfig {
   };
   std::vector<Blackout> blackouts;
   bool quiet = false;
+  /// Pose stamps (docs/flying.md, "Clocks"): world time t (default), or the
+  /// system clock (CLOCK_REALTIME at the start of the world clock + t: the
+  /// system time itself at --speed 1); plus a constant offset [s] and a
+  /// seeded uniform jitter in [-jitter, jitter] [s] (< half a pose period),
+  /// to test that agents tolerate another source's clock.
+  bool system_clock = false;
+  double stamp_offset = 0.0;
+  double stamp_jitter = 0.0;
 };
 
 /// The robots' bodies: kinematic (eq. (1), q += h v with the latest command
