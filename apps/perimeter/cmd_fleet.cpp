@@ -89,6 +89,33 @@ int fleet(FleetOptions& o) {
     return last.size() == ids.size() ? 0 : 1;
   }
   if (matched == 0) std::fprintf(stderr, "fleet: warning: no agent matched within %g s; sending anyway\n", o.wait);
+  // Discovery is not symmetric: our writer may see a reader before that
+  // reader knows our writer (a sample sent then waits for a retransmission,
+  // ~0.1-0.2 s): let both sides settle, so that the reaction measured is the
+  // fleet's, not discovery's.
+  usleep(300000);
+  if (c == runtime::OperatorCommand::takeoff && !ids.empty()) {
+    // Takeoff needs each robot's own pose: wait (at most --wait) until every
+    // target's status says it has one.
+    std::map<int, bool> ready;
+    const std::vector<int> want = o.id >= 0 ? std::vector<int>{o.id} : ids;
+    const double until = runtime::wall_seconds() + o.wait;
+    auto all_ready = [&] {
+      for (int i : want) {
+        if (!ready[i]) return false;
+      }
+      return true;
+    };
+    while (!all_ready() && runtime::wall_seconds() < until && !stop.load()) {
+      net.wait(0.02);
+      st.clear();
+      net.take(st);
+      for (const auto& s : st) ready[s.id] = s.own_pose_fresh;
+    }
+    for (int i : want) {
+      if (!ready[i]) std::fprintf(stderr, "fleet: warning: robot %d reports no own pose; sending takeoff anyway\n", i);
+    }
+  }
   std::uint32_t seq = 0;
   if (c == runtime::OperatorCommand::heartbeat) {
     std::fprintf(stderr, "fleet: heartbeats at %g Hz on %s until SIGINT\n", o.rate, runtime::fleet_heartbeat_topic().c_str());

@@ -216,6 +216,179 @@ def not_intruded(run, rid):
         fail("collision")
 
 
+# ---- flight operations (docs/flying.md) ----
+# The lab curve, independently of the C++ code: the paper's preset with
+# e = -2.2, scaled by s = 1.3 (alpha_s(q) = s alpha(q / s), curve::scale_curve).
+LAB_S, LAB_E = 1.3, -2.2
+
+
+def lab_V(p):
+    x, y, z = (c / LAB_S for c in p)
+    a1 = LAB_S * (0.3 * x**4 - 0.03 * x**2 * y**2 + 0.3 * y**4 - 1)
+    a2 = LAB_S * (z + 0.5 * (x**2 + y**2) + LAB_E)
+    return a1 * a1 + a2 * a2
+
+
+def by_time(rows):
+    out = {}
+    for r in rows:
+        out.setdefault(float(r["t"]), {})[int(r["id"])] = r
+    return out
+
+
+def pos(r):
+    return (float(r["x"]), float(r["y"]), float(r["z"]))
+
+
+def state_events(run):
+    """(t, id, state, reason) of every agent status change, from events.csv."""
+    out = []
+    for e in events(run):
+        if e["event"].startswith("agent_") and ": " in e["detail"]:
+            st, why = e["detail"].split(": ", 1)
+            out.append((float(e["t"]), int(e["id"]), st, why))
+    return out
+
+
+def first(evs, rid, state, after=0.0, contains=""):
+    for t, i, st, why in evs:
+        if i == rid and st == state and t >= after and contains in why:
+            return t, why
+    return None
+
+
+def ends_landed(rows, evs, ids):
+    frames = by_time(rows)
+    t_end = max(frames)
+    for i in ids:
+        z = float(frames[t_end][i]["z"])
+        if z != 0.0:
+            fail(f"robot {i} ends at z = {z}, not on the floor")
+        last = [e for e in evs if e[1] == i]
+        if not last or last[-1][2] != "idle":
+            fail(f"robot {i}'s last state is {last[-1][2] if last else None}, not idle")
+
+
+def flight(run, t_land):
+    rows, s = load(run)
+    evs = state_events(run)
+    frames = by_time(rows)
+    ids = sorted(frames[0.0])
+    print(f"flight: collisions={s['collisions']} min_clearance={s['min_clearance']:.3f} "
+          f"watchdog_stops={s['runtime']['watchdog_stops']} clock={s['runtime'].get('clock')} "
+          f"offset={s['runtime'].get('stamp_offset')}")
+    if s["collisions"] != 0 or s["min_clearance"] <= 0:
+        fail("collision during the flight")
+    for i in ids:
+        if float(frames[0.0][i]["z"]) != 0.0:
+            fail(f"robot {i} does not start on the floor")
+        for st in ("takeoff", "hover", "goto_start", "at_start", "perimeter", "landing", "idle"):
+            # The last robot to arrive may hand over in the same step (its
+            # at_start then never shows in a status).
+            if not first(evs, i, st) and not (st == "at_start" and i == ids[-1]):
+                fail(f"robot {i} never was in state {st}")
+    # One at a time: robot k's transit starts after robot k-1 reached its start.
+    for a, b in zip(ids, ids[1:]):
+        ta = (first(evs, a, "at_start") or first(evs, a, "perimeter"))[0]
+        tb = first(evs, b, "goto_start", contains="flying to its start")[0]
+        # (robot b goes when robot a is within 2 arrive_tolerance = 0.1 m of its start)
+        pa = pos(frames[max(t for t in frames if t <= max(ta, tb) + 2.0)][a])
+        pb = pos(frames[max(t for t in frames if t <= tb)][a])
+        gap = math.dist(pa, pb)
+        print(f"  robot {a} at its start at {ta:.2f} s, robot {b} leaves at {tb:.2f} s, robot {a} then {gap:.3f} m from it")
+        if gap > 0.12:
+            fail(f"robot {b} left while robot {a} was {gap:.3f} m from its start")
+    # Converged before the land command: every V_i small (recomputed here).
+    tl = max(t for t in frames if t <= t_land - 0.5)
+    Vs = {i: lab_V(pos(frames[tl][i])) for i in ids}
+    print(f"  V_i at t = {tl:.2f} s: " + ", ".join(f"{i}: {v:.2e}" for i, v in Vs.items()))
+    if max(Vs.values()) > 1e-3:
+        fail("the team did not converge before the land command")
+    for i in ids:
+        t_ld = first(evs, i, "landing", after=t_land - 0.1)
+        t_idle = first(evs, i, "idle", after=t_land)
+        if not t_ld or not t_idle:
+            fail(f"robot {i} did not land on command")
+        z0 = float(frames[max(t for t in frames if t <= t_ld[0])][i]["z"])
+        # Stated: z / land_speed (0.4 m/s) plus the slow-down near the floor (< 0.5 s) plus latency.
+        if t_idle[0] - t_ld[0] > z0 / 0.4 + 1.0:
+            fail(f"robot {i} took {t_idle[0] - t_ld[0]:.2f} s to land from {z0:.2f} m")
+    ends_landed(rows, evs, ids)
+
+
+def flight_failsafe(run, t_stop, t_blackout, pose_timeout):
+    rows, s = load(run)
+    evs = state_events(run)
+    frames = by_time(rows)
+    ids = sorted(frames[0.0])
+    dt = 0.02
+    print(f"failsafe: collisions={s['collisions']} min_clearance={s['min_clearance']:.3f}")
+    if s["collisions"] != 0:
+        fail("collision")
+    # Emergency stop of robot 2: zero velocity from the first control instant
+    # after the stop was seen, for stop_hover_time (1 s), then landing.
+    es = first(evs, 2, "emergency_stop", after=t_stop - 0.05)
+    if not es:
+        fail("robot 2 never reported emergency_stop")
+    print(f"  robot 2: emergency_stop at {es[0]:.3f} s (operator at {t_stop} s)")
+    if es[0] - t_stop > 0.25:
+        fail(f"robot 2 reported the stop {es[0] - t_stop:.3f} s after it was sent")
+    still = [math.sqrt(sum(float(frames[t][2][k])**2 for k in ("vx", "vy", "vz")))
+             for t in frames if es[0] + dt + 0.02 <= t <= es[0] + 0.9]
+    if not still or max(still) != 0.0:
+        fail(f"robot 2 moved after its stop (max {max(still) if still else None})")
+    ld = first(evs, 2, "landing", after=es[0])
+    if not ld or not (0.9 <= ld[0] - es[0] <= 1.3):
+        fail(f"robot 2's landing after the stop at {ld}, expected 1 s later")
+    # Robot 1's pose link killed: failsafe hover within pose_timeout (+ slack), landing 2 s later.
+    fh = first(evs, 1, "failsafe_hover", after=t_blackout, contains="no own pose")
+    if not fh:
+        fail("robot 1 never hovered for its lost pose")
+    print(f"  robot 1: failsafe_hover at {fh[0]:.3f} s (link killed at {t_blackout} s): {fh[1]}")
+    if not (t_blackout + pose_timeout - 0.05 <= fh[0] <= t_blackout + pose_timeout + 0.4):
+        fail(f"robot 1 hovered at {fh[0]}, expected about {t_blackout + pose_timeout}")
+    ld1 = first(evs, 1, "landing", after=fh[0])
+    if not ld1 or not (1.9 <= ld1[0] - fh[0] <= 2.4):
+        fail(f"robot 1's landing at {ld1}, expected hover_time = 2 s after the hover")
+    # Geofence: at least one robot held for the fence and landed; no body
+    # centre ever beyond the east wall.
+    fenced = [i for i in ids if first(evs, i, "failsafe_hover", contains="geofence")]
+    print(f"  geofence: robots {fenced} held for the fence")
+    if not fenced:
+        fail("no robot met the geofence")
+    for i in fenced:
+        gh = first(evs, i, "failsafe_hover", contains="geofence")
+        gl = first(evs, i, "landing", after=gh[0])
+        if not gl or not (1.9 <= gl[0] - gh[0] <= 2.4):
+            fail(f"robot {i}: landing at {gl} after its geofence hold at {gh[0]}")
+    xmax = max(float(r["x"]) for r in rows)
+    print(f"  max x = {xmax:.3f} m (wall at 1.9, margin 0.3)")
+    if xmax > 1.9 - 0.3 + 0.05:
+        fail(f"a robot went to x = {xmax}, beyond the fence's margin")
+    ends_landed(rows, evs, ids)
+
+
+def flight_stop(run, stop_txt, dt):
+    rows, s = load(run)
+    evs = state_events(run)
+    ids = sorted(by_time(rows)[0.0])
+    text = open(stop_txt).read()
+    reactions = {}
+    for line in text.splitlines():
+        if line.startswith("robot ") and "reaction" in line:
+            rid = int(line.split()[1].rstrip(":"))
+            reactions[rid] = float(line.split("reaction ")[1].split(" ms")[0]) / 1e3
+    print(f"flight_stop: reactions [ms wall = ms world at x1]: " + ", ".join(f"{i}: {1e3 * r:.2f}" for i, r in sorted(reactions.items())))
+    if sorted(reactions) != ids:
+        fail(f"reactions for {sorted(reactions)}, expected every robot {ids}")
+    if max(reactions.values()) > dt:
+        fail(f"a reaction of {max(reactions.values())} s exceeds one control period ({dt} s)")
+    for i in ids:
+        if not first(evs, i, "emergency_stop"):
+            fail(f"robot {i} never reported emergency_stop")
+    ends_landed(rows, evs, ids)
+
+
 if __name__ == "__main__":
     cmd = sys.argv[1]
     if cmd == "converge":
@@ -232,4 +405,12 @@ if __name__ == "__main__":
         intruded(sys.argv[2], int(sys.argv[3]))
     elif cmd == "no_collision":
         no_collision(sys.argv[2])
+    elif cmd == "flight":
+        flight(sys.argv[2], float(sys.argv[3]))
+    elif cmd == "flight_failsafe":
+        flight_failsafe(sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]))
+    elif cmd == "flight_stop":
+        flight_stop(sys.argv[2], sys.argv[3], float(sys.argv[4]))
+    else:
+        fail(f"unknown check {cmd}")
     print("ok")

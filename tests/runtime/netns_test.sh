@@ -14,7 +14,7 @@
 set -euo pipefail
 PERIMETER=$1
 SRC=$2
-DOMAIN=$(( $3 + 12 * ($$ % 12) ))   # same per-run offset as runtime_test.sh
+DOMAIN=$(( $3 + 16 * ($$ % 9) ))   # same per-run offset as runtime_test.sh
 MODE=${4:-plain}
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"

@@ -11,8 +11,8 @@ CASE=$3
 # The domain: the case's own (CTest passes a distinct one per case), shifted by
 # a per-run offset so that two test runs on one machine (several build
 # folders) do not talk to each other (security_test.sh and netns_test.sh use
-# the same formula over domains 71..82): 71..214.
-DOMAIN=$(( $4 + 12 * ($$ % 12) ))
+# the same formula over domains 71..86): 71..214 (16 domains a run, 9 offsets).
+DOMAIN=$(( $4 + 16 * ($$ % 9) ))
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
@@ -147,6 +147,56 @@ topics)
     echo "rt/perimeter/robot_3/status perimeter_msgs::msg::dds_::RobotStatus_ reliable transient_local"
   } | sort > "$WORK/expected.txt"
   diff "$WORK/expected.txt" "$WORK/topics.txt" || { echo "FAIL: topics/types differ from the ROS 2 names"; exit 1; }
+  ;;
+flight)
+  # Flight operations (docs/flying.md) on a lab scenario: four robots stand
+  # on their pads (z = 0), take off to 1 m, fly one at a time to their
+  # starts, converge on the lifted paper curve, and land on command.
+  # Poses stamped with a foreign clock (+1000 s, 2 ms jitter): the agents
+  # must not care.
+  LAB=$SRC/examples/lab/lab_paper4.yaml
+  "$PERIMETER" launch "$LAB" --out "$WORK/fleet" --domain "$DOMAIN" --speed 5 --pose-rate 50 --cmd-timeout 0.5 \
+    --pose-timeout 0.5 --duration 48 --op takeoff@0.5 --op start@3.5 --op land@42 \
+    --stamp-offset 1000 --stamp-jitter 0.002 &
+  L=$!; PIDS+=("$L")
+  wait "$L"
+  $CHECK flight "$WORK/fleet" 42
+  ;;
+flight_failsafe)
+  # The safe states (docs/flying.md): an emergency stop of robot 2 (launch's
+  # operator at t = 22 s), robot 1's motion capture killed from t = 24 s
+  # (pose link lost: hover, then an open-loop landing) and the geofence
+  # (east wall at x = 1.9 m cuts the curve: robots there hold, then land).
+  # Every robot must end on the floor, idle, within the stated times.
+  FSCEN=$SRC/tests/runtime/flight_fence4.yaml
+  "$PERIMETER" launch "$FSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --speed 5 --pose-rate 50 --cmd-timeout 0.5 \
+    --pose-timeout 0.5 --duration 45 --op takeoff@0.5 --op start@3.5 --op stop:2@22 --blackout 1@24:60 &
+  L=$!; PIDS+=("$L")
+  wait "$L"
+  $CHECK flight_failsafe "$WORK/fleet" 22 24 0.5
+  ;;
+flight_stop)
+  # `perimeter fleet` as an operator runs it, in real time (--speed 1: one
+  # control period is 20 ms of wall time): takeoff, then an emergency stop
+  # of the whole fleet; each robot's reaction (issue -> its next command,
+  # measured by the agent on the system clock) must be within one control
+  # period, and every robot must end on the floor.
+  LAB=$SRC/examples/lab/lab_paper4.yaml
+  "$PERIMETER" launch "$LAB" --out "$WORK/fleet" --domain "$DOMAIN" --speed 1 --pose-rate 50 --duration 9 --quiet &
+  L=$!; PIDS+=("$L")
+  "$PERIMETER" fleet takeoff --scenario "$LAB" --domain "$DOMAIN" --wait 5 > "$WORK/takeoff.txt"
+  cat "$WORK/takeoff.txt"
+  sleep 1.5
+  "$PERIMETER" fleet stop --scenario "$LAB" --domain "$DOMAIN" > "$WORK/stop.txt"
+  cat "$WORK/stop.txt"
+  wait "$L"
+  $CHECK flight_stop "$WORK/fleet" "$WORK/stop.txt" 0.02
+  set +e
+  "$PERIMETER" fleet jump --domain "$DOMAIN" 2>"$WORK/e1"; s1=$?
+  "$PERIMETER" launch "$LAB" --out "$WORK/x" --domain "$DOMAIN" --op fly@2 2>"$WORK/e2"; s2=$?
+  set -e
+  [ $s1 -eq 2 ] && grep -q "unknown command 'jump'" "$WORK/e1" || { echo "FAIL: fleet jump: $s1"; cat "$WORK/e1"; exit 1; }
+  [ $s2 -eq 2 ] && grep -q "unknown command 'fly'" "$WORK/e2" || { echo "FAIL: --op fly: $s2"; cat "$WORK/e2"; exit 1; }
   ;;
 *) echo "unknown case $CASE"; exit 2 ;;
 esac

@@ -15,7 +15,7 @@ set -euo pipefail
 PERIMETER=$1
 SRC=$2
 CASE=$3
-DOMAIN=$(( $4 + 12 * ($$ % 12) ))   # same per-run offset as runtime_test.sh
+DOMAIN=$(( $4 + 16 * ($$ % 9) ))   # same per-run offset as runtime_test.sh
 INJECT=$5
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"

@@ -19,12 +19,13 @@ target_link_libraries(perimeter_runtime
 
 perimeter_add_test(faults_test faults_test.cpp LIBS perimeter_runtime)
 perimeter_add_test(agent_core_test agent_core_test.cpp LIBS perimeter_runtime)
+perimeter_add_test(flight_ops_test flight_ops_test.cpp LIBS perimeter_runtime)
 
 # The runtime as a user runs it (tests/runtime/runtime_test.sh): each case
 # on its own DDS domain, loopback only; every process is cleaned up.
 if(PERIMETER_BUILD_TESTS)
   set(_domain 71)
-  foreach(_case converge kill_restart blackout faults signals quadrotor)
+  foreach(_case converge kill_restart blackout faults signals quadrotor flight flight_failsafe flight_stop)
     add_test(NAME runtime_${_case}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                      ${PROJECT_SOURCE_DIR} ${_case} ${_domain})

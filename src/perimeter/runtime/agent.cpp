@@ -82,14 +82,17 @@ bool AgentCore::on_pose(int robot, double stamp, const Vec3& q, double wall) {
     ++counters_.rejected_nan;
     return false;
   }
-  if (clock_) {
+  auto it = known_.find(robot);
+  // The same sample again (the world republishes the t = 0 poses while it
+  // waits): fresh news that it is still there, not a new stamp to learn.
+  const bool repeat = it != known_.end() && stamp == it->second.stamp;
+  if (clock_ && !repeat) {
     switch (clock_->observe(stamp, wall * speed_)) {
       case SourceClock::Verdict::future: ++counters_.rejected_future; return false;
       case SourceClock::Verdict::stale: ++counters_.rejected_stale; return false;
       default: break;
     }
   }
-  auto it = known_.find(robot);
   if (it != known_.end() && stamp < it->second.stamp) return true;  // out of order: keep the newest
   known_[robot] = {stamp, q, wall};
   if (!first_wall_) first_wall_ = wall;

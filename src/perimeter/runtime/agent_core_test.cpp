@@ -7,6 +7,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/sensing/registry.hpp"
+#include "perimeter/core/random.hpp"
 
 namespace perimeter::runtime {
 namespace {
@@ -191,6 +192,84 @@ TEST(AgentCoreSensing, FullDropoutLeavesTheRobotAlone) {
   ASSERT_TRUE(s.publish);
   EXPECT_EQ(s.status.detected, 0);
   EXPECT_EQ(s.cmd.v, direct_with(sc, sc.robots[1].position, {}, {}).v);
+TEST(AgentCore, BadSamplesNeverReachTheControllerAndAreCounted) {
+  // A NaN pose of robot 0 and a pose of robot 5 (not in the scenario) are
+  // refused and counted; the command is the one without them.
+  const io::Scenario sc = scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.0, r.position, 10.0);
+  EXPECT_FALSE(a.on_pose(0, 0.01, Vec3(std::nan(""), 0, 0), 10.0));
+  EXPECT_FALSE(a.on_pose(0, std::nan(""), Vec3(2.6, 0.6, -0.5), 10.0));
+  EXPECT_FALSE(a.on_pose(5, 0.01, Vec3(2.6, 1.0, -0.5), 10.0));
+  const AgentCore::Step s = a.step(10.0);
+  ASSERT_TRUE(s.publish);
+  EXPECT_EQ(s.cmd.v, direct(sc, sc.robots[1].position, {sc.robots[0].position, sc.robots[2].position}).v);
+  EXPECT_EQ(s.status.rejected_nan, 2u);
+  EXPECT_EQ(s.status.rejected_unknown, 1u);
+}
+
+// The same three robots with a flight section (pads under the starts, no fence).
+io::Scenario flight_scenario() {
+  return io::parse_scenario(std::string(kYaml) + "flight: {ground: -1.5, takeoff_height: 1.0}\n", "f.yaml");
+}
+
+TEST(AgentCore, FlightStopActsBeforeTheNextControlInstant) {
+  // Given robot 1 flying (takeoff), when a stop arrives between two control
+  // instants, then the very next step publishes exactly 0 (not at the next
+  // pose of a control instant), the status says emergency_stop and the
+  // reaction time is the issue-to-receipt lag plus the wait for the step.
+  const io::Scenario sc = flight_scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.0, Vec3(r.position.x(), r.position.y(), -1.5), 10.0);
+  ASSERT_TRUE(a.step(10.0).publish);  // idle: 0
+  a.on_operator(OperatorMsg{-1, static_cast<std::uint8_t>(OperatorCommand::takeoff), 1, 100.0, "t"}, 10.001, 100.002);
+  EXPECT_EQ(a.ops()->state(), FlightState::takeoff);
+  for (const auto& r : sc.robots) a.on_pose(r.id, 0.02, Vec3(r.position.x(), r.position.y(), -1.5), 10.02);
+  const AgentCore::Step up = a.step(10.02);
+  ASSERT_TRUE(up.publish);
+  EXPECT_GT(up.cmd.v.z(), 0.0);
+  EXPECT_NEAR(up.status.reaction, 0.002 + 0.019, 1e-9);
+  // Between control instants (no new own pose): nothing to publish ...
+  EXPECT_FALSE(a.step(10.021).publish);
+  // ... until the stop: published at once, exactly 0.
+  a.on_operator(OperatorMsg{1, static_cast<std::uint8_t>(OperatorCommand::stop), 2, 200.0, "t"}, 10.022, 200.0005);
+  const AgentCore::Step st = a.step(10.0225);
+  ASSERT_TRUE(st.publish);
+  EXPECT_EQ(st.cmd.v, Vec3::Zero());
+  EXPECT_EQ(st.status.flight_state, static_cast<std::uint8_t>(FlightState::emergency_stop));
+  EXPECT_NEAR(st.status.reaction, 0.0005 + 0.0005, 1e-9);
+  EXPECT_LT(st.status.reaction, sc.simulation.dt);  // within one control period
+  EXPECT_TRUE(st.status_changed);
+  // A stop for another robot is ignored.
+  AgentCore b(sc, 0, AgentTimeouts{}, 1.0);
+  b.on_operator(OperatorMsg{1, static_cast<std::uint8_t>(OperatorCommand::stop), 3, 0.0, "t"}, 10.0, 0.0);
+  EXPECT_FALSE(b.ops()->stop_latched());
+}
+
+TEST(AgentCore, FlightToleratesAClockOffsetAndJitterAndRefusesAFutureStamp) {
+  // Poses stamped 1000.0037 s + j/150 + U(-2, 2) ms (another host's clock):
+  // one command per control period, none refused; then an own pose stamped
+  // 1 s ahead is refused (counted) and its position never used.
+  const io::Scenario sc = flight_scenario();
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  random::Stream rng(7);
+  int published = 0;
+  AgentCore::Step s;
+  for (int j = 0; j < 150; ++j) {
+    const double wall = 10.0 + j / 150.0;
+    const double stamp = 1000.0037 + j / 150.0 + 0.002 * (2 * rng.uniform() - 1);
+    for (const auto& r : sc.robots) a.on_pose(r.id, stamp, Vec3(r.position.x(), r.position.y(), -1.5), wall + 0.0005);
+    s = a.step(wall + 0.001);
+    published += s.publish;
+  }
+  EXPECT_NEAR(published, 50, 1);  // 1 s at dt = 0.02
+  EXPECT_EQ(s.status.rejected_future + s.status.rejected_stale, 0u);
+  EXPECT_NEAR(s.status.clock_offset, 1000.0037 - 10.0005, 0.003);
+  EXPECT_FALSE(a.on_pose(1, 1000.0037 + 2.0, Vec3(5, 5, 5), 11.0));
+  EXPECT_EQ(a.step(11.0).status.rejected_future, 1u);
+  // The takeoff target is the real position (the refused pose is not known).
+  a.on_operator(OperatorMsg{-1, static_cast<std::uint8_t>(OperatorCommand::takeoff), 1, 0.0, "t"}, 11.0, 0.0);
+  EXPECT_NE(a.ops()->reason().find("z = -0.5 m"), std::string::npos) << a.ops()->reason();
 }
 
 TEST(AgentCore, UnknownIdIsAnInputError) {

@@ -9,6 +9,7 @@ namespace perimeter::runtime {
 
 namespace {
 constexpr double kHoldGain = 1.0;  // [1/s] hold a point: v = k (target - q), capped
+constexpr double kTouchdown = 0.01;  // [m] above the ground: landed
 std::string fmt(const char* f, double a) {
   char b[160];
   std::snprintf(b, sizeof b, f, a);
@@ -146,6 +147,9 @@ bool FlightOps::command(OperatorCommand c, double now, const FlightInput& in) {
         return true;
       }
       if (state_ == FlightState::hover || (state_ == FlightState::hold && resume_to_ != FlightState::perimeter)) {
+        in_transit_ = false;
+        seen_at_start_.assign(robots_.size(), false);
+        target_ = in.own ? *in.own : target_;
         go(FlightState::goto_start, now, "start by the operator: to the start, one at a time");
         return true;
       }
@@ -193,7 +197,8 @@ FlightState FlightOps::update(const FlightInput& in) {
         blind_ = true;  // descend open loop for the rest of the height
         reason_ = "landing without own pose (open loop, " + fmt("%.3g m/s)", cfg_.land_speed);
       }
-      if (blind_ ? now >= land_until_ : (in.own && in.own->z() - cfg_.ground <= cfg_.arrive_tolerance)) {
+      // Touchdown: within 1 cm of the ground (the descent never slows below 2 cm/s).
+      if (blind_ ? now >= land_until_ : (in.own && in.own->z() - cfg_.ground <= kTouchdown)) {
         go(FlightState::idle, now, blind_ ? "landed (open loop: no own pose)" : "landed");
       }
       break;
@@ -225,15 +230,26 @@ FlightState FlightOps::update(const FlightInput& in) {
         go(FlightState::hover, now, fmt("takeoff done at z = %.3g m", q.z()));
         if (start_pending_) {
           start_pending_ = false;
+          in_transit_ = false;
+          seen_at_start_.assign(robots_.size(), false);
           go(FlightState::goto_start, now, "start (given during takeoff): to the start, one at a time");
         }
       } else if (state_ == FlightState::goto_start &&
                  (q - robots_[self_].position).norm() <= cfg_.arrive_tolerance) {
         target_ = robots_[self_].position;
         go(FlightState::at_start, now, "at the start: waiting for every robot at its own");
-      } else if (state_ == FlightState::at_start) {
+      }
+      if (state_ == FlightState::goto_start || state_ == FlightState::at_start) {
+        // Latched: a robot seen at its start holds there until the handover
+        // (the last to arrive may see the others already gone).
+        seen_at_start_.resize(robots_.size(), false);
+        for (std::size_t j = 0; j < robots_.size(); ++j) {
+          if (j != self_ && !seen_at_start_[j] && station_ok(in, j, true)) seen_at_start_[j] = true;
+        }
+      }
+      if (state_ == FlightState::at_start) {
         bool all = true;
-        for (std::size_t j = 0; j < robots_.size() && all; ++j) all = j == self_ || station_ok(in, j, true);
+        for (std::size_t j = 0; j < robots_.size() && all; ++j) all = j == self_ || seen_at_start_[j];
         if (all) go(FlightState::perimeter, now, "every robot at its start: the paper's controller");
       }
       break;
@@ -265,8 +281,9 @@ Vec3 FlightOps::command_velocity(const FlightInput& in) {
       }
       return hold_at(in.own, target_, v_hold);
     case FlightState::goto_start: {
-      // One at a time: earlier robots at their starts, later ones over their pads.
-      for (std::size_t j = 0; j < robots_.size(); ++j) {
+      // One at a time: earlier robots at their starts, later ones over their
+      // pads; once its transit began, the robot goes on (the others wait for it).
+      for (std::size_t j = 0; j < robots_.size() && !in_transit_; ++j) {
         if (j != self_ && !station_ok(in, j, j < self_)) {
           const std::string r = "waiting for robot " + std::to_string(robots_[j].id) +
                                 (j < self_ ? " to reach its start" : " to hover over its pad");
@@ -274,7 +291,8 @@ Vec3 FlightOps::command_velocity(const FlightInput& in) {
           return hold_at(in.own, target_, v_hold);
         }
       }
-      if (reason_.rfind("waiting for robot", 0) == 0) reason_ = "flying to its start";
+      if (!in_transit_) reason_ = "flying to its start";
+      in_transit_ = true;
       const Vec3 v = hold_at(in.own, robots_[self_].position, 1e300);
       const double n = v.norm();
       // Full goto_speed until the gain brings it down near the start.

@@ -128,6 +128,8 @@ class FlightOps {
   Vec3 target_{0, 0, 0};          ///< hold point, takeoff or landing target
   bool have_target_ = false;
   bool start_pending_ = false;    ///< `start` received during takeoff
+  std::vector<bool> seen_at_start_;  ///< robot j seen at its start since `start`
+  bool in_transit_ = false;       ///< goto_start: its turn came, it flies (never waits again)
   bool latched_ = false;          ///< emergency stop latched until reset
   bool geofenced_ = false;        ///< the failsafe hover is a geofence one (never resumes)
   bool blind_ = false;            ///< landing without own pose: open loop until land_until_

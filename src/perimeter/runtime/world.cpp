@@ -365,7 +365,13 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       vel = v;
       if (on_floor) {
         for (std::size_t i = 0; i < n; ++i) {
-          if (q[i].z() < sc.flight.ground) {  // the floor stops a descending body
+          // The floor stops a descending body; an idle one (motors off after
+          // a touchdown within 1 cm, or an open-loop landing) rests on it.
+          const bool idle = status[i].flight_state == 0 && status[i].transitions > 0;
+          if (q[i].z() < sc.flight.ground || (idle && q[i].z() > sc.flight.ground)) {
+            if (idle && q[i].z() > sc.flight.ground + 0.05) {
+              event(t, sc.robots[i].id, "motors_off_drop", std::to_string(q[i].z() - sc.flight.ground) + " m");
+            }
             q[i].z() = sc.flight.ground;
             vel[i].z() = 0.0;
           }
