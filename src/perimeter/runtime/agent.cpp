@@ -310,14 +310,7 @@ AgentCore::Step AgentCore::step_flight(double wall) {
   if (control_instant || urgent || blind) {
     Vec3 v = Vec3::Zero();
     if (ops_->wants_controller() && fresh) {
-      neighbours_.clear();
-      neighbour_ids_.clear();
-      for (const auto& [rid, k] : known_) {
-        if (rid != id_) {
-          neighbours_.push_back(k.q);
-          neighbour_ids_.push_back(rid);
-        }
-      }
+      gather_neighbours(t);  // exact, or the scenario's sensing: section
       control::ControlOutput out;
       controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out);
       if (out.finite()) {
@@ -328,6 +321,7 @@ AgentCore::Step AgentCore::step_flight(double wall) {
         last_status_.alpha1 = out.alpha1;
         last_status_.alpha2 = out.alpha2;
         last_status_.detected = out.detected;
+        last_status_.modulation_state = static_cast<std::uint8_t>(out.state);
       }
     } else {
       v = ops_->command_velocity(in);

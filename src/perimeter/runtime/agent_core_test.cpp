@@ -192,6 +192,8 @@ TEST(AgentCoreSensing, FullDropoutLeavesTheRobotAlone) {
   ASSERT_TRUE(s.publish);
   EXPECT_EQ(s.status.detected, 0);
   EXPECT_EQ(s.cmd.v, direct_with(sc, sc.robots[1].position, {}, {}).v);
+}
+
 TEST(AgentCore, BadSamplesNeverReachTheControllerAndAreCounted) {
   // A NaN pose of robot 0 and a pose of robot 5 (not in the scenario) are
   // refused and counted; the command is the one without them.
