@@ -214,4 +214,13 @@ expect 0 "wrote" run "$WORK/team.yaml" --out "$WORK/team"
 printf 'x,y,z\n2.6,0,-inf\n' >"$WORK/team.csv"
 expect 2 "team.generate.path: .*team.csv:2: column z: expected a finite number, got '-inf'" run "$WORK/team.yaml" --out "$WORK/team2"
 
+# Lab scenarios (docs/flying.md): every file of examples/lab/ passes `check`
+# (the paper's assumptions; its flight: section was checked on loading).
+for f in "$SRC"/examples/lab/*.yaml; do
+  expect 0 "every guarantee holds" check "$f"
+done
+# A flight plan whose transit passes a hovering robot is refused, naming both.
+sed 's/  pads: .*/  pads: [[-1.5, -1.9], [0.5, -1.9], [-0.5, -1.9], [1.5, -1.9]]/' "$SRC/examples/lab/lab_paper4.yaml" >"$WORK/lab_bad.yaml"
+expect 2 "flight: robot 0's transit to its start passes .* from robot 2 \\(over its pad\\)" check "$WORK/lab_bad.yaml"
+
 finish cli
