@@ -163,17 +163,20 @@ flight)
   $CHECK flight "$WORK/fleet" 42
   ;;
 flight_failsafe)
-  # The safe states (docs/flying.md): an emergency stop of robot 2 (launch's
-  # operator at t = 22 s), robot 1's motion capture killed from t = 24 s
-  # (pose link lost: hover, then an open-loop landing) and the geofence
-  # (east wall at x = 1.9 m cuts the curve: robots there hold, then land).
+  # The safe states (docs/flying.md): the geofence (east wall at x = 1.9 m
+  # cuts the curve: robot 0, which starts nearest, meets it about 3 s after
+  # the handover at ~19 s: hold, then land), an emergency stop of robot 2
+  # (launch's operator at t = 26 s) and robot 3's motion capture killed
+  # from t = 28 s (pose link lost: hover, then an open-loop landing; the
+  # others lose a neighbour 1 s later: hover, then land). Robots 2 and 3
+  # circulate away from the east wall (clockwise) until then.
   # Every robot must end on the floor, idle, within the stated times.
   FSCEN=$SRC/tests/runtime/flight_fence4.yaml
   "$PERIMETER" launch "$FSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --speed 5 --pose-rate 50 --cmd-timeout 0.5 \
-    --pose-timeout 0.5 --duration 45 --op takeoff@0.5 --op start@3.5 --op stop:2@22 --blackout 1@24:60 &
+    --pose-timeout 0.5 --duration 45 --op takeoff@0.5 --op start@3.5 --op stop:2@26 --blackout 3@28:60 &
   L=$!; PIDS+=("$L")
   wait "$L"
-  $CHECK flight_failsafe "$WORK/fleet" 22 24 0.5
+  $CHECK flight_failsafe "$WORK/fleet" 26 2 28 3 0.5
   ;;
 flight_stop)
   # `perimeter fleet` as an operator runs it, in real time (--speed 1: one
