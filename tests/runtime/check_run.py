@@ -377,8 +377,20 @@ def flight_failsafe(run, t_stop, sid, t_blackout, bid, pose_timeout):
     ends_landed(rows, evs, ids)
 
 
-def flight_stop(run, stop_txt, dt):
+def flight_stop(run, stop_txt, dt, status_txt):
     rows, s = load(run)
+    # The injected future-stamped poses of robot 0: refused by every agent, counted.
+    for line in open(status_txt).read().splitlines():
+        if not line.startswith("robot "):
+            continue
+        fut = int(line.split(" future ")[1].split()[0])
+        print(f"  {line.split(':')[0]}: {fut} future-stamped samples refused")
+        if fut == 0:
+            fail(f"{line.split(':')[0]} counted no refused future stamp: {line}")
+    zs = [float(r["z"]) for r in rows if int(r["id"]) == 0]
+    xs = [float(r["x"]) for r in rows if int(r["id"]) == 0]
+    if min(zs) < 0.0 or max(abs(x - xs[0]) for x in xs) > 1e-9:
+        fail("robot 0 moved sideways or below the floor: the fake pose reached its controller")
     evs = state_events(run)
     ids = sorted(by_time(rows)[0.0])
     text = open(stop_txt).read()
@@ -419,7 +431,7 @@ if __name__ == "__main__":
     elif cmd == "flight_failsafe":
         flight_failsafe(sys.argv[2], float(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5]), int(sys.argv[6]), float(sys.argv[7]))
     elif cmd == "flight_stop":
-        flight_stop(sys.argv[2], sys.argv[3], float(sys.argv[4]))
+        flight_stop(sys.argv[2], sys.argv[3], float(sys.argv[4]), sys.argv[5])
     else:
         fail(f"unknown check {cmd}")
     print("ok")

@@ -189,11 +189,17 @@ flight_stop)
   L=$!; PIDS+=("$L")
   "$PERIMETER" fleet takeoff --scenario "$LAB" --domain "$DOMAIN" --wait 5 > "$WORK/takeoff.txt"
   cat "$WORK/takeoff.txt"
-  sleep 1.5
+  # Bad input on the wire: an outsider (plain C, Cyclone + the IDL) publishes
+  # robot 0's pose at (0.5, 0, -1) stamped 10^6 s for 0.5 s: every agent
+  # refuses it as a future stamp (counted), robot 0 is not moved by it.
+  "$5" "$DOMAIN" 0.5 0 0.5 > "$WORK/inject.txt"
+  "$PERIMETER" fleet status --scenario "$LAB" --domain "$DOMAIN" > "$WORK/status.txt"
+  cat "$WORK/inject.txt" "$WORK/status.txt"
+  sleep 0.5
   "$PERIMETER" fleet stop --scenario "$LAB" --domain "$DOMAIN" > "$WORK/stop.txt"
   cat "$WORK/stop.txt"
   wait "$L"
-  $CHECK flight_stop "$WORK/fleet" "$WORK/stop.txt" 0.02
+  $CHECK flight_stop "$WORK/fleet" "$WORK/stop.txt" 0.02 "$WORK/status.txt"
   set +e
   "$PERIMETER" fleet jump --domain "$DOMAIN" 2>"$WORK/e1"; s1=$?
   "$PERIMETER" launch "$LAB" --out "$WORK/x" --domain "$DOMAIN" --op fly@2 2>"$WORK/e2"; s2=$?

@@ -28,7 +28,7 @@ if(PERIMETER_BUILD_TESTS)
   foreach(_case converge kill_restart blackout faults signals quadrotor flight flight_failsafe flight_stop)
     add_test(NAME runtime_${_case}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
-                     ${PROJECT_SOURCE_DIR} ${_case} ${_domain})
+                     ${PROJECT_SOURCE_DIR} ${_case} ${_domain} $<TARGET_FILE:dds_inject>)
     set_tests_properties(runtime_${_case} PROPERTIES TIMEOUT 180 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE)
     math(EXPR _domain "${_domain} + 1")
   endforeach()
