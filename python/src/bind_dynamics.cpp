@@ -135,8 +135,14 @@ void bind_dynamics(py::module_& m) {
   def_view(params_class, "J", &QuadrotorParams::J, "inertia, body frame [kg m^2] (3, 3)");
   params_class
       .def(py::init<>())
-      .def_static("hummingbird", &QuadrotorParams::hummingbird, "AscTec Hummingbird (RotorPy's parameters), plus layout.")
-      .def_static("crazyflie", &QuadrotorParams::crazyflie, "Bitcraze Crazyflie 2.x (RotorPy's parameters), plus layout.")
+      .def_static("hummingbird", &QuadrotorParams::hummingbird,
+                  "AscTec Hummingbird: RotorPy's physical values (m, J, d, k_m/k_eta, tau_m, f_max), but the plus\n"
+                  "layout and thrust lag; RotorPy flies the x frame with rotor-speed lag: set layout = RotorLayout.x\n"
+                  "and lag = MotorLag.rotor_speed to match it (docs/conventions.md).")
+      .def_static("crazyflie", &QuadrotorParams::crazyflie,
+                  "Bitcraze Crazyflie 2.x: RotorPy's physical values (m, J, d, k_m/k_eta, tau_m, f_max), but the plus\n"
+                  "layout and thrust lag; RotorPy flies the x frame with rotor-speed lag: set layout = RotorLayout.x\n"
+                  "and lag = MotorLag.rotor_speed to match it (docs/conventions.md).")
       .def_readwrite("mass", &QuadrotorParams::mass, "m [kg]")
       .def_readwrite("d", &QuadrotorParams::d, "centre of mass to rotor axis [m]")
       .def_readwrite("c", &QuadrotorParams::c, "yaw moment per unit thrust k_m / k_f [m]")

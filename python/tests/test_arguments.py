@@ -216,3 +216,11 @@ def test_quaternion_in_and_out():
         s.quaternion = [0, 0, 0, 0]
     with pytest.raises(ValueError, match=r"^quaternion: expected an array of shape \(4,\), got shape \(3,\)$"):
         s.quaternion = [0, 0, 1]
+
+
+def test_presets_say_what_differs_from_rotorpy():
+    # The presets fly the plus layout with thrust lag (README's table); the docstrings say so and how to match RotorPy
+    for make in (p.QuadrotorParams.hummingbird, p.QuadrotorParams.crazyflie):
+        v = make()
+        assert v.layout == p.RotorLayout.plus and v.lag == p.MotorLag.thrust
+        assert "plus" in make.__doc__ and "thrust lag" in make.__doc__ and "MotorLag.rotor_speed" in make.__doc__
