@@ -311,6 +311,96 @@ void read_sensing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   }
 }
 
+// `spacing:` (docs/spacing.md), after control and simulation (its checks
+// use v_max, the saturation and dt) and the curve (the loop it traces).
+void read_spacing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  if (!node) return;
+  rd.expect_map(node, "spacing",
+                {"enabled", "nominal_speed", "gain", "min_speed", "max_speed", "ring_timeout", "box"});
+  config::SpacingConfig& s = sc.spacing;
+  if (const YAML::Node e = node["enabled"]) {
+    const std::string v = e.IsScalar() && e.Tag() != "!" ? e.Scalar() : std::string();
+    if (v == "true") {
+      s.enabled = true;
+    } else if (v == "false") {
+      s.enabled = false;
+    } else {
+      rd.fail(e, "spacing.enabled", "expected true or false");
+    }
+  }
+  const std::pair<const char*, std::optional<double>*> speeds[] = {
+      {"nominal_speed", &s.nominal_speed}, {"min_speed", &s.min_speed}, {"max_speed", &s.max_speed}};
+  for (const auto& [key, dst] : speeds) {
+    if (node[key]) *dst = rd.number(node[key], std::string("spacing.") + key);
+  }
+  if (node["gain"]) s.gain = rd.number(node["gain"], "spacing.gain");
+  if (node["ring_timeout"]) s.ring_timeout = rd.number(node["ring_timeout"], "spacing.ring_timeout");
+  if (const YAML::Node b = node["box"]) {
+    if (!b.IsSequence() || b.size() != 4) rd.fail(b, "spacing.box", "expected [x_min, x_max, y_min, y_max] in metres");
+    const curve::SamplingBox box{rd.number(b[0], "spacing.box[0]"), rd.number(b[1], "spacing.box[1]"),
+                                 rd.number(b[2], "spacing.box[2]"), rd.number(b[3], "spacing.box[3]")};
+    if (!(box.x_min < box.x_max && box.y_min < box.y_max)) {
+      rd.fail(b, "spacing.box", "expected x_min < x_max and y_min < y_max");
+    }
+    s.box = box;
+  }
+  try {
+    s.validate(sc.team, sc.simulation.dt);
+  } catch (const InputError& e) {
+    // "spacing.<key>: ...": point at that key.
+    const std::string what = e.what();
+    const std::string key = what.substr(8, what.find(':') - 8);
+    throw InputError(rd.where(node[key] ? node[key] : node) + what);
+  }
+  if (!s.enabled) return;
+  try {
+    if (s.box) {
+      curve::GammaSamplingParams p;
+      p.box = *s.box;
+      sc.spacing_arc = curve::ArcLength::of_curve(sc.curve, p);
+    } else {
+      sc.spacing_arc = curve::ArcLength::of_curve(sc.curve);
+    }
+  } catch (const InputError& e) {
+    rd.fail(node["box"] ? node["box"] : node, "spacing.box",
+            std::string(e.what()) + " (the spacing phase is the arc length along a closed loop of Gamma)");
+  }
+}
+
+// `failures:` after the team (the ids must be robots of it).
+void read_failures(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  if (!node) return;
+  if (!node.IsSequence()) rd.fail(node, "failures", "expected a list of {id, at, mode}");
+  for (std::size_t k = 0; k < node.size(); ++k) {
+    const YAML::Node f = node[k];
+    const std::string field = "failures[" + std::to_string(k) + "]";
+    rd.expect_map(f, field, {"id", "at", "mode"});
+    if (!f["id"]) rd.fail(f, field + ".id", "missing (the id of a robot of the team)");
+    if (!f["at"]) rd.fail(f, field + ".at", "missing (the failure time [s])");
+    config::RobotFailure r;
+    const long long id = rd.integer(f["id"], field + ".id");
+    const bool known = std::any_of(sc.robots.begin(), sc.robots.end(), [&](const config::RobotSpec& s) { return s.id == id; });
+    if (!known) rd.fail(f["id"], field + ".id", "no robot of the team has id " + std::to_string(id));
+    for (const config::RobotFailure& o : sc.failures) {
+      if (o.id == id) rd.fail(f["id"], field + ".id", "robot " + std::to_string(id) + " already fails earlier in the list");
+    }
+    r.id = static_cast<int>(id);
+    r.at = rd.number(f["at"], field + ".at");
+    if (!(std::isfinite(r.at) && r.at >= 0.0)) rd.fail(f["at"], field + ".at", "expected a finite time >= 0 [s]");
+    if (const YAML::Node m = f["mode"]) {
+      const std::string v = rd.text(m, field + ".mode");
+      if (v == "stop") {
+        r.mode = config::FailureMode::stop;
+      } else if (v == "leave") {
+        r.mode = config::FailureMode::leave;
+      } else {
+        rd.fail(m, field + ".mode", "unknown mode '" + v + "' (expected stop or leave)");
+      }
+    }
+    sc.failures.push_back(r);
+  }
+}
+
 }  // namespace
 
 // The scenario's name becomes a folder name (runs/<name>-<date>-<time>/):
@@ -339,7 +429,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   const YAML::Node root = load_yaml(yaml_text, source);
   if (!root || root.IsNull()) throw InputError(source + ": empty scenario (expected curve, team, control, simulation)");
   rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation", "vehicle", "pipeline",
-                             "sensing", "flight"});
+                             "sensing", "flight", "spacing", "failures"});
   Scenario sc;
   sc.source = source;
   sc.name = std::filesystem::path(source).stem().string();
@@ -370,8 +460,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   }
   read_sensing(rd, root["sensing"], sc);
   scenario_detail::read_flight(rd, root["flight"], sc);
+  read_spacing(rd, root["spacing"], sc);
   check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
   scenario_detail::read_team(rd, root["team"], sc);
+  read_failures(rd, root["failures"], sc);
   scenario_detail::validate(sc);
   scenario_detail::validate_flight(rd, root["flight"], sc);
   return sc;

@@ -11,8 +11,11 @@
 #include "perimeter/config/model.hpp"
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/config/sensing_config.hpp"
+#include "perimeter/config/spacing_config.hpp"
 #include "perimeter/control/controller.hpp"
 #include "perimeter/curve/curve.hpp"
+#include "perimeter/curve/arc_length.hpp"
+#include "perimeter/curve/curve_sampling.hpp"
 
 namespace perimeter::io {
 
@@ -43,6 +46,12 @@ struct Scenario {
   config::PipelineConfig pipeline;      ///< `pipeline:` (model quadrotor only)
   config::SensingConfig sensing;        ///< `sensing:` (default: exact detection; seed: simulation.seed)
   config::FlightConfig flight;          ///< `flight:` (docs/flying.md; enabled only when given)
+  config::SpacingConfig spacing;        ///< `spacing:` (default: off, the paper's controller; docs/spacing.md)
+  /// The arc length whose phase the spacing law uses (Gamma's longest
+  /// closed loop in spacing.box, or where curve::locate_gamma finds it):
+  /// only when spacing.enabled.
+  std::optional<curve::ArcLength> spacing_arc;
+  std::vector<config::RobotFailure> failures;  ///< `failures:` (default: none), in the file's order
   std::uint64_t seed = 1;
   std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
 };

@@ -15,6 +15,11 @@ sim::BodySetup body_setup(const Scenario& sc, unsigned threads) {
   setup.threads = threads;
   setup.sensing = sc.sensing;  // the sensing layer (default: exact detection)
   setup.dt = sc.simulation.dt;
+  if (sc.spacing.enabled) {  // even spacing (docs/spacing.md)
+    setup.spacing = sc.spacing.resolve(sc.team.v_max);
+    setup.spacing_arc = sc.spacing_arc;
+  }
+  setup.failures = sc.failures;  // `failures:` (default: none)
   return setup;
 }
 

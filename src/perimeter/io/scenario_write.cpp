@@ -134,6 +134,30 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
     out << YAML::Key << "seed" << YAML::Value << s.seed;
     out << YAML::EndMap;
   }
+  if (!sc.spacing.is_default()) {  // only then (docs/spacing.md): run folders without it keep their bytes
+    const auto& s = sc.spacing;
+    const control::SpacingParams p = s.resolve(sc.team.v_max);  // every value used, resolved
+    out << YAML::Key << "spacing" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "enabled" << YAML::Value << (s.enabled ? "true" : "false");
+    out << YAML::Key << "nominal_speed" << YAML::Value << p.nominal_speed;
+    out << YAML::Key << "gain" << YAML::Value << p.gain;
+    out << YAML::Key << "min_speed" << YAML::Value << p.min_speed;
+    out << YAML::Key << "max_speed" << YAML::Value << p.max_speed;
+    out << YAML::Key << "ring_timeout" << YAML::Value << p.ring_timeout;
+    if (s.box) {
+      out << YAML::Key << "box" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.box->x_min << s.box->x_max
+          << s.box->y_min << s.box->y_max << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
+  }
+  if (!sc.failures.empty()) {
+    out << YAML::Key << "failures" << YAML::Value << YAML::BeginSeq;
+    for (const config::RobotFailure& f : sc.failures) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value << f.id << YAML::Key << "at"
+          << YAML::Value << f.at << YAML::Key << "mode" << YAML::Value << config::to_string(f.mode) << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
   scenario_detail::write_flight(out, sc);
   out << YAML::EndMap;
   const std::string text(out.c_str());

@@ -68,6 +68,9 @@ void QuadrotorSwarm::for_chunks(const ThreadPool::ChunkFn& fn) {
 void QuadrotorSwarm::command_one(std::size_t i, Scratch& scratch) noexcept {
   scratch.candidates.clear();
   grid_.candidates(i, scratch.candidates);
+  if (failures_.any_gone()) {  // `failures:` leave: no longer sensed
+    std::erase_if(scratch.candidates, [&](std::uint32_t j) { return failures_.gone(j); });
+  }
   scratch.neighbours.clear();
   const double R = robots_[i].params.sensing_radius;
   if (sensor_.active()) {  // the sensing layer on top of the estimates: range on the estimates, then its model
@@ -83,8 +86,15 @@ void QuadrotorSwarm::command_one(std::size_t i, Scratch& scratch) noexcept {
       if ((est_position_[i] - est_position_[j]).norm() <= R) scratch.neighbours.push_back(shared_[j]);  // Def. 1
     }
   }
+  // kappa_i (docs/spacing.md); 1 without spacing: the paper's field, bit for bit.
+  const double kappa =
+      ring_.active() ? control::circulation_gain(ring_.speed(i), samples_[i].tangent.norm(), controller_.team()) : 1.0;
   controller_.compute(est_position_[i], samples_[i], robots_[i].id, robots_[i].params, scratch.neighbours,
-                      outputs_[i]);
+                      outputs_[i], {}, kappa);
+  if (failures_.failed(i)) {  // `failures:` the vehicle hovers where it is (eq. (8) with v = 0)
+    outputs_[i].v = Vec3::Zero();
+    outputs_[i].speed = 0.0;
+  }
   vehicles_[i].shape(pipe_, outputs_[i].v, pipe_.config().control_dt());  // eq. (8), |qddot_d| capped
 }
 
@@ -114,6 +124,12 @@ metrics::StepMetrics QuadrotorSwarm::compute_commands(double t, std::vector<metr
     }
   });
   grid_.build(est_position_, cell_size_);
+  if (failures_.active()) (void)failures_.update(t);
+  if (ring_.active()) {  // own estimate, the last step's messages (serial: thread-count independent)
+    ring_.update(
+        t, [&](std::size_t i) -> const Vec3& { return est_position_[i]; },
+        [&](std::size_t i) { return !failures_.failed(i); });
+  }
   if (sensor_.active()) sensor_.record([&](std::size_t j) -> const Vec3& { return est_position_[j]; });
   // Every command from the snapshot, eq. (8), then the radio.
   for_chunks([&](std::size_t c, std::size_t b, std::size_t e) {
@@ -128,18 +144,30 @@ metrics::StepMetrics QuadrotorSwarm::compute_commands(double t, std::vector<metr
   const std::size_t n = robots_.size();
   metrics::TeamAccumulator m;
   truth_grid_.build(positions_, cell_size_);
+  const bool gone = failures_.any_gone();
   for (std::size_t i = 0; i < n; ++i) {
+    if (gone && failures_.gone(i)) continue;  // `failures:` leave: in no team figure
     const curve::CurveSample s = controller_.curve().evaluate(positions_[i]);
     m.add_robot(metrics::lyapunov_V(s.alpha1, s.alpha2), velocities_[i].norm());  // eq. (6)
     candidates_.clear();
     truth_grid_.candidates(i, candidates_);
     for (const std::uint32_t j : candidates_) {
-      if (j <= i) continue;
+      if (j <= i || (gone && failures_.gone(j))) continue;
       m.add_pair(static_cast<std::uint32_t>(i), j, (positions_[i] - positions_[j]).norm(), robots_[i].params.radius,
                  robots_[j].params.radius, touching);
     }
   }
-  metrics::add_all_pairs_if_none(m, positions_, [&](std::size_t i) { return robots_[i].params.radius; });
+  if (!gone) {
+    metrics::add_all_pairs_if_none(m, positions_, [&](std::size_t i) { return robots_[i].params.radius; });
+  } else if (!std::isfinite(m.min_distance) && n <= metrics::kAllPairsFallbackMax) {
+    for (std::size_t a = 0; a < n; ++a) {  // the same fallback among the robots still in the team
+      if (failures_.gone(a)) continue;
+      for (std::size_t b = a + 1; b < n; ++b) {
+        if (!failures_.gone(b)) m.add_pair((positions_[a] - positions_[b]).norm(), robots_[a].params.radius,
+                                           robots_[b].params.radius);
+      }
+    }
+  }
   return m.step(t);
 }
 

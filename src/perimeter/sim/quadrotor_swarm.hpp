@@ -16,6 +16,7 @@
 #include "perimeter/sim/body_model.hpp"
 #include "perimeter/sensing/sensor.hpp"
 #include "perimeter/core/spatial_hash.hpp"
+#include "perimeter/sim/spacing_ring.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 #include "perimeter/sim/vehicle_pipeline.hpp"
 
@@ -79,6 +80,15 @@ class QuadrotorSwarm final : public BodyModel {
   void set_sensing(const config::SensingConfig& config) {
     sensor_ = sensing::Sensor(config, pipeline().control_dt(), size());
   }
+
+  /// Even spacing (docs/spacing.md) on the estimates: each robot's phase
+  /// from its own estimated position, kappa_i from the ring's speed.
+  void set_spacing(SpacingRing ring) { ring_ = std::move(ring); }
+  /// Robots that fail mid-run (`failures:`): from its failure step a
+  /// robot's command is 0 (eq. (8) then holds q_d: it hovers); `leave`: it
+  /// is also no longer sensed nor counted in the team's figures.
+  void set_failures(FailureSchedule failures) { failures_ = std::move(failures); }
+  const SpacingRing& spacing() const noexcept { return ring_; }
 
   /// Flies one control period: ticks_per_control() physics ticks. Returns
   /// false (and stops) if a vehicle state became non-finite.
@@ -151,6 +161,8 @@ class QuadrotorSwarm final : public BodyModel {
   double cell_size_ = 1.0;
   std::vector<std::uint32_t> candidates_;  // metrics (serial)
   sensing::Sensor sensor_;                 // inactive by default: every estimate within R_i
+  SpacingRing ring_;                       // inactive by default: the paper's field
+  FailureSchedule failures_;               // inactive by default: no failure
 
   std::int64_t tracked_ticks_ = 0;
 };

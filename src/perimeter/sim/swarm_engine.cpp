@@ -252,6 +252,14 @@ void SwarmEngine::rebuild() {
           }
         }
       }
+      // A robot that has left the team is in no list and has none (`failures:` leave).
+      if (failures_.any_gone()) {
+        if (failures_.gone(orig_[s])) {
+          cand.clear();
+        } else {
+          std::erase_if(cand, [&](std::uint32_t j) { return failures_.gone(orig_[j]); });
+        }
+      }
       // The order of eq. (5)'s products: increasing original index.
       std::sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t bb) { return orig_[a] < orig_[bb]; });
       nb_begin_[s] = static_cast<std::uint32_t>(out.size());
@@ -266,6 +274,8 @@ void SwarmEngine::rebuild() {
 
 metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics::RobotPair>& touching) {
   const std::size_t n = q_.size();
+  // Failures first: a robot that leaves at this step leaves every list now.
+  if (failures_.active() && failures_.update(t) && failures_.any_gone()) need_rebuild_ = true;
   if (need_rebuild_) rebuild();
   const curve::Curve& curve = controller_.curve();
   const double sigma = curve.sigma();
@@ -278,6 +288,15 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       g_[s] = Grads{cs.grad_alpha1.x(), cs.grad_alpha1.y(), cs.grad_alpha2.x(), cs.grad_alpha2.y()};
     }
   });
+  // Even spacing: every robot's phase, the messages of the last step, its
+  // ring and speed (serial, index order: the same bits on any thread count).
+  if (ring_.active()) {
+    ring_.update(
+        t, [&](std::size_t i) -> const Vec3& { return q_[slot_of_[i]]; },
+        [&](std::size_t i) { return !failures_.failed(i); });
+  }
+  const bool spacing = ring_.active(), failing = failures_.active();
+  const control::TeamParams& team_params = controller_.team();
   // The sensing layer's record of this step (by original index).
   const bool sensing = sensor_.active();
   if (sensing) sensor_.record([&](std::size_t i) -> const Vec3& { return q_[slot_of_[i]]; });
@@ -309,18 +328,27 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       const control::RobotParams& p = param_table_[pidx_[s]];
       const curve::CurveSample own = sample(s);  // pass 1's values, not a second evaluation
       if (reports.size() < count) reports.resize(count);
+      // kappa_i (docs/spacing.md); 1 without spacing: the paper's field, bit for bit.
+      const double kappa =
+          spacing ? control::circulation_gain(ring_.speed(orig_[s]), own.tangent.norm(), team_params) : 1.0;
       controller_.compute_with(
           q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
           [&](std::size_t k) {
             const std::uint32_t j = list[k];
             return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), ids_[orig_[j]]};
           },
-          out, std::span<control::NeighbourReport>(reports.data(), count));
+          out, std::span<control::NeighbourReport>(reports.data(), count), kappa);
+      double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
+      if (failing && failures_.failed(orig_[s])) {  // `failures:` the robot holds its position
+        out.v = Vec3::Zero();
+        out.speed = 0.0;
+        if (failures_.gone(orig_[s])) V = 0.0;  // left: in no team figure
+      }
       v_[s] = out.v;
       if (!full_.empty()) full_[orig_[s]] = out;  // EngineOptions::full_outputs
       mods_[s] = Mods{out.phi, out.lambda, out.rho};
       state_[s] = static_cast<std::uint8_t>(out.state);
-      team.add_robot(metrics::lyapunov_V(own.alpha1, own.alpha2), out.speed);  // eq. (6); |v_s|
+      team.add_robot(V, out.speed);  // eq. (6); |v_s|
       if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
       // Pairs once (lists are symmetric: one radius for the whole team).
       for (std::size_t k = 0; k < count; ++k) {
@@ -342,7 +370,18 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     touching.insert(touching.end(), r.touching.begin(), r.touching.end());
   }
   first_bad_ = bad == SIZE_MAX ? std::nullopt : std::optional<std::size_t>(bad);
-  metrics::add_all_pairs_if_none(m, q_, [&](std::size_t s) { return param_table_[pidx_[s]].radius; });
+  if (!failures_.any_gone()) {
+    metrics::add_all_pairs_if_none(m, q_, [&](std::size_t s) { return param_table_[pidx_[s]].radius; });
+  } else if (!std::isfinite(m.min_distance) && n <= metrics::kAllPairsFallbackMax) {
+    // The same fallback among the robots still in the team.
+    for (std::size_t a = 0; a < n; ++a) {
+      if (failures_.gone(orig_[a])) continue;
+      for (std::size_t b = a + 1; b < n; ++b) {
+        if (failures_.gone(orig_[b])) continue;
+        m.add_pair((q_[a] - q_[b]).norm(), param_table_[pidx_[a]].radius, param_table_[pidx_[b]].radius);
+      }
+    }
+  }
   return m.step(t);
 }
 
@@ -371,11 +410,20 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
     for (const sensing::Detection& d : sensor_.detections(i)) {
       r.sensed.push_back(controller_.sample(d.position, ids_[d.index]));
     }
-    controller_.compute(q_[s], own, ids_[i], p, r.sensed, out);
+    const double kappa = ring_.active()
+                             ? control::circulation_gain(ring_.speed(i), own.tangent.norm(), controller_.team())
+                             : 1.0;  // docs/spacing.md
+    controller_.compute(q_[s], own, ids_[i], p, r.sensed, out, {}, kappa);
+    double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
+    if (failures_.failed(i)) {  // `failures:` the robot holds its position
+      out.v = Vec3::Zero();
+      out.speed = 0.0;
+      if (failures_.gone(i)) V = 0.0;
+    }
     v_[s] = out.v;
     mods_[s] = Mods{out.phi, out.lambda, out.rho};
     state_[s] = static_cast<std::uint8_t>(out.state);
-    team.add_robot(metrics::lyapunov_V(own.alpha1, own.alpha2), out.speed);  // eq. (6); |v_s|
+    team.add_robot(V, out.speed);  // eq. (6); |v_s|
     if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, i);
     for (std::size_t k = 0; k < count; ++k) {  // the true Delta_ij, the controller's expression
       const std::uint32_t j = list[k];

@@ -13,6 +13,7 @@
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/sim/body_model.hpp"
 #include "perimeter/sensing/sensor.hpp"
+#include "perimeter/sim/spacing_ring.hpp"
 #include "perimeter/sim/swarm_view.hpp"
 
 namespace perimeter::sim {
@@ -84,6 +85,16 @@ class SwarmEngine final : public BodyModel {
   /// lists cover; delayed, noisy or held reports are values, not searches.
   /// Throws perimeter::InputError for an invalid config.
   void set_sensing(const config::SensingConfig& config, double dt) { sensor_ = sensing::Sensor(config, dt, size()); }
+
+  /// Even spacing (docs/spacing.md): each robot's circulation gain kappa_i
+  /// (control::circulation_gain) from the ring's speed; the ring's ids are
+  /// the team's, in original order. An inactive ring: the paper's field.
+  void set_spacing(SpacingRing ring) { ring_ = std::move(ring); }
+  /// Robots that fail mid-run (`failures:`): from its failure step a
+  /// robot's command is 0; `leave`: it is then no longer in any neighbour
+  /// list nor in the team's figures (its V_i, speed and pairs).
+  void set_failures(FailureSchedule failures) { failures_ = std::move(failures); }
+  const SpacingRing& spacing() const noexcept { return ring_; }
 
   std::size_t size() const noexcept override { return q_.size(); }
   const control::Controller& controller() const noexcept override { return controller_; }
@@ -194,6 +205,8 @@ class SwarmEngine final : public BodyModel {
   std::vector<control::ControlOutput> view_out_;
   double r_max_ = 0.0;
   sensing::Sensor sensor_;  // inactive by default: exact detection
+  SpacingRing ring_;         // inactive by default: the paper's field
+  FailureSchedule failures_;  // inactive by default: no failure
 };
 
 }  // namespace perimeter::sim

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: MIT
+// Even spacing along Gamma (an addition beyond the paper, docs/spacing.md):
+// each robot sets the speed of its own circulation term from its own phase
+// (arc length along Gamma) and the phases its two ring neighbours broadcast.
+// Nothing here knows the simulator or a middleware: a PhaseMessage is plain
+// data, what a DDS topic will carry.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <span>
+
+#include "perimeter/control/controller.hpp"
+
+namespace perimeter::control {
+
+/// What one robot broadcasts: its phase along Gamma and when it measured it.
+struct PhaseMessage {
+  RobotId id = 0;
+  double s = 0.0;      ///< [m] arc length along Gamma's loop, in [0, L)
+  double stamp = 0.0;  ///< [s] time of the measurement
+};
+
+/// The spacing law's tuning (resolved from the scenario's `spacing:`).
+struct SpacingParams {
+  double nominal_speed = 0.15;  ///< v_c [m/s]: the speed along Gamma at even spacing
+  double gain = 0.5;            ///< k [1/s]: rate at which a robot closes on its neighbours' midpoint
+  double min_speed = 0.075;     ///< [m/s] > 0: the law's lower clamp (circulation never stops: Lemma 1)
+  double max_speed = 0.2;       ///< [m/s] <= v_max: its upper clamp
+  double ring_timeout = 1.0;    ///< [s] a neighbour's message older than this is dropped from the ring
+};
+
+/// arc length from `from` to `to` along the circulation on a loop of length
+/// L, in [0, L) (both in [0, L)).
+inline double cyclic_ahead(double from, double to, double L) noexcept {
+  double d = to - from;
+  if (d < 0.0) d += L;
+  return d >= L ? d - L : d;
+}
+
+/// Robot i's ring: its predecessor and successor along the circulation
+/// among the fresh messages of the other robots.
+struct RingNeighbours {
+  std::ptrdiff_t predecessor = -1;  ///< index into the messages; -1: none (no fresh message)
+  std::ptrdiff_t successor = -1;
+  double gap_behind = 0.0;  ///< [m] arc length from the predecessor to i
+  double gap_ahead = 0.0;   ///< [m] arc length from i to the successor
+  int fresh = 0;            ///< fresh messages of other robots heard
+};
+
+/// Where the sender of m is expected at `now`: its phase advanced by
+/// `speed` (the team's nominal speed, at which every robot circulates at
+/// even spacing) times the message's age, wrapped into [0, L). Without it
+/// a phase one control period old biases both gaps by v dt and slows the
+/// team to v_c / (1 + k dt) (docs/spacing.md).
+inline double expected_phase(const PhaseMessage& m, double now, double speed, double L) noexcept {
+  const double e = m.s + speed * (now - m.stamp);
+  return e < L ? e : std::fmod(e, L);
+}
+
+/// The ring of robot `id` at phase s (loop length L) at time `now`: among
+/// the messages of other robots with now - stamp <= timeout, at their
+/// expected phases (expected_phase with `speed`), the successor is the next
+/// in the cyclic order of (phase, id) after (s_i, id_i) and the predecessor
+/// the previous (ids break exact ties, so every robot ranks the same way).
+/// One other fresh robot is both, with gap_behind = L - gap_ahead. Linear in
+/// the number of messages, allocation-free; `messages` may hold robot i's
+/// own message (skipped by id).
+inline RingNeighbours select_ring(RobotId id, double s, double L, double now, double timeout, double speed,
+                                  std::span<const PhaseMessage> messages) noexcept {
+  RingNeighbours r;
+  double succ_s = 0.0, pred_s = 0.0;
+  const auto before = [](double sa, RobotId ia, double sb, RobotId ib) { return sa < sb || (sa == sb && ia < ib); };
+  // The four candidates and their expected phases.
+  std::ptrdiff_t succ_after = -1, succ_wrap = -1, pred_before = -1, pred_wrap = -1;
+  double sa = 0.0, sw = 0.0, pb = 0.0, pw = 0.0;
+  RobotId ia = 0, iw = 0, ib = 0, ipw = 0;
+  for (std::size_t k = 0; k < messages.size(); ++k) {
+    const PhaseMessage& m = messages[k];
+    if (m.id == id || !(now - m.stamp <= timeout)) continue;
+    ++r.fresh;
+    const auto kk = static_cast<std::ptrdiff_t>(k);
+    const double e = expected_phase(m, now, speed, L);
+    if (before(s, id, e, m.id)) {  // after i: a successor candidate; the largest wraps to a predecessor
+      if (succ_after < 0 || before(e, m.id, sa, ia)) succ_after = kk, sa = e, ia = m.id;
+      if (pred_wrap < 0 || before(pw, ipw, e, m.id)) pred_wrap = kk, pw = e, ipw = m.id;
+    } else {  // before i: a predecessor candidate; the smallest wraps to a successor
+      if (pred_before < 0 || before(pb, ib, e, m.id)) pred_before = kk, pb = e, ib = m.id;
+      if (succ_wrap < 0 || before(e, m.id, sw, iw)) succ_wrap = kk, sw = e, iw = m.id;
+    }
+  }
+  if (r.fresh == 0) return r;
+  r.successor = succ_after >= 0 ? succ_after : succ_wrap;
+  succ_s = succ_after >= 0 ? sa : sw;
+  r.predecessor = pred_before >= 0 ? pred_before : pred_wrap;
+  pred_s = pred_before >= 0 ? pb : pw;
+  r.gap_ahead = cyclic_ahead(s, succ_s, L);
+  r.gap_behind = r.fresh == 1 ? L - r.gap_ahead : cyclic_ahead(pred_s, s, L);
+  return r;
+}
+
+/// The spacing law: robot i's speed along Gamma,
+///   sigma_i = clamp(v_c + k (gap_ahead - gap_behind) / 2, min_speed, max_speed),
+/// i.e. v_c plus k times its offset from the midpoint of its two ring
+/// neighbours; v_c when it hears no one. At even spacing sigma_i = v_c.
+/// Linearised (no clamp, neighbours' phases one control period old and
+/// advanced by v_c dt (expected_phase), zero-order hold of period dt), a
+/// ring mode e_i = x z^n e^{j theta i}
+/// (theta = 2 pi m / N) obeys z^2 - (1 - a) z - a cos(theta) = 0 with
+/// a = k dt; for small a, z ~ 1 - a (1 - cos theta): the slowest mode (m = 1)
+/// decays at the rate k (1 - cos(2 pi / N)) [1/s] (docs/spacing.md).
+inline double spacing_speed(const RingNeighbours& ring, const SpacingParams& p) noexcept {
+  if (ring.fresh == 0) return p.nominal_speed;
+  const double sigma = p.nominal_speed + p.gain * (0.5 * (ring.gap_ahead - ring.gap_behind));
+  return sigma < p.min_speed ? p.min_speed : (sigma > p.max_speed ? p.max_speed : sigma);
+}
+
+/// kappa_i, the factor on eq. (4)'s third term (rho_i kappa_i t(q_i)) that
+/// makes a free robot on Gamma move at `speed` under the team's velocity
+/// limit (eq. (5)'s rho_i still multiplies it, so a yielding robot moves at
+/// rho_i speed): clip: speed / |t(q_i)| (|u| = speed <= v_max is not clipped);
+/// scaled: speed / v_max (v = v_max u / max(|u|, |u_free|), u_free the
+/// unspaced free field, |u_free| = |t| on Gamma); normalize keeps |v| = v_max
+/// whatever kappa, so spacing is refused there (1 is returned). |t| = 0
+/// (Assumption 1(ii) violated): 1 (the term is 0 anyway).
+inline double circulation_gain(double speed, double tangent_norm, const TeamParams& team) noexcept {
+  switch (team.saturation) {
+    case Saturation::scaled: return speed / team.v_max;
+    case Saturation::normalize: return 1.0;
+    case Saturation::clip:
+    default: return tangent_norm > 0.0 ? speed / tangent_norm : 1.0;
+  }
+}
+
+}  // namespace perimeter::control
