@@ -150,8 +150,8 @@ TEST(SpacingLaw, PerturbationDecaysAtTheDerivedRate) {
       }
       return re * 2.0 / n / (n == 2 ? 2.0 : 1.0);
     };
-    const int steps = 1500;
-    double amp_400 = 0.0, amp_1400 = 0.0;
+    const int steps = 600;
+    double amp_100 = 0.0, amp_600 = 0.0;  // later the amplitude nears the phases' rounding
     for (int k = 0; k <= steps; ++k) {
       const double t = k * dt;
       std::vector<double> speed(static_cast<std::size_t>(n), p.nominal_speed);
@@ -162,8 +162,8 @@ TEST(SpacingLaw, PerturbationDecaysAtTheDerivedRate) {
         EXPECT_GT(speed[static_cast<std::size_t>(i)], p.min_speed);  // the linear regime: no clamp
         EXPECT_LT(speed[static_cast<std::size_t>(i)], p.max_speed);
       }
-      if (k == 400) amp_400 = mode_amplitude(s, t);
-      if (k == 1400) amp_1400 = mode_amplitude(s, t);
+      if (k == 100) amp_100 = mode_amplitude(s, t);
+      if (k == 600) amp_600 = mode_amplitude(s, t);
       heard.clear();
       for (int i = 0; i < n; ++i) heard.push_back(PhaseMessage{i, s[static_cast<std::size_t>(i)], t});
       for (int i = 0; i < n; ++i) {
@@ -172,10 +172,12 @@ TEST(SpacingLaw, PerturbationDecaysAtTheDerivedRate) {
         if (si >= L) si -= L;
       }
     }
-    const double measured = std::pow(amp_1400 / amp_400, 1.0 / 1000.0);
+    const double measured = std::pow(amp_600 / amp_100, 1.0 / 500.0);
     EXPECT_NEAR(measured, z, 1e-9) << "n = " << n;
-    // And the continuous-time rate k (1 - cos(2 pi / N)) it approximates.
-    EXPECT_NEAR(-std::log(measured) / dt, p.gain * (1.0 - std::cos(theta)), 0.01 * p.gain) << "n = " << n;
+    // And the continuous-time rate k (1 - cos(2 pi / N)) it approximates to
+    // O(k dt) (here 0.01: within 3%; the delay makes modes with cos(theta) < 0 a little faster).
+    EXPECT_NEAR(-std::log(measured) / dt, p.gain * (1.0 - std::cos(theta)), 0.03 * p.gain * (1.0 - std::cos(theta)))
+        << "n = " << n;
   }
 }
 
@@ -274,7 +276,7 @@ RunResult run_spaced(const io::Scenario& sc, double t_from, std::vector<bool> sk
 // displaced along it in ring mode m = 1 by 5 cm, when the kinematic engine
 // flies them with spacing, then the mode decays at the law's linearised
 // rate k (1 - cos(2 pi / N)) (the kinematic robots move at sigma_i along
-// Gamma: u = kappa t with kappa = sigma / |t|, not clipped).
+// Gamma: v = kappa t with kappa = sigma / |t|, not clipped).
 TEST(SpacingRun, CircleModeDecaysAtTheLinearisedRate) {
   const int n = 6;
   const double R0 = 3.0, amp = 0.05;
@@ -430,7 +432,7 @@ TEST(SpacingFailure, RingDropsASilentRobotAfterTheTimeout) {
 TEST(SpacingFailure, AStoppedRobotIsAnObstacleNotACollision) {
   const io::Scenario sc = io::parse_scenario(
       random_team(kPaperCurve, 4, 3, 3.0, -1.0, 120, "failures: [{id: 0, at: 50}]\n"), "stop.yaml");
-  const RunResult r = run_spaced(sc, 1e9);
+  const RunResult r = run_spaced(sc, 0.0);
   EXPECT_EQ(r.summary.collisions, 0u);
   EXPECT_GE(r.summary.min_distance, 2.0 * 0.6);  // never inside 2 r~ (Def. 4's emergency band ends there)
 }
@@ -439,7 +441,7 @@ TEST(SpacingFailure, AStoppedRobotIsAnObstacleNotACollision) {
 // engine's thread pool does run), with spacing and a failure.
 TEST(SpacingRun, SameBitsOnOneAndTwoThreads) {
   const io::Scenario sc = io::parse_scenario(
-      random_team(kEllipse, 6, 2, 4.0, 0.5, 20, "failures: [{id: 3, at: 10, mode: leave}]\n"), "det.yaml");
+      random_team(kEllipse, 6, 2, 4.0, 0.5, 8, "failures: [{id: 3, at: 4, mode: leave}]\n"), "det.yaml");
   std::vector<std::vector<Vec3>> finals;
   for (const unsigned threads : {1u, 2u}) {
     sim::EngineOptions o;

@@ -43,20 +43,20 @@ NeighbourSample Controller::sample(const Vec3& q, RobotId id) const noexcept {
 void Controller::compute(const Vec3& q, RobotId id, const RobotParams& self,
                          std::span<const Vec3> neighbours, std::span<const RobotId> neighbour_ids,
                          ControlOutput& out, std::span<NeighbourReport> reports,
-                         double circulation_gain) const noexcept {
+                         double speed_factor) const noexcept {
   const curve::CurveSample own = curve_.evaluate(q);
   compute_with(
       q, own, id, self, neighbours.size(), [&](std::size_t k) -> const Vec3& { return neighbours[k]; },
-      [&](std::size_t k) { return sample(neighbours[k], neighbour_ids[k]); }, out, reports, circulation_gain);
+      [&](std::size_t k) { return sample(neighbours[k], neighbour_ids[k]); }, out, reports, speed_factor);
 }
 
 void Controller::compute(const Vec3& q, const curve::CurveSample& own, RobotId id, const RobotParams& self,
                          std::span<const NeighbourSample> neighbours, ControlOutput& out,
-                         std::span<NeighbourReport> reports, double circulation_gain) const noexcept {
+                         std::span<NeighbourReport> reports, double speed_factor) const noexcept {
   compute_with(
       q, own, id, self, neighbours.size(),
       [&](std::size_t k) -> const Vec3& { return neighbours[k].position; },
-      [&](std::size_t k) -> const NeighbourSample& { return neighbours[k]; }, out, reports, circulation_gain);
+      [&](std::size_t k) -> const NeighbourSample& { return neighbours[k]; }, out, reports, speed_factor);
 }
 
 }  // namespace perimeter::control

@@ -122,9 +122,10 @@ struct ControlOutput {
   double xi_lambda = 1.0;
   double xi_rho = 1.0;
   double theta = 1.0;   ///< product of |delta*_ij| over Theta_i
-  /// kappa_i on eq. (4)'s third term, rho_i kappa_i t (even spacing,
-  /// control/spacing.hpp, beyond the paper); 1 without spacing.
-  double circulation_gain = 1.0;
+  /// kappa_i > 0, the factor on the robot's command (even spacing,
+  /// control/spacing.hpp, beyond the paper): v = sat(kappa u) (clip) or
+  /// kappa sat(u) (scaled); 1 without spacing (the paper's command).
+  double speed_factor = 1.0;
   double speed = 0.0;   ///< |v| [m/s], exact (limited_speed): the team's sum of speeds (Fig. 8c)
   double alpha1 = 0.0;  ///< alpha1(q_i)
   double alpha2 = 0.0;  ///< alpha2(q_i)
@@ -227,19 +228,20 @@ class Controller {
   /// `id` is robot i's id, `neighbour_ids[k]` the id of neighbours[k]
   /// (the same size; ids distinct: they break Def. 6's ties).
   /// `reports`, when not empty, must have neighbours.size() entries.
-  /// `circulation_gain` is kappa_i >= 0 on eq. (4)'s third term (even
-  /// spacing, control/spacing.hpp): u = ... + rho kappa t; 1 (default) is
-  /// the paper's field, bit for bit.
+  /// `speed_factor` is kappa_i > 0 (even spacing, control/spacing.hpp):
+  /// u stays eq. (4) with eq. (5)'s modulation; the command is
+  /// v = sat(kappa u) for clip and kappa sat(u) for scaled (normalize ignores
+  /// it). 1 (default) is the paper's command, bit for bit.
   void compute(const Vec3& q, RobotId id, const RobotParams& self, std::span<const Vec3> neighbours,
                std::span<const RobotId> neighbour_ids, ControlOutput& out,
-               std::span<NeighbourReport> reports = {}, double circulation_gain = 1.0) const noexcept;
+               std::span<NeighbourReport> reports = {}, double speed_factor = 1.0) const noexcept;
 
   /// From precomputed curve samples (a simulator evaluates the curve once
   /// per robot per step and shares it with the neighbours). Same result,
   /// bit for bit, as the overload above.
   void compute(const Vec3& q, const curve::CurveSample& own, RobotId id, const RobotParams& self,
                std::span<const NeighbourSample> neighbours, ControlOutput& out,
-               std::span<NeighbourReport> reports = {}, double circulation_gain = 1.0) const noexcept;
+               std::span<NeighbourReport> reports = {}, double speed_factor = 1.0) const noexcept;
 
   /// What a robot derives about a neighbour with id `id` at q.
   NeighbourSample sample(const Vec3& q, RobotId id) const noexcept;
@@ -253,7 +255,7 @@ class Controller {
   void compute_with(const Vec3& q, const curve::CurveSample& own, RobotId id, const RobotParams& self,
                     std::size_t count, PositionAt&& position_at, SampleAt&& sample_at,
                     ControlOutput& out, std::span<NeighbourReport> reports = {},
-                    double circulation_gain = 1.0) const noexcept;
+                    double speed_factor = 1.0) const noexcept;
 
   const curve::Curve& curve() const noexcept { return curve_; }
   const TeamParams& team() const noexcept { return team_; }
@@ -273,7 +275,7 @@ template <class PositionAt, class SampleAt>
 inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& own, RobotId id,
                               const RobotParams& self, std::size_t count,
                               PositionAt&& position_at, SampleAt&& sample_at, ControlOutput& out,
-                              std::span<NeighbourReport> reports, double circulation_gain) const noexcept {
+                              std::span<NeighbourReport> reports, double speed_factor) const noexcept {
   const double d0 = 2.0 * team_.augmented_radius;  // 2 r~
   const double d1 = d0 + team_.epsilon;            // 2 r~ + eps
   const double R = self.sensing_radius;
@@ -337,17 +339,23 @@ inline void Controller::compute_with(const Vec3& q, const curve::CurveSample& ow
   out.alpha1 = own.alpha1;
   out.alpha2 = own.alpha2;
   out.detected = detected;
-  out.circulation_gain = circulation_gain;
-  // eq. (4); kappa_i scales only the third term, after eq. (5)'s rho_i
-  // (spacing, docs/spacing.md); rho * 1.0 is rho, so kappa = 1 is the paper's u.
-  out.u = vector_field(own, out.phi, out.lambda, out.rho * circulation_gain);  // eq. (4)
+  out.speed_factor = speed_factor;
+  out.u = vector_field(own, out.phi, out.lambda, out.rho);  // eq. (4)
   const double u_norm = out.u.norm();
-  // scaled: |u_free|, eq. (4) with no modulation (only that mode needs it);
-  // the unspaced free field also with spacing (control::circulation_gain).
+  // scaled: |u_free|, eq. (4) with no modulation (only that mode needs it).
   const double free_norm =
       team_.saturation == Saturation::scaled ? vector_field(own, 1.0, 1.0, 1.0).norm() : u_norm;
-  out.v = limit_velocity(out.u, u_norm, free_norm, team_.v_max, team_.saturation);  // Sec. 5.2
-  out.speed = limited_speed(u_norm, free_norm, team_.v_max, team_.saturation);
+  if (speed_factor == 1.0) {  // the paper's command
+    out.v = limit_velocity(out.u, u_norm, free_norm, team_.v_max, team_.saturation);  // Sec. 5.2
+    out.speed = limited_speed(u_norm, free_norm, team_.v_max, team_.saturation);
+  } else if (team_.saturation == Saturation::scaled) {  // spacing: kappa sat(u), |v| <= kappa v_max
+    out.v = speed_factor * limit_velocity(out.u, u_norm, free_norm, team_.v_max, team_.saturation);
+    out.speed = speed_factor * limited_speed(u_norm, free_norm, team_.v_max, team_.saturation);
+  } else {  // spacing: sat(kappa u), the direction of u kept (docs/spacing.md)
+    const double n = speed_factor * u_norm;
+    out.v = limit_velocity(Vec3(speed_factor * out.u), n, n, team_.v_max, team_.saturation);  // Sec. 5.2
+    out.speed = limited_speed(n, n, team_.v_max, team_.saturation);
+  }
   if (theta < 1.0) {
     out.state = ModulationState::emergency;
   } else if (xi_phi < 1.0 || xi_lambda < 1.0 || xi_rho < 1.0) {

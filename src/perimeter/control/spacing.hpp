@@ -115,15 +115,16 @@ inline double spacing_speed(const RingNeighbours& ring, const SpacingParams& p) 
   return sigma < p.min_speed ? p.min_speed : (sigma > p.max_speed ? p.max_speed : sigma);
 }
 
-/// kappa_i, the factor on eq. (4)'s third term (rho_i kappa_i t(q_i)) that
-/// makes a free robot on Gamma move at `speed` under the team's velocity
-/// limit (eq. (5)'s rho_i still multiplies it, so a yielding robot moves at
-/// rho_i speed): clip: speed / |t(q_i)| (|u| = speed <= v_max is not clipped);
-/// scaled: speed / v_max (v = v_max u / max(|u|, |u_free|), u_free the
-/// unspaced free field, |u_free| = |t| on Gamma); normalize keeps |v| = v_max
-/// whatever kappa, so spacing is refused there (1 is returned). |t| = 0
-/// (Assumption 1(ii) violated): 1 (the term is 0 anyway).
-inline double circulation_gain(double speed, double tangent_norm, const TeamParams& team) noexcept {
+/// kappa_i, the factor on robot i's command (Controller::compute's
+/// speed_factor) that makes a free robot on Gamma move at `speed`: on Gamma
+/// eq. (4) is u = rho_i t(q_i), so
+///   clip:   v = sat(kappa u), kappa = speed / |t(q_i)| -> |v| = rho_i speed (<= v_max, not clipped);
+///   scaled: v = kappa sat(u), kappa = speed / v_max   -> |v| = rho_i speed;
+/// normalize keeps |v| = v_max whatever kappa, so spacing is refused there
+/// (1 is returned). kappa > 0 only scales the command: its direction, and
+/// every term eq. (5) sets to 0, stay the paper's. |t| = 0 (Assumption
+/// 1(ii) violated): 1.
+inline double speed_factor(double speed, double tangent_norm, const TeamParams& team) noexcept {
   switch (team.saturation) {
     case Saturation::scaled: return speed / team.v_max;
     case Saturation::normalize: return 1.0;

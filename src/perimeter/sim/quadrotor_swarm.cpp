@@ -88,7 +88,7 @@ void QuadrotorSwarm::command_one(std::size_t i, Scratch& scratch) noexcept {
   }
   // kappa_i (docs/spacing.md); 1 without spacing: the paper's field, bit for bit.
   const double kappa =
-      ring_.active() ? control::circulation_gain(ring_.speed(i), samples_[i].tangent.norm(), controller_.team()) : 1.0;
+      ring_.active() ? control::speed_factor(ring_.speed(i), samples_[i].tangent.norm(), controller_.team()) : 1.0;
   controller_.compute(est_position_[i], samples_[i], robots_[i].id, robots_[i].params, scratch.neighbours,
                       outputs_[i], {}, kappa);
   if (failures_.failed(i)) {  // `failures:` the vehicle hovers where it is (eq. (8) with v = 0)

@@ -50,8 +50,9 @@ class FailureSchedule {
 /// Every robot's phase, the simulated communication and the spacing law.
 /// At the control step at time t (update()):
 ///  1. robot i measures its phase s_i = the arc length of the closest point
-///     of Gamma's loop to its own position (project_near about its last
-///     phase: continuous along its path, allocation-free);
+///     of Gamma's loop to its own position (at the first step over the whole
+///     loop, then project_near within kWindow of its last phase: continuous
+///     along its path, allocation-free, O(kWindow / h));
 ///  2. it hears the messages broadcast at the previous step (one control
 ///     period old; at the first step none), drops those older than
 ///     ring_timeout, advances each by nominal_speed times its age
@@ -76,7 +77,10 @@ class SpacingRing {
   void update(double t, PositionAt&& position_at, Broadcasting&& broadcasting) {
     const std::size_t n = ids_.size();
     const double L = arc_->length();
-    const double window = 0.1 * L;
+    // A robot near Gamma moves its phase by about v dt (< 1 cm) per step;
+    // kWindow lets it follow 2.5 m/s of phase (a far robot's closest point
+    // moves faster than the robot) at ~2 kWindow / h segments per robot.
+    const double window = kWindow < 0.5 * L ? kWindow : 0.5 * L;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& q = position_at(i);
       s_[i] = first_ ? arc_->project(q).s : arc_->project_near(q, s_[i], window).s;
@@ -90,6 +94,9 @@ class SpacingRing {
     }
     first_ = false;
   }
+
+  /// [m] arc length searched each side of a robot's last phase (project_near).
+  static constexpr double kWindow = 0.05;
 
   double phase(std::size_t i) const noexcept { return s_[i]; }                      ///< s_i [m]
   double speed(std::size_t i) const noexcept { return speed_[i]; }                  ///< sigma_i [m/s]

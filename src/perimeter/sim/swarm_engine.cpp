@@ -330,7 +330,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       if (reports.size() < count) reports.resize(count);
       // kappa_i (docs/spacing.md); 1 without spacing: the paper's field, bit for bit.
       const double kappa =
-          spacing ? control::circulation_gain(ring_.speed(orig_[s]), own.tangent.norm(), team_params) : 1.0;
+          spacing ? control::speed_factor(ring_.speed(orig_[s]), own.tangent.norm(), team_params) : 1.0;
       controller_.compute_with(
           q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
           [&](std::size_t k) {
@@ -411,7 +411,7 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
       r.sensed.push_back(controller_.sample(d.position, ids_[d.index]));
     }
     const double kappa = ring_.active()
-                             ? control::circulation_gain(ring_.speed(i), own.tangent.norm(), controller_.team())
+                             ? control::speed_factor(ring_.speed(i), own.tangent.norm(), controller_.team())
                              : 1.0;  // docs/spacing.md
     controller_.compute(q_[s], own, ids_[i], p, r.sensed, out, {}, kappa);
     double V = metrics::lyapunov_V(own.alpha1, own.alpha2);

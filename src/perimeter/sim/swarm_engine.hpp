@@ -86,8 +86,8 @@ class SwarmEngine final : public BodyModel {
   /// Throws perimeter::InputError for an invalid config.
   void set_sensing(const config::SensingConfig& config, double dt) { sensor_ = sensing::Sensor(config, dt, size()); }
 
-  /// Even spacing (docs/spacing.md): each robot's circulation gain kappa_i
-  /// (control::circulation_gain) from the ring's speed; the ring's ids are
+  /// Even spacing (docs/spacing.md): each robot's speed factor kappa_i
+  /// (control::speed_factor) from the ring's speed; the ring's ids are
   /// the team's, in original order. An inactive ring: the paper's field.
   void set_spacing(SpacingRing ring) { ring_ = std::move(ring); }
   /// Robots that fail mid-run (`failures:`): from its failure step a
