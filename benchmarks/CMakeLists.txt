@@ -6,6 +6,10 @@ if(benchmark_FOUND)
   target_link_libraries(controller_benchmark PRIVATE perimeter_control benchmark::benchmark perimeter_options)
 endif()
 
+# Issue 16's even-spacing figures (docs/spacing.md, benchmarks/results/issue16_spacing_*.md).
+add_executable(spacing_benchmark spacing_benchmark.cpp)
+target_link_libraries(spacing_benchmark PRIVATE perimeter_io perimeter_options)
+
 # The independent vectorised numpy swarm (benchmarks/numpy_swarm.py, the
 # baseline of issue 4's comparison) gives the same commands as `perimeter
 # control` (1e-9 relative); its timing run is `numpy_swarm.py PERIMETER bench`.

@@ -71,6 +71,11 @@ void validate(Scenario& sc) {
                           ": the paper's guarantees (Theorem 1, Assumptions 1-3) and `perimeter check`'s certificate "
                           "assume exact detection (docs/sensing.md)");
   }
+  if (!sc.failures.empty()) {
+    sc.warnings.push_back("failures: " + std::to_string(sc.failures.size()) +
+                          " robot(s) stop following eq. (4) mid-run: a stopped robot on Gamma has priority over the "
+                          "robots behind it (Def. 6), which queue behind it (docs/spacing.md)");
+  }
 
   // Curve values at the starts, and Assumption 1.
   spatial::NeighbourGrid grid;
