@@ -22,6 +22,7 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/arc_length.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/io/scenario_run.hpp"
 #include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/simulation.hpp"
 
@@ -153,18 +154,7 @@ int main(int argc, char** argv) {
             const curve::ArcLength arc = sc.spacing_arc ? *sc.spacing_arc : curve::ArcLength::of_curve(sc.curve);
             L = arc.length();
             v_c = sc.spacing.resolve(sc.team.v_max).nominal_speed;  // the default v_c also for the runs without
-            sim::BodySetup setup;
-            setup.model = sc.model;
-            setup.robots = sc.robots;
-            setup.vehicle = sc.vehicle;
-            setup.pipeline = sc.pipeline;
-            setup.threads = 1;
-            setup.dt = sc.simulation.dt;
-            if (spacing) {
-              setup.spacing = sc.spacing.resolve(sc.team.v_max);
-              setup.spacing_arc = sc.spacing_arc;
-            }
-            setup.failures = sc.failures;
+            const sim::BodySetup setup = io::body_setup(sc, 1);  // what `perimeter run` flies
             auto bodies = sim::make_body_model(control::Controller(sc.curve, sc.team), setup);
             int skip = -1;
             for (std::size_t i = 0; i < sc.robots.size() && failure; ++i) {

@@ -19,6 +19,7 @@
 #include "perimeter/core/random.hpp"
 #include "perimeter/curve/arc_length.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/io/scenario_run.hpp"
 #include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/simulation.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
@@ -250,18 +251,7 @@ struct RunResult {
 };
 
 RunResult run_spaced(const io::Scenario& sc, double t_from, std::vector<bool> skip = {}, unsigned threads = 1) {
-  sim::BodySetup setup;
-  setup.model = sc.model;
-  setup.robots = sc.robots;
-  setup.vehicle = sc.vehicle;
-  setup.pipeline = sc.pipeline;
-  setup.threads = threads;
-  setup.dt = sc.simulation.dt;
-  if (sc.spacing.enabled) {
-    setup.spacing = sc.spacing.resolve(sc.team.v_max);
-    setup.spacing_arc = sc.spacing_arc;
-  }
-  setup.failures = sc.failures;
+  const sim::BodySetup setup = io::body_setup(sc, threads);  // what `perimeter run` flies
   auto bodies = sim::make_body_model(control::Controller(sc.curve, sc.team), setup);
   const curve::ArcLength& arc = *sc.spacing_arc;
   GapObserver obs(arc, t_from, std::move(skip));
