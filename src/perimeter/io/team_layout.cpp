@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "perimeter/core/format.hpp"
@@ -17,35 +18,11 @@ namespace {
 
 std::string num(double v, int precision = 6) { return format::general(v, precision); }  // core/format.hpp
 
-// A closed loop whose bounding box keeps 5% of the box's side from every
-// edge (so the trace is not clipped by the box).
-bool well_inside(const curve::GammaLoop& l, const curve::SamplingBox& b) {
-  if (!l.closed || l.points.size() < 3) return false;
-  const double mx = 0.05 * (b.x_max - b.x_min), my = 0.05 * (b.y_max - b.y_min);
-  for (const Vec3& p : l.points) {
-    if (p.x() < b.x_min + mx || p.x() > b.x_max - mx || p.y() < b.y_min + my || p.y() > b.y_max - my) return false;
-  }
-  return true;
-}
-
-double loop_length(const curve::GammaLoop& l) {
-  double L = 0.0;
-  for (std::size_t k = 0; k < l.points.size(); ++k) L += (l.points[(k + 1) % l.points.size()] - l.points[k]).norm();
-  return L;
-}
-
+// The loop search and the projection onto Gamma are curve/'s
+// (curve_sampling.hpp: longest_closed_well_inside, locate_gamma,
+// move_onto_gamma), the one search every tool uses.
 const curve::GammaLoop* longest_closed(const std::vector<curve::GammaLoop>& loops, const curve::SamplingBox& b) {
-  const curve::GammaLoop* best = nullptr;
-  double best_len = -1.0;
-  for (const auto& l : loops) {
-    if (!well_inside(l, b)) continue;
-    const double L = loop_length(l);
-    if (L > best_len) {
-      best_len = L;
-      best = &l;
-    }
-  }
-  return best;
+  return curve::longest_closed_well_inside(loops, b);
 }
 
 }  // namespace
@@ -77,16 +54,13 @@ TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBo
                                    num(box->x_max) + "] x [" + num(box->y_min) + ", " + num(box->y_max) + "]");
     }
   } else {
-    for (int k = 0; k <= 31 && !found; ++k) {
-      const double h = std::ldexp(1.0, k);
-      p.box = curve::SamplingBox{-h, h, -h, h};
-      loops = curve::sample_gamma(curve, p);
-      found = longest_closed(loops, p.box);
-    }
-    if (!found) {
+    const std::optional<curve::GammaSamplingParams> located = curve::locate_gamma(curve, &loops, p.cells);
+    if (!located) {
       throw LayoutError("box", "no closed piece of Gamma found about the origin (squares up to 2^31 m): give box: "
                                "[x_min, x_max, y_min, y_max]");
     }
+    p = *located;
+    found = longest_closed(loops, p.box);
   }
   // Refine: every segment of the coarse trace cut in 16, each point
   // projected onto Gamma (so the arc length is that of Gamma, not of the
@@ -117,36 +91,8 @@ TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBo
   return out;
 }
 
-bool project_onto_gamma(const curve::Curve& curve, Vec3& q) {
-  double x = q.x(), y = q.y();
-  const curve::PlanarFunction& a1 = curve.alpha1();
-  bool ok = false;
-  for (int k = 0; k < 60; ++k) {
-    const curve::PlanarGrad g = a1.eval_grad(x, y);
-    if (!std::isfinite(g.value)) return false;
-    if (g.value == 0.0) {
-      ok = true;
-      break;
-    }
-    const double gg = g.dx * g.dx + g.dy * g.dy;
-    if (!(gg > 0.0) || !std::isfinite(gg)) return false;
-    // Newton's distance to Gamma, |alpha1| / |grad alpha1|, against a
-    // tolerance relative to the point's size: alpha1 has units of its own
-    // (a scaled curve multiplies it), so an absolute bound on it would be
-    // out of reach of rounding on a large curve.
-    if (std::abs(g.value) <= 1e-12 * (1.0 + std::hypot(x, y)) * std::sqrt(gg)) {
-      ok = true;
-      break;
-    }
-    x -= g.value * g.dx / gg;
-    y -= g.value * g.dy / gg;
-  }
-  if (!ok) return false;
-  const double z = curve.phi().eval_grad(x, y).value / curve.sigma();  // eq. (2): alpha2 = 0
-  if (!std::isfinite(z)) return false;
-  q = Vec3(x, y, z);
-  return true;
-}
+
+bool project_onto_gamma(const curve::Curve& curve, Vec3& q) { return curve::move_onto_gamma(curve, q); }
 
 ClosestPair closest_pair(const std::vector<Vec3>& points, double cell) {
   ClosestPair best{std::numeric_limits<double>::infinity(), 0, 0};

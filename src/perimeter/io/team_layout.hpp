@@ -46,9 +46,9 @@ struct TracedLoop {
 /// Throws LayoutError("box", ...) when there is none.
 TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBox* box);
 
-/// Moves q onto Gamma: Newton steps on alpha1 along its exact gradient,
-/// then z = Phi(x, y) / sigma (eq. (2)). False when Newton does not reach
-/// |alpha1| <= 1e-12 (a singular gradient).
+/// Moves q onto Gamma: curve::move_onto_gamma (Newton steps on alpha1 along
+/// its exact gradient, then z = Phi(x, y) / sigma, eq. (2)). False when Newton
+/// does not converge (a singular gradient).
 bool project_onto_gamma(const curve::Curve& curve, Vec3& q);
 
 struct OnCurveLayout {
