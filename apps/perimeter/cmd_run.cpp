@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "apps/perimeter/command.hpp"
@@ -102,6 +103,23 @@ void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double 
               s.min_distance, s.min_distance_time, s.collisions);
   std::printf("  deadlock       %s\n",
               s.deadlock ? "YES: the team stopped off the curve (too many robots for it? Lemma 2)" : "no");
+  if (s.surveillance) {  // metrics/surveillance.hpp; README "Watching the perimeter"
+    const metrics::SurveillanceSummary& w = *s.surveillance;
+    if (!w.from) {
+      std::printf("  idle time      not measured: the team never converged\n");
+    } else if (!w.max_idle) {
+      std::printf("  idle time      none yet from t = %.2f s (no bin visited twice)\n", *w.from);
+    } else {
+      std::printf("  idle time      max %.2f s, mean %.2f s from t = %.2f s", *w.max_idle, *w.mean_idle, *w.from);
+      if (w.ideal_idle) std::printf(" (even spacing: %.2f s)", *w.ideal_idle);
+      if (w.open_bins > 0) std::printf(", %zu of %zu bins open", w.open_bins, w.bins);
+      std::printf("\n");
+    }
+    if (w.gap_max_ratio && w.gap_min_ratio) {
+      std::printf("  spacing        gaps %.2f to %.2f x L/n along Gamma at the end (L = %.4g m)\n", *w.gap_min_ratio,
+                  *w.gap_max_ratio, w.length);
+    }
+  }
   if (sc.model == config::Model::quadrotor) {
     double rms = 0.0, tilt = 0.0, sat = 0.0;
     for (const auto& v : tracking) {

@@ -233,14 +233,19 @@ ArcLength::Projection ArcLength::project_near(const Vec3& q, double s_hint, doub
   const std::size_t k0 = segment_of(s0);
   closest_on_segment(k0, q, best_d2, best_k, best_t);
   std::size_t visited = 1;
-  // Forward: segments whose start is within `window` ahead of s0.
-  for (std::size_t k = (k0 + 1) % m; visited < m && ahead(s0, arc_[k]) <= window; k = (k + 1) % m, ++visited)
+  auto seg_len = [&](std::size_t k) { return (k + 1 < m ? arc_[k + 1] : length_) - arc_[k]; };
+  // Forward: segments whose start is within `window` ahead of s0 (distances
+  // accumulated segment by segment: no fmod in the loop).
+  double ahead_start = seg_len(k0) - (s0 - arc_[k0]);
+  for (std::size_t k = (k0 + 1) % m; visited < m && ahead_start <= window; k = (k + 1) % m, ++visited) {
     closest_on_segment(k, q, best_d2, best_k, best_t);
+    ahead_start += seg_len(k);
+  }
   // Backward: segments whose end is within `window` behind s0.
-  for (std::size_t k = (k0 + m - 1) % m; visited < m; k = (k + m - 1) % m, ++visited) {
-    const double end = k + 1 < m ? arc_[k + 1] : 0.0;
-    if (ahead(end, s0) > window) break;
+  double behind_end = s0 - arc_[k0];
+  for (std::size_t k = (k0 + m - 1) % m; visited < m && behind_end <= window; k = (k + m - 1) % m, ++visited) {
     closest_on_segment(k, q, best_d2, best_k, best_t);
+    behind_end += seg_len(k);
   }
   return make_projection(best_k, best_t, best_d2);
 }

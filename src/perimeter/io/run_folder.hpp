@@ -166,6 +166,9 @@ struct MetricsTable {
   std::vector<std::optional<double>> min_distance;   ///< [m]; empty field: not set
   std::vector<std::optional<double>> min_clearance;  ///< [m]
   std::vector<double> sum_speed;                     ///< [m/s]
+  std::vector<std::optional<double>> max_idle;       ///< [s] (surveillance; empty or absent: not measured)
+  std::vector<std::optional<double>> gap_max_ratio;  ///< largest gap / (L / n)
+  std::vector<std::optional<double>> gap_min_ratio;  ///< smallest gap / (L / n)
   std::size_t size() const noexcept { return t.size(); }
 };
 

@@ -104,7 +104,7 @@ MetricsTable read_metrics_csv(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::string line;
   if (!std::getline(in, line)) throw InputError(file + ": empty file");
-  const std::vector<int> c = find_columns(line, run_folder::kMetricsColumns, file, 5);
+  const std::vector<int> c = find_columns(line, run_folder::kMetricsColumns, file, run_folder::kMetricsRequiredColumns);
   MetricsTable m;
   std::vector<std::string_view> f;
   for (std::size_t lineno = 2; std::getline(in, line); ++lineno) {
@@ -126,6 +126,12 @@ MetricsTable read_metrics_csv(const std::filesystem::path& path) {
     m.min_distance.push_back(field(2));
     m.min_clearance.push_back(field(3));
     m.sum_speed.push_back(required(4));
+    auto optional_column = [&](int k) -> std::optional<double> {  // absent in older folders
+      return c[static_cast<std::size_t>(k)] < 0 ? std::nullopt : field(k);
+    };
+    m.max_idle.push_back(optional_column(5));
+    m.gap_max_ratio.push_back(optional_column(6));
+    m.gap_min_ratio.push_back(optional_column(7));
   }
   return m;
 }

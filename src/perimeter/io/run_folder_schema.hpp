@@ -44,8 +44,13 @@ inline constexpr std::array<const char*, kTrajectoryFields> kTrajectoryFieldName
 /// Index of phi in a row's fields (lambda, rho follow).
 inline constexpr std::size_t kPhiField = 8;
 /// metrics.csv (DESIGN.md); min_distance and min_clearance may be empty.
-inline constexpr std::array<const char*, 5> kMetricsColumns = {"t", "W", "min_distance", "min_clearance",
-                                                               "sum_speed"};
+/// The first kMetricsRequiredColumns are DESIGN.md's; the surveillance
+/// columns (metrics/surveillance.hpp, docs/run_folder.md) were appended by
+/// issue 16 and may be empty (a gap with no robot on watch, a run folder of
+/// the fleet world) or absent (an older folder).
+inline constexpr std::array<const char*, 8> kMetricsColumns = {
+    "t", "W", "min_distance", "min_clearance", "sum_speed", "max_idle", "gap_max_ratio", "gap_min_ratio"};
+inline constexpr std::size_t kMetricsRequiredColumns = 5;
 /// events.csv (world runs).
 inline constexpr std::array<const char*, 4> kEventsColumns = {"t", "id", "event", "detail"};
 /// modulation_state.csv: rows in trajectory order (the same t and id as the

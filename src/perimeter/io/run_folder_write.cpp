@@ -155,6 +155,11 @@ void RunFolderWriter::write_metrics(double t, const metrics::StepMetrics& m) {
     buffer_ += ',';
     if (std::isfinite(v)) append(buffer_, v);
   }
+  // Surveillance (appended columns): empty when not measured.
+  for (const std::optional<double>& v : {m.max_idle, m.gap_max_ratio, m.gap_min_ratio}) {
+    buffer_ += ',';
+    if (v && std::isfinite(*v)) append(buffer_, *v);
+  }
   buffer_ += '\n';
   std::fwrite(buffer_.data(), 1, buffer_.size(), metrics_);
 }
@@ -307,6 +312,39 @@ void RunWriter::commit(const metrics::RunSummary& summary, double wall_seconds,
 
 namespace {
 
+// summary.json's "surveillance" (metrics/surveillance.hpp, docs/run_folder.md):
+// every figure finite or null (null: not defined, e.g. no idle time yet).
+nlohmann::ordered_json surveillance_object(const metrics::SurveillanceSummary& w) {
+  using nlohmann::ordered_json;
+  auto opt = [](const std::optional<double>& v) {
+    return v && std::isfinite(*v) ? ordered_json(*v) : ordered_json(nullptr);
+  };
+  auto list = [&](const std::vector<std::optional<double>>& v) {
+    ordered_json a = ordered_json::array();
+    for (const auto& x : v) a.push_back(opt(x));
+    return a;
+  };
+  ordered_json j;
+  j["bins"] = w.bins;
+  j["watch_distance"] = w.watch_distance;
+  j["length"] = w.length;
+  j["from"] = opt(w.from);
+  j["to"] = w.to;
+  j["max_idle"] = opt(w.max_idle);
+  j["mean_idle"] = opt(w.mean_idle);
+  j["ideal_idle"] = opt(w.ideal_idle);
+  j["mean_speed"] = opt(w.mean_speed);
+  j["open_bins"] = w.open_bins;
+  j["max_open_idle"] = opt(w.max_open_idle);
+  j["gap_max_ratio"] = opt(w.gap_max_ratio);
+  j["gap_min_ratio"] = opt(w.gap_min_ratio);
+  j["worst_gap_max_ratio"] = opt(w.worst_gap_max_ratio);
+  j["worst_gap_min_ratio"] = opt(w.worst_gap_min_ratio);
+  j["bin_max_idle"] = list(w.bin_max_idle);
+  j["bin_mean_idle"] = list(w.bin_mean_idle);
+  return j;
+}
+
 // The one definition of summary.json: with a scenario (`perimeter run`,
 // Python's run_scenario) its name, model, tolerance and warnings too; without
 // (Python's run of a swarm) the run's figures alone.
@@ -336,6 +374,7 @@ nlohmann::ordered_json summary_object(const Scenario* sc, const metrics::RunSumm
   for (const auto& [a, b] : s.collision_pairs) pairs.push_back({robots[a].id, robots[b].id});
   j["collision_pairs"] = pairs;
   j["tail_max_sum_speed"] = s.tail_max_sum_speed;
+  if (s.surveillance) j["surveillance"] = surveillance_object(*s.surveillance);
   j["steps"] = s.steps;
   j["dt"] = dt;
   j["duration"] = static_cast<double>(s.steps) * dt;

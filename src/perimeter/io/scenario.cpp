@@ -401,6 +401,29 @@ void read_failures(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   }
 }
 
+// The surveillance metrics (metrics/surveillance.hpp, docs/run_folder.md).
+void read_surveillance(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  if (!node) return;
+  config::SurveillanceConfig& s = sc.surveillance;
+  rd.expect_map(node, "surveillance", {"bins", "watch_distance", "from"});
+  if (node["bins"]) {
+    const long long v = rd.integer(node["bins"], "surveillance.bins");
+    if (v < 1 || v > static_cast<long long>(config::SurveillanceConfig::kMaxBins))
+      rd.fail(node["bins"], "surveillance.bins", "expected an integer from 1 to 10000000");
+    s.bins = static_cast<std::size_t>(v);
+  }
+  if (node["watch_distance"]) s.watch_distance = rd.number(node["watch_distance"], "surveillance.watch_distance");
+  if (node["from"]) s.from = rd.number(node["from"], "surveillance.from");
+  try {
+    s.validate();
+  } catch (const InputError& e) {
+    // "surveillance.<key>: ...": point at that key.
+    const std::string what = e.what();
+    const std::string key = what.substr(13, what.find(':') - 13);
+    throw InputError(rd.where(node[key] ? node[key] : node) + what);
+  }
+}
+
 }  // namespace
 
 // The scenario's name becomes a folder name (runs/<name>-<date>-<time>/):
@@ -429,7 +452,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   const YAML::Node root = load_yaml(yaml_text, source);
   if (!root || root.IsNull()) throw InputError(source + ": empty scenario (expected curve, team, control, simulation)");
   rd.expect_map(root, "", {"name", "description", "curve", "team", "control", "simulation", "vehicle", "pipeline",
-                             "sensing", "flight", "spacing", "failures"});
+                             "sensing", "flight", "spacing", "failures", "surveillance"});
   Scenario sc;
   sc.source = source;
   sc.name = std::filesystem::path(source).stem().string();
@@ -461,6 +484,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   read_sensing(rd, root["sensing"], sc);
   scenario_detail::read_flight(rd, root["flight"], sc);
   read_spacing(rd, root["spacing"], sc);
+  read_surveillance(rd, root["surveillance"], sc);
   check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
   scenario_detail::read_team(rd, root["team"], sc);
   read_failures(rd, root["failures"], sc);

@@ -12,6 +12,7 @@
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/config/sensing_config.hpp"
 #include "perimeter/config/spacing_config.hpp"
+#include "perimeter/config/surveillance_config.hpp"
 #include "perimeter/control/controller.hpp"
 #include "perimeter/curve/curve.hpp"
 #include "perimeter/curve/arc_length.hpp"
@@ -52,6 +53,7 @@ struct Scenario {
   /// only when spacing.enabled.
   std::optional<curve::ArcLength> spacing_arc;
   std::vector<config::RobotFailure> failures;  ///< `failures:` (default: none), in the file's order
+  config::SurveillanceConfig surveillance;  ///< `surveillance:` (idle-time metrics; docs/run_folder.md)
   std::uint64_t seed = 1;
   std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
 };

@@ -2,6 +2,7 @@
 #include "perimeter/io/scenario_run.hpp"
 
 #include <chrono>
+#include <optional>
 #include <memory>
 
 namespace perimeter::io {
@@ -28,7 +29,10 @@ ScenarioRun run_scenario(const Scenario& sc, sim::StepObserver* observer, std::s
   const auto t0 = std::chrono::steady_clock::now();
   const std::unique_ptr<sim::BodyModel> bodies =
       sim::make_body_model(control::Controller(sc.curve, sc.team), body_setup(sc, threads));
-  r.summary = sim::run(*bodies, sc.simulation, observer, view_every);
+  // Idle times along Gamma (metrics/surveillance.hpp; none when Gamma has no closed loop about the origin)
+  std::optional<metrics::SurveillanceAccumulator> watch =
+      sim::make_surveillance(bodies->controller(), sc.robots.size(), sc.surveillance);
+  r.summary = sim::run(*bodies, sc.simulation, observer, view_every, watch ? &*watch : nullptr);
   r.tracking = bodies->tracking();
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -30,7 +30,8 @@ struct ScenarioRun {
 };
 
 /// Builds the scenario's body model and runs it for scenario.simulation
-/// (sim::run(bodies, scenario.simulation, observer, view_every)). Throws
+/// (sim::run(bodies, scenario.simulation, observer, view_every), with the
+/// surveillance accumulator of scenario.surveillance: sim::make_surveillance). Throws
 /// perimeter::InputError as sim::run and sim::make_body_model do (invalid
 /// vehicle or pipeline, a value that becomes non-finite: robot, position, time).
 ScenarioRun run_scenario(const Scenario& scenario, sim::StepObserver* observer, std::size_t view_every,

@@ -159,6 +159,14 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
     out << YAML::EndSeq;
   }
   scenario_detail::write_flight(out, sc);
+  if (!sc.surveillance.is_default()) {  // only then: default run folders keep their bytes
+    const auto& s = sc.surveillance;
+    out << YAML::Key << "surveillance" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "bins" << YAML::Value << s.bins;
+    if (s.watch_distance) out << YAML::Key << "watch_distance" << YAML::Value << *s.watch_distance;
+    if (s.from) out << YAML::Key << "from" << YAML::Value << *s.from;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   const std::string text(out.c_str());
   if (sc.robots.empty()) {

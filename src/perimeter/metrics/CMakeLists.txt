@@ -1,5 +1,6 @@
-add_library(perimeter_metrics run_metrics.cpp)
-target_link_libraries(perimeter_metrics PUBLIC perimeter_core PRIVATE perimeter_options)
+add_library(perimeter_metrics run_metrics.cpp surveillance.cpp)
+target_link_libraries(perimeter_metrics PUBLIC perimeter_core perimeter_curve PRIVATE perimeter_options)
 
 perimeter_add_test(run_metrics_test run_metrics_test.cpp LIBS perimeter_metrics)
 perimeter_add_test(team_metrics_test team_metrics_test.cpp LIBS perimeter_metrics)
+perimeter_add_test(surveillance_test surveillance_test.cpp LIBS perimeter_metrics)

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "perimeter/metrics/surveillance.hpp"
+
 namespace perimeter::metrics {
 
 /// The team's figures at one step (Sec. 4 and Fig. 8).
@@ -19,6 +21,10 @@ struct StepMetrics {
   double min_distance = std::numeric_limits<double>::infinity();   ///< min Delta_ij [m]
   double min_clearance = std::numeric_limits<double>::infinity();  ///< min Delta_ij - r_i - r_j [m]
   double sum_speed = 0.0;  ///< sum of |v_i| [m/s] (Fig. 8c)
+  // Surveillance (metrics/surveillance.hpp, SurveillanceStep), when measured:
+  std::optional<double> max_idle;       ///< [s] the longest any bin centre has gone unwatched as of t
+  std::optional<double> gap_max_ratio;  ///< largest gap between consecutive robots on watch / (L / n)
+  std::optional<double> gap_min_ratio;  ///< smallest gap / (L / n)
 };
 
 /// Pair of robot indices (i < j) whose bodies touched.
@@ -40,6 +46,7 @@ struct RunSummary {
   bool deadlock = false;
   std::optional<double> converged_time;  ///< first t from which every V_i stayed <= tolerance
   double tail_max_sum_speed = 0.0;       ///< max sum of speeds over the last 10% of the run
+  std::optional<SurveillanceSummary> surveillance;  ///< when measured (sim::run with an accumulator)
 };
 
 /// Accumulates StepMetrics over a run of `total_steps` steps (steps 0 ..

@@ -38,18 +38,27 @@ void check_metrics_finite(const metrics::StepMetrics& m, const BodyModel& bodies
 }  // namespace
 
 metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer,
-                        std::size_t view_every) {
+                        std::size_t view_every, metrics::SurveillanceAccumulator* surveillance) {
   bodies.check_config(config);
   const std::size_t steps = config.steps();
   metrics::RunMetrics run(bodies.size(), steps, bodies.controller().team().v_max, config.convergence_tolerance);
   std::vector<metrics::RobotPair> touching;
+  std::vector<Vec3> positions(surveillance ? bodies.size() : 0);
   for (std::size_t k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt;
     touching.clear();
-    const metrics::StepMetrics m = bodies.compute_commands(t, touching);
+    metrics::StepMetrics m = bodies.compute_commands(t, touching);
     if (const auto bad = bodies.first_non_finite()) throw InputError(bodies.not_finite_message(*bad, t));
     check_metrics_finite(m, bodies, t);
     run.record(k, m, touching);
+    if (surveillance) {
+      for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = bodies.values(i).position;
+      surveillance->record(t, positions, m.max_V <= config.convergence_tolerance);
+      const metrics::SurveillanceStep w = surveillance->step();
+      m.max_idle = w.max_idle;
+      m.gap_max_ratio = w.gap_max_ratio;
+      m.gap_min_ratio = w.gap_min_ratio;
+    }
     if (observer) {
       const bool wanted = view_every != 0 && (k % view_every == 0 || k == steps);
       observer->on_state(k, t, wanted ? bodies.view() : SwarmView{}, m);
@@ -57,7 +66,26 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
     if (k == steps) break;
     bodies.advance(config.dt);
   }
-  return run.summary();
+  metrics::RunSummary summary = run.summary();
+  if (surveillance) summary.surveillance = surveillance->summary();
+  return summary;
+}
+
+std::optional<metrics::SurveillanceAccumulator> make_surveillance(const control::Controller& controller,
+                                                                  std::size_t robots,
+                                                                  const config::SurveillanceConfig& config) {
+  config.validate();
+  std::optional<curve::ArcLength> arc;
+  try {
+    arc.emplace(curve::ArcLength::of_curve(controller.curve()));
+  } catch (const InputError&) {
+    return std::nullopt;  // no closed loop of Gamma found: no surveillance figures
+  }
+  metrics::SurveillanceParams p;
+  p.bins = config.bins;
+  p.watch_distance = config.watch_distance_or(controller.team().augmented_radius);
+  p.from = config.from;
+  return metrics::SurveillanceAccumulator(std::move(*arc), robots, p);
 }
 
 }  // namespace perimeter::sim

@@ -2,9 +2,12 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 
 #include "perimeter/config/run_config.hpp"
+#include "perimeter/config/surveillance_config.hpp"
 #include "perimeter/metrics/run_metrics.hpp"
+#include "perimeter/metrics/surveillance.hpp"
 #include "perimeter/sim/body_model.hpp"
 
 namespace perimeter::sim {
@@ -33,7 +36,20 @@ class StepObserver {
 /// 2 view_every, ... and the last (elsewhere its spans are empty), so a run
 /// that logs rarely never materialises the team; view_every = 0: never (an
 /// observer that writes no trajectory).
+///
+/// With `surveillance`, every state's positions (original order) are
+/// recorded into it (converged: max V_i <= the tolerance), the observer's
+/// StepMetrics carry its step figures, and the summary its summary.
 metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer = nullptr,
-                        std::size_t view_every = 1);
+                        std::size_t view_every = 1, metrics::SurveillanceAccumulator* surveillance = nullptr);
+
+/// The surveillance accumulator for the controller's curve and team
+/// (metrics/surveillance.hpp): Gamma's longest closed loop where
+/// curve::locate_gamma finds it (curve::ArcLength::of_curve), the watch
+/// distance config.watch_distance or r~. Empty when the curve has no closed
+/// loop about the origin. Throws perimeter::InputError for a bad config.
+std::optional<metrics::SurveillanceAccumulator> make_surveillance(const control::Controller& controller,
+                                                                  std::size_t robots,
+                                                                  const config::SurveillanceConfig& config);
 
 }  // namespace perimeter::sim
