@@ -89,10 +89,12 @@ set_tests_properties(robustness_cli_test PROPERTIES TIMEOUT 300)
 # The scenario's sensing section (docs/sensing.md): bad values, write-back, threads, check's caveat.
 add_test(NAME sensing_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sensing_cli_test.sh $<TARGET_FILE:perimeter>)
 set_tests_properties(sensing_cli_test PROPERTIES TIMEOUT 120)
+add_test(NAME surveillance_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/surveillance_cli_test.sh $<TARGET_FILE:perimeter>)
+set_tests_properties(surveillance_cli_test PROPERTIES TIMEOUT 120)
 
 # LABELS cli: the CLI scripts the sanitizer build (scripts/test.sh) runs too.
 set_tests_properties(cli_test analysis_cli_test fit_cli_test trajectory_cli_test robustness_cli_test sensing_cli_test
-                     PROPERTIES LABELS cli)
+                     surveillance_cli_test PROPERTIES LABELS cli)
 
 # The installed package: `cmake --install` into a temporary prefix, examples/cpp/ built against it (LABELS install).
 add_subdirectory(install)

@@ -14,6 +14,9 @@ Needs Debian's python3-matplotlib and python3-numpy. One figure per file:
   min_distance  Fig. 8 (b): smallest Delta_ij, with r_i + r_j, 2 r~ and 2 r~ + eps
   sum_speed     Fig. 8 (c): sum of speeds, with N v_max
   modulation    phi, lambda, rho (eq. (5)) per robot, and emergency stops
+  idle          idle time of each bin of Gamma along its arc length, with L / (N v)
+                (when summary.json has "surveillance"; docs/run_folder.md)
+  idle3d        Gamma in 3D coloured by each bin's idle time (open bins grey)
 Writes RUN_DIR/figures.json: for each figure its files, pixel size and the
 values it drew (tests compare them with summary.json).
 """
@@ -240,6 +243,55 @@ def fig_modulation(info, paths, team, out, formats):
     return rec
 
 
+def fig_idle(info, idle, out, formats):
+    w = info["surveillance"]
+    rec = {"bins": int(len(idle["s"])), "max_idle": w["max_idle"], "ideal_idle": w["ideal_idle"]}
+    fig, ax = plt.subplots(figsize=SIZE)
+    s, mx, mean = idle["s"], idle["max_idle"], idle["mean_idle"]
+    ax.plot(s, mx, color="tab:red", label="longest idle time of the bin")
+    ax.plot(s, mean, color="tab:blue", label="mean idle time of the bin")
+    if w["ideal_idle"] is not None:
+        ax.axhline(w["ideal_idle"], color="black", ls="--", label=r"$L / (N v)$: evenly spaced")
+    open_s = s[np.isnan(mx)]
+    if len(open_s):
+        ax.plot(open_s, np.zeros_like(open_s), "|", color="grey", ms=12, label="open (passed < 2 times)")
+    ax.set_xlim(0, w["length"])
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("arc length s along $\\Gamma$ [m]")
+    ax.set_ylabel("idle time [s]")
+    since = "" if w["from"] is None else f" from t = {w['from']:.2f} s"
+    ax.set_title(f"{info['name']}: idle time along $\\Gamma${since}")
+    ax.legend(loc="best")
+    rec["open"] = int(len(open_s))
+    save(fig, out, "idle", formats, rec)
+    return rec
+
+
+def fig_idle3d(info, idle, out, formats):
+    rec = {"bins": int(len(idle["s"]))}
+    fig = plt.figure(figsize=SIZE)
+    ax = fig.add_subplot(projection="3d")
+    x, y, z, v = idle["x"], idle["y"], idle["z"], idle["max_idle"]
+    known = ~np.isnan(v)
+    vmax = float(np.nanmax(v)) if known.any() else 1.0
+    cmap = plt.get_cmap("plasma")
+    norm = matplotlib.colors.Normalize(vmin=0.0, vmax=vmax)
+    n = len(x)
+    for k in range(n):  # one segment per bin, between neighbouring centres
+        k1 = (k + 1) % n
+        c = cmap(norm(v[k])) if known[k] else (0.6, 0.6, 0.6, 1.0)
+        ax.plot([x[k], x[k1]], [y[k], y[k1]], [z[k], z[k1]], color=c, lw=3)
+    sm = matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
+    fig.colorbar(sm, ax=ax, shrink=0.7, label="longest idle time [s]")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(f"{info['name']}: $\\Gamma$ coloured by idle time (grey: open)")
+    rec["max_idle"] = vmax if known.any() else None
+    save(fig, out, "idle3d", formats, rec)
+    return rec
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", required=True, help="folder prepared by `perimeter plot`")
@@ -267,6 +319,11 @@ def main():
         "sum_speed": fig_sum_speed(info, metrics, a.out, formats),
         "modulation": fig_modulation(info, paths, team, a.out, formats),
     }
+    idle_path = os.path.join(a.data, "idle.csv")
+    if info.get("surveillance") and os.path.exists(idle_path):
+        idle = load_csv(idle_path)
+        figures["idle"] = fig_idle(info, idle, a.out, formats)
+        figures["idle3d"] = fig_idle3d(info, idle, a.out, formats)
     side = {"run": info["name"], "robots": info["robots"], "frames": info["frames"],
             "frame_stride": info["frame_stride"], "emergency_rule":
             "theta < 1 (Def. 4), recomputed from the logged positions: some robot j with "

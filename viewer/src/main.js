@@ -92,6 +92,28 @@ async function main() {
     g.computeVertexNormals();
     surfaces.add(new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color: 0x3a86ff, transparent: true, opacity: 0.18, side: THREE.DoubleSide, depthWrite: false })));
   }
+  // Gamma coloured by idle time (summary.json's surveillance): one short tube
+  // per bin, dark blue (idle 0) to red (the longest idle time), grey when open.
+  const idleGroup = new THREE.Group();
+  if (scene.curve.idle) {
+    const id = scene.curve.idle, n = id.max_idle.length, top = Math.max(id.top, 1e-9);
+    const ramp = (u) => new THREE.Color().setHSL(0.66 * (1 - u), 0.9, 0.45);
+    for (let k = 0; k < n; ++k) {
+      const k1 = (k + 1) % n;
+      const a = new THREE.Vector3(id.points[3 * k], id.points[3 * k + 1], id.points[3 * k + 2]);
+      const b = new THREE.Vector3(id.points[3 * k1], id.points[3 * k1 + 1], id.points[3 * k1 + 2]);
+      const colour = id.max_idle[k] === null ? new THREE.Color(0x999999) : ramp(Math.min(1, id.max_idle[k] / top));
+      idleGroup.add(new THREE.Mesh(new THREE.TubeGeometry(new THREE.LineCurve3(a, b), 1, Math.min(0.012 * size, 0.8 * ra), 6, false),
+        new THREE.MeshBasicMaterial({ color: colour })));
+    }
+    curveGroup.add(idleGroup);
+    const legend = document.getElementById('idle-legend');
+    if (legend) {
+      legend.textContent = `\u0393 by idle time: blue 0 s \u2192 red ${id.top.toFixed(1)} s` +
+        (id.ideal_idle !== null ? ` (even spacing ${id.ideal_idle.toFixed(1)} s)` : '') + ', grey open';
+      legend.hidden = false;
+    }
+  }
   {
     const sf = scene.curve.surface, g = new THREE.BufferGeometry(), v = new Float32Array(sf.nx * sf.ny * 3), idx = [];
     for (let j = 0; j < sf.ny; ++j) for (let i = 0; i < sf.nx; ++i) {

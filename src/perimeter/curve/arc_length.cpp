@@ -236,18 +236,23 @@ ArcLength::Projection ArcLength::project_near(const Vec3& q, double s_hint, doub
   auto seg_len = [&](std::size_t k) { return (k + 1 < m ? arc_[k + 1] : length_) - arc_[k]; };
   // Forward: segments whose start is within `window` ahead of s0 (distances
   // accumulated segment by segment: no fmod in the loop).
+  std::size_t first = k0, last = k0;
   double ahead_start = seg_len(k0) - (s0 - arc_[k0]);
   for (std::size_t k = (k0 + 1) % m; visited < m && ahead_start <= window; k = (k + 1) % m, ++visited) {
     closest_on_segment(k, q, best_d2, best_k, best_t);
     ahead_start += seg_len(k);
+    last = k;
   }
   // Backward: segments whose end is within `window` behind s0.
   double behind_end = s0 - arc_[k0];
   for (std::size_t k = (k0 + m - 1) % m; visited < m && behind_end <= window; k = (k + m - 1) % m, ++visited) {
     closest_on_segment(k, q, best_d2, best_k, best_t);
     behind_end += seg_len(k);
+    first = k;
   }
-  return make_projection(best_k, best_t, best_d2);
+  Projection p = make_projection(best_k, best_t, best_d2);
+  p.at_window_edge = visited < m && ((best_k == first && best_t == 0.0) || (best_k == last && best_t == 1.0));
+  return p;
 }
 
 std::size_t ArcLength::segment_of(double s) const noexcept {

@@ -46,6 +46,9 @@ class ArcLength {
     double s = 0;       ///< arc length of the closest point [m], in [0, L)
     double distance = 0;  ///< |q - point| [m]; +infinity when q is not finite
     Vec3 point{};       ///< the closest point of the polyline
+    /// project_near only: the point is an end of the arc searched (the
+    /// distance may keep decreasing beyond it: project() to be sure).
+    bool at_window_edge = false;
   };
 
   /// Closest point of the closed polyline, s in [0, L). Exact (over every
@@ -56,7 +59,8 @@ class ArcLength {
 
   /// Same, searching only segments within `window` m of arc length around
   /// s_hint: O(window / h + log M), allocation-free (for on-board use each
-  /// control step). window >= L / 2 searches every segment.
+  /// control step). The segments searched cover [s_hint - window, s_hint +
+  /// window]; window >= L / 2 searches every segment.
   Projection project_near(const Vec3& q, double s_hint, double window) const noexcept;
 
   /// The polyline's point at arc length s (taken modulo L; a non-finite s
@@ -74,6 +78,8 @@ class ArcLength {
   /// arc()[k] = arc length of points()[k] from points()[0] (arc()[0] = 0).
   const std::vector<double>& arc() const noexcept { return arc_; }
   std::size_t segments() const noexcept { return points_.size(); }
+  /// L / M, the mean segment [m].
+  double mean_segment() const noexcept { return length_ / static_cast<double>(points_.size()); }
   /// The longest segment [m] (h of the O(window / h) bound).
   double max_segment() const noexcept { return max_segment_; }
 

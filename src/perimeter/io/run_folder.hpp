@@ -181,6 +181,27 @@ MetricsTable read_metrics_csv(const std::filesystem::path& path);
 /// exist. Throws perimeter::InputError naming the file and the field.
 std::string read_summary_json(const std::filesystem::path& path);
 
+/// summary.json's "surveillance" per bin, placed on Gamma (for plot and view).
+struct SurveillanceBins {
+  double length = 0.0;                    ///< L [m]
+  std::optional<double> from;             ///< the window's start [s]
+  std::optional<double> max_idle, mean_idle, ideal_idle;  ///< [s]
+  std::vector<double> s;                  ///< bin centres' arc length [m]
+  std::vector<Vec3> points;               ///< bin centres on Gamma (curve::ArcLength::of_curve, as the run)
+  std::vector<std::optional<double>> max_idle_of;   ///< per bin [s]; empty: open
+  std::vector<std::optional<double>> mean_idle_of;  ///< per bin [s]; empty: open
+};
+
+/// DIR/summary.json's surveillance bins, with their centres on the scenario's
+/// Gamma; empty when the file or the object is absent (an older folder, a
+/// curve with no closed loop) or Gamma has no closed loop. Throws
+/// perimeter::InputError naming the file and field of a malformed object.
+std::optional<SurveillanceBins> read_surveillance_bins(const std::filesystem::path& dir, const curve::Curve& curve);
+
+/// The same from summary.json's text (`where` names it in errors).
+std::optional<SurveillanceBins> parse_surveillance_bins(const std::string& summary_text, const curve::Curve& curve,
+                                                        const std::string& where);
+
 /// One row of the trajectory.
 struct TrajectoryRow {
   int id = 0;

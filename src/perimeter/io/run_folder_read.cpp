@@ -12,6 +12,7 @@
 #include "perimeter/core/format.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
+#include "perimeter/curve/arc_length.hpp"
 
 namespace perimeter::io {
 
@@ -388,6 +389,58 @@ KeptFrames for_each_kept_frame(const std::filesystem::path& path, std::size_t st
   }, o);
   if (!last_kept && !last_rows.empty()) on_kept(last_t, last_rows);
   return k;
+}
+
+std::optional<SurveillanceBins> read_surveillance_bins(const std::filesystem::path& dir, const curve::Curve& curve) {
+  const std::filesystem::path path = dir / run_folder::kSummaryJson;
+  return parse_surveillance_bins(read_summary_json(path), curve, path.string());
+}
+
+std::optional<SurveillanceBins> parse_surveillance_bins(const std::string& text, const curve::Curve& curve,
+                                                        const std::string& file) {
+  if (text.empty()) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("surveillance") || !j["surveillance"].is_object())
+    return std::nullopt;
+  const nlohmann::json& w = j["surveillance"];
+  const std::string where = file + ": surveillance.";
+  auto opt = [&](const nlohmann::json& v, const std::string& field) -> std::optional<double> {
+    if (v.is_null()) return std::nullopt;
+    if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(where + field + ": expected a number or null");
+    return v.get<double>();
+  };
+  auto list = [&](const char* field) {
+    if (!w.contains(field) || !w[field].is_array()) throw InputError(where + field + ": expected an array");
+    std::vector<std::optional<double>> out;
+    for (const auto& v : w[field]) out.push_back(opt(v, field));
+    return out;
+  };
+  SurveillanceBins b;
+  b.max_idle_of = list("bin_max_idle");
+  b.mean_idle_of = list("bin_mean_idle");
+  if (b.max_idle_of.empty() || b.mean_idle_of.size() != b.max_idle_of.size())
+    throw InputError(where + "bin_mean_idle: expected as many bins as bin_max_idle (>= 1)");
+  for (const char* f : {"from", "max_idle", "mean_idle", "ideal_idle"}) {
+    if (!w.contains(f)) throw InputError(where + f + ": missing");
+  }
+  b.from = opt(w["from"], "from");
+  b.max_idle = opt(w["max_idle"], "max_idle");
+  b.mean_idle = opt(w["mean_idle"], "mean_idle");
+  b.ideal_idle = opt(w["ideal_idle"], "ideal_idle");
+  std::optional<curve::ArcLength> arc;
+  try {
+    arc.emplace(curve::ArcLength::of_curve(curve));
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
+  b.length = arc->length();
+  const std::size_t B = b.max_idle_of.size();
+  for (std::size_t k = 0; k < B; ++k) {
+    const double s = (static_cast<double>(k) + 0.5) * b.length / static_cast<double>(B);
+    b.s.push_back(s);
+    b.points.push_back(arc->point_at(s));
+  }
+  return b;
 }
 
 }  // namespace perimeter::io

@@ -69,8 +69,10 @@ TEST(RunFolder, CsvFilesAreTheSchemasColumnsInOrder) {
   EXPECT_NE(traj.find("\n0,2,0.25,0.3125,0.375,0.4375,0.5,-0,0.625,"), std::string::npos) << traj;
   EXPECT_EQ(slurp(d / run_folder::kModulationStateCsv),
             "t,id,state\n0,4,free\n0,2,free\n0.5,4,yielding\n0.5,2,free\n1,4,free\n1,2,emergency\n");
-  EXPECT_EQ(slurp(d / run_folder::kMetricsCsv), "t,W,min_distance,min_clearance,sum_speed\n0,3,,0.9,0.4\n"
-                                                "0.5,2,1.5,0.9,0.4\n1,1,1.5,0.9,0.4\n");
+  // The surveillance columns (appended, issue 16) are empty when not measured.
+  EXPECT_EQ(slurp(d / run_folder::kMetricsCsv),
+            "t,W,min_distance,min_clearance,sum_speed,max_idle,gap_max_ratio,gap_min_ratio\n0,3,,0.9,0.4,,,\n"
+            "0.5,2,1.5,0.9,0.4,,,\n1,1,1.5,0.9,0.4,,,\n");
   EXPECT_EQ(slurp(d / run_folder::kEventsCsv), "t,id,event,detail\n0.5,4,agent_running,a; b\n");
   EXPECT_EQ(slurp(d / run_folder::kScenarioYaml), "name: x\n");
   for (const auto& e : fs::directory_iterator(d)) EXPECT_NE(e.path().extension(), ".partial") << e.path();

@@ -326,6 +326,7 @@ nlohmann::ordered_json surveillance_object(const metrics::SurveillanceSummary& w
   };
   ordered_json j;
   j["bins"] = w.bins;
+  j["every"] = w.every;
   j["watch_distance"] = w.watch_distance;
   j["length"] = w.length;
   j["from"] = opt(w.from);

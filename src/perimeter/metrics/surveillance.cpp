@@ -29,6 +29,7 @@ SurveillanceAccumulator::SurveillanceAccumulator(curve::ArcLength arc, std::size
     throw InputError("surveillance.from: expected a finite time [s], got " + format::shortest(*params.from));
   const std::size_t B = params.bins;
   bin_ = arc_.length() / static_cast<double>(B);
+  still_ = 1e-3 * std::min(bin_, params.watch_distance);
   robots_.assign(robots, Robot{});
   last_any_.assign(B, 0.0);
   visited_any_.assign(B, 0);
@@ -94,7 +95,6 @@ void SurveillanceAccumulator::start_window(double t) noexcept {
 void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, bool converged) noexcept {
   const double L = arc_.length();
   const double dw = params_.watch_distance;
-  const double h = arc_.max_segment();
   const bool counts = params_.from ? t >= *params_.from : converged;
   if (counts && !counting_) start_window(t);
   if (!counts) counting_ = false;
@@ -115,12 +115,12 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     curve::ArcLength::Projection p;
     if (was_on) {
       // Within d_w of Gamma the phase moves by about |dq| / (1 - d kappa):
-      // search 4 |dq| + 4 h about the last phase, and the whole curve when
-      // the closest point found is at the window's edge (the phase jumped:
-      // near the centre of curvature, or another part of Gamma close by).
-      const double w = 4.0 * step_len + 4.0 * h;
-      p = arc_.project_near(q, r.s, w);
-      if (std::abs(std::remainder(p.s - r.s, L)) > w - 2.0 * h) p = arc_.project(q);
+      // search 4 |dq| about the last phase (at least its segment), and the
+      // whole curve when the closest point found is at the end of the arc
+      // searched (the phase jumped: near the centre of curvature, or another
+      // part of Gamma close by).
+      p = arc_.project_near(q, r.s, 4.0 * step_len);
+      if (p.at_window_edge) p = arc_.project(q);
     } else if (r.valid && r.d - (r.moved + step_len) > dw) {
       // Still off watch: the distance to Gamma is 1-Lipschitz in q.
       r.moved += step_len;
@@ -138,7 +138,7 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     if (!(r.on_watch && was_on)) continue;
     double delta = std::remainder(p.s - prev_s, L);  // the shorter way round, in [-L/2, L/2]
     if (!std::isfinite(delta)) delta = 0.0;
-    if (std::abs(delta) < 1e-3 * bin_) {
+    if (std::abs(delta) < still_) {
       const auto b = std::min(static_cast<std::size_t>(p.s / bin_), params_.bins - 1);
       visit(b, t);
     } else {
@@ -231,6 +231,7 @@ SurveillanceSummary SurveillanceAccumulator::summary() const {
   SurveillanceSummary s;
   const std::size_t B = params_.bins;
   s.bins = B;
+  s.every = params_.every;
   s.watch_distance = params_.watch_distance;
   s.length = arc_.length();
   s.to = last_t_;

@@ -10,8 +10,8 @@
 // t' < t, its projection (phase) going from s' to s (the shorter way round,
 // in either direction), *visits* every bin centre it passes, at the time
 // interpolated linearly between t' and t; a robot on watch that moves less
-// than 1e-3 of a bin along Gamma between them (stopped) visits the centre of
-// its own bin at t. A bin's *idle time* is the time between two consecutive
+// than 1e-3 min(L / B, d_w) along Gamma between them (stopped) visits the
+// centre of its own bin at t. A bin's *idle time* is the time between two consecutive
 // visits of its centre by any robot (visits within one recorded step count
 // as one: the resolution is the step). Measured at the centres, the figure
 // does not depend on B: one robot going round at constant speed v gives
@@ -44,6 +44,9 @@ struct SurveillanceParams {
   /// [s] count idle times from this time; empty: from convergence (record's
   /// `converged` flag).
   std::optional<double> from;
+  /// The caller records every `every` steps (informational: sim::run's
+  /// stride, reported in the summary; visits are interpolated in between).
+  std::size_t every = 1;
 };
 
 /// The figures as of the last recorded time (metrics.csv's columns).
@@ -61,6 +64,7 @@ struct SurveillanceStep {
 
 struct SurveillanceSummary {
   std::size_t bins = 0;
+  std::size_t every = 1;        ///< recorded every this many control steps
   double watch_distance = 0.0;  ///< [m]
   double length = 0.0;          ///< L [m]
   std::optional<double> from;   ///< the window's start [s]; empty: it never started
@@ -118,7 +122,8 @@ class SurveillanceAccumulator {
 
   curve::ArcLength arc_;
   SurveillanceParams params_;
-  double bin_ = 0.0;  // L / B
+  double bin_ = 0.0;    // L / B
+  double still_ = 0.0;  // a robot moving less than this along Gamma between records is stopped
   std::vector<Robot> robots_;
   bool started_ = false;     // a first record happened
   double first_t_ = 0.0;

@@ -189,6 +189,24 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   write_curve_csv(run_dir / "curve.csv", pieces);
   for (const auto& p : pieces) info.curve_points += p.points.size() + (p.closed ? 1 : 0);
 
+  // Idle time per bin along Gamma (summary.json's surveillance), for the
+  // idle and idle3d figures; none in an older folder.
+  nlohmann::ordered_json jw = nullptr;
+  if (const std::optional<io::SurveillanceBins> w = io::read_surveillance_bins(run_dir, sc.curve)) {
+    const auto idle_p = data_dir / "idle.csv";
+    std::FILE* f = open_out(idle_p);
+    std::fputs("bin,s,x,y,z,max_idle,mean_idle\n", f);
+    for (std::size_t b = 0; b < w->s.size(); ++b) {
+      std::fprintf(f, "%zu,%s,%s,%s,%s,%s,%s\n", b, num(w->s[b]).c_str(), num(w->points[b].x()).c_str(),
+                   num(w->points[b].y()).c_str(), num(w->points[b].z()).c_str(), opt(w->max_idle_of[b]).c_str(),
+                   opt(w->mean_idle_of[b]).c_str());
+    }
+    close_out(f, idle_p);
+    auto o = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr); };
+    jw = {{"length", w->length}, {"bins", w->s.size()}, {"from", o(w->from)}, {"max_idle", o(w->max_idle)},
+          {"mean_idle", o(w->mean_idle)}, {"ideal_idle", o(w->ideal_idle)}};
+  }
+
   nlohmann::ordered_json j;
   j["name"] = sc.name;
   j["model"] = std::string(config::to_string(sc.model));
@@ -206,6 +224,7 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   j["duration"] = sc.simulation.duration;
   j["curve_csv"] = (run_dir / "curve.csv").string();
   j["states"] = info.states_recorded ? "recorded" : "re-derived";
+  j["surveillance"] = jw;
   const auto p = data_dir / "info.json";
   std::FILE* f = open_out(p);
   const std::string text = j.dump(2) + "\n";

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -51,7 +52,7 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
     if (const auto bad = bodies.first_non_finite()) throw InputError(bodies.not_finite_message(*bad, t));
     check_metrics_finite(m, bodies, t);
     run.record(k, m, touching);
-    if (surveillance) {
+    if (surveillance && (k % surveillance->params().every == 0 || k == steps)) {
       for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = bodies.values(i).position;
       surveillance->record(t, positions, m.max_V <= config.convergence_tolerance);
       const metrics::SurveillanceStep w = surveillance->step();
@@ -85,6 +86,10 @@ std::optional<metrics::SurveillanceAccumulator> make_surveillance(const control:
   p.bins = config.bins;
   p.watch_distance = config.watch_distance_or(controller.team().augmented_radius);
   p.from = config.from;
+  // Large teams are recorded every ceil(N / 1024) steps (the visits between
+  // two records are interpolated): the serial projection costs about as
+  // much as a thousand robots' steps.
+  p.every = std::max<std::size_t>(1, (robots + 1023) / 1024);
   return metrics::SurveillanceAccumulator(std::move(*arc), robots, p);
 }
 

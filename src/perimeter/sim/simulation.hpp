@@ -37,16 +37,18 @@ class StepObserver {
 /// that logs rarely never materialises the team; view_every = 0: never (an
 /// observer that writes no trajectory).
 ///
-/// With `surveillance`, every state's positions (original order) are
-/// recorded into it (converged: max V_i <= the tolerance), the observer's
-/// StepMetrics carry its step figures, and the summary its summary.
+/// With `surveillance`, the positions (original order) of every
+/// surveillance->params().every-th state and of the last are recorded into
+/// it (converged: max V_i <= the tolerance), the observer's StepMetrics
+/// carry its figures as of the last record, and the summary its summary.
 metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer = nullptr,
                         std::size_t view_every = 1, metrics::SurveillanceAccumulator* surveillance = nullptr);
 
 /// The surveillance accumulator for the controller's curve and team
 /// (metrics/surveillance.hpp): Gamma's longest closed loop where
 /// curve::locate_gamma finds it (curve::ArcLength::of_curve), the watch
-/// distance config.watch_distance or r~. Empty when the curve has no closed
+/// distance config.watch_distance or r~, recorded every ceil(robots / 1024)
+/// steps (every step up to 1024 robots). Empty when the curve has no closed
 /// loop about the origin. Throws perimeter::InputError for a bad config.
 std::optional<metrics::SurveillanceAccumulator> make_surveillance(const control::Controller& controller,
                                                                   std::size_t robots,

@@ -158,6 +158,20 @@ std::string scene_json(const io::Scenario& sc, const RunFrames& fr, const std::s
                 {"surface",
                  {{"x_min", grid.box.x_min}, {"x_max", grid.box.x_max}, {"y_min", grid.box.y_min},
                   {"y_max", grid.box.y_max}, {"nx", grid.nx}, {"ny", grid.ny}, {"z", grid.z}}}};
+  // Gamma coloured by idle time (summary.json's surveillance): the bin
+  // centres, in order along Gamma, and each bin's longest idle time (null: open).
+  j["curve"]["idle"] = nullptr;
+  if (const auto w = io::parse_surveillance_bins(summary_text, sc.curve, "summary.json")) {
+    json pts = json::array(), idle = json::array();
+    double top = 0.0;
+    for (std::size_t b = 0; b < w->s.size(); ++b) {
+      for (int c = 0; c < 3; ++c) pts.push_back(w->points[b][c]);
+      idle.push_back(w->max_idle_of[b] ? json(*w->max_idle_of[b]) : json(nullptr));
+      if (w->max_idle_of[b]) top = std::max(top, *w->max_idle_of[b]);
+    }
+    j["curve"]["idle"] = {{"points", std::move(pts)}, {"max_idle", std::move(idle)}, {"top", top},
+                          {"ideal_idle", w->ideal_idle ? json(*w->ideal_idle) : json(nullptr)}};
+  }
   j["bounds"] = {{"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}};
   j["summary"] = summary_text.empty() ? json(nullptr) : json::parse(summary_text, nullptr, false);
   if (j["summary"].is_discarded()) j["summary"] = nullptr;

@@ -156,6 +156,26 @@ TEST(SceneJson, RobotsCurveAndSurfaceOfTheDefaultScenario) {
   const double x0 = sf["x_min"], y0 = sf["y_min"];
   EXPECT_NEAR(sf["z"][0].get<double>(), -0.5 * (x0 * x0 + y0 * y0) - 1.0, 1e-12);
   EXPECT_EQ(sf["z"].size(), sf["nx"].get<std::size_t>() * sf["ny"].get<std::size_t>());
+  // No surveillance in that summary: Gamma is not coloured.
+  EXPECT_TRUE(j["curve"]["idle"].is_null());
+  // With summary.json's surveillance bins (4 bins, the second open), the
+  // bin centres lie on Gamma a quarter of L apart, with their idle times.
+  const std::string w = R"({"surveillance": {"from": 3, "max_idle": 3, "mean_idle": 2, "ideal_idle": 1.5,
+      "bin_max_idle": [1, null, 3, 2], "bin_mean_idle": [1, null, 2, 2]}})";
+  const auto jw = nlohmann::json::parse(scene_json(sc, f, w));
+  const auto& idle = jw["curve"]["idle"];
+  ASSERT_EQ(idle["points"].size(), 12u);
+  EXPECT_TRUE(idle["max_idle"][1].is_null());
+  EXPECT_EQ(idle["max_idle"][2].get<double>(), 3.0);
+  EXPECT_EQ(idle["top"].get<double>(), 3.0);
+  EXPECT_EQ(idle["ideal_idle"].get<double>(), 1.5);
+  for (std::size_t k = 0; k < 12; k += 3) {
+    const curve::CurveSample s = sc.curve.evaluate(Vec3(idle["points"][k], idle["points"][k + 1], idle["points"][k + 2]));
+    EXPECT_LT(std::abs(s.alpha1), 1e-4);
+    EXPECT_LT(std::abs(s.alpha2), 1e-4);
+  }
+  // A malformed surveillance object names the field.
+  EXPECT_THROW(scene_json(sc, f, R"({"surveillance": {"bin_max_idle": "x"}})"), InputError);
   // A trajectory robot the scenario does not have is an input error.
   f.ids[0] = 999;
   EXPECT_THROW(scene_json(sc, f, ""), InputError);
