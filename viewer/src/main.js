@@ -93,17 +93,19 @@ async function main() {
     surfaces.add(new THREE.Mesh(g, new THREE.MeshStandardMaterial({ color: 0x3a86ff, transparent: true, opacity: 0.18, side: THREE.DoubleSide, depthWrite: false })));
   }
   // Gamma coloured by idle time (summary.json's surveillance): one short tube
-  // per bin, dark blue (idle 0) to red (the longest idle time), grey when open.
+  // per bin, dark blue (idle 0) to red (the longest idle time), grey when open,
+  // a band just below Gamma's black line (which stays visible).
   const idleGroup = new THREE.Group();
   if (scene.curve.idle) {
     const id = scene.curve.idle, n = id.max_idle.length, top = Math.max(id.top, 1e-9);
+    const tube = Math.min(0.006 * size, 0.5 * ra), below = new THREE.Vector3(0, 0, -3 * tube);
     const ramp = (u) => new THREE.Color().setHSL(0.66 * (1 - u), 0.9, 0.45);
     for (let k = 0; k < n; ++k) {
       const k1 = (k + 1) % n;
-      const a = new THREE.Vector3(id.points[3 * k], id.points[3 * k + 1], id.points[3 * k + 2]);
-      const b = new THREE.Vector3(id.points[3 * k1], id.points[3 * k1 + 1], id.points[3 * k1 + 2]);
+      const a = new THREE.Vector3(id.points[3 * k], id.points[3 * k + 1], id.points[3 * k + 2]).add(below);
+      const b = new THREE.Vector3(id.points[3 * k1], id.points[3 * k1 + 1], id.points[3 * k1 + 2]).add(below);
       const colour = id.max_idle[k] === null ? new THREE.Color(0x999999) : ramp(Math.min(1, id.max_idle[k] / top));
-      idleGroup.add(new THREE.Mesh(new THREE.TubeGeometry(new THREE.LineCurve3(a, b), 1, Math.min(0.012 * size, 0.8 * ra), 6, false),
+      idleGroup.add(new THREE.Mesh(new THREE.TubeGeometry(new THREE.LineCurve3(a, b), 1, 1.5 * tube, 6, false),
         new THREE.MeshBasicMaterial({ color: colour })));
     }
     curveGroup.add(idleGroup);
