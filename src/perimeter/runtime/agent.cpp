@@ -163,8 +163,17 @@ void AgentCore::gather_neighbours(double t) {
     return;
   }
   // The sensing layer (sensing/sensor.hpp), one record() per control step
-  // up to this one.
-  const auto k = static_cast<std::int64_t>(std::llround(t / dt_));
+  // up to this one. Steps count from the first control stamp, whatever the
+  // source clock's origin (world time from 0, system time, an offset): k =
+  // round((t - t0) / dt). A jump of more than kMaxCatchUp steps (a source
+  // clock that stepped) re-anchors t0 instead of recording every step between.
+  constexpr std::int64_t kMaxCatchUp = 100000;
+  if (!sensing_t0_) sensing_t0_ = t;
+  auto k = static_cast<std::int64_t>(std::llround((t - *sensing_t0_) / dt_));
+  if (k - sensor_.step() > kMaxCatchUp) {
+    sensing_t0_ = t - static_cast<double>(sensor_.step() + 1) * dt_;
+    k = sensor_.step() + 1;
+  }
   for (std::size_t i = 0; i < ids_.size(); ++i) {
     const auto it = known_.find(ids_[i]);
     if (it == known_.end()) continue;

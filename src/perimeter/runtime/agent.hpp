@@ -51,7 +51,8 @@ struct AgentTimeouts {
 /// A scenario with a `sensing:` section (docs/sensing.md) is applied here,
 /// between what arrives on the network and the controller, exactly as the
 /// simulators apply it: a sensing::Sensor over the robots in scenario order,
-/// recorded once per control step k (k = round(stamp / dt) of the own pose;
+/// recorded once per control step k (k = round((stamp - t0) / dt) of the own
+/// pose, t0 the first control stamp: any clock origin;
 /// steps skipped while no own pose arrived are recorded with the positions
 /// known then), detections from the neighbours within R_K measured from
 /// their positions delay_steps() steps earlier, noise and dropout drawn from
@@ -126,6 +127,7 @@ class AgentCore {
   /// Sensor's detections (a `sensing:` section).
   void gather_neighbours(double t);
   sensing::Sensor sensor_;          ///< inactive for exact sensing
+  std::optional<double> sensing_t0_;  ///< stamp of the Sensor's step 0 (the first control step)
   std::uint32_t own_index_ = 0;     ///< this robot's index in ids_ (the Sensor's i)
   std::vector<Vec3> seen_;          ///< last known position of each robot, by index (Sensor input)
   std::vector<std::int64_t> known_since_;  ///< first step at which each robot was known (-1: never)

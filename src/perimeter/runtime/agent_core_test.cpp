@@ -166,6 +166,28 @@ TEST(AgentCoreSensing, NoisyDetectionIsTheModelsReportOfTheNeighbourInRange) {
   EXPECT_EQ(s3.cmd.v, direct_with(sc, sc.robots[1].position, {reported}, {0}).v);
 }
 
+TEST(AgentCoreSensing, StepsCountFromTheFirstControlStamp) {
+  // A source clock that does not start at 0 (system time, an offset): the
+  // first control step is step 0 of the sensing layer and the next ones
+  // follow, so the draws are those of (seed, 0, 1, 0) and (seed, 3, 1, 0);
+  // no loop over the 10^9 s before the first stamp.
+  const io::Scenario sc = sensing_scenario("{noise: 0.05, seed: 3}");
+  AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  const double t0 = 1.7e9;
+  for (const auto& r : sc.robots) a.on_pose(r.id, t0, r.position, 10.0);
+  const AgentCore::Step s = a.step(10.0);
+  ASSERT_TRUE(s.publish);
+  const auto model = sensing::make_model(sc.sensing);
+  Vec3 reported;
+  ASSERT_TRUE(model->measure(sensing::Query{0, 1, 0, sc.robots[0].position}, reported));
+  EXPECT_EQ(s.cmd.v, direct_with(sc, sc.robots[1].position, {reported}, {0}).v);
+  for (const auto& r : sc.robots) a.on_pose(r.id, t0 + 0.06, r.position, 10.06);
+  const AgentCore::Step s3 = a.step(10.06);
+  ASSERT_TRUE(s3.publish);
+  ASSERT_TRUE(model->measure(sensing::Query{3, 1, 0, sc.robots[0].position}, reported));
+  EXPECT_EQ(s3.cmd.v, direct_with(sc, sc.robots[1].position, {reported}, {0}).v);
+}
+
 TEST(AgentCoreSensing, DelayReportsTheNeighbourAsItWasDelayStepsEarlier) {
   // delay 0.04 s = 2 control steps: at step k robot 1 sees robot 0 where it
   // was at step k - 2 (k - 2 < 0: at step 0), while the range is judged on

@@ -166,11 +166,6 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     throw InputError("--stamp-jitter: expected a finite jitter >= 0 and below half a pose period (" +
                      std::to_string(0.5 * dt / static_cast<double>(m)) + " s); --stamp-offset: a finite number [s]");
   }
-  if ((cfg.system_clock || cfg.stamp_offset != 0.0) && !sc.sensing.is_default()) {
-    // The agents' sensing layer numbers its control steps k = round(stamp / dt) from 0.
-    throw InputError("--clock system / --stamp-offset: not supported with a sensing: section yet (the agents' sensing "
-                     "layer counts control steps from stamp 0)");
-  }
   // Stamps: base + t (+ jitter); the base moves to the system clock when the world clock starts.
   double stamp_base = cfg.stamp_offset + (cfg.system_clock ? system_seconds() : 0.0);
   random::Stream stamp_rng(cfg.faults.seed * 7919ULL + 3);
