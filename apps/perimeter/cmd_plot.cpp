@@ -90,7 +90,7 @@ void add_plot(CLI::App& app, Action& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->footer(
-      "\nWrites into RUN_DIR: paths3d, W, min_distance, sum_speed and modulation\n"
+      "\nWrites into RUN_DIR: paths3d, W, min_distance, sum_speed, modulation, idle and idle3d\n"
       "(.png 1800x1200 px by default; also .svg/.pdf), curve.csv (points of Gamma) and figures.json\n"
       "(what each figure drew). Needs /usr/bin/python3 with python3-matplotlib and python3-numpy\n"
       "(scripts/setup.sh installs them); PERIMETER_PYTHON overrides the interpreter. The files an earlier\n"

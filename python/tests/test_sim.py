@@ -23,8 +23,9 @@ def read_run_folder(d, n):
     a = np.array([[float(x) for x in r] for r in rows[1:]])  # shortest round-trip text: exact doubles
     a = a.reshape(-1, n, a.shape[1])
     m = list(csv.reader((d / "metrics.csv").open()))
-    assert m[0] == ["t", "W", "min_distance", "min_clearance", "sum_speed"]
-    mm = np.array([[float(x) if x != "" else np.inf for x in r] for r in m[1:]])
+    # The paper's figures, then the surveillance columns appended by issue 16.
+    assert m[0] == ["t", "W", "min_distance", "min_clearance", "sum_speed", "max_idle", "gap_max_ratio", "gap_min_ratio"]
+    mm = np.array([[float(x) if x != "" else np.inf for x in r[:5]] for r in m[1:]])
     return a, mm, json.loads((d / "summary.json").read_text())
 
 

@@ -217,7 +217,9 @@ TEST(Surveillance, RobotsOffWatchAndNaNPositionsGiveNoFiguresAndNoNaN) {
     acc.record(t, q, true);
     const SurveillanceStep st = acc.step();
     ASSERT_TRUE(std::isfinite(st.max_idle));
-    if (st.gap_max_ratio) ASSERT_TRUE(std::isfinite(*st.gap_max_ratio) && std::isfinite(*st.gap_min_ratio));
+    if (st.gap_max_ratio) {
+      ASSERT_TRUE(std::isfinite(*st.gap_max_ratio) && std::isfinite(*st.gap_min_ratio));
+    }
   }
   const SurveillanceSummary s = acc.summary();
   for (const auto* x : {&s.max_idle, &s.mean_idle, &s.mean_speed, &s.ideal_idle, &s.max_open_idle, &s.gap_max_ratio,

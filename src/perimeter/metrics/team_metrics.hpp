@@ -73,7 +73,14 @@ struct TeamAccumulator {
 
   /// The figures at time t [s].
   StepMetrics step(double t) const noexcept {
-    return StepMetrics{t, W, max_V, min_distance, min_clearance, sum_speed};  // StepMetrics' field order
+    StepMetrics m;  // the surveillance fields stay empty: metrics::Surveillance fills them
+    m.t = t;
+    m.W = W;
+    m.max_V = max_V;
+    m.min_distance = min_distance;
+    m.min_clearance = min_clearance;
+    m.sum_speed = sum_speed;
+    return m;
   }
 };
 
