@@ -148,6 +148,16 @@ FlightInput AgentCore::flight_input(double wall) {
   return in;
 }
 
+void AgentCore::report_control(const control::ControlOutput& out) noexcept {
+  last_status_.phi = out.phi;  // eq. (5)
+  last_status_.lambda = out.lambda;
+  last_status_.rho = out.rho;
+  last_status_.alpha1 = out.alpha1;
+  last_status_.alpha2 = out.alpha2;
+  last_status_.detected = out.detected;
+  last_status_.modulation_state = static_cast<std::uint8_t>(out.state);
+}
+
 void AgentCore::gather_neighbours(double t) {
   neighbours_.clear();
   neighbour_ids_.clear();
@@ -243,13 +253,7 @@ AgentCore::Step AgentCore::step(double wall) {
       running_message_ = message;
       s.publish = true;
       next_control_ = (std::floor(t / dt_ + kStampTolerance) + 1.0) * dt_;
-      last_status_.phi = out.phi;
-      last_status_.lambda = out.lambda;
-      last_status_.rho = out.rho;
-      last_status_.alpha1 = out.alpha1;
-      last_status_.alpha2 = out.alpha2;
-      last_status_.detected = out.detected;
-      last_status_.modulation_state = static_cast<std::uint8_t>(out.state);
+      report_control(out);
     } else if ((wall - last_publish_wall_) * speed_ >= 2 * dt_ && commands_ > 0) {
       // Keep-alive: resend the last command while no new pose arrives
       // (the world waiting at t = 0, a command lost before discovery).
@@ -324,13 +328,7 @@ AgentCore::Step AgentCore::step_flight(double wall) {
       controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out);
       if (out.finite()) {
         v = out.v;
-        last_status_.phi = out.phi;
-        last_status_.lambda = out.lambda;
-        last_status_.rho = out.rho;
-        last_status_.alpha1 = out.alpha1;
-        last_status_.alpha2 = out.alpha2;
-        last_status_.detected = out.detected;
-        last_status_.modulation_state = static_cast<std::uint8_t>(out.state);
+        report_control(out);
       }
     } else {
       v = ops_->command_velocity(in);

@@ -126,6 +126,8 @@ class AgentCore {
   /// known robot at its last known position (exact sensing), or the
   /// Sensor's detections (a `sensing:` section).
   void gather_neighbours(double t);
+  /// The controller's figures of a command into the next status.
+  void report_control(const control::ControlOutput& out) noexcept;
   sensing::Sensor sensor_;          ///< inactive for exact sensing
   std::optional<double> sensing_t0_;  ///< stamp of the Sensor's step 0 (the first control step)
   std::uint32_t own_index_ = 0;     ///< this robot's index in ids_ (the Sensor's i)
