@@ -223,4 +223,9 @@ done
 sed 's/  pads: .*/  pads: [[-1.5, -1.9], [0.5, -1.9], [-0.5, -1.9], [1.5, -1.9]]/' "$SRC/examples/lab/lab_paper4.yaml" >"$WORK/lab_bad.yaml"
 expect 2 "flight: robot 0's transit to its start passes .* from robot 2 \\(over its pad\\)" check "$WORK/lab_bad.yaml"
 
+# check names what its certificate does not cover: even spacing, robot failures.
+printf 'curve: {preset: paper}\nteam:\n  augmented_radius: 0.61\n  generate: {layout: ring, count: 4, radius: 2.2, center: [0, 0, -1.0]}\nspacing: {enabled: true}\nfailures: [{id: 1, at: 10}]\n' >"$WORK/spacing_check.yaml"
+expect 3 "\[warn\] spacing: even spacing is on" check "$WORK/spacing_check.yaml"
+expect 3 "\[warn\] failures: 1 robot failure\(s\) in the scenario \(1 stopping in place\)" check "$WORK/spacing_check.yaml"
+
 finish cli

@@ -337,6 +337,26 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
           "every control step, as Theorem 1 and Assumptions 1-3 do), and the runs above use it; this scenario's "
           "sensing (" + io::sensing_summary(sc.sensing) + ") is not covered");
     }
+    // Even spacing (docs/spacing.md) scales each command's magnitude; the
+    // certificate's runs and speeds are the paper's controller's.
+    if (sc.spacing.enabled) {
+      add("parameters", "spacing", Status::warn,
+          "even spacing is on: each command is the paper's scaled to the ring's speed (docs/spacing.md argues "
+          "Lemmas 1-4 and Theorem 1 still hold for that positive bounded multiple), but the runs and speeds of "
+          "this certificate are the paper's controller's, and near the capacity bound Def. 3 keeps the team "
+          "below the nominal speed: spacing is not covered");
+    }
+    // Simulated failures: a robot that stops in place is an obstacle with
+    // Def. 6 priority that the others cannot overtake (docs/spacing.md).
+    if (!sc.failures.empty()) {
+      std::size_t stops = 0;
+      for (const auto& f : sc.failures) stops += f.mode == config::FailureMode::stop ? 1 : 0;
+      add("parameters", "failures", Status::warn,
+          std::to_string(sc.failures.size()) + " robot failure(s) in the scenario (" + std::to_string(stops) +
+              " stopping in place): the guarantees are for a team that keeps flying; a robot stopped on Gamma "
+              "blocks the robots behind it (they cannot overtake it), so convergence of the others is not "
+              "covered");
+    }
     // The velocity limit (docs/saturation.md): normalize undoes eq. (5)'s slowdown.
     switch (sc.team.saturation) {
       case control::Saturation::normalize:
