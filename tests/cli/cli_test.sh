@@ -223,6 +223,10 @@ done
 sed 's/  pads: .*/  pads: [[-1.5, -1.9], [0.5, -1.9], [-0.5, -1.9], [1.5, -1.9]]/' "$SRC/examples/lab/lab_paper4.yaml" >"$WORK/lab_bad.yaml"
 expect 2 "flight: robot 0's transit to its start passes .* from robot 2 \\(over its pad\\)" check "$WORK/lab_bad.yaml"
 
+# The spacing example: check's only caveat is the section; the run spaces the
+# team evenly (gaps 1.00 x L/n, worst idle within 1% of L/(N v_c)).
+expect 3 "1 caveat\(s\)" check "$SRC/examples/spacing/paper4_spaced.yaml"
+expect 0 "spacing        gaps 1.00 to 1.00 x L/n" run "$SRC/examples/spacing/paper4_spaced.yaml" --out "$WORK/spaced" --trajectory none
 # check names what its certificate does not cover: even spacing, robot failures.
 printf 'curve: {preset: paper}\nteam:\n  augmented_radius: 0.61\n  generate: {layout: ring, count: 4, radius: 2.2, center: [0, 0, -1.0]}\nspacing: {enabled: true}\nfailures: [{id: 1, at: 10}]\n' >"$WORK/spacing_check.yaml"
 expect 3 "\[warn\] spacing: even spacing is on" check "$WORK/spacing_check.yaml"
