@@ -350,6 +350,15 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
   res.rms_distance = std::sqrt(ss / static_cast<double>(n));
   res.within_tolerance = best_max <= params.tolerance;
   for (std::size_t j = 0; j < res.gamma.size(); ++j) res.length += (res.gamma[(j + 1) % res.gamma.size()] - res.gamma[j]).norm();
+  // A result that overflowed is refused, never written (fuzz: a sample at
+  // z = 3e157 gave a Gamma of length inf; tests/fuzz/regressions/fit/).
+  if (!std::isfinite(res.length) || !(res.length > 0.0) || !std::isfinite(res.max_distance) ||
+      !std::isfinite(res.rms_distance)) {
+    double big = 0.0;
+    for (const auto& p : pts) big = std::max(big, p.p.cwiseAbs().maxCoeff());
+    throw InputError(source + ": the fitted curve is not finite (Gamma's length overflows): samples as far out as " + fmt(big) +
+                     " m overflow the fit; expected coordinates of a site, well below 1e150 m");
+  }
   if (params.harmonics == 0)
     res.notes.push_back("K = " + std::to_string(res.harmonics) + ": the fewest harmonics that bring every sample within " +
                         fmt(params.tolerance) + " m" + (res.within_tolerance ? "" : " (none did, up to K = " + std::to_string(k_hi) + ")"));
