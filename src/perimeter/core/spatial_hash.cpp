@@ -6,29 +6,6 @@
 
 namespace perimeter::spatial {
 
-std::int64_t cell_coord(double v, double inv_h, std::int64_t lo, std::int64_t hi) noexcept {
-  double c = std::floor(v * inv_h);
-  // Written so that the cast never sees a value outside [lo, hi] (a NaN or
-  // an out-of-range double would be undefined behaviour).
-  if (!(c > static_cast<double>(lo))) return lo;  // also NaN
-  if (c > static_cast<double>(hi)) return hi;
-  return static_cast<std::int64_t>(c);
-}
-
-Cell cell_of(const Vec3& p, double inv_h) noexcept {
-  // Clamped to +-2^30 so neighbours (+-1) of a boundary cell stay in int32.
-  constexpr std::int64_t kLimit = std::int64_t{1} << 30;
-  return {static_cast<std::int32_t>(cell_coord(p.x(), inv_h, -kLimit, kLimit)),
-          static_cast<std::int32_t>(cell_coord(p.y(), inv_h, -kLimit, kLimit)),
-          static_cast<std::int32_t>(cell_coord(p.z(), inv_h, -kLimit, kLimit))};
-}
-
-std::uint32_t cell_hash(const Cell& c) noexcept {
-  // Teschner et al. (2003) spatial hash primes.
-  return (static_cast<std::uint32_t>(c[0]) * 73856093u) ^ (static_cast<std::uint32_t>(c[1]) * 19349663u) ^
-         (static_cast<std::uint32_t>(c[2]) * 83492791u);
-}
-
 bool PointHash::any_within(const Vec3& p, double d) const {
   bool hit = false;
   around(p, [&](std::uint32_t j) { hit = hit || (pts_[j] - p).norm() <= d; });

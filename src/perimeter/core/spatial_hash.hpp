@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <unordered_map>
@@ -25,16 +26,33 @@ namespace perimeter::spatial {
 /// Clamping is monotone, so points within one cell side of each other stay
 /// in adjacent (or equal) cells even far out: correctness never depends on
 /// the range, only speed does.
-std::int64_t cell_coord(double v, double inv_h, std::int64_t lo, std::int64_t hi) noexcept;
+inline std::int64_t cell_coord(double v, double inv_h, std::int64_t lo, std::int64_t hi) noexcept {
+  const double c = std::floor(v * inv_h);
+  // Written so that the cast never sees a value outside [lo, hi] (a NaN or
+  // an out-of-range double would be undefined behaviour). Inline: the
+  // engine calls it three times per robot per step.
+  if (!(c > static_cast<double>(lo))) return lo;  // also NaN
+  if (c > static_cast<double>(hi)) return hi;
+  return static_cast<std::int64_t>(c);
+}
 
 /// A cell's integer coordinates, each clamped to +-2^30.
 using Cell = std::array<std::int32_t, 3>;
 
 /// The cell of p for cells of side 1 / inv_h.
-Cell cell_of(const Vec3& p, double inv_h) noexcept;
+inline Cell cell_of(const Vec3& p, double inv_h) noexcept {
+  // Clamped to +-2^30 so neighbours (+-1) of a boundary cell stay in int32.
+  constexpr std::int64_t kLimit = std::int64_t{1} << 30;
+  return {static_cast<std::int32_t>(cell_coord(p.x(), inv_h, -kLimit, kLimit)),
+          static_cast<std::int32_t>(cell_coord(p.y(), inv_h, -kLimit, kLimit)),
+          static_cast<std::int32_t>(cell_coord(p.z(), inv_h, -kLimit, kLimit))};
+}
 
 /// Teschner et al. (2003)'s spatial hash of a cell (three primes, xor).
-std::uint32_t cell_hash(const Cell& c) noexcept;
+inline std::uint32_t cell_hash(const Cell& c) noexcept {
+  return (static_cast<std::uint32_t>(c[0]) * 73856093u) ^ (static_cast<std::uint32_t>(c[1]) * 19349663u) ^
+         (static_cast<std::uint32_t>(c[2]) * 83492791u);
+}
 
 /// Spatial hash of cubic cells for neighbour search in time linear in N.
 ///
