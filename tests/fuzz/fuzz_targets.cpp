@@ -104,7 +104,8 @@ bool scenario(const std::uint8_t* data, std::size_t size) {
   io::Scenario sc;
   try {
     sc = io::parse_scenario(text, "fuzz.yaml");
-  } catch (const InputError&) {
+  } catch (const InputError& e) {
+    if (std::getenv("PERIMETER_FUZZ_VERBOSE")) std::fprintf(stderr, "refused: %s\n", e.what());
     return false;
   }
   check_scenario(sc, "parsed");
@@ -122,6 +123,15 @@ bool scenario(const std::uint8_t* data, std::size_t size) {
                              a.delay != b.delay || a.rate != b.rate || a.seed != b.seed))) {
       invariant_failed("scenario", "the sensing section read back differs");
     }
+    // Every other section survives the trip (present or absent alike), and
+    // the written text is a fixed point: writing what was read back gives the
+    // same bytes, so no field drifts from one run folder to the next.
+    if (sc.spacing.is_default() != back.spacing.is_default() ||
+        sc.surveillance.is_default() != back.surveillance.is_default() ||
+        sc.flight.enabled != back.flight.enabled || sc.failures.size() != back.failures.size()) {
+      invariant_failed("scenario", "a spacing, surveillance, flight or failures section read back differs");
+    }
+    if (io::to_yaml(back) != yaml) invariant_failed("scenario", "the scenario.yaml written is not a fixed point");
   } catch (const InputError& e) {
     invariant_failed("scenario", std::string("the scenario.yaml written for it is refused: ") + e.what());
   }
