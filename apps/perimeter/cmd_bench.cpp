@@ -61,7 +61,7 @@ Case make_case(const std::string& layout, std::size_t n) {
   const bool on = layout == "on_curve";
   c.scale = std::max(1.0, (on ? 1.35 : 0.61) * static_cast<double>(n) / kPaperLength);
   const curve::Curve gamma = c.preset();
-  const io::TracedLoop loop = io::trace_longest_loop(gamma, nullptr);
+  const curve::ArcLength loop = io::trace_longest_loop(gamma, nullptr);
   std::vector<Vec3> pts;
   if (on) {
     io::OnCurveLayout o;

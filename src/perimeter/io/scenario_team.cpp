@@ -198,7 +198,7 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
           rd.fail(b, field + ".box", "expected x_min < x_max and y_min < y_max");
         }
       }
-      const TracedLoop loop = trace_longest_loop(sc.curve, has_box ? &box : nullptr);
+      const curve::ArcLength loop = trace_longest_loop(sc.curve, has_box ? &box : nullptr);
       if (on) {
         OnCurveLayout o;
         o.count = n;

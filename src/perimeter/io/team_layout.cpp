@@ -7,7 +7,9 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <string>
 
+#include "perimeter/core/error.hpp"
 #include "perimeter/core/format.hpp"
 #include "perimeter/core/random.hpp"
 #include "perimeter/core/spatial_hash.hpp"
@@ -27,20 +29,7 @@ const curve::GammaLoop* longest_closed(const std::vector<curve::GammaLoop>& loop
 
 }  // namespace
 
-Vec3 TracedLoop::at(double a) const {
-  a = std::fmod(a, length);
-  if (a < 0.0) a += length;
-  // arc[k] <= a < arc[k + 1] (the last segment closes the loop).
-  const auto it = std::upper_bound(arc.begin(), arc.end(), a);
-  const std::size_t k = static_cast<std::size_t>(it - arc.begin()) - 1;
-  const std::size_t k1 = (k + 1) % points.size();
-  const double seg_end = k + 1 < arc.size() ? arc[k + 1] : length;
-  const double seg = seg_end - arc[k];
-  const double w = seg > 0.0 ? (a - arc[k]) / seg : 0.0;
-  return points[k] + w * (points[k1] - points[k]);
-}
-
-TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBox* box) {
+curve::ArcLength trace_longest_loop(const curve::Curve& curve, const curve::SamplingBox* box) {
   curve::GammaSamplingParams p;
   p.cells = 256;
   const curve::GammaLoop* found = nullptr;
@@ -78,17 +67,14 @@ TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBo
       if (project_onto_gamma(curve, q)) fine.push_back(q);
     }
   }
-  TracedLoop out;
-  out.box = p.box;
-  out.points = std::move(fine);
-  out.arc.resize(out.points.size());
-  double a = 0.0;
-  for (std::size_t k = 0; k < out.points.size(); ++k) {
-    out.arc[k] = a;
-    a += (out.points[(k + 1) % out.points.size()] - out.points[k]).norm();
+  curve::GammaLoop loop;
+  loop.closed = true;
+  loop.points = std::move(fine);
+  try {
+    return curve::ArcLength(loop);
+  } catch (const InputError& e) {  // a degenerate trace (no length, a point not finite)
+    throw LayoutError("box", std::string("Gamma's loop cannot be parametrized by arc length: ") + e.what());
   }
-  out.length = a;
-  return out;
 }
 
 
@@ -107,15 +93,15 @@ ClosestPair closest_pair(const std::vector<Vec3>& points, double cell) {
   return best;
 }
 
-std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& loop, const OnCurveLayout& o) {
+std::vector<Vec3> place_on_curve(const curve::Curve& curve, const curve::ArcLength& loop, const OnCurveLayout& o) {
   if (!(o.phase >= 0.0 && o.phase < 1.0)) throw LayoutError("phase", "expected a number in [0, 1)");
   if (!(o.jitter >= 0.0) || !std::isfinite(o.jitter)) throw LayoutError("jitter", "expected a number >= 0 [m]");
   const std::size_t n = o.count;
-  const double spacing = loop.length / static_cast<double>(n);
+  const double spacing = loop.length() / static_cast<double>(n);
   std::vector<Vec3> pts(n);
   random::Stream rng(o.seed);
   for (std::size_t k = 0; k < n; ++k) {
-    Vec3 q = loop.at((static_cast<double>(k) + o.phase) * spacing);
+    Vec3 q = loop.point_at((static_cast<double>(k) + o.phase) * spacing);
     if (!project_onto_gamma(curve, q)) {
       throw LayoutError("", "could not project a point of the traced curve onto Gamma near (" + num(q.x()) + ", " +
                                 num(q.y()) + ") (grad alpha1 = 0 there?)");
@@ -132,10 +118,10 @@ std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& lo
       std::ostringstream os;
       os << "robots " << c.i << " and " << c.j << " of this generator would start " << num(c.distance)
          << " m apart, not more than the required " << num(o.min_separation) << " m (Assumption 1: 2 r~ + eps)."
-         << " Gamma is " << num(loop.length) << " m long: spacing " << num(spacing) << " m for " << n << " robots";
-      if (need > loop.length) {
-        os << "; at most " << static_cast<std::size_t>(loop.length / (o.min_separation + 2.0 * o.jitter))
-           << " fit, or scale the curve by curve.scale >= " << num(need / loop.length) << " (times the current scale)";
+         << " Gamma is " << num(loop.length()) << " m long: spacing " << num(spacing) << " m for " << n << " robots";
+      if (need > loop.length()) {
+        os << "; at most " << static_cast<std::size_t>(loop.length() / (o.min_separation + 2.0 * o.jitter))
+           << " fit, or scale the curve by curve.scale >= " << num(need / loop.length()) << " (times the current scale)";
       } else {
         os << " (Gamma passes close to itself there)";
       }
@@ -145,7 +131,7 @@ std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& lo
   return pts;
 }
 
-std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
+std::vector<Vec3> place_cloud(const curve::ArcLength& loop, const CloudLayout& o) {
   if (!(o.radius > 0.0) || !std::isfinite(o.radius)) throw LayoutError("radius", "expected a number > 0 [m]");
   if (!(o.min_separation > 0.0) || !std::isfinite(o.min_separation)) {
     throw LayoutError("min_separation", "expected a number > 0 [m]");
@@ -163,11 +149,11 @@ std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& o) {
     if (++rejected > kMaxRejectedInARow) {
       std::ostringstream os;
       os << "could not place " << n << " robots more than " << num(o.min_separation) << " m apart in a tube of radius "
-         << num(o.radius) << " m about Gamma (" << num(loop.length) << " m long; placed " << pts.size()
+         << num(o.radius) << " m about Gamma (" << num(loop.length()) << " m long; placed " << pts.size()
          << "): enlarge radius or curve.scale, or lower count";
       throw LayoutError("count", os.str());
     }
-    const Vec3 base = loop.at(loop.length * rng.uniform());
+    const Vec3 base = loop.point_at(loop.length() * rng.uniform());
     const Vec3 q = base + o.radius * rng.in_unit_ball();
     if (hash.any_within(q, o.min_separation)) continue;
     rejected = 0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "perimeter/core/types.hpp"
+#include "perimeter/curve/arc_length.hpp"
 #include "perimeter/curve/curve.hpp"
 #include "perimeter/curve/curve_sampling.hpp"
 
@@ -28,23 +29,14 @@ class LayoutError : public std::runtime_error {
   std::string key_;
 };
 
-/// The longest closed piece of Gamma, as a polyline with cumulative arc
-/// length: points[k] at arc[k] from points[0]; length closes the loop.
-struct TracedLoop {
-  std::vector<Vec3> points;
-  std::vector<double> arc;
-  double length = 0.0;
-  curve::SamplingBox box;  ///< where it was traced
-
-  /// The point at arc length a (taken modulo length), on the polyline.
-  Vec3 at(double a) const;
-};
-
 /// Traces Gamma in `box`, or, when box is null, in growing squares about
 /// the origin (side 2, 4, 8, ... up to 2^31 m) until a closed piece lies
-/// well inside one; the longest closed piece is then re-traced finely.
-/// Throws LayoutError("box", ...) when there is none.
-TracedLoop trace_longest_loop(const curve::Curve& curve, const curve::SamplingBox* box);
+/// well inside one; the longest closed piece is then re-traced finely (every
+/// chord of the coarse trace cut in 16, each point moved onto Gamma) and
+/// returned as the arc-length parametrization the layouts place robots on
+/// (curve::ArcLength::point_at). Throws LayoutError("box", ...) when there is
+/// none.
+curve::ArcLength trace_longest_loop(const curve::Curve& curve, const curve::SamplingBox* box);
 
 /// Moves q onto Gamma: curve::move_onto_gamma (Newton steps on alpha1 along
 /// its exact gradient, then z = Phi(x, y) / sigma, eq. (2)). False when Newton
@@ -63,7 +55,7 @@ struct OnCurveLayout {
 /// closed piece of Gamma, each projected onto Gamma, then jittered.
 /// Throws LayoutError when two robots would start min_separation or closer
 /// (saying how long Gamma is and which curve.scale would fit them).
-std::vector<Vec3> place_on_curve(const curve::Curve& curve, const TracedLoop& loop, const OnCurveLayout& layout);
+std::vector<Vec3> place_on_curve(const curve::Curve& curve, const curve::ArcLength& loop, const OnCurveLayout& layout);
 
 struct CloudLayout {
   std::size_t count = 0;
@@ -76,7 +68,7 @@ struct CloudLayout {
 /// point of the loop plus a uniform offset in the ball), every pair more
 /// than min_separation apart (rejection sampling over a cell hash: linear).
 /// Throws LayoutError when they do not fit.
-std::vector<Vec3> place_cloud(const TracedLoop& loop, const CloudLayout& layout);
+std::vector<Vec3> place_cloud(const curve::ArcLength& loop, const CloudLayout& layout);
 
 /// The smallest pairwise distance of `points` and a pair that has it
 /// (cells of side `cell`, linear in N; exact whenever it is < cell).

@@ -78,9 +78,9 @@ TEST(ScaleCurve, ChainRuleByHand) {
 
 TEST(TraceLongestLoop, CircleLengthAnyScale) {
   for (const double r : {0.3, 3.0, 2500.0, 4.0e6}) {
-    const TracedLoop loop = trace_longest_loop(circle(r, -1.0), nullptr);
-    EXPECT_NEAR(loop.length, 2.0 * std::numbers::pi * r, 2e-6 * r) << r;
-    for (const Vec3& p : loop.points) {
+    const curve::ArcLength loop = trace_longest_loop(circle(r, -1.0), nullptr);
+    EXPECT_NEAR(loop.length(), 2.0 * std::numbers::pi * r, 2e-6 * r) << r;
+    for (const Vec3& p : loop.points()) {
       EXPECT_NEAR(p.head<2>().norm(), r, 1e-9 * r);
       EXPECT_NEAR(p.z(), -1.0, 1e-12);
     }
@@ -97,7 +97,7 @@ TEST(TraceLongestLoop, CircleLengthAnyScale) {
 TEST(PlaceOnCurve, EvenChordsOnACircle) {
   const double r = 50.0;
   const curve::Curve c = circle(r, 2.0);
-  const TracedLoop loop = trace_longest_loop(c, nullptr);
+  const curve::ArcLength loop = trace_longest_loop(c, nullptr);
   OnCurveLayout o;
   o.count = 200;
   o.min_separation = 1.3;
@@ -123,7 +123,7 @@ TEST(PlaceOnCurve, EvenChordsOnACircle) {
 
 TEST(PlaceOnCurve, JitterStaysWithinItsBall) {
   const curve::Curve c = circle(40.0, 0.0);
-  const TracedLoop loop = trace_longest_loop(c, nullptr);
+  const curve::ArcLength loop = trace_longest_loop(c, nullptr);
   OnCurveLayout o;
   o.count = 100;
   o.jitter = 0.2;
@@ -144,7 +144,7 @@ TEST(PlaceOnCurve, JitterStaysWithinItsBall) {
 
 TEST(PlaceCloud, InsideTheTubeAndApart) {
   const double r = 30.0, tube = 1.0, sep = 0.61;
-  const TracedLoop loop = trace_longest_loop(circle(r, -1.0), nullptr);
+  const curve::ArcLength loop = trace_longest_loop(circle(r, -1.0), nullptr);
   CloudLayout o;
   o.count = 500;
   o.radius = tube;

@@ -182,15 +182,25 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     const double ka = key(a), kb = key(b);
     return ka < kb || (ka == kb && a < b);
   };
-  for (std::size_t k = 1; k < order_.size(); ++k) {  // insertion sort from the last order
+  // Insertion sort from the last order: the robots keep their order along
+  // Gamma from one record to the next but for a few swaps, so this is linear.
+  // The first record of a team listed in no particular order (a random
+  // cloud) would make it quadratic (10^4 robots: 10^8 moves): past a budget
+  // of moves, std::sort finishes. `less` is a strict total order (the phase,
+  // then the index), so both give the one sorted permutation: the same bytes.
+  const std::size_t budget = 8 * order_.size() + 64;
+  std::size_t moves = 0;
+  for (std::size_t k = 1; k < order_.size() && moves <= budget; ++k) {
     const std::size_t v = order_[k];
     std::size_t j = k;
     while (j > 0 && less(v, order_[j - 1])) {
       order_[j] = order_[j - 1];
       --j;
+      ++moves;
     }
     order_[j] = v;
   }
+  if (moves > budget) std::sort(order_.begin(), order_.end(), less);
   on_watch_ = 0;
   while (on_watch_ < order_.size() && key(order_[on_watch_]) < kInf) ++on_watch_;
   gap_max_.reset();

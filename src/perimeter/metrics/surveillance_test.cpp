@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -244,6 +246,44 @@ TEST(Surveillance, RejectsBadParameters) {
   p.watch_distance = 1.0;
   p.from = std::numeric_limits<double>::infinity();
   EXPECT_THROW(SurveillanceAccumulator(arc, 1, p), InputError);
+}
+
+
+TEST(Surveillance, GapsOfALargeTeamListedOutOfOrderAreExactAndQuick) {
+  // Given 2 10^5 robots on the circle at random phases, listed in no order
+  // along Gamma (a random cloud's first record; the insertion sort from the
+  // last order alone was quadratic there: ~10^10 moves, minutes)
+  const curve::ArcLength arc = circle();
+  const double L = arc.length();
+  constexpr std::size_t n = 200'000;
+  std::vector<double> s(n);
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  for (double& si : s) {  // xorshift64: phases in [0, L)
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    si = L * static_cast<double>(x >> 11) * 0x1.0p-53;
+  }
+  std::vector<Vec3> q(n);
+  for (std::size_t i = 0; i < n; ++i) q[i] = arc.point_at(s[i]);
+  SurveillanceAccumulator acc(arc, n, params(64));
+  // When one record is taken
+  acc.record(0.0, q, true);
+  const SurveillanceStep st = acc.step();
+  // Then the gaps are those of the sorted phases (the oracle: std::sort of
+  // the phases themselves), all robots on watch
+  std::vector<double> sorted = s;
+  std::sort(sorted.begin(), sorted.end());
+  double gmax = 0.0, gmin = L;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double g = k + 1 < n ? sorted[k + 1] - sorted[k] : sorted[0] + L - sorted[k];
+    gmax = std::max(gmax, g);
+    gmin = std::min(gmin, g);
+  }
+  ASSERT_EQ(st.on_watch, n);
+  ASSERT_TRUE(st.gap_max_ratio && st.gap_min_ratio);
+  EXPECT_NEAR(*st.gap_max_ratio, gmax / (L / n), 1e-6);
+  EXPECT_NEAR(*st.gap_min_ratio, gmin / (L / n), 1e-6);
 }
 
 }  // namespace
