@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -22,6 +24,7 @@
 #include "perimeter/io/scenario_run.hpp"
 #include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/simulation.hpp"
+#include "perimeter/sim/spacing_ring.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 
 namespace perimeter {
@@ -100,6 +103,44 @@ TEST(SpacingLaw, RingMatchesSortedOrderOnRandomSets) {
         EXPECT_EQ(m[static_cast<std::size_t>(back.predecessor)].id, own.id);
       }
     }
+  }
+}
+
+// Given random message sets of 1 to 300 robots (stale ones, exact phase
+// ties, phases wrapped past L by the expected advance), when every ring is
+// taken from the sorted index (sim::RingIndex, O(log n) a robot: what
+// SpacingRing uses), then it is control::select_ring's ring bit for bit, for
+// the robots that sent and for a receiver that never sent (own = -1).
+TEST(SpacingLaw, SortedRingIndexIsSelectRingBitForBit) {
+  random::Stream rng(20261221);
+  const double L = 7.5, timeout = 1.0;
+  sim::RingIndex index;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = 1 + rng.below(trial % 4 == 0 ? 300 : 12);
+    const double now = 3.0 + rng.uniform();
+    std::vector<PhaseMessage> m(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double u = rng.uniform();
+      const double s = u < 0.2 ? 2.5 : (u < 0.3 ? L - 1e-3 : L * rng.uniform());  // ties; near the wrap
+      const double age = rng.uniform() < 0.25 ? 1.0 + rng.uniform() : 0.02 * rng.below(3);
+      m[k] = PhaseMessage{static_cast<int>(5 * k + 2), s, now - age};
+    }
+    const double speed = trial % 3 == 0 ? 0.0 : 0.15;
+    index.build(m, now, timeout, speed, L);
+    auto same = [](const RingNeighbours& a, const RingNeighbours& b) {
+      return a.fresh == b.fresh && a.successor == b.successor && a.predecessor == b.predecessor &&
+             std::bit_cast<std::uint64_t>(a.gap_ahead) == std::bit_cast<std::uint64_t>(b.gap_ahead) &&
+             std::bit_cast<std::uint64_t>(a.gap_behind) == std::bit_cast<std::uint64_t>(b.gap_behind);
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+      // The receiver's own phase now: its message's, or a fresh one (a tie with some message's, at times)
+      const double s = rng.uniform() < 0.5 ? m[k].s : (rng.uniform() < 0.2 ? 2.5 : L * rng.uniform());
+      const RingNeighbours want = control::select_ring(m[k].id, s, L, now, timeout, speed, m);
+      const RingNeighbours got = index.select(m[k].id, s, static_cast<std::ptrdiff_t>(k));
+      ASSERT_TRUE(same(got, want)) << "trial " << trial << " robot " << k;
+    }
+    const double s = L * rng.uniform();  // a robot that has not sent yet
+    ASSERT_TRUE(same(index.select(999999, s, -1), control::select_ring(999999, s, L, now, timeout, speed, m)));
   }
 }
 

@@ -62,6 +62,33 @@ class FailureSchedule {
 /// Each robot uses only its own position and the messages; the ring and the
 /// speeds are the same bits for any thread count (serial, index order).
 /// Cost per step: N projections plus N select_ring scans of N messages.
+/// Every robot's ring at once (control::select_ring for each of n robots
+/// is O(n^2) for a team that hears everyone): the fresh messages' expected
+/// phases are the same for every receiver (they depend on the message, the
+/// time and the team's nominal speed only), so they are sorted once by
+/// (phase, id), and each robot's successor and predecessor are found by a
+/// binary search. select() returns what control::select_ring returns for
+/// the same arguments, bit for bit (the same expected_phase and
+/// cyclic_ahead arithmetic; the same tie order), in O(log n).
+class RingIndex {
+ public:
+  /// Sorts the fresh messages (now - stamp <= timeout) at now.
+  void build(std::span<const control::PhaseMessage> messages, double now, double timeout, double speed, double L);
+  /// Robot `id`'s ring at phase s. `own`: the index of its own message among
+  /// the messages built from (-1: none); ids must be unique, as in a team.
+  control::RingNeighbours select(control::RobotId id, double s, std::ptrdiff_t own) const noexcept;
+
+ private:
+  struct Entry {
+    double e;                 // expected phase
+    control::RobotId id;
+    std::ptrdiff_t index;     // into the messages
+  };
+  std::vector<Entry> sorted_;
+  std::vector<std::uint8_t> fresh_;  // by message index
+  double L_ = 0.0;
+};
+
 class SpacingRing {
  public:
   SpacingRing() = default;  ///< inactive: speed() is never asked
@@ -85,8 +112,9 @@ class SpacingRing {
       const Vec3& q = position_at(i);
       s_[i] = first_ ? arc_->project(q).s : arc_->project_near(q, s_[i], window).s;
     }
+    index_.build(heard_, t, params_.ring_timeout, params_.nominal_speed, L);
     for (std::size_t i = 0; i < n; ++i) {
-      ring_[i] = control::select_ring(ids_[i], s_[i], L, t, params_.ring_timeout, params_.nominal_speed, heard_);
+      ring_[i] = index_.select(ids_[i], s_[i], static_cast<std::ptrdiff_t>(i));  // = control::select_ring(ids_[i], s_[i], L, t, ..., heard_)
       speed_[i] = control::spacing_speed(ring_[i], params_);
     }
     for (std::size_t i = 0; i < n; ++i) {
@@ -112,6 +140,7 @@ class SpacingRing {
   std::vector<double> s_, speed_;
   std::vector<control::RingNeighbours> ring_;
   std::vector<control::PhaseMessage> heard_;
+  RingIndex index_;
   bool first_ = true;
 };
 
