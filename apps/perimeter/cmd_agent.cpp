@@ -19,6 +19,7 @@ struct AgentOptions {
   std::vector<std::string> faults;
   CLI::Option* pose_timeout_opt = nullptr;
   CLI::Option* neighbour_timeout_opt = nullptr;
+  std::string profile = "perimeter";
 };
 
 int agent(AgentOptions& o) {
@@ -26,6 +27,10 @@ int agent(AgentOptions& o) {
   o.cfg.timeouts.own_pose_given = o.pose_timeout_opt != nullptr && o.pose_timeout_opt->count() > 0;
   o.cfg.timeouts.neighbour_given = o.neighbour_timeout_opt != nullptr && o.neighbour_timeout_opt->count() > 0;
   for (const auto& f : o.faults) runtime::parse_fault_spec(f, o.cfg.faults);
+  o.cfg.profile.profile = runtime::parse_profile(o.profile, "--profile");
+  if (o.cfg.profile.profile != runtime::Profile::perimeter) {
+    for (const auto& r : sc.robots) runtime::vehicle_name(o.cfg.profile, r.id);  // exit 2 on a bad pattern
+  }
   if (o.loopback) o.cfg.dds_config = runtime::loopback_config();
   if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::robot_identity(o.cfg.id));
   const auto& stop = runtime::install_stop_signals();
@@ -61,6 +66,12 @@ void add_agent(CLI::App& app, Action& action) {
                                   ->check(CLI::PositiveNumber);
   cmd->add_option("--fault", o->faults, "Inject faults on received topics: pose:loss=P,delay=S,jitter=S (repeatable)");
   cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");
+  cmd->add_option("--profile", o->profile, "Vehicle stack: perimeter (default: rt/perimeter/robot_<id>/pose, cmd_vel), crazyswarm2, px4 or mocap (docs/flying.md, Profiles)")
+      ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));
+  cmd->add_option("--vehicle-name", o->cfg.profile.name_pattern,
+                  "Vehicle name / namespace, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
+  cmd->add_option("--mocap-topic", o->cfg.profile.mocap_topic, "mocap: the PoseArray topic (default mocap/poses)");
+  cmd->add_option("--mocap-frame", o->cfg.profile.mocap_frame, "mocap: its header.frame_id (default world)");
   cmd->footer(
       "\nSubscribes to rt/perimeter/robot_<j>/pose of every robot of the scenario, computes\n"
       "its command at each control instant k dt of the world's clock with the library's\n"

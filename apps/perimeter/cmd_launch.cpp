@@ -32,6 +32,8 @@ struct LaunchOptions {
   std::string cmd_timeout, pose_timeout, pose_rate;
   std::vector<std::string> ops;
   std::string clock, stamp_offset, stamp_jitter, heartbeat;
+  std::string profile, vehicle_name;
+  std::vector<std::string> gusts, bad_poses;
 };
 
 int launch(LaunchOptions& o) {
@@ -85,6 +87,25 @@ int launch(LaunchOptions& o) {
     o.cfg.stamp_offset = std::stod(o.stamp_offset);
   }
   if (!o.stamp_jitter.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--stamp-jitter", o.stamp_jitter});
+  if (!o.profile.empty()) {
+    runtime::ProfileConfig pc;
+    pc.profile = runtime::parse_profile(o.profile, "--profile");
+    pc.name_pattern = o.vehicle_name;
+    for (const auto& r : sc.robots) runtime::vehicle_name(pc, r.id);  // exit 2 before any process starts
+    o.cfg.follow_status = pc.profile != runtime::Profile::perimeter;
+    for (auto* args : {&o.cfg.world_args, &o.cfg.agent_args}) {
+      args->insert(args->end(), {"--profile", o.profile});
+      if (!o.vehicle_name.empty()) args->insert(args->end(), {"--vehicle-name", o.vehicle_name});
+    }
+  }
+  for (const auto& g : o.gusts) {
+    runtime::parse_gust(g, "--gust");
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--gust", g});
+  }
+  for (const auto& b : o.bad_poses) {
+    runtime::parse_bad_pose(b, "--bad-pose");
+    o.cfg.world_args.insert(o.cfg.world_args.end(), {"--bad-pose", b});
+  }
   char exe[4096];
   const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (len <= 0) throw std::runtime_error("cannot find the perimeter executable (/proc/self/exe)");
@@ -172,6 +193,11 @@ void add_launch(CLI::App& app, Action& action) {
             return "expected a finite number [s], got '" + t + "'";
           },
           "SECONDS"));
+  cmd->add_option("--profile", o->profile, "Vehicle stack: perimeter (default: rt/perimeter/robot_<id>/pose, cmd_vel), crazyswarm2, px4 or mocap (docs/flying.md, Profiles)")
+      ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));
+  cmd->add_option("--vehicle-name", o->vehicle_name, "Vehicle name pattern, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
+  cmd->add_option("--gust", o->gusts, "ID@T0:T1:SPEED: the world pushes robot ID away from the z axis (repeatable)");
+  cmd->add_option("--bad-pose", o->bad_poses, "KIND:ID@T0:T1: the world also publishes bad samples of robot ID (repeatable)");
   cmd->add_option("--stamp-jitter", o->stamp_jitter, "[s] the world jitters every pose stamp by U(-J, J)")
       ->type_name("SECONDS")
       ->check(number_validator(true));

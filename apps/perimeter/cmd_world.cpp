@@ -22,6 +22,8 @@ struct WorldOptions {
   std::vector<std::string> faults;
   std::vector<std::string> blackouts;
   std::string clock = "world";
+  std::string profile = "perimeter";
+  std::vector<std::string> gusts, bad_poses;
 };
 
 int world(WorldOptions& o) {
@@ -34,6 +36,12 @@ int world(WorldOptions& o) {
   if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::kWorldIdentity);
   o.cfg.out = o.out;
   o.cfg.system_clock = o.clock == "system";
+  o.cfg.profile.profile = runtime::parse_profile(o.profile, "--profile");
+  if (o.cfg.profile.profile != runtime::Profile::perimeter) {
+    for (const auto& r : sc.robots) runtime::vehicle_name(o.cfg.profile, r.id);
+  }
+  for (const auto& g : o.gusts) o.cfg.gusts.push_back(runtime::parse_gust(g, "--gust"));
+  for (const auto& b : o.bad_poses) o.cfg.bad_poses.push_back(runtime::parse_bad_pose(b, "--bad-pose"));
   const auto& stop = runtime::install_stop_signals();
   const int rc = runtime::run_world(sc, o.cfg, stop);
   // With DDS Security, skip Cyclone's exit-time cleanup: Debian's Cyclone
@@ -75,6 +83,15 @@ void add_world(CLI::App& app, Action& action) {
   cmd->add_option("--stamp-jitter", o->cfg.stamp_jitter,
                   "[s] uniform jitter in [-J, J] added to every pose stamp (seeded by --fault-seed; J < half a pose period)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--profile", o->profile, "Stand in for this stack's vehicles and bridges: perimeter (default), crazyswarm2, px4 or mocap")
+      ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));
+  cmd->add_option("--vehicle-name", o->cfg.profile.name_pattern,
+                  "Vehicle name / namespace, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
+  cmd->add_option("--mocap-topic", o->cfg.profile.mocap_topic, "mocap: the PoseArray topic (default mocap/poses)");
+  cmd->add_option("--mocap-frame", o->cfg.profile.mocap_frame, "mocap: its header.frame_id (default world)");
+  cmd->add_option("--gust", o->gusts, "ID@T0:T1:SPEED: push robot ID horizontally away from the z axis at SPEED [m/s] (repeatable)");
+  cmd->add_option("--bad-pose", o->bad_poses,
+                  "KIND:ID@T0:T1: also publish a bad sample of robot ID every pose tick (KIND nan, future, stale, unknown, malformed; repeatable)");
   cmd->callback([o, &action] { action = [o] { return world(*o); }; });
 }
 

@@ -412,6 +412,139 @@ def flight_stop(run, stop_txt, dt, status_txt):
     ends_landed(rows, evs, ids)
 
 
+# What an independent reader must see per profile (topic, upstream DDS type),
+# for robot 0's vehicle (every robot has the same set under its name).
+PROFILE_TOPICS = {
+    "crazyswarm2": [
+        ("rt/cf0/pose", "geometry_msgs::msg::dds_::PoseStamped_"),
+        ("rt/cf0/cmd_velocity_world", "crazyflie_interfaces::msg::dds_::VelocityWorld_"),
+        ("rq/cf0/takeoffRequest", "crazyflie_interfaces::srv::dds_::Takeoff_Request_"),
+        ("rq/cf0/landRequest", "crazyflie_interfaces::srv::dds_::Land_Request_"),
+        ("rq/cf0/notify_setpoints_stopRequest", "crazyflie_interfaces::srv::dds_::NotifySetpointsStop_Request_"),
+        ("rr/cf0/takeoffReply", "crazyflie_interfaces::srv::dds_::Takeoff_Response_"),
+        ("rr/cf0/landReply", "crazyflie_interfaces::srv::dds_::Land_Response_"),
+    ],
+    "px4": [
+        ("rt/px4_0/fmu/out/vehicle_odometry", "px4_msgs::msg::dds_::VehicleOdometry_"),
+        ("rt/px4_0/fmu/in/offboard_control_mode", "px4_msgs::msg::dds_::OffboardControlMode_"),
+        ("rt/px4_0/fmu/in/trajectory_setpoint", "px4_msgs::msg::dds_::TrajectorySetpoint_"),
+        ("rt/px4_0/fmu/in/vehicle_command", "px4_msgs::msg::dds_::VehicleCommand_"),
+    ],
+    "mocap": [
+        ("rt/mocap/poses", "geometry_msgs::msg::dds_::PoseArray_"),
+        ("rt/perimeter/robot_0/cmd_vel", "geometry_msgs::msg::dds_::TwistStamped_"),
+    ],
+}
+
+# The vehicle modes each stand-in must report for every robot (events.csv, event "vehicle").
+PROFILE_VEHICLE = {
+    "crazyswarm2": ["takeoff to z", "low-level setpoints", "land to z", "high-level landing done: motors off"],
+    "px4": ["mode offboard", "armed", "mode land (NAV_LAND)", "landed: disarmed"],
+    "mocap": [],
+}
+
+
+def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout):
+    """runtime_profile_<name>: the combined flight of tests/runtime/runtime_test.sh."""
+    rows, s = load(run)
+    evs = state_events(run)
+    frames = by_time(rows)
+    ids = sorted(frames[0.0])
+    print(f"profile {name}: {s['runtime'].get('profile')} collisions={s['collisions']} "
+          f"min_clearance={s['min_clearance']:.3f} robots={ids}")
+    if s["runtime"].get("profile") != name:
+        fail(f"the world ran profile {s['runtime'].get('profile')}, not {name}")
+    if len(ids) < 4 or s["collisions"] != 0 or s["min_clearance"] <= 0:
+        fail("fewer than 4 robots, or a collision")
+    # 1. The independent reader saw the upstream names and types.
+    seen = set()
+    for line in open(topics_txt).read().splitlines():
+        parts = line.split()
+        if len(parts) >= 2:
+            seen.add((parts[0], parts[1]))
+    for t in PROFILE_TOPICS[name]:
+        if t not in seen:
+            fail(f"the independent reader did not see {t[0]} as {t[1]} (saw {sorted(seen)})")
+    print(f"  reader: {len(PROFILE_TOPICS[name])} upstream topics and types seen")
+    # 2. Takeoff from the floor, to the starts, the perimeter, and convergence before the gust.
+    for i in ids:
+        if float(frames[0.0][i]["z"]) != 0.0:
+            fail(f"robot {i} does not start on the floor")
+        for st in ("takeoff", "hover", "goto_start", "perimeter"):
+            if not first(evs, i, st):
+                fail(f"robot {i} never was in state {st}")
+    tc = max(t for t in frames if t <= t_gust - 0.5)
+    Vs = {i: lab_V(pos(frames[tc][i])) for i in ids}
+    print(f"  V_i at t = {tc:.2f} s: " + ", ".join(f"{i}: {v:.2e}" for i, v in Vs.items()))
+    if max(Vs.values()) > 1e-3:
+        fail("the team did not converge on the lab curve")
+    # 3. Geofence (robot 0 pushed out by the gust): hold at once, land after hover_time (2 s).
+    gh = first(evs, 0, "failsafe_hover", after=t_gust, contains="geofence")
+    if not gh:
+        fail("robot 0 never held for the geofence")
+    gl = first(evs, 0, "landing", after=gh[0])
+    # How far beyond the fence's walls (box x -2..2, y -2.5..2) robot 0 ever was:
+    # the gust keeps pushing until the world sees the hold, so a few cm at most.
+    def outside(r):
+        x, y = float(r["x"]), float(r["y"])
+        return max(0.0, -2.0 - x, x - 2.0, -2.5 - y, y - 2.0)
+    beyond = max(outside(r) for r in rows if int(r["id"]) == 0)
+    print(f"  robot 0: geofence hold at {gh[0]:.2f} s ({gh[1]}), landing {gl[0] - gh[0] if gl else float('nan'):.2f} s later, "
+          f"at most {beyond:.3f} m beyond the fence walls")
+    if not gl or not (1.9 <= gl[0] - gh[0] <= 2.0 + LOAD_SLACK):
+        fail(f"robot 0's landing at {gl}, expected hover_time = 2 s after its hold")
+    if beyond > 0.1:
+        fail(f"robot 0 went {beyond:.3f} m beyond the fence walls")
+    # 4. Emergency stop of robot 2: at once, landing after stop_hover_time (1 s).
+    es = first(evs, 2, "emergency_stop", after=t_ops - 0.05)
+    ld = first(evs, 2, "landing", after=es[0]) if es else None
+    print(f"  robot 2: emergency_stop at {es[0] if es else None}, landing {ld[0] - es[0] if ld else float('nan'):.2f} s later")
+    if not es or es[0] - t_ops > 0.25:
+        fail("robot 2 did not report the stop within 0.25 s")
+    if not ld or not (0.9 <= ld[0] - es[0] <= 1.0 + LOAD_SLACK):
+        fail(f"robot 2's landing at {ld}, expected 1 s after the stop")
+    # 5. Robot 1 lands on command: landing at once, on the floor within z / land_speed + 1 s.
+    l1 = first(evs, 1, "landing", after=t_ops - 0.05)
+    i1 = first(evs, 1, "idle", after=t_ops)
+    if not l1 or l1[0] - t_ops > 0.25 or not i1:
+        fail(f"robot 1 did not land on command: landing {l1}, idle {i1}")
+    z0 = float(frames[max(t for t in frames if t <= l1[0])][1]["z"])
+    print(f"  robot 1: landing at {l1[0]:.2f} s from z = {z0:.2f} m, idle {i1[0] - l1[0]:.2f} s later")
+    if i1[0] - l1[0] > z0 / 0.4 + 1.0 + LOAD_SLACK:
+        fail("robot 1 took too long to land")
+    # 6. Robot 3's link killed: hover after pose_timeout, landing after hover_time.
+    fh = first(evs, 3, "failsafe_hover", after=t_blackout, contains="no own pose")
+    ld3 = first(evs, 3, "landing", after=fh[0]) if fh else None
+    print(f"  robot 3: failsafe_hover at {fh[0] if fh else None} (link killed at {t_blackout}), "
+          f"landing {ld3[0] - fh[0] if ld3 else float('nan'):.2f} s later")
+    if not fh or not (t_blackout + pose_timeout - 0.05 <= fh[0] <= t_blackout + pose_timeout + 0.4):
+        fail("robot 3 did not hover for its lost link in time")
+    if not ld3 or not (1.9 <= ld3[0] - fh[0] <= 2.0 + LOAD_SLACK):
+        fail(f"robot 3's landing at {ld3}, expected 2 s after its hover")
+    # 7. The stand-in vehicles went through their stack's modes.
+    vev = [(int(e["id"]), e["detail"]) for e in events(run) if e["event"] == "vehicle"]
+    for i in ids:
+        for what in PROFILE_VEHICLE[name]:
+            if not any(j == i and d.startswith(what) for j, d in vev):
+                fail(f"vehicle {i} never reported '{what}' (stand-in events: {[d for j, d in vev if j == i]})")
+    # 8. Bad input on robot 1's poses: counted by every agent, robot 1 flew on.
+    for i in ids:
+        log = open(f"{run}/logs/agent_{i}.log").read()
+        line = [l for l in log.splitlines() if "refused samples:" in l]
+        if not line:
+            fail(f"agent {i} printed no refused-sample counts")
+        counts = dict(zip(line[-1].split("refused samples: ")[1].split()[0:10:2],
+                          map(int, line[-1].split("refused samples: ")[1].split()[1:10:2])))
+        print(f"  agent {i}: refused {counts}")
+        kinds = ["nan", "future", "stale", "malformed"] + (["unknown"] if name == "mocap" else [])
+        for k in kinds:
+            if counts.get(k, 0) == 0:
+                fail(f"agent {i} refused no {k} sample")
+    if not first(evs, 1, "perimeter"):
+        fail("robot 1 did not fly on after the bad samples")
+    ends_landed(rows, evs, ids)
+
+
 if __name__ == "__main__":
     cmd = sys.argv[1]
     if cmd == "converge":
@@ -434,6 +567,9 @@ if __name__ == "__main__":
         flight_failsafe(sys.argv[2], float(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5]), int(sys.argv[6]), float(sys.argv[7]))
     elif cmd == "flight_stop":
         flight_stop(sys.argv[2], sys.argv[3], float(sys.argv[4]), sys.argv[5])
+    elif cmd == "profile":
+        profile(sys.argv[2], sys.argv[3], sys.argv[4], float(sys.argv[5]), float(sys.argv[6]), float(sys.argv[7]),
+                float(sys.argv[8]))
     else:
         fail(f"unknown check {cmd}")
     print("ok")

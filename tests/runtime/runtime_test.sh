@@ -13,6 +13,9 @@ CASE=$3
 # folders) do not talk to each other (security_test.sh and netns_test.sh use
 # the same formula over domains 71..86): 71..214 (16 domains a run, 9 offsets).
 DOMAIN=$(( $4 + 16 * ($$ % 9) ))
+# The profile cases (runtime_profile_*) use domains 215..232 instead: CTest
+# passes 215..217, shifted by 3 * (pid % 6).
+case $CASE in profile_*) DOMAIN=$(( $4 + 3 * ($$ % 6) )) ;; esac
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
@@ -206,6 +209,32 @@ flight_stop)
   set -e
   [ $s1 -eq 2 ] && grep -q "unknown command 'jump'" "$WORK/e1" || { echo "FAIL: fleet jump: $s1"; cat "$WORK/e1"; exit 1; }
   [ $s2 -eq 2 ] && grep -q "unknown command 'fly'" "$WORK/e2" || { echo "FAIL: --op fly: $s2"; cat "$WORK/e2"; exit 1; }
+  ;;
+profile_*)
+  # A vehicle stack's profile end to end (docs/flying.md, "Profiles"): the
+  # world stands in for the stack's vehicles and bridges, every agent speaks
+  # the stack's topics and types. One combined flight of four robots
+  # (tests/runtime/flight_profile4.yaml): takeoff from the floor, one at a
+  # time to the starts, convergence on the lifted paper curve; bad samples
+  # of robot 1 on the wire at 10-12 s (NaN, future, stale, malformed; mocap
+  # also unknown): counted, robot 1 flies on; at 37 s a gust pushes robot 0
+  # out to the geofence (hold, land); at 40 s an emergency stop of robot 2
+  # and robot 1 lands on command; at 44 s robot 3's pose link is killed
+  # (hover, land). An independent reader (dds_topics: Cyclone's
+  # DCPSPublication, no project code) lists the topics with their types.
+  PROFILE=${CASE#profile_}
+  DDS_TOPICS=$5
+  PSCEN=$SRC/tests/runtime/flight_profile4.yaml
+  BAD=(--bad-pose nan:1@10:10.4 --bad-pose future:1@10.4:10.8 --bad-pose stale:1@10.8:11.2 --bad-pose malformed:1@11.2:11.6)
+  [ "$PROFILE" = mocap ] && BAD+=(--bad-pose unknown:1@11.6:12)
+  "$PERIMETER" launch "$PSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --profile "$PROFILE" --speed 5 --pose-rate 50 \
+    --cmd-timeout 0.5 --pose-timeout 0.5 --duration 53 --op takeoff@0.5 --op start@3.5 --gust 0@37:45:0.8 \
+    --op stop:2@40 --op land:1@40 --blackout 3@44:60 "${BAD[@]}" &
+  L=$!; PIDS+=("$L")
+  sleep 2
+  "$DDS_TOPICS" "$DOMAIN" 2 | grep -E '^r[tqr]/' | sort -u > "$WORK/topics.txt" || true
+  wait "$L"
+  $CHECK profile "$WORK/fleet" "$PROFILE" "$WORK/topics.txt" 37 40 44 0.5
   ;;
 *) echo "unknown case $CASE"; exit 2 ;;
 esac

@@ -9,10 +9,12 @@ idlc_generate(TARGET perimeter_runtime_idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/std_msgs.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/geometry_msgs.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/perimeter_msgs.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/crazyflie_interfaces.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/px4_msgs.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl
   DEFAULT_EXTENSIBILITY final)
 
-add_library(perimeter_runtime faults.cpp flight_ops.cpp frames.cpp transport.cpp agent.cpp world.cpp launch.cpp security.cpp)
+add_library(perimeter_runtime faults.cpp flight_ops.cpp frames.cpp transport.cpp agent.cpp world.cpp launch.cpp security.cpp profiles.cpp)
 target_link_libraries(perimeter_runtime
   PUBLIC perimeter_io perimeter_sensing
   PRIVATE perimeter_runtime_idl CycloneDDS::ddsc OpenSSL::Crypto nlohmann_json::nlohmann_json perimeter_options)
@@ -39,6 +41,17 @@ if(PERIMETER_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                    ${PROJECT_SOURCE_DIR} topics ${_domain} $<TARGET_FILE:dds_topics>)
   set_tests_properties(runtime_topics PROPERTIES TIMEOUT 60 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE)
+
+  # The vehicle-stack profiles end to end (docs/flying.md, "Profiles"): one
+  # combined flight each, on domains 215..217 (+ 3 x (pid % 6) in the script).
+  set(_pdomain 215)
+  foreach(_profile crazyswarm2 px4 mocap)
+    add_test(NAME runtime_profile_${_profile}
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
+                     ${PROJECT_SOURCE_DIR} profile_${_profile} ${_pdomain} $<TARGET_FILE:dds_topics>)
+    set_tests_properties(runtime_profile_${_profile} PROPERTIES TIMEOUT 120 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE)
+    math(EXPR _pdomain "${_pdomain} + 1")
+  endforeach()
 
   # DDS Security (tests/runtime/security_test.sh): an intruder in plain C
   # (Cyclone + the IDL only) that fakes robot 0's pose.

@@ -105,6 +105,12 @@ bool AgentCore::on_pose(int robot, double stamp, const Vec3& q, double wall) {
 
 void AgentCore::on_heartbeat(double wall) { heartbeat_wall_ = wall; }
 
+std::optional<Vec3> AgentCore::own_position() const {
+  const auto it = known_.find(id_);
+  if (it == known_.end()) return std::nullopt;
+  return it->second.q;
+}
+
 void AgentCore::on_operator(const OperatorMsg& m, double wall, double receipt_system) {
   if (!ops_ || (m.target != -1 && m.target != id_)) return;
   ++counters_.operator_commands;
@@ -370,8 +376,19 @@ AgentCore::Step AgentCore::step_flight(double wall) {
 int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<bool>& stop) {
   AgentCore core(sc, cfg.id, cfg.timeouts, cfg.speed);
   Transport net(cfg.domain, cfg.dds_config, cfg.security ? &*cfg.security : nullptr);
-  for (const auto& r : sc.robots) net.add_pose_reader(r.id);
-  net.add_cmd_writer(cfg.id);
+  // The profile (runtime/profiles.hpp) replaces the pose readers and the
+  // command writer; status and operator topics are perimeter's in all.
+  std::unique_ptr<AgentLink> link;
+  if (cfg.profile.profile == Profile::perimeter) {
+    for (const auto& r : sc.robots) net.add_pose_reader(r.id);
+    net.add_cmd_writer(cfg.id);
+  } else {
+    if (!core.flight_ops() && cfg.profile.profile != Profile::mocap) {
+      throw InputError(std::string("--profile ") + to_string(cfg.profile.profile) + ": the scenario " + sc.source +
+                       " has no flight: section (the vehicles' arming, takeoff and landing need flight operations)");
+    }
+    link = make_agent_link(cfg.profile, net, sc, cfg.id, cfg.speed);
+  }
   net.add_status_writer(cfg.id);
   if (core.flight_ops()) net.add_operator_reader();
   std::vector<OperatorMsg> ops;
@@ -382,12 +399,17 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   // World time as this agent sees it, for the fault line: wall x speed.
   auto world_now = [&] { return (wall_seconds() - t0) * cfg.speed; };
   double last_status_wall = -1e300;
+  std::uint32_t reported_malformed = 0;
   std::fprintf(stderr, "agent %d: domain %d, %zu robots, control period %g s\n", cfg.id, cfg.domain,
                sc.robots.size(), sc.simulation.dt);
   while (!stop.load()) {
     net.wait(0.002);
     poses.clear();
-    net.take(poses);
+    if (link) {
+      link->take(poses);
+    } else {
+      net.take(poses);
+    }
     const double now = world_now();
     for (const auto& p : poses) line.push(p, now);
     PoseMsg p;
@@ -406,8 +428,20 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
                      to_string(static_cast<OperatorCommand>(m.command)), m.target, m.source.c_str());
       }
     }
-    const AgentCore::Step s = core.step(wall);
-    if (s.publish) net.publish(s.cmd);
+    AgentCore::Step s = core.step(wall);
+    if (link) {
+      const FlightState fs = core.ops() ? core.ops()->state() : FlightState::perimeter;
+      if (s.publish) link->command(s.cmd, fs);
+      link->tick(fs, core.own_position(), wall);
+      // What the profile refused before the gate, in the status message.
+      const LinkCounters& lc = link->counters();
+      if (lc.malformed > 0) s.status.message += " [" + std::string(to_string(cfg.profile.profile)) + ": " +
+                                                std::to_string(lc.malformed) + " malformed samples refused]";
+      if (lc.malformed != reported_malformed && reported_malformed == 0) s.status_changed = true;  // logged once
+      reported_malformed = lc.malformed;
+    } else if (s.publish) {
+      net.publish(s.cmd);
+    }
     // Status: with every command (the world records its modulation), on every
     // change, else at ~5 Hz wall.
     if (s.status_changed || s.publish || wall - last_status_wall > 0.2) {
@@ -429,6 +463,18 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   bye.message = "stopped by signal";
   net.publish(bye);
   std::fprintf(stderr, "agent %d: stopped (%u commands)\n", cfg.id, core.commands());
+  {
+    // The gate's counters (and the profile's) at exit, for logs and tests.
+    const StatusMsg last = core.step(wall_seconds()).status;
+    std::fprintf(stderr, "agent %d: refused samples: nan %u unknown %u future %u stale %u malformed %u (profile %s)\n",
+                 cfg.id, last.rejected_nan, last.rejected_unknown, last.rejected_future, last.rejected_stale,
+                 link ? link->counters().malformed : 0U, to_string(cfg.profile.profile));
+    if (link) {
+      std::fprintf(stderr, "agent %d: profile %s: %u samples, %u setpoints, %u vehicle commands sent\n", cfg.id,
+                   to_string(cfg.profile.profile), link->counters().samples, link->counters().setpoints,
+                   link->counters().vehicle_commands);
+    }
+  }
   return 0;
 }
 

@@ -11,6 +11,7 @@
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/runtime/faults.hpp"
 #include "perimeter/runtime/flight_ops.hpp"
+#include "perimeter/runtime/profiles.hpp"
 #include "perimeter/runtime/transport.hpp"
 #include "perimeter/sensing/sensor.hpp"
 
@@ -88,6 +89,8 @@ class AgentCore {
   Step step(double wall);
 
   int id() const noexcept { return id_; }
+  /// The last own position that passed the gate (none yet: empty).
+  std::optional<Vec3> own_position() const;
   AgentMode mode() const noexcept { return mode_; }
   std::uint32_t commands() const noexcept { return commands_; }
 
@@ -156,6 +159,10 @@ struct AgentConfig {
   double speed = 1.0;
   AgentTimeouts timeouts;
   FaultConfig faults;      ///< applied to what this agent receives
+  /// The vehicle stack's topics and types (runtime/profiles.hpp; default:
+  /// perimeter's own, unchanged). Every profile but perimeter and mocap
+  /// needs a `flight:` section (the vehicle's arming, takeoff and landing).
+  ProfileConfig profile;
   bool verbose = false;
 };
 

@@ -145,13 +145,18 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
   }
   if (!cfg.events.empty() || operate) {
     net.emplace(cfg.domain, cfg.loopback ? loopback_config() : std::string(), sec ? &*sec : nullptr);
-    net->add_pose_reader(sc.robots.front().id);
+    if (cfg.follow_status) {
+      net->add_status_reader(sc.robots.front().id);
+    } else {
+      net->add_pose_reader(sc.robots.front().id);
+    }
     if (operate) net->add_operator_writer();
   }
   std::vector<bool> op_done(cfg.operator_events.size(), false);
   std::uint32_t op_seq = 0;
   double last_heartbeat = -1e300;
   std::vector<PoseMsg> poses;
+  std::vector<StatusMsg> statuses;
   double world_t = 0.0;
   std::vector<bool> done(cfg.events.size(), false);
   int world_status = -1;
@@ -180,6 +185,11 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
     if (net) {
       net->wait(0.01);
       net->take(poses);
+      statuses.clear();
+      net->take(statuses);
+      for (const auto& st : statuses) {
+        if (st.own_pose_fresh || st.stamp > 0) world_t = std::max(world_t, st.stamp - cfg.stamp_offset);
+      }
     } else {
       usleep(10000);
     }

@@ -49,6 +49,10 @@ struct LaunchConfig {
   double heartbeat_until = -1.0;
   double stamp_offset = 0.0;   ///< the world's --stamp-offset (subtracted from stamps to follow world time)
   bool system_clock = false;   ///< the world's --clock system (then nothing can be scheduled)
+  /// Follow the world time on robot 0's status stamps (the pose stamp its
+  /// agent used) instead of its pose topic: with a profile other than
+  /// perimeter, whose pose topics and types are the vehicle stack's.
+  bool follow_status = false;
   double stop_timeout = 3.0;        ///< [s] wall: SIGTERM, then SIGKILL after this
   bool quiet = false;
 };

@@ -382,6 +382,14 @@ void Transport::wait(double seconds) {
   dds_waitset_wait(impl_->waitset, nullptr, 0, timeout);
 }
 
+std::int32_t Transport::participant() const noexcept { return impl_->participant; }
+
+void Transport::attach(std::int32_t reader) {
+  const dds_entity_t cond = dds_create_readcondition(reader, DDS_ANY_STATE);
+  check(cond, "create_readcondition");
+  check(dds_waitset_attach(impl_->waitset, cond, reader), "waitset_attach");
+}
+
 std::uint64_t Transport::pose_deadline_missed() {
   for (const auto& [key, reader] : impl_->readers) {
     if (key.first != Kind::pose) continue;

@@ -136,6 +136,11 @@ class Transport {
   /// Deadline-missed events seen on pose readers so far.
   std::uint64_t pose_deadline_missed();
 
+  /// The DDS participant (a dds_entity_t), for a profile's own readers and
+  /// writers (runtime/profiles.hpp); attach() adds such a reader to wait().
+  std::int32_t participant() const noexcept;
+  void attach(std::int32_t reader);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

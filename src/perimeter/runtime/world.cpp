@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -123,6 +124,29 @@ WorldConfig::Blackout parse_blackout(const std::string& text, const std::string&
   return b;
 }
 
+WorldConfig::Gust parse_gust(const std::string& text, const std::string& flag) {
+  WorldConfig::Gust g;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%d@%lf:%lf:%lf%c", &g.id, &g.t0, &g.t1, &g.speed, &tail) != 4 || !std::isfinite(g.t0) ||
+      !std::isfinite(g.t1) || !std::isfinite(g.speed) || g.t0 < 0 || g.t1 <= g.t0 || g.speed <= 0 || g.speed > 10) {
+    throw InputError(flag + " '" + text + "': expected ID@T0:T1:SPEED (robot id, world times in s, T0 < T1, 0 < SPEED <= 10 m/s)");
+  }
+  return g;
+}
+
+WorldConfig::BadPose parse_bad_pose(const std::string& text, const std::string& flag) {
+  WorldConfig::BadPose b;
+  const auto colon = text.find(':');
+  char tail = 0;
+  if (colon != std::string::npos) b.kind = text.substr(0, colon);
+  const bool kind_ok = b.kind == "nan" || b.kind == "future" || b.kind == "stale" || b.kind == "unknown" || b.kind == "malformed";
+  if (!kind_ok || std::sscanf(text.c_str() + colon + 1, "%d@%lf:%lf%c", &b.id, &b.t0, &b.t1, &tail) != 3 ||
+      !std::isfinite(b.t0) || !std::isfinite(b.t1) || b.t0 < 0 || b.t1 <= b.t0) {
+    throw InputError(flag + " '" + text + "': expected KIND:ID@T0:T1 (KIND nan, future, stale, unknown or malformed; world times in s, T0 < T1)");
+  }
+  return b;
+}
+
 int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<bool>& stop) {
   const bool quad = sc.model == config::Model::quadrotor;
   if (!(cfg.speed > 0) || !std::isfinite(cfg.speed)) throw InputError("--speed: expected a positive number");
@@ -142,14 +166,42 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   std::vector<double> rec_fields;
   for (const auto& r : sc.robots) rec_ids.push_back(r.id);
 
+  const Profile profile = cfg.profile.profile;
+  if (profile != Profile::perimeter && quad) {
+    throw InputError(std::string("--profile ") + to_string(profile) +
+                     ": the stand-in vehicles are kinematic bodies (simulation.model: kinematic), not " + sc.source + "'s quadrotors");
+  }
+  if (profile != Profile::perimeter && profile != Profile::mocap && !sc.flight.enabled) {
+    throw InputError(std::string("--profile ") + to_string(profile) + ": the scenario " + sc.source +
+                     " has no flight: section (the stand-in vehicles stand on the floor until they take off)");
+  }
   Transport net(cfg.domain, cfg.dds_config, cfg.security ? &*cfg.security : nullptr);
   std::map<int, std::size_t> index;
   for (std::size_t i = 0; i < n; ++i) {
     index[sc.robots[i].id] = i;
-    net.add_pose_writer(sc.robots[i].id);
-    net.add_cmd_reader(sc.robots[i].id);
+    if (profile == Profile::perimeter) {
+      net.add_pose_writer(sc.robots[i].id);
+      net.add_cmd_reader(sc.robots[i].id);
+    }
     net.add_status_reader(sc.robots[i].id);
   }
+  // The stand-in for the profile's vehicles and bridges (runtime/profiles.hpp);
+  // crazyswarm2 and px4 vehicles have their own modes and watchdogs.
+  std::unique_ptr<WorldLink> link;
+  if (profile != Profile::perimeter) link = make_world_link(cfg.profile, net, sc);
+  const bool vehicle_modes = profile == Profile::crazyswarm2 || profile == Profile::px4;
+  for (const auto& b : cfg.bad_poses) {
+    if (!index.count(b.id)) throw InputError("--bad-pose: robot " + std::to_string(b.id) + " is not in the scenario");
+    const bool possible = b.kind != "unknown" || profile == Profile::mocap;
+    if (profile == Profile::perimeter || !possible) {
+      throw InputError("--bad-pose " + b.kind + ": not possible with --profile " + to_string(profile) +
+                       (profile == Profile::perimeter ? " (use tests/runtime/dds_inject)" : " (per-vehicle topics: no unknown names)"));
+    }
+  }
+  for (const auto& g : cfg.gusts) {
+    if (!index.count(g.id)) throw InputError("--gust: robot " + std::to_string(g.id) + " is not in the scenario");
+  }
+  std::vector<bool> calm(cfg.gusts.size(), false);
   std::vector<Vec3> q(n), v(n, Vec3::Zero());  // true positions; commands in force
   std::vector<Vec3> vel(n, Vec3::Zero());        // true velocities (kinematic: = v)
   for (std::size_t i = 0; i < n; ++i) q[i] = sc.robots[i].position;
@@ -203,7 +255,11 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   auto pump = [&] {
     cmds.clear();
     stats.clear();
-    net.take(cmds);
+    if (link) {
+      link->take(cmds, world_now(), q);
+    } else {
+      net.take(cmds);
+    }
     net.take(stats);
     // The fault lines run on their own clock (wall x speed since the world
     // process started), which also advances while the world waits at t = 0.
@@ -241,6 +297,9 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       const auto it = index.find(s.id);
       if (it == index.end()) continue;
       const std::size_t i = it->second;
+      // With a stand-in the world starts when every agent is up: a
+      // Crazyflie's agent sends no setpoint before its takeoff.
+      if (link && !heard[i]) heard[i] = true;
       if (s.mode != last_mode[i] || s.message != last_msg[i]) {
         event(now, s.id, (std::string("agent_") + to_string(s.mode)).c_str(), s.message);
         last_mode[i] = s.mode;
@@ -265,6 +324,20 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   };
   auto publish_poses = [&](std::size_t j, double t) {
     pose_wall[j % kRing] = {j, wall_seconds()};
+    if (link) {
+      const double stamp = stamp_of(t);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (blacked_out(sc.robots[i].id, t)) {
+          link->lost(i, stamp);
+        } else {
+          link->publish(i, stamp, q[i], Eigen::Quaterniond(1, 0, 0, 0));
+        }
+      }
+      for (const auto& b : cfg.bad_poses) {
+        if (started && t >= b.t0 && t < b.t1) link->publish_bad(index[b.id], stamp, q[index[b.id]], b.kind);
+      }
+      return;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       if (!blacked_out(sc.robots[i].id, t)) net.publish(PoseMsg{sc.robots[i].id, stamp_of(t), q[i]});
     }
@@ -314,8 +387,9 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
         return 130;
       }
     }
-    // World watchdog: a robot whose commands stopped arriving is stopped.
-    for (std::size_t i = 0; i < n; ++i) {
+    // World watchdog: a robot whose commands stopped arriving is stopped
+    // (stand-in vehicles with modes have their own, in the link).
+    for (std::size_t i = 0; i < n && !vehicle_modes; ++i) {
       if (!stopped[i] && t - cmd_time[i] > cfg.cmd_timeout) {
         stopped[i] = true;
         if (quads) quads->command(i, Vec3::Zero(), dt);  // hold the desired position
@@ -361,13 +435,34 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     };
     if (!quads) {
       publish_poses(j, t);
-      for (std::size_t i = 0; i < n; ++i) q[i] += h * v[i];  // eq. (1), held over h
-      vel = v;
+      if (link) {
+        // The stand-in vehicles: what each flies given its modes and its latest setpoint.
+        for (std::size_t i = 0; i < n; ++i) vel[i] = link->velocity(i, t, q[i], v[i], cmd_time[i]);
+        for (const auto& [i, what] : link->events()) event(t, sc.robots[i].id, "vehicle", what);
+      } else {
+        vel = v;
+      }
+      for (std::size_t k = 0; k < cfg.gusts.size(); ++k) {
+        const auto& g = cfg.gusts[k];
+        const std::size_t i = index[g.id];
+        const Vec3 out(q[i].x(), q[i].y(), 0.0);
+        if (t < g.t0 || t >= g.t1 || calm[k] || out.norm() < 1e-9) continue;
+        // The gust dies once the robot reports that it holds (or lands): it
+        // tests the geofence's reaction, not how far a storm can carry a body.
+        const auto fs = static_cast<FlightState>(status[i].flight_state);
+        if (fs == FlightState::failsafe_hover || fs == FlightState::landing || fs == FlightState::idle) {
+          calm[k] = true;
+          event(t, g.id, "gust_end", std::string("robot reports ") + to_string(fs));
+          continue;
+        }
+        vel[i] += g.speed * out.normalized();
+      }
+      for (std::size_t i = 0; i < n; ++i) q[i] += h * vel[i];  // eq. (1), held over h
       if (on_floor) {
         for (std::size_t i = 0; i < n; ++i) {
           // The floor stops a descending body; an idle one (motors off after
           // a touchdown within 1 cm, or an open-loop landing) rests on it.
-          const bool idle = status[i].flight_state == 0 && status[i].transitions > 0;
+          const bool idle = vehicle_modes ? link->motors_off(i) : status[i].flight_state == 0 && status[i].transitions > 0;
           if (q[i].z() < sc.flight.ground || (idle && q[i].z() > sc.flight.ground)) {
             if (idle && q[i].z() > sc.flight.ground + 0.05) {
               event(t, sc.robots[i].id, "motors_off_drop", std::to_string(q[i].z() - sc.flight.ground) + " m");
@@ -409,6 +504,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(io::summary_json(sc, s, wall));
   nlohmann::ordered_json rt;
   rt["transport"] = "cyclonedds";
+  rt["profile"] = to_string(profile);
   rt["speed"] = cfg.speed;
   rt["pose_period"] = h;
   rt["bodies"] = quad ? "quadrotor" : "kinematic";

@@ -9,6 +9,7 @@
 
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/runtime/faults.hpp"
+#include "perimeter/runtime/profiles.hpp"
 #include "perimeter/runtime/security.hpp"
 
 namespace perimeter::runtime {
@@ -41,7 +42,32 @@ struct WorldConfig {
   bool system_clock = false;
   double stamp_offset = 0.0;
   double stamp_jitter = 0.0;
+  /// The vehicles' stack (runtime/profiles.hpp): the world then stands in
+  /// for those vehicles and their bridges (default perimeter: unchanged).
+  ProfileConfig profile;
+  /// A gust: robot `id` is pushed horizontally away from the z axis at
+  /// `speed` [m/s] during [t0, t1) world time, on top of its command (tests
+  /// the geofence with a disturbance the controller did not command).
+  struct Gust {
+    int id = 0;
+    double t0 = 0.0, t1 = 0.0, speed = 0.0;
+  };
+  std::vector<Gust> gusts;
+  /// Bad input on the wire: during [t0, t1) every pose tick also publishes
+  /// one bad sample of robot `id` (kind nan, future, stale, unknown,
+  /// malformed; which exist depends on the profile), after the good ones.
+  struct BadPose {
+    std::string kind;
+    int id = 0;
+    double t0 = 0.0, t1 = 0.0;
+  };
+  std::vector<BadPose> bad_poses;
 };
+
+/// Parses "ID@T0:T1:SPEED" (--gust). Throws perimeter::InputError naming `flag`.
+WorldConfig::Gust parse_gust(const std::string& text, const std::string& flag);
+/// Parses "KIND:ID@T0:T1" (--bad-pose). Throws perimeter::InputError naming `flag`.
+WorldConfig::BadPose parse_bad_pose(const std::string& text, const std::string& flag);
 
 /// The robots' bodies: kinematic (eq. (1), q += h v with the latest command
 /// of each robot, h = dt / m the motion-capture period) or quadrotors
