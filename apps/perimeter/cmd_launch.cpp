@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "apps/perimeter/command.hpp"
+#include "perimeter/core/error.hpp"
 #include "perimeter/core/format.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/launch.hpp"
@@ -98,12 +99,18 @@ int launch(LaunchOptions& o) {
       if (!o.vehicle_name.empty()) args->insert(args->end(), {"--vehicle-name", o.vehicle_name});
     }
   }
+  auto listed = [&](int id, const char* flag) {
+    for (const auto& r : sc.robots) {
+      if (r.id == id) return;
+    }
+    throw InputError(std::string(flag) + ": robot " + std::to_string(id) + " is not in the scenario");
+  };
   for (const auto& g : o.gusts) {
-    runtime::parse_gust(g, "--gust");
+    listed(runtime::parse_gust(g, "--gust").id, "--gust");
     o.cfg.world_args.insert(o.cfg.world_args.end(), {"--gust", g});
   }
   for (const auto& b : o.bad_poses) {
-    runtime::parse_bad_pose(b, "--bad-pose");
+    listed(runtime::parse_bad_pose(b, "--bad-pose").id, "--bad-pose");
     o.cfg.world_args.insert(o.cfg.world_args.end(), {"--bad-pose", b});
   }
   char exe[4096];

@@ -235,6 +235,21 @@ profile_*)
   "$DDS_TOPICS" "$DOMAIN" 2 | grep -E '^r[tqr]/' | sort -u > "$WORK/topics.txt" || true
   wait "$L"
   $CHECK profile "$WORK/fleet" "$PROFILE" "$WORK/topics.txt" 37 40 44 0.5
+  if [ "$PROFILE" = mocap ]; then
+    # Bad options: exit 2 with the field named, before any DDS.
+    set +e
+    "$PERIMETER" world --scenario "$SCEN" --domain "$DOMAIN" --profile px4 2>"$WORK/e1"; s1=$?
+    "$PERIMETER" launch "$PSCEN" --out "$WORK/x" --domain "$DOMAIN" --profile crazyswarm2 --vehicle-name '9cf{id}' 2>"$WORK/e2"; s2=$?
+    "$PERIMETER" world --scenario "$PSCEN" --domain "$DOMAIN" --profile crazyswarm2 --bad-pose unknown:0@1:2 2>"$WORK/e3"; s3=$?
+    "$PERIMETER" launch "$PSCEN" --out "$WORK/x" --domain "$DOMAIN" --gust 0@5:2:1 2>"$WORK/e4"; s4=$?
+    "$PERIMETER" launch "$PSCEN" --out "$WORK/x" --domain "$DOMAIN" --bad-pose nan:7@1:2 --profile px4 2>"$WORK/e5"; s5=$?
+    set -e
+    [ $s1 -eq 2 ] && grep -q "has no flight: section" "$WORK/e1" || { echo "FAIL: px4 without flight: $s1"; cat "$WORK/e1"; exit 1; }
+    [ $s2 -eq 2 ] && grep -q -- "--vehicle-name '9cf{id}'" "$WORK/e2" || { echo "FAIL: --vehicle-name: $s2"; cat "$WORK/e2"; exit 1; }
+    [ $s3 -eq 2 ] && grep -q -- "--bad-pose unknown: not possible" "$WORK/e3" || { echo "FAIL: --bad-pose: $s3"; cat "$WORK/e3"; exit 1; }
+    [ $s4 -eq 2 ] && grep -q -- "--gust '0@5:2:1'" "$WORK/e4" || { echo "FAIL: --gust: $s4"; cat "$WORK/e4"; exit 1; }
+    [ $s5 -eq 2 ] && grep -q -- "--bad-pose: robot 7 is not in the scenario" "$WORK/e5" || { echo "FAIL: --bad-pose 7: $s5"; cat "$WORK/e5"; exit 1; }
+  fi
   ;;
 *) echo "unknown case $CASE"; exit 2 ;;
 esac
