@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+// The vehicle-stack profiles (runtime/profiles.hpp) through DDS in one
+// process: the world's stand-in publishes, the agent's link decodes, and
+// back. Topic names carry a "unittest" prefix (--vehicle-name, --mocap-topic)
+// so that no fleet test on the same machine can hear them.
+#include "perimeter/runtime/profiles.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+#include "perimeter/core/error.hpp"
+#include "perimeter/runtime/agent.hpp"
+#include "perimeter/runtime/frames.hpp"
+
+namespace perimeter::runtime {
+namespace {
+
+const char* kYaml = R"(curve: {preset: paper}
+team:
+  augmented_radius: 0.6
+  epsilon: 0.1
+  robots:
+    - {id: 0, position: [1.0, 0, 1.3]}
+    - {id: 5, position: [-1.0, 0, 1.3]}
+simulation: {dt: 0.02, duration: 1}
+flight: {ground: 0.0, takeoff_height: 1.0, takeoff_speed: 0.5, land_speed: 0.4, pads: [[1.0, -1.0], [-1.0, -1.0]]}
+)";
+
+constexpr int kDomain = 231;  // loopback only; a fleet test on this domain would not share a topic name
+
+io::Scenario scenario() { return io::parse_scenario(kYaml, "p.yaml"); }
+
+ProfileConfig config(Profile p) {
+  ProfileConfig c;
+  c.profile = p;
+  c.name_pattern = p == Profile::px4 ? "unittest_px4_{id}" : "unittest_cf{id}";
+  c.mocap_topic = "unittest/mocap/poses";
+  return c;
+}
+
+/// Polls `f` (which appends to `out`) until `n` items arrived or 3 s pass.
+template <class T, class F>
+void collect(std::vector<T>& out, std::size_t n, F&& f) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (out.size() < n && std::chrono::steady_clock::now() < until) {
+    f();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+TEST(Profiles, NamesAndOptions) {
+  ProfileConfig c;
+  c.profile = Profile::crazyswarm2;
+  EXPECT_EQ(vehicle_name(c, 3), "cf3");
+  c.profile = Profile::px4;
+  EXPECT_EQ(vehicle_name(c, 3), "px4_3");
+  c.name_pattern = "lab/cf2{id}";
+  EXPECT_EQ(vehicle_name(c, 4), "lab/cf24");
+  for (const char* bad : {"9cf{id}", "/cf{id}", "cf-{id}", "cf{id}/"}) {
+    c.name_pattern = bad;
+    EXPECT_THROW(vehicle_name(c, 1), InputError) << bad;
+  }
+  EXPECT_EQ(parse_profile("mocap", "--profile"), Profile::mocap);
+  EXPECT_THROW(parse_profile("dji", "--profile"), InputError);
+  EXPECT_EQ(px4_system_id(0), 1);
+}
+
+// PX4: odometry in NED/FRD with microsecond stamps -> ENU poses in seconds;
+// a pose not in NED is malformed; the agent's setpoints arrive as ENU
+// velocities; the stand-in enters offboard only with the heartbeat
+// stream, arms, lands on NAV_LAND and disarms on the floor.
+TEST(Profiles, Px4RoundTripAndStandIn) {
+  const io::Scenario sc = scenario();
+  const ProfileConfig c = config(Profile::px4);
+  Transport wnet(kDomain, loopback_config()), anet(kDomain, loopback_config());
+  auto world = make_world_link(c, wnet, sc);
+  auto agent = make_agent_link(c, anet, sc, 5, 1.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  const Vec3 q(0.5, -0.25, 1.2);
+  const Eigen::Quaterniond yaw90(Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitZ()));
+  std::vector<PoseMsg> poses;
+  collect(poses, 2, [&] {
+    world->publish(1, 12.345678, q, yaw90);
+    world->publish_bad(1, 12.345678, q, "malformed");
+    agent->take(poses);
+  });
+  ASSERT_GE(poses.size(), 1U);
+  EXPECT_EQ(poses[0].id, 5);
+  EXPECT_NEAR(poses[0].stamp, 12.345678, 1e-6);  // microseconds
+  EXPECT_NEAR((poses[0].position - q).norm(), 0.0, 1e-6);  // float on the wire
+  const Eigen::Quaterniond back(poses[0].qw, poses[0].qx, poses[0].qy, poses[0].qz);
+  EXPECT_NEAR(back.angularDistance(yaw90), 0.0, 1e-6);
+  EXPECT_GE(agent->counters().malformed, 1U);
+
+  // The agent idles (heartbeat + zero setpoint), then takes off: offboard, arm.
+  std::vector<CmdMsg> cmds;
+  std::vector<Vec3> at{Vec3(1, -1, 0), Vec3(-1, -1, 0)};
+  collect(cmds, 3, [&] {
+    agent->command(CmdMsg{5, 1.0, Vec3(0.1, 0.2, 0.3)}, FlightState::idle);
+    agent->tick(FlightState::idle, at[1], wall_seconds());
+    world->take(cmds, 1.0, at);
+  });
+  ASSERT_GE(cmds.size(), 1U);
+  EXPECT_EQ(cmds[0].id, 5);
+  EXPECT_NEAR((cmds[0].v - Vec3(0.1, 0.2, 0.3)).norm(), 0.0, 1e-6);  // ENU -> NED -> ENU
+  EXPECT_EQ(world->velocity(1, 1.0, at[1], cmds[0].v, 1.0), Vec3::Zero());  // disarmed
+  agent->tick(FlightState::takeoff, at[1], wall_seconds());
+  for (int k = 0; k < 100 && world->motors_off(1); ++k) {
+    agent->command(CmdMsg{5, 1.0, Vec3(0, 0, 0.5)}, FlightState::takeoff);
+    world->take(cmds, 1.0, at);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_FALSE(world->motors_off(1));
+  EXPECT_NEAR((world->velocity(1, 1.0, at[1], Vec3(0, 0, 0.5), 1.0) - Vec3(0, 0, 0.5)).norm(), 0.0, 1e-12);
+  // Offboard stream lost for COM_OF_LOSS_T = 1 s: Land, straight down.
+  EXPECT_NEAR(world->velocity(1, 2.5, Vec3(-1, -1, 1), Vec3(0.2, 0, 0), 1.0).z(), -0.4, 1e-12);
+  EXPECT_EQ(world->velocity(1, 2.6, Vec3(-1, -1, 0.0), Vec3::Zero(), 1.0), Vec3::Zero());
+  EXPECT_TRUE(world->motors_off(1));  // disarmed on touchdown
+  bool armed = false, offboard = false, lost = false;
+  for (const auto& [i, what] : world->events()) {
+    armed = armed || (i == 1 && what == "armed");
+    offboard = offboard || (i == 1 && what == "mode offboard");
+    lost = lost || (i == 1 && what.find("offboard lost") == 0);
+  }
+  EXPECT_TRUE(armed && offboard && lost);
+  EXPECT_EQ(agent->counters().vehicle_commands, 2U);
+}
+
+// Crazyswarm2: PoseStamped in frame world (another frame: malformed), no
+// setpoint on the ground or in takeoff, the takeoff service flown by the
+// stand-in's high-level commander, setpoints on cmd_velocity_world.
+TEST(Profiles, CrazyswarmRoundTripAndStandIn) {
+  const io::Scenario sc = scenario();
+  const ProfileConfig c = config(Profile::crazyswarm2);
+  Transport wnet(kDomain, loopback_config()), anet(kDomain, loopback_config());
+  auto world = make_world_link(c, wnet, sc);
+  auto agent = make_agent_link(c, anet, sc, 0, 1.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::vector<PoseMsg> poses;
+  collect(poses, 2, [&] {
+    world->publish(0, 3.5, Vec3(1, -1, 0), Eigen::Quaterniond(1, 0, 0, 0));
+    world->publish_bad(0, 3.5, Vec3(1, -1, 0), "malformed");
+    world->publish(1, 3.5, Vec3(-1, -1, 0), Eigen::Quaterniond(1, 0, 0, 0));
+    agent->take(poses);
+  });
+  ASSERT_GE(poses.size(), 2U);
+  EXPECT_GE(agent->counters().malformed, 1U);
+  std::vector<Vec3> at{Vec3(1, -1, 0), Vec3(-1, -1, 0)};
+  std::vector<CmdMsg> cmds;
+  agent->command(CmdMsg{0, 3.5, Vec3(0, 0, 0.5)}, FlightState::idle);
+  agent->tick(FlightState::takeoff, at[0], wall_seconds());
+  agent->command(CmdMsg{0, 3.5, Vec3(0, 0, 0.5)}, FlightState::takeoff);
+  for (int k = 0; k < 100 && world->motors_off(0); ++k) {
+    world->take(cmds, 4.0, at);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(cmds.empty());  // no setpoint in idle or takeoff
+  ASSERT_FALSE(world->motors_off(0));
+  // Takeoff to 1.0 m in 1.0 / 0.5 = 2 s: 0.5 m/s up until t = 6 s.
+  EXPECT_NEAR(world->velocity(0, 5.0, at[0], Vec3::Zero(), 0.0).z(), 0.5, 1e-6);
+  EXPECT_EQ(world->velocity(0, 6.1, Vec3(1, -1, 1), Vec3::Zero(), 0.0), Vec3::Zero());
+  collect(cmds, 1, [&] {
+    agent->command(CmdMsg{0, 6.2, Vec3(0.1, 0, 0)}, FlightState::hover);
+    world->take(cmds, 6.2, at);
+  });
+  ASSERT_GE(cmds.size(), 1U);
+  EXPECT_NEAR((cmds[0].v - Vec3(0.1, 0, 0)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(cmds[0].stamp, 6.2, 1e-9);
+  EXPECT_EQ(world->velocity(0, 6.3, Vec3(1, -1, 1), cmds[0].v, 6.2), cmds[0].v);   // low level
+  EXPECT_EQ(world->velocity(0, 7.0, Vec3(1, -1, 1), cmds[0].v, 6.2), Vec3::Zero()); // > 0.5 s: level
+  EXPECT_FALSE(world->motors_off(0));
+  world->velocity(0, 8.3, Vec3(1, -1, 1), cmds[0].v, 6.2);                          // > 2 s: motors off
+  EXPECT_TRUE(world->motors_off(0));
+}
+
+// Mocap: poses[k] is robot k; NaN slots, extra entries (unknown robot) and
+// a short array (malformed).
+TEST(Profiles, MocapArray) {
+  const io::Scenario sc = scenario();
+  const ProfileConfig c = config(Profile::mocap);
+  Transport wnet(kDomain, loopback_config()), anet(kDomain, loopback_config());
+  auto world = make_world_link(c, wnet, sc);
+  auto agent = make_agent_link(c, anet, sc, 0, 1.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::vector<PoseMsg> poses;
+  collect(poses, 4, [&] {
+    world->publish(0, 2.0, Vec3(1, 2, 3), Eigen::Quaterniond(1, 0, 0, 0));
+    world->lost(1, 2.0);
+    world->publish_bad(0, 2.0, Vec3(1, 2, 3), "unknown");
+    world->publish_bad(0, 2.0, Vec3(1, 2, 3), "malformed");
+    agent->take(poses);
+  });
+  ASSERT_GE(poses.size(), 4U);
+  EXPECT_EQ(poses[0].id, 0);
+  EXPECT_EQ(poses[0].position, Vec3(1, 2, 3));
+  EXPECT_EQ(poses[1].id, 5);
+  EXPECT_FALSE(poses[1].position.allFinite());  // the gate counts it
+  EXPECT_EQ(poses[4].id, -1);                   // the extra entry: no robot of the scenario
+  EXPECT_GE(agent->counters().malformed, 1U);
+}
+
+}  // namespace
+}  // namespace perimeter::runtime
