@@ -489,11 +489,16 @@ def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout):
         x, y = float(r["x"]), float(r["y"])
         return max(0.0, -2.0 - x, x - 2.0, -2.5 - y, y - 2.0)
     beyond = max(outside(r) for r in rows if int(r["id"]) == 0)
+    calm = [float(e["t"]) for e in events(run) if e["event"] == "gust_end" and int(e["id"]) == 0]
     print(f"  robot 0: geofence hold at {gh[0]:.2f} s ({gh[1]}), landing {gl[0] - gh[0] if gl else float('nan'):.2f} s later, "
-          f"at most {beyond:.3f} m beyond the fence walls")
+          f"gust ended at {calm[0] if calm else None}, at most {beyond:.3f} m beyond the fence walls")
     if not gl or not (1.9 <= gl[0] - gh[0] <= 2.0 + LOAD_SLACK):
         fail(f"robot 0's landing at {gl}, expected hover_time = 2 s after its hold")
-    if beyond > 0.1:
+    if not calm or calm[0] - gh[0] > LOAD_SLACK:
+        fail("the world never saw robot 0's hold (the gust blew on)")
+    # Held: beyond what the 0.8 m/s gust carried it until the world saw the
+    # hold, it did not move out (its command is 0, then straight down).
+    if beyond > 0.05 + 0.8 * max(0.0, calm[0] - gh[0]):
         fail(f"robot 0 went {beyond:.3f} m beyond the fence walls")
     # 4. Emergency stop of robot 2: at once, landing after stop_hover_time (1 s).
     es = first(evs, 2, "emergency_stop", after=t_ops - 0.05)
