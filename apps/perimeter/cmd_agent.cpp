@@ -71,6 +71,9 @@ void add_agent(CLI::App& app, Action& action) {
   cmd->add_option("--vehicle-name", o->cfg.profile.name_pattern,
                   "Vehicle name / namespace, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
   cmd->add_option("--mocap-topic", o->cfg.profile.mocap_topic, "mocap: the PoseArray topic (default mocap/poses)");
+  cmd->add_option("--cf-pose-source", o->cfg.profile.cf_pose_source,
+                  "crazyswarm2: poses (motion_capture_tracking's /poses, default) or pose (each vehicle's /<name>/pose)")
+      ->check(CLI::IsMember({"poses", "pose"}));
   cmd->add_option("--mocap-frame", o->cfg.profile.mocap_frame, "mocap: its header.frame_id (default world)");
   cmd->footer(
       "\nSubscribes to rt/perimeter/robot_<j>/pose of every robot of the scenario, computes\n"

@@ -33,7 +33,7 @@ struct LaunchOptions {
   std::string cmd_timeout, pose_timeout, pose_rate;
   std::vector<std::string> ops;
   std::string clock, stamp_offset, stamp_jitter, heartbeat;
-  std::string profile, vehicle_name;
+  std::string profile, vehicle_name, cf_pose_source;
   std::vector<std::string> gusts, bad_poses;
 };
 
@@ -98,6 +98,7 @@ int launch(LaunchOptions& o) {
       args->insert(args->end(), {"--profile", o.profile});
       if (!o.vehicle_name.empty()) args->insert(args->end(), {"--vehicle-name", o.vehicle_name});
     }
+    if (!o.cf_pose_source.empty()) o.cfg.agent_args.insert(o.cfg.agent_args.end(), {"--cf-pose-source", o.cf_pose_source});
   }
   auto listed = [&](int id, const char* flag) {
     for (const auto& r : sc.robots) {
@@ -203,6 +204,8 @@ void add_launch(CLI::App& app, Action& action) {
   cmd->add_option("--profile", o->profile, "Vehicle stack: perimeter (default: rt/perimeter/robot_<id>/pose, cmd_vel), crazyswarm2, px4 or mocap (docs/flying.md, Profiles)")
       ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));
   cmd->add_option("--vehicle-name", o->vehicle_name, "Vehicle name pattern, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
+  cmd->add_option("--cf-pose-source", o->cf_pose_source, "crazyswarm2: the agents read poses (/poses, default) or pose (/<name>/pose)")
+      ->check(CLI::IsMember({"poses", "pose"}));
   cmd->add_option("--gust", o->gusts, "ID@T0:T1:SPEED: the world pushes robot ID away from the z axis (repeatable)");
   cmd->add_option("--bad-pose", o->bad_poses, "KIND:ID@T0:T1: the world also publishes bad samples of robot ID (repeatable)");
   cmd->add_option("--stamp-jitter", o->stamp_jitter, "[s] the world jitters every pose stamp by U(-J, J)")

@@ -416,6 +416,7 @@ def flight_stop(run, stop_txt, dt, status_txt):
 # for robot 0's vehicle (every robot has the same set under its name).
 PROFILE_TOPICS = {
     "crazyswarm2": [
+        ("rt/poses", "motion_capture_tracking_interfaces::msg::dds_::NamedPoseArray_"),
         ("rt/cf0/pose", "geometry_msgs::msg::dds_::PoseStamped_"),
         ("rt/cf0/cmd_velocity_world", "crazyflie_interfaces::msg::dds_::VelocityWorld_"),
         ("rq/cf0/takeoffRequest", "crazyflie_interfaces::srv::dds_::Takeoff_Request_"),
@@ -541,7 +542,7 @@ def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout):
         counts = dict(zip(line[-1].split("refused samples: ")[1].split()[0:10:2],
                           map(int, line[-1].split("refused samples: ")[1].split()[1:10:2])))
         print(f"  agent {i}: refused {counts}")
-        kinds = ["nan", "future", "stale", "malformed"] + (["unknown"] if name == "mocap" else [])
+        kinds = ["nan", "future", "stale", "malformed"] + (["unknown"] if name != "px4" else [])
         for k in kinds:
             if counts.get(k, 0) == 0:
                 fail(f"agent {i} refused no {k} sample")

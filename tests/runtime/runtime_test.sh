@@ -217,7 +217,7 @@ profile_*)
   # (tests/runtime/flight_profile4.yaml): takeoff from the floor, one at a
   # time to the starts, convergence on the lifted paper curve; bad samples
   # of robot 1 on the wire at 10-12 s (NaN, future, stale, malformed; mocap
-  # also unknown): counted, robot 1 flies on; at 37 s a gust pushes robot 0
+  # and crazyswarm2's /poses also unknown): counted, robot 1 flies on; at 37 s a gust pushes robot 0
   # out to the geofence (hold, land); at 40 s an emergency stop of robot 2
   # and robot 1 lands on command; at 44 s robot 3's pose link is killed
   # (hover, land). An independent reader (dds_topics: Cyclone's
@@ -226,7 +226,7 @@ profile_*)
   DDS_TOPICS=$5
   PSCEN=$SRC/tests/runtime/flight_profile4.yaml
   BAD=(--bad-pose nan:1@10:10.4 --bad-pose future:1@10.4:10.8 --bad-pose stale:1@10.8:11.2 --bad-pose malformed:1@11.2:11.6)
-  [ "$PROFILE" = mocap ] && BAD+=(--bad-pose unknown:1@11.6:12)
+  [ "$PROFILE" = px4 ] || BAD+=(--bad-pose unknown:1@11.6:12)
   "$PERIMETER" launch "$PSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --profile "$PROFILE" --speed 5 --pose-rate 50 \
     --cmd-timeout 0.5 --pose-timeout 0.5 --duration 53 --op takeoff@0.5 --op start@3.5 --gust 0@37:45:0.8 \
     --op stop:2@40 --op land:1@40 --blackout 3@44:60 "${BAD[@]}" &
@@ -240,7 +240,7 @@ profile_*)
     set +e
     "$PERIMETER" world --scenario "$SCEN" --domain "$DOMAIN" --profile px4 2>"$WORK/e1"; s1=$?
     "$PERIMETER" launch "$PSCEN" --out "$WORK/x" --domain "$DOMAIN" --profile crazyswarm2 --vehicle-name '9cf{id}' 2>"$WORK/e2"; s2=$?
-    "$PERIMETER" world --scenario "$PSCEN" --domain "$DOMAIN" --profile crazyswarm2 --bad-pose unknown:0@1:2 2>"$WORK/e3"; s3=$?
+    "$PERIMETER" world --scenario "$PSCEN" --domain "$DOMAIN" --profile px4 --bad-pose unknown:0@1:2 2>"$WORK/e3"; s3=$?
     "$PERIMETER" launch "$PSCEN" --out "$WORK/x" --domain "$DOMAIN" --gust 0@5:2:1 2>"$WORK/e4"; s4=$?
     "$PERIMETER" launch "$PSCEN" --out "$WORK/x" --domain "$DOMAIN" --bad-pose nan:7@1:2 --profile px4 2>"$WORK/e5"; s5=$?
     set -e

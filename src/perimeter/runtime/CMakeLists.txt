@@ -11,6 +11,7 @@ idlc_generate(TARGET perimeter_runtime_idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/perimeter_msgs.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/crazyflie_interfaces.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/px4_msgs.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/motion_capture_tracking_interfaces.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl
   DEFAULT_EXTENSIBILITY final)
 

@@ -12,6 +12,7 @@
 
 #include "crazyflie_interfaces.h"
 #include "geometry_msgs.h"
+#include "motion_capture_tracking_interfaces.h"
 #include "perimeter/core/error.hpp"
 #include "perimeter/runtime/frames.hpp"
 #include "px4_msgs.h"
@@ -44,7 +45,7 @@ void check(dds_return_t rc, const char* what) {
   if (rc < 0) throw InputError(std::string("DDS: ") + what + " failed: " + dds_strretcode(rc));
 }
 
-enum class Q { sensor_be, sensor_be_tl, reliable1, reliable10 };
+enum class Q { sensor_be, sensor_be1, sensor_be_tl, reliable1, reliable10 };
 
 dds_qos_t* qos(Q k) {
   dds_qos_t* q = dds_create_qos();
@@ -53,6 +54,10 @@ dds_qos_t* qos(Q k) {
       // that a bad sample right after a good one does not overwrite it unseen
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 8);
+      break;
+    case Q::sensor_be1:  // a sensor-data writer: best effort, keep last 1
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       break;
     case Q::sensor_be_tl:  // PX4's /fmu/out writers (uXRCE-DDS): best effort, transient local
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
@@ -135,9 +140,17 @@ class CrazyswarmAgent final : public AgentLink {
  public:
   CrazyswarmAgent(const ProfileConfig& c, Transport& net, const io::Scenario& sc, int id, double speed)
       : dds_(net), flight_(sc.flight), id_(id), speed_(speed) {
-    for (const auto& r : sc.robots) {
-      poses_.push_back({r.id, dds_.reader(&geometry_msgs_msg_dds__PoseStamped__desc,
-                                          topic_of(vehicle_name(c, r.id), "pose"), Q::sensor_be)});
+    if (c.cf_pose_source != "poses" && c.cf_pose_source != "pose") {
+      throw InputError("--cf-pose-source '" + c.cf_pose_source + "': expected poses (/poses, NamedPoseArray) or pose (/<name>/pose)");
+    }
+    if (c.cf_pose_source == "poses") {
+      for (const auto& r : sc.robots) names_[vehicle_name(c, r.id)] = r.id;
+      array_ = dds_.reader(&motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, "rt/poses", Q::sensor_be);
+    } else {
+      for (const auto& r : sc.robots) {
+        poses_.push_back({r.id, dds_.reader(&geometry_msgs_msg_dds__PoseStamped__desc,
+                                            topic_of(vehicle_name(c, r.id), "pose"), Q::sensor_be)});
+      }
     }
     const std::string name = vehicle_name(c, id);
     vel_ = dds_.writer(&crazyflie_interfaces_msg_dds__VelocityWorld__desc, topic_of(name, "cmd_velocity_world"), Q::reliable1);
@@ -148,6 +161,29 @@ class CrazyswarmAgent final : public AgentLink {
     guid_ = 0x7065726dULL << 32 | static_cast<std::uint64_t>(id);  // "perm" + id: this client's request id
   }
   void take(std::vector<PoseMsg>& out) override {
+    if (array_ > 0) {
+      // /poses: one entry per tracked body, by name; a name of no robot of
+      // the scenario: id -1 (AgentCore counts it as unknown).
+      Dds::take<motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_>(array_, [&](const auto& s) {
+        if (s.header.frame_id == nullptr || std::string(s.header.frame_id) != "world") {
+          ++counters_.malformed;
+          return;
+        }
+        const double stamp = from_time(s.header.stamp.sec, s.header.stamp.nanosec);
+        for (std::uint32_t k = 0; k < s.poses._length; ++k) {
+          const auto& e = s.poses._buffer[k];
+          const auto& o = e.pose.orientation;
+          if (e.name == nullptr || !unit_quaternion(o.w, o.x, o.y, o.z)) {
+            ++counters_.malformed;
+            continue;
+          }
+          const auto it = names_.find(e.name);
+          ++counters_.samples;
+          out.push_back({it == names_.end() ? -1 : it->second, stamp,
+                         Vec3(e.pose.position.x, e.pose.position.y, e.pose.position.z), o.w, o.x, o.y, o.z});
+        }
+      });
+    }
     for (const auto& [rid, reader] : poses_) {
       Dds::take<geometry_msgs_msg_dds__PoseStamped_>(reader, [&](const auto& s) {
         const auto& o = s.pose.orientation;
@@ -216,6 +252,8 @@ class CrazyswarmAgent final : public AgentLink {
   int id_;
   double speed_;
   std::vector<std::pair<int, dds_entity_t>> poses_;
+  std::map<std::string, int> names_;  ///< vehicle name -> robot id (/poses)
+  dds_entity_t array_ = 0;
   dds_entity_t vel_ = 0, takeoff_ = 0, land_ = 0, notify_ = 0;
   std::uint64_t guid_ = 0;
   std::int64_t seq_ = 0;
@@ -371,10 +409,13 @@ class MocapAgent final : public AgentLink {
 class CrazyswarmWorld final : public WorldLink {
  public:
   CrazyswarmWorld(const ProfileConfig& c, Transport& net, const io::Scenario& sc) : dds_(net), flight_(sc.flight) {
+    // motion_capture_tracking's /poses (best effort, keep last 1: its sensor-data QoS).
+    array_ = dds_.writer(&motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc, "rt/poses", Q::sensor_be1);
     for (const auto& r : sc.robots) {
       const std::string name = vehicle_name(c, r.id);
       Vehicle v;
       v.id = r.id;
+      v.name = name;
       v.pose = dds_.writer(&geometry_msgs_msg_dds__PoseStamped__desc, topic_of(name, "pose"), Q::reliable10);
       v.vel = dds_.reader(&crazyflie_interfaces_msg_dds__VelocityWorld__desc, topic_of(name, "cmd_velocity_world"), Q::reliable10);
       v.takeoff = dds_.reader(&crazyflie_interfaces_srv_dds__Takeoff_Request__desc, "rq/" + name + "/takeoffRequest", Q::reliable10);
@@ -390,14 +431,25 @@ class CrazyswarmWorld final : public WorldLink {
   }
   void publish(std::size_t i, double stamp, const Vec3& q, const Eigen::Quaterniond& att) override {
     write(i, stamp, q, att, kWorld);
+    track(i, q, att, true);
+    if (i + 1 == v_.size()) flush(tracked_, stamp, kWorld);
+  }
+  void lost(std::size_t i, double stamp) override {
+    track(i, Vec3::Zero(), Eigen::Quaterniond(1, 0, 0, 0), false);  // an untracked body is left out of /poses
+    if (i + 1 == v_.size()) flush(tracked_, stamp, kWorld);
   }
   void publish_bad(std::size_t i, double stamp, const Vec3& q, const std::string& kind) override {
     const Eigen::Quaterniond id(1, 0, 0, 0);
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    if (kind == "nan") write(i, stamp, Vec3(nan, q.y(), q.z()), id, kWorld);
-    if (kind == "future") write(i, stamp + 1e6, q, id, kWorld);
-    if (kind == "stale") write(i, stamp - 5.0, q, id, kWorld);
-    if (kind == "malformed") write(i, stamp, q, id, kNotWorld);
+    const Vec3 bad_q = kind == "nan" ? Vec3(nan, q.y(), q.z()) : q;
+    const double bad_stamp = kind == "future" ? stamp + 1e6 : kind == "stale" ? stamp - 5.0 : stamp;
+    char* frame = kind == "malformed" ? kNotWorld : kWorld;
+    if (kind != "unknown") write(i, bad_stamp, bad_q, id, frame);
+    // And on /poses: robot i's entry bad, or (unknown) one body more, of no robot's name.
+    std::vector<Tracked> a = tracked_;
+    a[i] = {v_[i].name, bad_q, id, true};
+    if (kind == "unknown") a.push_back({"unknown_body", q, id, true});
+    flush(a, bad_stamp, frame);
   }
   void take(std::vector<CmdMsg>& cmds, double now, const std::vector<Vec3>& q) override {
     for (std::size_t i = 0; i < v_.size(); ++i) {
@@ -460,8 +512,47 @@ class CrazyswarmWorld final : public WorldLink {
 
  private:
   enum class Mode { off, hl, ll };
+  struct Tracked {
+    std::string name;
+    Vec3 q{0, 0, 0};
+    Eigen::Quaterniond att{1, 0, 0, 0};
+    bool present = false;
+  };
+  void track(std::size_t i, const Vec3& q, const Eigen::Quaterniond& att, bool present) {
+    if (tracked_.size() != v_.size()) {
+      tracked_.resize(v_.size());
+      for (std::size_t k = 0; k < v_.size(); ++k) tracked_[k].name = v_[k].name;
+    }
+    tracked_[i].q = q;
+    tracked_[i].att = att;
+    tracked_[i].present = present;
+  }
+  void flush(const std::vector<Tracked>& a, double stamp, char* frame) {
+    std::vector<motion_capture_tracking_interfaces_msg_dds__NamedPose_> buf;
+    for (const auto& t : a) {
+      if (!t.present) continue;
+      motion_capture_tracking_interfaces_msg_dds__NamedPose_ e{};
+      e.name = const_cast<char*>(t.name.c_str());
+      e.pose.position.x = t.q.x();
+      e.pose.position.y = t.q.y();
+      e.pose.position.z = t.q.z();
+      e.pose.orientation.w = t.att.w();
+      e.pose.orientation.x = t.att.x();
+      e.pose.orientation.y = t.att.y();
+      e.pose.orientation.z = t.att.z();
+      buf.push_back(e);
+    }
+    motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_ s{};
+    to_time(stamp, s.header.stamp.sec, s.header.stamp.nanosec);
+    s.header.frame_id = frame;
+    s.poses._length = s.poses._maximum = static_cast<std::uint32_t>(buf.size());
+    s.poses._buffer = buf.data();
+    s.poses._release = false;
+    check(dds_write(array_, &s), "write poses");
+  }
   struct Vehicle {
     int id = 0;
+    std::string name;
     dds_entity_t pose = 0, vel = 0, takeoff = 0, land = 0, notify = 0, takeoff_reply = 0, land_reply = 0, notify_reply = 0;
     Mode mode = Mode::off;
     double hl_end = 0.0, hl_vz = 0.0;
@@ -501,6 +592,8 @@ class CrazyswarmWorld final : public WorldLink {
   Dds dds_;
   config::FlightConfig flight_;
   std::vector<Vehicle> v_;
+  std::vector<Tracked> tracked_;
+  dds_entity_t array_ = 0;
   std::vector<std::pair<std::size_t, std::string>> events_;
 };
 

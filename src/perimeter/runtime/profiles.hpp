@@ -5,7 +5,8 @@
 // and the same stack's vehicles as the world's stand-in.
 //
 //   perimeter    rt/perimeter/robot_<id>/pose (PoseStamped), .../cmd_vel (TwistStamped): the default, unchanged
-//   crazyswarm2  rt/<name>/pose (PoseStamped, as crazyflie_server publishes it), rt/<name>/cmd_velocity_world
+//   crazyswarm2  rt/poses (motion_capture_tracking's NamedPoseArray, by vehicle name; or rt/<name>/pose,
+//                PoseStamped, as crazyflie_server publishes it), rt/<name>/cmd_velocity_world
 //                (crazyflie_interfaces/VelocityWorld), services <name>/takeoff, /land, /notify_setpoints_stop
 //   px4          rt/<ns>/fmu/out/vehicle_odometry in; rt/<ns>/fmu/in/offboard_control_mode,
 //                .../trajectory_setpoint, .../vehicle_command out (px4_msgs, NED/FRD, microsecond stamps)
@@ -38,6 +39,10 @@ struct ProfileConfig {
   std::string name_pattern;
   std::string mocap_topic = "mocap/poses";  ///< the mocap profile's PoseArray (without rt/)
   std::string mocap_frame = "world";        ///< its header.frame_id (anything else: malformed)
+  /// crazyswarm2: where the agent reads poses: "poses" (motion_capture_tracking's
+  /// NamedPoseArray on /poses, the motion capture itself) or "pose" (each
+  /// vehicle's /<name>/pose, its on-board estimate logged back by crazyflie_server).
+  std::string cf_pose_source = "poses";
 };
 
 /// Robot id's vehicle name ("cf3", "px4_3"). Throws InputError when the

@@ -130,12 +130,16 @@ TEST(Profiles, Px4RoundTripAndStandIn) {
   EXPECT_EQ(agent->counters().vehicle_commands, 2U);
 }
 
-// Crazyswarm2: PoseStamped in frame world (another frame: malformed), no
+// Crazyswarm2, from /poses (NamedPoseArray, by name) or /<name>/pose
+// (PoseStamped): frame world (another frame: malformed), no
 // setpoint on the ground or in takeoff, the takeoff service flown by the
 // stand-in's high-level commander, setpoints on cmd_velocity_world.
-TEST(Profiles, CrazyswarmRoundTripAndStandIn) {
+class CrazyswarmSource : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CrazyswarmSource, RoundTripAndStandIn) {
   const io::Scenario sc = scenario();
-  const ProfileConfig c = config(Profile::crazyswarm2);
+  ProfileConfig c = config(Profile::crazyswarm2);
+  c.cf_pose_source = GetParam();
   Transport wnet(kDomain, loopback_config()), anet(kDomain, loopback_config());
   auto world = make_world_link(c, wnet, sc);
   auto agent = make_agent_link(c, anet, sc, 0, 1.0);
@@ -149,6 +153,19 @@ TEST(Profiles, CrazyswarmRoundTripAndStandIn) {
   });
   ASSERT_GE(poses.size(), 2U);
   EXPECT_GE(agent->counters().malformed, 1U);
+  EXPECT_EQ(poses[0].id, 0);
+  EXPECT_EQ(poses[0].position, Vec3(1, -1, 0));
+  EXPECT_NEAR(poses[0].stamp, 3.5, 1e-9);
+  if (std::string(GetParam()) == "poses") {
+    // A body of no robot's name on /poses: handed on as id -1 (the gate counts it).
+    std::vector<PoseMsg> more;
+    collect(more, 1, [&] {
+      world->publish_bad(0, 3.5, Vec3(1, -1, 0), "unknown");
+      agent->take(more);
+      std::erase_if(more, [](const PoseMsg& p) { return p.id != -1; });
+    });
+    EXPECT_EQ(more.size() >= 1 ? more[0].id : 0, -1);
+  }
   std::vector<Vec3> at{Vec3(1, -1, 0), Vec3(-1, -1, 0)};
   std::vector<CmdMsg> cmds;
   agent->command(CmdMsg{0, 3.5, Vec3(0, 0, 0.5)}, FlightState::idle);
@@ -176,6 +193,8 @@ TEST(Profiles, CrazyswarmRoundTripAndStandIn) {
   world->velocity(0, 8.3, Vec3(1, -1, 1), cmds[0].v, 6.2);                          // > 2 s: motors off
   EXPECT_TRUE(world->motors_off(0));
 }
+
+INSTANTIATE_TEST_SUITE_P(Profiles, CrazyswarmSource, ::testing::Values("poses", "pose"));
 
 // Mocap: poses[k] is robot k; NaN slots, extra entries (unknown robot) and
 // a short array (malformed).

@@ -192,10 +192,10 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   const bool vehicle_modes = profile == Profile::crazyswarm2 || profile == Profile::px4;
   for (const auto& b : cfg.bad_poses) {
     if (!index.count(b.id)) throw InputError("--bad-pose: robot " + std::to_string(b.id) + " is not in the scenario");
-    const bool possible = b.kind != "unknown" || profile == Profile::mocap;
+    const bool possible = b.kind != "unknown" || profile == Profile::mocap || profile == Profile::crazyswarm2;
     if (profile == Profile::perimeter || !possible) {
       throw InputError("--bad-pose " + b.kind + ": not possible with --profile " + to_string(profile) +
-                       (profile == Profile::perimeter ? " (use tests/runtime/dds_inject)" : " (per-vehicle topics: no unknown names)"));
+                       (profile == Profile::perimeter ? " (use tests/runtime/dds_inject)" : " (per-vehicle topics only: no unknown names)"));
     }
   }
   for (const auto& g : cfg.gusts) {
