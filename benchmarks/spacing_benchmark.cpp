@@ -8,7 +8,7 @@
 // falls in while within `watch` m of Gamma) against L / (N v_c), collisions
 // and convergence. Prints a markdown table. Not a test: no pass/fail.
 //
-// spacing_benchmark SPEC [--seeds S] [--duration D] [--model kinematic|quadrotor] [--failure]
+// spacing_benchmark SPEC [--seeds S] [--duration D] [--model kinematic|quadrotor] [--failure] [--spacing "FIELD: V, ..."]
 // SPEC: one curve per line, "name; curve mapping; cx; cy; disc radius; z; N,N,...".
 #include <algorithm>
 #include <cmath>
@@ -87,6 +87,9 @@ class Measure : public sim::StepObserver {
   std::vector<double> last_, worst_idle_, s_;
 };
 
+// --spacing "k: v, ...": more fields of the spacing section (e.g. "compensation: 0").
+std::string g_spacing_fields;
+
 std::string scenario_text(const CurveSpec& c, int n, int seed, double duration, const std::string& model, bool spacing,
                           bool failure) {
   std::ostringstream os;
@@ -96,7 +99,7 @@ std::string scenario_text(const CurveSpec& c, int n, int seed, double duration, 
      << "  generate: {layout: random, count: " << n << ", radius: " << c.radius << ", center: [" << c.cx << ", " << c.cy << ", " << c.z
      << "], seed: " << seed << ", z_range: [" << c.z - 0.5 << ", " << c.z + 0.5 << "]}\n"
      << "simulation: {model: " << model << ", duration: " << duration << ", seed: " << seed << "}\n"
-     << (spacing ? "spacing: {enabled: true}\n" : "");
+     << (spacing ? "spacing: {enabled: true" + g_spacing_fields + "}\n" : "");
   if (failure) os << "failures: [{id: 0, at: " << duration * 0.375 << ", mode: leave}]\n";
   return os.str();
 }
@@ -111,7 +114,7 @@ struct Row {
 int main(int argc, char** argv) {
   try {
     if (argc < 2) {
-      std::fprintf(stderr, "usage: spacing_benchmark SPEC [--seeds S] [--duration D] [--model M] [--failure]\n");
+      std::fprintf(stderr, "usage: spacing_benchmark SPEC [--seeds S] [--duration D] [--model M] [--failure] [--spacing \"FIELD: V, ...\"]\n");
       return 2;
     }
     int seeds = 3;
@@ -124,6 +127,7 @@ int main(int argc, char** argv) {
       else if (k == "--duration" && a + 1 < argc) duration = std::stod(argv[++a]);
       else if (k == "--model" && a + 1 < argc) model = argv[++a];
       else if (k == "--failure") failure = true;
+      else if (k == "--spacing" && a + 1 < argc) g_spacing_fields = std::string(", ") + argv[++a];
       else throw InputError(std::string("unknown argument '") + k + "'");
     }
     std::ifstream in(argv[1]);

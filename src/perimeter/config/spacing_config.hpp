@@ -24,12 +24,14 @@ struct SpacingConfig {
   std::optional<double> min_speed;      ///< [m/s]; default v_c / 2
   std::optional<double> max_speed;      ///< [m/s]; default v_max
   double ring_timeout = 1.0;            ///< [s] a ring neighbour silent this long is dropped
+  double compensation = 0.2;            ///< k_c [1/s] >= 0 (control::compensation_step); 0: off
   /// Where Gamma is traced for the arc length (the longest closed loop);
   /// empty: growing squares about the origin (as team.generate on_curve).
   std::optional<curve::SamplingBox> box;
 
   bool is_default() const noexcept {
-    return !enabled && !nominal_speed && gain == 0.5 && !min_speed && !max_speed && ring_timeout == 1.0 && !box;
+    return !enabled && !nominal_speed && gain == 0.5 && !min_speed && !max_speed && ring_timeout == 1.0 && compensation == 0.2 &&
+           !box;
   }
 
   /// The law's parameters with the defaults resolved against v_max.

@@ -28,6 +28,11 @@ struct SpacingParams {
   double min_speed = 0.075;     ///< [m/s] > 0: the law's lower clamp (circulation never stops: Lemma 1)
   double max_speed = 0.2;       ///< [m/s] <= v_max: its upper clamp
   double ring_timeout = 1.0;    ///< [s] a neighbour's message older than this is dropped from the ring
+  /// k_c [1/s] >= 0: rate of the speed compensation (compensation_step):
+  /// the command is raised until the robot's own phase rate is its sigma_i,
+  /// so that a team slowed by Def. 3 (L / N < R_i) still circulates at v_c;
+  /// 0: off (the command is sigma_i, the robot moves at rho_i sigma_i).
+  double compensation = 0.2;
 };
 
 /// arc length from `from` to `to` along the circulation on a loop of length
@@ -113,6 +118,25 @@ inline double spacing_speed(const RingNeighbours& ring, const SpacingParams& p) 
   if (ring.fresh == 0) return p.nominal_speed;
   const double sigma = p.nominal_speed + p.gain * (0.5 * (ring.gap_ahead - ring.gap_behind));
   return sigma < p.min_speed ? p.min_speed : (sigma > p.max_speed ? p.max_speed : sigma);
+}
+
+/// The speed compensation (docs/spacing.md, "Near the capacity bound"):
+/// robot i's factor c_i >= 1 on its target speed sigma_i, from its own
+/// phase rate r_i = ds_i/dt over the last control period:
+///   c_i <- clamp(c_i + k_c dt (sigma_i - r_i) / sigma_i, 1, max_speed / sigma_i),
+/// so the command sent is c_i sigma_i. On Gamma eq. (4) gives r_i = rho_i
+/// c_i sigma_i: c_i settles at 1 / rho_i when that is <= max_speed /
+/// sigma_i (at 1 when no neighbour slows the robot), at the bound when it
+/// is not. Def. 3 is untouched: rho_i, and with it the tangential command,
+/// still vanishes at Delta_ij = 2 r~ + eps, and the command is at most
+/// max_speed <= v_max. Only a robot close to Gamma integrates (`on_gamma`;
+/// far off, r_i says nothing of the circulation): off it c_i is held.
+inline double compensation_step(double c, double sigma, double rate, double dt, bool on_gamma,
+                                const SpacingParams& p) noexcept {
+  if (!(p.compensation > 0.0) || !(sigma > 0.0)) return 1.0;
+  if (on_gamma && rate == rate) c += p.compensation * dt * (sigma - rate) / sigma;  // rate: NaN never integrated
+  const double hi = p.max_speed / sigma;
+  return c < 1.0 ? 1.0 : (c > hi ? (hi > 1.0 ? hi : 1.0) : c);
 }
 
 /// kappa_i, the factor on robot i's command (Controller::compute's

@@ -316,7 +316,7 @@ void read_sensing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 void read_spacing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
   rd.expect_map(node, "spacing",
-                {"enabled", "nominal_speed", "gain", "min_speed", "max_speed", "ring_timeout", "box"});
+                {"enabled", "nominal_speed", "gain", "min_speed", "max_speed", "ring_timeout", "compensation", "box"});
   config::SpacingConfig& s = sc.spacing;
   if (const YAML::Node e = node["enabled"]) {
     const std::string v = e.IsScalar() && e.Tag() != "!" ? e.Scalar() : std::string();
@@ -335,6 +335,7 @@ void read_spacing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   }
   if (node["gain"]) s.gain = rd.number(node["gain"], "spacing.gain");
   if (node["ring_timeout"]) s.ring_timeout = rd.number(node["ring_timeout"], "spacing.ring_timeout");
+  if (node["compensation"]) s.compensation = rd.number(node["compensation"], "spacing.compensation");
   if (const YAML::Node b = node["box"]) {
     if (!b.IsSequence() || b.size() != 4) rd.fail(b, "spacing.box", "expected [x_min, x_max, y_min, y_max] in metres");
     const curve::SamplingBox box{rd.number(b[0], "spacing.box[0]"), rd.number(b[1], "spacing.box[1]"),

@@ -144,6 +144,7 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
     out << YAML::Key << "min_speed" << YAML::Value << p.min_speed;
     out << YAML::Key << "max_speed" << YAML::Value << p.max_speed;
     out << YAML::Key << "ring_timeout" << YAML::Value << p.ring_timeout;
+    out << YAML::Key << "compensation" << YAML::Value << p.compensation;
     if (s.box) {
       out << YAML::Key << "box" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.box->x_min << s.box->x_max
           << s.box->y_min << s.box->y_max << YAML::EndSeq;

@@ -38,6 +38,10 @@ SpacingRing::SpacingRing(const control::SpacingParams& params, curve::ArcLength 
   const std::size_t n = ids_.size();
   s_.assign(n, 0.0);
   speed_.assign(n, params_.nominal_speed);
+  target_.assign(n, params_.nominal_speed);
+  comp_.assign(n, 1.0);
+  rate_.assign(n, 0.0);
+  near_.assign(n, 0);
   ring_.assign(n, control::RingNeighbours{});
   heard_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {

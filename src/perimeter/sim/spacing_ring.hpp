@@ -6,6 +6,7 @@
 // mid-run (`failures:`).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -110,24 +111,40 @@ class SpacingRing {
     const double window = kWindow < 0.5 * L ? kWindow : 0.5 * L;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& q = position_at(i);
-      s_[i] = first_ ? arc_->project(q).s : arc_->project_near(q, s_[i], window).s;
+      const curve::ArcLength::Projection pr = first_ ? arc_->project(q) : arc_->project_near(q, s_[i], window);
+      // r_i over the last period: the shorter way round (s wraps at L).
+      rate_[i] = first_ || !(t > t_) ? std::numeric_limits<double>::quiet_NaN()
+                                      : std::remainder(pr.s - s_[i], L) / (t - t_);
+      s_[i] = pr.s;
+      near_[i] = pr.distance <= kCompensationBand;
     }
     index_.build(heard_, t, params_.ring_timeout, params_.nominal_speed, L);
     for (std::size_t i = 0; i < n; ++i) {
       ring_[i] = index_.select(ids_[i], s_[i], static_cast<std::ptrdiff_t>(i));  // = control::select_ring(ids_[i], s_[i], L, t, ..., heard_)
-      speed_[i] = control::spacing_speed(ring_[i], params_);
+      // sigma_i, then c_i on the rate the last command (c_i sigma_i of the
+      // last step) achieved against the last target.
+      const double sigma = control::spacing_speed(ring_[i], params_);
+      comp_[i] = control::compensation_step(comp_[i], target_[i], rate_[i], t - t_, near_[i] && !first_, params_);
+      target_[i] = sigma;
+      speed_[i] = comp_[i] * sigma;
     }
     for (std::size_t i = 0; i < n; ++i) {
       if (broadcasting(i)) heard_[i] = control::PhaseMessage{ids_[i], s_[i], t};
     }
     first_ = false;
+    t_ = t;
   }
 
   /// [m] arc length searched each side of a robot's last phase (project_near).
   static constexpr double kWindow = 0.05;
+  /// [m] a robot this close to Gamma's loop integrates its speed
+  /// compensation (control::compensation_step); farther off it holds it.
+  static constexpr double kCompensationBand = 0.1;
 
   double phase(std::size_t i) const noexcept { return s_[i]; }                      ///< s_i [m]
-  double speed(std::size_t i) const noexcept { return speed_[i]; }                  ///< sigma_i [m/s]
+  double speed(std::size_t i) const noexcept { return speed_[i]; }                  ///< c_i sigma_i [m/s], commanded
+  double target(std::size_t i) const noexcept { return target_[i]; }                ///< sigma_i [m/s], the law's
+  double compensation(std::size_t i) const noexcept { return comp_[i]; }            ///< c_i >= 1
   const control::RingNeighbours& ring(std::size_t i) const noexcept { return ring_[i]; }
   /// The messages as heard now (index = sender's index; a robot never heard
   /// from has stamp -infinity, never fresh).
@@ -137,7 +154,9 @@ class SpacingRing {
   control::SpacingParams params_;
   std::optional<curve::ArcLength> arc_;
   std::vector<int> ids_;
-  std::vector<double> s_, speed_;
+  std::vector<double> s_, speed_, target_, comp_, rate_;
+  std::vector<std::uint8_t> near_;
+  double t_ = 0.0;
   std::vector<control::RingNeighbours> ring_;
   std::vector<control::PhaseMessage> heard_;
   RingIndex index_;
