@@ -39,7 +39,8 @@ struct RunOptions {
 /// announces an estimate above 100 MB.
 void check_output_size(const io::Scenario& sc, const RunOptions& o, io::TrajectoryFormat format, double limit) {
   const std::uint64_t steps = sc.simulation.steps();
-  const io::OutputEstimate e = io::estimate_run_output(sc.robots.size(), steps, o.log_every, format);
+  const bool quad = sc.model == config::Model::quadrotor;  // vehicle_state.csv too
+  const io::OutputEstimate e = io::estimate_run_output(sc.robots.size(), steps, o.log_every, format, quad);
   if (e.total() <= limit) {
     if (!o.quiet && e.total() > 1e8) {
       std::printf("perimeter run: expect about %s of output (%llu logged steps x %zu robots)\n",
@@ -51,7 +52,7 @@ void check_output_size(const io::Scenario& sc, const RunOptions& o, io::Trajecto
   // times the current one, no trajectory.
   std::string options;
   if (format == io::TrajectoryFormat::csv) {
-    const double bin = io::estimate_run_output(sc.robots.size(), steps, o.log_every, io::TrajectoryFormat::binary).total();
+    const double bin = io::estimate_run_output(sc.robots.size(), steps, o.log_every, io::TrajectoryFormat::binary, quad).total();
     if (bin <= limit) options += "--trajectory binary (about " + io::human_bytes(bin) + "), ";
   }
   bool found = false;
@@ -59,7 +60,7 @@ void check_output_size(const io::Scenario& sc, const RunOptions& o, io::Trajecto
     for (const std::uint64_t m : {1u, 2u, 5u}) {
       const std::uint64_t k = m * decade * o.log_every;
       if (k <= o.log_every || k > steps) continue;
-      const double t = io::estimate_run_output(sc.robots.size(), steps, k, format).total();
+      const double t = io::estimate_run_output(sc.robots.size(), steps, k, format, quad).total();
       if (t <= limit) {
         options += "--log-every " + std::to_string(k) + " (about " + io::human_bytes(t) + "), ";
         found = true;
@@ -134,7 +135,8 @@ void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double 
   } else {
     std::printf("  wall time      %.3f s, %.3g robot-steps/s\n", wall, rate);
   }
-  const std::string traj = io::trajectory_file_name(format);
+  std::string traj = io::trajectory_file_name(format);
+  if (!traj.empty() && sc.model == config::Model::quadrotor) traj += ", " + std::string(io::run_folder::kVehicleStateCsv);
   std::printf("wrote %s/ (%smetrics.csv, summary.json, scenario.yaml)\n", dir.string().c_str(),
               traj.empty() ? "" : (traj + ", ").c_str());
 }

@@ -12,7 +12,7 @@
 namespace perimeter::io {
 
 OutputEstimate estimate_run_output(std::size_t robots, std::uint64_t steps, std::size_t log_every,
-                                   TrajectoryFormat format) noexcept {
+                                   TrajectoryFormat format, bool vehicle_state) noexcept {
   OutputEstimate e;
   const std::uint64_t k = log_every == 0 ? 1 : log_every;
   e.logged_steps = steps / k + 1 + (steps % k != 0 ? 1 : 0);  // 0, K, 2K, ... and the last step
@@ -26,6 +26,7 @@ OutputEstimate estimate_run_output(std::size_t robots, std::uint64_t steps, std:
     case TrajectoryFormat::none: break;
   }
   if (format != TrajectoryFormat::none) e.modulation_state = frames * n * 16.0;
+  if (format != TrajectoryFormat::none && vehicle_state) e.vehicle_state = frames * n * 380.0;
   e.metrics = frames * 80.0;
   return e;
 }

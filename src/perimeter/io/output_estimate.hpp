@@ -16,17 +16,20 @@ struct OutputEstimate {
   std::uint64_t logged_steps = 0;  ///< states logged: 0, K, 2K, ... and the last
   double trajectory = 0.0;         ///< trajectory.csv / .bin [bytes] (0 for none)
   double modulation_state = 0.0;   ///< modulation_state.csv [bytes]
+  double vehicle_state = 0.0;      ///< vehicle_state.csv [bytes] (quadrotor runs)
   double metrics = 0.0;            ///< metrics.csv [bytes]
-  double total() const noexcept { return trajectory + modulation_state + metrics; }
+  double total() const noexcept { return trajectory + modulation_state + vehicle_state + metrics; }
 };
 
 /// The estimate for `robots` robots over `steps` control steps logged every
 /// `log_every` (>= 1). Binary trajectories are exact (16 + 88 n bytes a
 /// frame, trajectory_bin.hpp); CSV rows are counted at 200 bytes (the
 /// default run's measure: 192 bytes a row of 13 shortest-form numbers),
-/// modulation_state rows at 16 bytes, metrics rows at 80 bytes.
+/// modulation_state rows at 16 bytes, metrics rows at 80 bytes, and with
+/// `vehicle_state` (a quadrotor run) vehicle_state.csv rows at 380 bytes (20
+/// shortest-form numbers; fig8_quadrotor.yaml's rows average 330-360).
 OutputEstimate estimate_run_output(std::size_t robots, std::uint64_t steps, std::size_t log_every,
-                                   TrajectoryFormat format) noexcept;
+                                   TrajectoryFormat format, bool vehicle_state = false) noexcept;
 
 /// "2.1 GB", "42 MB", "900 kB" (decimal units, two significant digits at most).
 std::string human_bytes(double bytes);

@@ -9,6 +9,7 @@
 // Writing: run_folder_write.cpp. Reading: run_folder_read.cpp. CSV columns
 // are found by header name, so that files with added columns read.
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -49,6 +50,9 @@ class RunFolderWriter {
     TrajectoryFormat trajectory = TrajectoryFormat::csv;
     /// modulation_state.csv beside the trajectory (none without a trajectory).
     bool modulation_state = true;
+    /// vehicle_state.csv beside the trajectory (quadrotor runs; none
+    /// without a trajectory).
+    bool vehicle_state = false;
     /// events.csv (the world's).
     bool events = false;
     /// trajectory.bin's ids when no frame is ever written (a header only).
@@ -70,6 +74,10 @@ class RunFolderWriter {
   /// keeps the first frame's ids: another order is an InputError.
   void write_frame(double t, std::uint64_t step, std::span<const int> ids, std::span<const double> fields,
                    std::span<const control::ModulationState> states = {});
+  /// One logged frame's vehicle_state.csv rows (Options::vehicle_state):
+  /// `fields` holds run_folder::kVehicleStateFields values per robot, in the
+  /// ids' order (the trajectory's frame at the same t).
+  void write_vehicle_frame(double t, std::span<const int> ids, std::span<const double> fields);
   /// One row of metrics.csv at time t (a non-finite figure: an empty field).
   void write_metrics(double t, const metrics::StepMetrics& m);
   /// One row of events.csv (commas in `detail` become semicolons).
@@ -89,6 +97,7 @@ class RunFolderWriter {
   std::FILE* trajectory_ = nullptr;              // csv
   std::unique_ptr<TrajectoryBinWriter> binary_;  // binary
   std::FILE* states_ = nullptr;
+  std::FILE* vehicles_ = nullptr;
   std::FILE* metrics_ = nullptr;
   std::FILE* events_ = nullptr;
   bool committed_ = false;
@@ -109,7 +118,8 @@ class RunWriter final : public sim::StepObserver {
 
   /// trajectory's vx, vy, vz are view.velocities: the command v for
   /// kinematic robots, the true velocity for quadrotors; the modulation
-  /// state is view.outputs[i].state.
+  /// state is view.outputs[i].state; vehicle_state.csv (quadrotor runs
+  /// with a trajectory) is view.vehicles.
   void on_state(std::size_t k, double t, const sim::SwarmView& view, const metrics::StepMetrics& m) override;
 
   /// Writes summary.json and scenario.yaml and renames every file into place.
@@ -135,6 +145,7 @@ class RunWriter final : public sim::StepObserver {
   std::vector<int> ids_;
   std::vector<double> fields_;
   std::vector<control::ModulationState> states_;
+  std::vector<double> vehicle_fields_;
 };
 
 /// summary.json's content (also used by the CLI's printed summary).
@@ -215,10 +226,16 @@ struct TrajectoryRow {
   /// The robot's ModulationState as the controller decided it, when the
   /// folder recorded it (modulation_state.csv); none in older folders.
   std::optional<control::ModulationState> state;
+  /// A quadrotor's vehicle_state.csv row (FrameOptions::vehicles), in
+  /// run_folder::kVehicleStateColumns' order after t and id; none otherwise.
+  std::optional<std::array<double, run_folder::kVehicleStateFields>> vehicle;
 };
 
 /// DIR/modulation_state.csv when the folder has one.
 std::optional<std::filesystem::path> find_modulation_state(const std::filesystem::path& run_dir);
+
+/// DIR/vehicle_state.csv when the folder has one (quadrotor runs).
+std::optional<std::filesystem::path> find_vehicle_state(const std::filesystem::path& run_dir);
 
 /// Called once per logged time with every robot's row at that time, in file
 /// order; return false to stop reading.
@@ -228,6 +245,8 @@ using FrameCallback = std::function<bool(double t, std::span<const TrajectoryRow
 struct FrameOptions {
   /// modulation_state.csv to merge into the rows (empty: none).
   std::filesystem::path states;
+  /// vehicle_state.csv to merge into the rows (empty: none).
+  std::filesystem::path vehicles;
   /// Frames handed out (by index); the others are still checked but not
   /// decoded where the format allows (trajectory.bin). Empty: every frame.
   std::function<bool(std::size_t frame)> wanted;

@@ -34,6 +34,13 @@ std::optional<std::filesystem::path> find_modulation_state(const std::filesystem
   return std::nullopt;
 }
 
+std::optional<std::filesystem::path> find_vehicle_state(const std::filesystem::path& run_dir) {
+  std::error_code ec;
+  const auto p = run_dir / run_folder::kVehicleStateCsv;
+  if (std::filesystem::is_regular_file(p, ec)) return p;
+  return std::nullopt;
+}
+
 namespace {
 
 // One CSV line's fields (no quoting: run folders have none); a trailing CR
@@ -180,6 +187,7 @@ void make_row(int id, const double* v, Where&& where, TrajectoryRow& r) {
   r.lambda = v[9];
   r.rho = v[10];
   r.state.reset();
+  r.vehicle.reset();
 }
 
 // modulation_state.csv read alongside the trajectory: its rows are the
@@ -239,9 +247,82 @@ class StateStream {
   std::vector<std::string_view> f_;
 };
 
+// vehicle_state.csv read alongside the trajectory, as StateStream: its rows
+// are the trajectory's rows, same t and id, in the same order.
+class VehicleStream {
+ public:
+  using Row = std::array<double, run_folder::kVehicleStateFields>;
+  explicit VehicleStream(const std::filesystem::path& p) : file_(p.string()), in_(open_read(p)) {
+    std::string line;
+    if (!std::getline(in_, line)) throw InputError(file_ + ": empty file");
+    col_ = find_columns(line, run_folder::kVehicleStateColumns, file_, run_folder::kVehicleStateColumns.size());
+  }
+  Row next(double t, int id) {
+    for (;;) {
+      ++lineno_;
+      if (!std::getline(in_, line_)) {
+        throw InputError(file_ + ":" + std::to_string(lineno_) + ": ends before the trajectory (expected the row of t = " +
+                         format::shortest(t) + ", robot " + std::to_string(id) + ")");
+      }
+      if (!line_.empty()) break;
+    }
+    split_csv(line_, f_);
+    const std::string where = file_ + ":" + std::to_string(lineno_);
+    auto field = [&](std::size_t k) {
+      const auto j = static_cast<std::size_t>(col_[k]);
+      if (j >= f_.size()) throw InputError(where + ": too few fields");
+      return f_[j];
+    };
+    const std::optional<double> row_t = parse_field(field(0), where);
+    const std::optional<double> row_id = parse_field(field(1), where);
+    if (!row_t || !row_id || *row_t != t || parse_id(*row_id, field(1), where) != id) {
+      throw InputError(where + ": t, id = " + std::string(field(0)) + ", " + std::string(field(1)) +
+                       ", expected the trajectory's row t = " + format::shortest(t) + ", robot " + std::to_string(id));
+    }
+    Row r{};
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      const std::optional<double> v = parse_field(field(k + 2), where + ": " + run_folder::kVehicleStateColumns[k + 2]);
+      if (!v) throw InputError(where + ": " + run_folder::kVehicleStateColumns[k + 2] + ": expected a number, got ''");
+      r[k] = *v;
+    }
+    return r;
+  }
+  void finish() {
+    while (std::getline(in_, line_)) {
+      ++lineno_;
+      if (!line_.empty()) {
+        throw InputError(file_ + ":" + std::to_string(lineno_) + ": a row beyond the trajectory's last");
+      }
+    }
+  }
+
+ private:
+  std::string file_;
+  std::ifstream in_;
+  std::vector<int> col_;
+  std::size_t lineno_ = 1;
+  std::string line_;
+  std::vector<std::string_view> f_;
+};
+
+// The rows' companions: modulation_state.csv, vehicle_state.csv (either may be absent).
+struct Companions {
+  StateStream* states = nullptr;
+  VehicleStream* vehicles = nullptr;
+  bool any() const noexcept { return states || vehicles; }
+  void fill(double t, TrajectoryRow& r) {
+    if (states) r.state = states->next(t, r.id);
+    if (vehicles) r.vehicle = vehicles->next(t, r.id);
+  }
+  void finish() {
+    if (states) states->finish();
+    if (vehicles) vehicles->finish();
+  }
+};
+
 // trajectory.bin (trajectory_bin.hpp): frames in order, rows in id order.
 std::size_t for_each_binary_frame(const std::filesystem::path& path, const FrameCallback& callback,
-                                  const FrameOptions& o, StateStream* states) {
+                                  const FrameOptions& o, Companions& states) {
   TrajectoryBinReader reader(path);
   TrajectoryFrame f;
   std::vector<TrajectoryRow> rows(reader.robots());
@@ -249,7 +330,7 @@ std::size_t for_each_binary_frame(const std::filesystem::path& path, const Frame
   double prev_t = -std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < reader.frames(); ++k) {
     const bool wanted = !o.wanted || o.wanted(k);
-    if (wanted || states) {
+    if (wanted || states.any()) {
       reader.read_frame(k, f);
     } else {
       std::uint64_t step = 0;
@@ -259,21 +340,21 @@ std::size_t for_each_binary_frame(const std::filesystem::path& path, const Frame
       throw InputError(path.string() + ": frame " + std::to_string(k) + ": t does not increase from one step to the next");
     }
     prev_t = f.t;
-    if (!wanted && !states) continue;
+    if (!wanted && !states.any()) continue;
     for (std::size_t i = 0; i < rows.size(); ++i) {
       make_row(ids[i], f.row(i).data(), [&] {
         return path.string() + ": frame " + std::to_string(k) + ", robot " + std::to_string(ids[i]);
       }, rows[i]);
-      if (states) rows[i].state = states->next(f.t, ids[i]);
+      states.fill(f.t, rows[i]);
     }
     if (wanted && !callback(f.t, rows)) return reader.frames();
   }
-  if (states) states->finish();
+  states.finish();
   return reader.frames();
 }
 
 std::size_t for_each_csv_frame(const std::filesystem::path& path, const FrameCallback& callback,
-                               const FrameOptions& o, StateStream* states) {
+                               const FrameOptions& o, Companions& states) {
   std::ifstream in = open_read(path);
   const std::string file = path.string();
   std::string line;
@@ -334,14 +415,14 @@ std::size_t for_each_csv_frame(const std::filesystem::path& path, const FrameCal
     }
     ++in_frame;
     const bool wanted = !o.wanted || o.wanted(frames);
-    if (wanted || states) {
+    if (wanted || states.any()) {
       rows.emplace_back();
       make_row(id, vals + 2, [&] { return where(lineno); }, rows.back());
-      if (states) rows.back().state = states->next(frame_t, id);
+      states.fill(frame_t, rows.back());
     }
   }
   if (in_frame > 0) end_frame(lineno);
-  if (states && !stopped) states->finish();
+  if (!stopped) states.finish();
   return frames;
 }
 
@@ -350,9 +431,11 @@ std::size_t for_each_csv_frame(const std::filesystem::path& path, const FrameCal
 std::size_t for_each_frame(const std::filesystem::path& path, const FrameCallback& callback, const FrameOptions& o) {
   std::optional<StateStream> states;
   if (!o.states.empty()) states.emplace(o.states);
-  StateStream* s = states ? &*states : nullptr;
-  if (path.extension() == ".bin") return for_each_binary_frame(path, callback, o, s);
-  return for_each_csv_frame(path, callback, o, s);
+  std::optional<VehicleStream> vehicles;
+  if (!o.vehicles.empty()) vehicles.emplace(o.vehicles);
+  Companions c{states ? &*states : nullptr, vehicles ? &*vehicles : nullptr};
+  if (path.extension() == ".bin") return for_each_binary_frame(path, callback, o, c);
+  return for_each_csv_frame(path, callback, o, c);
 }
 
 std::size_t count_frames(const std::filesystem::path& path) {
@@ -372,6 +455,7 @@ KeptFrames for_each_kept_frame(const std::filesystem::path& path, std::size_t st
   std::size_t frame = 0;
   FrameOptions o;
   o.states = options.states;  // every frame is read: the extent covers them all
+  o.vehicles = options.vehicles;
   k.frames = for_each_frame(path, [&](double t, std::span<const TrajectoryRow> rows) {
     for (const auto& r : rows) {
       k.lo = k.lo.cwiseMin(r.q);

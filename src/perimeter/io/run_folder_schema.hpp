@@ -27,6 +27,10 @@ inline constexpr const char* kEventsCsv = "events.csv";
 /// row of the trajectory, written beside either trajectory file since
 /// issue 15 (docs/run_folder.md); older folders have none.
 inline constexpr const char* kModulationStateCsv = "modulation_state.csv";
+/// Quadrotor runs only: each vehicle's attitude, thrusts, velocity command
+/// and tracking errors at every logged row of the trajectory (issue 18,
+/// docs/run_folder.md); kinematic runs and older folders have none.
+inline constexpr const char* kVehicleStateCsv = "vehicle_state.csv";
 
 /// The first line of scenario.yaml as `perimeter run` writes it.
 inline constexpr const char* kScenarioComment =
@@ -57,6 +61,16 @@ inline constexpr std::array<const char*, 4> kEventsColumns = {"t", "id", "event"
 /// trajectory's row); state is free, yielding or emergency
 /// (control::ModulationState).
 inline constexpr std::array<const char*, 3> kModulationStateColumns = {"t", "id", "state"};
+
+/// vehicle_state.csv: rows in trajectory order (the same t and id as the
+/// trajectory's row), then the sim::VehicleSample fields: the attitude
+/// quaternion (x, y, z, w; w >= 0), the body rates [rad/s], the collective
+/// thrust and the four rotor thrusts [N], the velocity command [m/s], the
+/// tracking errors |v_cmd - qdot| [m/s] and |q_d - q| [m], and the tilt [deg].
+inline constexpr std::size_t kVehicleStateFields = 18;
+inline constexpr std::array<const char*, 2 + kVehicleStateFields> kVehicleStateColumns = {
+    "t",  "id", "qx", "qy", "qz", "qw", "wx", "wy", "wz", "thrust", "f1", "f2", "f3", "f4",
+    "vx_cmd", "vy_cmd", "vz_cmd", "velocity_error", "position_error", "tilt_deg"};
 
 /// summary.json: the fields DESIGN.md promises ("at least"), in the order
 /// the writer emits them among the others.

@@ -9,6 +9,10 @@
 #include <sstream>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/scenario_run.hpp"
+
+#include <algorithm>
+#include <cmath>
 
 namespace perimeter::io {
 namespace {
@@ -218,6 +222,137 @@ TEST(RunFolder, BadStateFilesAndSummariesNameTheFileAndField) {
   EXPECT_EQ(read_summary_json(d / "absent.json"), "");
   std::ofstream(d / "t.json") << "[1]";
   EXPECT_THROW(read_summary_json(d / "t.json"), InputError);
+}
+
+// ---------------------------------------------------- vehicle_state.csv
+
+// Three hummingbirds of fig8_quadrotor.yaml's ring for 1 s, without mocap
+// noise (so that at t = 0 every estimate is the true start), and the same
+// team as kinematic robots.
+std::string quad_team(const char* model, const char* extra) {
+  return std::string("name: vs\ncurve: {preset: paper}\nteam:\n  augmented_radius: 0.6\n  epsilon: 0.1\n"
+                     "  defaults: {radius: 0.3, sensing_radius: 1.4}\n  robots:\n"
+                     "    - {id: 0, position: [1.3184, 0.4078, -1.0]}\n"
+                     "    - {id: 1, position: [0.306, 1.3456, -1.0]}\n"
+                     "    - {id: 7, position: [-1.0124, 0.9378, -1.0]}\n"
+                     "simulation: {model: ") + model + ", duration: 1, seed: 1}\n" + extra;
+}
+
+fs::path run_into(const std::string& name, const std::string& yaml, std::size_t log_every,
+                  TrajectoryFormat format = TrajectoryFormat::csv) {
+  const fs::path d = temp_dir(name);
+  const Scenario sc = parse_scenario(yaml, name + ".yaml");
+  RunWriter w(d, sc, log_every, format);
+  const ScenarioRun r = run_scenario(sc, &w, w.view_every(), 1);
+  w.commit(r.summary, r.wall_seconds, r.tracking);
+  return d;
+}
+
+TEST(VehicleState, QuadrotorRowsHoldAttitudeThrustCommandAndTrackingError) {
+  // Given a quadrotor run logged every 5th control step
+  const fs::path d = run_into("quad", quad_team("quadrotor", "pipeline: {mocap_noise: 0}\n"), 5);
+  const fs::path kin = run_into("kin", quad_team("kinematic", ""), 5);
+  // When its trajectory is read with vehicle_state.csv merged
+  ASSERT_TRUE(find_vehicle_state(d));
+  EXPECT_FALSE(find_vehicle_state(kin)) << "kinematic run folders gain no file";
+  const std::string text = slurp(d / run_folder::kVehicleStateCsv);
+  EXPECT_EQ(text.substr(0, text.find('\n') + 1),
+            "t,id,qx,qy,qz,qw,wx,wy,wz,thrust,f1,f2,f3,f4,vx_cmd,vy_cmd,vz_cmd,velocity_error,position_error,tilt_deg\n");
+  std::vector<std::vector<TrajectoryRow>> kin_frames;
+  for_each_frame(kin / run_folder::kTrajectoryCsv, [&](double, std::span<const TrajectoryRow> rows) {
+    kin_frames.emplace_back(rows.begin(), rows.end());
+    return true;
+  });
+  FrameOptions fo;
+  fo.vehicles = d / run_folder::kVehicleStateCsv;
+  std::size_t frames = 0;
+  double max_tilt = 0.0;
+  for_each_frame(d / run_folder::kTrajectoryCsv, [&](double t, std::span<const TrajectoryRow> rows) {
+    EXPECT_EQ(rows.size(), 3u);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const TrajectoryRow& r = rows[i];
+      if (!r.vehicle) {
+        ADD_FAILURE() << "no vehicle row at t = " << t;
+        return false;
+      }
+      const auto& v = *r.vehicle;  // qx qy qz qw wx wy wz f f1..f4 vcmd(3) ev ep tilt
+      // Then the quaternion is a unit one with w >= 0
+      const double qn = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+      EXPECT_NEAR(qn, 1.0, 1e-12);
+      EXPECT_GE(v[3], 0.0);
+      // and its tilt, acos(R_33) with R_33 = 1 - 2 (qx^2 + qy^2), is the tilt column
+      const double r33 = 1.0 - 2.0 * (v[0] * v[0] + v[1] * v[1]);
+      EXPECT_NEAR(std::acos(std::clamp(r33, -1.0, 1.0)) * 180.0 / M_PI, v[17], 1e-6);
+      // the collective thrust is the sum of the rotors'
+      EXPECT_NEAR(v[7], v[8] + v[9] + v[10] + v[11], 1e-12);
+      // the velocity error is |v_cmd - qdot| with the trajectory's (true) velocity
+      EXPECT_NEAR((Vec3(v[12], v[13], v[14]) - r.v).norm(), v[15], 1e-12);
+      EXPECT_LE(Vec3(v[12], v[13], v[14]).norm(), 0.2 + 1e-12) << "|v_cmd| <= v_max";
+      max_tilt = std::max(max_tilt, v[17]);
+      if (frames == 0) {
+        // at t = 0 every vehicle hovers level at its start: thrust m g (hummingbird: 0.5 kg, g = 9.81),
+        // no tilt; the radio has just delivered eq. (8)'s q_d = q0 + v_cmd dt (dt = 0.02 s), so
+        // |q_d - q| = |v_cmd| dt; and the command is the kinematic model's first (same positions)
+        EXPECT_NEAR(v[7], 0.5 * 9.81, 1e-9);
+        EXPECT_EQ(v[17], 0.0);
+        EXPECT_NEAR(v[16], Vec3(v[12], v[13], v[14]).norm() * 0.02, 1e-15);
+        const TrajectoryRow& k = kin_frames[0][i];
+        EXPECT_EQ(k.id, r.id);
+        EXPECT_NEAR((Vec3(v[12], v[13], v[14]) - k.v).norm(), 0.0, 1e-15);
+        EXPECT_EQ(r.v, Vec3::Zero());
+        EXPECT_NEAR(v[15], k.v.norm(), 1e-15);
+      }
+    }
+    ++frames;
+    return true;
+  }, fo);
+  EXPECT_EQ(frames, 11u);  // steps 0, 5, ..., 50
+  EXPECT_GT(max_tilt, 0.0) << "the vehicles tilt to fly";
+  // and no logged tilt exceeds the summary's max tilt, taken over every 1 kHz tick
+  const std::string summary = slurp(d / run_folder::kSummaryJson);
+  double summary_tilt = 0.0;
+  for (std::size_t p = summary.find("\"max_tilt_deg\": "); p != std::string::npos;
+       p = summary.find("\"max_tilt_deg\": ", p + 1)) {
+    summary_tilt = std::max(summary_tilt, std::stod(summary.substr(p + 16)));
+  }
+  EXPECT_LE(max_tilt, summary_tilt + 1e-9);
+
+  // A binary trajectory gets the same vehicle_state.csv; --trajectory none gets none.
+  const fs::path b = run_into("quad_bin", quad_team("quadrotor", "pipeline: {mocap_noise: 0}\n"), 5,
+                              TrajectoryFormat::binary);
+  EXPECT_EQ(slurp(b / run_folder::kVehicleStateCsv), text);
+  const fs::path n = run_into("quad_none", quad_team("quadrotor", "pipeline: {mocap_noise: 0}\n"), 5,
+                              TrajectoryFormat::none);
+  EXPECT_FALSE(find_vehicle_state(n));
+  FrameOptions bo;
+  bo.vehicles = b / run_folder::kVehicleStateCsv;
+  std::size_t bin_frames = 0;
+  for_each_frame(b / run_folder::kTrajectoryBin, [&](double, std::span<const TrajectoryRow> rows) {
+    for (const auto& r : rows) EXPECT_TRUE(r.vehicle);
+    ++bin_frames;
+    return true;
+  }, bo);
+  EXPECT_EQ(bin_frames, 11u);
+}
+
+TEST(VehicleState, ARowOutOfStepWithTheTrajectoryIsAnErrorNamingTheLine) {
+  const fs::path d = run_into("quad_bad", quad_team("quadrotor", ""), 25);
+  const fs::path p = d / run_folder::kVehicleStateCsv;
+  std::string text = slurp(p);
+  // Row 3 (t = 0, robot 1) becomes robot 5.
+  std::size_t at = 0;
+  for (int k = 0; k < 2; ++k) at = text.find('\n', at) + 1;
+  text.replace(at, 3, "0,5");
+  std::ofstream(p, std::ios::binary) << text;
+  FrameOptions fo;
+  fo.vehicles = p;
+  try {
+    for_each_frame(d / run_folder::kTrajectoryCsv, [](double, std::span<const TrajectoryRow>) { return true; }, fo);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vehicle_state.csv:3: t, id = 0, 5, expected the trajectory's row t = 0, robot 1"),
+              std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -55,7 +55,10 @@ std::filesystem::path RunFolderWriter::partial(const char* name) const {
 
 RunFolderWriter::RunFolderWriter(std::filesystem::path dir, Options options)
     : dir_(std::move(dir)), options_(std::move(options)) {
-  if (options_.trajectory == TrajectoryFormat::none) options_.modulation_state = false;
+  if (options_.trajectory == TrajectoryFormat::none) {
+    options_.modulation_state = false;
+    options_.vehicle_state = false;
+  }
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec || !std::filesystem::is_directory(dir_)) {
@@ -69,6 +72,10 @@ RunFolderWriter::RunFolderWriter(std::filesystem::path dir, Options options)
     states_ = open_write(partial(run_folder::kModulationStateCsv));
     put_header(states_, run_folder::kModulationStateColumns);
   }
+  if (options_.vehicle_state) {
+    vehicles_ = open_write(partial(run_folder::kVehicleStateCsv));
+    put_header(vehicles_, run_folder::kVehicleStateColumns);
+  }
   metrics_ = open_write(partial(run_folder::kMetricsCsv));
   put_header(metrics_, run_folder::kMetricsColumns);
   if (options_.events) {
@@ -81,11 +88,13 @@ RunFolderWriter::~RunFolderWriter() {
   close_file(trajectory_);
   binary_.reset();
   close_file(states_);
+  close_file(vehicles_);
   close_file(metrics_);
   close_file(events_);
   if (!committed_) {
     std::error_code ec;
     for (const char* name : {run_folder::kTrajectoryCsv, run_folder::kTrajectoryBin, run_folder::kModulationStateCsv,
+                             run_folder::kVehicleStateCsv,
                              run_folder::kMetricsCsv, run_folder::kEventsCsv, run_folder::kSummaryJson,
                              run_folder::kScenarioYaml}) {
       std::filesystem::remove(partial(name), ec);
@@ -144,6 +153,30 @@ void RunFolderWriter::write_frame(double t, std::uint64_t step, std::span<const 
     }
     std::fwrite(buffer_.data(), 1, buffer_.size(), states_);
   }
+}
+
+void RunFolderWriter::write_vehicle_frame(double t, std::span<const int> ids, std::span<const double> fields) {
+  if (!vehicles_) return;
+  constexpr std::size_t F = run_folder::kVehicleStateFields;
+  const std::size_t n = ids.size();
+  if (fields.size() != n * F) {
+    throw InputError(dir_.string() + ": a vehicle frame of " + std::to_string(n) + " robots with " +
+                     std::to_string(fields.size()) + " values, expected " + std::to_string(F) + " per robot");
+  }
+  t_text_.clear();
+  append(t_text_, t);
+  buffer_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    buffer_ += t_text_;
+    buffer_ += ',';
+    buffer_ += std::to_string(ids[i]);
+    for (std::size_t k = 0; k < F; ++k) {
+      buffer_ += ',';
+      append(buffer_, fields[i * F + k]);
+    }
+    buffer_ += '\n';
+  }
+  std::fwrite(buffer_.data(), 1, buffer_.size(), vehicles_);
 }
 
 void RunFolderWriter::write_metrics(double t, const metrics::StepMetrics& m) {
@@ -205,9 +238,10 @@ std::size_t remove_previous_figures(const std::filesystem::path& dir) {
 void RunFolderWriter::commit(const std::string& scenario_yaml, const std::string& summary_json) {
   const bool ok_t = close_file(trajectory_);
   const bool ok_s = close_file(states_);
+  const bool ok_v = close_file(vehicles_);
   const bool ok_m = close_file(metrics_);
   const bool ok_e = close_file(events_);
-  if (!ok_t || !ok_s || !ok_m || !ok_e) throw InputError(dir_.string() + ": writing the run failed (disk full?)");
+  if (!ok_t || !ok_s || !ok_v || !ok_m || !ok_e) throw InputError(dir_.string() + ": writing the run failed (disk full?)");
   if (options_.trajectory == TrajectoryFormat::binary && !binary_) {  // no frame logged: a header only
     binary_ = std::make_unique<TrajectoryBinWriter>(partial(run_folder::kTrajectoryBin), options_.ids);
   }
@@ -231,6 +265,7 @@ void RunFolderWriter::commit(const std::string& scenario_yaml, const std::string
   } files[] = {{run_folder::kTrajectoryCsv, traj == run_folder::kTrajectoryCsv},
                {run_folder::kTrajectoryBin, traj == run_folder::kTrajectoryBin},
                {run_folder::kModulationStateCsv, options_.modulation_state},
+               {run_folder::kVehicleStateCsv, options_.vehicle_state},
                {run_folder::kMetricsCsv, true},
                {run_folder::kEventsCsv, options_.events},
                {run_folder::kScenarioYaml, true},
@@ -258,6 +293,7 @@ namespace {
 RunFolderWriter::Options run_options(const Scenario& scenario, TrajectoryFormat trajectory) {
   RunFolderWriter::Options o;
   o.trajectory = trajectory;
+  o.vehicle_state = scenario.model == config::Model::quadrotor;
   for (const auto& r : scenario.robots) o.ids.push_back(r.id);
   return o;
 }
@@ -299,6 +335,21 @@ void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view, co
       std::copy(row, row + run_folder::kTrajectoryFields, p);
     }
     files_.write_frame(t, k, ids_, fields_, states_);
+    if (!view.vehicles.empty()) {
+      constexpr std::size_t F = run_folder::kVehicleStateFields;
+      vehicle_fields_.resize(n * F);
+      double* v = vehicle_fields_.data();
+      for (std::size_t i = 0; i < n; ++i, v += F) {
+        const sim::VehicleSample& s = view.vehicles[i];
+        const double row[F] = {s.quaternion[0],   s.quaternion[1],   s.quaternion[2],   s.quaternion[3],
+                               s.omega.x(),       s.omega.y(),       s.omega.z(),       s.thrust,
+                               s.rotor_thrusts[0], s.rotor_thrusts[1], s.rotor_thrusts[2], s.rotor_thrusts[3],
+                               s.v_cmd.x(),       s.v_cmd.y(),       s.v_cmd.z(),       s.velocity_error,
+                               s.position_error,  s.tilt_deg};
+        std::copy(row, row + F, v);
+      }
+      files_.write_vehicle_frame(t, ids_, vehicle_fields_);
+    }
   }
   files_.write_metrics(t, m);
 }

@@ -108,7 +108,10 @@ class QuadrotorSwarm final : public BodyModel {
   std::span<const control::ControlOutput> outputs() const noexcept { return outputs_; }
   /// Every vehicle (its rigid-body state, estimates, desired states).
   std::span<const Vehicle> vehicles() const noexcept { return vehicles_; }
-  SwarmView view() noexcept override { return SwarmView{robots_, positions_, velocities_, outputs_}; }
+  /// With every vehicle's attitude, thrusts, command and tracking error (VehicleSample).
+  SwarmView view() noexcept override;
+  /// Vehicle i's VehicleSample now.
+  VehicleSample sample(std::size_t i) const noexcept;
   const control::Controller& controller() const noexcept override { return controller_; }
   const PipelineConfig& pipeline() const noexcept { return pipe_.config(); }
   /// Physics ticks flown so far.
@@ -152,6 +155,7 @@ class QuadrotorSwarm final : public BodyModel {
   std::vector<Vec3> est_position_;  // the vehicles' estimates, for sensing
   std::vector<Vec3> est_velocity_;
   std::vector<control::ControlOutput> outputs_;
+  std::vector<VehicleSample> vehicle_samples_;  // view()'s, filled when asked
 
   // Sensing scratch.
   std::vector<curve::CurveSample> samples_;
