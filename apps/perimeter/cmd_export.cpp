@@ -20,9 +20,11 @@ int export_cmd(const ExportOptions& o) {
   eo.stride = o.stride;
   const report::McapExportInfo info = report::export_mcap(o.run_dir, o.mcap, eo);
   if (!o.quiet) {
-    std::printf("wrote %s: %zu robots, %zu of %zu frames (every %zu), %zu messages on /robots, /curve, "
-                "/metrics/W, /metrics/min_distance, /metrics/sum_speed\n",
-                o.mcap.c_str(), info.robots, info.frames_written, info.frames, info.stride, info.messages);
+    std::printf("wrote %s: %zu robots, %zu of %zu frames (every %zu), %zu messages on /robots, /robots/poses%s, "
+                "/curve, /metrics/W, /metrics/min_distance, /metrics/sum_speed%s\n",
+                o.mcap.c_str(), info.robots, info.frames_written, info.frames, info.stride, info.messages,
+                info.per_robot ? ", /robot_<id>/pose, /robot_<id>/state" : "",
+                info.attitude ? " (orientations: the vehicles' attitudes)" : "");
   }
   return 0;
 }
@@ -38,8 +40,12 @@ void add_export(CLI::App& app, Action& action) {
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->footer(
       "\nChannels (json messages, jsonschema schemas): /robots and /curve (foxglove.SceneUpdate: robots as\n"
-      "spheres of their body diameter coloured free/yielding/emergency stop, Gamma as a line strip),\n"
-      "/metrics/W, /metrics/min_distance [m], /metrics/sum_speed [m/s] ({t, value}). Times in ns from t.");
+      "spheres of their body diameter coloured free/yielding/emergency stop, quadrotors also as oriented\n"
+      "bodies (rotor arms, thrust arrow); Gamma as a line strip), /robots/poses (foxglove.PosesInFrame:\n"
+      "positions and attitudes), per robot for teams up to 200: /robot_<id>/pose (foxglove.PoseInFrame) and\n"
+      "/robot_<id>/state (perimeter.RobotState: phi, lambda, rho, state, alpha1, alpha2, V; quadrotors: attitude,\n"
+      "thrusts, v_cmd, tracking errors, tilt), /metrics/W, /metrics/min_distance [m], /metrics/sum_speed [m/s]\n"
+      "({t, value}). Times in ns from t.");
   cmd->callback([o, &action] { action = [o] { return export_cmd(*o); }; });
 }
 

@@ -12,15 +12,27 @@
 //     rho < 1; else free);
 //   - /curve: once, at the first time; every point on the paper's Gamma
 //     (alpha1 = 0.3x^4 - 0.03x^2y^2 + 0.3y^4 - 1 = 0, z = -0.5(x^2+y^2) - 1);
-//   - every scene message is valid under Foxglove's own JSON schema of
-//     foxglove.SceneUpdate (@foxglove/schemas), and the file's embedded
-//     schema uses only names and types that schema has.
-// Usage: node read_mcap.mjs FILE.mcap RUN_DIR NPM_DIR RADIUS AUG_RADIUS EPS SENSING_R
-import { readFileSync } from "node:fs";
+//   - /robots/poses (foxglove.PosesInFrame) and, per robot, /robot_<id>/pose
+//     (foxglove.PoseInFrame): one message per frame, each row's position,
+//     and the orientation of vehicle_state.csv's quaternion (quadrotor runs)
+//     or identity; /robot_<id>/state (perimeter.RobotState): phi, lambda,
+//     rho as trajectory.csv, the state as above, a quadrotor's thrusts,
+//     command and errors as vehicle_state.csv;
+//   - quadrotor runs: entity "bodies", whose thrust arrows point along b3 =
+//     R e3 computed here from the quaternion, 0.3 m long per m g of thrust;
+//     the states (spheres' colours) are modulation_state.csv's (the
+//     controller saw motion capture, not the logged positions);
+//   - every scene and pose message is valid under Foxglove's own JSON schema
+//     of foxglove.SceneUpdate / PosesInFrame / PoseInFrame
+//     (@foxglove/schemas), and the file's embedded schemas use only names
+//     and types that those schemas have.
+// Usage: node read_mcap.mjs FILE.mcap RUN_DIR NPM_DIR RADIUS AUG_RADIUS EPS SENSING_R [WEIGHT_N]
+// (WEIGHT_N: m g of a quadrotor run's vehicles)
+import { existsSync, readFileSync } from "node:fs";
 import { createRequire } from "node:module";
 import path from "node:path";
 
-const [file, runDir, npmDir, radiusS, augS, epsS, sensS] = process.argv.slice(2);
+const [file, runDir, npmDir, radiusS, augS, epsS, sensS, weightS] = process.argv.slice(2);
 const require = createRequire(path.join(path.resolve(npmDir), "package.json"));
 const { McapStreamReader, McapIndexedReader } = require("@mcap/core");
 const foxglove = require("@foxglove/schemas/jsonschema");
@@ -31,13 +43,13 @@ const fail = (msg) => { failed++; if (failed <= 20) console.log("FAIL: " + msg);
 const check = (cond, msg) => (cond ? passed++ : fail(msg));
 const ns = (t) => BigInt(Math.round(t * 1e9));
 
-function readCsv(p) {
+function readCsv(p, text = []) {
   const lines = readFileSync(p, "utf8").split("\n").filter((l) => l.length);
   const head = lines[0].split(",");
   return lines.slice(1).map((l) => {
     const f = l.split(",");
     const o = {};
-    head.forEach((h, k) => (o[h] = f[k] === "" ? null : Number(f[k])));
+    head.forEach((h, k) => (o[h] = text.includes(h) ? f[k] : f[k] === "" ? null : Number(f[k])));
     return o;
   });
 }
@@ -115,6 +127,15 @@ for (const r of traj) {
   if (!frames.length || frames[frames.length - 1].t !== r.t) frames.push({ t: r.t, rows: [] });
   frames[frames.length - 1].rows.push(r);
 }
+const vsPath = path.join(runDir, "vehicle_state.csv");
+const quad = existsSync(vsPath);
+const vstate = quad ? readCsv(vsPath) : null;
+const mstate = quad ? readCsv(path.join(runDir, "modulation_state.csv"), ["state"]) : null;
+if (quad) {
+  check(vstate.length === traj.length && mstate.length === traj.length, "vehicle_state.csv, modulation_state.csv: a row per trajectory row");
+  traj.forEach((r, k) => { r.vs = vstate[k]; r.recorded = mstate[k].state;
+    if (vstate[k].t !== r.t || vstate[k].id !== r.id) fail(`vehicle_state.csv row ${k + 2}: t, id differ from trajectory.csv`); });
+}
 const robots = messagesOn("/robots");
 check(robots.length === frames.length, `/robots: ${robots.length} messages for ${frames.length} frames`);
 const d1 = 2 * aug + eps, reach = Math.min(d1, sensing);
@@ -139,7 +160,8 @@ frames.forEach((f, k) => {
       const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
       if (d < d1 && d <= reach) estop = true;
     }
-    const want = estop ? "emergency" : r.phi < 1 || r.lambda < 1 || r.rho < 1 ? "yielding" : "free";
+    const want = quad ? r.recorded : estop ? "emergency" : r.phi < 1 || r.lambda < 1 || r.rho < 1 ? "yielding" : "free";
+    r.want = want;
     states[want]++;
     if (colourOf(s.color) !== want) badState++;
   });
@@ -147,6 +169,77 @@ frames.forEach((f, k) => {
 check(badTime === 0, `/robots: ${badTime} messages with the wrong time`);
 check(badPos === 0, `/robots: ${badPos} spheres differ from trajectory.csv`);
 check(badState === 0, `/robots: ${badState} spheres coloured with the wrong state`);
+
+// ---- poses and per-robot state ----
+const quatOf = (r) => (quad ? { x: r.vs.qx, y: r.vs.qy, z: r.vs.qz, w: r.vs.qw } : { x: 0, y: 0, z: 0, w: 1 });
+const sameQ = (a, b) => a.x === b.x && a.y === b.y && a.z === b.z && a.w === b.w;
+// v rotated by the unit quaternion q: v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z).
+function rotate(q, v) {
+  const u = [q.x, q.y, q.z], cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const c1 = cross(u, v), c2 = cross(u, c1);
+  return [0, 1, 2].map((k) => v[k] + 2 * q.w * c1[k] + 2 * c2[k]);
+}
+check(byTopic["/robots/poses"] !== undefined, "channel /robots/poses");
+const poses = messagesOn("/robots/poses");
+check(poses.length === frames.length, `/robots/poses: ${poses.length} messages for ${frames.length} frames`);
+let badPose = 0;
+frames.forEach((f, k) => {
+  const x = poses[k];
+  if (!x || x.m.logTime !== ns(f.t) || x.j.frame_id !== "world" || x.j.poses.length !== f.rows.length) { badPose++; return; }
+  f.rows.forEach((r, i) => {
+    const p = x.j.poses[i];
+    if (p.position.x !== r.x || p.position.y !== r.y || p.position.z !== r.z || !sameQ(p.orientation, quatOf(r))) badPose++;
+  });
+});
+check(badPose === 0, `/robots/poses: ${badPose} poses differ from the run folder`);
+const ids = frames.length ? frames[0].rows.map((r) => r.id) : [];
+let badOne = 0, badState1 = 0, badQuad = 0, perRobot = 0;
+const poseMsgs = [];
+for (const [i, id] of ids.entries()) {
+  const pt = `/robot_${id}/pose`, st = `/robot_${id}/state`;
+  if (byTopic[pt] === undefined || byTopic[st] === undefined) { fail(`no ${pt} or ${st}`); continue; }
+  perRobot++;
+  const pm = messagesOn(pt), sm = messagesOn(st);
+  poseMsgs.push(...pm.slice(0, 3));
+  if (pm.length !== frames.length || sm.length !== frames.length) { badOne++; continue; }
+  frames.forEach((f, k) => {
+    const r = f.rows[i], p = pm[k].j, s = sm[k].j;
+    if (pm[k].m.logTime !== ns(f.t) || p.pose.position.x !== r.x || p.pose.position.z !== r.z ||
+        !sameQ(p.pose.orientation, quatOf(r))) badOne++;
+    if (s.id !== id || s.t !== r.t || s.phi !== r.phi || s.lambda !== r.lambda || s.rho !== r.rho ||
+        s.alpha1 !== r.alpha1 || s.position.y !== r.y || s.velocity.x !== r.vx || s.state !== r.want ||
+        s.state_code !== ["free", "yielding", "emergency"].indexOf(r.want)) badState1++;
+    if (quad && (s.thrust !== r.vs.thrust || s.rotor_thrusts[3] !== r.vs.f4 || s.v_cmd.x !== r.vs.vx_cmd ||
+        s.velocity_error !== r.vs.velocity_error || s.tilt_deg !== r.vs.tilt_deg || !sameQ(s.attitude, quatOf(r)))) badQuad++;
+    if (!quad && s.thrust !== undefined) badQuad++;
+  });
+}
+check(perRobot === ids.length, `per-robot topics for ${perRobot} of ${ids.length} robots`);
+check(badOne === 0, `/robot_<id>/pose: ${badOne} messages differ from the run folder`);
+check(badState1 === 0, `/robot_<id>/state: ${badState1} messages differ from the run folder`);
+check(badQuad === 0, `/robot_<id>/state: ${badQuad} messages differ from vehicle_state.csv`);
+if (quad) {
+  const weight = Number(weightS);
+  let badArrow = 0, nArrow = 0, maxTilt = 0;
+  frames.forEach((f, k) => {
+    const x = robots[k];
+    if (!x) return;
+    const e = x.j.entities.find((en) => en.id === "bodies");
+    if (!e || e.arrows.length !== f.rows.length || e.cubes.length !== 2 * f.rows.length) { badArrow++; return; }
+    f.rows.forEach((r, i) => {
+      const a = e.arrows[i];
+      const dir = rotate(a.pose.orientation, [1, 0, 0]);       // the arrow's +x
+      const b3 = rotate(quatOf(r), [0, 0, 1]);                 // R e3
+      const err = Math.hypot(dir[0] - b3[0], dir[1] - b3[1], dir[2] - b3[2]);
+      maxTilt = Math.max(maxTilt, Math.acos(Math.min(1, b3[2])) * 180 / Math.PI);
+      nArrow++;
+      if (err > 1e-12 || Math.abs(a.shaft_length - 0.3 * r.vs.thrust / weight) > 1e-12 ||
+          a.pose.position.x !== r.x || !sameQ(e.cubes[2 * i].pose.orientation, quatOf(r))) badArrow++;
+    });
+  });
+  check(nArrow > 0 && badArrow === 0, `bodies: ${badArrow} of ${nArrow} thrust arrows not along b3 = R e3 or of the wrong length`);
+  check(maxTilt > 0, "bodies: some vehicle tilts");
+}
 
 // ---- curve ----
 const curve = messagesOn("/curve");
@@ -197,8 +290,17 @@ for (const x of [...robots.slice(0, 50), ...robots.slice(-5), ...curve]) {
   if (errs.length) { invalid++; if (invalid <= 2) console.log(errs.join("\n")); }
 }
 check(invalid === 0, `${invalid} scene messages not valid under Foxglove's SceneUpdate schema`);
+let invalidPoses = 0;
+for (const [schema, list] of [[foxglove.PosesInFrame, [...poses.slice(0, 20), ...poses.slice(-2)]], [foxglove.PoseInFrame, poseMsgs]]) {
+  for (const x of list) {
+    const errs = [];
+    validate(schema, x.j, schema.title, errs);
+    if (errs.length) { invalidPoses++; if (invalidPoses <= 2) console.log(errs.join("\n")); }
+  }
+}
+check(poseMsgs.length > 0 && invalidPoses === 0, `${invalidPoses} pose messages not valid under Foxglove's PosesInFrame / PoseInFrame schemas`);
 // Our embedded schema: every property it names exists, with the same type, in Foxglove's.
-const ours = JSON.parse(dec.decode(indexed.schemasById.get(indexed.channelsById.get(byTopic["/robots"]).schemaId).data));
+let ours = JSON.parse(dec.decode(indexed.schemasById.get(indexed.channelsById.get(byTopic["/robots"]).schemaId).data));
 function deref(s) { return s && s.$ref ? deref(ours.$defs[s.$ref.split("/").pop()]) : s; }
 function subset(a, b, where, errs) {
   a = deref(a);
@@ -214,6 +316,18 @@ const serrs = [];
 check(ours.title === "foxglove.SceneUpdate", "embedded schema title");
 subset(ours, foxglove.SceneUpdate, "SceneUpdate", serrs);
 check(serrs.length === 0, "embedded schema vs Foxglove's: " + serrs.join("; "));
+for (const [topic, name] of [["/robots/poses", "PosesInFrame"], [`/robot_${ids[0]}/pose`, "PoseInFrame"]]) {
+  if (byTopic[topic] === undefined) continue;
+  const sch = indexed.schemasById.get(indexed.channelsById.get(byTopic[topic]).schemaId);
+  check(sch.name === "foxglove." + name, `${topic}: schema name ${sch.name}`);
+  ours = JSON.parse(dec.decode(sch.data));
+  const e2 = [];
+  check(ours.title === "foxglove." + name, `${topic}: embedded schema title`);
+  subset(ours, foxglove[name], name, e2);
+  // and it requires what Foxglove's requires
+  for (const r of foxglove[name].required) if (!(ours.required || []).includes(r)) e2.push(`${name}: does not require ${r}`);
+  check(e2.length === 0, `${topic}: embedded schema vs Foxglove's: ` + e2.join("; "));
+}
 
 console.log(`read ${streamed.messages.length} messages (${robots.length} scenes; states seen: ` +
   `${states.free} free, ${states.yielding} yielding, ${states.emergency} emergency stop)`);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <unordered_map>
 
 #include "perimeter/core/format.hpp"
@@ -55,6 +56,62 @@ const char* kScalarSchema = R"({
   "required": ["t", "value"]
 })";
 
+// foxglove.PoseInFrame and foxglove.PosesInFrame, as Foxglove defines them
+// (@foxglove/schemas; the MCAP test checks these against Foxglove's own).
+#define PERIMETER_POSE_DEFS \
+  "\"$defs\": {" \
+  "\"time\": {\"type\": \"object\", \"properties\": {\"sec\": {\"type\": \"integer\", \"minimum\": 0}, \"nsec\": {\"type\": \"integer\", \"minimum\": 0, \"maximum\": 999999999}}}," \
+  "\"vector3\": {\"type\": \"object\", \"properties\": {\"x\": {\"type\": \"number\"}, \"y\": {\"type\": \"number\"}, \"z\": {\"type\": \"number\"}}, \"required\": [\"x\", \"y\", \"z\"]}," \
+  "\"quaternion\": {\"type\": \"object\", \"properties\": {\"x\": {\"type\": \"number\"}, \"y\": {\"type\": \"number\"}, \"z\": {\"type\": \"number\"}, \"w\": {\"type\": \"number\"}}, \"required\": [\"x\", \"y\", \"z\", \"w\"]}," \
+  "\"pose\": {\"type\": \"object\", \"properties\": {\"position\": {\"$ref\": \"#/$defs/vector3\"}, \"orientation\": {\"$ref\": \"#/$defs/quaternion\"}}, \"required\": [\"position\", \"orientation\"]}}"
+
+const char* kPoseInFrameSchema =
+    "{\"title\": \"foxglove.PoseInFrame\", \"type\": \"object\", " PERIMETER_POSE_DEFS
+    ", \"properties\": {\"timestamp\": {\"$ref\": \"#/$defs/time\"}, \"frame_id\": {\"type\": \"string\"}, "
+    "\"pose\": {\"$ref\": \"#/$defs/pose\"}}, \"required\": [\"timestamp\", \"frame_id\", \"pose\"]}";
+
+const char* kPosesInFrameSchema =
+    "{\"title\": \"foxglove.PosesInFrame\", \"type\": \"object\", " PERIMETER_POSE_DEFS
+    ", \"properties\": {\"timestamp\": {\"$ref\": \"#/$defs/time\"}, \"frame_id\": {\"type\": \"string\"}, "
+    "\"poses\": {\"type\": \"array\", \"items\": {\"$ref\": \"#/$defs/pose\"}}}, \"required\": [\"timestamp\", "
+    "\"frame_id\", \"poses\"]}";
+#undef PERIMETER_POSE_DEFS
+
+// One robot's state at one logged step (the trajectory's row, its recorded
+// or re-derived modulation state, and a quadrotor's vehicle_state.csv row).
+const char* kRobotStateSchema = R"json({
+  "title": "perimeter.RobotState",
+  "description": "One robot at one logged step of a perimeter run (docs/run_folder.md)",
+  "type": "object",
+  "$defs": {
+    "vector3": {"type": "object", "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}}},
+    "quaternion": {"type": "object", "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}, "w": {"type": "number"}}}
+  },
+  "properties": {
+    "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}},
+    "t": {"type": "number", "description": "time [s]"},
+    "id": {"type": "integer"},
+    "position": {"$ref": "#/$defs/vector3", "description": "q [m] (quadrotors: true)"},
+    "velocity": {"$ref": "#/$defs/vector3", "description": "kinematic: the command v; quadrotors: true qdot [m/s]"},
+    "alpha1": {"type": "number"}, "alpha2": {"type": "number"},
+    "V": {"type": "number", "description": "alpha1^2 + alpha2^2 (eq. 6's term)"},
+    "phi": {"type": "number", "description": "eq. (5)"}, "lambda": {"type": "number", "description": "eq. (5)"},
+    "rho": {"type": "number", "description": "eq. (5)"},
+    "state": {"type": "string", "enum": ["free", "yielding", "emergency"]},
+    "state_code": {"type": "integer", "description": "0 free, 1 yielding, 2 emergency stop"},
+    "state_source": {"type": "string", "enum": ["recorded", "re-derived"]},
+    "attitude": {"$ref": "#/$defs/quaternion", "description": "quadrotors: body to world"},
+    "omega": {"$ref": "#/$defs/vector3", "description": "quadrotors: body rates [rad/s]"},
+    "thrust": {"type": "number", "description": "quadrotors: collective thrust [N]"},
+    "rotor_thrusts": {"type": "array", "items": {"type": "number"}, "description": "quadrotors: f1..f4 [N]"},
+    "v_cmd": {"$ref": "#/$defs/vector3", "description": "quadrotors: velocity command [m/s]"},
+    "velocity_error": {"type": "number", "description": "quadrotors: |v_cmd - qdot| [m/s]"},
+    "position_error": {"type": "number", "description": "quadrotors: |q_d - q| [m]"},
+    "tilt_deg": {"type": "number", "description": "quadrotors: angle of b3 from e3 [deg]"}
+  },
+  "required": ["timestamp", "t", "id", "position", "velocity", "phi", "lambda", "rho", "state"]
+})json";
+
 std::uint64_t to_ns(double t) { return static_cast<std::uint64_t>(std::llround(t * 1e9)); }
 
 void num(std::string& b, double v) { format::append_shortest(b, v); }
@@ -89,14 +146,45 @@ void colour(std::string& b, const double* c) {
   b += '}';
 }
 
+constexpr double kThrustColour[4] = {0.30, 0.55, 1.00, 0.9};
+constexpr double kArmColour[4] = {0.15, 0.15, 0.15, 1.0};
+
 const char* kIdentity = "\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}";
 
-void sphere(std::string& b, const Vec3& q, double diameter, const double* c) {
-  b += "{\"pose\":{\"position\":";
-  vec(b, q.x(), q.y(), q.z());
+// A unit quaternion x, y, z, w (Eigen's storage order).
+using Quat = Eigen::Quaterniond;
+
+void orientation(std::string& b, const Quat& q) {
+  b += "\"orientation\":{\"x\":";
+  num(b, q.x());
+  b += ",\"y\":";
+  num(b, q.y());
+  b += ",\"z\":";
+  num(b, q.z());
+  b += ",\"w\":";
+  num(b, q.w());
+  b += '}';
+}
+
+void pose(std::string& b, const Vec3& p, const Quat& q) {
+  b += "{\"position\":";
+  vec(b, p.x(), p.y(), p.z());
   b += ',';
-  b += kIdentity;
-  b += "},\"size\":";
+  orientation(b, q);
+  b += '}';
+}
+
+// A row's attitude: the vehicle's (vehicle_state.csv), else identity.
+Quat attitude_of(const io::TrajectoryRow& r) {
+  if (!r.vehicle) return Quat::Identity();
+  const auto& v = *r.vehicle;
+  return Quat(v[3], v[0], v[1], v[2]);  // Eigen's constructor takes w first
+}
+
+void sphere(std::string& b, const Vec3& q, double diameter, const double* c, const Quat& att = Quat::Identity()) {
+  b += "{\"pose\":";
+  pose(b, q, att);
+  b += ",\"size\":";
   vec(b, diameter, diameter, diameter);
   b += ",\"color\":";
   colour(b, c);
@@ -104,12 +192,14 @@ void sphere(std::string& b, const Vec3& q, double diameter, const double* c) {
 }
 
 // Opens a SceneEntity (everything up to its spheres' array contents).
-void entity_begin(std::string& b, std::uint64_t ns, const char* id) {
+// With `empty_arrows_cubes` false the caller writes "arrows" and "cubes" itself.
+void entity_begin(std::string& b, std::uint64_t ns, const char* id, bool empty_arrows_cubes = true) {
   b += "{\"timestamp\":";
   time_json(b, ns);
   b += ",\"frame_id\":\"world\",\"id\":\"";
   b += id;
-  b += "\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[],\"arrows\":[],\"cubes\":[],";
+  b += "\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[],";
+  if (empty_arrows_cubes) b += "\"arrows\":[],\"cubes\":[],";
 }
 void entity_end_rest(std::string& b) { b += "\"triangles\":[],\"texts\":[],\"models\":[]}"; }
 
@@ -137,6 +227,29 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   const auto ch_w = w.add_channel(scalar, "/metrics/W", "json", {{"unit", "1"}, {"equation", "W (6)"}});
   const auto ch_d = w.add_channel(scalar, "/metrics/min_distance", "json", {{"unit", "m"}});
   const auto ch_s = w.add_channel(scalar, "/metrics/sum_speed", "json", {{"unit", "m/s"}});
+  const auto poses_schema = w.add_schema("foxglove.PosesInFrame", "jsonschema", kPosesInFrameSchema);
+  const auto ch_poses = w.add_channel(poses_schema, "/robots/poses", "json");
+  // One pose and one state topic per robot, for teams small enough to list them.
+  const bool per_robot = sc.robots.size() <= kPerRobotTopicsUpTo;
+  std::vector<std::uint16_t> ch_pose_of, ch_state_of;
+  if (per_robot) {
+    const auto pose_schema = w.add_schema("foxglove.PoseInFrame", "jsonschema", kPoseInFrameSchema);
+    const auto state_schema = w.add_schema("perimeter.RobotState", "jsonschema", kRobotStateSchema);
+    for (const auto& r : sc.robots) {
+      const std::string base = "/robot_" + std::to_string(r.id);
+      ch_pose_of.push_back(w.add_channel(pose_schema, base + "/pose", "json"));
+      ch_state_of.push_back(w.add_channel(state_schema, base + "/state", "json"));
+    }
+  }
+  const bool quadrotor = sc.model == config::Model::quadrotor;
+  const double arm = sc.vehicle.params.d;
+  const double weight = sc.vehicle.params.mass * sc.vehicle.params.g;
+  // Rotor arms: along b1 and b2 (plus layout), turned by 45 degrees about b3 (x layout).
+  const Quat arms_turn = sc.vehicle.params.layout == dynamics::RotorLayout::x
+                             ? Quat(Eigen::AngleAxisd(-std::numbers::pi / 4, Vec3::UnitZ()))
+                             : Quat::Identity();
+  // An arrow's identity pose points along +x: turned by -90 degrees about y it points along b3.
+  const Quat arrow_up(Eigen::AngleAxisd(-std::numbers::pi / 2, Vec3::UnitY()));
 
   auto scalar_msg = [&](std::uint16_t ch, double t, double v) {
     std::string b = "{\"t\":";
@@ -167,8 +280,11 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   const std::string traj = traj_path.string();
   io::FrameOptions fo;
   if (const auto sp = io::find_modulation_state(run_dir)) fo.states = *sp;
+  if (const auto vp = io::find_vehicle_state(run_dir)) fo.vehicles = *vp;
+  std::vector<std::size_t> robot_index;
   auto write_frame = [&](double t, std::span<const io::TrajectoryRow> rows) {
     rr.resize(rows.size());
+    robot_index.resize(rows.size());
     std::vector<double> diameter(rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto it = index_of.find(rows[k].id);
@@ -177,6 +293,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
                          " is not in scenario.yaml");
       }
       rr[k] = sensing[it->second];
+      robot_index[k] = it->second;
       diameter[k] = 2.0 * sc.robots[it->second].params.radius;
     }
     frame_states(rows, rr, sc.team.augmented_radius, sc.team.epsilon, false, states);
@@ -191,10 +308,48 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
                         : states.yielding[k] ? StateColours::yielding
                                              : StateColours::free;
       if (k) b += ',';
-      sphere(b, r.q, diameter[k], c);
+      sphere(b, r.q, diameter[k], c, attitude_of(r));
     }
     b += "],\"cylinders\":[],\"lines\":[],";
     entity_end_rest(b);
+    if (quadrotor && !fo.vehicles.empty()) {
+      // Each vehicle as its attitude shows it: two crossed rotor arms (cubes
+      // of 2 d x 0.04 x 0.02 m) and an arrow along b3 of 0.3 m per m g of thrust.
+      b += ',';
+      entity_begin(b, ns, "bodies", false);
+      b += "\"arrows\":[";
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const io::TrajectoryRow& r = rows[k];
+        const Quat att = attitude_of(r);
+        const double f = r.vehicle ? (*r.vehicle)[7] : weight;
+        if (k) b += ',';
+        b += "{\"pose\":";
+        pose(b, r.q, att * arrow_up);
+        b += ",\"shaft_length\":";
+        num(b, 0.3 * f / weight);
+        b += ",\"shaft_diameter\":0.02,\"head_length\":0.06,\"head_diameter\":0.05,\"color\":";
+        colour(b, kThrustColour);
+        b += '}';
+      }
+      b += "],\"cubes\":[";
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const io::TrajectoryRow& r = rows[k];
+        const Quat att = attitude_of(r) * arms_turn;
+        for (int a = 0; a < 2; ++a) {
+          if (k || a) b += ',';
+          b += "{\"pose\":";
+          pose(b, r.q, att);
+          b += ",\"size\":";
+          if (a == 0) vec(b, 2.0 * arm, 0.04, 0.02);
+          else vec(b, 0.04, 2.0 * arm, 0.02);
+          b += ",\"color\":";
+          colour(b, kArmColour);
+          b += '}';
+        }
+      }
+      b += "],\"spheres\":[],\"cylinders\":[],\"lines\":[],";
+      entity_end_rest(b);
+    }
     if (augmented) {
       b += ',';
       entity_begin(b, ns, "augmented");
@@ -209,6 +364,88 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     b += "]}";
     w.write_message(ch_robots, ns, ns, b);
     ++info.frames_written;
+
+    // foxglove.PosesInFrame: every robot's pose (quadrotors: attitude; kinematic: identity).
+    b.clear();
+    b += "{\"timestamp\":";
+    time_json(b, ns);
+    b += ",\"frame_id\":\"world\",\"poses\":[";
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (k) b += ',';
+      pose(b, rows[k].q, attitude_of(rows[k]));
+    }
+    b += "]}";
+    w.write_message(ch_poses, ns, ns, b);
+    if (!per_robot) return;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const io::TrajectoryRow& r = rows[k];
+      const std::size_t i = robot_index[k];
+      b.clear();
+      b += "{\"timestamp\":";
+      time_json(b, ns);
+      b += ",\"frame_id\":\"world\",\"pose\":";
+      pose(b, r.q, attitude_of(r));
+      b += '}';
+      w.write_message(ch_pose_of[i], ns, ns, b);
+      const int code = states.emergency[k] ? 2 : states.yielding[k] ? 1 : 0;
+      static const char* const kNames[3] = {"free", "yielding", "emergency"};
+      b.clear();
+      b += "{\"timestamp\":";
+      time_json(b, ns);
+      b += ",\"t\":";
+      num(b, t);
+      b += ",\"id\":" + std::to_string(r.id) + ",\"position\":";
+      vec(b, r.q.x(), r.q.y(), r.q.z());
+      b += ",\"velocity\":";
+      vec(b, r.v.x(), r.v.y(), r.v.z());
+      b += ",\"alpha1\":";
+      num(b, r.alpha1);
+      b += ",\"alpha2\":";
+      num(b, r.alpha2);
+      b += ",\"V\":";
+      num(b, r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2);
+      b += ",\"phi\":";
+      num(b, r.phi);
+      b += ",\"lambda\":";
+      num(b, r.lambda);
+      b += ",\"rho\":";
+      num(b, r.rho);
+      b += ",\"state\":\"";
+      b += kNames[code];
+      b += "\",\"state_code\":" + std::to_string(code) + ",\"state_source\":\"";
+      b += states.recorded ? "recorded" : "re-derived";
+      b += '"';
+      if (r.vehicle) {
+        const auto& v = *r.vehicle;
+        b += ",\"attitude\":{\"x\":";
+        num(b, v[0]);
+        b += ",\"y\":";
+        num(b, v[1]);
+        b += ",\"z\":";
+        num(b, v[2]);
+        b += ",\"w\":";
+        num(b, v[3]);
+        b += "},\"omega\":";
+        vec(b, v[4], v[5], v[6]);
+        b += ",\"thrust\":";
+        num(b, v[7]);
+        b += ",\"rotor_thrusts\":[";
+        for (int j = 0; j < 4; ++j) {
+          if (j) b += ',';
+          num(b, v[8 + static_cast<std::size_t>(j)]);
+        }
+        b += "],\"v_cmd\":";
+        vec(b, v[12], v[13], v[14]);
+        b += ",\"velocity_error\":";
+        num(b, v[15]);
+        b += ",\"position_error\":";
+        num(b, v[16]);
+        b += ",\"tilt_deg\":";
+        num(b, v[17]);
+      }
+      b += '}';
+      w.write_message(ch_state_of[i], ns, ns, b);
+    }
   };
   bool first = true;
   const io::KeptFrames kept = io::for_each_kept_frame(traj_path, info.stride,
@@ -218,6 +455,8 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
                                                 write_frame(t, rows);
                                               }, fo);
   info.frames = kept.frames;
+  info.per_robot = per_robot;
+  info.attitude = !fo.vehicles.empty();
   const Vec3 lo = kept.lo, hi = kept.hi;
   if (info.frames == 0) throw InputError(traj + ": no rows");
 

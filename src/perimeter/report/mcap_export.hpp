@@ -8,6 +8,21 @@
 //                         by state (free green, yielding orange, emergency stop
 //                         red); for teams up to 200 robots also entity
 //                         "augmented", translucent spheres of diameter 2 r~.
+//                         Quadrotor runs (vehicle_state.csv): the spheres carry the
+//                         vehicle's attitude, and entity "bodies" shows each vehicle
+//                         oriented: two crossed rotor arms (cubes 2 d long) and an
+//                         arrow along b3 of 0.3 m per m g of collective thrust.
+//   /robots/poses         foxglove.PosesInFrame, one per exported frame: every
+//                         robot's position and orientation (quadrotors: the
+//                         attitude quaternion; kinematic robots: identity).
+//   /robot_<id>/pose      foxglove.PoseInFrame, per robot (teams of at most
+//                         kPerRobotTopicsUpTo robots).
+//   /robot_<id>/state     perimeter.RobotState, per robot (same teams): t, id,
+//                         position, velocity, alpha1, alpha2, V, phi, lambda, rho
+//                         (eq. (5)), state (free/yielding/emergency, state_code
+//                         0/1/2, state_source recorded/re-derived) and for
+//                         quadrotors attitude, omega, thrust, rotor_thrusts,
+//                         v_cmd, velocity_error, position_error, tilt_deg.
 //   /curve                foxglove.SceneUpdate, once at the first time: entity
 //                         "curve", Gamma as LINE_STRIPs (curve_trace.hpp), amber
 //                         (visible on dark and light backgrounds).
@@ -22,6 +37,9 @@
 
 namespace perimeter::report {
 
+/// Teams up to this size get the per-robot topics /robot_<id>/pose and /state.
+inline constexpr std::size_t kPerRobotTopicsUpTo = 200;
+
 struct McapExportOptions {
   std::size_t stride = 0;               ///< export every stride-th frame (0: choose from max_spheres)
   std::size_t max_spheres = 2'000'000;  ///< with stride 0: frames * robots stays below this
@@ -31,6 +49,8 @@ struct McapExportInfo {
   std::size_t robots = 0;
   std::size_t frames = 0;           ///< frames in trajectory.csv
   std::size_t frames_written = 0;   ///< /robots messages
+  bool per_robot = false;           ///< /robot_<id>/pose and /state written
+  bool attitude = false;            ///< orientations from vehicle_state.csv
   std::size_t stride = 1;
   std::size_t messages = 0;         ///< all channels
 };
