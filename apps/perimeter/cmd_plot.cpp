@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
-// perimeter plot RUN_DIR [--format png,svg,pdf] [--log]
+// perimeter plot RUN_DIR [RUN_DIR ...] [--out DIR] [--format png,svg,pdf] [--log]
 //
+// Several runs: their W, smallest distance and sum of speeds overlaid on one
+// figure each (the paper's Fig. 8 point: kinematic against dynamic), in DIR.
 // Prepares the figures' data in C++ (report/plot_data.hpp: decimation,
 // emergency-stop flags, Gamma traced into RUN_DIR/curve.csv), then runs the
 // drawing script tools/plot/perimeter_plot.py with Debian's system python3
@@ -61,7 +63,8 @@ int spawn_wait(const std::vector<std::string>& args) {
 }
 
 struct PlotOptions {
-  std::string run_dir;
+  std::vector<std::string> run_dirs;
+  std::string out_dir;
   std::vector<std::string> formats{"png"};
   bool log_w = false;
   std::size_t max_frames = 1500;
@@ -70,7 +73,9 @@ struct PlotOptions {
 
 int plot_cmd(const PlotOptions& o) {
   PlotRequest r;
-  r.run_dir = o.run_dir;
+  r.run_dir = o.run_dirs.at(0);
+  r.more_runs.assign(o.run_dirs.begin() + 1, o.run_dirs.end());
+  r.out_dir = o.out_dir;
   r.formats = o.formats;
   r.log_w = o.log_w;
   r.max_frames = o.max_frames;
@@ -81,7 +86,9 @@ int plot_cmd(const PlotOptions& o) {
 void add_plot(CLI::App& app, Action& action) {
   auto o = std::make_shared<PlotOptions>();
   CLI::App* cmd = app.add_subcommand("plot", "Draw the paper's figures (Fig. 6, Fig. 8, modulation) from a run folder");
-  cmd->add_option("run_dir", o->run_dir, "Run folder written by `perimeter run`")->required();
+  cmd->add_option("run_dir", o->run_dirs, "Run folder(s) written by `perimeter run`; several: overlaid (needs --out)")
+      ->required();
+  cmd->add_option("--out,-o", o->out_dir, "Folder for the figures (default: the run folder; required for several runs)");
   cmd->add_option("--format,-f", o->formats, "png (default), svg, pdf; several allowed: -f png -f pdf")
       ->check(CLI::IsMember({"png", "svg", "pdf"}))
       ->delimiter(',');
@@ -92,7 +99,10 @@ void add_plot(CLI::App& app, Action& action) {
   cmd->footer(
       "\nWrites into RUN_DIR: paths3d, W, min_distance, sum_speed, modulation, idle and idle3d\n"
       "(.png 1800x1200 px by default; also .svg/.pdf), curve.csv (points of Gamma) and figures.json\n"
-      "(what each figure drew). Needs /usr/bin/python3 with python3-matplotlib and python3-numpy\n"
+      "(what each figure drew); into --out DIR instead when given. A run written with --trajectory none\n"
+      "gets W, min_distance, sum_speed, idle and idle3d (paths3d and modulation need a trajectory: plot\n"
+      "says so). Several runs (plot RUN1 RUN2 ... --out DIR): compare_W, compare_min_distance and\n"
+      "compare_sum_speed, one line per run (e.g. kinematic against quadrotor, the paper's Fig. 8). Needs /usr/bin/python3 with python3-matplotlib and python3-numpy\n"
       "(scripts/setup.sh installs them); PERIMETER_PYTHON overrides the interpreter. The files an earlier\n"
       "plot listed in figures.json are removed first, and so are they when a new run is written there.");
   cmd->callback([o, &action] { action = [o] { return plot_cmd(*o); }; });
@@ -102,6 +112,11 @@ void add_plot(CLI::App& app, Action& action) {
 
 int plot_run(const PlotRequest& r) {
   const fs::path dir = r.run_dir;
+  const bool compare = !r.more_runs.empty();
+  if (compare && r.out_dir.empty()) {
+    throw InputError("perimeter plot: several run folders are overlaid into --out DIR: give --out");
+  }
+  const fs::path out = r.out_dir.empty() ? dir : fs::path(r.out_dir);
   const fs::path script = find_plot_script();
   const char* py_env = std::getenv("PERIMETER_PYTHON");
   const std::string python = py_env && *py_env ? py_env : "/usr/bin/python3";
@@ -109,6 +124,9 @@ int plot_run(const PlotRequest& r) {
     throw InputError("perimeter plot: " + python +
                      " not found (install Debian's python3, python3-matplotlib and python3-numpy: scripts/setup.sh)");
   }
+  std::vector<fs::path> runs{dir};
+  for (const auto& m : r.more_runs) runs.emplace_back(m);
+  for (const auto& run : runs) io::check_run_folder(run);  // every folder before anything is drawn
 
   char tmpl[] = "/tmp/perimeter-plot-XXXXXX";
   if (!mkdtemp(tmpl)) throw InputError("perimeter plot: cannot create a temporary folder");
@@ -121,17 +139,32 @@ int plot_run(const PlotRequest& r) {
     }
   } cleanup{data};
 
-  report::PlotDataOptions po;
-  po.max_frames = r.max_frames;
+  if (!r.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (!fs::is_directory(out, ec)) throw InputError(out.string() + ": cannot create the --out folder");
+  }
   // Figures of an earlier plot go first: one in a format not asked for now
-  // would stay beside the new ones (only in a run folder: summary.json).
-  if (std::error_code ec; fs::is_regular_file(dir / "summary.json", ec)) io::remove_previous_figures(dir);
-  const report::PlotDataInfo info = report::prepare_plot_data(dir, data, po);
+  // would stay beside the new ones (only what figures.json lists).
+  if (std::error_code ec; !r.out_dir.empty() || fs::is_regular_file(dir / "summary.json", ec)) {
+    io::remove_previous_figures(out);
+  }
+  std::vector<report::PlotDataInfo> infos;
+  std::vector<std::string> args{python, script.string()};
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    report::PlotDataOptions po;
+    po.max_frames = r.max_frames;
+    po.out_dir = out;
+    po.metrics_only = compare;
+    const fs::path d = compare ? data / ("run" + std::to_string(k)) : data;
+    fs::create_directories(d);
+    infos.push_back(report::prepare_plot_data(runs[k], d, po));
+    args.insert(args.end(), {"--data", d.string()});
+  }
 
   std::string formats;
   for (const auto& f : r.formats) formats += (formats.empty() ? "" : ",") + f;
-  std::vector<std::string> args{python, script.string(), "--data", data.string(), "--out", dir.string(),
-                                "--format", formats.empty() ? "png" : formats};
+  args.insert(args.end(), {"--out", out.string(), "--format", formats.empty() ? "png" : formats});
   if (r.log_w) args.emplace_back("--log");
   if (r.quiet) args.emplace_back("--quiet");
   const int code = spawn_wait(args);
@@ -140,10 +173,17 @@ int plot_run(const PlotRequest& r) {
                  "installed? scripts/setup.sh installs them)\n", python.c_str(), script.string().c_str(), code);
     return 1;
   }
-  if (!r.quiet) {
-    std::printf("plotted %s/ (%zu robots, %zu of %zu frames, Gamma: %zu points in curve.csv)\n", dir.string().c_str(),
-                info.robots, (info.frames + info.frame_stride - 1) / info.frame_stride, info.frames,
-                info.curve_points);
+  if (!r.quiet && !compare) {
+    const report::PlotDataInfo& info = infos[0];
+    if (info.has_trajectory) {
+      std::printf("plotted %s/ (%zu robots, %zu of %zu frames, Gamma: %zu points in curve.csv)\n",
+                  out.string().c_str(), info.robots, (info.frames + info.frame_stride - 1) / info.frame_stride,
+                  info.frames, info.curve_points);
+    } else {
+      std::printf("plotted %s/ (%zu robots, no trajectory: metrics only)\n", out.string().c_str(), info.robots);
+    }
+  } else if (!r.quiet) {
+    std::printf("plotted %zu runs overlaid into %s/\n", runs.size(), out.string().c_str());
   }
   return 0;
 }

@@ -74,7 +74,8 @@ if $PY -c 'import matplotlib' 2>/dev/null; then
   cmp -s "$WORK/csv/curve.csv" "$WORK/bin/curve.csv" && [ -s "$WORK/bin/paths3d.png" ] && ok || bad "plot of the binary run"
 fi
 expect 2 "none: no trajectory.csv nor trajectory.bin \(a run with \`--trajectory none\`" export "$WORK/none" --mcap "$WORK/none.mcap"
-expect 2 "none: no trajectory.csv nor trajectory.bin" plot "$WORK/none"
+# plot draws the metric figures of a run without a trajectory and says which it cannot (issue 18)
+expect 0 "not drawn: paths3d, modulation: the run folder has no trajectory" plot "$WORK/none" -q
 
 # ---- view: the same scene and frames for both ----
 fetch_view() {  # fetch_view DIR OUT: /api/scene.json and /api/frames.bin of `perimeter view DIR`

@@ -102,6 +102,136 @@ named = [n.strip() for n in re.split(r",| and ", m.group(1)) if n.strip()]
 assert sorted(named) == sorted(fig["figures"]), (named, sorted(fig["figures"]))
 PY
 
+# ---- figure layout (issue 18): what each figure's record says of its drawn layout ----
+# layout_record() measures the drawn figure with matplotlib's renderer: legends inside an axes' box,
+# axis labels over tick labels, anything outside the figure.
+check figure_layout $PY - "$WORK/six" <<'PY'
+import json, sys
+d = sys.argv[1]
+fig = json.load(open(d + "/figures.json"))["figures"]
+for name, rec in fig.items():
+    lay = rec["layout"]
+    assert lay["overlaps"] == [] and lay["clipped"] == [], (name, lay)
+# Legends: every figure that has one has it off the data (no "legend" overlap above).
+assert fig["min_distance"]["layout"]["legends"] == 1 and fig["sum_speed"]["layout"]["legends"] == 1
+# 3D: equal aspect: the box's side over the axis' range is the same on x, y, z.
+for name in ("paths3d", "idle3d"):
+    lim, box = fig[name]["limits"], fig[name]["box_aspect"]
+    scale = [b / (hi - lo) for b, (lo, hi) in zip(box, lim)]
+    assert max(scale) / min(scale) < 1 + 1e-9, (name, scale)
+# Six robots: a legend names them; the modulation figure's robot counts are whole numbers.
+assert fig["paths3d"]["key"] == "legend" and fig["modulation"]["key"] == "legend"
+assert fig["modulation"]["team_yticks"] and all(v == int(v) for v in fig["modulation"]["team_yticks"]), fig["modulation"]["team_yticks"]
+# R_i (Def. 1) drawn in the min-distance figure: the default team's R = 1.4 m.
+assert fig["min_distance"]["lines"]["R_i"] == 1.4, fig["min_distance"]["lines"]
+PY
+# More than 10 robots: a colour bar of robot ids instead of a legend.
+cat >"$WORK/ring12.yaml" <<'YAML'
+name: ring12
+curve: {preset: paper, scale: 2}
+team:
+  augmented_radius: 0.6
+  epsilon: 0.1
+  defaults: {radius: 0.3, sensing_radius: 1.4}
+  generate: {layout: ring, count: 12, radius: 5.0, center: [0, 0, -2]}
+simulation: {duration: 4}
+YAML
+check run_ring12 "$BIN" run "$WORK/ring12.yaml" --out "$WORK/ring12" --quiet
+check plot_ring12 "$BIN" plot "$WORK/ring12" -q
+check ring12_key $PY - "$WORK/ring12" <<'PY'
+import json, sys
+fig = json.load(open(sys.argv[1] + "/figures.json"))["figures"]
+assert fig["paths3d"]["key"] == "colorbar" and fig["modulation"]["key"] == "colorbar", (fig["paths3d"]["key"], fig["modulation"]["key"])
+assert len(fig["paths3d"]["robots"]) == 12
+for name, rec in fig.items():
+    assert rec["layout"]["overlaps"] == [] and rec["layout"]["clipped"] == [], (name, rec["layout"])
+PY
+
+# ---- plot of a --trajectory none run: the metric figures, and which it cannot draw ----
+check run_none "$BIN" run --out "$WORK/none6" --quiet --trajectory none
+"$BIN" plot "$WORK/none6" >"$WORK/none_out" 2>"$WORK/none_err"
+[ $? -eq 0 ] && ok || bad "plot of a --trajectory none run: exit $? ($(cat "$WORK/none_err"))"
+grep -q "not drawn: paths3d, modulation: the run folder has no trajectory" "$WORK/none_err" && ok ||
+  bad "plot none: '$(cat "$WORK/none_err")' does not say which figures it cannot draw"
+check none_figures $PY - "$WORK/none6" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+fig = json.load(open(d + "/figures.json"))
+summ = json.load(open(d + "/summary.json"))
+assert sorted(fig["not_drawn"]) == ["modulation", "paths3d"], fig.get("not_drawn")
+for name in ("W", "min_distance", "sum_speed", "idle", "idle3d"):
+    assert os.path.getsize(f"{d}/{name}.png") > 0 and name in fig["figures"], name
+assert not os.path.exists(d + "/paths3d.png") and not os.path.exists(d + "/modulation.png")
+assert fig["figures"]["W"]["W_last"] == summ["final_W"] and fig["figures"]["W"]["W_first"] == summ["initial_W"]
+assert fig["figures"]["min_distance"]["min"] == summ["min_distance"]
+PY
+
+# ---- plot of several runs: kinematic against quadrotor on one figure (the paper's Fig. 8) ----
+sed 's/^  duration: 60$/  duration: 4/' "$SRC/scenarios/fig8_quadrotor.yaml" >"$WORK/quad4.yaml"
+sed -e 's/^  duration: 60$/  duration: 4/' -e 's/^  model: quadrotor$/  model: kinematic/' -e 's/^name: fig8_quadrotor$/name: fig8_kinematic/' \
+  -e '/^vehicle:/,$d' "$SRC/scenarios/fig8_quadrotor.yaml" >"$WORK/kin4.yaml"
+check run_quad "$BIN" run "$WORK/quad4.yaml" --out "$WORK/quad" --quiet
+check run_kin "$BIN" run "$WORK/kin4.yaml" --out "$WORK/kin" --quiet
+check plot_overlay "$BIN" plot "$WORK/kin" "$WORK/quad" --out "$WORK/cmp" -q
+check overlay_figures $PY - "$WORK/kin" "$WORK/quad" "$WORK/cmp" <<'PY'
+import json, os, sys
+kin, quad, out = sys.argv[1:4]
+fig = json.load(open(out + "/figures.json"))
+assert sorted(fig["figures"]) == ["compare_W", "compare_min_distance", "compare_sum_speed"], sorted(fig["figures"])
+assert [r["model"] for r in fig["runs"]] == ["kinematic", "quadrotor"], fig["runs"]
+for name in fig["figures"]:
+    assert os.path.getsize(f"{out}/{name}.png") > 0
+    assert fig["figures"][name]["layout"]["overlaps"] == [], fig["figures"][name]["layout"]
+for k, d in enumerate((kin, quad)):
+    summ = json.load(open(d + "/summary.json"))
+    rows = [l.split(",") for l in open(d + "/metrics.csv").read().split("\n")[1:] if l]
+    W = fig["figures"]["compare_W"]["runs"][k]
+    assert W["first"] == summ["initial_W"] and W["last"] == summ["final_W"], (k, W, summ["final_W"])
+    D = fig["figures"]["compare_min_distance"]["runs"][k]
+    assert D["min"] == summ["min_distance"] and D["t_at_min"] == summ["min_distance_time"], (k, D)
+    S = fig["figures"]["compare_sum_speed"]["runs"][k]
+    assert S["last"] == float(rows[-1][4]) and S["points"] == len(rows), (k, S)
+# The two runs differ (the quadrotors do not fly the kinematic paths exactly).
+assert fig["figures"]["compare_W"]["runs"][0]["last"] != fig["figures"]["compare_W"]["runs"][1]["last"]
+assert fig["figures"]["compare_min_distance"]["lines"], "reference lines"
+PY
+# ---- quadrotor runs log attitude, thrust, command and tracking error (vehicle_state.csv) ----
+check quad_vehicle_state $PY - "$WORK/quad" "$WORK/kin" <<'PY'
+import json, math, os, sys
+quad, kin = sys.argv[1:3]
+assert not os.path.exists(kin + "/vehicle_state.csv"), "a kinematic run gained vehicle_state.csv"
+rows = [l.split(",") for l in open(quad + "/vehicle_state.csv").read().split("\n") if l]
+head = rows[0]
+assert head == ["t", "id", "qx", "qy", "qz", "qw", "wx", "wy", "wz", "thrust", "f1", "f2", "f3", "f4",
+                "vx_cmd", "vy_cmd", "vz_cmd", "velocity_error", "position_error", "tilt_deg"], head
+traj = [l.split(",") for l in open(quad + "/trajectory.csv").read().split("\n")[1:] if l]
+assert len(rows) - 1 == len(traj)
+summ = json.load(open(quad + "/summary.json"))
+max_tilt = {v["id"]: v["max_tilt_deg"] for v in summ["vehicles"]}
+seen = {}
+for r, tr in zip(rows[1:], traj):
+    v = dict(zip(head, map(float, r)))
+    assert r[0] == tr[0] and r[1] == tr[1]
+    assert abs(math.hypot(v["qx"], v["qy"], v["qz"], v["qw"]) - 1) < 1e-12 and v["qw"] >= 0
+    # tilt from the quaternion: R_33 = 1 - 2 (qx^2 + qy^2)
+    assert abs(math.degrees(math.acos(max(-1, min(1, 1 - 2 * (v["qx"] ** 2 + v["qy"] ** 2))))) - v["tilt_deg"]) < 1e-6
+    assert abs(v["thrust"] - (v["f1"] + v["f2"] + v["f3"] + v["f4"])) < 1e-12
+    vt = [float(x) for x in tr[5:8]]
+    assert abs(math.dist([v["vx_cmd"], v["vy_cmd"], v["vz_cmd"]], vt) - v["velocity_error"]) < 1e-12
+    seen[int(v["id"])] = max(seen.get(int(v["id"]), 0), v["tilt_deg"])
+for i, t in seen.items():
+    assert 0 < t <= max_tilt[i] + 1e-9, (i, t, max_tilt[i])
+PY
+# bad input: several runs without --out, a folder that is not a run
+expect_bad_early() {
+  local name=$1 pattern=$2; shift 2
+  "$BIN" "$@" >/dev/null 2>"$WORK/err"; local code=$?
+  if [ $code -ne 2 ]; then bad "$name: exit $code, expected 2"; return; fi
+  grep -Eq -- "$pattern" "$WORK/err" && ok || bad "$name: '$(cat "$WORK/err")' does not match /$pattern/"
+}
+expect_bad_early plot_several_no_out "give --out" plot "$WORK/kin" "$WORK/quad"
+expect_bad_early plot_several_bad "nope: not a folder" plot "$WORK/kin" "$WORK/nope" --out "$WORK/cmp2"
+
 # ---- emergency stops: a crowded team, recounted by brute force ----
 "$BIN" run "$SRC/scenarios/crowded_8.yaml" --out "$WORK/crowd" --quiet --log-every 5 || bad "run crowded"
 check plot_crowded "$BIN" plot "$WORK/crowd" -q
@@ -172,6 +302,11 @@ if [ -d "$NPM/node_modules/@mcap/core" ] && command -v node >/dev/null; then
   check export_crowd "$BIN" export "$WORK/crowd" --mcap "$WORK/crowd.mcap" --stride 1 -q
   check mcap_crowd node "$SRC/tests/mcap/read_mcap.mjs" "$WORK/crowd.mcap" "$WORK/crowd" "$NPM" 0.3 0.6 0.1 1.4
   grep -q "emergency" "$WORK/out" && ok || bad "crowd: no state line"
+  # A quadrotor run (fig8_quadrotor.yaml for 4 s): poses with the vehicles' attitudes, oriented bodies,
+  # thrusts and tracking errors per robot. Hummingbird: m g = 0.5 kg x 9.81 m/s^2.
+  check export_quad "$BIN" export "$WORK/quad" --mcap "$WORK/quad.mcap" --stride 1
+  grep -q "attitudes" "$WORK/out" && ok || bad "export quad: '$(cat "$WORK/out")' does not mention the attitudes"
+  check mcap_quad node "$SRC/tests/mcap/read_mcap.mjs" "$WORK/quad.mcap" "$WORK/quad" "$NPM" 0.3 0.6 0.1 1.4 4.905
 else
   bad "no node or tools/npm/node_modules/@mcap/core (scripts/setup.sh runs npm ci there)"
 fi

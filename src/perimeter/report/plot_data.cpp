@@ -110,8 +110,11 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   }
   std::vector<double> sensing(sc.robots.size());
   double max_r = 0.0, min_r = std::numeric_limits<double>::infinity();
+  double max_R = 0.0, min_R = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < sc.robots.size(); ++i) {
     sensing[i] = sc.robots[i].params.sensing_radius;
+    max_R = std::max(max_R, sensing[i]);
+    min_R = std::min(min_R, sensing[i]);
     max_r = std::max(max_r, sc.robots[i].params.radius);
     min_r = std::min(min_r, sc.robots[i].params.radius);
   }
@@ -137,62 +140,80 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   }
 
   // The trajectory (trajectory.bin or .csv): one pass; frames strided so that at most max_frames remain.
-  const std::size_t expected_frames = m.size();
-  info.frame_stride = std::max<std::size_t>(1, (expected_frames + o.max_frames - 1) / std::max<std::size_t>(1, o.max_frames));
-  const auto paths_p = data_dir / "paths.csv", team_p = data_dir / "team.csv";
-  std::FILE* paths = open_out(paths_p);
-  std::FILE* team = open_out(team_p);
-  std::fputs("t,id,x,y,z,phi,lambda,rho,estop\n", paths);
-  std::fputs("t,emergency,yielding\n", team);
-  // Map a row's id to the robot's index in the scenario.
-  std::unordered_map<int, std::size_t> index_of;
-  for (std::size_t i = 0; i < sc.robots.size(); ++i) index_of[sc.robots[i].id] = i;
-  std::vector<double> rr;
-  FrameStates states;
-  const std::filesystem::path traj_path = io::find_trajectory(run_dir);  // trajectory.bin or .csv
-  const std::string traj = traj_path.string();
-  io::FrameOptions fo;
-  if (const auto sp = io::find_modulation_state(run_dir)) fo.states = *sp;
-  auto write_frame = [&](double t, std::span<const io::TrajectoryRow> rows) {
-    rr.resize(rows.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      const auto it = index_of.find(rows[k].id);
-      if (it == index_of.end()) {
-        throw InputError(traj + ": t = " + num(t) + ": robot id " + std::to_string(rows[k].id) +
-                         " is not in scenario.yaml");
+  // A run with `--trajectory none` has none: only the metric figures are drawn (info.json's "trajectory").
+  std::error_code ec;
+  info.has_trajectory = std::filesystem::is_regular_file(run_dir / io::run_folder::kTrajectoryBin, ec) ||
+                        std::filesystem::is_regular_file(run_dir / io::run_folder::kTrajectoryCsv, ec);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  if (info.has_trajectory && !o.metrics_only) {
+    const std::size_t expected_frames = m.size();
+    info.frame_stride = std::max<std::size_t>(1, (expected_frames + o.max_frames - 1) / std::max<std::size_t>(1, o.max_frames));
+    const auto paths_p = data_dir / "paths.csv", team_p = data_dir / "team.csv";
+    std::FILE* paths = open_out(paths_p);
+    std::FILE* team = open_out(team_p);
+    std::fputs("t,id,x,y,z,phi,lambda,rho,estop\n", paths);
+    std::fputs("t,emergency,yielding\n", team);
+    // Map a row's id to the robot's index in the scenario.
+    std::unordered_map<int, std::size_t> index_of;
+    for (std::size_t i = 0; i < sc.robots.size(); ++i) index_of[sc.robots[i].id] = i;
+    std::vector<double> rr;
+    FrameStates states;
+    const std::filesystem::path traj_path = io::find_trajectory(run_dir);  // trajectory.bin or .csv
+    const std::string traj = traj_path.string();
+    io::FrameOptions fo;
+    if (const auto sp = io::find_modulation_state(run_dir)) fo.states = *sp;
+    auto write_frame = [&](double t, std::span<const io::TrajectoryRow> rows) {
+      rr.resize(rows.size());
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const auto it = index_of.find(rows[k].id);
+        if (it == index_of.end()) {
+          throw InputError(traj + ": t = " + num(t) + ": robot id " + std::to_string(rows[k].id) +
+                           " is not in scenario.yaml");
+        }
+        rr[k] = sensing[it->second];
       }
-      rr[k] = sensing[it->second];
+      frame_states(rows, rr, sc.team.augmented_radius, sc.team.epsilon, o.rederive_states, states);
+      info.states_recorded = states.recorded;
+      std::size_t n_e = 0, n_y = 0;
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const io::TrajectoryRow& r = rows[k];
+        n_e += states.emergency[k] ? 1 : 0;
+        n_y += states.yielding[k] ? 1 : 0;
+        if (!drawn[index_of[r.id]]) continue;
+        std::fprintf(paths, "%s,%d,%s,%s,%s,%s,%s,%s,%d\n", num(t).c_str(), r.id, num(r.q.x()).c_str(),
+                     num(r.q.y()).c_str(), num(r.q.z()).c_str(), num(r.phi).c_str(), num(r.lambda).c_str(),
+                     num(r.rho).c_str(), states.emergency[k] ? 1 : 0);
+      }
+      std::fprintf(team, "%s,%zu,%zu\n", num(t).c_str(), n_e, n_y);
+    };
+    // The last frame is always drawn.
+    const io::KeptFrames kept = io::for_each_kept_frame(traj_path, info.frame_stride, write_frame, fo);
+    info.frames = kept.frames;
+    lo = kept.lo;
+    hi = kept.hi;
+    close_out(paths, paths_p);
+    close_out(team, team_p);
+    if (info.frames == 0) throw InputError(traj + ": no rows");
+  } else {
+    // Gamma is traced about where the team started (scenario.yaml).
+    for (const auto& r : sc.robots) {
+      lo = lo.cwiseMin(r.position);
+      hi = hi.cwiseMax(r.position);
     }
-    frame_states(rows, rr, sc.team.augmented_radius, sc.team.epsilon, o.rederive_states, states);
-    info.states_recorded = states.recorded;
-    std::size_t n_e = 0, n_y = 0;
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      const io::TrajectoryRow& r = rows[k];
-      n_e += states.emergency[k] ? 1 : 0;
-      n_y += states.yielding[k] ? 1 : 0;
-      if (!drawn[index_of[r.id]]) continue;
-      std::fprintf(paths, "%s,%d,%s,%s,%s,%s,%s,%s,%d\n", num(t).c_str(), r.id, num(r.q.x()).c_str(),
-                   num(r.q.y()).c_str(), num(r.q.z()).c_str(), num(r.phi).c_str(), num(r.lambda).c_str(),
-                   num(r.rho).c_str(), states.emergency[k] ? 1 : 0);
-    }
-    std::fprintf(team, "%s,%zu,%zu\n", num(t).c_str(), n_e, n_y);
-  };
-  // The last frame is always drawn.
-  const io::KeptFrames kept = io::for_each_kept_frame(traj_path, info.frame_stride, write_frame, fo);
-  info.frames = kept.frames;
-  const Vec3 lo = kept.lo, hi = kept.hi;
-  close_out(paths, paths_p);
-  close_out(team, team_p);
-  if (info.frames == 0) throw InputError(traj + ": no rows");
-
-  const std::vector<CurvePolyline> pieces = trace_curve(sc.curve, trace_box_for(lo, hi));
-  write_curve_csv(run_dir / "curve.csv", pieces);
-  for (const auto& p : pieces) info.curve_points += p.points.size() + (p.closed ? 1 : 0);
+  }
+  const std::filesystem::path out_dir = o.out_dir.empty() ? run_dir : o.out_dir;
+  if (!o.metrics_only) {
+    const std::vector<CurvePolyline> pieces = trace_curve(sc.curve, trace_box_for(lo, hi));
+    write_curve_csv(out_dir / "curve.csv", pieces);
+    for (const auto& p : pieces) info.curve_points += p.points.size() + (p.closed ? 1 : 0);
+  }
 
   // Idle time per bin along Gamma (summary.json's surveillance), for the
   // idle and idle3d figures; none in an older folder.
   nlohmann::ordered_json jw = nullptr;
-  if (const std::optional<io::SurveillanceBins> w = io::read_surveillance_bins(run_dir, sc.curve)) {
+  std::optional<io::SurveillanceBins> bins;
+  if (!o.metrics_only) bins = io::read_surveillance_bins(run_dir, sc.curve);
+  if (const std::optional<io::SurveillanceBins>& w = bins) {
     const auto idle_p = data_dir / "idle.csv";
     std::FILE* f = open_out(idle_p);
     std::fputs("bin,s,x,y,z,max_idle,mean_idle\n", f);
@@ -220,9 +241,13 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   j["v_max"] = sc.team.v_max;
   j["min_body_radius"] = min_r;
   j["max_body_radius"] = max_r;
+  j["min_sensing_radius"] = min_R;
+  j["max_sensing_radius"] = max_R;
   j["dt"] = sc.simulation.dt;
   j["duration"] = sc.simulation.duration;
-  j["curve_csv"] = (run_dir / "curve.csv").string();
+  j["curve_csv"] = (out_dir / "curve.csv").string();
+  j["run_dir"] = run_dir.string();
+  j["trajectory"] = info.has_trajectory;
   j["states"] = info.states_recorded ? "recorded" : "re-derived";
   j["surveillance"] = jw;
   const auto p = data_dir / "info.json";

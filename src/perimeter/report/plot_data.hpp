@@ -23,6 +23,11 @@ struct PlotDataOptions {
   /// recorded the robots' states (modulation_state.csv): older folders'
   /// path, for comparing the two.
   bool rederive_states = false;
+  /// Where curve.csv goes (empty: RUN_DIR, beside the figures).
+  std::filesystem::path out_dir;
+  /// info.json and metrics.csv only (the overlay of several runs): no
+  /// trajectory pass, no curve.csv, no idle.csv.
+  bool metrics_only = false;
 };
 
 struct PlotDataInfo {
@@ -33,6 +38,7 @@ struct PlotDataInfo {
   std::size_t metrics_rows = 0;        ///< rows in metrics.csv
   std::size_t curve_points = 0;        ///< rows of curve.csv
   bool states_recorded = false;        ///< the states came from modulation_state.csv
+  bool has_trajectory = true;          ///< false: a `--trajectory none` run (no paths.csv, team.csv)
 };
 
 /// Emergency stop of robot i (theta < 1, Def. 4 and eq. (5)), recomputed
@@ -65,7 +71,10 @@ void frame_states(std::span<const io::TrajectoryRow> rows, const std::vector<dou
 /// parameters, what was decimated), metrics.csv (decimated), paths.csv
 /// (`t,id,x,y,z,phi,lambda,rho,estop` for the drawn robots), team.csv
 /// (`t,emergency,yielding`: robots in each state, whole team; frame_states()).
-/// info.json's "states" says whether they were "recorded" or "re-derived". Throws
+/// info.json's "states" says whether they were "recorded" or "re-derived".
+/// A folder without a trajectory (`perimeter run --trajectory none`) gets
+/// info.json's "trajectory": false, no paths.csv nor team.csv, and Gamma
+/// traced about the team's starts. Throws
 /// perimeter::InputError for a missing or malformed run folder.
 PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::filesystem::path& data_dir,
                                const PlotDataOptions& options = {});
