@@ -158,6 +158,31 @@ async function small() {
   check(JSON.stringify(await page.evaluate(() => window.viewerState.states())) === JSON.stringify(expectedStates(traj[0], scene)),
     'states at t = 0 as the rule gives (all free)');
 
+  // The min-distance chart's reference lines use plot's colours: red only for a collision
+  // (matplotlib's tab:red, asked of Debian's matplotlib here), 2 r~ in another colour.
+  const tabRed = execFileSync('/usr/bin/python3', ['-c',
+    'import matplotlib.colors as c; print(",".join(str(round(255 * v)) for v in c.to_rgb("tab:red")))']).toString().trim();
+  const legend = await page.evaluate(() => [...document.querySelectorAll('.u-legend .u-series')].map((tr) => {
+    const m = tr.querySelector('.u-marker'), l = tr.querySelector('.u-label');
+    return { label: l ? l.textContent : '', colour: m ? getComputedStyle(m).borderColor : '' };
+  }));
+  const rgbOf = (c) => (c.match(/\d+/g) || []).slice(0, 3).map(Number);
+  const isRed = ([r, g, b]) => r > 150 && g < 110 && b < 110;
+  const twoR = legend.find((e) => e.label === '2r~'), coll = legend.find((e) => e.label.startsWith('r_i+r_j'));
+  check(twoR && !isRed(rgbOf(twoR.colour)), `2r~ line not red in the chart: ${twoR && twoR.colour}`);
+  check(coll && rgbOf(coll.colour).join(',') === tabRed, `collision line r_i+r_j in plot's red (${tabRed}): ${coll && coll.colour}`);
+  check(legend.filter((e) => e.label !== 'r_i+r_j (collision)' && e.label !== 't').every((e) => !isRed(rgbOf(e.colour))),
+    'no other chart line is red: ' + legend.map((e) => `${e.label} ${e.colour}`).join('; '));
+  // and the canvas draws it: pixels of that red in the min-distance chart (the second)
+  const redPx = await page.evaluate((rgb) => {
+    const c = document.querySelectorAll('.uplot canvas')[1];
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let k = 0; k < d.length; k += 4) if (Math.abs(d[k] - rgb[0]) < 8 && Math.abs(d[k + 1] - rgb[1]) < 8 && Math.abs(d[k + 2] - rgb[2]) < 8) n++;
+    return n;
+  }, tabRed.split(',').map(Number));
+  check(redPx > 50, `the collision line drawn in the min-distance chart: ${redPx} pixels`);
+
   // Move the slider with the mouse to 40% of its length.
   const box = await page.locator('#time').boundingBox();
   await page.mouse.click(box.x + 0.4 * box.width, box.y + box.height / 2);

@@ -140,11 +140,14 @@ std::string scene_json(const io::Scenario& sc, const RunFrames& fr, const std::s
   const curve::HeightGrid grid = curve::sample_alpha2_surface(sc.curve, sbox, 48, 48);
   const double zpad = 0.25 * std::max(ghi[2] - glo[2], 1.0);
 
+  double max_body = 0.0;  // r_i + r_j of the largest bodies: the collision line, as `perimeter plot` draws it
+  for (const auto& r : sc.robots) max_body = std::max(max_body, r.params.radius);
   json j;
   j["name"] = sc.name;
   j["team"] = {{"augmented_radius", sc.team.augmented_radius},
                {"epsilon", sc.team.epsilon},
-               {"v_max", sc.team.v_max}};
+               {"v_max", sc.team.v_max},
+               {"collision_distance", 2.0 * max_body}};
   j["robots"] = std::move(robots);
   j["frames"] = {{"count", fr.times.size()},
                  {"robots", fr.robots},
