@@ -23,7 +23,7 @@ int export_cmd(const ExportOptions& o) {
     std::printf("wrote %s: %zu robots, %zu of %zu frames (every %zu), %zu messages on /robots, /robots/poses%s, "
                 "/curve, /metrics/W, /metrics/min_distance, /metrics/sum_speed%s\n",
                 o.mcap.c_str(), info.robots, info.frames_written, info.frames, info.stride, info.messages,
-                info.per_robot ? ", /robot_<id>/pose, /robot_<id>/state" : "",
+                info.per_robot ? ", /tf, /robot_<id>/pose, /robot_<id>/state" : "",
                 info.attitude ? " (orientations: the vehicles' attitudes)" : "");
   }
   return 0;
@@ -42,7 +42,8 @@ void add_export(CLI::App& app, Action& action) {
       "\nChannels (json messages, jsonschema schemas): /robots and /curve (foxglove.SceneUpdate: robots as\n"
       "spheres of their body diameter coloured free/yielding/emergency stop, quadrotors also as oriented\n"
       "bodies (rotor arms, thrust arrow); Gamma as a line strip), /robots/poses (foxglove.PosesInFrame:\n"
-      "positions and attitudes), per robot for teams up to 200: /robot_<id>/pose (foxglove.PoseInFrame) and\n"
+      "positions and attitudes), for teams up to 200: /tf (foxglove.FrameTransforms: world -> robot_<id>),\n"
+      "/robot_<id>/pose (foxglove.PoseInFrame) and\n"
       "/robot_<id>/state (perimeter.RobotState: phi, lambda, rho, state, alpha1, alpha2, V; quadrotors: attitude,\n"
       "thrusts, v_cmd, tracking errors, tilt), /metrics/W, /metrics/min_distance [m], /metrics/sum_speed [m/s]\n"
       "({t, value}). Times in ns from t.");

@@ -17,13 +17,14 @@
 //     and the orientation of vehicle_state.csv's quaternion (quadrotor runs)
 //     or identity; /robot_<id>/state (perimeter.RobotState): phi, lambda,
 //     rho as trajectory.csv, the state as above, a quadrotor's thrusts,
-//     command and errors as vehicle_state.csv;
+//     command and errors as vehicle_state.csv; /tf (foxglove.FrameTransforms):
+//     world -> robot_<id> at each row with the same orientation;
 //   - quadrotor runs: entity "bodies", whose thrust arrows point along b3 =
 //     R e3 computed here from the quaternion, 0.3 m long per m g of thrust;
 //     the states (spheres' colours) are modulation_state.csv's (the
 //     controller saw motion capture, not the logged positions);
 //   - every scene and pose message is valid under Foxglove's own JSON schema
-//     of foxglove.SceneUpdate / PosesInFrame / PoseInFrame
+//     of foxglove.SceneUpdate / PosesInFrame / PoseInFrame / FrameTransforms
 //     (@foxglove/schemas), and the file's embedded schemas use only names
 //     and types that those schemas have.
 // Usage: node read_mcap.mjs FILE.mcap RUN_DIR NPM_DIR RADIUS AUG_RADIUS EPS SENSING_R [WEIGHT_N]
@@ -215,6 +216,21 @@ for (const [i, id] of ids.entries()) {
   });
 }
 check(perRobot === ids.length, `per-robot topics for ${perRobot} of ${ids.length} robots`);
+// /tf: world -> robot_<id> at each row, turned by its orientation.
+const tf = byTopic["/tf"] !== undefined ? messagesOn("/tf") : [];
+check(tf.length === frames.length, `/tf: ${tf.length} messages for ${frames.length} frames`);
+let badTf = 0;
+frames.forEach((f, k) => {
+  const x = tf[k];
+  if (!x || x.m.logTime !== ns(f.t) || x.j.transforms.length !== f.rows.length) { badTf++; return; }
+  f.rows.forEach((r, i) => {
+    const tr = x.j.transforms[i];
+    if (tr.parent_frame_id !== "world" || tr.child_frame_id !== `robot_${r.id}` || tr.translation.x !== r.x ||
+        tr.translation.y !== r.y || tr.translation.z !== r.z || !sameQ(tr.rotation, quatOf(r)) ||
+        BigInt(tr.timestamp.sec) * 1000000000n + BigInt(tr.timestamp.nsec) !== ns(f.t)) badTf++;
+  });
+});
+check(badTf === 0, `/tf: ${badTf} transforms differ from the run folder`);
 check(badOne === 0, `/robot_<id>/pose: ${badOne} messages differ from the run folder`);
 check(badState1 === 0, `/robot_<id>/state: ${badState1} messages differ from the run folder`);
 check(badQuad === 0, `/robot_<id>/state: ${badQuad} messages differ from vehicle_state.csv`);
@@ -291,14 +307,15 @@ for (const x of [...robots.slice(0, 50), ...robots.slice(-5), ...curve]) {
 }
 check(invalid === 0, `${invalid} scene messages not valid under Foxglove's SceneUpdate schema`);
 let invalidPoses = 0;
-for (const [schema, list] of [[foxglove.PosesInFrame, [...poses.slice(0, 20), ...poses.slice(-2)]], [foxglove.PoseInFrame, poseMsgs]]) {
+for (const [schema, list] of [[foxglove.PosesInFrame, [...poses.slice(0, 20), ...poses.slice(-2)]], [foxglove.PoseInFrame, poseMsgs],
+  [foxglove.FrameTransforms, [...tf.slice(0, 5), ...tf.slice(-2)]]]) {
   for (const x of list) {
     const errs = [];
     validate(schema, x.j, schema.title, errs);
     if (errs.length) { invalidPoses++; if (invalidPoses <= 2) console.log(errs.join("\n")); }
   }
 }
-check(poseMsgs.length > 0 && invalidPoses === 0, `${invalidPoses} pose messages not valid under Foxglove's PosesInFrame / PoseInFrame schemas`);
+check(poseMsgs.length > 0 && invalidPoses === 0, `${invalidPoses} pose messages not valid under Foxglove's PosesInFrame / PoseInFrame / FrameTransforms schemas`);
 // Our embedded schema: every property it names exists, with the same type, in Foxglove's.
 let ours = JSON.parse(dec.decode(indexed.schemasById.get(indexed.channelsById.get(byTopic["/robots"]).schemaId).data));
 function deref(s) { return s && s.$ref ? deref(ours.$defs[s.$ref.split("/").pop()]) : s; }
@@ -316,7 +333,7 @@ const serrs = [];
 check(ours.title === "foxglove.SceneUpdate", "embedded schema title");
 subset(ours, foxglove.SceneUpdate, "SceneUpdate", serrs);
 check(serrs.length === 0, "embedded schema vs Foxglove's: " + serrs.join("; "));
-for (const [topic, name] of [["/robots/poses", "PosesInFrame"], [`/robot_${ids[0]}/pose`, "PoseInFrame"]]) {
+for (const [topic, name] of [["/robots/poses", "PosesInFrame"], [`/robot_${ids[0]}/pose`, "PoseInFrame"], ["/tf", "FrameTransforms"]]) {
   if (byTopic[topic] === undefined) continue;
   const sch = indexed.schemasById.get(indexed.channelsById.get(byTopic[topic]).schemaId);
   check(sch.name === "foxglove." + name, `${topic}: schema name ${sch.name}`);

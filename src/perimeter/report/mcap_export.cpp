@@ -75,6 +75,13 @@ const char* kPosesInFrameSchema =
     ", \"properties\": {\"timestamp\": {\"$ref\": \"#/$defs/time\"}, \"frame_id\": {\"type\": \"string\"}, "
     "\"poses\": {\"type\": \"array\", \"items\": {\"$ref\": \"#/$defs/pose\"}}}, \"required\": [\"timestamp\", "
     "\"frame_id\", \"poses\"]}";
+const char* kFrameTransformsSchema =
+    "{\"title\": \"foxglove.FrameTransforms\", \"type\": \"object\", " PERIMETER_POSE_DEFS
+    ", \"properties\": {\"transforms\": {\"type\": \"array\", \"items\": {\"type\": \"object\", \"properties\": {"
+    "\"timestamp\": {\"$ref\": \"#/$defs/time\"}, \"parent_frame_id\": {\"type\": \"string\"}, "
+    "\"child_frame_id\": {\"type\": \"string\"}, \"translation\": {\"$ref\": \"#/$defs/vector3\"}, "
+    "\"rotation\": {\"$ref\": \"#/$defs/quaternion\"}}, \"required\": [\"timestamp\", \"parent_frame_id\", "
+    "\"child_frame_id\", \"translation\", \"rotation\"]}}}, \"required\": [\"transforms\"]}";
 #undef PERIMETER_POSE_DEFS
 
 // One robot's state at one logged step (the trajectory's row, its recorded
@@ -232,7 +239,10 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   // One pose and one state topic per robot, for teams small enough to list them.
   const bool per_robot = sc.robots.size() <= kPerRobotTopicsUpTo;
   std::vector<std::uint16_t> ch_pose_of, ch_state_of;
+  std::uint16_t ch_tf = 0;
   if (per_robot) {
+    const auto tf_schema = w.add_schema("foxglove.FrameTransforms", "jsonschema", kFrameTransformsSchema);
+    ch_tf = w.add_channel(tf_schema, "/tf", "json");
     const auto pose_schema = w.add_schema("foxglove.PoseInFrame", "jsonschema", kPoseInFrameSchema);
     const auto state_schema = w.add_schema("perimeter.RobotState", "jsonschema", kRobotStateSchema);
     for (const auto& r : sc.robots) {
@@ -377,6 +387,29 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     b += "]}";
     w.write_message(ch_poses, ns, ns, b);
     if (!per_robot) return;
+    // foxglove.FrameTransforms: frame robot_<id> at the robot, turned by its attitude (world -> robot_<id>).
+    b.clear();
+    b += "{\"transforms\":[";
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const io::TrajectoryRow& r = rows[k];
+      const Quat q = attitude_of(r);
+      if (k) b += ',';
+      b += "{\"timestamp\":";
+      time_json(b, ns);
+      b += ",\"parent_frame_id\":\"world\",\"child_frame_id\":\"robot_" + std::to_string(r.id) + "\",\"translation\":";
+      vec(b, r.q.x(), r.q.y(), r.q.z());
+      b += ",\"rotation\":{\"x\":";
+      num(b, q.x());
+      b += ",\"y\":";
+      num(b, q.y());
+      b += ",\"z\":";
+      num(b, q.z());
+      b += ",\"w\":";
+      num(b, q.w());
+      b += "}}";
+    }
+    b += "]}";
+    w.write_message(ch_tf, ns, ns, b);
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const io::TrajectoryRow& r = rows[k];
       const std::size_t i = robot_index[k];

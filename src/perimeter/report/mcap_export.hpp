@@ -17,6 +17,8 @@
 //                         attitude quaternion; kinematic robots: identity).
 //   /robot_<id>/pose      foxglove.PoseInFrame, per robot (teams of at most
 //                         kPerRobotTopicsUpTo robots).
+//   /tf                   foxglove.FrameTransforms (same teams), one per frame:
+//                         world -> robot_<id> at the robot, turned by its attitude.
 //   /robot_<id>/state     perimeter.RobotState, per robot (same teams): t, id,
 //                         position, velocity, alpha1, alpha2, V, phi, lambda, rho
 //                         (eq. (5)), state (free/yielding/emergency, state_code
