@@ -99,10 +99,12 @@ void add_plot(CLI::App& app, Action& action) {
   cmd->footer(
       "\nWrites into RUN_DIR: paths3d, W, min_distance, sum_speed, modulation, idle and idle3d\n"
       "(.png 1800x1200 px by default; also .svg/.pdf), curve.csv (points of Gamma) and figures.json\n"
-      "(what each figure drew); into --out DIR instead when given. A run written with --trajectory none\n"
-      "gets W, min_distance, sum_speed, idle and idle3d (paths3d and modulation need a trajectory: plot\n"
-      "says so). Several runs (plot RUN1 RUN2 ... --out DIR): compare_W, compare_min_distance and\n"
-      "compare_sum_speed, one line per run (e.g. kinematic against quadrotor, the paper's Fig. 8). Needs /usr/bin/python3 with python3-matplotlib and python3-numpy\n"
+      "(what each figure drew); into --out DIR instead when given. Quadrotor runs also get vehicles\n"
+      "(tilt, thrust / m g, velocity and position tracking error per vehicle, from vehicle_state.csv).\n"
+      "A run written with --trajectory none gets W, min_distance, sum_speed, idle and idle3d (paths3d\n"
+      "and modulation need a trajectory: plot says so). Several runs (plot RUN1 RUN2 ... --out DIR):\n"
+      "compare_W, compare_min_distance and compare_sum_speed, one line per run (e.g. kinematic against\n"
+      "quadrotor, the paper's Fig. 8). Needs /usr/bin/python3 with python3-matplotlib and python3-numpy\n"
       "(scripts/setup.sh installs them); PERIMETER_PYTHON overrides the interpreter. The files an earlier\n"
       "plot listed in figures.json are removed first, and so are they when a new run is written there.");
   cmd->callback([o, &action] { action = [o] { return plot_cmd(*o); }; });

@@ -222,6 +222,23 @@ for r, tr in zip(rows[1:], traj):
 for i, t in seen.items():
     assert 0 < t <= max_tilt[i] + 1e-9, (i, t, max_tilt[i])
 PY
+# The quadrotor run's own figures: vehicles draws vehicle_state.csv (every logged row: 201 frames < 1500).
+check plot_quad "$BIN" plot "$WORK/quad" -q
+check quad_vehicles_figure $PY - "$WORK/quad" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+fig = json.load(open(d + "/figures.json"))["figures"]
+assert "vehicles" in fig and os.path.getsize(d + "/vehicles.png") > 0, sorted(fig)
+rows = [l.split(",") for l in open(d + "/vehicle_state.csv").read().split("\n")[1:] if l]
+want_tilt, want_err = {}, {}
+for r in rows:
+    i = r[1]
+    want_tilt[i] = max(want_tilt.get(i, 0.0), float(r[19]))
+    want_err[i] = max(want_err.get(i, 0.0), float(r[17]))
+assert fig["vehicles"]["max_tilt_deg"] == want_tilt, (fig["vehicles"]["max_tilt_deg"], want_tilt)
+assert fig["vehicles"]["max_velocity_error"] == want_err
+assert fig["vehicles"]["layout"]["overlaps"] == [] and fig["vehicles"]["layout"]["clipped"] == []
+PY
 # bad input: several runs without --out, a folder that is not a run
 expect_bad_early() {
   local name=$1 pattern=$2; shift 2

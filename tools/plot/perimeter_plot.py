@@ -20,6 +20,8 @@ Needs Debian's python3-matplotlib and python3-numpy. One figure per file:
   idle          idle time of each bin of Gamma along its arc length, with L / (N v)
                 (when summary.json has "surveillance"; docs/run_folder.md)
   idle3d        Gamma in 3D coloured by each bin's idle time (open bins grey)
+  vehicles      quadrotor runs (vehicle_state.csv): tilt, collective thrust / (m g),
+                |v_cmd - qdot| and |q_d - q| per vehicle over time
 Writes RUN_DIR/figures.json: for each figure its files, pixel size and the
 values it drew (tests compare them with summary.json), and its layout as
 drawn ("layout": legends outside the axes, no axis label over a tick label,
@@ -403,6 +405,42 @@ def fig_modulation(info, paths, team, out, formats):
     return rec
 
 
+def fig_vehicles(info, paths, veh, out, formats):
+    """A quadrotor run's tracking: tilt, thrust over weight, velocity and position error per vehicle."""
+    ids = [int(i) for i in info["drawn_ids"]]
+    colours = robot_colours(len(ids))
+    fig, axes = plt.subplots(4, 1, figsize=MOD_SIZE, sharex=True)
+    rows = [("tilt_deg", "tilt [deg]"), ("thrust", r"thrust / $mg$"), ("velocity_error", r"$|v_{cmd} - \dot q|$ [m/s]"),
+            ("position_error", r"$|q_d - q|$ [m]")]
+    rec = {"robots": ids, "max_tilt_deg": {}, "max_velocity_error": {}, "max_thrust": {}}
+    weight = info.get("weight") or 1.0
+    for ax, (col, label) in zip(axes, rows):
+        for colour, rid in zip(colours, ids):
+            k = veh["id"] == rid
+            v = veh[col][k] / (weight if col == "thrust" else 1.0)
+            ax.plot(veh["t"][k], v, color=colour, lw=1.1)
+        ax.set_ylabel(label)
+    axes[1].axhline(1.0, color="black", ls="--", lw=1.2)
+    for rid in ids:
+        k = veh["id"] == rid
+        rec["max_tilt_deg"][str(rid)] = float(np.max(veh["tilt_deg"][k]))
+        rec["max_velocity_error"][str(rid)] = float(np.max(veh["velocity_error"][k]))
+        rec["max_thrust"][str(rid)] = float(np.max(veh["thrust"][k]))
+    if len(ids) > 10:
+        fig.subplots_adjust(left=0.1, right=0.86, top=0.96, bottom=0.05, hspace=0.25)
+    handles = key_robots(fig, list(axes), ids, colours, rec)
+    if handles:
+        outside_legend(axes[0], handles=handles, fontsize=9)
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"{info['name']}: vehicle tracking (vehicle_state.csv)")
+    axes[0].set_xlim(float(np.min(veh["t"])), float(np.max(veh["t"])))
+    if rec["key"] == "legend":
+        fig.tight_layout()
+    layout_record(fig, rec)
+    save(fig, out, "vehicles", formats, rec)
+    return rec
+
+
 def fig_idle(info, idle, out, formats):
     w = info["surveillance"]
     rec = {"bins": int(len(idle["s"])), "max_idle": w["max_idle"], "ideal_idle": w["ideal_idle"]}
@@ -589,6 +627,9 @@ def main():
     figures["sum_speed"] = fig_sum_speed(info, metrics, a.out, formats)
     if has_trajectory:
         figures["modulation"] = fig_modulation(info, paths, team, a.out, formats)
+    veh_path = os.path.join(a.data[0], "vehicles.csv")
+    if info.get("vehicles") and os.path.exists(veh_path):
+        figures["vehicles"] = fig_vehicles(info, paths, load_csv(veh_path), a.out, formats)
     idle_path = os.path.join(a.data[0], "idle.csv")
     if info.get("surveillance") and os.path.exists(idle_path):
         idle = load_csv(idle_path)

@@ -162,6 +162,15 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
     const std::string traj = traj_path.string();
     io::FrameOptions fo;
     if (const auto sp = io::find_modulation_state(run_dir)) fo.states = *sp;
+    // A quadrotor run's vehicle_state.csv: vehicles.csv for the vehicles figure (drawn robots).
+    std::FILE* vehicles = nullptr;
+    const auto vehicles_p = data_dir / "vehicles.csv";
+    if (const auto vp = io::find_vehicle_state(run_dir)) {
+      fo.vehicles = *vp;
+      vehicles = open_out(vehicles_p);
+      std::fputs("t,id,tilt_deg,thrust,velocity_error,position_error\n", vehicles);
+      info.vehicles = true;
+    }
     auto write_frame = [&](double t, std::span<const io::TrajectoryRow> rows) {
       rr.resize(rows.size());
       for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -180,6 +189,11 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
         n_e += states.emergency[k] ? 1 : 0;
         n_y += states.yielding[k] ? 1 : 0;
         if (!drawn[index_of[r.id]]) continue;
+        if (vehicles && r.vehicle) {
+          const auto& v = *r.vehicle;  // run_folder::kVehicleStateColumns after t, id
+          std::fprintf(vehicles, "%s,%d,%s,%s,%s,%s\n", num(t).c_str(), r.id, num(v[17]).c_str(), num(v[7]).c_str(),
+                       num(v[15]).c_str(), num(v[16]).c_str());
+        }
         std::fprintf(paths, "%s,%d,%s,%s,%s,%s,%s,%s,%d\n", num(t).c_str(), r.id, num(r.q.x()).c_str(),
                      num(r.q.y()).c_str(), num(r.q.z()).c_str(), num(r.phi).c_str(), num(r.lambda).c_str(),
                      num(r.rho).c_str(), states.emergency[k] ? 1 : 0);
@@ -193,6 +207,7 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
     hi = kept.hi;
     close_out(paths, paths_p);
     close_out(team, team_p);
+    if (vehicles) close_out(vehicles, vehicles_p);
     if (info.frames == 0) throw InputError(traj + ": no rows");
   } else {
     // Gamma is traced about where the team started (scenario.yaml).
@@ -248,6 +263,8 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   j["curve_csv"] = (out_dir / "curve.csv").string();
   j["run_dir"] = run_dir.string();
   j["trajectory"] = info.has_trajectory;
+  j["vehicles"] = info.vehicles;
+  if (sc.model == config::Model::quadrotor) j["weight"] = sc.vehicle.params.mass * sc.vehicle.params.g;  // m g [N]
   j["states"] = info.states_recorded ? "recorded" : "re-derived";
   j["surveillance"] = jw;
   const auto p = data_dir / "info.json";

@@ -39,6 +39,7 @@ struct PlotDataInfo {
   std::size_t curve_points = 0;        ///< rows of curve.csv
   bool states_recorded = false;        ///< the states came from modulation_state.csv
   bool has_trajectory = true;          ///< false: a `--trajectory none` run (no paths.csv, team.csv)
+  bool vehicles = false;               ///< vehicles.csv written (a quadrotor run's vehicle_state.csv)
 };
 
 /// Emergency stop of robot i (theta < 1, Def. 4 and eq. (5)), recomputed
@@ -72,6 +73,9 @@ void frame_states(std::span<const io::TrajectoryRow> rows, const std::vector<dou
 /// (`t,id,x,y,z,phi,lambda,rho,estop` for the drawn robots), team.csv
 /// (`t,emergency,yielding`: robots in each state, whole team; frame_states()).
 /// info.json's "states" says whether they were "recorded" or "re-derived".
+/// A quadrotor run's vehicle_state.csv gives vehicles.csv
+/// (`t,id,tilt_deg,thrust,velocity_error,position_error`, drawn robots, the
+/// same frames) and info.json's "vehicles": true and "weight" (m g [N]).
 /// A folder without a trajectory (`perimeter run --trajectory none`) gets
 /// info.json's "trajectory": false, no paths.csv nor team.csv, and Gamma
 /// traced about the team's starts. Throws
