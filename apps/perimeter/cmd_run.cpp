@@ -32,49 +32,20 @@ struct RunOptions {
   bool plot = false;  ///< --plot: draw the figures right after the run
   unsigned threads = 0;  ///< --threads: 0 = all cores (results do not depend on it)
   std::string max_output = "1G";  ///< --max-output: refuse a run folder expected to be larger
+  std::vector<std::string> hide_warnings;  ///< --hide-warning FIELD: not printed (still in summary.json)
 };
 
 /// Refuses, before anything is written, a run whose per-step files are
-/// expected to exceed --max-output, naming what would fit (issue 18);
-/// announces an estimate above 100 MB.
+/// expected to exceed --max-output, naming what would fit (issue 18;
+/// io::check_output_limit); announces an estimate above 100 MB.
 void check_output_size(const io::Scenario& sc, const RunOptions& o, io::TrajectoryFormat format, double limit) {
-  const std::uint64_t steps = sc.simulation.steps();
-  const bool quad = sc.model == config::Model::quadrotor;  // vehicle_state.csv too
-  const io::OutputEstimate e = io::estimate_run_output(sc.robots.size(), steps, o.log_every, format, quad);
-  if (e.total() <= limit) {
-    if (!o.quiet && e.total() > 1e8) {
-      std::printf("perimeter run: expect about %s of output (%llu logged steps x %zu robots)\n",
-                  io::human_bytes(e.total()).c_str(), static_cast<unsigned long long>(e.logged_steps), sc.robots.size());
-    }
-    return;
+  const io::OutputEstimate e = io::check_output_limit("perimeter run", sc.source, sc.robots.size(), sc.simulation.steps(),
+                                                      o.log_every, format, limit, o.max_output, {},
+                                                      sc.model == config::Model::quadrotor);  // vehicle_state.csv too
+  if (!o.quiet && e.total() > 1e8) {
+    std::printf("perimeter run: expect about %s of output (%llu logged steps x %zu robots)\n",
+                io::human_bytes(e.total()).c_str(), static_cast<unsigned long long>(e.logged_steps), sc.robots.size());
   }
-  // What fits: the binary trajectory, the smallest stride of 1, 2, 5 x 10^j
-  // times the current one, no trajectory.
-  std::string options;
-  if (format == io::TrajectoryFormat::csv) {
-    const double bin = io::estimate_run_output(sc.robots.size(), steps, o.log_every, io::TrajectoryFormat::binary, quad).total();
-    if (bin <= limit) options += "--trajectory binary (about " + io::human_bytes(bin) + "), ";
-  }
-  bool found = false;
-  for (std::uint64_t decade = 1; !found && decade <= steps; decade *= 10) {
-    for (const std::uint64_t m : {1u, 2u, 5u}) {
-      const std::uint64_t k = m * decade * o.log_every;
-      if (k <= o.log_every || k > steps) continue;
-      const double t = io::estimate_run_output(sc.robots.size(), steps, k, format, quad).total();
-      if (t <= limit) {
-        options += "--log-every " + std::to_string(k) + " (about " + io::human_bytes(t) + "), ";
-        found = true;
-        break;
-      }
-    }
-  }
-  options += "--trajectory none (about " +
-             io::human_bytes(io::estimate_run_output(sc.robots.size(), steps, o.log_every, io::TrajectoryFormat::none).total()) +
-             ")";
-  throw InputError("perimeter run: " + sc.source + " would write about " + io::human_bytes(e.total()) + " (" +
-                   std::to_string(e.logged_steps) + " logged steps x " + std::to_string(sc.robots.size()) +
-                   " robots), more than --max-output " + o.max_output + "; choose " + options +
-                   ", or raise --max-output (none: no limit)");
 }
 
 std::filesystem::path default_out_dir(const std::string& name) {

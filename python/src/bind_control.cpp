@@ -138,19 +138,22 @@ void bind_control(py::module_& m) {
       .value("yielding", control::ModulationState::yielding, "some xi < 1: a neighbour with priority is near")
       .value("emergency", control::ModulationState::emergency, "theta < 1: a neighbour inside 2 r~ + eps (Def. 4)");
 
-  py::class_<control::TeamParams>(m, "TeamParams", "Parameters shared by the whole team.")
-      .def(py::init([](double augmented_radius, double epsilon, double v_max, control::Saturation saturation,
-                       double priority_tolerance) {
-             return control::TeamParams{augmented_radius, epsilon, v_max, saturation, priority_tolerance};
+  py::class_<control::TeamParams> team_class(m, "TeamParams", "Parameters shared by the whole team.");
+  def_real(team_class, "augmented_radius", &control::TeamParams::augmented_radius, "r~ [m] (Def. 2)");
+  def_real(team_class, "epsilon", &control::TeamParams::epsilon, "eps [m] (Defs 3-4)");
+  def_real(team_class, "v_max", &control::TeamParams::v_max, "[m/s] velocity limit (Sec. 5.2)");
+  def_real(team_class, "priority_tolerance", &control::TeamParams::priority_tolerance,
+           "[m] Def. 6's tie band for Xi_rho (docs/priority.md); 0: exact ties only");
+  team_class
+      .def(py::init([](const Real& augmented_radius, const Real& epsilon, const Real& v_max,
+                       control::Saturation saturation, const Real& priority_tolerance) {
+             return control::TeamParams{as_real(augmented_radius, "augmented_radius", true),
+                                        as_real(epsilon, "epsilon", true), as_real(v_max, "v_max", true), saturation,
+                                        as_real(priority_tolerance, "priority_tolerance", true)};
            }),
-           py::arg("augmented_radius") = 0.6, py::arg("epsilon") = 0.1, py::arg("v_max") = 0.2,
-           py::arg("saturation") = control::Saturation::clip, py::arg("priority_tolerance") = 0.0)
-      .def_readwrite("augmented_radius", &control::TeamParams::augmented_radius, "r~ [m] (Def. 2)")
-      .def_readwrite("epsilon", &control::TeamParams::epsilon, "eps [m] (Defs 3-4)")
-      .def_readwrite("v_max", &control::TeamParams::v_max, "[m/s] velocity limit (Sec. 5.2)")
+           py::arg("augmented_radius") = real(0.6), py::arg("epsilon") = real(0.1), py::arg("v_max") = real(0.2),
+           py::arg("saturation") = control::Saturation::clip, py::arg("priority_tolerance") = real(0.0))
       .def_readwrite("saturation", &control::TeamParams::saturation)
-      .def_readwrite("priority_tolerance", &control::TeamParams::priority_tolerance,
-                     "[m] Def. 6's tie band for Xi_rho (docs/priority.md); 0: exact ties only")
       .def("validate", &control::TeamParams::validate, "Raises InputError naming the field.")
       .def("__repr__", [](const control::TeamParams& t) {
         return "TeamParams(augmented_radius=" + py::repr(py::float_(t.augmented_radius)).cast<std::string>() +
@@ -160,11 +163,14 @@ void bind_control(py::module_& m) {
                ", priority_tolerance=" + py::repr(py::float_(t.priority_tolerance)).cast<std::string>() + ")";
       });
 
-  py::class_<RobotParams>(m, "RobotParams", "One robot's own parameters.")
-      .def(py::init([](double radius, double sensing_radius) { return RobotParams{radius, sensing_radius}; }),
-           py::arg("radius") = 0.3, py::arg("sensing_radius") = 1.4)
-      .def_readwrite("radius", &RobotParams::radius, "r_i [m] body radius")
-      .def_readwrite("sensing_radius", &RobotParams::sensing_radius, "R_i [m] detection radius (Def. 1)")
+  py::class_<RobotParams> robot_class(m, "RobotParams", "One robot's own parameters.");
+  def_real(robot_class, "radius", &RobotParams::radius, "r_i [m] body radius");
+  def_real(robot_class, "sensing_radius", &RobotParams::sensing_radius, "R_i [m] detection radius (Def. 1)");
+  robot_class
+      .def(py::init([](const Real& radius, const Real& sensing_radius) {
+             return RobotParams{as_real(radius, "radius", true), as_real(sensing_radius, "sensing_radius", true)};
+           }),
+           py::arg("radius") = real(0.3), py::arg("sensing_radius") = real(1.4))
       .def("__repr__", [](const RobotParams& r) {
         return "RobotParams(radius=" + py::repr(py::float_(r.radius)).cast<std::string>() +
                ", sensing_radius=" + py::repr(py::float_(r.sensing_radius)).cast<std::string>() + ")";
@@ -267,7 +273,7 @@ void bind_control(py::module_& m) {
           },
           py::arg("q"), py::arg("params") = RobotParams{}, py::arg("neighbours") = ArrayLike{py::array_t<double>(std::vector<py::ssize_t>{0, 3})},
           py::arg("id") = 0, py::arg("neighbour_ids") = py::none(),
-          "Robot i's step from its position q (3,), its RobotParams and neighbours (m, 3) (any superset of\n"
+          "Robot i's step from its position q (3,), its RobotParams and neighbours (n, 3) (any superset of\n"
           "Theta_i, in a fixed order). id is robot i's id and neighbour_ids (m,) the neighbours' ids: on an\n"
           "exact priority tie (Def. 6) the lower id has priority (docs/priority.md); by default the\n"
           "neighbours get ids id + 1, ..., id + m. Returns a ControlOutput with per-neighbour reports.\n"
@@ -296,7 +302,8 @@ void bind_control(py::module_& m) {
       "f_{alpha_k}(b) of eq. (4): b if g.b >= 0, else b minus its component along g.");
   m.def(
       "limit_velocity",
-      [](const ArrayLike& u_in, double v_max, control::Saturation mode, const py::object& u_free_in) {
+      [](const ArrayLike& u_in, const Real& v_max_in, control::Saturation mode, const py::object& u_free_in) {
+        const double v_max = as_real(v_max_in, "v_max", true);
         const Vec3 u = as_vec3(u_in, "u");
         std::optional<Vec3> u_free;
         if (!u_free_in.is_none()) u_free = as_vec3(ArrayLike{u_free_in}, "u_free");
@@ -310,10 +317,11 @@ void bind_control(py::module_& m) {
       "The velocity limit (Sec. 5.2); mode scaled also needs u_free, the unmodulated eq. (4).");
   m.def(
       "vector_field",
-      [](const curve::CurveSample& s, double phi, double lambda, double rho) {
-        return control::vector_field(s, phi, lambda, rho);
+      [](const curve::CurveSample& s, const Real& phi, const Real& lambda, const Real& rho) {
+        return control::vector_field(s, as_real(phi, "phi", true), as_real(lambda, "lambda_", true),
+                                     as_real(rho, "rho", true));
       },
-      py::arg("sample"), py::arg("phi") = 1.0, py::arg("lambda_") = 1.0, py::arg("rho") = 1.0,
+      py::arg("sample"), py::arg("phi") = real(1.0), py::arg("lambda_") = real(1.0), py::arg("rho") = real(1.0),
       "eq. (4): u = -phi f_a2(grad a1^2) - lambda f_a1(grad a2^2) + rho t at a CurveSample.");
 }
 

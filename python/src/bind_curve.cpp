@@ -161,28 +161,31 @@ void bind_curve(py::module_& m) {
       .def_readonly("grad_alpha2", &CurveSample::grad_alpha2, "(-dPhi/dx, -dPhi/dy, sigma)")
       .def_readonly("tangent", &CurveSample::tangent, "grad alpha1 x grad alpha2 (not normalised)");
 
-  py::class_<curve::PaperCurveParams>(m, "PaperCurveParams",
+  py::class_<curve::PaperCurveParams> paper_params(m, "PaperCurveParams",
                                       "The paper's curve (Sec. 5.3): alpha1 = a x^4 - b x^2 y^2 + c y^4 - 1,\n"
-                                      "alpha2 = z - d (x^2 + y^2) + e.")
-      .def(py::init([](double a, double b, double c, double d, double e) {
-             return curve::PaperCurveParams{a, b, c, d, e};
+                                      "alpha2 = z - d (x^2 + y^2) + e.");
+  paper_params.def(py::init([](const Real& a, const Real& b, const Real& c, const Real& d, const Real& e) {
+             return curve::PaperCurveParams{as_real(a, "a", true), as_real(b, "b", true), as_real(c, "c", true),
+                                            as_real(d, "d", true), as_real(e, "e", true)};
            }),
-           py::arg("a") = 0.3, py::arg("b") = 0.03, py::arg("c") = 0.3, py::arg("d") = -0.5, py::arg("e") = 1.0)
-      .def_readwrite("a", &curve::PaperCurveParams::a)
-      .def_readwrite("b", &curve::PaperCurveParams::b)
-      .def_readwrite("c", &curve::PaperCurveParams::c)
-      .def_readwrite("d", &curve::PaperCurveParams::d)
-      .def_readwrite("e", &curve::PaperCurveParams::e);
+           py::arg("a") = real(0.3), py::arg("b") = real(0.03), py::arg("c") = real(0.3), py::arg("d") = real(-0.5),
+           py::arg("e") = real(1.0));
+  def_real(paper_params, "a", &curve::PaperCurveParams::a, "a of alpha1");
+  def_real(paper_params, "b", &curve::PaperCurveParams::b, "b of alpha1");
+  def_real(paper_params, "c", &curve::PaperCurveParams::c, "c of alpha1");
+  def_real(paper_params, "d", &curve::PaperCurveParams::d, "d of alpha2");
+  def_real(paper_params, "e", &curve::PaperCurveParams::e, "e of alpha2");
 
   py::class_<Curve>(m, "Curve",
                     "The closed curve Gamma = {alpha1 = 0} & {alpha2 = 0} of eq. (3), alpha1 = alpha1(x, y) and\n"
                     "alpha2 = sigma z - Phi(x, y) (eq. (2)). Immutable.\n\n"
                     "Curve(alpha1, phi, sigma=1.0): alpha1 and phi are expressions (str) or PlanarFunctions.\n"
                     "See also make_paper_curve(). Every vectorised method takes one point (3,) or points (n, 3).")
-      .def(py::init([](const py::object& alpha1, const py::object& phi, double sigma) {
-             return Curve(as_function(alpha1, "curve.alpha1"), as_function(phi, "curve.phi"), sigma);
+      .def(py::init([](const py::object& alpha1, const py::object& phi, const Real& sigma) {
+             return Curve(as_function(alpha1, "curve.alpha1"), as_function(phi, "curve.phi"),
+                          as_real(sigma, "sigma", true));
            }),
-           py::arg("alpha1"), py::arg("phi"), py::arg("sigma") = 1.0)
+           py::arg("alpha1"), py::arg("phi"), py::arg("sigma") = real(1.0))
       .def(
           "evaluate", [](const Curve& c, const ArrayLike& q) { return c.evaluate(as_vec3(q, "q", false)); },
           py::arg("q"), "CurveSample at one point q (3,).")
@@ -240,17 +243,21 @@ void bind_curve(py::module_& m) {
 
   m.def(
       "make_paper_curve",
-      [](double a, double b, double c, double d, double e) {
-        return curve::make_paper_curve(curve::PaperCurveParams{a, b, c, d, e});
+      [](const Real& a, const Real& b, const Real& c, const Real& d, const Real& e) {
+        return curve::make_paper_curve(curve::PaperCurveParams{as_real(a, "a", true), as_real(b, "b", true),
+                                                               as_real(c, "c", true), as_real(d, "d", true),
+                                                               as_real(e, "e", true)});
       },
-      py::arg("a") = 0.3, py::arg("b") = 0.03, py::arg("c") = 0.3, py::arg("d") = -0.5, py::arg("e") = 1.0,
+      py::arg("a") = real(0.3), py::arg("b") = real(0.03), py::arg("c") = real(0.3), py::arg("d") = real(-0.5),
+      py::arg("e") = real(1.0),
       "The paper's curve (Sec. 5.3): alpha1 = a x^4 - b x^2 y^2 + c y^4 - 1, alpha2 = z - d (x^2 + y^2) + e.");
   m.def(
       "make_expression_curve",
-      [](const std::string& alpha1, const std::string& phi, double sigma) {
-        return Curve(compile_field(alpha1, "curve.alpha1"), compile_field(phi, "curve.phi"), sigma);
+      [](const py::object& alpha1, const py::object& phi, const Real& sigma) {
+        return Curve(compile_field(as_text(alpha1, "alpha1"), "curve.alpha1"), compile_field(as_text(phi, "phi"), "curve.phi"),
+                     as_real(sigma, "sigma", true));
       },
-      py::arg("alpha1"), py::arg("phi"), py::arg("sigma") = 1.0,
+      py::arg("alpha1"), py::arg("phi"), py::arg("sigma") = real(1.0),
       "A curve from expressions in x, y: alpha1 and Phi, alpha2 = sigma z - Phi (eq. (2)).\n"
       "Raises InputError ('curve.alpha1: invalid expression at column C: ...') as a scenario does.");
 }

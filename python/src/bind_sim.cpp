@@ -2,10 +2,12 @@
 // sim/ and io/: scenarios, the kinematic swarm (eq. (1)), the run loop with an
 // observer that collects numpy arrays, and `perimeter control` for a team.
 #include <chrono>
+#include <limits>
 #include <optional>
 #include <type_traits>
 
 #include "bind_control.hpp"
+#include "perimeter/io/output_estimate.hpp"
 #include "perimeter/io/positions_csv.hpp"
 #include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
@@ -189,12 +191,41 @@ class FanOut final : public sim::StepObserver {
   sim::StepObserver* b_;
 };
 
-RunResult run_scenario(const io::Scenario& sc, long long log_every, const py::object& out,
-                       const std::string& trajectory, unsigned threads) {
-  const std::size_t every = check_log_every(log_every);
-  const io::TrajectoryFormat format = io::parse_trajectory_format(trajectory, "trajectory");
+RunResult run_scenario(const io::Scenario& sc, const Integer& log_every, const py::object& out,
+                       const py::object& trajectory, const Integer& threads_in, const py::object& max_output) {
+  const std::size_t every = check_log_every(as_integer(log_every, "log_every"));
+  const io::TrajectoryFormat format = io::parse_trajectory_format(as_text(trajectory, "trajectory"), "trajectory");
+  const long long threads = as_integer(threads_in, "threads");
+  if (threads < 0 || threads > 4096) {
+    throw InputError("threads: expected an integer in [0, 4096] (0: all cores), got " + std::to_string(threads));
+  }
   std::optional<io::RunWriter> writer;  // `perimeter run --out DIR --trajectory FORMAT --log-every K`'s files
   if (!out.is_none()) {
+    // The CLI's --max-output (default 1G): a str as the CLI takes it, a number of bytes, or None (no limit).
+    double limit = std::numeric_limits<double>::infinity();
+    std::string limit_text = "None";
+    if (py::isinstance<py::str>(max_output)) {
+      limit_text = py::cast<std::string>(max_output);
+      try {
+        limit = io::parse_byte_size(limit_text, "max_output");
+      } catch (const InputError&) {
+        throw InputError("max_output: expected a size such as '500M' or '2G' (K, M, G, T: decimal), a number of "
+                         "bytes, or None (no limit), got '" + limit_text + "'");
+      }
+      limit_text = "'" + limit_text + "'";
+    } else if (!max_output.is_none()) {
+      limit = as_real(max_output, "max_output", false);
+      if (!(limit >= 0.0)) throw InputError("max_output: expected a size >= 0, got " + std::string(py::str(max_output)));
+      limit_text = std::string(py::str(max_output));
+    }
+    io::OutputOptionSpelling spelling;
+    spelling.binary = "trajectory='binary'";
+    spelling.log_every = "log_every=";
+    spelling.none = "trajectory='none'";
+    spelling.limit = "max_output";
+    spelling.no_limit = "None";
+    io::check_output_limit("perimeter.run", sc.source, sc.robots.size(), sc.simulation.steps(), every, format, limit,
+                           "= " + limit_text, spelling, sc.model == config::Model::quadrotor);
     const std::string dir = py::str(py::module_::import("os").attr("fspath")(out));
     writer.emplace(dir, sc, every, format);
   }
@@ -205,7 +236,7 @@ RunResult run_scenario(const io::Scenario& sc, long long log_every, const py::ob
   {
     py::gil_scoped_release nogil;
     // The CLI's run (io/scenario_run.hpp): the scenario's body model, the one run loop.
-    r = io::run_scenario(sc, &observers, every, threads);
+    r = io::run_scenario(sc, &observers, every, static_cast<unsigned>(threads));
     if (writer) writer->commit(r.summary, r.wall_seconds, r.tracking);
   }
   // summary.json's content, as `perimeter run` writes it.
@@ -251,8 +282,12 @@ std::vector<RobotSpec> robots_at(const io::Scenario& sc, const py::object& posit
 void bind_sim(py::module_& m) {
   py::class_<RobotSpec> robot_spec(m, "RobotSpec", "One robot of a team: an id, where it starts, its own parameters.");
   robot_spec
-      .def(py::init([](int id, const ArrayLike& position, const control::RobotParams& params) {
-             return RobotSpec{id, as_vec3(position, "position"), params};
+      .def(py::init([](const Integer& id_in, const ArrayLike& position, const control::RobotParams& params) {
+             const long long id = as_integer(id_in, "id");
+             if (id < 0 || id > std::numeric_limits<int>::max()) {
+               throw InputError("id: expected an integer in [0, 2^31 - 1], got " + std::to_string(id));
+             }
+             return RobotSpec{static_cast<int>(id), as_vec3(position, "position"), params};
            }),
            py::arg("id"), py::arg("position"), py::arg("params") = control::RobotParams{})
       .def_readwrite("id", &RobotSpec::id)
@@ -265,13 +300,19 @@ void bind_sim(py::module_& m) {
                ", sensing_radius=" + f(r.params.sensing_radius) + ")";
       });
 
-  py::class_<sim::SimulationConfig>(m, "SimulationConfig", "What a run is (the scenario's `simulation:` section).")
-      .def(py::init([](double dt, double duration, double tol) { return sim::SimulationConfig{dt, duration, tol}; }),
-           py::arg("dt") = 0.02, py::arg("duration") = 60.0, py::arg("convergence_tolerance") = 1e-4)
-      .def_readwrite("dt", &sim::SimulationConfig::dt, "control period [s]")
-      .def_readwrite("duration", &sim::SimulationConfig::duration, "[s]")
-      .def_readwrite("convergence_tolerance", &sim::SimulationConfig::convergence_tolerance)
-      .def("steps", &sim::SimulationConfig::steps, "duration / dt rounded up.");
+  py::class_<sim::SimulationConfig> config_class(m, "SimulationConfig",
+                                                 "What a run is (the scenario's `simulation:` section).");
+  config_class
+      .def(py::init([](const Real& dt, const Real& duration, const Real& tol) {
+             return sim::SimulationConfig{as_real(dt, "dt", true), as_real(duration, "duration", true),
+                                          as_real(tol, "convergence_tolerance", true)};
+           }),
+           py::arg("dt") = real(0.02), py::arg("duration") = real(60.0), py::arg("convergence_tolerance") = real(1e-4));
+  def_real(config_class, "dt", &sim::SimulationConfig::dt, "control period [s]");
+  def_real(config_class, "duration", &sim::SimulationConfig::duration, "[s]");
+  def_real(config_class, "convergence_tolerance", &sim::SimulationConfig::convergence_tolerance,
+           "`converged`: every V_i <= this at the end");
+  config_class.def("steps", &sim::SimulationConfig::steps, "duration / dt rounded up.");
 
   py::class_<metrics::StepMetrics>(m, "StepMetrics", "The team's figures at one step (Sec. 4, Fig. 8).")
       .def_readonly("t", &metrics::StepMetrics::t, "[s]")
@@ -370,7 +411,8 @@ void bind_sim(py::module_& m) {
            "The scenario's team at its start positions (a kinematic scenario: InputError for another model).")
       .def(
           "compute_commands",
-          [](KinematicSwarm& s, double t) {
+          [](KinematicSwarm& s, const Real& t_in) {
+            const double t = as_real(t_in, "t", true);
             std::vector<metrics::RobotPair> touching;
             metrics::StepMetrics mm;
             {
@@ -384,7 +426,8 @@ void bind_sim(py::module_& m) {
           "of robot indices).")
       .def(
           "advance",
-          [](KinematicSwarm& s, double dt) {
+          [](KinematicSwarm& s, const Real& dt_in) {
+            const double dt = as_real(dt_in, "dt");
             if (!std::isfinite(dt) || !(dt > 0.0)) throw InputError("dt: expected a finite number > 0");
             s.engine.advance(dt);
           },
@@ -443,24 +486,26 @@ void bind_sim(py::module_& m) {
                std::to_string(py::len(r.ids)) + " robots>";
       });
 
-  m.def("run", &run_scenario, py::arg("scenario"), py::arg("log_every") = 1, py::arg("out") = py::none(),
-        py::arg("trajectory") = "csv", py::arg("threads") = 0u,
+  m.def("run", &run_scenario, py::arg("scenario"), py::arg("log_every") = integer(1), py::arg("out") = py::none(),
+        py::arg("trajectory") = "csv", py::arg("threads") = integer(0), py::arg("max_output") = "1G",
         "Runs a Scenario exactly as `perimeter run` does (any simulation.model: kinematic, or quadrotor\n"
         "through the Sec. 5.2 pipeline; the same numbers bit for bit) and returns a RunResult: trajectory\n"
         "rows at steps 0, K, 2K, ... and the last, K = log_every; the summary always uses every step.\n"
         "out: a folder to write the run folder into, as `perimeter run --out DIR --log-every K\n"
         "--trajectory FORMAT` (trajectory: 'csv', 'binary' or 'none'), so that `perimeter plot`, `view`\n"
-        "and `export` read it. threads: 0 = all cores (the results do not depend on it).");
+        "and `export` read it. max_output: as the CLI's --max-output (default '1G'; a size such as '500M',\n"
+        "a number of bytes, or None: no limit): a run folder expected to be larger is refused before the\n"
+        "run starts (InputError naming what fits). threads: 0 = all cores (the results do not depend on it).");
   m.def(
       "run_kinematic",
-      [](KinematicSwarm& swarm, const sim::SimulationConfig& config, long long log_every) {
-        const std::size_t every = check_log_every(log_every);
+      [](KinematicSwarm& swarm, const sim::SimulationConfig& config, const Integer& log_every) {
+        const std::size_t every = check_log_every(as_integer(log_every, "log_every"));
         if (!std::isfinite(config.dt) || !(config.dt > 0.0)) throw InputError("config.dt: expected a finite number > 0");
         RunBuffers b;
         const auto [s, wall] = run_collect(swarm.engine, config, every, b);
         return make_result(b, swarm.robots, summary_dict(s, swarm.robots, config.dt, wall));
       },
-      py::arg("swarm"), py::arg("config"), py::arg("log_every") = 1,
+      py::arg("swarm"), py::arg("config"), py::arg("log_every") = integer(1),
       "Runs `swarm` from its current state for config.steps() steps (the C++ run loop) and returns a\n"
       "RunResult. Raises InputError when a value becomes non-finite.");
 }

@@ -30,6 +30,83 @@ struct ArrayLike {
   py::object obj;
 };
 
+/// A scalar argument taken as any Python object and converted in the
+/// function's body by as_real / as_integer, so that a str, None or list is a
+/// TypeError naming the argument ("dt: expected a number, got str"), not
+/// pybind11's generic "incompatible function arguments". Shown as float / int.
+struct Real {
+  py::object obj;
+};
+struct Integer {
+  py::object obj;
+};
+
+inline std::string type_name(const py::handle& o) {
+  return std::string(py::str(py::type::handle_of(o).attr("__name__")));
+}
+
+/// numpy.number, numpy.integer and numpy.ndarray (numpy is imported once).
+inline const py::object& numpy_type(const char* name) {
+  static py::object number = py::module_::import("numpy").attr("number");
+  static py::object integer = py::module_::import("numpy").attr("integer");
+  static py::object ndarray = py::module_::import("numpy").attr("ndarray");
+  const std::string n = name;
+  return n == "number" ? number : n == "integer" ? integer : ndarray;
+}
+
+/// A Python int or float, a numpy number or a 0-d numeric array as a
+/// double; bool, str, None, lists etc. are a TypeError naming `what`. With
+/// `finite`, NaN and infinities are an InputError (a ValueError) naming it.
+inline double as_real(const py::handle& o, const std::string& what, bool finite = false) {
+  bool ok = !PyBool_Check(o.ptr()) && (PyFloat_Check(o.ptr()) || PyLong_Check(o.ptr()) ||
+                                       py::isinstance(o, numpy_type("number")));
+  if (!ok && py::isinstance(o, numpy_type("ndarray"))) {
+    const py::array a = py::reinterpret_borrow<py::array>(o);
+    const char kind = a.dtype().kind();
+    ok = a.ndim() == 0 && (kind == 'f' || kind == 'i' || kind == 'u');
+  }
+  if (!ok) throw py::type_error(what + ": expected a number, got " + type_name(o));
+  const double v = py::cast<double>(py::float_(py::reinterpret_borrow<py::object>(o)));
+  if (finite && !std::isfinite(v)) {
+    throw InputError(what + ": expected a finite number, got " + std::string(py::str(py::float_(v))));
+  }
+  return v;
+}
+inline double as_real(const Real& r, const std::string& what, bool finite = false) { return as_real(r.obj, what, finite); }
+
+/// A Python int or a numpy integer (not bool, not a float: numpy's rule for
+/// indices); anything else is a TypeError naming `what`.
+inline long long as_integer(const py::handle& o, const std::string& what) {
+  const bool ok = !PyBool_Check(o.ptr()) && (PyLong_Check(o.ptr()) || py::isinstance(o, numpy_type("integer")));
+  if (!ok) throw py::type_error(what + ": expected an integer, got " + type_name(o));
+  const py::int_ i(py::reinterpret_borrow<py::object>(o));
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+  if (overflow != 0) throw InputError(what + ": " + std::string(py::str(static_cast<const py::handle&>(i))) + " is out of range");
+  return v;
+}
+inline long long as_integer(const Integer& r, const std::string& what) { return as_integer(r.obj, what); }
+
+/// A str argument; anything else is a TypeError naming `what`.
+inline std::string as_text(const py::handle& o, const std::string& what) {
+  if (!py::isinstance<py::str>(o)) throw py::type_error(what + ": expected a str, got " + type_name(o));
+  return py::cast<std::string>(o);
+}
+
+/// Default values of Real / Integer arguments.
+inline Real real(double v) { return Real{py::float_(v)}; }
+inline Integer integer(long long v) { return Integer{py::int_(v)}; }
+
+/// A read-write double attribute whose setter converts with as_real
+/// (TypeError / ValueError naming "Class.name"; finite unless `finite` is false).
+template <class C>
+void def_real(py::class_<C>& cls, const char* name, double C::*member, const char* doc, bool finite = true) {
+  const std::string what = std::string(py::str(cls.attr("__name__"))) + "." + name;
+  cls.def_property(
+      name, [member](const C& c) { return c.*member; },
+      [member, what, finite](C& c, const Real& v) { c.*member = as_real(v, what, finite); }, doc);
+}
+
 /// "(2,)", "(4, 3)": numpy's spelling of a shape.
 inline std::string shape_text(const py::array& a) {
   std::string shape = "(";
@@ -209,5 +286,23 @@ struct type_caster<perimeter::python::ArrayLike> {
   static handle cast(const perimeter::python::ArrayLike& v, return_value_policy, handle) {
     return v.obj.inc_ref();
   }
+};
+template <>
+struct type_caster<perimeter::python::Real> {
+  PYBIND11_TYPE_CASTER(perimeter::python::Real, const_name("float"));
+  bool load(handle src, bool) {
+    value.obj = reinterpret_borrow<object>(src);
+    return true;
+  }
+  static handle cast(const perimeter::python::Real& v, return_value_policy, handle) { return v.obj.inc_ref(); }
+};
+template <>
+struct type_caster<perimeter::python::Integer> {
+  PYBIND11_TYPE_CASTER(perimeter::python::Integer, const_name("int"));
+  bool load(handle src, bool) {
+    value.obj = reinterpret_borrow<object>(src);
+    return true;
+  }
+  static handle cast(const perimeter::python::Integer& v, return_value_policy, handle) { return v.obj.inc_ref(); }
 };
 }  // namespace pybind11::detail

@@ -224,3 +224,93 @@ def test_presets_say_what_differs_from_rotorpy():
         v = make()
         assert v.layout == p.RotorLayout.plus and v.lag == p.MotorLag.thrust
         assert "plus" in make.__doc__ and "thrust lag" in make.__doc__ and "MotorLag.rotor_speed" in make.__doc__
+
+
+# ------------------------------------------------------------ scalar arguments (issue 18)
+
+def _vehicle():
+    v = p.QuadrotorParams.hummingbird()
+    return v, p.hover_state(v, np.zeros(3)), np.full(4, v.hover_thrust())
+
+
+def _sc():
+    return p.load_scenario({"curve": {"preset": "paper"},
+                            "team": {"augmented_radius": 0.6, "generate": {"layout": "ring", "count": 2, "radius": 2.2,
+                                                                           "center": [0, 0, -1]}},
+                            "simulation": {"duration": 0.1}})
+
+
+def _setter(obj, name):
+    return lambda x: setattr(obj, name, x)
+
+
+# (call with the scalar, the name the message gives, whether NaN is refused by that name)
+SCALARS = [
+    (lambda x: p.integrate(*_vehicle(), x), "duration", False),
+    (lambda x: p.integrate(*_vehicle(), 0.01, dt=x), "dt", False),
+    (lambda x: p.step(*_vehicle(), x), "dt", False),
+    (lambda x: p.unmix(_vehicle()[0], x, [0, 0, 0]), "f", True),
+    (lambda x: p.allocate(_vehicle()[0], x, [0, 0, 0]), "f", True),
+    (lambda x: p.Wrench(x), "f", True),
+    (lambda x: p.Se3ControllerParams(k_R=x), "k_R", True),
+    (lambda x: p.Se3GainDesign(omega_q=x), "omega_q", True),
+    (lambda x: p.DesiredState(psi_d=x), "psi_d", True),
+    (lambda x: p.shape_command(p.CommandShapingState(), [0, 0, 0], x), "dt", False),
+    (lambda x: p.TeamParams(augmented_radius=x), "augmented_radius", True),
+    (lambda x: p.RobotParams(sensing_radius=x), "sensing_radius", True),
+    (lambda x: p.limit_velocity([1, 0, 0], x), "v_max", True),
+    (lambda x: p.make_paper_curve(b=x), "b", True),
+    (lambda x: p.make_expression_curve("x^2 + y^2 - 1", "0", sigma=x), "sigma", True),
+    (lambda x: p.PaperCurveParams(e=x), "e", True),
+    (lambda x: p.SimulationConfig(duration=x), "duration", True),
+    (lambda x: p.KinematicSwarm(_sc()).advance(x), "dt", False),
+    (lambda x: p.KinematicSwarm(_sc()).compute_commands(x), "t", True),
+    (_setter(p.QuadrotorParams(), "mass"), "QuadrotorParams.mass", True),
+    (_setter(p.QuadrotorParams(), "k_eta"), "QuadrotorParams.k_eta", True),
+    (_setter(p.Se3ControllerParams(), "k_q"), "Se3ControllerParams.k_q", True),
+    (_setter(p.TeamParams(), "v_max"), "TeamParams.v_max", True),
+    (_setter(p.RobotParams(), "radius"), "RobotParams.radius", True),
+    (_setter(p.DesiredState(), "psi_d"), "DesiredState.psi_d", True),
+    (_setter(p.SimulationConfig(), "dt"), "SimulationConfig.dt", True),
+]
+
+
+@pytest.mark.parametrize("k", range(len(SCALARS)))
+def test_scalar_arguments_of_the_wrong_type_name_the_argument(k):
+    call, name, nan_refused = SCALARS[k]
+    # Not a number: TypeError naming the argument (not pybind11's "incompatible function arguments")
+    for bad, type_name in (("1.0", "str"), (None, "NoneType"), ([1.0], "list"), (True, "bool")):
+        with pytest.raises(TypeError, match=rf"^{name}: expected a number, got {type_name}$"):
+            call(bad)
+    # NaN: ValueError naming it
+    with pytest.raises(ValueError, match=rf"^{name}: expected a finite number" if nan_refused else rf"^{name}: "):
+        call(NAN)
+    # numpy scalars and ints are numbers (a value may still be refused, but not as a type)
+    for ok in (np.float64(0.01), np.int32(1), 1):
+        try:
+            call(ok)
+        except ValueError:
+            pass
+
+
+def test_integer_arguments_name_the_argument():
+    sc = _sc()
+    for bad, type_name in (("2", "str"), (1.5, "float"), (None, "NoneType"), (True, "bool")):
+        with pytest.raises(TypeError, match=rf"^log_every: expected an integer, got {type_name}$"):
+            p.run(sc, log_every=bad)
+        with pytest.raises(TypeError, match=rf"^threads: expected an integer, got {type_name}$"):
+            p.run(sc, threads=bad)
+    with pytest.raises(ValueError, match=r"^log_every: expected an integer >= 1, got 0$"):
+        p.run(sc, log_every=0)
+    with pytest.raises(TypeError, match=r"^trajectory: expected a str, got int$"):
+        p.run(sc, trajectory=1)
+    with pytest.raises(TypeError, match=r"^alpha1: expected a str, got float$"):
+        p.make_expression_curve(1.0, "0")
+    assert p.run(sc, log_every=np.int64(2)).positions.shape == (4, 2, 3)  # steps 0, 2, 4 and the last, 5
+
+
+def test_docstrings_use_the_shapes_the_errors_use():
+    # The errors say "(n, 3)" for a list of points; the docstrings do not say "(m, 3)" for the same
+    for f in (p.Controller.compute, p.Controller.compute_team, p.Curve.alpha1, p.control_step):
+        assert "(m, 3)" not in f.__doc__, f
+    assert "neighbours (n, 3)" in p.Controller.compute.__doc__

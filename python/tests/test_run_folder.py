@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import perimeter
-from conftest import SCENARIO_DIR
+from conftest import SCENARIO_DIR, cli_error_message
 
 WALL = ("wall_seconds", "robot_steps_per_second", "vehicle_steps_per_second")
 FILES = ("metrics.csv", "scenario.yaml", "modulation_state.csv")
@@ -124,3 +124,29 @@ def test_not_a_run_folder_says_so_and_what_is_missing(tmp_path):
     (tmp_path / "trajectory.csv").write_text("t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda\n")
     with pytest.raises(perimeter.TrajectoryFormatError, match=r"trajectory.csv:1: header: missing column 'rho'"):
         perimeter.read_trajectory(tmp_path / "trajectory.csv")
+
+
+def test_out_respects_the_clis_output_limit(cli, tmp_path):
+    # Given fig6_2 (2 robots, 3001 logged steps: about 1.2 MB of CSV) and a limit of 1 MB
+    sc = perimeter.load_scenario(SCENARIO_DIR / "fig6_2.yaml")
+    r = cli("run", SCENARIO_DIR / "fig6_2.yaml", "--out", tmp_path / "cli", "--max-output", "1M")
+    assert r.returncode == 2
+    cli_msg = cli_error_message(r.stderr)
+    # When Python writes the same run folder under the same limit
+    with pytest.raises(perimeter.InputError) as e:
+        perimeter.run(sc, out=tmp_path / "py", max_output="1M")
+    # Then it is refused before anything is written, with the CLI's figures in Python's spelling
+    expect = (cli_msg.replace("perimeter run:", "perimeter.run:").replace("--max-output 1M", "max_output = '1M'")
+              .replace("--trajectory binary", "trajectory='binary'").replace("--log-every ", "log_every=")
+              .replace("--trajectory none", "trajectory='none'").replace("raise --max-output (none:", "raise max_output (None:"))
+    assert str(e.value) == expect
+    assert "trajectory='binary' (about" in expect and "log_every=2 (about" in expect
+    assert not (tmp_path / "py").exists()
+    # The default is the CLI's 1G; a number of bytes and None (no limit) work too
+    with pytest.raises(perimeter.InputError, match=r"more than max_output = 1000000\.0; choose"):
+        perimeter.run(sc, out=tmp_path / "py", max_output=1e6)
+    with pytest.raises(perimeter.InputError, match=r"^max_output: expected a size such as '500M' or '2G' .*got 'lots'$"):
+        perimeter.run(sc, out=tmp_path / "py", max_output="lots")
+    res = perimeter.run(sc, out=tmp_path / "py", max_output=None, log_every=100)
+    assert (tmp_path / "py" / "summary.json").exists() and res.summary["converged"]
+    assert perimeter.run(sc, out=tmp_path / "bin", max_output="1M", trajectory="binary").summary["converged"]

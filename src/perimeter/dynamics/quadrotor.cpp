@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <Eigen/Dense>
@@ -73,6 +74,37 @@ void reorthonormalise(Mat3& R) noexcept {
   }
 }
 
+/// Moment priority for any rotor geometry: the commands u_M + t n, with
+/// u_M = unmix(0, M) and n = unmix(1, 0) the thrust direction that moves
+/// no moment (n > 0 on every rotor: validate()), t as close to f as the box
+/// [0, f_max]^4 allows; when no t fits, u_M is first scaled by the largest
+/// k in (0, 1] for which one does. For plus and x (n = 1/4) this is the
+/// branch in allocate().
+Vec4 allocate_moment_priority_general(const QuadrotorParams& params, double f, const Vec3& M) noexcept {
+  const Mat4 A_inv = mixer_matrix(params).inverse();
+  Vec4 u_M = A_inv * Vec4(0.0, M.x(), M.y(), M.z());
+  const Vec4 n = A_inv.col(0);
+  // t is feasible when -u_i / n_i <= t <= (f_max - u_i) / n_i for every i;
+  // with u scaled by k: k (u_j / n_j - u_i / n_i) <= f_max / n_j for all i, j.
+  double k = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      const double gap = u_M(j) / n(j) - u_M(i) / n(i);
+      if (gap > 0.0) k = std::min(k, params.f_max / (n(j) * gap));
+    }
+  }
+  u_M *= k;
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 4; ++i) {
+    lo = std::max(lo, -u_M(i) / n(i));
+    hi = std::min(hi, (params.f_max - u_M(i)) / n(i));
+  }
+  const double t = std::clamp(f, lo, std::max(lo, hi));
+  Vec4 u = u_M + t * n;
+  for (int i = 0; i < 4; ++i) u(i) = std::clamp(u(i), 0.0, params.f_max);  // rounding only
+  return u;
+}
+
 }  // namespace
 
 void QuadrotorParams::validate() const {
@@ -83,8 +115,30 @@ void QuadrotorParams::validate() const {
   require_non_negative("tau_m", tau_m);
   require_non_negative("g", g);
   require_non_negative("linear_drag", linear_drag);
-  if (layout != RotorLayout::plus && layout != RotorLayout::x)
-    fail("layout", "plus or x", static_cast<double>(static_cast<int>(layout)));
+  require_positive("k_eta", k_eta);
+  if (layout != RotorLayout::plus && layout != RotorLayout::x && layout != RotorLayout::custom)
+    fail("layout", "plus, x or custom", static_cast<double>(static_cast<int>(layout)));
+  if (layout == RotorLayout::custom) {
+    for (int i = 0; i < 4; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(rotors.positions(i, k)))
+          fail("rotors.positions(" + std::to_string(i) + "," + std::to_string(k) + ")", "finite", rotors.positions(i, k));
+      }
+      const double s = rotors.directions(i);
+      if (s != 1.0 && s != -1.0) fail("rotors.directions(" + std::to_string(i) + ")", "+1 or -1", s);
+    }
+    // The rotors must hold level hover with positive thrusts: A invertible
+    // (relative to its scale) and A^-1 (m g, 0, 0, 0) > 0 on every rotor.
+    const Mat4 A = mixer_matrix(*this);
+    const double scale = A.cwiseAbs().maxCoeff();
+    const Eigen::FullPivLU<Mat4> lu(A);
+    if (lu.rank() < 4 || std::abs(lu.determinant()) <= 1e-12 * std::pow(scale, 4))
+      fail("rotors", "positions and directions that give an invertible mixer matrix (|det A|)", lu.determinant());
+    const Vec4 hover = lu.solve(Vec4(mass * g, 0.0, 0.0, 0.0));
+    if (!(hover.minCoeff() > 0.0))
+      fail("rotors", "placed so that level hover needs a positive thrust on every rotor (smallest hover thrust)",
+           hover.minCoeff());
+  }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (!std::isfinite(J(i, j))) fail("J(" + std::to_string(i) + "," + std::to_string(j) + ")", "finite", J(i, j));
@@ -108,6 +162,7 @@ QuadrotorParams QuadrotorParams::hummingbird() {
   p.f_max = 5.57e-6 * 1500.0 * 1500.0;  // 12.5325 N
   p.g = 9.81;
   p.layout = RotorLayout::plus;
+  p.k_eta = 5.57e-6;
   return p;
 }
 
@@ -121,7 +176,53 @@ QuadrotorParams QuadrotorParams::crazyflie() {
   p.f_max = 2.3e-8 * 2500.0 * 2500.0;  // 0.14375 N
   p.g = 9.81;
   p.layout = RotorLayout::plus;
+  p.k_eta = 2.3e-8;
   return p;
+}
+
+QuadrotorParams QuadrotorParams::crazyflie_rotorpy() {
+  QuadrotorParams p = crazyflie();
+  p.k_eta = 2.3e-8;  // crazyflie_params.py: k_eta = 2.3e-08, k_m = 7.8e-10
+  const double s = p.d * 0.70710678118;  // RotorPy's literal 1/sqrt(2)
+  p.layout = RotorLayout::custom;
+  p.rotors.positions << s, s, 0.0,  // r1
+      s, -s, 0.0,                    // r2
+      -s, -s, 0.0,                   // r3
+      -s, s, 0.0;                    // r4
+  p.rotors.directions = Vec4(1.0, -1.0, 1.0, -1.0);
+  p.lag = MotorLag::rotor_speed;
+  return p;
+}
+
+QuadrotorParams QuadrotorParams::hummingbird_rotorpy() {
+  QuadrotorParams p = hummingbird();
+  const double s = p.d * 0.70710678118;
+  p.layout = RotorLayout::custom;
+  p.rotors.positions << s, s, 0.0, s, -s, 0.0, -s, -s, 0.0, -s, s, 0.0;
+  p.rotors.directions = Vec4(1.0, -1.0, 1.0, -1.0);
+  p.lag = MotorLag::rotor_speed;
+  return p;
+}
+
+RotorGeometry rotor_geometry(const QuadrotorParams& p) noexcept {
+  if (p.layout == RotorLayout::custom) return p.rotors;
+  RotorGeometry g;  // directions (-1, +1, -1, +1): rotors 1, 3 CCW, 2, 4 CW
+  if (p.layout == RotorLayout::x) {
+    const double s = p.d / std::sqrt(2.0);
+    g.positions << s, s, 0.0, -s, s, 0.0, -s, -s, 0.0, s, -s, 0.0;
+  } else {
+    g.positions << 0.0, p.d, 0.0, -p.d, 0.0, 0.0, 0.0, -p.d, 0.0, p.d, 0.0, 0.0;
+  }
+  return g;
+}
+
+Vec4 rotor_speeds(const QuadrotorParams& p, const Vec4& thrusts) noexcept {
+  return (thrusts.cwiseMax(0.0) / p.k_eta).cwiseSqrt();
+}
+
+Vec4 thrusts_from_rotor_speeds(const QuadrotorParams& p, const Vec4& speeds) noexcept {
+  const Vec4 w = speeds.cwiseMax(0.0);
+  return p.k_eta * w.cwiseProduct(w);
 }
 
 QuadrotorState hover_state(const QuadrotorParams& params, const Vec3& position) noexcept {
@@ -144,7 +245,16 @@ Vec3 vee(const Mat3& A) noexcept { return Vec3(A(2, 1), A(0, 2), A(1, 0)); }
 Mat4 mixer_matrix(const QuadrotorParams& p) noexcept {
   Mat4 A;
   const double c = p.c;
-  if (p.layout == RotorLayout::x) {
+  if (p.layout == RotorLayout::custom) {
+    // r_i x (f_i b3) = (y_i f_i, -x_i f_i, 0) and the reaction yaw moment
+    // directions_i c f_i (RotorLayout::custom).
+    for (int i = 0; i < 4; ++i) {
+      A(0, i) = 1.0;
+      A(1, i) = p.rotors.positions(i, 1);
+      A(2, i) = -p.rotors.positions(i, 0);
+      A(3, i) = c * p.rotors.directions(i);
+    }
+  } else if (p.layout == RotorLayout::x) {
     const double s = p.d / std::sqrt(2.0);
     A << 1.0, 1.0, 1.0, 1.0,  //
         s, s, -s, -s,         //
@@ -166,6 +276,9 @@ Wrench mix(const QuadrotorParams& params, const Vec4& rotor_thrusts) noexcept {
 }
 
 Vec4 unmix(const QuadrotorParams& params, double f, const Vec3& M) noexcept {
+  if (params.layout == RotorLayout::custom) {  // rows not orthogonal in general
+    return mixer_matrix(params).inverse() * Vec4(f, M.x(), M.y(), M.z());
+  }
   // The rows a_k of A are mutually orthogonal (RotorLayout), so
   // A^-1 = A^T diag(1 / |a_k|^2): exact, no factorisation.
   const Mat4 A = mixer_matrix(params);
@@ -176,6 +289,7 @@ Vec4 unmix(const QuadrotorParams& params, double f, const Vec3& M) noexcept {
 
 Vec4 allocate(const QuadrotorParams& params, double f, const Vec3& M, Allocation mode) noexcept {
   if (mode == Allocation::unmix) return unmix(params, f, M);
+  if (params.layout == RotorLayout::custom) return allocate_moment_priority_general(params, f, M);
   Vec4 u_M = unmix(params, 0.0, M);
   const double spread = u_M.maxCoeff() - u_M.minCoeff();
   if (spread > params.f_max) u_M *= params.f_max / spread;

@@ -43,7 +43,25 @@ using Mat4 = Eigen::Matrix4d;
 ///                       -c  c -c  c ] [f1 f2 f3 f4]^T.
 /// In both layouts the rows of the matrix are mutually orthogonal, so the
 /// inverse is A^T diag(1 / |row_k|^2) (see unmix()).
-enum class RotorLayout : std::uint8_t { plus, x };
+///
+/// custom: the rotors where QuadrotorParams::rotors puts them (any body
+/// positions, any yaw directions), e.g. RotorPy's: with rotor i at
+/// (x_i, y_i, z_i) and yaw direction s_i (+1: reaction yaw moment +c f_i,
+/// a rotor spinning clockwise seen from above; -1: counter-clockwise)
+///     [f M1 M2 M3]^T = [ 1 ... 1 ; y_1 ... y_4 ; -x_1 ... -x_4 ;
+///                        c s_1 ... c s_4 ] [f1 f2 f3 f4]^T
+/// (z_i moves no moment: every thrust is along b3). Its rows need not be
+/// orthogonal: unmix() then solves with the full inverse.
+enum class RotorLayout : std::uint8_t { plus, x, custom };
+
+/// Where each rotor sits and which way its reaction yaw moment turns the
+/// body, for RotorLayout::custom (rotor_geometry() gives the same for plus
+/// and x). `directions` has RotorPy's meaning (its quad_params
+/// 'rotor_directions'): the yaw moment of rotor i is directions(i) c f_i.
+struct RotorGeometry {
+  Eigen::Matrix<double, 4, 3> positions = Eigen::Matrix<double, 4, 3>::Zero();  ///< rotor i's hub, body frame [m]
+  Vec4 directions{-1.0, 1.0, -1.0, 1.0};  ///< +1 or -1: yaw moment per newton +c or -c
+};
 
 /// What the first-order rotor lag of time constant tau_m acts on.
 enum class MotorLag : std::uint8_t {
@@ -69,10 +87,19 @@ struct QuadrotorParams {
   double linear_drag = 0.0;    ///< world-frame translational drag: F = -linear_drag v [N s/m]
   RotorLayout layout = RotorLayout::plus;
   MotorLag lag = MotorLag::thrust;  ///< what tau_m lags (see MotorLag)
+  /// The rotors of RotorLayout::custom (ignored by plus and x).
+  RotorGeometry rotors{};
+  /// Thrust coefficient k_eta of f_i = k_eta omega_i^2 [N/(rad/s)^2]: only
+  /// for rotor speeds in and out (rotor_speeds(), thrusts_from_rotor_speeds());
+  /// the model itself works in thrust (c = k_m / k_eta, f_max = k_eta omega_max^2).
+  double k_eta = 5.57e-6;
 
   /// Throws perimeter::InputError naming the offending field and its value
   /// (mass, d, c, f_max > 0; tau_m, g, linear_drag >= 0; all finite; J
-  /// symmetric positive definite). The rigid-body triangle inequality
+  /// symmetric positive definite; k_eta > 0; for RotorLayout::custom the
+  /// rotor positions finite, the directions +1 or -1, and the rotors able
+  /// to hold level hover: the mixer matrix invertible and unmix(m g, 0)
+  /// positive on every rotor). The rigid-body triangle inequality
   /// J_i + J_j >= J_k is not enforced (the Crazyflie preset breaks it).
   void validate() const;
 
@@ -102,7 +129,33 @@ struct QuadrotorParams {
   /// that every preset uses the Sec. 5.1 matrix; set layout = x for the
   /// real airframe.
   static QuadrotorParams crazyflie();
+
+  /// RotorPy's Crazyflie as RotorPy flies it (rotorpy/vehicles/
+  /// crazyflie_params.py with multirotor.py, aero off): crazyflie()'s
+  /// physical values with RotorPy's own rotors, RotorLayout::custom with
+  /// r1 = d (+1, +1, 0)/sqrt2, r2 = d (+1, -1, 0)/sqrt2, r3 = d (-1, -1, 0)/sqrt2,
+  /// r4 = d (-1, +1, 0)/sqrt2 and rotor_directions (+1, -1, +1, -1), and the
+  /// lag on rotor speed (MotorLag::rotor_speed, tau_m = 0.072 s). Rotor i
+  /// here is RotorPy's rotor i; rotor speeds omega_i = sqrt(f_i / k_eta).
+  /// Left out, as everywhere in this model: RotorPy's parasitic and rotor
+  /// drag, induced inflow (k_d, k_z; its aero=True default) and motor noise.
+  static QuadrotorParams crazyflie_rotorpy();
+
+  /// The same for RotorPy's Hummingbird (hummingbird_params.py): RotorPy's
+  /// x-frame rotors and directions, rotor-speed lag (tau_m = 0.005 s).
+  static QuadrotorParams hummingbird_rotorpy();
 };
+
+/// The rotor positions and yaw directions of params.layout (plus, x: the
+/// tables above; custom: params.rotors).
+RotorGeometry rotor_geometry(const QuadrotorParams& params) noexcept;
+
+/// Rotor speeds [rad/s] of rotor thrusts [N]: omega = sqrt(f / k_eta)
+/// (negative thrusts count as 0).
+Vec4 rotor_speeds(const QuadrotorParams& params, const Vec4& thrusts) noexcept;
+/// Rotor thrusts [N] of rotor speeds [rad/s]: f = k_eta omega^2 (negative
+/// speeds count as 0: the rotors do not reverse).
+Vec4 thrusts_from_rotor_speeds(const QuadrotorParams& params, const Vec4& speeds) noexcept;
 
 /// What evolves. World frame for position and velocity, body frame for Omega.
 struct QuadrotorState {

@@ -213,6 +213,60 @@ TEST(Mixer, UnmixInvertsMixForBothLayouts) {
   }
 }
 
+TEST(Mixer, CustomLayoutIsRotorPositionCrossThrustPlusDirectionDrag) {
+  // RotorPy's Crazyflie (crazyflie_params.py): r1 (+s, +s), r2 (+s, -s),
+  // r3 (-s, -s), r4 (-s, +s), s = 0.043 / sqrt 2, rotor_directions
+  // (1, -1, 1, -1): column i = (1, r_i x e3 + dir_i c e3).
+  const QuadrotorParams p = QuadrotorParams::crazyflie_rotorpy();
+  ASSERT_NO_THROW(p.validate());
+  EXPECT_EQ(p.layout, RotorLayout::custom);
+  EXPECT_EQ(p.lag, MotorLag::rotor_speed);
+  EXPECT_EQ(p.k_eta, 2.3e-8);
+  const double s = 0.043 * 0.70710678118;
+  const Vec3 pos[4] = {{s, s, 0}, {s, -s, 0}, {-s, -s, 0}, {-s, s, 0}};
+  const double dir[4] = {1.0, -1.0, 1.0, -1.0};
+  const Mat4 A = mixer_matrix(p);
+  for (int i = 0; i < 4; ++i) {
+    const Vec3 m = pos[i].cross(Vec3::UnitZ()) + dir[i] * p.c * Vec3::UnitZ();
+    EXPECT_EQ(A(0, i), 1.0);
+    EXPECT_EQ(A(1, i), m.x()) << i;
+    EXPECT_EQ(A(2, i), m.y()) << i;
+    EXPECT_EQ(A(3, i), m.z()) << i;
+  }
+  // unmix inverts mix; the geometry reads back
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 0.1);
+  for (int n = 0; n < 100; ++n) {
+    const Vec4 x(u(rng), u(rng), u(rng), u(rng));
+    const Wrench w = mix(p, x);
+    EXPECT_LT((unmix(p, w.f, w.M) - x).cwiseAbs().maxCoeff(), 1e-15);
+  }
+  EXPECT_EQ(rotor_geometry(p).directions, Vec4(1, -1, 1, -1));
+  // hover speed sqrt(m g / (4 k_eta)) = sqrt(0.2943 / 4 / 2.3e-8) = 1788.55 rad/s
+  EXPECT_NEAR(rotor_speeds(p, Vec4::Constant(p.hover_thrust()))(0), 1788.5505, 1e-3);
+  const Vec4 f = thrusts_from_rotor_speeds(p, Vec4(2500, 0, -1, 1000));  // k_eta w^2, negative speeds as 0
+  EXPECT_NEAR(f(0), 0.14375, 1e-16);
+  EXPECT_EQ(f(1), 0.0);
+  EXPECT_EQ(f(2), 0.0);
+  EXPECT_NEAR(f(3), 0.023, 1e-17);
+}
+
+TEST(QuadrotorParams, CustomRotorsThatCannotHoverAreRefused) {
+  QuadrotorParams p = QuadrotorParams::hummingbird();
+  p.layout = RotorLayout::custom;
+  p.rotors.positions << 0.1, 0.1, 0, 0.2, 0.1, 0, 0.2, -0.1, 0, 0.1, -0.1, 0;  // all ahead of the CoM
+  EXPECT_THROW(p.validate(), InputError);
+  p.rotors.positions << 0.1, 0, 0, -0.1, 0, 0, 0.2, 0, 0, -0.2, 0, 0;  // on one line: no roll moment
+  EXPECT_THROW(p.validate(), InputError);
+  p.rotors = rotor_geometry(QuadrotorParams::hummingbird());
+  EXPECT_NO_THROW(p.validate());
+  p.rotors.directions(2) = 0.5;
+  EXPECT_THROW(p.validate(), InputError);
+  p.rotors.directions(2) = -1.0;
+  p.k_eta = 0.0;
+  EXPECT_THROW(p.validate(), InputError);
+}
+
 // ---------------------------------------------------------- rigid body
 
 TEST(Step, HoverThrustHoldsTheVehicleStill) {

@@ -70,4 +70,37 @@ double parse_byte_size(const std::string& text, const std::string& option) {
   return v * scale;
 }
 
+OutputEstimate check_output_limit(const std::string& who, const std::string& source, std::size_t robots,
+                                  std::uint64_t steps, std::size_t log_every, TrajectoryFormat format, double limit,
+                                  const std::string& limit_text, const OutputOptionSpelling& spelling,
+                                  bool vehicle_state) {
+  const bool vs = vehicle_state;  // a quadrotor run's vehicle_state.csv counts too
+  const OutputEstimate e = estimate_run_output(robots, steps, log_every, format, vs);
+  if (e.total() <= limit) return e;
+  std::string options;
+  if (format == TrajectoryFormat::csv) {
+    const double bin = estimate_run_output(robots, steps, log_every, TrajectoryFormat::binary, vs).total();
+    if (bin <= limit) options += spelling.binary + " (about " + human_bytes(bin) + "), ";
+  }
+  bool found = false;
+  for (std::uint64_t decade = 1; !found && decade <= steps; decade *= 10) {
+    for (const std::uint64_t m : {1u, 2u, 5u}) {
+      const std::uint64_t k = m * decade * log_every;
+      if (k <= log_every || k > steps) continue;
+      const double t = estimate_run_output(robots, steps, k, format, vs).total();
+      if (t <= limit) {
+        options += spelling.log_every + std::to_string(k) + " (about " + human_bytes(t) + "), ";
+        found = true;
+        break;
+      }
+    }
+  }
+  options += spelling.none + " (about " +
+             human_bytes(estimate_run_output(robots, steps, log_every, TrajectoryFormat::none).total()) + ")";
+  throw InputError(who + ": " + source + " would write about " + human_bytes(e.total()) + " (" +
+                   std::to_string(e.logged_steps) + " logged steps x " + std::to_string(robots) + " robots), more than " +
+                   spelling.limit + " " + limit_text + "; choose " + options + ", or raise " + spelling.limit + " (" +
+                   spelling.no_limit + ": no limit)");
+}
+
 }  // namespace perimeter::io

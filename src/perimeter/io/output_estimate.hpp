@@ -40,4 +40,26 @@ std::string human_bytes(double bytes);
 /// `option` for anything else (negative, NaN, an unknown suffix).
 double parse_byte_size(const std::string& text, const std::string& option);
 
+/// How the options that change a run's output size are spelled where the
+/// limit is applied: the CLI's flags (the defaults) or perimeter.run's
+/// keyword arguments.
+struct OutputOptionSpelling {
+  std::string binary = "--trajectory binary";
+  std::string log_every = "--log-every ";  ///< followed by K
+  std::string none = "--trajectory none";
+  std::string limit = "--max-output";
+  std::string no_limit = "none";
+};
+
+/// Refuses, before anything is written, a run folder expected to be larger
+/// than `limit` bytes: throws perimeter::InputError "WHO: SOURCE would write
+/// about X (N logged steps x M robots), more than LIMIT LIMIT_TEXT; choose
+/// <what fits: the binary trajectory, the smallest stride of 1, 2, 5 x 10^j
+/// times the current one, no trajectory>, or raise LIMIT (NO_LIMIT: no
+/// limit)". Returns the estimate otherwise.
+OutputEstimate check_output_limit(const std::string& who, const std::string& source, std::size_t robots,
+                                  std::uint64_t steps, std::size_t log_every, TrajectoryFormat format, double limit,
+                                  const std::string& limit_text, const OutputOptionSpelling& spelling = {},
+                                  bool vehicle_state = false);
+
 }  // namespace perimeter::io
