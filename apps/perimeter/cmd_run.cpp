@@ -75,6 +75,20 @@ void print_summary(const io::Scenario& sc, const metrics::RunSummary& s, double 
               s.min_distance, s.min_distance_time, s.collisions);
   std::printf("  deadlock       %s\n",
               s.deadlock ? "YES: the team stopped off the curve (too many robots for it? Lemma 2)" : "no");
+  const std::size_t stuck = s.non_converged_count.value_or(0);
+  if (stuck > 0) {  // which robots, and why (issue 18)
+    std::printf("  not converged  %zu robot%s (V_i > %g at the end)\n", stuck, stuck == 1 ? "" : "s",
+                sc.simulation.convergence_tolerance);
+    constexpr std::size_t shown = 5;
+    for (std::size_t i = 0; i < std::min(shown, s.non_converged.size()); ++i) {
+      const metrics::NonConvergedRobot& r = s.non_converged[i];
+      std::printf("    robot %d at (%.3g, %.3g, %.3g), V_i = %.3g, |v| = %.3g m/s: %s\n", r.id, r.position.x(),
+                  r.position.y(), r.position.z(), r.V, r.speed, metrics::describe(r.reason));
+    }
+    if (stuck > shown) {
+      std::printf("    ... and %zu more (summary.json: non_converged)\n", stuck - shown);
+    }
+  }
   if (s.surveillance) {  // metrics/surveillance.hpp; README "Watching the perimeter"
     const metrics::SurveillanceSummary& w = *s.surveillance;
     if (!w.from) {

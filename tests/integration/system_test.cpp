@@ -38,6 +38,8 @@ TEST_P(PaperTeams, ConvergeWithoutCollision) {
   EXPECT_LT(s.final_W, 1e-4 * static_cast<double>(sc.robots.size()));
   EXPECT_LT(s.final_W, 1e-6 * s.initial_W);
   if (sc.robots[0].params.sensing_radius > 1.3) EXPECT_GE(s.min_distance, 2 * sc.team.augmented_radius);
+  EXPECT_EQ(s.non_converged_count, std::optional<std::size_t>(0));  // measured: nobody left behind
+  EXPECT_TRUE(s.non_converged.empty());
 }
 
 INSTANTIATE_TEST_SUITE_P(Fig6, PaperTeams,
@@ -52,6 +54,74 @@ TEST(CrowdedTeam, IsReportedAsDeadlock) {
   EXPECT_TRUE(s.deadlock);
   EXPECT_EQ(s.collisions, 0u);
   EXPECT_LT(s.tail_max_sum_speed, 1e-3 * 8 * 0.2);
+}
+
+// Issue 18: `deadlock` is a team verdict, false while most of the team
+// circulates; the robots that did not converge are reported one by one, by
+// id and reason. Robot 0 starts at the centre of the circle alpha1 = x^2 +
+// y^2 - 4, where grad alpha1 = 0: every term of eq. (4) vanishes (grad
+// alpha1^2 = 2 alpha1 grad alpha1 = 0, alpha2 = z + 1 = 0, t = grad alpha1 x
+// grad alpha2 = 0), so it never moves, with V = alpha1^2 = 16, 2 m from the
+// two robots circulating on Gamma (beyond R = 1.4: nobody modulates it).
+TEST(NonConverged, OneRobotStuckAtACriticalPointIsNamed) {
+  const io::Scenario sc = io::parse_scenario(
+      "curve: {alpha1: \"x^2 + y^2 - 4\", phi: \"-1\"}\n"
+      "team:\n  augmented_radius: 0.6\n  robots:\n"
+      "    - {id: 7, position: [0, 0, -1]}\n    - {id: 3, position: [2, 0, -1]}\n"
+      "    - {id: 5, position: [-2, 0, -1]}\n"
+      "simulation: {duration: 20}\n",
+      "stuck.yaml");
+  const metrics::RunSummary s = run(sc);
+  EXPECT_FALSE(s.converged);
+  EXPECT_FALSE(s.deadlock);  // the other two circulate at v_max
+  ASSERT_EQ(s.non_converged_count, std::optional<std::size_t>(1));
+  ASSERT_EQ(s.non_converged.size(), 1u);
+  const metrics::NonConvergedRobot& r = s.non_converged[0];
+  EXPECT_EQ(r.id, 7);
+  EXPECT_EQ(r.reason, metrics::NonConvergedRobot::Reason::critical_point);
+  EXPECT_EQ(r.V, 16.0);
+  EXPECT_EQ(r.tail_V, 16.0);
+  EXPECT_EQ(r.speed, 0.0);
+  EXPECT_EQ(r.position, Vec3(0, 0, -1));
+  EXPECT_STREQ(metrics::to_string(r.reason), "critical_point");
+}
+
+// Lemma 2's deadlock: every robot left off Gamma is held by a neighbour.
+TEST(NonConverged, DeadlockedRobotsAreBlocked) {
+  const metrics::RunSummary s = run(io::load_scenario_file(kScenarios + "crowded_8.yaml"));
+  ASSERT_TRUE(s.deadlock);
+  ASSERT_GE(s.non_converged_count.value_or(0), 1u);
+  EXPECT_EQ(s.non_converged.size(), *s.non_converged_count);
+  for (const auto& r : s.non_converged) {
+    EXPECT_EQ(r.reason, metrics::NonConvergedRobot::Reason::blocked) << r.id;
+    EXPECT_GT(r.V, 1e-4);
+  }
+}
+
+// Cut short (5 s of the 60 the team needs), every robot is still on its way.
+TEST(NonConverged, ARunTooShortIsStillApproaching) {
+  io::Scenario sc = io::load_scenario_file(kScenarios + "fig6_6_r14.yaml");
+  sc.simulation.duration = 5.0;
+  const metrics::RunSummary s = run(sc);
+  ASSERT_FALSE(s.converged);
+  EXPECT_FALSE(s.deadlock);
+  EXPECT_EQ(s.non_converged_count, std::optional<std::size_t>(6));
+  for (const auto& r : s.non_converged) {
+    EXPECT_EQ(r.reason, metrics::NonConvergedRobot::Reason::approaching) << r.id;
+    EXPECT_LT(r.V, r.tail_V);
+    EXPECT_GT(r.speed, 1e-3 * 0.2);
+  }
+}
+
+// The reasons by hand: still (|v| < 1e-3 v_max = 2e-4) with or without a
+// modulating neighbour; moving with V_i falling or not.
+TEST(NonConverged, Classification) {
+  using R = metrics::NonConvergedRobot::Reason;
+  EXPECT_EQ(metrics::classify_non_converged(1e-4, 0.2, false, 1.0, 1.0), R::critical_point);
+  EXPECT_EQ(metrics::classify_non_converged(1e-4, 0.2, true, 1.0, 1.0), R::blocked);
+  EXPECT_EQ(metrics::classify_non_converged(3e-4, 0.2, true, 0.5, 1.0), R::approaching);
+  EXPECT_EQ(metrics::classify_non_converged(3e-4, 0.2, false, 1.0, 1.0), R::not_approaching);
+  EXPECT_EQ(metrics::classify_non_converged(3e-4, 0.2, false, 2.0, 1.0), R::not_approaching);
 }
 
 std::string slurp(const std::filesystem::path& p) {

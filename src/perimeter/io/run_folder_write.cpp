@@ -426,6 +426,20 @@ nlohmann::ordered_json summary_object(const Scenario* sc, const metrics::RunSumm
   for (const auto& [a, b] : s.collision_pairs) pairs.push_back({robots[a].id, robots[b].id});
   j["collision_pairs"] = pairs;
   j["tail_max_sum_speed"] = s.tail_max_sum_speed;
+  // Robots with V_i above the tolerance at the end, and why (issue 18).
+  j["non_converged_count"] = s.non_converged_count ? ordered_json(*s.non_converged_count) : ordered_json(nullptr);
+  ordered_json stuck = ordered_json::array();
+  for (const metrics::NonConvergedRobot& r : s.non_converged) {
+    ordered_json e;
+    e["id"] = r.id;
+    e["reason"] = metrics::to_string(r.reason);
+    e["V"] = r.V;
+    e["tail_V"] = r.tail_V;
+    e["speed"] = r.speed;
+    e["position"] = {r.position.x(), r.position.y(), r.position.z()};
+    stuck.push_back(e);
+  }
+  j["non_converged"] = stuck;
   if (s.surveillance) j["surveillance"] = surveillance_object(*s.surveillance);
   j["steps"] = s.steps;
   j["dt"] = dt;

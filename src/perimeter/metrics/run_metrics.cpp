@@ -5,6 +5,38 @@
 
 namespace perimeter::metrics {
 
+const char* to_string(NonConvergedRobot::Reason r) noexcept {
+  switch (r) {
+    case NonConvergedRobot::Reason::critical_point: return "critical_point";
+    case NonConvergedRobot::Reason::blocked: return "blocked";
+    case NonConvergedRobot::Reason::approaching: return "approaching";
+    case NonConvergedRobot::Reason::not_approaching: return "not_approaching";
+  }
+  return "?";
+}
+
+const char* describe(NonConvergedRobot::Reason r) noexcept {
+  switch (r) {
+    case NonConvergedRobot::Reason::critical_point:
+      return "stopped off Gamma with no neighbour in the way: the field of eq. (4) vanishes there (a critical point, "
+             "Assumption 2)";
+    case NonConvergedRobot::Reason::blocked:
+      return "stopped off Gamma, held by neighbours (emergency stop or yielding, Defs 4-6)";
+    case NonConvergedRobot::Reason::approaching:
+      return "still approaching Gamma (V_i fell over the last 10% of the run: a longer run may converge)";
+    case NonConvergedRobot::Reason::not_approaching:
+      return "moving but not approaching Gamma (V_i did not fall over the last 10% of the run)";
+  }
+  return "?";
+}
+
+NonConvergedRobot::Reason classify_non_converged(double speed, double v_max, bool modulated, double V,
+                                                 double tail_V) noexcept {
+  using R = NonConvergedRobot::Reason;
+  if (speed < 1e-3 * v_max) return modulated ? R::blocked : R::critical_point;
+  return V < tail_V ? R::approaching : R::not_approaching;
+}
+
 RunMetrics::RunMetrics(std::size_t robots, std::size_t total_steps, double v_max, double tolerance)
     : robots_(robots),
       total_steps_(total_steps),

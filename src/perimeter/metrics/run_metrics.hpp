@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "perimeter/core/types.hpp"
 #include "perimeter/metrics/surveillance.hpp"
 
 namespace perimeter::metrics {
@@ -30,6 +31,44 @@ struct StepMetrics {
 /// Pair of robot indices (i < j) whose bodies touched.
 using RobotPair = std::pair<std::uint32_t, std::uint32_t>;
 
+/// A robot whose V_i is above the convergence tolerance at the end of a
+/// run, and why (issue 18: `deadlock` is a team verdict and stays false
+/// when one robot is stuck while the others circulate).
+struct NonConvergedRobot {
+  enum class Reason : std::uint8_t {
+    /// Still (|v_i| < 1e-3 v_max) with no neighbour modulating it: the field
+    /// of eq. (4) itself vanishes there, a critical point of alpha1 off
+    /// Gamma (Assumption 2) or a point where both terms cancel.
+    critical_point,
+    /// Still, in emergency stop or yielding (Defs 4-6): held by neighbours
+    /// (a deadlock of some robots, Lemma 2).
+    blocked,
+    /// Moving and V_i fell over the last 10% of the run: still converging
+    /// (a longer run may converge).
+    approaching,
+    /// Moving but V_i did not fall over the last 10% of the run.
+    not_approaching,
+  };
+  int id = 0;
+  Reason reason = Reason::approaching;
+  double V = 0.0;       ///< V_i = alpha1^2 + alpha2^2 at the end (Lemma 1)
+  double tail_V = 0.0;  ///< V_i at the start of the last 10% of the run
+  double speed = 0.0;   ///< |v_i| at the end [m/s]
+  Vec3 position{0, 0, 0};  ///< q_i at the end [m]
+};
+
+/// "critical_point", "blocked", "approaching", "not_approaching".
+const char* to_string(NonConvergedRobot::Reason r) noexcept;
+/// A sentence for people: what the reason means.
+const char* describe(NonConvergedRobot::Reason r) noexcept;
+
+/// The reason for a robot with V_i > tolerance at the end: `speed` [m/s]
+/// against 1e-3 v_max (the per-robot share of the deadlock threshold),
+/// `modulated` (emergency stop or yielding at the end), V_i now and at the
+/// start of the tail.
+NonConvergedRobot::Reason classify_non_converged(double speed, double v_max, bool modulated, double V,
+                                                 double tail_V) noexcept;
+
 /// What a whole run amounts to (summary.json).
 struct RunSummary {
   std::size_t robots = 0;
@@ -47,6 +86,12 @@ struct RunSummary {
   std::optional<double> converged_time;  ///< first t from which every V_i stayed <= tolerance
   double tail_max_sum_speed = 0.0;       ///< max sum of speeds over the last 10% of the run
   std::optional<SurveillanceSummary> surveillance;  ///< when measured (sim::run with an accumulator)
+  /// Robots with V_i > tolerance at the end, measured by sim::run (empty
+  /// optional: not measured, e.g. the fleet runtime's world): how many, and
+  /// the first kMaxListedNonConverged of them in team order.
+  std::optional<std::size_t> non_converged_count;
+  std::vector<NonConvergedRobot> non_converged;
+  static constexpr std::size_t kMaxListedNonConverged = 100;
 };
 
 /// Accumulates StepMetrics over a run of `total_steps` steps (steps 0 ..
@@ -67,6 +112,8 @@ class RunMetrics {
   RunSummary summary() const;
 
   double tolerance() const noexcept { return tolerance_; }
+  /// The first step of the last 10% of the run (the deadlock window).
+  std::size_t tail_start() const noexcept { return tail_start_; }
 
  private:
   std::size_t robots_;

@@ -45,6 +45,9 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
   metrics::RunMetrics run(bodies.size(), steps, bodies.controller().team().v_max, config.convergence_tolerance);
   std::vector<metrics::RobotPair> touching;
   std::vector<Vec3> positions(surveillance ? bodies.size() : 0);
+  std::vector<double> tail_V;  // V_i at the start of the deadlock window, for non_converged
+  std::size_t non_converged_count = 0;
+  std::vector<metrics::NonConvergedRobot> non_converged;
   for (std::size_t k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt;
     touching.clear();
@@ -52,6 +55,34 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
     if (const auto bad = bodies.first_non_finite()) throw InputError(bodies.not_finite_message(*bad, t));
     check_metrics_finite(m, bodies, t);
     run.record(k, m, touching);
+    if (k == run.tail_start()) {
+      tail_V.resize(bodies.size());
+      for (std::size_t i = 0; i < tail_V.size(); ++i) {
+        const RobotValues r = bodies.values(i);
+        tail_V[i] = r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2;
+      }
+    }
+    if (k == steps && !(m.max_V <= config.convergence_tolerance)) {
+      // Which robots did not converge, and why (metrics::NonConvergedRobot).
+      const SwarmView v = bodies.view();
+      const double v_max = bodies.controller().team().v_max;
+      for (std::size_t i = 0; i < bodies.size(); ++i) {
+        const RobotValues r = bodies.values(i);
+        const double V = r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2;
+        if (V <= config.convergence_tolerance) continue;
+        ++non_converged_count;
+        if (non_converged.size() >= metrics::RunSummary::kMaxListedNonConverged) continue;
+        metrics::NonConvergedRobot nc;
+        nc.id = r.id;
+        nc.V = V;
+        nc.tail_V = i < tail_V.size() ? tail_V[i] : V;
+        nc.speed = v.velocities[i].norm();
+        nc.position = r.position;
+        const bool modulated = v.outputs[i].state != control::ModulationState::free;
+        nc.reason = metrics::classify_non_converged(nc.speed, v_max, modulated, nc.V, nc.tail_V);
+        non_converged.push_back(nc);
+      }
+    }
     if (surveillance && (k % surveillance->params().every == 0 || k == steps)) {
       for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = bodies.values(i).position;
       surveillance->record(t, positions, m.max_V <= config.convergence_tolerance);
@@ -68,6 +99,8 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
     bodies.advance(config.dt);
   }
   metrics::RunSummary summary = run.summary();
+  summary.non_converged_count = non_converged_count;
+  summary.non_converged = std::move(non_converged);
   if (surveillance) summary.surveillance = surveillance->summary();
   return summary;
 }
