@@ -130,7 +130,12 @@ int run(const RunOptions& o) {
   const io::TrajectoryFormat format = io::parse_trajectory_format(o.trajectory, "--trajectory");
   const double max_output = io::parse_byte_size(o.max_output, "--max-output");
   const io::Scenario sc = load_scenario(o.scenario);
-  print_warnings(sc);
+  for (const std::string& w : sc.warnings) {
+    const bool hidden = std::any_of(o.hide_warnings.begin(), o.hide_warnings.end(), [&](const std::string& f) {
+      return w.compare(0, f.size(), f) == 0 && (w.size() == f.size() || w[f.size()] == ':');
+    });
+    if (!hidden) std::fprintf(stderr, "warning: %s: %s\n", sc.source.c_str(), w.c_str());
+  }
   check_output_size(sc, o, format, max_output);
   const std::filesystem::path dir = o.out_dir.empty() ? default_out_dir(sc.name) : std::filesystem::path(o.out_dir);
   io::RunWriter writer(dir, sc, o.log_every, format);
@@ -173,6 +178,12 @@ void add_run(CLI::App& app, Action& action) {
                   "Refuse to start when the run folder is expected to exceed SIZE (K, M, G, T: decimal; none: no "
                   "limit); the message says which --trajectory or --log-every fits")
       ->default_str("1G");
+  cmd->add_option("--hide-warning", o->hide_warnings,
+                  "Do not print the scenario warnings about FIELD (the name each warning starts with, e.g. "
+                  "team.augmented_radius for the default scenario's r~ = r_i + max_j r_j); they stay in summary.json")
+      ->type_name("FIELD")
+      ->take_all()
+      ->allow_extra_args(false);
   cmd->add_flag("--plot", o->plot, "Then draw the figures into the run folder, as `perimeter plot DIR`");
   cmd->footer(
       "\nWrites DIR/trajectory.csv (t,id,x,y,z,vx,vy,vz,alpha1,alpha2,phi,lambda,rho; v is the\n"

@@ -232,4 +232,31 @@ printf 'curve: {preset: paper}\nteam:\n  augmented_radius: 0.61\n  generate: {la
 expect 3 "\[warn\] spacing: even spacing is on" check "$WORK/spacing_check.yaml"
 expect 3 "\[warn\] failures: 1 robot failure\(s\) in the scenario \(1 stopping in place\)" check "$WORK/spacing_check.yaml"
 
+# The default scenario's one warning (r~ on Def. 2's boundary, README) is
+# printed on stderr; --hide-warning FIELD keeps it out of the printout but in
+# summary.json.
+"$BIN" run --out "$WORK/warn" -q 2>"$WORK/warn.err" >/dev/null
+grep -q "^warning: <default scenario>: team.augmented_radius: r~ = 0.6 = r_i + max_j r_j" "$WORK/warn.err" && ok || bad "default warning: $(cat "$WORK/warn.err")"
+"$BIN" run --out "$WORK/nowarn" -q --hide-warning team.augmented_radius 2>"$WORK/nowarn.err" >/dev/null
+[ ! -s "$WORK/nowarn.err" ] && ok || bad "--hide-warning: $(cat "$WORK/nowarn.err")"
+grep -q '"team.augmented_radius: r~ = 0.6' "$WORK/nowarn/summary.json" && ok || bad "--hide-warning dropped the warning from summary.json"
+# A prefix of another field hides nothing (whole field names only)
+"$BIN" run --out "$WORK/nowarn2" -q --hide-warning team.aug 2>"$WORK/nowarn2.err" >/dev/null
+grep -q "team.augmented_radius" "$WORK/nowarn2.err" && ok || bad "--hide-warning team.aug hid team.augmented_radius"
+
+# Issue 18: one robot stuck at the centre of a circle (grad alpha1 = 0: the
+# field vanishes) while two circulate: not a deadlock, and the run names it.
+printf 'curve: {alpha1: "x^2 + y^2 - 4", phi: "-1"}\nteam:\n  augmented_radius: 0.6\n  robots:\n    - {id: 7, position: [0, 0, -1]}\n    - {id: 3, position: [2, 0, -1]}\n    - {id: 5, position: [-2, 0, -1]}\nsimulation: {duration: 20}\n' >"$WORK/stuck.yaml"
+expect 0 "deadlock       no" run "$WORK/stuck.yaml" --out "$WORK/stuck" --trajectory none
+expect 0 "not converged  1 robot \(V_i > 0.0001 at the end\)" run "$WORK/stuck.yaml" --out "$WORK/stuck" --trajectory none
+expect 0 "    robot 7 at \(0, 0, -1\), V_i = 16, \|v\| = 0 m/s: stopped off Gamma with no neighbour in the way" run "$WORK/stuck.yaml" --out "$WORK/stuck" --trajectory none
+/usr/bin/python3 - "$WORK/stuck/summary.json" <<'PY' && ok || bad "stuck: summary.json non_converged"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["deadlock"] is False and s["converged"] is False, s
+assert s["non_converged_count"] == 1, s
+r = s["non_converged"][0]
+assert (r["id"], r["reason"], r["V"], r["tail_V"], r["speed"], r["position"]) == (7, "critical_point", 16.0, 16.0, 0.0, [0.0, 0.0, -1.0]), r
+PY
+
 finish cli
