@@ -246,6 +246,15 @@ TEST(QuadrotorScenario, SectionsParseAndRoundTrip) {
   EXPECT_EQ(io::to_yaml(back), io::to_yaml(sc));
   EXPECT_EQ(back.vehicle.params.mass, 0.035);
   EXPECT_EQ(back.pipeline.radio_latency, 0.004);
+  // A free rotor geometry (issue 18) has no YAML form: refused, never written as plus or x
+  io::Scenario custom = sc;
+  custom.vehicle.params = dynamics::QuadrotorParams::crazyflie_rotorpy();
+  try {
+    (void)io::to_yaml(custom);
+    ADD_FAILURE() << "a custom layout was written";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vehicle.layout: a custom rotor geometry"), std::string::npos) << e.what();
+  }
 }
 
 TEST(QuadrotorScenario, ErrorsNameTheField) {

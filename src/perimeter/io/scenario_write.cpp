@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "perimeter/core/error.hpp"
 #include "perimeter/core/format.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/io/scenario_internal.hpp"
@@ -92,6 +93,11 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
   out << YAML::EndMap;
   if (sc.model == config::Model::quadrotor) {
     const auto& v = sc.vehicle;
+    if (v.params.layout == dynamics::RotorLayout::custom) {
+      // YAML's vehicle.layout is plus or x: never write another geometry as one of them.
+      throw InputError(sc.source + ": vehicle.layout: a custom rotor geometry (RotorLayout::custom, set from C++ or "
+                       "Python) has no scenario form (expected plus or x)");
+    }
     out << YAML::Key << "vehicle" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "preset" << YAML::Value << v.preset;
     out << YAML::Key << "mass" << YAML::Value << v.params.mass;
