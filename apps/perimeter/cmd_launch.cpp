@@ -30,7 +30,7 @@ struct LaunchOptions {
   std::string security;
   std::vector<std::string> kills, restarts, faults, blackouts;
   std::string fault_seed;
-  std::string cmd_timeout, pose_timeout, pose_rate;
+  std::string cmd_timeout, pose_timeout, pose_rate, on_watchdog;
   std::vector<std::string> ops;
   std::string clock, stamp_offset, stamp_jitter, heartbeat;
   std::string profile, vehicle_name, cf_pose_source;
@@ -73,6 +73,7 @@ int launch(LaunchOptions& o) {
     o.cfg.world_args.insert(o.cfg.world_args.end(), {"--blackout", b});
   }
   if (!o.cmd_timeout.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--cmd-timeout", o.cmd_timeout});
+  if (!o.on_watchdog.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--on-watchdog", o.on_watchdog});
   if (!o.pose_rate.empty()) o.cfg.world_args.insert(o.cfg.world_args.end(), {"--pose-rate", o.pose_rate});
   if (!o.pose_timeout.empty()) o.cfg.agent_args.insert(o.cfg.agent_args.end(), {"--pose-timeout", o.pose_timeout});
   for (const auto& e : o.ops) o.cfg.operator_events.push_back(runtime::parse_operator_event(e, "--op"));
@@ -161,6 +162,8 @@ void add_launch(CLI::App& app, Action& action) {
   cmd->add_option("--cmd-timeout", o->cmd_timeout, "[s] world watchdog (default 0.25)")
       ->type_name("SECONDS")
       ->check(number_validator());
+  cmd->add_option("--on-watchdog", o->on_watchdog, "hold|land: the world's --on-watchdog (default hold)")
+      ->check(CLI::IsMember({"hold", "land"}));
   cmd->add_option("--pose-timeout", o->pose_timeout, "[s] agents' own-pose watchdog (default 0.25)")
       ->type_name("SECONDS")
       ->check(number_validator());

@@ -22,6 +22,7 @@ struct WorldOptions {
   std::vector<std::string> faults;
   std::vector<std::string> blackouts;
   std::string clock = "world";
+  std::string on_watchdog = "hold";
   std::string profile = "perimeter";
   std::vector<std::string> gusts, bad_poses;
 };
@@ -36,6 +37,7 @@ int world(WorldOptions& o) {
   if (!o.security.empty()) o.cfg.security = runtime::verify_security(o.security, runtime::kWorldIdentity);
   o.cfg.out = o.out;
   o.cfg.system_clock = o.clock == "system";
+  o.cfg.watchdog_land = o.on_watchdog == "land";
   o.cfg.profile.profile = runtime::parse_profile(o.profile, "--profile");
   if (o.cfg.profile.profile != runtime::Profile::perimeter) {
     for (const auto& r : sc.robots) runtime::vehicle_name(o.cfg.profile, r.id);
@@ -67,6 +69,10 @@ void add_world(CLI::App& app, Action& action) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--cmd-timeout", o->cfg.cmd_timeout, "[s] no command this long: the robot is stopped (default 0.25)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--on-watchdog", o->on_watchdog,
+                  "hold|land: a robot whose commands stopped holds its position (default) or, kinematic, descends at "
+                  "v_max off Gamma (docs/runtime.md)")
+      ->check(CLI::IsMember({"hold", "land"}));
   cmd->add_option("--start-timeout", o->cfg.start_timeout, "[s] wall: wait for every robot's first command (default 30)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--loopback", o->loopback, "Use the loopback interface only (127.0.0.1, no multicast)");

@@ -551,8 +551,82 @@ def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout):
     ends_landed(rows, evs, ids)
 
 
+def gaps_over_time(run):
+    """(t, gap_max_ratio, gap_min_ratio) rows of metrics.csv where measured."""
+    out = []
+    for r in csv.DictReader(open(f"{run}/metrics.csv")):
+        if r["gap_max_ratio"] and r["gap_min_ratio"]:
+            out.append((float(r["t"]), float(r["gap_max_ratio"]), float(r["gap_min_ratio"])))
+    return out
+
+
+def spacing(fleet, ref, tol_gap, tol_idle, tol_ref):
+    """Even spacing over DDS (docs/spacing.md, "Fleet runtime"): the world's
+    own surveillance figures (metrics::SurveillanceAccumulator on the true
+    positions) show the uneven start evened out to L / N, the worst idle
+    time since surveillance.from near L / (N v), and both as `perimeter run`
+    of the same scenario measures them."""
+    s = json.load(open(f"{fleet}/summary.json"))
+    rs = json.load(open(f"{ref}/summary.json"))
+    if s["collisions"] != 0:
+        fail(f"{s['collisions']} collisions")
+    w, rw = s.get("surveillance"), rs.get("surveillance")
+    if not w or not rw:
+        fail("no surveillance in summary.json (world or run)")
+    g = gaps_over_time(fleet)
+    if not g or g[0][1] < 1.15:
+        fail(f"the start is not uneven in the world's metrics: {g[:1]}")
+    print(f"fleet: gaps start {g[0][1]:.3f}/{g[0][2]:.3f}, end {w['gap_max_ratio']:.4f}/{w['gap_min_ratio']:.4f} of L/N; "
+          f"max idle {w['max_idle']:.3f} s, ideal {w['ideal_idle']:.3f} s, mean speed {w['mean_speed']:.4f}")
+    print(f"run:   gaps end {rw['gap_max_ratio']:.4f}/{rw['gap_min_ratio']:.4f}; max idle {rw['max_idle']:.3f} s, "
+          f"ideal {rw['ideal_idle']:.3f} s, mean speed {rw['mean_speed']:.4f}")
+    if not (w["gap_max_ratio"] <= 1 + tol_gap and w["gap_min_ratio"] >= 1 - tol_gap):
+        fail(f"fleet gaps {w['gap_max_ratio']:.4f}/{w['gap_min_ratio']:.4f} not within {tol_gap} of L/N")
+    if not (rw["gap_max_ratio"] <= 1 + tol_gap and rw["gap_min_ratio"] >= 1 - tol_gap):
+        fail(f"run gaps {rw['gap_max_ratio']:.4f}/{rw['gap_min_ratio']:.4f} not within {tol_gap} of L/N")
+    if abs(w["max_idle"] / w["ideal_idle"] - 1) > tol_idle:
+        fail(f"fleet worst idle {w['max_idle']:.3f} s not within {tol_idle} of L/(N v) = {w['ideal_idle']:.3f} s")
+    for k in ("max_idle", "mean_idle", "mean_speed"):
+        if abs(w[k] / rw[k] - 1) > tol_ref:
+            fail(f"fleet {k} {w[k]:.4f} vs run {rw[k]:.4f}: more than {tol_ref} apart")
+    for k in ("gap_max_ratio", "gap_min_ratio"):
+        if abs(w[k] - rw[k]) > tol_ref:
+            fail(f"fleet {k} {w[k]:.4f} vs run {rw[k]:.4f}: more than {tol_ref} apart")
+
+
+def spacing_kill(run, rid, t_kill, tol_gap):
+    """One agent killed: its robot (world --on-watchdog land) leaves Gamma,
+    its phase stops, and the three others re-space for N - 1 = 3: the
+    world's gaps over the robots on watch (three, checked) within tol_gap of
+    L / 3 at the end, after having been off by more (the hole it left)."""
+    s = json.load(open(f"{run}/summary.json"))
+    if s["collisions"] != 0:
+        fail(f"{s['collisions']} collisions")
+    rows = list(csv.DictReader(open(f"{run}/trajectory.csv")))
+    z_kill = [float(r["z"]) for r in rows if int(r["id"]) == rid and abs(float(r["t"]) - t_kill) < 0.011]
+    z_end = final_positions(rows)[rid][2]
+    if not z_kill or z_end > z_kill[0] - 2.0:
+        fail(f"robot {rid} did not leave Gamma (z {z_kill[:1]} at the kill, {z_end:.3f} at the end)")
+    w = s["surveillance"]
+    g = gaps_over_time(run)
+    after = [x for x in g if t_kill + 4 <= x[0] <= t_kill + 8]
+    worst = max(x[1] for x in after)
+    print(f"killed {rid} at {t_kill}: gap max {worst:.3f} of L/3 after it left; end {w['gap_max_ratio']:.4f}/"
+          f"{w['gap_min_ratio']:.4f}")
+    if worst < 1 + 2 * tol_gap:
+        fail(f"no hole after the kill (gap max {worst:.3f}): the test would not see a re-spacing")
+    if not (w["gap_max_ratio"] <= 1 + tol_gap and w["gap_min_ratio"] >= 1 - tol_gap):
+        fail(f"gaps {w['gap_max_ratio']:.4f}/{w['gap_min_ratio']:.4f} not within {tol_gap} of L/3 at the end")
+
+
 if __name__ == "__main__":
     cmd = sys.argv[1]
+    if cmd == "spacing":
+        spacing(sys.argv[2], sys.argv[3], float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6]))
+        sys.exit(0)
+    if cmd == "spacing_kill":
+        spacing_kill(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]))
+        sys.exit(0)
     if cmd == "converge":
         converge(sys.argv[2], sys.argv[3])
     elif cmd == "kill_restart":

@@ -16,6 +16,9 @@ DOMAIN=$(( $4 + 16 * ($$ % 9) ))
 # The profile cases (runtime_profile_*) use domains 215..232 instead: CTest
 # passes 215..217, shifted by 3 * (pid % 6).
 case $CASE in profile_*) DOMAIN=$(( $4 + 3 * ($$ % 6) )) ;; esac
+# The spacing cases (runtime_spacing*) use domains 50..67: CTest passes 50
+# and 51, shifted by 2 * (pid % 9).
+case $CASE in spacing*) DOMAIN=$(( $4 + 2 * ($$ % 9) )) ;; esac
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
@@ -63,6 +66,26 @@ converge)
   # The whole folder is what `perimeter run` writes: the same columns.
   [ "$(head -1 "$WORK/fleet/trajectory.csv")" = "$(head -1 "$WORK/ref/trajectory.csv")" ] || { echo "FAIL: header"; exit 1; }
   [ "$(head -1 "$WORK/fleet/metrics.csv")" = "$(head -1 "$WORK/ref/metrics.csv")" ] || { echo "FAIL: header"; exit 1; }
+  ;;
+spacing)
+  # Even spacing over DDS (docs/spacing.md, "Fleet runtime"): four agents on
+  # the paper's curve from uneven gaps (0.2 .. 0.3 L) reach L / 4 within 2%,
+  # the worst idle time from t = 30 s is within 2% of L / (N v), and gaps,
+  # idle and speed agree with `perimeter run` of the same scenario within
+  # 0.02 (relative for idle and speed, absolute for the gap ratios).
+  SCEN=$SRC/tests/runtime/fleet_spacing4.yaml
+  launch "$WORK/fleet" --speed 10 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5
+  "$PERIMETER" run "$SCEN" --out "$WORK/ref" --quiet
+  $CHECK spacing "$WORK/fleet" "$WORK/ref" 0.02 0.02 0.02
+  ;;
+spacing_kill)
+  # Agent 3 killed (SIGKILL) at t = 30 s: the world watchdog lands its robot
+  # (--on-watchdog land), its phase stops, the three others re-space for
+  # N - 1: gaps within 2% of L / 3 at the end.
+  SCEN=$SRC/tests/runtime/fleet_spacing4.yaml
+  launch "$WORK/fleet" --speed 10 --pose-rate 50 --duration 70 --cmd-timeout 0.5 --pose-timeout 0.5 \
+    --on-watchdog land --kill 3@30
+  $CHECK spacing_kill "$WORK/fleet" 3 30 0.02
   ;;
 kill_restart)
   # Agent 2 killed (SIGKILL) at t = 6 s, restarted at t = 12 s: the world

@@ -56,6 +56,17 @@ if(PERIMETER_BUILD_TESTS)
     math(EXPR _pdomain "${_pdomain} + 1")
   endforeach()
 
+  # Even spacing over DDS (docs/spacing.md, "Fleet runtime"), on domains 50
+  # and 51 (+ 2 x (pid % 9) in the script).
+  set(_sdomain 50)
+  foreach(_case spacing spacing_kill)
+    add_test(NAME runtime_${_case}
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
+                     ${PROJECT_SOURCE_DIR} ${_case} ${_sdomain} $<TARGET_FILE:dds_inject>)
+    set_tests_properties(runtime_${_case} PROPERTIES TIMEOUT 120 LABELS runtime RESOURCE_LOCK perimeter_dds RUN_SERIAL TRUE)
+    math(EXPR _sdomain "${_sdomain} + 1")
+  endforeach()
+
   # DDS Security (tests/runtime/security_test.sh): an intruder in plain C
   # (Cyclone + the IDL only) that fakes robot 0's pose.
   add_executable(dds_inject ${PROJECT_SOURCE_DIR}/tests/runtime/dds_inject.c)

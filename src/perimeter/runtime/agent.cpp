@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/sim/spacing_ring.hpp"
 
 namespace perimeter::runtime {
 
@@ -54,6 +55,15 @@ AgentCore::AgentCore(const io::Scenario& sc, int id, const AgentTimeouts& timeou
     known_since_.assign(ids_.size(), -1);
   }
   last_cmd_.id = id;
+  if (sc.spacing.enabled) {
+    // Even spacing (docs/spacing.md): the same resolved law and the same
+    // arc length as `perimeter run` (io::body_setup).
+    if (!sc.spacing_arc) throw InputError("spacing: no arc length of Gamma for the phase in " + sc.source);
+    Spacing sp{sc.spacing.resolve(sc.team.v_max), *sc.spacing_arc, {}, 0.0, 0.0, 0.0, 1.0, 1.0, true, {}};
+    sp.target = sp.params.nominal_speed;  // sim::SpacingRing's initial target
+    for (int rid : ids_) sp.heard.push_back({rid, 0.0, -std::numeric_limits<double>::infinity()});
+    spacing_.emplace(std::move(sp));
+  }
   if (sc.flight.enabled) {
     config::FlightConfig f = sc.flight;
     if (timeouts.own_pose_given) f.failsafe.pose_timeout = timeouts.own_pose;
@@ -104,6 +114,56 @@ bool AgentCore::on_pose(int robot, double stamp, const Vec3& q, double wall) {
 }
 
 void AgentCore::on_heartbeat(double wall) { heartbeat_wall_ = wall; }
+
+bool AgentCore::on_phase(const PhaseMsg& m) {
+  if (!spacing_ || m.id == id_) return false;
+  const double L = spacing_->arc.length();
+  if (!std::isfinite(m.stamp) || !std::isfinite(m.s) || !(m.s >= 0.0 && m.s < L) ||
+      !(std::abs(m.length - L) <= 1e-9 * L)) {
+    return false;
+  }
+  for (control::PhaseMessage& h : spacing_->heard) {
+    if (h.id != m.id) continue;
+    if (m.stamp >= h.stamp) h = control::PhaseMessage{m.id, m.s, m.stamp};
+    return true;
+  }
+  return false;  // not a robot of the scenario
+}
+
+std::optional<AgentCore::SpacingView> AgentCore::spacing_view() const {
+  if (!spacing_) return std::nullopt;
+  return SpacingView{spacing_->s, spacing_->target, spacing_->comp, spacing_->kappa, spacing_->ring};
+}
+
+double AgentCore::spacing_step(double t, const Vec3& q, Step& step) {
+  if (!spacing_) return 1.0;
+  Spacing& sp = *spacing_;
+  const double L = sp.arc.length();
+  // 1. the own phase (sim::SpacingRing::update, step 1): the whole loop at
+  //    the first step, then project_near within kWindow of the last phase.
+  const double window = sim::SpacingRing::kWindow < 0.5 * L ? sim::SpacingRing::kWindow : 0.5 * L;
+  const curve::ArcLength::Projection pr = sp.first ? sp.arc.project(q) : sp.arc.project_near(q, sp.s, window);
+  // r_i over the last control period, the shorter way round.
+  const double rate =
+      sp.first || !(t > sp.t) ? std::numeric_limits<double>::quiet_NaN() : std::remainder(pr.s - sp.s, L) / (t - sp.t);
+  const bool near = pr.distance <= sim::SpacingRing::kCompensationBand;
+  // 2. the ring over the messages heard (stale ones dropped after
+  //    ring_timeout, each advanced by v_c times its age), sigma_i, c_i.
+  sp.ring = control::select_ring(id_, pr.s, L, t, sp.params.ring_timeout, sp.params.nominal_speed, sp.heard);
+  const double sigma = control::spacing_speed(sp.ring, sp.params);
+  sp.comp = control::compensation_step(sp.comp, sp.target, rate, t - sp.t, near && !sp.first, sp.params);
+  sp.target = sigma;
+  const double speed = sp.comp * sigma;
+  sp.s = pr.s;
+  sp.t = t;
+  sp.first = false;
+  // kappa_i (control::speed_factor, docs/spacing.md) on eq. (4)'s command.
+  sp.kappa = control::speed_factor(speed, controller_.curve().evaluate(q).tangent.norm(), controller_.team());
+  // 3. the broadcast of {id, s_i, t}.
+  step.publish_phase = true;
+  step.phase = PhaseMsg{id_, t, sp.s, L};
+  return sp.kappa;
+}
 
 std::optional<Vec3> AgentCore::own_position() const {
   const auto it = known_.find(id_);
@@ -247,7 +307,8 @@ AgentCore::Step AgentCore::step(double wall) {
     }
     if (own_new_ && t >= next_control_ - kStampTolerance) {
       gather_neighbours(t);
-      controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out);
+      const double kappa = spacing_step(t, own->second.q, s);  // 1 without spacing
+      controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out, {}, kappa);
       if (!out.finite()) {
         mode = AgentMode::hover;
         message = "hover: non-finite command (curve undefined here?)";
@@ -331,7 +392,8 @@ AgentCore::Step AgentCore::step_flight(double wall) {
     if (ops_->wants_controller() && fresh) {
       gather_neighbours(t);  // exact, or the scenario's sensing: section
       control::ControlOutput out;
-      controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out);
+      const double kappa = spacing_step(t, own->second.q, s);  // 1 without spacing
+      controller_.compute(own->second.q, id_, self_, neighbours_, neighbour_ids_, out, {}, kappa);
       if (out.finite()) {
         v = out.v;
         report_control(out);
@@ -391,6 +453,16 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   }
   net.add_status_writer(cfg.id);
   if (core.flight_ops()) net.add_operator_reader();
+  // Even spacing: the own phase out, the others' in (docs/runtime.md);
+  // nothing of it without a spacing: section (the default's wire unchanged).
+  std::vector<PhaseMsg> phases;
+  std::uint64_t phases_refused = 0;
+  if (core.spacing()) {
+    net.add_phase_writer(cfg.id);
+    for (const auto& r : sc.robots) {
+      if (r.id != cfg.id) net.add_phase_reader(r.id);
+    }
+  }
   std::vector<OperatorMsg> ops;
   std::uint64_t heartbeats = 0, heartbeats_seen = 0;
   FaultLine<PoseMsg> line(cfg.faults.pose, cfg.faults.seed * 1000003ULL + static_cast<std::uint64_t>(cfg.id));
@@ -415,6 +487,11 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
     PoseMsg p;
     const double wall = wall_seconds();
     while (line.pop(now, p)) core.on_pose(p.id, p.stamp, p.position, wall);
+    if (core.spacing()) {
+      phases.clear();
+      net.take(phases);
+      for (const auto& ph : phases) phases_refused += !core.on_phase(ph);
+    }
     if (core.flight_ops()) {
       ops.clear();
       net.take(ops, heartbeats);
@@ -442,6 +519,7 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
     } else if (s.publish) {
       net.publish(s.cmd);
     }
+    if (s.publish_phase) net.publish(s.phase);
     // Status: with every command (the world records its modulation), on every
     // change, else at ~5 Hz wall.
     if (s.status_changed || s.publish || wall - last_status_wall > 0.2) {
@@ -463,6 +541,11 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   bye.message = "stopped by signal";
   net.publish(bye);
   std::fprintf(stderr, "agent %d: stopped (%u commands)\n", cfg.id, core.commands());
+  if (const auto sv = core.spacing_view()) {
+    std::fprintf(stderr, "agent %d: spacing: phase %.4f m, sigma %.4f m/s, c %.4f, kappa %.4f, ring of %d, %llu phase messages refused\n",
+                 cfg.id, sv->s, sv->target, sv->comp, sv->kappa, sv->ring.fresh,
+                 static_cast<unsigned long long>(phases_refused));
+  }
   {
     // The gate's counters (and the profile's) at exit, for logs and tests.
     const StatusMsg last = core.step(wall_seconds()).status;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "perimeter/control/controller.hpp"
+#include "perimeter/control/spacing.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/runtime/faults.hpp"
 #include "perimeter/runtime/flight_ops.hpp"
@@ -76,6 +77,23 @@ class AgentCore {
   /// An operator heartbeat received at `wall`.
   void on_heartbeat(double wall);
 
+  /// Even spacing (a scenario's `spacing: {enabled: true}`, docs/spacing.md):
+  /// another robot's phase message (perimeter_msgs/RobotPhase). Refused
+  /// (false): the own id or one not in the scenario, values not finite, a
+  /// loop length other than this robot's, s outside [0, L); older than the
+  /// one kept (out of order): ignored. Without spacing: ignored (false).
+  bool on_phase(const PhaseMsg& m);
+  bool spacing() const noexcept { return spacing_.has_value(); }
+  /// The spacing law's state after the last control step (spacing only).
+  struct SpacingView {
+    double s = 0.0;        ///< [m] own phase s_i
+    double target = 0.0;   ///< sigma_i [m/s] (control::spacing_speed)
+    double comp = 1.0;     ///< c_i (control::compensation_step)
+    double kappa = 1.0;    ///< the speed factor handed to Controller::compute
+    control::RingNeighbours ring;
+  };
+  std::optional<SpacingView> spacing_view() const;
+
   bool flight_ops() const noexcept { return ops_.has_value(); }
   const FlightOps* ops() const noexcept { return ops_ ? &*ops_ : nullptr; }
 
@@ -84,6 +102,8 @@ class AgentCore {
     CmdMsg cmd;
     StatusMsg status;  ///< always filled
     bool status_changed = false;  ///< mode or message differ from the last step
+    bool publish_phase = false;   ///< spacing: a phase (phase) is to be published now
+    PhaseMsg phase;
   };
   /// Decides what to publish at wall time `wall`.
   Step step(double wall);
@@ -131,6 +151,20 @@ class AgentCore {
   void gather_neighbours(double t);
   /// The controller's figures of a command into the next status.
   void report_control(const control::ControlOutput& out) noexcept;
+  /// Even spacing at the control instant t from the own position q: the
+  /// phase, the ring over the messages heard, sigma_i, c_i and kappa_i,
+  /// exactly as sim::SpacingRing::update and the simulators do for robot i;
+  /// fills s.phase. Returns kappa_i (1 without spacing).
+  double spacing_step(double t, const Vec3& q, Step& s);
+  struct Spacing {
+    control::SpacingParams params;
+    curve::ArcLength arc;
+    std::vector<control::PhaseMessage> heard;  ///< by scenario index (stamp -inf: never heard)
+    double s = 0.0, t = 0.0, target = 0.0, comp = 1.0, kappa = 1.0;
+    bool first = true;
+    control::RingNeighbours ring;
+  };
+  std::optional<Spacing> spacing_;
   sensing::Sensor sensor_;          ///< inactive for exact sensing
   std::optional<double> sensing_t0_;  ///< stamp of the Sensor's step 0 (the first control step)
   std::uint32_t own_index_ = 0;     ///< this robot's index in ids_ (the Sensor's i)

@@ -8,6 +8,10 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/sensing/registry.hpp"
 #include "perimeter/core/random.hpp"
+#include "perimeter/sim/spacing_ring.hpp"
+
+#include <cmath>
+#include <optional>
 
 namespace perimeter::runtime {
 namespace {
@@ -298,6 +302,126 @@ TEST(AgentCore, FlightToleratesAClockOffsetAndJitterAndRefusesAFutureStamp) {
 
 TEST(AgentCore, UnknownIdIsAnInputError) {
   EXPECT_THROW(AgentCore(scenario(), 3, AgentTimeouts{}, 1.0), InputError);
+}
+
+// Even spacing (docs/spacing.md, "Fleet runtime"): four agents in lockstep on
+// the same poses, each hearing the others' phase messages of the previous
+// control step, against sim::SpacingRing (the simulators' ring) fed the same
+// positions: the same phases, targets, compensation and kappa, bit for bit,
+// and the command is the library controller's with that kappa. Robot 3 stops
+// broadcasting at step 150; after ring_timeout the others' rings hold three.
+namespace spacing_case {
+const char* kYaml = R"(curve: {preset: paper}
+team:
+  augmented_radius: 0.6
+  epsilon: 0.1
+  defaults: {radius: 0.3, sensing_radius: 1.4}
+  generate:
+    - {layout: on_curve, count: 1, phase: 0.0}
+    - {layout: on_curve, count: 1, phase: 0.2}
+    - {layout: on_curve, count: 1, phase: 0.45}
+    - {layout: on_curve, count: 1, phase: 0.7}
+control: {v_max: 0.2}
+simulation: {dt: 0.02, duration: 1}
+spacing: {enabled: true, nominal_speed: 0.12, gain: 1.0, min_speed: 0.04, ring_timeout: 0.5}
+)";
+}  // namespace spacing_case
+
+TEST(AgentCore, SpacingIsTheSimulatorsRingBitForBit) {
+  const io::Scenario sc = io::parse_scenario(spacing_case::kYaml, "s.yaml");
+  ASSERT_EQ(sc.robots.size(), 4u);
+  ASSERT_TRUE(sc.spacing_arc.has_value());
+  const control::SpacingParams params = sc.spacing.resolve(sc.team.v_max);
+  std::vector<int> ids;
+  for (const auto& r : sc.robots) ids.push_back(r.id);
+  sim::SpacingRing ring(params, *sc.spacing_arc, ids);
+  std::vector<AgentCore> agents;
+  for (int id : ids) agents.emplace_back(sc, id, AgentTimeouts{}, 1.0);
+  std::vector<Vec3> q;
+  for (const auto& r : sc.robots) q.push_back(r.position);
+  const control::Controller c(sc.curve, sc.team);
+  const double dt = sc.simulation.dt;
+  const double L = sc.spacing_arc->length();
+  std::vector<std::optional<PhaseMsg>> sent(4);  // the previous step's messages
+  constexpr int kSilent = 150;                   // robot 3 stops broadcasting
+  for (int k = 0; k < 300; ++k) {
+    const double t = k * dt;
+    ring.update(t, [&](std::size_t i) -> const Vec3& { return q[i]; },
+                [&](std::size_t i) { return i != 3 || k < kSilent; });
+    std::vector<Vec3> next = q;
+    std::vector<std::optional<PhaseMsg>> now(4);
+    for (std::size_t i = 0; i < 4; ++i) {
+      for (std::size_t j = 0; j < 4; ++j) agents[i].on_pose(ids[j], t, q[j], 10.0 + t);
+      for (std::size_t j = 0; j < 4; ++j) {
+        if (j != i && sent[j]) {
+          EXPECT_TRUE(agents[i].on_phase(*sent[j]));
+        }
+      }
+      const AgentCore::Step s = agents[i].step(10.0 + t);
+      ASSERT_TRUE(s.publish) << "step " << k;
+      ASSERT_TRUE(s.publish_phase);
+      const auto v = agents[i].spacing_view();
+      ASSERT_TRUE(v.has_value());
+      ASSERT_EQ(v->s, ring.phase(i)) << "robot " << i << " step " << k;
+      ASSERT_EQ(v->target, ring.target(i)) << "robot " << i << " step " << k;
+      ASSERT_EQ(v->comp, ring.compensation(i)) << "robot " << i << " step " << k;
+      ASSERT_EQ(v->ring.fresh, ring.ring(i).fresh) << "robot " << i << " step " << k;
+      ASSERT_EQ(v->ring.gap_ahead, ring.ring(i).gap_ahead);
+      const double kappa = control::speed_factor(ring.speed(i), sc.curve.evaluate(q[i]).tangent.norm(), sc.team);
+      ASSERT_EQ(v->kappa, kappa);
+      EXPECT_EQ(s.phase.id, ids[i]);
+      EXPECT_EQ(s.phase.stamp, t);
+      EXPECT_EQ(s.phase.s, ring.phase(i));
+      EXPECT_EQ(s.phase.length, L);
+      // The command: the library controller with that kappa (neighbours in id order).
+      std::vector<Vec3> others;
+      std::vector<control::RobotId> oid;
+      for (std::size_t j = 0; j < 4; ++j) {
+        if (j != i) {
+          others.push_back(q[j]);
+          oid.push_back(ids[j]);
+        }
+      }
+      control::ControlOutput out;
+      c.compute(q[i], ids[i], sc.robots[i].params, others, oid, out, {}, kappa);
+      ASSERT_EQ(s.cmd.v, out.v);
+      next[i] = q[i] + dt * s.cmd.v;  // eq. (1)
+      if (i != 3 || k < kSilent) now[i] = s.phase;
+    }
+    sent = now;
+    q = next;
+  }
+  // Robot 3 is out of the others' rings (silent for 3 s > ring_timeout 0.5 s).
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(agents[i].spacing_view()->ring.fresh, 2) << i;
+  // The law acted: some robot's target differed from v_c during the run (the
+  // start is uneven): checked on the final compensation or target.
+  bool moved = false;
+  for (std::size_t i = 0; i < 4; ++i) moved = moved || ring.target(i) != params.nominal_speed;
+  EXPECT_TRUE(moved);
+}
+
+TEST(AgentCore, PhaseMessagesAreGated) {
+  const io::Scenario sc = io::parse_scenario(spacing_case::kYaml, "s.yaml");
+  AgentCore a(sc, sc.robots[1].id, AgentTimeouts{}, 1.0);
+  const double L = sc.spacing_arc->length();
+  const int other = sc.robots[2].id;
+  EXPECT_TRUE(a.on_phase({other, 1.0, 0.5, L}));
+  EXPECT_FALSE(a.on_phase({sc.robots[1].id, 1.0, 0.5, L}));  // its own
+  EXPECT_FALSE(a.on_phase({99, 1.0, 0.5, L}));                // not in the scenario
+  EXPECT_FALSE(a.on_phase({other, std::nan(""), 0.5, L}));
+  EXPECT_FALSE(a.on_phase({other, 1.0, std::nan(""), L}));
+  EXPECT_FALSE(a.on_phase({other, 1.0, L, L}));               // s outside [0, L)
+  EXPECT_FALSE(a.on_phase({other, 1.0, -0.1, L}));
+  EXPECT_FALSE(a.on_phase({other, 1.0, 0.5, 2 * L}));          // another loop
+  // Without spacing: no phase topic, nothing accepted, nothing published.
+  const io::Scenario plain = scenario();
+  AgentCore b(plain, 1, AgentTimeouts{}, 1.0);
+  EXPECT_FALSE(b.spacing());
+  EXPECT_FALSE(b.on_phase({0, 1.0, 0.5, L}));
+  for (const auto& r : plain.robots) b.on_pose(r.id, 0.0, r.position, 10.0);
+  const AgentCore::Step s = b.step(10.0);
+  EXPECT_TRUE(s.publish);
+  EXPECT_FALSE(s.publish_phase);
 }
 
 }  // namespace

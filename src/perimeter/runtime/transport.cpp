@@ -17,6 +17,7 @@ namespace perimeter::runtime {
 std::string pose_topic(int id) { return "rt/perimeter/robot_" + std::to_string(id) + "/pose"; }
 std::string cmd_topic(int id) { return "rt/perimeter/robot_" + std::to_string(id) + "/cmd_vel"; }
 std::string status_topic(int id) { return "rt/perimeter/robot_" + std::to_string(id) + "/status"; }
+std::string phase_topic(int id) { return "rt/perimeter/robot_" + std::to_string(id) + "/phase"; }
 std::string fleet_command_topic() { return "rt/perimeter/fleet/command"; }
 std::string fleet_heartbeat_topic() { return "rt/perimeter/fleet/heartbeat"; }
 
@@ -71,7 +72,7 @@ void check(dds_return_t rc, const char* what) {
   if (rc < 0) throw InputError(std::string("DDS: ") + what + " failed: " + dds_strretcode(rc));
 }
 
-enum class Kind { pose, cmd, status, op_cmd, op_heartbeat };
+enum class Kind { pose, cmd, status, op_cmd, op_heartbeat, phase };
 
 dds_qos_t* make_qos(Kind k) {
   dds_qos_t* q = dds_create_qos();
@@ -95,6 +96,7 @@ dds_qos_t* make_qos(Kind k) {
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 32);
       break;
     case Kind::op_heartbeat:
+    case Kind::phase:  // state, as the poses: the newest phase matters, not every one
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       break;
@@ -109,6 +111,7 @@ const dds_topic_descriptor_t* descriptor(Kind k) {
     case Kind::status: return &perimeter_msgs_msg_dds__RobotStatus__desc;
     case Kind::op_cmd:
     case Kind::op_heartbeat: return &perimeter_msgs_msg_dds__FleetCommand__desc;
+    case Kind::phase: return &perimeter_msgs_msg_dds__RobotPhase__desc;
   }
   return nullptr;
 }
@@ -120,6 +123,7 @@ std::string topic_name(Kind k, int id) {
     case Kind::status: return status_topic(id);
     case Kind::op_cmd: return fleet_command_topic();
     case Kind::op_heartbeat: return fleet_heartbeat_topic();
+    case Kind::phase: return phase_topic(id);
   }
   return "";
 }
@@ -241,6 +245,26 @@ void Transport::add_operator_writer() {
 void Transport::add_operator_reader() {
   impl_->add_reader(Kind::op_cmd, -1);
   impl_->add_reader(Kind::op_heartbeat, -1);
+}
+
+void Transport::add_phase_writer(int id) { impl_->add_writer(Kind::phase, id); }
+void Transport::add_phase_reader(int id) { impl_->add_reader(Kind::phase, id); }
+
+void Transport::publish(const PhaseMsg& m) {
+  perimeter_msgs_msg_dds__RobotPhase_ s{};
+  to_time(m.stamp, s.header.stamp.sec, s.header.stamp.nanosec);
+  s.header.frame_id = kEmpty;
+  s.id = m.id;
+  s.s = m.s;
+  s.length = m.length;
+  check(dds_write(impl_->writer(Kind::phase, m.id), &s), "write phase");
+}
+
+void Transport::take(std::vector<PhaseMsg>& out) {
+  impl_->take_all<perimeter_msgs_msg_dds__RobotPhase_>(Kind::phase, [&](int id, const auto& s) {
+    // The topic names the robot: a sample claiming another id is kept under the topic's.
+    out.push_back({id, from_time(s.header.stamp.sec, s.header.stamp.nanosec), s.s, s.length});
+  });
 }
 
 void Transport::publish(const OperatorMsg& m, bool heartbeat) {

@@ -15,6 +15,7 @@ namespace perimeter::runtime {
 std::string pose_topic(int id);     ///< rt/perimeter/robot_<id>/pose    geometry_msgs/PoseStamped
 std::string cmd_topic(int id);      ///< rt/perimeter/robot_<id>/cmd_vel geometry_msgs/TwistStamped
 std::string status_topic(int id);   ///< rt/perimeter/robot_<id>/status  perimeter_msgs/RobotStatus
+std::string phase_topic(int id);    ///< rt/perimeter/robot_<id>/phase   perimeter_msgs/RobotPhase (spacing only)
 /// The operator's topics (docs/flying.md), perimeter_msgs/FleetCommand:
 /// rt/perimeter/fleet/command (reliable, keep last 32) and
 /// rt/perimeter/fleet/heartbeat (best effort, keep last 1).
@@ -69,6 +70,15 @@ struct StatusMsg {
   std::uint32_t operator_commands = 0;
 };
 
+/// perimeter_msgs/RobotPhase: robot id's phase along Gamma's loop (even
+/// spacing, docs/spacing.md), what control::PhaseMessage carries.
+struct PhaseMsg {
+  int id = 0;
+  double stamp = 0.0;   ///< [s] source-clock stamp of the own pose it was measured from
+  double s = 0.0;       ///< [m] arc length in [0, length)
+  double length = 0.0;  ///< [m] the loop's length L
+};
+
 /// perimeter_msgs/FleetCommand: an operator's command to one robot or all.
 struct OperatorMsg {
   int target = -1;              ///< robot id, or -1: every robot
@@ -91,7 +101,8 @@ std::string loopback_config();
 
 /// One DDS participant with the writers and readers of one process.
 /// QoS (docs/runtime.md): pose best-effort keep-last 1 with a deadline;
-/// cmd_vel reliable keep-last 1; status reliable transient-local keep-last 1.
+/// cmd_vel reliable keep-last 1; status reliable transient-local keep-last 1;
+/// phase (even spacing) best-effort keep-last 1.
 /// Throws perimeter::InputError when DDS cannot be set up.
 class Transport {
  public:
@@ -111,17 +122,21 @@ class Transport {
   void add_cmd_reader(int id);
   void add_status_reader(int id);
   void add_operator_writer();   ///< fleet/command and fleet/heartbeat
+  void add_phase_writer(int id);  ///< even spacing: best effort, keep last 1
+  void add_phase_reader(int id);
   void add_operator_reader();
 
   void publish(const PoseMsg& m);  ///< needs add_pose_writer(m.id)
   void publish(const CmdMsg& m);
   void publish(const StatusMsg& m);
   void publish(const OperatorMsg& m, bool heartbeat);  ///< needs add_operator_writer()
+  void publish(const PhaseMsg& m);  ///< needs add_phase_writer(m.id)
 
   /// Appends every sample received since the last call.
   void take(std::vector<PoseMsg>& out);
   void take(std::vector<CmdMsg>& out);
   void take(std::vector<StatusMsg>& out);
+  void take(std::vector<PhaseMsg>& out);
   /// Operator commands; heartbeats are counted into `heartbeats` (not appended).
   void take(std::vector<OperatorMsg>& out, std::uint64_t& heartbeats);
 

@@ -17,6 +17,7 @@
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/transport.hpp"
+#include "perimeter/sim/simulation.hpp"
 #include "perimeter/sim/vehicle_pipeline.hpp"
 
 namespace perimeter::runtime {
@@ -147,6 +148,10 @@ WorldConfig::BadPose parse_bad_pose(const std::string& text, const std::string& 
   return b;
 }
 
+namespace {
+bool link_profile_has_modes(Profile p) { return p == Profile::crazyswarm2 || p == Profile::px4; }
+}  // namespace
+
 int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<bool>& stop) {
   const bool quad = sc.model == config::Model::quadrotor;
   if (!(cfg.speed > 0) || !std::isfinite(cfg.speed)) throw InputError("--speed: expected a positive number");
@@ -174,6 +179,10 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   if (profile != Profile::perimeter && profile != Profile::mocap && !sc.flight.enabled) {
     throw InputError(std::string("--profile ") + to_string(profile) + ": the scenario " + sc.source +
                      " has no flight: section (the stand-in vehicles stand on the floor until they take off)");
+  }
+  if (cfg.watchdog_land && (quad || link_profile_has_modes(profile))) {
+    throw InputError("--on-watchdog land: only for kinematic bodies with --profile perimeter or mocap (a quadrotor holds q_d; "
+                     "stand-in vehicles have their own failsafes)");
   }
   Transport net(cfg.domain, cfg.dds_config, cfg.security ? &*cfg.security : nullptr);
   std::map<int, std::size_t> index;
@@ -371,6 +380,11 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   for (std::size_t i = 0; i < n; ++i) cmd_time[i] = 0.0;
 
   metrics::RunMetrics rm(n, steps, sc.team.v_max, sc.simulation.convergence_tolerance);
+  // Idle times along Gamma (metrics/surveillance.hpp), exactly as sim::run
+  // computes them for `perimeter run`: the same accumulator from the same
+  // config, fed the true positions at the same control steps.
+  std::optional<metrics::SurveillanceAccumulator> watch =
+      sim::make_surveillance(control::Controller(sc.curve, sc.team), n, sc.surveillance);
   const auto radius = [&](std::size_t i) { return sc.robots[i].params.radius; };
   std::set<metrics::RobotPair> touched;  // since the last recorded state
   double next_print = 0.0;
@@ -398,7 +412,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
         std::snprintf(buf, sizeof buf, "no command for %g s: stopped", cfg.cmd_timeout);
         event(t, sc.robots[i].id, "watchdog_stop", buf);
       }
-      if (stopped[i]) v[i] = Vec3::Zero();
+      if (stopped[i]) v[i] = cfg.watchdog_land ? Vec3(0.0, 0.0, -sc.team.v_max) : Vec3::Zero();
     }
     if (j % m == 0) {
       const std::size_t k = j / m;
@@ -414,7 +428,14 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       }
       if (rec) rec->write_frame(tk, k, rec_ids, rec_fields, mod_state);
       metrics::add_all_pairs(team, q, radius);
-      const metrics::StepMetrics sm = team.step(tk);
+      metrics::StepMetrics sm = team.step(tk);
+      if (watch && (k % watch->params().every == 0 || k == steps)) {  // sim::run's rule
+        watch->record(tk, q, sm.max_V <= sc.simulation.convergence_tolerance);
+        const metrics::SurveillanceStep w = watch->step();
+        sm.max_idle = w.max_idle;
+        sm.gap_max_ratio = w.gap_max_ratio;
+        sm.gap_min_ratio = w.gap_min_ratio;
+      }
       if (rec) rec->write_metrics(sm.t, sm);
       rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));
       touched.clear();
@@ -500,7 +521,8 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     }
   }
   const double wall = wall_seconds() - start_wall;
-  const metrics::RunSummary s = rm.summary();
+  metrics::RunSummary s = rm.summary();
+  if (watch) s.surveillance = watch->summary();
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(io::summary_json(sc, s, wall));
   nlohmann::ordered_json rt;
   rt["transport"] = "cyclonedds";

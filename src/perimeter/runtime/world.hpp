@@ -23,6 +23,12 @@ struct WorldConfig {
   /// scenario's (kinematic 150, quadrotor pipeline.mocap_rate).
   double pose_rate = 0.0;
   double cmd_timeout = 0.25;  ///< [s] world time: no command this long -> the robot is stopped
+  /// What the world watchdog does with a robot whose commands stopped
+  /// (--on-watchdog): hold (default) its position, or land: a kinematic
+  /// body descends at v_max (a failed vehicle's own failsafe landing it
+  /// beneath the perimeter; down to flight.ground when there is one) and
+  /// leaves Gamma, so the others (even spacing) re-space for N - 1.
+  bool watchdog_land = false;
   double start_timeout = 30;  ///< [s] wall: wait this long for a first command of every robot
   FaultConfig faults;         ///< applied to what the world receives (cmd, status)
   std::filesystem::path out;  ///< run folder (empty: none)
