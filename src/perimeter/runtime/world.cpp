@@ -429,12 +429,8 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       if (rec) rec->write_frame(tk, k, rec_ids, rec_fields, mod_state);
       metrics::add_all_pairs(team, q, radius);
       metrics::StepMetrics sm = team.step(tk);
-      if (watch && (k % watch->params().every == 0 || k == steps)) {  // sim::run's rule
-        watch->record(tk, q, sm.max_V <= sc.simulation.convergence_tolerance);
-        const metrics::SurveillanceStep w = watch->step();
-        sm.max_idle = w.max_idle;
-        sm.gap_max_ratio = w.gap_max_ratio;
-        sm.gap_min_ratio = w.gap_min_ratio;
+      if (watch && sim::surveillance_due(*watch, k, steps)) {  // sim::run's rule and record
+        sim::record_surveillance(*watch, tk, q, sc.simulation.convergence_tolerance, sm);
       }
       if (rec) rec->write_metrics(sm.t, sm);
       rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));

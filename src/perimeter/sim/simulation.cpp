@@ -83,13 +83,9 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
         non_converged.push_back(nc);
       }
     }
-    if (surveillance && (k % surveillance->params().every == 0 || k == steps)) {
+    if (surveillance && surveillance_due(*surveillance, k, steps)) {
       for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = bodies.values(i).position;
-      surveillance->record(t, positions, m.max_V <= config.convergence_tolerance);
-      const metrics::SurveillanceStep w = surveillance->step();
-      m.max_idle = w.max_idle;
-      m.gap_max_ratio = w.gap_max_ratio;
-      m.gap_min_ratio = w.gap_min_ratio;
+      record_surveillance(*surveillance, t, positions, config.convergence_tolerance, m);
     }
     if (observer) {
       const bool wanted = view_every != 0 && (k % view_every == 0 || k == steps);
@@ -103,6 +99,19 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
   summary.non_converged = std::move(non_converged);
   if (surveillance) summary.surveillance = surveillance->summary();
   return summary;
+}
+
+bool surveillance_due(const metrics::SurveillanceAccumulator& w, std::size_t k, std::size_t steps) noexcept {
+  return k % w.params().every == 0 || k == steps;
+}
+
+void record_surveillance(metrics::SurveillanceAccumulator& w, double t, std::span<const Vec3> positions,
+                         double tolerance, metrics::StepMetrics& m) {
+  w.record(t, positions, m.max_V <= tolerance);
+  const metrics::SurveillanceStep s = w.step();
+  m.max_idle = s.max_idle;
+  m.gap_max_ratio = s.gap_max_ratio;
+  m.gap_min_ratio = s.gap_min_ratio;
 }
 
 std::optional<metrics::SurveillanceAccumulator> make_surveillance(const control::Controller& controller,

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <span>
 
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/config/surveillance_config.hpp"
@@ -43,6 +44,15 @@ class StepObserver {
 /// carry its figures as of the last record, and the summary its summary.
 metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer = nullptr,
                         std::size_t view_every = 1, metrics::SurveillanceAccumulator* surveillance = nullptr);
+
+/// The recording rule of run() (and of the fleet runtime's world, which
+/// records with the same two calls): control step k of `steps` is recorded
+/// when k is a multiple of w.params().every or the last step ...
+bool surveillance_due(const metrics::SurveillanceAccumulator& w, std::size_t k, std::size_t steps) noexcept;
+/// ... with the positions at t (original order; converged: m.max_V <=
+/// tolerance), and m gets the accumulator's figures as of this record.
+void record_surveillance(metrics::SurveillanceAccumulator& w, double t, std::span<const Vec3> positions,
+                         double tolerance, metrics::StepMetrics& m);
 
 /// The surveillance accumulator for the controller's curve and team
 /// (metrics/surveillance.hpp): Gamma's longest closed loop where
