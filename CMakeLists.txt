@@ -64,7 +64,8 @@ function(perimeter_add_test name)
   if(NOT PERIMETER_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  # LOCK NAME: the cases share a resource (a DDS domain): CTest runs them one at a time.
+  cmake_parse_arguments(ARG "" "LOCK" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main perimeter_options)
   target_compile_options(${name} PRIVATE ${PERIMETER_TEST_COMPILE_OPTIONS})
@@ -73,7 +74,11 @@ function(perimeter_add_test name)
     PERIMETER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PERIMETER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   # LABELS unit: the sanitizer build (scripts/test.sh) runs `ctest -L unit`.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  if(ARG_LOCK)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit RESOURCE_LOCK ${ARG_LOCK})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  endif()
   set_property(GLOBAL APPEND PROPERTY PERIMETER_UNIT_TESTS ${name})
 endfunction()
 

@@ -24,7 +24,8 @@ perimeter_add_test(faults_test faults_test.cpp LIBS perimeter_runtime)
 perimeter_add_test(agent_core_test agent_core_test.cpp LIBS perimeter_runtime)
 perimeter_add_test(flight_ops_test flight_ops_test.cpp LIBS perimeter_runtime)
 # The profiles through DDS in one process (loopback, topics prefixed unittest).
-perimeter_add_test(profiles_test profiles_test.cpp LIBS perimeter_runtime)
+# Its cases share one DDS domain and the upstream topic names: one at a time.
+perimeter_add_test(profiles_test profiles_test.cpp LIBS perimeter_runtime LOCK dds_domain_69)
 
 # The runtime as a user runs it (tests/runtime/runtime_test.sh): each case
 # on its own DDS domain, loopback only; every process is cleaned up.

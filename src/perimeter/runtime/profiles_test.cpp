@@ -30,7 +30,10 @@ simulation: {dt: 0.02, duration: 1}
 flight: {ground: 0.0, takeoff_height: 1.0, takeoff_speed: 0.5, land_speed: 0.4, pads: [[1.0, -1.0], [-1.0, -1.0]]}
 )";
 
-constexpr int kDomain = 231;  // loopback only; a fleet test on this domain would not share a topic name
+// Loopback only, and outside every fleet test's domains (tests/runtime/runtime_test.sh:
+// 50..67 spacing, 71..214, 215..232 profiles): the profile fleet tests publish the
+// same upstream topic names. The cases run one at a time (RESOURCE_LOCK).
+constexpr int kDomain = 69;
 
 io::Scenario scenario() { return io::parse_scenario(kYaml, "p.yaml"); }
 
