@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 
 #include "perimeter/core/format.hpp"
@@ -73,13 +74,12 @@ std::optional<double> parse_field(std::string_view s, const std::string& where) 
 }
 
 // Per wanted name: its column in the header (the first `required` must be there), or -1.
-template <std::size_t N>
-std::vector<int> find_columns(const std::string& header, const std::array<const char*, N>& names,
-                              const std::string& file, std::size_t required) {
+std::vector<int> find_columns(const std::string& header, std::span<const char* const> names, const std::string& file,
+                              std::size_t required) {
   std::vector<std::string_view> f;
   split_csv(header, f);
   std::vector<int> index;
-  for (std::size_t k = 0; k < N; ++k) {
+  for (std::size_t k = 0; k < names.size(); ++k) {
     int found = -1;
     for (std::size_t j = 0; j < f.size(); ++j) {
       if (f[j] == names[k]) found = static_cast<int>(j);
@@ -190,17 +190,19 @@ void make_row(int id, const double* v, Where&& where, TrajectoryRow& r) {
   r.vehicle.reset();
 }
 
-// modulation_state.csv read alongside the trajectory: its rows are the
-// trajectory's rows, same t and id, in the same order.
-class StateStream {
+// A file read alongside the trajectory (modulation_state.csv,
+// vehicle_state.csv): a header with at least `required` of `columns`, then
+// one row per trajectory row, the same t and id in the same order.
+class AlignedCsv {
  public:
-  explicit StateStream(const std::filesystem::path& p) : file_(p.string()), in_(open_read(p)) {
+  AlignedCsv(const std::filesystem::path& p, std::span<const char* const> columns, std::size_t required)
+      : file_(p.string()), in_(open_read(p)) {
     std::string line;
     if (!std::getline(in_, line)) throw InputError(file_ + ": empty file");
-    col_ = find_columns(line, run_folder::kModulationStateColumns, file_, 3);
+    col_ = find_columns(line, columns, file_, required);
   }
-  // The state of the trajectory's next row (time t, robot id).
-  control::ModulationState next(double t, int id) {
+  // Reads the row of the trajectory's row (t, id); "file:line" for messages.
+  const std::string& next(double t, int id) {
     for (;;) {
       ++lineno_;
       if (!std::getline(in_, line_)) {
@@ -210,23 +212,20 @@ class StateStream {
       if (!line_.empty()) break;
     }
     split_csv(line_, f_);
-    const std::string where = file_ + ":" + std::to_string(lineno_);
-    auto field = [&](std::size_t k) {
-      const auto j = static_cast<std::size_t>(col_[k]);
-      if (j >= f_.size()) throw InputError(where + ": too few fields");
-      return f_[j];
-    };
-    const std::optional<double> row_t = parse_field(field(0), where);
-    const std::optional<double> row_id = parse_field(field(1), where);
-    if (!row_t || !row_id || *row_t != t || parse_id(*row_id, field(1), where) != id) {
-      throw InputError(where + ": t, id = " + std::string(field(0)) + ", " + std::string(field(1)) +
+    where_ = file_ + ":" + std::to_string(lineno_);
+    const std::optional<double> row_t = parse_field(field(0), where_);
+    const std::optional<double> row_id = parse_field(field(1), where_);
+    if (!row_t || !row_id || *row_t != t || parse_id(*row_id, field(1), where_) != id) {
+      throw InputError(where_ + ": t, id = " + std::string(field(0)) + ", " + std::string(field(1)) +
                        ", expected the trajectory's row t = " + format::shortest(t) + ", robot " + std::to_string(id));
     }
-    const std::string_view s = field(2);
-    if (s == "free") return control::ModulationState::free;
-    if (s == "yielding") return control::ModulationState::yielding;
-    if (s == "emergency") return control::ModulationState::emergency;
-    throw InputError(where + ": state: expected free, yielding or emergency, got '" + std::string(s) + "'");
+    return where_;
+  }
+  // Column k of the header's list, in the row last read.
+  std::string_view field(std::size_t k) const {
+    const auto j = static_cast<std::size_t>(col_[k]);
+    if (j >= f_.size()) throw InputError(where_ + ": too few fields");
+    return f_[j];
   }
   // After the trajectory's last row: nothing but blank lines may follow.
   void finish() {
@@ -243,66 +242,48 @@ class StateStream {
   std::ifstream in_;
   std::vector<int> col_;
   std::size_t lineno_ = 1;
-  std::string line_;
+  std::string line_, where_;
   std::vector<std::string_view> f_;
 };
 
-// vehicle_state.csv read alongside the trajectory, as StateStream: its rows
-// are the trajectory's rows, same t and id, in the same order.
+// modulation_state.csv: t, id, state.
+class StateStream {
+ public:
+  explicit StateStream(const std::filesystem::path& p) : csv_(p, run_folder::kModulationStateColumns, 3) {}
+  control::ModulationState next(double t, int id) {
+    const std::string& where = csv_.next(t, id);
+    const std::string_view s = csv_.field(2);
+    if (s == "free") return control::ModulationState::free;
+    if (s == "yielding") return control::ModulationState::yielding;
+    if (s == "emergency") return control::ModulationState::emergency;
+    throw InputError(where + ": state: expected free, yielding or emergency, got '" + std::string(s) + "'");
+  }
+  void finish() { csv_.finish(); }
+
+ private:
+  AlignedCsv csv_;
+};
+
+// vehicle_state.csv: t, id, then run_folder::kVehicleStateFields numbers.
 class VehicleStream {
  public:
   using Row = std::array<double, run_folder::kVehicleStateFields>;
-  explicit VehicleStream(const std::filesystem::path& p) : file_(p.string()), in_(open_read(p)) {
-    std::string line;
-    if (!std::getline(in_, line)) throw InputError(file_ + ": empty file");
-    col_ = find_columns(line, run_folder::kVehicleStateColumns, file_, run_folder::kVehicleStateColumns.size());
-  }
+  explicit VehicleStream(const std::filesystem::path& p)
+      : csv_(p, run_folder::kVehicleStateColumns, run_folder::kVehicleStateColumns.size()) {}
   Row next(double t, int id) {
-    for (;;) {
-      ++lineno_;
-      if (!std::getline(in_, line_)) {
-        throw InputError(file_ + ":" + std::to_string(lineno_) + ": ends before the trajectory (expected the row of t = " +
-                         format::shortest(t) + ", robot " + std::to_string(id) + ")");
-      }
-      if (!line_.empty()) break;
-    }
-    split_csv(line_, f_);
-    const std::string where = file_ + ":" + std::to_string(lineno_);
-    auto field = [&](std::size_t k) {
-      const auto j = static_cast<std::size_t>(col_[k]);
-      if (j >= f_.size()) throw InputError(where + ": too few fields");
-      return f_[j];
-    };
-    const std::optional<double> row_t = parse_field(field(0), where);
-    const std::optional<double> row_id = parse_field(field(1), where);
-    if (!row_t || !row_id || *row_t != t || parse_id(*row_id, field(1), where) != id) {
-      throw InputError(where + ": t, id = " + std::string(field(0)) + ", " + std::string(field(1)) +
-                       ", expected the trajectory's row t = " + format::shortest(t) + ", robot " + std::to_string(id));
-    }
+    const std::string& where = csv_.next(t, id);
     Row r{};
     for (std::size_t k = 0; k < r.size(); ++k) {
-      const std::optional<double> v = parse_field(field(k + 2), where + ": " + run_folder::kVehicleStateColumns[k + 2]);
+      const std::optional<double> v = parse_field(csv_.field(k + 2), where + ": " + run_folder::kVehicleStateColumns[k + 2]);
       if (!v) throw InputError(where + ": " + run_folder::kVehicleStateColumns[k + 2] + ": expected a number, got ''");
       r[k] = *v;
     }
     return r;
   }
-  void finish() {
-    while (std::getline(in_, line_)) {
-      ++lineno_;
-      if (!line_.empty()) {
-        throw InputError(file_ + ":" + std::to_string(lineno_) + ": a row beyond the trajectory's last");
-      }
-    }
-  }
+  void finish() { csv_.finish(); }
 
  private:
-  std::string file_;
-  std::ifstream in_;
-  std::vector<int> col_;
-  std::size_t lineno_ = 1;
-  std::string line_;
-  std::vector<std::string_view> f_;
+  AlignedCsv csv_;
 };
 
 // The rows' companions: modulation_state.csv, vehicle_state.csv (either may be absent).

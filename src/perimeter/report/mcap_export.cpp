@@ -161,8 +161,9 @@ const char* kIdentity = "\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}";
 // A unit quaternion x, y, z, w (Eigen's storage order).
 using Quat = Eigen::Quaterniond;
 
-void orientation(std::string& b, const Quat& q) {
-  b += "\"orientation\":{\"x\":";
+// {"x":..,"y":..,"z":..,"w":..} (foxglove.Quaternion).
+void quaternion(std::string& b, const Quat& q) {
+  b += "{\"x\":";
   num(b, q.x());
   b += ",\"y\":";
   num(b, q.y());
@@ -171,6 +172,11 @@ void orientation(std::string& b, const Quat& q) {
   b += ",\"w\":";
   num(b, q.w());
   b += '}';
+}
+
+void orientation(std::string& b, const Quat& q) {
+  b += "\"orientation\":";
+  quaternion(b, q);
 }
 
 void pose(std::string& b, const Vec3& p, const Quat& q) {
@@ -398,15 +404,9 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
       time_json(b, ns);
       b += ",\"parent_frame_id\":\"world\",\"child_frame_id\":\"robot_" + std::to_string(r.id) + "\",\"translation\":";
       vec(b, r.q.x(), r.q.y(), r.q.z());
-      b += ",\"rotation\":{\"x\":";
-      num(b, q.x());
-      b += ",\"y\":";
-      num(b, q.y());
-      b += ",\"z\":";
-      num(b, q.z());
-      b += ",\"w\":";
-      num(b, q.w());
-      b += "}}";
+      b += ",\"rotation\":";
+      quaternion(b, q);
+      b += '}';
     }
     b += "]}";
     w.write_message(ch_tf, ns, ns, b);
