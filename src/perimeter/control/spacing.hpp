@@ -8,9 +8,11 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <span>
 
 #include "perimeter/control/controller.hpp"
+#include "perimeter/curve/arc_length.hpp"
 
 namespace perimeter::control {
 
@@ -134,7 +136,7 @@ inline double spacing_speed(const RingNeighbours& ring, const SpacingParams& p) 
 inline double compensation_step(double c, double sigma, double rate, double dt, bool on_gamma,
                                 const SpacingParams& p) noexcept {
   if (!(p.compensation > 0.0) || !(sigma > 0.0)) return 1.0;
-  if (on_gamma && rate == rate) c += p.compensation * dt * (sigma - rate) / sigma;  // rate: NaN never integrated
+  if (on_gamma && !std::isnan(rate)) c += p.compensation * dt * (sigma - rate) / sigma;
   const double hi = p.max_speed / sigma;
   return c < 1.0 ? 1.0 : (c > hi ? (hi > 1.0 ? hi : 1.0) : c);
 }
@@ -155,6 +157,60 @@ inline double speed_factor(double speed, double tangent_norm, const TeamParams& 
     case Saturation::clip:
     default: return tangent_norm > 0.0 ? speed / tangent_norm : 1.0;
   }
+}
+
+/// One robot's spacing state from one control step to the next (what
+/// sim::SpacingRing keeps for each robot and runtime::AgentCore for its
+/// own): its phase s_i and when it was measured, c_i, and the target sigma_i
+/// of the last step.
+struct SpacingTrack {
+  double s = 0.0;       ///< [m] s_i
+  double t = 0.0;       ///< [s] when s was measured
+  double comp = 1.0;    ///< c_i >= 1 (compensation_step)
+  double target = 0.0;  ///< [m/s] sigma_i (spacing_speed)
+  bool first = true;    ///< no step yet
+  /// [m/s] the speed commanded: c_i sigma_i (speed_factor's argument).
+  double speed() const noexcept { return comp * target; }
+};
+
+/// [m] arc length searched each side of the last phase (ArcLength::project_near):
+/// a robot near Gamma moves its phase by about v dt (< 1 cm) a step; this
+/// follows 2.5 m/s of phase (a far robot's closest point moves faster than
+/// the robot) at ~2 kPhaseWindow / h segments a robot.
+inline constexpr double kPhaseWindow = 0.05;
+/// [m] a robot this close to Gamma's loop integrates c_i; farther off it holds it.
+inline constexpr double kCompensationBand = 0.1;
+
+/// Robot i's phase at t from its own position q: over the whole loop at its
+/// first step, then within kPhaseWindow of its last phase.
+struct OwnPhase {
+  double s = 0.0;     ///< [m] s_i
+  double rate = 0.0;  ///< [m/s] r_i = ds_i/dt over the last period, the shorter way round; NaN at the first step
+  bool near = false;  ///< within kCompensationBand of the loop, and not the first step
+};
+inline OwnPhase measure_phase(const curve::ArcLength& arc, const SpacingTrack& track, const Vec3& q,
+                              double t) noexcept {
+  const double L = arc.length();
+  const double window = kPhaseWindow < 0.5 * L ? kPhaseWindow : 0.5 * L;
+  const curve::ArcLength::Projection pr = track.first ? arc.project(q) : arc.project_near(q, track.s, window);
+  OwnPhase p;
+  p.s = pr.s;
+  p.rate = track.first || !(t > track.t) ? std::numeric_limits<double>::quiet_NaN()
+                                         : std::remainder(pr.s - track.s, L) / (t - track.t);
+  p.near = !track.first && pr.distance <= kCompensationBand;
+  return p;
+}
+
+/// The step once the ring at the new phase is known: c_i on the rate the
+/// last command (c_i sigma_i of the last step) achieved against the last
+/// target, then the new target sigma_i; the phase and time are kept.
+inline void advance_track(SpacingTrack& track, const OwnPhase& phase, const RingNeighbours& ring, double t,
+                          const SpacingParams& p) noexcept {
+  track.comp = compensation_step(track.comp, track.target, phase.rate, t - track.t, phase.near, p);
+  track.target = spacing_speed(ring, p);
+  track.s = phase.s;
+  track.t = t;
+  track.first = false;
 }
 
 }  // namespace perimeter::control

@@ -29,6 +29,23 @@ void put_header(std::FILE* f, const std::array<const char*, N>& columns) {
   std::fwrite(h.data(), 1, h.size(), f);
 }
 
+// One frame's rows "t,id,f_0,...,f_{F-1}\n" (trajectory.csv, vehicle_state.csv):
+// robot i's fields are fields[i F .. i F + F).
+void csv_rows(std::string& out, const std::string& t_text, std::span<const int> ids, std::span<const double> fields,
+              std::size_t F) {
+  out.clear();
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    out += t_text;
+    out += ',';
+    out += std::to_string(ids[i]);
+    for (std::size_t k = 0; k < F; ++k) {
+      out += ',';
+      append(out, fields[i * F + k]);
+    }
+    out += '\n';
+  }
+}
+
 bool close_file(std::FILE*& f) {
   if (!f) return true;
   const bool ok = std::fclose(f) == 0;
@@ -128,17 +145,7 @@ void RunFolderWriter::write_frame(double t, std::uint64_t step, std::span<const 
   t_text_.clear();
   append(t_text_, t);
   if (trajectory_) {
-    buffer_.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      buffer_ += t_text_;
-      buffer_ += ',';
-      buffer_ += std::to_string(ids[i]);
-      for (std::size_t k = 0; k < F; ++k) {
-        buffer_ += ',';
-        append(buffer_, fields[i * F + k]);
-      }
-      buffer_ += '\n';
-    }
+    csv_rows(buffer_, t_text_, ids, fields, F);
     std::fwrite(buffer_.data(), 1, buffer_.size(), trajectory_);
   }
   if (states_) {
@@ -165,17 +172,7 @@ void RunFolderWriter::write_vehicle_frame(double t, std::span<const int> ids, st
   }
   t_text_.clear();
   append(t_text_, t);
-  buffer_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    buffer_ += t_text_;
-    buffer_ += ',';
-    buffer_ += std::to_string(ids[i]);
-    for (std::size_t k = 0; k < F; ++k) {
-      buffer_ += ',';
-      append(buffer_, fields[i * F + k]);
-    }
-    buffer_ += '\n';
-  }
+  csv_rows(buffer_, t_text_, ids, fields, F);
   std::fwrite(buffer_.data(), 1, buffer_.size(), vehicles_);
 }
 

@@ -9,7 +9,6 @@
 #include <limits>
 
 #include "perimeter/core/error.hpp"
-#include "perimeter/sim/spacing_ring.hpp"
 
 namespace perimeter::runtime {
 
@@ -59,8 +58,8 @@ AgentCore::AgentCore(const io::Scenario& sc, int id, const AgentTimeouts& timeou
     // Even spacing (docs/spacing.md): the same resolved law and the same
     // arc length as `perimeter run` (io::body_setup).
     if (!sc.spacing_arc) throw InputError("spacing: no arc length of Gamma for the phase in " + sc.source);
-    Spacing sp{sc.spacing.resolve(sc.team.v_max), *sc.spacing_arc, {}, 0.0, 0.0, 0.0, 1.0, 1.0, true, {}};
-    sp.target = sp.params.nominal_speed;  // sim::SpacingRing's initial target
+    Spacing sp{sc.spacing.resolve(sc.team.v_max), *sc.spacing_arc, {}, {}, 1.0, {}};
+    sp.track.target = sp.params.nominal_speed;  // sim::SpacingRing's initial target
     for (int rid : ids_) sp.heard.push_back({rid, 0.0, -std::numeric_limits<double>::infinity()});
     spacing_.emplace(std::move(sp));
   }
@@ -132,36 +131,26 @@ bool AgentCore::on_phase(const PhaseMsg& m) {
 
 std::optional<AgentCore::SpacingView> AgentCore::spacing_view() const {
   if (!spacing_) return std::nullopt;
-  return SpacingView{spacing_->s, spacing_->target, spacing_->comp, spacing_->kappa, spacing_->ring};
+  const control::SpacingTrack& tr = spacing_->track;
+  return SpacingView{tr.s, tr.target, tr.comp, spacing_->kappa, spacing_->ring};
 }
 
 double AgentCore::spacing_step(double t, const Vec3& q, Step& step) {
   if (!spacing_) return 1.0;
   Spacing& sp = *spacing_;
-  const double L = sp.arc.length();
-  // 1. the own phase (sim::SpacingRing::update, step 1): the whole loop at
-  //    the first step, then project_near within kWindow of the last phase.
-  const double window = sim::SpacingRing::kWindow < 0.5 * L ? sim::SpacingRing::kWindow : 0.5 * L;
-  const curve::ArcLength::Projection pr = sp.first ? sp.arc.project(q) : sp.arc.project_near(q, sp.s, window);
-  // r_i over the last control period, the shorter way round.
-  const double rate =
-      sp.first || !(t > sp.t) ? std::numeric_limits<double>::quiet_NaN() : std::remainder(pr.s - sp.s, L) / (t - sp.t);
-  const bool near = pr.distance <= sim::SpacingRing::kCompensationBand;
-  // 2. the ring over the messages heard (stale ones dropped after
-  //    ring_timeout, each advanced by v_c times its age), sigma_i, c_i.
-  sp.ring = control::select_ring(id_, pr.s, L, t, sp.params.ring_timeout, sp.params.nominal_speed, sp.heard);
-  const double sigma = control::spacing_speed(sp.ring, sp.params);
-  sp.comp = control::compensation_step(sp.comp, sp.target, rate, t - sp.t, near && !sp.first, sp.params);
-  sp.target = sigma;
-  const double speed = sp.comp * sigma;
-  sp.s = pr.s;
-  sp.t = t;
-  sp.first = false;
+  // What sim::SpacingRing::update does for each robot: the own phase, the
+  // ring over the messages heard (stale ones dropped after ring_timeout, each
+  // advanced by v_c times its age), c_i and sigma_i.
+  const control::OwnPhase phase = control::measure_phase(sp.arc, sp.track, q, t);
+  sp.ring = control::select_ring(id_, phase.s, sp.arc.length(), t, sp.params.ring_timeout, sp.params.nominal_speed,
+                                 sp.heard);
+  control::advance_track(sp.track, phase, sp.ring, t, sp.params);
+  const double speed = sp.track.speed();
   // kappa_i (control::speed_factor, docs/spacing.md) on eq. (4)'s command.
   sp.kappa = control::speed_factor(speed, controller_.curve().evaluate(q).tangent.norm(), controller_.team());
   // 3. the broadcast of {id, s_i, t}.
   step.publish_phase = true;
-  step.phase = PhaseMsg{id_, t, sp.s, L};
+  step.phase = PhaseMsg{id_, t, sp.track.s, sp.arc.length()};
   return sp.kappa;
 }
 

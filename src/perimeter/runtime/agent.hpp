@@ -160,8 +160,8 @@ class AgentCore {
     control::SpacingParams params;
     curve::ArcLength arc;
     std::vector<control::PhaseMessage> heard;  ///< by scenario index (stamp -inf: never heard)
-    double s = 0.0, t = 0.0, target = 0.0, comp = 1.0, kappa = 1.0;
-    bool first = true;
+    control::SpacingTrack track;  ///< s_i, its time, c_i, sigma_i
+    double kappa = 1.0;
     control::RingNeighbours ring;
   };
   std::optional<Spacing> spacing_;

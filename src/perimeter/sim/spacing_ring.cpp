@@ -36,12 +36,9 @@ bool FailureSchedule::update(double t) noexcept {
 SpacingRing::SpacingRing(const control::SpacingParams& params, curve::ArcLength arc, std::vector<int> ids)
     : params_(params), arc_(std::move(arc)), ids_(std::move(ids)) {
   const std::size_t n = ids_.size();
-  s_.assign(n, 0.0);
-  speed_.assign(n, params_.nominal_speed);
-  target_.assign(n, params_.nominal_speed);
-  comp_.assign(n, 1.0);
-  rate_.assign(n, 0.0);
-  near_.assign(n, 0);
+  control::SpacingTrack track;
+  track.target = params_.nominal_speed;  // speed() before the first step: v_c
+  tracks_.assign(n, track);
   ring_.assign(n, control::RingNeighbours{});
   heard_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {

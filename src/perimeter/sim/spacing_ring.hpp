@@ -52,8 +52,8 @@ class FailureSchedule {
 /// At the control step at time t (update()):
 ///  1. robot i measures its phase s_i = the arc length of the closest point
 ///     of Gamma's loop to its own position (at the first step over the whole
-///     loop, then project_near within kWindow of its last phase: continuous
-///     along its path, allocation-free, O(kWindow / h));
+///     loop, then project_near within control::kPhaseWindow of its last phase: continuous
+///     along its path, allocation-free, O(kPhaseWindow / h));
 ///  2. it hears the messages broadcast at the previous step (one control
 ///     period old; at the first step none), drops those older than
 ///     ring_timeout, advances each by nominal_speed times its age
@@ -104,47 +104,24 @@ class SpacingRing {
   template <class PositionAt, class Broadcasting>
   void update(double t, PositionAt&& position_at, Broadcasting&& broadcasting) {
     const std::size_t n = ids_.size();
-    const double L = arc_->length();
-    // A robot near Gamma moves its phase by about v dt (< 1 cm) per step;
-    // kWindow lets it follow 2.5 m/s of phase (a far robot's closest point
-    // moves faster than the robot) at ~2 kWindow / h segments per robot.
-    const double window = kWindow < 0.5 * L ? kWindow : 0.5 * L;
+    // The ring is taken from the last step's messages (heard_): one pass a
+    // robot, its phase, ring, c_i and sigma_i (control::measure_phase,
+    // advance_track: what an agent does for itself).
+    index_.build(heard_, t, params_.ring_timeout, params_.nominal_speed, arc_->length());
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& q = position_at(i);
-      const curve::ArcLength::Projection pr = first_ ? arc_->project(q) : arc_->project_near(q, s_[i], window);
-      // r_i over the last period: the shorter way round (s wraps at L).
-      rate_[i] = first_ || !(t > t_) ? std::numeric_limits<double>::quiet_NaN()
-                                      : std::remainder(pr.s - s_[i], L) / (t - t_);
-      s_[i] = pr.s;
-      near_[i] = pr.distance <= kCompensationBand;
-    }
-    index_.build(heard_, t, params_.ring_timeout, params_.nominal_speed, L);
-    for (std::size_t i = 0; i < n; ++i) {
-      ring_[i] = index_.select(ids_[i], s_[i], static_cast<std::ptrdiff_t>(i));  // = control::select_ring(ids_[i], s_[i], L, t, ..., heard_)
-      // sigma_i, then c_i on the rate the last command (c_i sigma_i of the
-      // last step) achieved against the last target.
-      const double sigma = control::spacing_speed(ring_[i], params_);
-      comp_[i] = control::compensation_step(comp_[i], target_[i], rate_[i], t - t_, near_[i] && !first_, params_);
-      target_[i] = sigma;
-      speed_[i] = comp_[i] * sigma;
+      const control::OwnPhase phase = control::measure_phase(*arc_, tracks_[i], position_at(i), t);
+      ring_[i] = index_.select(ids_[i], phase.s, static_cast<std::ptrdiff_t>(i));  // = control::select_ring(..., heard_)
+      control::advance_track(tracks_[i], phase, ring_[i], t, params_);
     }
     for (std::size_t i = 0; i < n; ++i) {
-      if (broadcasting(i)) heard_[i] = control::PhaseMessage{ids_[i], s_[i], t};
+      if (broadcasting(i)) heard_[i] = control::PhaseMessage{ids_[i], tracks_[i].s, t};
     }
-    first_ = false;
-    t_ = t;
   }
 
-  /// [m] arc length searched each side of a robot's last phase (project_near).
-  static constexpr double kWindow = 0.05;
-  /// [m] a robot this close to Gamma's loop integrates its speed
-  /// compensation (control::compensation_step); farther off it holds it.
-  static constexpr double kCompensationBand = 0.1;
-
-  double phase(std::size_t i) const noexcept { return s_[i]; }                      ///< s_i [m]
-  double speed(std::size_t i) const noexcept { return speed_[i]; }                  ///< c_i sigma_i [m/s], commanded
-  double target(std::size_t i) const noexcept { return target_[i]; }                ///< sigma_i [m/s], the law's
-  double compensation(std::size_t i) const noexcept { return comp_[i]; }            ///< c_i >= 1
+  double phase(std::size_t i) const noexcept { return tracks_[i].s; }             ///< s_i [m]
+  double speed(std::size_t i) const noexcept { return tracks_[i].speed(); }       ///< c_i sigma_i [m/s], commanded
+  double target(std::size_t i) const noexcept { return tracks_[i].target; }       ///< sigma_i [m/s], the law's
+  double compensation(std::size_t i) const noexcept { return tracks_[i].comp; }   ///< c_i >= 1
   const control::RingNeighbours& ring(std::size_t i) const noexcept { return ring_[i]; }
   /// The messages as heard now (index = sender's index; a robot never heard
   /// from has stamp -infinity, never fresh).
@@ -154,13 +131,10 @@ class SpacingRing {
   control::SpacingParams params_;
   std::optional<curve::ArcLength> arc_;
   std::vector<int> ids_;
-  std::vector<double> s_, speed_, target_, comp_, rate_;
-  std::vector<std::uint8_t> near_;
-  double t_ = 0.0;
+  std::vector<control::SpacingTrack> tracks_;
   std::vector<control::RingNeighbours> ring_;
   std::vector<control::PhaseMessage> heard_;
   RingIndex index_;
-  bool first_ = true;
 };
 
 }  // namespace perimeter::sim
