@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/metrics/team_metrics.hpp"
 
 namespace perimeter::sim {
 
@@ -36,6 +37,33 @@ void check_metrics_finite(const metrics::StepMetrics& m, const BodyModel& bodies
   throw InputError(os.str());
 }
 
+// Which robots did not converge at the end, and why
+// (metrics::NonConvergedRobot): their count, the first kMaxListedNonConverged
+// listed. tail_V: each V_i at the start of the deadlock window.
+std::size_t list_non_converged(BodyModel& bodies, const std::vector<double>& tail_V, double tolerance,
+                               std::vector<metrics::NonConvergedRobot>& out) {
+  const SwarmView v = bodies.view();
+  const double v_max = bodies.controller().team().v_max;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const RobotValues r = bodies.values(i);
+    const double V = metrics::lyapunov_V(r.alpha1, r.alpha2);
+    if (V <= tolerance) continue;
+    ++count;
+    if (out.size() >= metrics::RunSummary::kMaxListedNonConverged) continue;
+    metrics::NonConvergedRobot nc;
+    nc.id = r.id;
+    nc.V = V;
+    nc.tail_V = i < tail_V.size() ? tail_V[i] : V;
+    nc.speed = v.velocities[i].norm();
+    nc.position = r.position;
+    const bool modulated = v.outputs[i].state != control::ModulationState::free;
+    nc.reason = metrics::classify_non_converged(nc.speed, v_max, modulated, nc.V, nc.tail_V);
+    out.push_back(nc);
+  }
+  return count;
+}
+
 }  // namespace
 
 metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer,
@@ -59,29 +87,11 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
       tail_V.resize(bodies.size());
       for (std::size_t i = 0; i < tail_V.size(); ++i) {
         const RobotValues r = bodies.values(i);
-        tail_V[i] = r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2;
+        tail_V[i] = metrics::lyapunov_V(r.alpha1, r.alpha2);
       }
     }
     if (k == steps && !(m.max_V <= config.convergence_tolerance)) {
-      // Which robots did not converge, and why (metrics::NonConvergedRobot).
-      const SwarmView v = bodies.view();
-      const double v_max = bodies.controller().team().v_max;
-      for (std::size_t i = 0; i < bodies.size(); ++i) {
-        const RobotValues r = bodies.values(i);
-        const double V = r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2;
-        if (V <= config.convergence_tolerance) continue;
-        ++non_converged_count;
-        if (non_converged.size() >= metrics::RunSummary::kMaxListedNonConverged) continue;
-        metrics::NonConvergedRobot nc;
-        nc.id = r.id;
-        nc.V = V;
-        nc.tail_V = i < tail_V.size() ? tail_V[i] : V;
-        nc.speed = v.velocities[i].norm();
-        nc.position = r.position;
-        const bool modulated = v.outputs[i].state != control::ModulationState::free;
-        nc.reason = metrics::classify_non_converged(nc.speed, v_max, modulated, nc.V, nc.tail_V);
-        non_converged.push_back(nc);
-      }
+      non_converged_count = list_non_converged(bodies, tail_V, config.convergence_tolerance, non_converged);
     }
     if (surveillance && surveillance_due(*surveillance, k, steps)) {
       for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = bodies.values(i).position;
