@@ -4,6 +4,14 @@ project(perimeter VERSION 0.1.0 LANGUAGES CXX)
 
 option(PERIMETER_BUILD_TESTS "Build the test suite" ON)
 option(PERIMETER_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+# Unity build of the module libraries: each library's sources compiled in
+# batches of 8 (one parse of Eigen, yaml-cpp, nlohmann-json... per batch
+# instead of per file). Measured on a whole Release build (g++ 12, 2 cores,
+# 2026-12-21): 941 s of CPU without, ~640 s with. The per-file definitions
+# of a batch share one translation unit, so two files of a library must not
+# define the same internal name (anonymous namespace) with one signature.
+# Test executables are built one file each either way (perimeter_add_test).
+option(PERIMETER_UNITY_BUILD "Compile each module library in batches of sources (CMake unity build)" ON)
 option(PERIMETER_BUILD_PYTHON "Build the Python bindings (skipped when pybind11 or Debian's python3 is missing)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -67,6 +75,7 @@ function(perimeter_add_test name)
   # LOCK NAME: the cases share a resource (a DDS domain): CTest runs them one at a time.
   cmake_parse_arguments(ARG "" "LOCK" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main perimeter_options)
   target_compile_options(${name} PRIVATE ${PERIMETER_TEST_COMPILE_OPTIONS})
   target_precompile_headers(${name} REUSE_FROM perimeter_test_pch)
@@ -83,6 +92,8 @@ function(perimeter_add_test name)
 endfunction()
 
 # Module chain (docs/architecture.md): each module links only the ones below it.
+set(CMAKE_UNITY_BUILD ${PERIMETER_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 add_subdirectory(src/perimeter/core)
 add_subdirectory(src/perimeter/curve)
 add_subdirectory(src/perimeter/control)

@@ -62,6 +62,10 @@ perimeter_python_make_pic(perimeter_io)
 
 set(PERIMETER_PY_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/perimeter)
 
+# No link-time optimisation (pybind11_add_module's default when this is not
+# defined): the module's code is the same libraries the CLI runs, and the
+# LTO link cost ~30 s of CPU a build.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(_perimeter MODULE
   src/module.cpp
   src/bind_curve.cpp

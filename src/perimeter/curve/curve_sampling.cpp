@@ -11,7 +11,7 @@
 namespace perimeter::curve {
 namespace {
 
-[[noreturn]] void fail(const std::string& what) { throw InputError("curve sampling: " + what); }
+[[noreturn]] void fail_sampling(const std::string& what) { throw InputError("curve sampling: " + what); }
 
 // A crossing of alpha1 = 0 on a grid edge; edges are keyed by their lower
 // node and direction: key = 2 * node + (0 horizontal | 1 vertical).
@@ -55,15 +55,15 @@ bool project(const PlanarFunction& a1, double& x, double& y, const GammaSampling
 
 void SamplingBox::validate() const {
   if (!std::isfinite(x_min) || !std::isfinite(x_max) || !std::isfinite(y_min) || !std::isfinite(y_max))
-    fail("box bounds must be finite");
-  if (!(x_min < x_max) || !(y_min < y_max)) fail("box needs x_min < x_max and y_min < y_max");
+    fail_sampling("box bounds must be finite");
+  if (!(x_min < x_max) || !(y_min < y_max)) fail_sampling("box needs x_min < x_max and y_min < y_max");
 }
 
 void GammaSamplingParams::validate() const {
   box.validate();
-  if (cells < 4 || cells > 20000) fail("cells must be in [4, 20000], got " + std::to_string(cells));
-  if (newton_iterations < 1) fail("newton_iterations must be >= 1");
-  if (!std::isfinite(tolerance) || !(tolerance > 0.0)) fail("tolerance must be finite and > 0");
+  if (cells < 4 || cells > 20000) fail_sampling("cells must be in [4, 20000], got " + std::to_string(cells));
+  if (newton_iterations < 1) fail_sampling("newton_iterations must be >= 1");
+  if (!std::isfinite(tolerance) || !(tolerance > 0.0)) fail_sampling("tolerance must be finite and > 0");
 }
 
 std::vector<GammaLoop> sample_gamma(const Curve& curve, const GammaSamplingParams& p) {
@@ -188,7 +188,7 @@ std::vector<GammaLoop> sample_gamma(const Curve& curve, const GammaSamplingParam
 
 HeightGrid sample_alpha2_surface(const Curve& curve, const SamplingBox& box, int nx, int ny) {
   box.validate();
-  if (nx < 2 || nx > 4096 || ny < 2 || ny > 4096) fail("surface grid needs 2 <= nx, ny <= 4096");
+  if (nx < 2 || nx > 4096 || ny < 2 || ny > 4096) fail_sampling("surface grid needs 2 <= nx, ny <= 4096");
   HeightGrid g;
   g.box = box;
   g.nx = nx;

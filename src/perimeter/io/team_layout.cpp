@@ -18,7 +18,7 @@ namespace perimeter::io {
 
 namespace {
 
-std::string num(double v, int precision = 6) { return format::general(v, precision); }  // core/format.hpp
+std::string fmt(double v, int precision = 6) { return format::general(v, precision); }  // core/format.hpp
 
 // The loop search and the projection onto Gamma are curve/'s
 // (curve_sampling.hpp: longest_closed_well_inside, locate_gamma,
@@ -39,8 +39,8 @@ curve::ArcLength trace_longest_loop(const curve::Curve& curve, const curve::Samp
     loops = curve::sample_gamma(curve, p);
     found = longest_closed(loops, p.box);
     if (!found) {
-      throw LayoutError("box", "no closed piece of Gamma lies inside the box [" + num(box->x_min) + ", " +
-                                   num(box->x_max) + "] x [" + num(box->y_min) + ", " + num(box->y_max) + "]");
+      throw LayoutError("box", "no closed piece of Gamma lies inside the box [" + fmt(box->x_min) + ", " +
+                                   fmt(box->x_max) + "] x [" + fmt(box->y_min) + ", " + fmt(box->y_max) + "]");
     }
   } else {
     const std::optional<curve::GammaSamplingParams> located = curve::locate_gamma(curve, &loops, p.cells);
@@ -103,8 +103,8 @@ std::vector<Vec3> place_on_curve(const curve::Curve& curve, const curve::ArcLeng
   for (std::size_t k = 0; k < n; ++k) {
     Vec3 q = loop.point_at((static_cast<double>(k) + o.phase) * spacing);
     if (!project_onto_gamma(curve, q)) {
-      throw LayoutError("", "could not project a point of the traced curve onto Gamma near (" + num(q.x()) + ", " +
-                                num(q.y()) + ") (grad alpha1 = 0 there?)");
+      throw LayoutError("", "could not project a point of the traced curve onto Gamma near (" + fmt(q.x()) + ", " +
+                                fmt(q.y()) + ") (grad alpha1 = 0 there?)");
     }
     if (o.jitter > 0.0) {
       q += o.jitter * rng.in_unit_ball();
@@ -116,12 +116,12 @@ std::vector<Vec3> place_on_curve(const curve::Curve& curve, const curve::ArcLeng
     if (c.distance <= o.min_separation) {
       const double need = static_cast<double>(n) * (o.min_separation + 2.0 * o.jitter);
       std::ostringstream os;
-      os << "robots " << c.i << " and " << c.j << " of this generator would start " << num(c.distance)
-         << " m apart, not more than the required " << num(o.min_separation) << " m (Assumption 1: 2 r~ + eps)."
-         << " Gamma is " << num(loop.length()) << " m long: spacing " << num(spacing) << " m for " << n << " robots";
+      os << "robots " << c.i << " and " << c.j << " of this generator would start " << fmt(c.distance)
+         << " m apart, not more than the required " << fmt(o.min_separation) << " m (Assumption 1: 2 r~ + eps)."
+         << " Gamma is " << fmt(loop.length()) << " m long: spacing " << fmt(spacing) << " m for " << n << " robots";
       if (need > loop.length()) {
         os << "; at most " << static_cast<std::size_t>(loop.length() / (o.min_separation + 2.0 * o.jitter))
-           << " fit, or scale the curve by curve.scale >= " << num(need / loop.length()) << " (times the current scale)";
+           << " fit, or scale the curve by curve.scale >= " << fmt(need / loop.length()) << " (times the current scale)";
       } else {
         os << " (Gamma passes close to itself there)";
       }
@@ -148,8 +148,8 @@ std::vector<Vec3> place_cloud(const curve::ArcLength& loop, const CloudLayout& o
   while (pts.size() < n) {
     if (++rejected > kMaxRejectedInARow) {
       std::ostringstream os;
-      os << "could not place " << n << " robots more than " << num(o.min_separation) << " m apart in a tube of radius "
-         << num(o.radius) << " m about Gamma (" << num(loop.length()) << " m long; placed " << pts.size()
+      os << "could not place " << n << " robots more than " << fmt(o.min_separation) << " m apart in a tube of radius "
+         << fmt(o.radius) << " m about Gamma (" << fmt(loop.length()) << " m long; placed " << pts.size()
          << "): enlarge radius or curve.scale, or lower count";
       throw LayoutError("count", os.str());
     }
@@ -192,7 +192,7 @@ std::vector<Vec3> place_grid(const GridLayout& o) {
 std::vector<Vec3> place_random(const RandomLayout& o) {
   const std::size_t n = o.count;
   const double radius = o.radius, sep = o.min_separation, z0 = o.z_min, z1 = o.z_max;
-  auto num12 = [](double v) { return num(v, 12); };  // as the scenario reader's messages
+  auto num12 = [](double v) { return fmt(v, 12); };  // as the scenario reader's messages
   // Up front, a packing bound: points at mutual distances >= d in a disc
   // of radius R number at most 2 A / (sqrt(3) d^2) + P / (2 d) + 1
   // (Groemer's inequality for a convex region of area A = pi R^2 and
