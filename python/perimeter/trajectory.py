@@ -21,6 +21,10 @@ from . import _perimeter
 from ._perimeter import InputError as _Base
 
 FIELDS = tuple(_perimeter._run_folder.TRAJECTORY_FIELDS)
+#: vehicle_state.csv's columns after t and id (Trajectory.vehicles' last axis).
+VEHICLE_FIELDS = tuple(_perimeter._run_folder.VEHICLE_FIELDS)
+#: Trajectory.states' values: control::ModulationState (Defs 4-6).
+STATES = ("free", "yielding", "emergency")
 MAGIC = b"PERIMTRJ"
 
 
@@ -38,10 +42,25 @@ class Trajectory:
     Python owns; the same doubles from either format), and views of data: positions /
     velocities (F, N, 3), alpha1, alpha2, phi, lambda_, rho (F, N).
     ``field(name)`` gives any column by its name of trajectory.csv.
+
+    Read from a run folder, the files beside the trajectory are merged row
+    by row: states (F, N) uint8, the controller's modulation state of each
+    robot at each frame (modulation_state.csv: 0 free, 1 yielding, 2
+    emergency, see STATES), and for quadrotor runs vehicles (F, N, 18),
+    vehicle_state.csv's columns (VEHICLE_FIELDS: attitude quaternion qx qy
+    qz qw, body rates, thrusts, the command in force, tracking errors,
+    tilt); ``vehicle(name)`` gives one of them (F, N). None when the folder
+    has no such file (older folders, kinematic runs, a file read by its path).
     """
 
-    def __init__(self, path, t, step, ids, data):
+    def __init__(self, path, t, step, ids, data, states=None, vehicles=None):
         self.path, self.t, self.step, self.ids, self.data = path, t, step, ids, data
+        self.states, self.vehicles = states, vehicles
+
+    def vehicle(self, name):
+        if self.vehicles is None:
+            raise ValueError(f"{self.path}: no vehicle_state.csv beside it (a quadrotor run writes one)")
+        return self.vehicles[:, :, VEHICLE_FIELDS.index(name)]
 
     @property
     def positions(self):
@@ -87,9 +106,9 @@ def read_trajectory(path):
     """
     path = _os.fspath(path)
     try:
-        file, t, step, ids, data = _perimeter._read_trajectory(path)
+        file, t, step, ids, data, states, vehicles = _perimeter._read_trajectory(path)
     except TrajectoryFormatError:
         raise
     except _Base as e:
         raise TrajectoryFormatError(str(e)) from None
-    return Trajectory(file, t, step, ids, data)
+    return Trajectory(file, t, step, ids, data, states, vehicles)

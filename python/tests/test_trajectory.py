@@ -106,3 +106,45 @@ def test_arrays_are_writable_copies_and_errors_are_the_clis(cli, tmp_path):
     shutil.copy(bad, run_dir / "trajectory.bin")
     r = cli("export", run_dir, "--mcap", tmp_path / "x.mcap")
     assert r.returncode == 2 and "frame 0: a value is not finite" in r.stderr
+
+
+def read_side(path, names):
+    rows = list(csv.DictReader(path.open()))
+    return rows, np.array([[float(r[k]) for k in names] for r in rows])
+
+
+@pytest.mark.parametrize("fmt", ["csv", "binary"])
+def test_modulation_and_vehicle_state_are_merged_from_the_folder(cli, tmp_path, fmt):
+    # Given a quadrotor run (fig8_quadrotor.yaml, 2 s) in either trajectory format
+    out = tmp_path / fmt
+    sc = tmp_path / "quad2.yaml"
+    text = (SCENARIO_DIR / "fig8_quadrotor.yaml").read_text()
+    assert "  duration: 60\n" in text
+    sc.write_text(text.replace("  duration: 60\n", "  duration: 2\n"))
+    r = cli("run", sc, "--out", out, "--quiet", "--log-every", "5", "--trajectory", fmt)
+    assert r.returncode == 0, r.stderr
+    tr = perimeter.read_trajectory(out)
+    T, n = len(tr.t), len(tr.ids)
+    # Then vehicles holds vehicle_state.csv row by row, bit for bit, in VEHICLE_FIELDS' order
+    assert perimeter.trajectory.VEHICLE_FIELDS[:4] == ("qx", "qy", "qz", "qw")
+    rows, vs = read_side(out / "vehicle_state.csv", perimeter.trajectory.VEHICLE_FIELDS)
+    assert tr.vehicles.shape == (T, n, 18) and len(rows) == T * n
+    np.testing.assert_array_equal(bits(tr.vehicles), bits(vs.reshape(T, n, 18)))
+    assert [int(r["id"]) for r in rows[:n]] == list(tr.ids)
+    np.testing.assert_array_equal(tr.vehicle("tilt_deg"), vs.reshape(T, n, 18)[:, :, 17])
+    # and states holds modulation_state.csv's (names in STATES)
+    mrows = list(csv.DictReader((out / "modulation_state.csv").open()))
+    names = perimeter.trajectory.STATES
+    expect = np.array([names.index(r["state"]) for r in mrows], dtype=np.uint8).reshape(T, n)
+    np.testing.assert_array_equal(tr.states, expect)
+    assert tr.states.dtype == np.uint8
+    # A trajectory file read by its path has neither; a kinematic run no vehicles
+    f = out / ("trajectory.bin" if fmt == "binary" else "trajectory.csv")
+    alone = perimeter.read_trajectory(f)
+    assert alone.states is None and alone.vehicles is None
+    with pytest.raises(ValueError, match="no vehicle_state.csv"):
+        alone.vehicle("qw")
+    kin = tmp_path / "kin"
+    assert cli("run", SCENARIO_DIR / "fig6_6.yaml", "--out", kin, "--quiet", "--log-every", "50").returncode == 0
+    k = perimeter.read_trajectory(kin)
+    assert k.vehicles is None and k.states.shape == (len(k.t), len(k.ids))

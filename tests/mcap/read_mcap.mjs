@@ -172,8 +172,27 @@ check(badPos === 0, `/robots: ${badPos} spheres differ from trajectory.csv`);
 check(badState === 0, `/robots: ${badState} spheres coloured with the wrong state`);
 
 // ---- poses and per-robot state ----
-const quatOf = (r) => (quad ? { x: r.vs.qx, y: r.vs.qy, z: r.vs.qz, w: r.vs.qw } : { x: 0, y: 0, z: 0, w: 1 });
-const sameQ = (a, b) => a.x === b.x && a.y === b.y && a.z === b.z && a.w === b.w;
+// A kinematic robot is drawn level, turned about z to its heading: the
+// direction of its horizontal velocity, the last one while it moves slower
+// than 1e-6 m/s in x, y (+x until it first moves). Computed here frame by
+// frame from trajectory.csv's vx, vy; compared to 1e-12 (two libm's atan2,
+// sin and cos need not round alike), a quadrotor's bit for bit.
+{
+  const yaw = new Map();
+  for (const f of frames) {
+    for (const r of f.rows) {
+      if (Math.hypot(r.vx, r.vy) > 1e-6) yaw.set(r.id, Math.atan2(r.vy, r.vx));
+      const a = yaw.get(r.id) ?? 0;
+      r.heading = { x: 0, y: 0, z: Math.sin(0.5 * a), w: Math.cos(0.5 * a) };
+    }
+  }
+}
+const quatOf = (r) => (quad ? { x: r.vs.qx, y: r.vs.qy, z: r.vs.qz, w: r.vs.qw } : r.heading);
+const sameQ = (a, b) => quad ? a.x === b.x && a.y === b.y && a.z === b.z && a.w === b.w
+  : a.x === 0 && a.y === 0 && Math.abs(a.z - b.z) <= 1e-12 && Math.abs(a.w - b.w) <= 1e-12;
+let turned = 0;  // kinematic poses that are not identity: the heading is there
+for (const f of frames) for (const r of f.rows) if (!quad && Math.abs(r.heading.z) > 0.1) turned++;
+check(quad || turned > 0, "kinematic run: no robot ever turned from +x (heading missing?)");
 // v rotated by the unit quaternion q: v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z).
 function rotate(q, v) {
   const u = [q.x, q.y, q.z], cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];

@@ -54,6 +54,11 @@ def converge(fleet, ref):
         fail("collision in the fleet run")
     if not s["converged"]:
         fail("fleet run did not converge")
+    # sim::run's rule for the robots that did not converge, in the world's
+    # summary too (metrics::list_non_converged): none here.
+    if s.get("non_converged_count") != 0 or s.get("non_converged") != []:
+        fail(f"converged, but non_converged_count = {s.get('non_converged_count')}, "
+             f"non_converged = {s.get('non_converged')}")
     fp, rp = final_positions(rows), final_positions(rrows)
     # Same curve reached: every final V_i (recomputed here from the paper's
     # formulas, independently of the C++ curve code) within the tolerance.
@@ -184,6 +189,28 @@ def quadrotor(run):
     print(f"quadrotor: max true speed {max(sp):.3f} m/s (v_max 0.2)")
     if max(sp) > 0.2 * 2:
         fail(f"speed {max(sp)} far above v_max")
+    # vehicle_state.csv, as `perimeter run` writes it for quadrotors: one row
+    # per trajectory row (same t, id), unit quaternions with w >= 0, the tilt
+    # their own (acos of R_33 from the quaternion), thrusts the sum of the
+    # rotors', the command the one in force.
+    vs = list(csv.DictReader(open(f"{run}/vehicle_state.csv")))
+    if [(x["t"], x["id"]) for x in vs] != [(x["t"], x["id"]) for x in rows]:
+        fail(f"vehicle_state.csv rows ({len(vs)}) do not match trajectory.csv's ({len(rows)})")
+    worst_tilt = 0.0
+    for x in vs:
+        qx, qy, qz, qw = (float(x[k]) for k in ("qx", "qy", "qz", "qw"))
+        if abs(qx * qx + qy * qy + qz * qz + qw * qw - 1) > 1e-9 or qw < 0:
+            fail(f"vehicle_state.csv: not a unit quaternion with w >= 0: {x}")
+        r33 = 1 - 2 * (qx * qx + qy * qy)
+        tilt = math.degrees(math.acos(max(-1.0, min(1.0, r33))))
+        if abs(tilt - float(x["tilt_deg"])) > 1e-6:
+            fail(f"vehicle_state.csv: tilt {x['tilt_deg']} is not the quaternion's {tilt}")
+        if abs(sum(float(x[k]) for k in ("f1", "f2", "f3", "f4")) - float(x["thrust"])) > 1e-9:
+            fail(f"vehicle_state.csv: thrust is not the rotors' sum: {x}")
+        worst_tilt = max(worst_tilt, tilt)
+    if not (0.1 < worst_tilt <= r["max_tilt_deg"] + 1e-6):
+        fail(f"vehicle_state.csv: max tilt {worst_tilt} deg against the summary's {r['max_tilt_deg']}")
+    print(f"quadrotor: vehicle_state.csv {len(vs)} rows, max tilt {worst_tilt:.2f} deg")
 
 
 def intruded(run, rid):
@@ -617,6 +644,17 @@ def spacing_kill(run, rid, t_kill, tol_gap):
         fail(f"no hole after the kill (gap max {worst:.3f}): the test would not see a re-spacing")
     if not (w["gap_max_ratio"] <= 1 + tol_gap and w["gap_min_ratio"] >= 1 - tol_gap):
         fail(f"gaps {w['gap_max_ratio']:.4f}/{w['gap_min_ratio']:.4f} not within {tol_gap} of L/3 at the end")
+    # The robot that left is the one off Gamma at the end, listed as in
+    # `perimeter run`'s summary (metrics::list_non_converged), at its true
+    # final position, still descending (the watchdog's landing at v_max, no
+    # floor here): moving with V_i growing, "not_approaching".
+    listed = {r["id"]: r for r in s.get("non_converged") or []}
+    print(f"non_converged_count {s.get('non_converged_count')}: {sorted(listed)}")
+    if s.get("converged") or s.get("non_converged_count") != 1 or list(listed) != [rid]:
+        fail(f"expected robot {rid} alone not converged, got count {s.get('non_converged_count')}, ids {sorted(listed)}")
+    nc = listed[rid]
+    if abs(nc["position"][2] - z_end) > 1e-6 or nc["reason"] != "not_approaching" or not nc["V"] > nc["tail_V"] > 0:
+        fail(f"robot {rid}'s non_converged entry {nc} is not its final state (z {z_end:.4f}, leaving Gamma)")
 
 
 if __name__ == "__main__":

@@ -44,6 +44,10 @@ const char* modulation_state_name(control::ModulationState s) noexcept;
 /// committed. commit() also removes files of the schema this run did not
 /// write (the other trajectory format, a modulation state file, events)
 /// left in the folder by an older run: readers take what the folder holds.
+/// A vehicle's vehicle_state.csv fields, in run_folder::kVehicleStateColumns'
+/// order after t and id (the one row layout of `perimeter run` and `world`).
+std::array<double, run_folder::kVehicleStateFields> vehicle_fields(const sim::VehicleSample& s) noexcept;
+
 class RunFolderWriter {
  public:
   struct Options {

@@ -162,6 +162,13 @@ void RunFolderWriter::write_frame(double t, std::uint64_t step, std::span<const 
   }
 }
 
+std::array<double, run_folder::kVehicleStateFields> vehicle_fields(const sim::VehicleSample& s) noexcept {
+  return {s.quaternion[0],    s.quaternion[1],    s.quaternion[2],    s.quaternion[3],    s.omega.x(), s.omega.y(),
+          s.omega.z(),        s.thrust,           s.rotor_thrusts[0], s.rotor_thrusts[1], s.rotor_thrusts[2],
+          s.rotor_thrusts[3], s.v_cmd.x(),        s.v_cmd.y(),        s.v_cmd.z(),        s.velocity_error,
+          s.position_error,   s.tilt_deg};
+}
+
 void RunFolderWriter::write_vehicle_frame(double t, std::span<const int> ids, std::span<const double> fields) {
   if (!vehicles_) return;
   constexpr std::size_t F = run_folder::kVehicleStateFields;
@@ -337,13 +344,8 @@ void RunWriter::on_state(std::size_t k, double t, const sim::SwarmView& view, co
       vehicle_fields_.resize(n * F);
       double* v = vehicle_fields_.data();
       for (std::size_t i = 0; i < n; ++i, v += F) {
-        const sim::VehicleSample& s = view.vehicles[i];
-        const double row[F] = {s.quaternion[0],   s.quaternion[1],   s.quaternion[2],   s.quaternion[3],
-                               s.omega.x(),       s.omega.y(),       s.omega.z(),       s.thrust,
-                               s.rotor_thrusts[0], s.rotor_thrusts[1], s.rotor_thrusts[2], s.rotor_thrusts[3],
-                               s.v_cmd.x(),       s.v_cmd.y(),       s.v_cmd.z(),       s.velocity_error,
-                               s.position_error,  s.tilt_deg};
-        std::copy(row, row + F, v);
+        const std::array<double, F> row = vehicle_fields(view.vehicles[i]);
+        std::copy(row.begin(), row.end(), v);
       }
       files_.write_vehicle_frame(t, ids_, vehicle_fields_);
     }

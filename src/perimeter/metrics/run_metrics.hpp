@@ -69,6 +69,41 @@ const char* describe(NonConvergedRobot::Reason r) noexcept;
 NonConvergedRobot::Reason classify_non_converged(double speed, double v_max, bool modulated, double V,
                                                  double tail_V) noexcept;
 
+/// One robot at the end of a run, as list_non_converged needs it.
+struct RobotEnd {
+  int id = 0;
+  double V = 0.0;          ///< V_i = alpha1^2 + alpha2^2 (Lemma 1)
+  double speed = 0.0;      ///< |v_i| [m/s]
+  Vec3 position{0, 0, 0};  ///< q_i [m]
+  bool modulated = false;  ///< emergency stop or yielding (Defs 4-6)
+};
+
+/// The robots with V_i > tolerance at the end of a run and why
+/// (classify_non_converged): returns how many, and appends the first
+/// `max_listed` of them, in team order, to `out`. end_of(i) -> RobotEnd for
+/// i < n; tail_V[i]: V_i at the start of the deadlock window (V_i now when
+/// tail_V has no entry i). One rule for sim::run and the fleet runtime's world.
+template <class EndOf>
+std::size_t list_non_converged(std::size_t n, EndOf&& end_of, const std::vector<double>& tail_V, double tolerance,
+                               double v_max, std::vector<NonConvergedRobot>& out, std::size_t max_listed) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const RobotEnd r = end_of(i);
+    if (r.V <= tolerance) continue;
+    ++count;
+    if (out.size() >= max_listed) continue;
+    NonConvergedRobot nc;
+    nc.id = r.id;
+    nc.V = r.V;
+    nc.tail_V = i < tail_V.size() ? tail_V[i] : r.V;
+    nc.speed = r.speed;
+    nc.position = r.position;
+    nc.reason = classify_non_converged(nc.speed, v_max, r.modulated, nc.V, nc.tail_V);
+    out.push_back(nc);
+  }
+  return count;
+}
+
 /// What a whole run amounts to (summary.json).
 struct RunSummary {
   std::size_t robots = 0;
@@ -86,9 +121,9 @@ struct RunSummary {
   std::optional<double> converged_time;  ///< first t from which every V_i stayed <= tolerance
   double tail_max_sum_speed = 0.0;       ///< max sum of speeds over the last 10% of the run
   std::optional<SurveillanceSummary> surveillance;  ///< when measured (sim::run with an accumulator)
-  /// Robots with V_i > tolerance at the end, measured by sim::run (empty
-  /// optional: not measured, e.g. the fleet runtime's world): how many, and
-  /// the first kMaxListedNonConverged of them in team order.
+  /// Robots with V_i > tolerance at the end (list_non_converged; sim::run
+  /// and the fleet runtime's world; empty optional: not measured): how
+  /// many, and the first kMaxListedNonConverged of them in team order.
   std::optional<std::size_t> non_converged_count;
   std::vector<NonConvergedRobot> non_converged;
   static constexpr std::size_t kMaxListedNonConverged = 100;

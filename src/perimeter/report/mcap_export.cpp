@@ -187,11 +187,19 @@ void pose(std::string& b, const Vec3& p, const Quat& q) {
   b += '}';
 }
 
-// A row's attitude: the vehicle's (vehicle_state.csv), else identity.
-Quat attitude_of(const io::TrajectoryRow& r) {
-  if (!r.vehicle) return Quat::Identity();
-  const auto& v = *r.vehicle;
-  return Quat(v[3], v[0], v[1], v[2]);  // Eigen's constructor takes w first
+// A row's attitude: the vehicle's (vehicle_state.csv); a kinematic robot
+// (a point: eq. (1) has no attitude) is drawn level, turned about z to its
+// heading, the direction of its horizontal velocity. `yaw` is the robot's
+// last heading [rad], kept while it moves slower than 1e-6 m/s in x, y (so
+// a robot that stops keeps facing where it went; 0, along +x, until it
+// first moves).
+Quat attitude_of(const io::TrajectoryRow& r, double& yaw) {
+  if (r.vehicle) {
+    const auto& v = *r.vehicle;
+    return Quat(v[3], v[0], v[1], v[2]);  // Eigen's constructor takes w first
+  }
+  if (std::hypot(r.v.x(), r.v.y()) > 1e-6) yaw = std::atan2(r.v.y(), r.v.x());
+  return Quat(std::cos(0.5 * yaw), 0.0, 0.0, std::sin(0.5 * yaw));
 }
 
 void sphere(std::string& b, const Vec3& q, double diameter, const double* c, const Quat& att = Quat::Identity()) {
@@ -298,9 +306,12 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   if (const auto sp = io::find_modulation_state(run_dir)) fo.states = *sp;
   if (const auto vp = io::find_vehicle_state(run_dir)) fo.vehicles = *vp;
   std::vector<std::size_t> robot_index;
+  std::vector<double> heading(sc.robots.size(), 0.0);  // kinematic robots' last heading (attitude_of)
+  std::vector<Quat> att;                                // this frame's attitudes, row by row
   auto write_frame = [&](double t, std::span<const io::TrajectoryRow> rows) {
     rr.resize(rows.size());
     robot_index.resize(rows.size());
+    att.resize(rows.size());
     std::vector<double> diameter(rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto it = index_of.find(rows[k].id);
@@ -311,6 +322,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
       rr[k] = sensing[it->second];
       robot_index[k] = it->second;
       diameter[k] = 2.0 * sc.robots[it->second].params.radius;
+      att[k] = attitude_of(rows[k], heading[it->second]);
     }
     frame_states(rows, rr, sc.team.augmented_radius, sc.team.epsilon, false, states);
     const std::uint64_t ns = to_ns(t);
@@ -324,7 +336,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
                         : states.yielding[k] ? StateColours::yielding
                                              : StateColours::free;
       if (k) b += ',';
-      sphere(b, r.q, diameter[k], c, attitude_of(r));
+      sphere(b, r.q, diameter[k], c, att[k]);
     }
     b += "],\"cylinders\":[],\"lines\":[],";
     entity_end_rest(b);
@@ -336,11 +348,11 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
       b += "\"arrows\":[";
       for (std::size_t k = 0; k < rows.size(); ++k) {
         const io::TrajectoryRow& r = rows[k];
-        const Quat att = attitude_of(r);
+        const Quat& a = att[k];
         const double f = r.vehicle ? (*r.vehicle)[7] : weight;
         if (k) b += ',';
         b += "{\"pose\":";
-        pose(b, r.q, att * arrow_up);
+        pose(b, r.q, a * arrow_up);
         b += ",\"shaft_length\":";
         num(b, 0.3 * f / weight);
         b += ",\"shaft_diameter\":0.02,\"head_length\":0.06,\"head_diameter\":0.05,\"color\":";
@@ -350,11 +362,11 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
       b += "],\"cubes\":[";
       for (std::size_t k = 0; k < rows.size(); ++k) {
         const io::TrajectoryRow& r = rows[k];
-        const Quat att = attitude_of(r) * arms_turn;
+        const Quat arms = att[k] * arms_turn;
         for (int a = 0; a < 2; ++a) {
           if (k || a) b += ',';
           b += "{\"pose\":";
-          pose(b, r.q, att);
+          pose(b, r.q, arms);
           b += ",\"size\":";
           if (a == 0) vec(b, 2.0 * arm, 0.04, 0.02);
           else vec(b, 0.04, 2.0 * arm, 0.02);
@@ -381,14 +393,14 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     w.write_message(ch_robots, ns, ns, b);
     ++info.frames_written;
 
-    // foxglove.PosesInFrame: every robot's pose (quadrotors: attitude; kinematic: identity).
+    // foxglove.PosesInFrame: every robot's pose (quadrotors: attitude; kinematic: level, heading).
     b.clear();
     b += "{\"timestamp\":";
     time_json(b, ns);
     b += ",\"frame_id\":\"world\",\"poses\":[";
     for (std::size_t k = 0; k < rows.size(); ++k) {
       if (k) b += ',';
-      pose(b, rows[k].q, attitude_of(rows[k]));
+      pose(b, rows[k].q, att[k]);
     }
     b += "]}";
     w.write_message(ch_poses, ns, ns, b);
@@ -398,7 +410,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     b += "{\"transforms\":[";
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const io::TrajectoryRow& r = rows[k];
-      const Quat q = attitude_of(r);
+      const Quat& q = att[k];
       if (k) b += ',';
       b += "{\"timestamp\":";
       time_json(b, ns);
@@ -417,7 +429,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
       b += "{\"timestamp\":";
       time_json(b, ns);
       b += ",\"frame_id\":\"world\",\"pose\":";
-      pose(b, r.q, attitude_of(r));
+      pose(b, r.q, att[k]);
       b += '}';
       w.write_message(ch_pose_of[i], ns, ns, b);
       const int code = states.emergency[k] ? 2 : states.yielding[k] ? 1 : 0;

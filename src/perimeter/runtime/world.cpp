@@ -29,10 +29,11 @@ namespace {
 /// events.csv, scenario.yaml, summary.json. phi, lambda, rho and the
 /// modulation state are what each agent's last status reported (the
 /// controller's own decision, not re-derived here).
-io::RunFolderWriter::Options world_folder_options() {
+io::RunFolderWriter::Options world_folder_options(bool quadrotor) {
   io::RunFolderWriter::Options o;
   o.trajectory = io::TrajectoryFormat::csv;
   o.modulation_state = true;
+  o.vehicle_state = quadrotor;  // vehicle_state.csv, as `perimeter run`'s quadrotors
   o.events = true;
   return o;
 }
@@ -86,6 +87,8 @@ class QuadrotorBodies {
     }
   }
   const dynamics::QuadrotorState& state(std::size_t i) const noexcept { return vehicles_[i].state(); }
+  /// Vehicle i as vehicle_state.csv records it (its last command in force).
+  sim::VehicleSample sample(std::size_t i) const noexcept { return vehicles_[i].sample(v_cmd_[i]); }
   /// Max angle between b3 and e3 over every vehicle so far [deg].
   double max_tilt_deg() const noexcept {
     double m = 0.0;
@@ -166,9 +169,10 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   const std::size_t ticks = steps * m;
 
   std::optional<io::RunFolderWriter> rec;
-  if (!cfg.out.empty()) rec.emplace(cfg.out, world_folder_options());
+  if (!cfg.out.empty()) rec.emplace(cfg.out, world_folder_options(quad));
   std::vector<int> rec_ids;      // a recorded frame's ids and fields (run_folder::kTrajectoryFieldNames)
   std::vector<double> rec_fields;
+  std::vector<double> veh_fields;  // vehicle_state.csv rows of a recorded frame (quadrotor bodies)
   for (const auto& r : sc.robots) rec_ids.push_back(r.id);
 
   const Profile profile = cfg.profile.profile;
@@ -387,6 +391,11 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       sim::make_surveillance(control::Controller(sc.curve, sc.team), n, sc.surveillance);
   const auto radius = [&](std::size_t i) { return sc.robots[i].params.radius; };
   std::set<metrics::RobotPair> touched;  // since the last recorded state
+  // V_i at this record and at the start of the deadlock window; the robots
+  // that did not converge, by sim::run's rule (metrics::list_non_converged).
+  std::vector<double> V_now(n, 0.0), tail_V;
+  std::size_t non_converged_count = 0;
+  std::vector<metrics::NonConvergedRobot> non_converged;
   double next_print = 0.0;
   for (std::size_t j = 0;; ++j) {
     const double t = static_cast<double>(j) * h;
@@ -421,12 +430,21 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       rec_fields.clear();
       for (std::size_t i = 0; i < n; ++i) {
         const curve::CurveSample cs = sc.curve.evaluate(q[i]);
-        team.add_robot(metrics::lyapunov_V(cs.alpha1, cs.alpha2), vel[i].norm());  // eq. (6)
+        V_now[i] = metrics::lyapunov_V(cs.alpha1, cs.alpha2);
+        team.add_robot(V_now[i], vel[i].norm());  // eq. (6)
         const StatusMsg& st = status[i];
         rec_fields.insert(rec_fields.end(), {q[i].x(), q[i].y(), q[i].z(), vel[i].x(), vel[i].y(), vel[i].z(),
                                              cs.alpha1, cs.alpha2, st.phi, st.lambda, st.rho});
       }
       if (rec) rec->write_frame(tk, k, rec_ids, rec_fields, mod_state);
+      if (rec && quads) {
+        veh_fields.clear();
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto row = io::vehicle_fields(quads->sample(i));
+          veh_fields.insert(veh_fields.end(), row.begin(), row.end());
+        }
+        rec->write_vehicle_frame(tk, rec_ids, veh_fields);
+      }
       metrics::add_all_pairs(team, q, radius);
       metrics::StepMetrics sm = team.step(tk);
       if (watch && sim::surveillance_due(*watch, k, steps)) {  // sim::run's rule and record
@@ -435,6 +453,17 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       if (rec) rec->write_metrics(sm.t, sm);
       rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));
       touched.clear();
+      if (k == rm.tail_start()) tail_V = V_now;
+      if (k == steps && !(sm.max_V <= sc.simulation.convergence_tolerance)) {
+        non_converged_count = metrics::list_non_converged(
+            n,
+            [&](std::size_t i) {
+              return metrics::RobotEnd{sc.robots[i].id, V_now[i], vel[i].norm(), q[i],
+                                       mod_state[i] != control::ModulationState::free};
+            },
+            tail_V, sc.simulation.convergence_tolerance, sc.team.v_max, non_converged,
+            metrics::RunSummary::kMaxListedNonConverged);
+      }
       if (!cfg.quiet && sm.t >= next_print) {
         std::fprintf(stderr, "world: t = %7.2f s  W = %-10.4g min clearance %.3f m\n", sm.t, sm.W, sm.min_clearance);
         next_print += 5.0;
@@ -518,6 +547,8 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   }
   const double wall = wall_seconds() - start_wall;
   metrics::RunSummary s = rm.summary();
+  s.non_converged_count = non_converged_count;
+  s.non_converged = std::move(non_converged);
   if (watch) s.surveillance = watch->summary();
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(io::summary_json(sc, s, wall));
   nlohmann::ordered_json rt;

@@ -200,23 +200,7 @@ bool QuadrotorSwarm::advance() noexcept {
 
 void QuadrotorSwarm::advance(double) { (void)advance(); }
 
-VehicleSample QuadrotorSwarm::sample(std::size_t i) const noexcept {
-  const Vehicle& v = vehicles_[i];
-  const dynamics::QuadrotorState& st = v.state();
-  VehicleSample s;
-  Eigen::Quaterniond q(st.R);
-  q.normalize();
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // one of the two: w >= 0
-  s.quaternion = {q.x(), q.y(), q.z(), q.w()};
-  s.omega = st.Omega;
-  for (int k = 0; k < 4; ++k) s.rotor_thrusts[static_cast<std::size_t>(k)] = st.rotor_thrusts[k];
-  s.thrust = st.rotor_thrusts[0] + st.rotor_thrusts[1] + st.rotor_thrusts[2] + st.rotor_thrusts[3];
-  s.v_cmd = outputs_[i].v;
-  s.velocity_error = (s.v_cmd - st.velocity).norm();
-  s.position_error = (v.onboard().q_d - st.position).norm();
-  s.tilt_deg = std::acos(std::clamp(st.R(2, 2), -1.0, 1.0)) * (180.0 / std::numbers::pi);
-  return s;
-}
+VehicleSample QuadrotorSwarm::sample(std::size_t i) const noexcept { return vehicles_[i].sample(outputs_[i].v); }
 
 SwarmView QuadrotorSwarm::view() noexcept {
   for (std::size_t i = 0; i < robots_.size(); ++i) vehicle_samples_[i] = sample(i);

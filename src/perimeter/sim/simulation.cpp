@@ -38,30 +38,19 @@ void check_metrics_finite(const metrics::StepMetrics& m, const BodyModel& bodies
 }
 
 // Which robots did not converge at the end, and why
-// (metrics::NonConvergedRobot): their count, the first kMaxListedNonConverged
-// listed. tail_V: each V_i at the start of the deadlock window.
+// (metrics::list_non_converged). tail_V: each V_i at the start of the
+// deadlock window.
 std::size_t list_non_converged(BodyModel& bodies, const std::vector<double>& tail_V, double tolerance,
                                std::vector<metrics::NonConvergedRobot>& out) {
   const SwarmView v = bodies.view();
-  const double v_max = bodies.controller().team().v_max;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < bodies.size(); ++i) {
-    const RobotValues r = bodies.values(i);
-    const double V = metrics::lyapunov_V(r.alpha1, r.alpha2);
-    if (V <= tolerance) continue;
-    ++count;
-    if (out.size() >= metrics::RunSummary::kMaxListedNonConverged) continue;
-    metrics::NonConvergedRobot nc;
-    nc.id = r.id;
-    nc.V = V;
-    nc.tail_V = i < tail_V.size() ? tail_V[i] : V;
-    nc.speed = v.velocities[i].norm();
-    nc.position = r.position;
-    const bool modulated = v.outputs[i].state != control::ModulationState::free;
-    nc.reason = metrics::classify_non_converged(nc.speed, v_max, modulated, nc.V, nc.tail_V);
-    out.push_back(nc);
-  }
-  return count;
+  return metrics::list_non_converged(
+      bodies.size(),
+      [&](std::size_t i) {
+        const RobotValues r = bodies.values(i);
+        return metrics::RobotEnd{r.id, metrics::lyapunov_V(r.alpha1, r.alpha2), v.velocities[i].norm(), r.position,
+                                 v.outputs[i].state != control::ModulationState::free};
+      },
+      tail_V, tolerance, bodies.controller().team().v_max, out, metrics::RunSummary::kMaxListedNonConverged);
 }
 
 }  // namespace

@@ -278,7 +278,6 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   if (failures_.active() && failures_.update(t) && failures_.any_gone()) need_rebuild_ = true;
   if (need_rebuild_) rebuild();
   const curve::Curve& curve = controller_.curve();
-  const double sigma = curve.sigma();
   // Pass 1: what every neighbour derives about robot j (READING-NOTES.md).
   pool_->parallel_for(n, chunk_, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t s = b; s < e; ++s) {
@@ -295,72 +294,22 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
         t, [&](std::size_t i) -> const Vec3& { return q_[slot_of_[i]]; },
         [&](std::size_t i) { return !failures_.failed(i); });
   }
-  const bool spacing = ring_.active(), failing = failures_.active();
-  const control::TeamParams& team_params = controller_.team();
   // The sensing layer's record of this step (by original index).
   const bool sensing = sensor_.active();
   if (sensing) sensor_.record([&](std::size_t i) -> const Vec3& { return q_[slot_of_[i]]; });
   // Pass 2: every command from the same snapshot, and the metrics per chunk.
+  // The exact loop is compiled for each of (spacing, failures) on or off, so
+  // that the paper's run (both off) has no per-robot test of either and its
+  // kappa_i is the constant 1 (the controller's paper branch, folded).
+  const bool spacing = ring_.active(), failing = failures_.active();
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
-    if (sensing) {  // through the sensing layer; the exact loop below stays as it was
+    if (sensing) {  // through the sensing layer; the exact loop stays as it was
       sensed_chunk(c, b, e);
-      return;
+    } else if (spacing) {
+      failing ? exact_chunk<true, true>(c, b, e) : exact_chunk<true, false>(c, b, e);
+    } else {
+      failing ? exact_chunk<false, true>(c, b, e) : exact_chunk<false, false>(c, b, e);
     }
-    ChunkResult& r = results_[c];
-    r.touching.clear();
-    // The reductions live in a local, hence in registers (the stores to v_,
-    // mods_ and state_ below could alias a ChunkResult field and would force
-    // every partial sum through memory); the order of the additions is the
-    // slot order.
-    metrics::TeamAccumulator team;
-    std::size_t first_bad = SIZE_MAX;
-    control::ControlOutput out;
-    // The controller's per-neighbour reports: their distances serve the
-    // metrics below, so each pair's distance is computed once per robot.
-    // Kept per chunk across steps (no allocation once the longest list fits);
-    // moved into a local for the loop, so that its data pointer can stay in
-    // a register (the stores to v_, mods_, state_ could alias r.reports).
-    std::vector<control::NeighbourReport> reports = std::move(r.reports);
-    const std::uint32_t* lists = chunk_lists_[c].data();
-    for (std::size_t s = b; s < e; ++s) {
-      const std::uint32_t* list = lists + nb_begin_[s];
-      const std::size_t count = nb_count_[s];
-      const control::RobotParams& p = param_table_[pidx_[s]];
-      const curve::CurveSample own = sample(s);  // pass 1's values, not a second evaluation
-      if (reports.size() < count) reports.resize(count);
-      // kappa_i (docs/spacing.md); 1 without spacing: the paper's field, bit for bit.
-      const double kappa =
-          spacing ? control::speed_factor(ring_.speed(orig_[s]), own.tangent.norm(), team_params) : 1.0;
-      controller_.compute_with(
-          q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
-          [&](std::size_t k) {
-            const std::uint32_t j = list[k];
-            return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), ids_[orig_[j]]};
-          },
-          out, std::span<control::NeighbourReport>(reports.data(), count), kappa);
-      double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
-      if (failing && failures_.failed(orig_[s])) {  // `failures:` the robot holds its position
-        out.v = Vec3::Zero();
-        out.speed = 0.0;
-        if (failures_.gone(orig_[s])) V = 0.0;  // left: in no team figure
-      }
-      v_[s] = out.v;
-      if (!full_.empty()) full_[orig_[s]] = out;  // EngineOptions::full_outputs
-      mods_[s] = Mods{out.phi, out.lambda, out.rho};
-      state_[s] = static_cast<std::uint8_t>(out.state);
-      team.add_robot(V, out.speed);  // eq. (6); |v_s|
-      if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
-      // Pairs once (lists are symmetric: one radius for the whole team).
-      for (std::size_t k = 0; k < count; ++k) {
-        const std::uint32_t j = list[k];
-        if (orig_[j] < orig_[s]) continue;
-        // |q_s - q_j|, as the controller computed it
-        team.add_pair(orig_[s], orig_[j], reports[k].distance, p.radius, param_table_[pidx_[j]].radius, r.touching);
-      }
-    }
-    r.team = team;
-    r.first_bad = first_bad;
-    r.reports = std::move(reports);
   });
   metrics::TeamAccumulator m;
   std::size_t bad = SIZE_MAX;
@@ -383,6 +332,70 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     }
   }
   return m.step(t);
+}
+
+// Pass 2 of one chunk, the exact path: every command from the snapshot of
+// pass 1 and the chunk's share of the team figures. kSpacing: the robot's
+// speed factor kappa_i from the spacing ring (docs/spacing.md), else 1 (the
+// paper's command, bit for bit); kFailing: robots of `failures:` hold.
+template <bool kSpacing, bool kFailing>
+void SwarmEngine::exact_chunk(std::size_t c, std::size_t b, std::size_t e) {
+  const double sigma = controller_.curve().sigma();
+  ChunkResult& r = results_[c];
+  r.touching.clear();
+  // The reductions live in a local, hence in registers (the stores to v_,
+  // mods_ and state_ below could alias a ChunkResult field and would force
+  // every partial sum through memory); the order of the additions is the
+  // slot order.
+  metrics::TeamAccumulator team;
+  std::size_t first_bad = SIZE_MAX;
+  control::ControlOutput out;
+  // The controller's per-neighbour reports: their distances serve the
+  // metrics below, so each pair's distance is computed once per robot.
+  // Kept per chunk across steps (no allocation once the longest list fits);
+  // moved into a local for the loop, so that its data pointer can stay in
+  // a register (the stores to v_, mods_, state_ could alias r.reports).
+  std::vector<control::NeighbourReport> reports = std::move(r.reports);
+  const std::uint32_t* lists = chunk_lists_[c].data();
+  for (std::size_t s = b; s < e; ++s) {
+    const std::uint32_t* list = lists + nb_begin_[s];
+    const std::size_t count = nb_count_[s];
+    const control::RobotParams& p = param_table_[pidx_[s]];
+    const curve::CurveSample own = sample(s);  // pass 1's values, not a second evaluation
+    if (reports.size() < count) reports.resize(count);
+    // kappa_i (docs/spacing.md); 1 without spacing: the paper's field, bit for bit.
+    const double kappa =
+        kSpacing ? control::speed_factor(ring_.speed(orig_[s]), own.tangent.norm(), controller_.team()) : 1.0;
+    controller_.compute_with(
+        q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
+        [&](std::size_t k) {
+          const std::uint32_t j = list[k];
+          return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), ids_[orig_[j]]};
+        },
+        out, std::span<control::NeighbourReport>(reports.data(), count), kappa);
+    double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
+    if (kFailing && failures_.failed(orig_[s])) {  // `failures:` the robot holds its position
+      out.v = Vec3::Zero();
+      out.speed = 0.0;
+      if (failures_.gone(orig_[s])) V = 0.0;  // left: in no team figure
+    }
+    v_[s] = out.v;
+    if (!full_.empty()) full_[orig_[s]] = out;  // EngineOptions::full_outputs
+    mods_[s] = Mods{out.phi, out.lambda, out.rho};
+    state_[s] = static_cast<std::uint8_t>(out.state);
+    team.add_robot(V, out.speed);  // eq. (6); |v_s|
+    if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
+    // Pairs once (lists are symmetric: one radius for the whole team).
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::uint32_t j = list[k];
+      if (orig_[j] < orig_[s]) continue;
+      // |q_s - q_j|, as the controller computed it
+      team.add_pair(orig_[s], orig_[j], reports[k].distance, p.radius, param_table_[pidx_[j]].radius, r.touching);
+    }
+  }
+  r.team = team;
+  r.first_bad = first_bad;
+  r.reports = std::move(reports);
 }
 
 // Pass 2 of one chunk with an active sensing layer: the exact loop of

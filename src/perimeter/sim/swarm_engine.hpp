@@ -153,6 +153,8 @@ class SwarmEngine final : public BodyModel {
 
   void rebuild();
   /// Pass 2 of chunk c (slots b..e) through the active sensing layer.
+  template <bool kSpacing, bool kFailing>
+  void exact_chunk(std::size_t c, std::size_t b, std::size_t e);
   void sensed_chunk(std::size_t c, std::size_t b, std::size_t e);
   void order_by_cell();
   void permute_in_place();

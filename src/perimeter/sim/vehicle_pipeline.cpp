@@ -146,4 +146,21 @@ VehicleTracking Vehicle::tracking(const VehiclePipeline& pipe, int id, std::int6
   return out;
 }
 
+VehicleSample Vehicle::sample(const Vec3& v_cmd) const noexcept {
+  const dynamics::QuadrotorState& st = state_;
+  VehicleSample s;
+  Eigen::Quaterniond q(st.R);
+  q.normalize();
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // one of the two: w >= 0
+  s.quaternion = {q.x(), q.y(), q.z(), q.w()};
+  s.omega = st.Omega;
+  for (int k = 0; k < 4; ++k) s.rotor_thrusts[static_cast<std::size_t>(k)] = st.rotor_thrusts[k];
+  s.thrust = st.rotor_thrusts[0] + st.rotor_thrusts[1] + st.rotor_thrusts[2] + st.rotor_thrusts[3];
+  s.v_cmd = v_cmd;
+  s.velocity_error = (s.v_cmd - st.velocity).norm();
+  s.position_error = (onboard_.q_d - st.position).norm();
+  s.tilt_deg = std::acos(std::clamp(st.R(2, 2), -1.0, 1.0)) * (180.0 / std::numbers::pi);
+  return s;
+}
+
 }  // namespace perimeter::sim

@@ -113,6 +113,10 @@ class Vehicle {
   VehicleTracking tracking(const VehiclePipeline& pipe, int id, std::int64_t ticks) const;
   /// max angle between b3 and e3 so far [deg].
   double max_tilt_deg() const noexcept;
+  /// The vehicle now as vehicle_state.csv records it (attitude with w >= 0,
+  /// body rates, thrusts, tracking errors), `v_cmd` the command in force:
+  /// `perimeter run`'s quadrotors and the fleet runtime's world alike.
+  VehicleSample sample(const Vec3& v_cmd) const noexcept;
 
  private:
   struct MocapSample {
