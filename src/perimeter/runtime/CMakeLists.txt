@@ -91,3 +91,7 @@ if(PERIMETER_BUILD_TESTS)
     math(EXPR _domain "${_domain} + 1")
   endforeach()
 endif()
+# transport.cpp's Transport::Impl holds types of the file's anonymous
+# namespace: compiled on its own (in a unity batch GCC warns that Impl, then
+# seen as declared in an included file, has members of internal linkage).
+set_source_files_properties(transport.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

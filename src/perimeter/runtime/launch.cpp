@@ -187,8 +187,8 @@ int run_launch(const io::Scenario& sc, const LaunchConfig& cfg, const std::strin
       net->take(poses);
       statuses.clear();
       net->take(statuses);
-      for (const auto& st : statuses) {
-        if (st.own_pose_fresh || st.stamp > 0) world_t = std::max(world_t, st.stamp - cfg.stamp_offset);
+      for (const auto& status : statuses) {
+        if (status.own_pose_fresh || status.stamp > 0) world_t = std::max(world_t, status.stamp - cfg.stamp_offset);
       }
     } else {
       usleep(10000);

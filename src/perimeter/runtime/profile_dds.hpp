@@ -19,6 +19,7 @@
 #include "geometry_msgs.h"
 #include "motion_capture_tracking_interfaces.h"
 #include "perimeter/core/error.hpp"
+#include "perimeter/runtime/dds_take.hpp"
 #include "perimeter/runtime/frames.hpp"
 #include "px4_msgs.h"
 #include "perimeter/runtime/profiles.hpp"
@@ -110,18 +111,7 @@ struct Dds {
   }
   template <class Sample, class F>
   static void take(dds_entity_t reader, F&& f) {
-    constexpr std::size_t kMax = 16;
-    for (;;) {
-      void* buf[kMax] = {nullptr};
-      dds_sample_info_t info[kMax];
-      const dds_return_t n = dds_take(reader, buf, info, kMax, kMax);
-      if (n <= 0) break;
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (info[i].valid_data) f(*static_cast<const Sample*>(buf[i]));
-      }
-      dds_return_loan(reader, buf, n);
-      if (n < static_cast<dds_return_t>(kMax)) break;
-    }
+    take_samples<Sample>(reader, std::forward<F>(f));  // dds_take.hpp
   }
 };
 

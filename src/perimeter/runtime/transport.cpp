@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/runtime/transport.hpp"
 
+#include "perimeter/runtime/dds_take.hpp"
+
 #include <dds/dds.h>
 
 #include <time.h>
@@ -178,20 +180,9 @@ struct Transport::Impl {
   }
   template <class Sample, class F>
   void take_all(Kind k, F&& f) {
-    constexpr std::size_t kMax = 16;
     for (const auto& [key, reader] : readers) {
       if (key.first != k) continue;
-      for (;;) {
-        void* buf[kMax] = {nullptr};
-        dds_sample_info_t info[kMax];
-        const dds_return_t n = dds_take(reader, buf, info, kMax, kMax);
-        if (n <= 0) break;
-        for (dds_return_t i = 0; i < n; ++i) {
-          if (info[i].valid_data) f(key.second, *static_cast<const Sample*>(buf[i]));
-        }
-        dds_return_loan(reader, buf, n);
-        if (n < static_cast<dds_return_t>(kMax)) break;
-      }
+      take_samples<Sample>(reader, [&](const Sample& s) { f(key.second, s); });  // dds_take.hpp
     }
   }
 };
