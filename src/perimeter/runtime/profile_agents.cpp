@@ -39,7 +39,7 @@ class CrazyswarmAgent final : public AgentLink {
     if (array_ > 0) {
       // /poses: one entry per tracked body, by name; a name of no robot of
       // the scenario: id -1 (AgentCore counts it as unknown).
-      Dds::take<motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_>(array_, [&](const auto& s) {
+      take_samples<motion_capture_tracking_interfaces_msg_dds__NamedPoseArray_>(array_, [&](const auto& s) {
         if (s.header.frame_id == nullptr || std::string(s.header.frame_id) != "world") {
           ++counters_.malformed;
           return;
@@ -60,7 +60,7 @@ class CrazyswarmAgent final : public AgentLink {
       });
     }
     for (const auto& [rid, reader] : poses_) {
-      Dds::take<geometry_msgs_msg_dds__PoseStamped_>(reader, [&](const auto& s) {
+      take_samples<geometry_msgs_msg_dds__PoseStamped_>(reader, [&](const auto& s) {
         const auto& o = s.pose.orientation;
         if (s.header.frame_id == nullptr || std::string(s.header.frame_id) != "world" ||
             !unit_quaternion(o.w, o.x, o.y, o.z)) {
@@ -150,7 +150,7 @@ class Px4Agent final : public AgentLink {
   }
   void take(std::vector<PoseMsg>& out) override {
     for (const auto& [rid, reader] : odom_) {
-      Dds::take<px4_msgs_msg_dds__VehicleOdometry_>(reader, [&](const auto& s) {
+      take_samples<px4_msgs_msg_dds__VehicleOdometry_>(reader, [&](const auto& s) {
         // Only NED poses: FRD has an arbitrary heading offset the agent cannot know.
         if (s.pose_frame != kPoseFrameNed) {
           ++counters_.malformed;
@@ -245,7 +245,7 @@ class MocapAgent final : public AgentLink {
     net.add_cmd_writer(id);
   }
   void take(std::vector<PoseMsg>& out) override {
-    Dds::take<geometry_msgs_msg_dds__PoseArray_>(array_, [&](const auto& s) {
+    take_samples<geometry_msgs_msg_dds__PoseArray_>(array_, [&](const auto& s) {
       // poses[k] is robot k of the scenario; fewer entries than robots, or
       // another frame: the order or the frame cannot be trusted, all dropped.
       if (s.header.frame_id == nullptr || frame_ != s.header.frame_id || s.poses._length < order_.size()) {

@@ -109,10 +109,6 @@ struct Dds {
     net.attach(r);
     return r;
   }
-  template <class Sample, class F>
-  static void take(dds_entity_t reader, F&& f) {
-    take_samples<Sample>(reader, std::forward<F>(f));  // dds_take.hpp
-  }
 };
 
 inline char kWorld[] = "world";

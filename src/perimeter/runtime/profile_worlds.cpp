@@ -60,13 +60,13 @@ class CrazyswarmWorld final : public WorldLink {
   void take(std::vector<CmdMsg>& cmds, double now, const std::vector<Vec3>& q) override {
     for (std::size_t i = 0; i < v_.size(); ++i) {
       Vehicle& v = v_[i];
-      Dds::take<crazyflie_interfaces_msg_dds__VelocityWorld_>(v.vel, [&](const auto& s) {
+      take_samples<crazyflie_interfaces_msg_dds__VelocityWorld_>(v.vel, [&](const auto& s) {
         cmds.push_back({v.id, from_time(s.header.stamp.sec, s.header.stamp.nanosec), Vec3(s.vel.x, s.vel.y, s.vel.z)});
         if (v.mode != Mode::ll) note(i, "low-level setpoints (cmd_velocity_world)");
         v.mode = Mode::ll;
         v.leveled = false;
       });
-      Dds::take<crazyflie_interfaces_srv_dds__NotifySetpointsStop_Request_>(v.notify, [&](const auto& s) {
+      take_samples<crazyflie_interfaces_srv_dds__NotifySetpointsStop_Request_>(v.notify, [&](const auto& s) {
         if (v.mode == Mode::ll) {
           v.mode = Mode::hl;
           v.hl_end = now;  // hover where it is
@@ -75,11 +75,11 @@ class CrazyswarmWorld final : public WorldLink {
         }
         reply(v.notify_reply, s.request_guid, s.request_seq, &crazyflie_interfaces_srv_dds__NotifySetpointsStop_Response__desc);
       });
-      Dds::take<crazyflie_interfaces_srv_dds__Takeoff_Request_>(v.takeoff, [&](const auto& s) {
+      take_samples<crazyflie_interfaces_srv_dds__Takeoff_Request_>(v.takeoff, [&](const auto& s) {
         start_hl(i, now, q[i], s.height, from_time(s.duration.sec, s.duration.nanosec), false);
         reply(v.takeoff_reply, s.request_guid, s.request_seq, &crazyflie_interfaces_srv_dds__Takeoff_Response__desc);
       });
-      Dds::take<crazyflie_interfaces_srv_dds__Land_Request_>(v.land, [&](const auto& s) {
+      take_samples<crazyflie_interfaces_srv_dds__Land_Request_>(v.land, [&](const auto& s) {
         start_hl(i, now, q[i], s.height, from_time(s.duration.sec, s.duration.nanosec), true);
         reply(v.land_reply, s.request_guid, s.request_seq, &crazyflie_interfaces_srv_dds__Land_Response__desc);
       });
@@ -231,14 +231,14 @@ class Px4World final : public WorldLink {
   void take(std::vector<CmdMsg>& cmds, double now, const std::vector<Vec3>& q) override {
     for (std::size_t i = 0; i < v_.size(); ++i) {
       Vehicle& v = v_[i];
-      Dds::take<px4_msgs_msg_dds__OffboardControlMode_>(v.ocm, [&](const auto& s) {
+      take_samples<px4_msgs_msg_dds__OffboardControlMode_>(v.ocm, [&](const auto& s) {
         if (s.velocity) v.ocm_t = now;
       });
-      Dds::take<px4_msgs_msg_dds__TrajectorySetpoint_>(v.sp, [&](const auto& s) {
+      take_samples<px4_msgs_msg_dds__TrajectorySetpoint_>(v.sp, [&](const auto& s) {
         const Vec3 ned(s.velocity[0], s.velocity[1], s.velocity[2]);
         if (ned.allFinite()) cmds.push_back({v.id, from_us(s.timestamp), frames::ned_to_enu(ned)});
       });
-      Dds::take<px4_msgs_msg_dds__VehicleCommand_>(v.vc, [&](const auto& s) {
+      take_samples<px4_msgs_msg_dds__VehicleCommand_>(v.vc, [&](const auto& s) {
         if (s.target_system != px4_system_id(v.id)) {
           note(i, "vehicle_command for system " + std::to_string(s.target_system) + " ignored");
           return;
