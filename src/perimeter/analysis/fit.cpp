@@ -355,7 +355,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
   if (!std::isfinite(res.length) || !(res.length > 0.0) || !std::isfinite(res.max_distance) ||
       !std::isfinite(res.rms_distance)) {
     double big = 0.0;
-    for (const auto& p : pts) big = std::max(big, p.p.cwiseAbs().maxCoeff());
+    for (const auto& sp : pts) big = std::max(big, sp.p.cwiseAbs().maxCoeff());
     throw InputError(source + ": the fitted curve is not finite (Gamma's length overflows): samples as far out as " + fmt(big) +
                      " m overflow the fit; expected coordinates of a site, well below 1e150 m");
   }

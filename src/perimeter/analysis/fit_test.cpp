@@ -90,6 +90,58 @@ TEST(Fit, ReproducesAnEllipseWithAKnownHeight) {
   expect_single_minimum(f, find_critical_points(sc.curve.alpha1(), find_region(sc)));
 }
 
+// Independent reference for the fit's distances (fit_distance.cpp starts
+// each ray's Newton from a nearby root and minimises with Brent's method):
+// the root of alpha1 on a ray by plain bisection from [0, 2^k L], and the
+// distance of each sample to Gamma over 2^10 rays refined by golden
+// section. The fit's distance is never larger than the reference's (it is
+// the minimum over all rays) and within 1e-9 m of it; every point of the
+// loop is the bisection root to 1e-12 of the scale.
+double bisect_root(const curve::PlanarFunction& a1, const Vec2& c, double L, double th) {
+  const Vec2 d(std::cos(th), std::sin(th));
+  double lo = 0.0, hi = L;
+  while (!(a1.eval_grad(c.x() + hi * d.x(), c.y() + hi * d.y()).value > 0)) { lo = hi; hi *= 2.0; }
+  for (int i = 0; i < 200 && hi - lo > 1e-16 * hi; ++i) {
+    const double m = 0.5 * (lo + hi);
+    (a1.eval_grad(c.x() + m * d.x(), c.y() + m * d.y()).value < 0 ? lo : hi) = m;
+  }
+  return 0.5 * (lo + hi);
+}
+
+void expect_distances_match_reference(const FitResult& f, const std::vector<SitePoint>& pts, const std::string& what) {
+  const auto a1 = curve::make_expression_function(f.alpha1);
+  const auto ph = curve::make_expression_function(f.phi);
+  auto at = [&](double th) {
+    const double r = bisect_root(*a1, f.centre, f.scale, th);
+    const double x = f.centre.x() + r * std::cos(th), y = f.centre.y() + r * std::sin(th);
+    return Vec3(x, y, ph->eval_grad(x, y).value);
+  };
+  const int n_loop = static_cast<int>(f.gamma.size());
+  for (int j = 0; j < n_loop; j += 61)
+    EXPECT_LE((f.gamma[static_cast<std::size_t>(j)] - at(2 * M_PI * j / n_loop)).norm(), 1e-12 * f.scale) << what << " ray " << j;
+  constexpr int kRays = 1 << 10;
+  std::vector<Vec3> coarse(kRays);
+  for (int j = 0; j < kRays; ++j) coarse[static_cast<std::size_t>(j)] = at(2 * M_PI * j / kRays);
+  const std::size_t stride = std::max<std::size_t>(1, pts.size() / 15);  // about 15 samples per fit
+  for (std::size_t i = 0; i < pts.size(); i += stride) {
+    auto dist = [&](double th) { return (at(th) - pts[i].p).norm(); };
+    std::size_t best = 0;
+    for (std::size_t j = 1; j < coarse.size(); ++j)
+      if ((coarse[j] - pts[i].p).squaredNorm() < (coarse[best] - pts[i].p).squaredNorm()) best = j;
+    // golden section over two rays either side of the nearest sampled one
+    const double h = 2 * M_PI / kRays, g = 0.5 * (std::sqrt(5.0) - 1.0);
+    double a = 2 * M_PI * static_cast<double>(best) / kRays - 2 * h, b = a + 4 * h;
+    double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = dist(x1), f2 = dist(x2);
+    for (int it = 0; it < 60; ++it) {
+      if (f1 < f2) { b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = dist(x1); }
+      else { a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = dist(x2); }
+    }
+    const double ref = std::min(dist(0.5 * (a + b)), (coarse[best] - pts[i].p).norm());
+    EXPECT_LE(f.distance[i], ref + 1e-12 * (1.0 + f.scale)) << what << " sample " << i;
+    EXPECT_NEAR(f.distance[i], ref, 1e-9) << what << " sample " << i;
+  }
+}
+
 TEST(Fit, ExampleSitesFitWithinTheToleranceAndPassTheCheck) {
   for (const char* site : {"star", "lshape", "kidney"}) {
     const std::string path = std::string(PERIMETER_SOURCE_DIR) + "/examples/sites/" + site + ".csv";
@@ -98,6 +150,7 @@ TEST(Fit, ExampleSitesFitWithinTheToleranceAndPassTheCheck) {
     const FitResult f = fit_curve(pts, p, path);
     ASSERT_TRUE(f.within_tolerance) << site << ": " << f.max_distance;
     expect_certified(f, pts, p.tolerance);
+    expect_distances_match_reference(f, pts, site);
     EXPECT_EQ(f.ordered, std::string(site) != "lshape") << site;  // lshape.csv is shuffled
     const io::Scenario sc = scenario_of(f, site);
     CheckOptions co;
@@ -138,6 +191,7 @@ TEST(Fit, SeededRandomStarShapedSetsFitAndPassTheCheck) {
     const FitResult f = fit_curve(pts, p, "seed " + std::to_string(seed));
     ASSERT_TRUE(f.within_tolerance) << "seed " << seed << ": " << f.max_distance;
     expect_certified(f, pts, p.tolerance);
+    expect_distances_match_reference(f, pts, "seed " + std::to_string(seed));
     const io::Scenario sc = scenario_of(f, "random");
     CheckOptions co;
     co.pairs = 500;
