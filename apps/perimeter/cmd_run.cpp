@@ -136,6 +136,9 @@ int run(const RunOptions& o) {
     });
     if (!hidden) std::fprintf(stderr, "warning: %s: %s\n", sc.source.c_str(), w.c_str());
   }
+  if (!o.quiet) {
+    for (const std::string& n : sc.notes) std::fprintf(stderr, "note: %s: %s\n", sc.source.c_str(), n.c_str());
+  }
   check_output_size(sc, o, format, max_output);
   const std::filesystem::path dir = o.out_dir.empty() ? default_out_dir(sc.name) : std::filesystem::path(o.out_dir);
   io::RunWriter writer(dir, sc, o.log_every, format);

@@ -27,6 +27,7 @@ io::Scenario load_scenario(const std::string& path) {
 
 void print_warnings(const io::Scenario& sc) {
   for (const auto& w : sc.warnings) std::fprintf(stderr, "warning: %s: %s\n", sc.source.c_str(), w.c_str());
+  for (const auto& n : sc.notes) std::fprintf(stderr, "note: %s: %s\n", sc.source.c_str(), n.c_str());
 }
 
 CLI::Validator number_validator(bool non_negative) {

@@ -337,6 +337,9 @@ void bind_sim(py::module_& m) {
       .def_readonly("simulation", &io::Scenario::simulation)
       .def_readonly("seed", &io::Scenario::seed)
       .def_readonly("warnings", &io::Scenario::warnings, "guarantees of the paper this scenario voids")
+      .def_readonly("notes", &io::Scenario::notes,
+                    "defaults the reader chose from the scenario itself, in words (e.g. spacing.nominal_speed "
+                    "lowered near the capacity bound)")
       .def_property_readonly(
           "ids",
           [](const io::Scenario& sc) {

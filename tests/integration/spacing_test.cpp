@@ -376,6 +376,85 @@ TEST_P(SpacingFromRandomStarts, ReachEvenSpacing) {
 INSTANTIATE_TEST_SUITE_P(PaperAndEllipse, SpacingFromRandomStarts,
                          ::testing::Combine(::testing::Values(0, 1), ::testing::Values(1, 2, 3)));
 
+// Given 23 robots on a circle of radius 5.02 m (L / N = 1.371 m < R = 1.4 m:
+// each detects the robot ahead at the chord d = 2 a sin(pi / 23) = 1.368 m,
+// and Def. 3 slows it to delta = (d^2 - 1.3^2) / (1.4^2 - 1.3^2) = 0.673),
+// started along the circle with gaps +-20 % off even, when spacing is on
+// without a nominal speed, then the reader lowers v_c below 0.75 v_max to
+// 0.9 delta max_speed (a note says why), and the team reaches it: the
+// phase rate of every robot over the last 60 s is within 3 % of v_c, the
+// gaps within 3 % of L / N, the worst idle time of the run's surveillance
+// (from 200 s, once re-spaced) within 5 % of L / (N v_c); it converges,
+// with no collision. With v_c given at the old default 0.15 (above delta
+// max_speed = 0.135) the team falls short of it.
+TEST(SpacingRun, NearTheCapacityBoundTheDefaultSpeedIsOneTheTeamReaches) {
+  const int n = 23;
+  const double a = 5.02, d = 2 * a * std::sin(kPi / n);
+  const double delta = (d * d - 1.3 * 1.3) / (1.4 * 1.4 - 1.3 * 1.3);  // Def. 3
+  auto scenario = [&](const std::string& extra) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "curve: {alpha1: \"x^2 + y^2 - " << a * a << "\", phi: \"0\"}\nteam:\n  augmented_radius: 0.6\n  epsilon: 0.1\n"
+       << "  defaults: {radius: 0.3, sensing_radius: 1.4}\n  robots:\n";
+    double th = 0.0;
+    for (int i = 0; i < n; ++i) {
+      os << "    - {id: " << i << ", position: [" << a * std::cos(th) << ", " << a * std::sin(th) << ", 0]}\n";
+      // gaps alternately 1.2 and 0.8 times even (the last one closes the loop), all > 2 r~ + eps
+      th += 2 * kPi / n * (i % 2 == 0 ? 1.1 : 0.9);
+    }
+    os << "simulation: {duration: 300}\nsurveillance: {from: 200}\nspacing: {enabled: true" << extra << "}\n";
+    return io::parse_scenario(os.str(), "dense.yaml");
+  };
+  const io::Scenario sc = scenario("");
+  const double vc = sc.spacing.resolve(sc.team.v_max).nominal_speed;
+  EXPECT_NEAR(vc, 0.9 * delta * 0.2, 2e-3 * vc);
+  ASSERT_EQ(sc.notes.size(), 1u);
+  EXPECT_NE(sc.notes[0].find("spacing.nominal_speed"), std::string::npos) << sc.notes[0];
+  // Written resolved: the run folder's scenario.yaml reads back the same v_c, with no note.
+  const io::Scenario back = io::parse_scenario(io::to_yaml(sc), "back.yaml");
+  EXPECT_EQ(back.spacing.resolve(back.team.v_max).nominal_speed, vc);
+  EXPECT_TRUE(back.notes.empty());
+
+  const curve::ArcLength& arc = *sc.spacing_arc;
+  class PhaseRate : public sim::StepObserver {
+   public:
+    explicit PhaseRate(const curve::ArcLength& a) : arc(a) {}
+    void on_state(std::size_t, double t, const sim::SwarmView& view, const metrics::StepMetrics&) override {
+      if (view.positions.empty() || t < 240.0) return;
+      std::vector<double> s;
+      for (const Vec3& q : view.positions) s.push_back(arc.project(q).s);
+      if (!last.empty()) {
+        for (std::size_t i = 0; i < s.size(); ++i) travelled[i] += arc.ahead(last[i], s[i]);
+        span += t - t_last;
+      } else {
+        travelled.assign(s.size(), 0.0);
+      }
+      last = s;
+      t_last = t;
+    }
+    const curve::ArcLength& arc;
+    std::vector<double> last, travelled;
+    double t_last = 0.0, span = 0.0;
+  } rate(arc);
+  const io::ScenarioRun r = io::run_scenario(sc, &rate, 5, 1);
+  EXPECT_TRUE(r.summary.converged) << r.summary.final_max_V;
+  EXPECT_EQ(r.summary.collisions, 0u);
+  ASSERT_GT(rate.span, 50.0);
+  for (std::size_t i = 0; i < rate.travelled.size(); ++i) EXPECT_NEAR(rate.travelled[i] / rate.span, vc, 0.03 * vc) << "robot " << i;
+  ASSERT_TRUE(r.summary.surveillance && r.summary.surveillance->max_idle && r.summary.surveillance->gap_max_ratio);
+  const double ideal = arc.length() / (n * vc);
+  EXPECT_LE(*r.summary.surveillance->max_idle, 1.05 * ideal);
+  EXPECT_LE(*r.summary.surveillance->gap_max_ratio, 1.03);
+  EXPECT_GE(*r.summary.surveillance->gap_min_ratio, 0.97);
+
+  // The old default (given): Def. 3 caps the team near delta max_speed < 0.15.
+  const io::Scenario fast = scenario(", nominal_speed: 0.15");
+  EXPECT_TRUE(fast.notes.empty());
+  const io::ScenarioRun rf = io::run_scenario(fast, nullptr, 50, 1);
+  ASSERT_TRUE(rf.summary.surveillance && rf.summary.surveillance->mean_speed);
+  EXPECT_LT(*rf.summary.surveillance->mean_speed, 0.95 * 0.15);
+}
+
 // Given six hummingbirds through the Sec. 5.2 pipeline (1 mm motion-capture
 // noise) from random starts on the paper's curve... with four robots, then
 // the quadrotor team also converges without collision and spaces evenly.

@@ -343,8 +343,9 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
       add("parameters", "spacing", Status::warn,
           "even spacing is on: each command is the paper's scaled to the ring's speed (docs/spacing.md argues "
           "Lemmas 1-4 and Theorem 1 still hold for that positive bounded multiple), but the runs and speeds of "
-          "this certificate are the paper's controller's, and near the capacity bound Def. 3 keeps the team "
-          "below the nominal speed: spacing is not covered");
+          "this certificate are the paper's controller's, and near the capacity bound Def. 3 slows a team at "
+          "even spacing (spacing.nominal_speed's default is then lowered to what it reaches, printed as a note; a "
+          "nominal speed given above it is not reached): spacing is not covered");
     }
     // Simulated failures: a robot that stops in place is an obstacle with
     // Def. 6 priority that the others cannot overtake (docs/spacing.md).

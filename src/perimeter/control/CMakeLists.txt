@@ -1,4 +1,5 @@
-add_library(perimeter_control controller.cpp)
-target_link_libraries(perimeter_control PUBLIC perimeter_curve PRIVATE perimeter_options)
+add_library(perimeter_control controller.cpp spacing_feasible.cpp)
+target_link_libraries(perimeter_control PUBLIC perimeter_curve perimeter_core PRIVATE perimeter_options)
 
 perimeter_add_test(controller_test controller_test.cpp LIBS perimeter_control)
+perimeter_add_test(spacing_feasible_test spacing_feasible_test.cpp LIBS perimeter_control)

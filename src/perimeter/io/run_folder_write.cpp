@@ -465,6 +465,7 @@ nlohmann::ordered_json summary_object(const Scenario* sc, const metrics::RunSumm
     j["vehicles"] = list;
   }
   if (sc) j["warnings"] = sc->warnings;
+  if (sc && !sc->notes.empty()) j["notes"] = sc->notes;  // only then: other run folders keep their bytes
   return j;
 }
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "perimeter/control/spacing_feasible.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression.hpp"
 #include "perimeter/curve/expression_function.hpp"
@@ -368,6 +369,49 @@ void read_spacing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   }
 }
 
+// spacing.nominal_speed's default near the capacity bound (docs/spacing.md),
+// after the team: 0.75 v_max, unless the team placed evenly along Gamma is
+// slowed by Def. 3 (L / N < R: the robot ahead detected) to rho_min < 1
+// (control::even_spacing_rho, the controller itself evaluated there); then the
+// team circulates at most at rho_min max_speed, and v_c is kReachableShare of
+// that, so that the compensation (c_i <= max_speed / v_c) can reach it.
+constexpr double kReachableShare = 0.9;
+
+void resolve_nominal_speed(const Reader& rd, const YAML::Node& node, Scenario& sc) {
+  config::SpacingConfig& s = sc.spacing;
+  if (!s.enabled || s.nominal_speed || !sc.spacing_arc || sc.robots.size() < 2) return;
+  std::vector<control::RobotParams> params;
+  std::vector<control::RobotId> ids;
+  for (const config::RobotSpec& r : sc.robots) {
+    params.push_back(r.params);
+    ids.push_back(r.id);
+  }
+  const control::Controller controller(sc.curve, sc.team);
+  const control::EvenSpacingRho e = control::even_spacing_rho(controller, *sc.spacing_arc, params, ids, 4, control::EvenPlacement::equal_chords);
+  const control::SpacingParams p = s.resolve(sc.team.v_max);
+  const double reachable = e.min_rho * p.max_speed;
+  const std::string why = "at even spacing (L / N = " + num(e.gap) + " m) the robot ahead is within R and Def. 3 slows " +
+                          std::to_string(e.slowed) + " of the " + std::to_string(sc.robots.size()) +
+                          " robots to rho = " + num(e.min_rho);
+  if (!(e.min_rho > 0.0)) {
+    sc.notes.push_back("spacing.nominal_speed: the default " + num(p.nominal_speed) + " m/s is kept, but " + why +
+                       ": the team cannot circulate at even spacing (too many robots for Gamma: `perimeter check`)");
+    return;
+  }
+  const double v = kReachableShare * reachable;
+  if (!(v < p.nominal_speed)) return;
+  const double vc = s.min_speed && *s.min_speed > v ? *s.min_speed : v;  // a given lower clamp wins
+  s.nominal_speed = vc;
+  sc.notes.push_back("spacing.nominal_speed: " + num(vc) + " m/s, not the default 0.75 v_max = " + num(p.nominal_speed) +
+                     " m/s: " + why + ", so it circulates at most at rho max_speed = " + num(reachable) +
+                     " m/s (docs/spacing.md; give spacing.nominal_speed to choose)");
+  try {
+    s.validate(sc.team, sc.simulation.dt);
+  } catch (const InputError& err) {
+    throw InputError(rd.where(node) + err.what());
+  }
+}
+
 // `failures:` after the team (the ids must be robots of it).
 void read_failures(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
@@ -489,6 +533,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
   scenario_detail::read_team(rd, root["team"], sc);
   read_failures(rd, root["failures"], sc);
+  resolve_nominal_speed(rd, root["spacing"], sc);
   scenario_detail::validate(sc);
   scenario_detail::validate_flight(rd, root["flight"], sc);
   return sc;

@@ -56,6 +56,9 @@ struct Scenario {
   config::SurveillanceConfig surveillance;  ///< `surveillance:` (idle-time metrics; docs/run_folder.md)
   std::uint64_t seed = 1;
   std::vector<std::string> warnings;  ///< guarantees of the paper this scenario voids
+  /// Defaults the reader chose from the scenario itself, in words (e.g.
+  /// spacing.nominal_speed lowered near the capacity bound: docs/spacing.md).
+  std::vector<std::string> notes;
 };
 
 /// Reads, validates and resolves a scenario file. Throws perimeter::InputError
