@@ -17,8 +17,8 @@ DOMAIN=$(( $4 + 16 * ($$ % 9) ))
 # passes 215..217, shifted by 3 * (pid % 6).
 case $CASE in profile_*) DOMAIN=$(( $4 + 3 * ($$ % 6) )) ;; esac
 # The spacing cases (runtime_spacing*) use domains 50..67: CTest passes 50
-# and 51, shifted by 2 * (pid % 9).
-case $CASE in spacing*) DOMAIN=$(( $4 + 2 * ($$ % 9) )) ;; esac
+# to 52, shifted by 3 * (pid % 6).
+case $CASE in spacing*) DOMAIN=$(( $4 + 3 * ($$ % 6) )) ;; esac
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
@@ -74,6 +74,15 @@ spacing)
   # idle and speed agree with `perimeter run` of the same scenario within
   # 0.02 (relative for idle and speed, absolute for the gap ratios).
   SCEN=$SRC/tests/runtime/fleet_spacing4.yaml
+  launch "$WORK/fleet" --speed 10 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5
+  "$PERIMETER" run "$SCEN" --out "$WORK/ref" --quiet
+  $CHECK spacing "$WORK/fleet" "$WORK/ref" 0.02 0.02 0.02
+  ;;
+spacing_quadrotor)
+  # The same four robots as quadrotors (the world flies the Sec. 5.2 bodies,
+  # each agent spaces its robot from its motion-capture pose): the same
+  # figures, against `perimeter run` of the quadrotor scenario.
+  SCEN=$SRC/tests/runtime/fleet_spacing4_quadrotor.yaml
   launch "$WORK/fleet" --speed 10 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5
   "$PERIMETER" run "$SCEN" --out "$WORK/ref" --quiet
   $CHECK spacing "$WORK/fleet" "$WORK/ref" 0.02 0.02 0.02

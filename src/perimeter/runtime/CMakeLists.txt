@@ -58,9 +58,9 @@ if(PERIMETER_BUILD_TESTS)
   endforeach()
 
   # Even spacing over DDS (docs/spacing.md, "Fleet runtime"), on domains 50
-  # and 51 (+ 2 x (pid % 9) in the script).
+  # to 52 (+ 3 x (pid % 6) in the script).
   set(_sdomain 50)
-  foreach(_case spacing spacing_kill)
+  foreach(_case spacing spacing_kill spacing_quadrotor)
     add_test(NAME runtime_${_case}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                      ${PROJECT_SOURCE_DIR} ${_case} ${_sdomain} $<TARGET_FILE:dds_inject>)
