@@ -64,7 +64,7 @@ void add_agent(CLI::App& app, Action& action) {
                                              "[s] a silent neighbour counts as stale (kept at its last position; default 0.25; "
                                              "with flight: hover, then land, after flight.failsafe.neighbour_timeout)")
                                   ->check(CLI::PositiveNumber);
-  cmd->add_option("--fault", o->faults, "Inject faults on received topics: pose:loss=P,delay=S,jitter=S (repeatable)");
+  cmd->add_option("--fault", o->faults, "Inject faults on received topics: pose or phase:loss=P,delay=S,jitter=S (repeatable)");
   cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");
   cmd->add_option("--profile", o->profile, "Vehicle stack: perimeter (default: rt/perimeter/robot_<id>/pose, cmd_vel), crazyswarm2, px4 or mocap (docs/flying.md, Profiles)")
       ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));

@@ -60,9 +60,11 @@ int launch(LaunchOptions& o) {
   runtime::FaultConfig check;  // validate here: exit 2 before any process starts
   for (const auto& f : o.faults) {
     runtime::parse_fault_spec(f, check);
-    // pose faults act in the agents (they receive poses); cmd/status in the world.
-    (f.rfind("pose:", 0) == 0 ? o.cfg.agent_args : o.cfg.world_args).insert(
-        (f.rfind("pose:", 0) == 0 ? o.cfg.agent_args : o.cfg.world_args).end(), {"--fault", f});
+    // pose and phase faults act in the agents (they receive poses and the
+    // others' phases); cmd/status in the world.
+    const bool in_agents = f.rfind("pose:", 0) == 0 || f.rfind("phase:", 0) == 0;
+    std::vector<std::string>& args = in_agents ? o.cfg.agent_args : o.cfg.world_args;
+    args.insert(args.end(), {"--fault", f});
   }
   if (!o.fault_seed.empty()) {
     o.cfg.agent_args.insert(o.cfg.agent_args.end(), {"--fault-seed", o.fault_seed});
@@ -149,7 +151,7 @@ void add_launch(CLI::App& app, Action& action) {
   cmd->add_option("--restart", o->restarts, "ID@T: restart robot ID's agent at world time T [s] (repeatable)")
       ->type_name("ID@T");
   cmd->add_option("--fault", o->faults,
-                  "TOPIC:loss=P,delay=S,jitter=S with TOPIC pose|cmd|status: injected loss/delay (repeatable)")
+                  "TOPIC:loss=P,delay=S,jitter=S with TOPIC pose|cmd|status|phase: injected loss/delay (repeatable)")
       ->type_name("TOPIC:SPEC");
   cmd->add_option("--blackout", o->blackouts,
                   "ID@T0:T1: motion capture loses robot ID from world time T0 to T1 [s] (repeatable)")

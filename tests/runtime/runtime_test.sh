@@ -16,9 +16,9 @@ DOMAIN=$(( $4 + 16 * ($$ % 9) ))
 # The profile cases (runtime_profile_*) use domains 215..232 instead: CTest
 # passes 215..217, shifted by 3 * (pid % 6).
 case $CASE in profile_*) DOMAIN=$(( $4 + 3 * ($$ % 6) )) ;; esac
-# The spacing cases (runtime_spacing*) use domains 50..67: CTest passes 50
-# to 52, shifted by 3 * (pid % 6).
-case $CASE in spacing*) DOMAIN=$(( $4 + 3 * ($$ % 6) )) ;; esac
+# The spacing cases (runtime_spacing*) use domains 50..65: CTest passes 50
+# to 53, shifted by 4 * (pid % 4).
+case $CASE in spacing*) DOMAIN=$(( $4 + 4 * ($$ % 4) )) ;; esac
 SCEN=$SRC/tests/runtime/fleet_scenario.yaml
 CHECK="/usr/bin/python3 $SRC/tests/runtime/check_run.py"
 WORK=$(mktemp -d /tmp/perimeter-runtime-$CASE.XXXXXX)
@@ -86,6 +86,21 @@ spacing_quadrotor)
   launch "$WORK/fleet" --speed 10 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5
   "$PERIMETER" run "$SCEN" --out "$WORK/ref" --quiet
   $CHECK spacing "$WORK/fleet" "$WORK/ref" 0.02 0.02 0.02
+  ;;
+spacing_faults)
+  # The phase topic lossy and late (--fault phase: 30 % lost, 50-150 ms
+  # late, reordered): each agent drops messages older than the newest it
+  # holds and advances the rest by v_c times their age, so the team still
+  # reaches the same figures as `perimeter run` (exact communication).
+  SCEN=$SRC/tests/runtime/fleet_spacing4.yaml
+  launch "$WORK/fleet" --speed 10 --pose-rate 50 --cmd-timeout 0.5 --pose-timeout 0.5 --fault-seed 5 \
+    --fault phase:loss=0.3,delay=0.05,jitter=0.1
+  "$PERIMETER" run "$SCEN" --out "$WORK/ref" --quiet
+  $CHECK spacing "$WORK/fleet" "$WORK/ref" 0.02 0.02 0.02
+  for a in 0 1 2 3; do
+    grep -Eq "agent $a: spacing: .*, [1-9][0-9]* dropped by --fault phase" "$WORK/fleet/logs/agent_$a.log" ||
+      { echo "FAIL: agent $a dropped no phase message"; cat "$WORK/fleet/logs/agent_$a.log"; exit 1; }
+  done
   ;;
 spacing_kill)
   # Agent 3 killed (SIGKILL) at t = 30 s: the world watchdog lands its robot

@@ -58,9 +58,9 @@ if(PERIMETER_BUILD_TESTS)
   endforeach()
 
   # Even spacing over DDS (docs/spacing.md, "Fleet runtime"), on domains 50
-  # to 52 (+ 3 x (pid % 6) in the script).
+  # to 53 (+ 4 x (pid % 4) in the script).
   set(_sdomain 50)
-  foreach(_case spacing spacing_kill spacing_quadrotor)
+  foreach(_case spacing spacing_kill spacing_quadrotor spacing_faults)
     add_test(NAME runtime_${_case}
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/runtime/runtime_test.sh $<TARGET_FILE:perimeter>
                      ${PROJECT_SOURCE_DIR} ${_case} ${_sdomain} $<TARGET_FILE:dds_inject>)

@@ -455,6 +455,7 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   std::vector<OperatorMsg> ops;
   std::uint64_t heartbeats = 0, heartbeats_seen = 0;
   FaultLine<PoseMsg> line(cfg.faults.pose, cfg.faults.seed * 1000003ULL + static_cast<std::uint64_t>(cfg.id));
+  FaultLine<PhaseMsg> phase_line(cfg.faults.phase, cfg.faults.seed * 1000033ULL + static_cast<std::uint64_t>(cfg.id));
   std::vector<PoseMsg> poses;
   const double t0 = wall_seconds();
   // World time as this agent sees it, for the fault line: wall x speed.
@@ -479,7 +480,9 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
     if (core.spacing()) {
       phases.clear();
       net.take(phases);
-      for (const auto& ph : phases) phases_refused += !core.on_phase(ph);
+      for (const auto& ph : phases) phase_line.push(ph, now);  // --fault phase:... (none: passed through)
+      PhaseMsg ph;
+      while (phase_line.pop(now, ph)) phases_refused += !core.on_phase(ph);
     }
     if (core.flight_ops()) {
       ops.clear();
@@ -531,9 +534,13 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   net.publish(bye);
   std::fprintf(stderr, "agent %d: stopped (%u commands)\n", cfg.id, core.commands());
   if (const auto sv = core.spacing_view()) {
-    std::fprintf(stderr, "agent %d: spacing: phase %.4f m, sigma %.4f m/s, c %.4f, kappa %.4f, ring of %d, %llu phase messages refused\n",
+    std::fprintf(stderr, "agent %d: spacing: phase %.4f m, sigma %.4f m/s, c %.4f, kappa %.4f, ring of %d, %llu phase messages refused",
                  cfg.id, sv->s, sv->target, sv->comp, sv->kappa, sv->ring.fresh,
                  static_cast<unsigned long long>(phases_refused));
+    if (cfg.faults.phase.active()) {
+      std::fprintf(stderr, ", %llu dropped by --fault phase", static_cast<unsigned long long>(phase_line.dropped()));
+    }
+    std::fprintf(stderr, "\n");
   }
   {
     // The gate's counters (and the profile's) at exit, for logs and tests.

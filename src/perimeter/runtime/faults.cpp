@@ -14,11 +14,15 @@ void parse_fault_spec(const std::string& spec, FaultConfig& config, const std::s
   const auto colon = spec.find(':');
   auto fail = [&](const std::string& what) {
     throw InputError(flag + " '" + spec + "': " + what +
-                     " (expected TOPIC:key=value,..., TOPIC pose|cmd|status, keys loss, delay, jitter)");
+                     " (expected TOPIC:key=value,..., TOPIC pose|cmd|status|phase, keys loss, delay, jitter)");
   };
   if (colon == std::string::npos) fail("missing ':'");
   const std::string topic = spec.substr(0, colon);
-  LinkFaults* f = topic == "pose" ? &config.pose : topic == "cmd" ? &config.cmd : topic == "status" ? &config.status : nullptr;
+  LinkFaults* f = topic == "pose"     ? &config.pose
+                  : topic == "cmd"    ? &config.cmd
+                  : topic == "status" ? &config.status
+                  : topic == "phase"  ? &config.phase
+                                      : nullptr;
   if (!f) fail("unknown topic '" + topic + "'");
   std::size_t pos = colon + 1;
   if (pos >= spec.size()) fail("no key=value");

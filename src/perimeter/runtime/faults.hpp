@@ -20,15 +20,16 @@ struct LinkFaults {
   bool active() const noexcept { return loss > 0 || delay > 0 || jitter > 0; }
 };
 
-/// Per-topic faults of one process (pose, cmd_vel, status) and the seed.
+/// Per-topic faults of one process (pose, cmd_vel, status, phase) and the seed.
 struct FaultConfig {
   LinkFaults pose;
   LinkFaults cmd;
   LinkFaults status;
+  LinkFaults phase;  ///< the spacing law's phase messages, as each agent receives them
   std::uint64_t seed = 1;
 };
 
-/// Parses "pose:loss=0.1,delay=0.02,jitter=0.01" (topic pose|cmd|status;
+/// Parses "pose:loss=0.1,delay=0.02,jitter=0.01" (topic pose|cmd|status|phase;
 /// keys loss, delay, jitter; any subset) into `config`. Throws
 /// perimeter::InputError naming the flag, the key and what was expected.
 void parse_fault_spec(const std::string& spec, FaultConfig& config, const std::string& flag = "--fault");
