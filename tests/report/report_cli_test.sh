@@ -177,7 +177,7 @@ check overlay_figures $PY - "$WORK/kin" "$WORK/quad" "$WORK/cmp" <<'PY'
 import json, os, sys
 kin, quad, out = sys.argv[1:4]
 fig = json.load(open(out + "/figures.json"))
-assert sorted(fig["figures"]) == ["compare_W", "compare_min_distance", "compare_sum_speed"], sorted(fig["figures"])
+assert sorted(fig["figures"]) == ["compare_W", "compare_idle", "compare_min_distance", "compare_sum_speed"], sorted(fig["figures"])
 assert [r["model"] for r in fig["runs"]] == ["kinematic", "quadrotor"], fig["runs"]
 for name in fig["figures"]:
     assert os.path.getsize(f"{out}/{name}.png") > 0
@@ -191,6 +191,9 @@ for k, d in enumerate((kin, quad)):
     assert D["min"] == summ["min_distance"] and D["t_at_min"] == summ["min_distance_time"], (k, D)
     S = fig["figures"]["compare_sum_speed"]["runs"][k]
     assert S["last"] == float(rows[-1][4]) and S["points"] == len(rows), (k, S)
+    I = fig["figures"]["compare_idle"]["runs"][k]  # each run's idle figures, as its summary.json has them
+    sv = summ["surveillance"]
+    assert I["max_idle"] == sv["max_idle"] and I["ideal_idle"] == sv["ideal_idle"] and I["bins"] == sv["bins"], (k, I, sv)
 # The two runs differ (the quadrotors do not fly the kinematic paths exactly).
 assert fig["figures"]["compare_W"]["runs"][0]["last"] != fig["figures"]["compare_W"]["runs"][1]["last"]
 assert fig["figures"]["compare_min_distance"]["lines"], "reference lines"

@@ -9,7 +9,8 @@ in a folder DATA and calls
     /usr/bin/python3 perimeter_plot.py --data DATA --out RUN_DIR [--format png,svg,pdf] [--log]
 
 or, for several runs overlaid (`perimeter plot RUN1 RUN2 ... --out DIR`),
-with one --data per run: compare_W, compare_min_distance, compare_sum_speed.
+with one --data per run: compare_W, compare_min_distance, compare_sum_speed, and
+compare_idle when every run measured its idle times.
 
 Needs Debian's python3-matplotlib and python3-numpy. One figure per file:
   paths3d       Fig. 6 (a-c): 3D paths, Gamma in black, start (o) and end (*)
@@ -454,7 +455,8 @@ def fig_idle(info, idle, out, formats):
     if len(open_s):
         ax.plot(open_s, np.zeros_like(open_s), "|", color="grey", ms=12, label="open (passed < 2 times)")
     ax.set_xlim(0, w["length"])
-    ax.set_ylim(bottom=0)
+    known = [v for v in list(mx[np.isfinite(mx)]) + [w["ideal_idle"]] if v is not None]
+    ax.set_ylim(bottom=0, top=1.1 * max(known) if known else None)  # lines off the frame
     ax.set_xlabel("arc length s along $\\Gamma$ [m]")
     ax.set_ylabel("idle time [s]")
     since = "" if w["from"] is None else f" from t = {w['from']:.2f} s"
@@ -504,7 +506,7 @@ def run_labels(infos):
     return labels
 
 
-def compare_figures(infos, metrics, out, formats, log):
+def compare_figures(infos, metrics, out, formats, log, idles=None):
     """Several runs' metrics on one figure each (the paper's Fig. 8: kinematic against dynamic)."""
     labels = run_labels(infos)
     colours = [plt.get_cmap("tab10")(k % 10) for k in range(len(infos))]
@@ -572,7 +574,38 @@ def compare_figures(infos, metrics, out, formats, log):
         if all(label != r[0] for r in refs):
             refs.append((label, nv, dict(color="black", ls="--", lw=1.3)))
     one("compare_sum_speed", "sum_speed", "sum of speeds [m/s]", "sum of speeds of each run (Fig. 8c)", refs)
+    if idles is not None and all(i is not None for i in idles):
+        figures["compare_idle"] = fig_compare_idle(infos, idles, labels, colours, out, formats)
     return figures, labels
+
+
+def fig_compare_idle(infos, idles, labels, colours, out, formats):
+    """Each run's longest idle time per bin along Gamma (arc length as a fraction of its L) and its
+    L / (N v) dashed: with and without even spacing on one figure."""
+    fig, ax = plt.subplots(figsize=SIZE)
+    rec = {"runs": []}
+    top = 0.0
+    for k, (info, idle) in enumerate(zip(infos, idles)):
+        w = info["surveillance"]
+        s, mx = idle["s"] / w["length"], idle["max_idle"]
+        ax.plot(s, mx, color=colours[k], ls=RUN_STYLES[k % len(RUN_STYLES)], lw=1.7, label=info["name"])
+        r = {"label": labels[k], "name": info["name"], "max_idle": w["max_idle"], "ideal_idle": w["ideal_idle"],
+             "bins": int(len(s))}
+        if w["ideal_idle"] is not None:
+            ax.axhline(w["ideal_idle"], color=colours[k], ls=(0, (2, 2)), lw=1.2,
+                       label=f"$L / (N v)$ = {w['ideal_idle']:.3g} s")
+        top = max([top] + [v for v in (w["max_idle"], w["ideal_idle"]) if v is not None])
+        rec["runs"].append(r)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(bottom=0, top=1.1 * top if top > 0 else None)
+    ax.set_xlabel("arc length along $\\Gamma$, as a fraction of its length $L$")
+    ax.set_ylabel("longest idle time of the bin [s]")
+    ax.set_title("idle time along $\\Gamma$ of each run (dotted: its $L / (N v)$)")
+    outside_legend(ax, fontsize=9)
+    fig.tight_layout()
+    layout_record(fig, rec)
+    save(fig, out, "compare_idle", formats, rec)
+    return rec
 
 
 def write_index(out, side):
@@ -603,7 +636,9 @@ def main():
             infos.append(json.load(fh))
         metrics_of.append(load_csv(os.path.join(d, "metrics.csv")))
     if len(a.data) > 1:
-        figures, labels = compare_figures(infos, metrics_of, a.out, formats, a.log)
+        idles = [load_csv(os.path.join(d, "idle.csv")) if i.get("surveillance") and
+                 os.path.exists(os.path.join(d, "idle.csv")) else None for d, i in zip(a.data, infos)]
+        figures, labels = compare_figures(infos, metrics_of, a.out, formats, a.log, idles)
         write_index(a.out, {"runs": [{"label": l, "name": i["name"], "model": i["model"], "run_dir": i["run_dir"]}
                                      for l, i in zip(labels, infos)], "figures": figures})
         if not a.quiet:

@@ -224,10 +224,10 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   }
 
   // Idle time per bin along Gamma (summary.json's surveillance), for the
-  // idle and idle3d figures; none in an older folder.
+  // idle and idle3d figures and, overlaid (metrics_only), compare_idle;
+  // none in an older folder.
   nlohmann::ordered_json jw = nullptr;
-  std::optional<io::SurveillanceBins> bins;
-  if (!o.metrics_only) bins = io::read_surveillance_bins(run_dir, sc.curve);
+  const std::optional<io::SurveillanceBins> bins = io::read_surveillance_bins(run_dir, sc.curve);
   if (const std::optional<io::SurveillanceBins>& w = bins) {
     const auto idle_p = data_dir / "idle.csv";
     std::FILE* f = open_out(idle_p);
