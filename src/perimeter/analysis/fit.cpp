@@ -227,7 +227,8 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
       w.beta = solve_ls(A, y, sw, K, lambda_w);
     }
     double wmin = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < kAngles; ++j) wmin = std::min(wmin, w.even(2 * M_PI * j / kAngles) + w.odd(2 * M_PI * j / kAngles));
+    const AngleGrid& grid = angle_grid();  // theta_j = 2 pi j / kAngles, as the expression below had it
+    for (int j = 0; j < kAngles; ++j) wmin = std::min(wmin, w.even_at(grid, j) + w.odd_at(grid, j));
     A1 m;
     m.f.K = K;
     m.c0 = 0.5 * std::max(wmin, 0.25);

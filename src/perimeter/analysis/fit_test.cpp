@@ -11,6 +11,7 @@
 
 #include "perimeter/analysis/check.hpp"
 #include "perimeter/analysis/fit.hpp"
+#include "perimeter/analysis/fourier_model.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression_function.hpp"
 
@@ -53,6 +54,26 @@ void expect_single_minimum(const FitResult& f, const std::vector<CriticalPoint>&
   EXPECT_EQ(cps[0].effect, "repelling");
   EXPECT_LT(cps[0].alpha1, 0.0);
   EXPECT_LT((cps[0].p - f.centre).norm(), 1e-6 * f.scale);
+}
+
+// The angle grid (fourier_model.hpp) gives the bits std::cos / std::sin gave
+// at theta_j = 2 pi j / kAngles: the blend order and W's minimum are the
+// same numbers as when each angle called them, for every K the fit allows.
+TEST(Fit, TheAngleGridIsTheDirectEvaluationBitForBit) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const fit_detail::AngleGrid& g = fit_detail::angle_grid();
+  for (const int K : {1, 2, 3, 4, 7, 24, 40}) {
+    fit_detail::Fourier f;
+    f.K = K;
+    f.beta.resize(2 * K + 1);
+    for (int i = 0; i <= 2 * K; ++i) f.beta[i] = U(rng);
+    for (int j = 0; j < fit_detail::kAngles; ++j) {
+      const double th = 2 * M_PI * j / fit_detail::kAngles;
+      ASSERT_EQ(f.even_at(g, j), f.even(th)) << "K " << K << " j " << j;
+      ASSERT_EQ(f.odd_at(g, j), f.odd(th)) << "K " << K << " j " << j;
+    }
+  }
 }
 
 TEST(Fit, ReproducesAnEllipseWithAKnownHeight) {

@@ -78,16 +78,35 @@ std::string u_text(const Frame& F, char var, double c) {
 
 }  // namespace
 
+const AngleGrid& angle_grid() {
+  static const AngleGrid grid = [] {
+    AngleGrid g;
+    g.c.resize(static_cast<std::size_t>(kAngles) * kMaxHarmonic);
+    g.s.resize(g.c.size());
+    const double h = 2.0 * M_PI / kAngles;
+    for (int j = 0; j < kAngles; ++j) {
+      const double th = j * h;
+      for (int k = 1; k <= kMaxHarmonic; ++k) {
+        const auto at = static_cast<std::size_t>(j * kMaxHarmonic + k - 1);
+        g.c[at] = std::cos(k * th);
+        g.s[at] = std::sin(k * th);
+      }
+    }
+    return g;
+  }();
+  return grid;
+}
+
 // Smallest even N >= n_min with N P - (N+1)|O| > 0 at every angle, the gap
 // between the checked angles covered by the Lipschitz bound; 0 if P <= |O| somewhere.
 int blend_order(const Fourier& f, int n_min, double* worst_margin) {
   const double h = 2.0 * M_PI / kAngles;
   double min_gap = std::numeric_limits<double>::infinity(), max_ratio = 0.0;
   std::vector<double> P(kAngles), O(kAngles);
+  const AngleGrid& g = angle_grid();
   for (int j = 0; j < kAngles; ++j) {
-    const double th = j * h;
-    P[j] = f.even(th);
-    O[j] = f.odd(th);
+    P[j] = f.even_at(g, j);  // = f.even(j * h), bit for bit
+    O[j] = f.odd_at(g, j);
     min_gap = std::min(min_gap, P[j] - std::abs(O[j]));
   }
   if (worst_margin) *worst_margin = min_gap;

@@ -17,6 +17,18 @@
 namespace perimeter::analysis::fit_detail {
 
 constexpr int kAngles = 4096;  // angles at which the condition P >= (1 + 1/N)|O| is checked
+constexpr int kMaxHarmonic = 40;  // FitParams::harmonics and max_harmonics are at most 40
+
+// cos(k theta_j) and sin(k theta_j) at theta_j = j (2 pi / kAngles), k = 1 ..
+// kMaxHarmonic: computed once, as std::cos(k * theta_j) (the same bits), so
+// that the checks at every angle (blend_order, the minimum of W) cost
+// multiply-adds instead of 2 K sincos per angle.
+struct AngleGrid {
+  std::vector<double> c, s;  // [j * kMaxHarmonic + k - 1]
+  double cos_at(int k, int j) const { return c[static_cast<std::size_t>(j * kMaxHarmonic + k - 1)]; }
+  double sin_at(int k, int j) const { return s[static_cast<std::size_t>(j * kMaxHarmonic + k - 1)]; }
+};
+const AngleGrid& angle_grid();
 
 // Fourier coefficients: beta[0] constant, beta[2k-1] cos k theta, beta[2k] sin k theta.
 struct Fourier {
@@ -30,6 +42,17 @@ struct Fourier {
   double odd(double th) const {
     double v = 0;
     for (int k = 1; k <= K; k += 2) v += beta[2 * k - 1] * std::cos(k * th) + beta[2 * k] * std::sin(k * th);
+    return v;
+  }
+  // even(theta_j) and odd(theta_j) at the grid's angle j (AngleGrid): the same bits.
+  double even_at(const AngleGrid& g, int j) const {
+    double v = beta[0];
+    for (int k = 2; k <= K; k += 2) v += beta[2 * k - 1] * g.cos_at(k, j) + beta[2 * k] * g.sin_at(k, j);
+    return v;
+  }
+  double odd_at(const AngleGrid& g, int j) const {
+    double v = 0;
+    for (int k = 1; k <= K; k += 2) v += beta[2 * k - 1] * g.cos_at(k, j) + beta[2 * k] * g.sin_at(k, j);
     return v;
   }
   // sum over harmonics of the given parity of k (|a_k| + |b_k|): a bound on |d/dtheta|
