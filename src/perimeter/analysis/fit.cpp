@@ -196,6 +196,8 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     S[i].z = (at_xyz[i].z() - F.zc) / F.L;
     F.s_min = std::min(F.s_min, S[i].s);
   }
+  const int k_most = params.harmonics > 0 ? params.harmonics : params.max_harmonics;  // the largest K tried below
+  for (Sample& sm : S) sm.set_trig(k_most);
   res.scale = F.L;
   if (nS > n) res.notes.push_back(std::to_string(nS - n) + " pseudo-samples on long polygon edges (weight 0.1) shape the fit between sparse samples");
 
@@ -220,7 +222,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
       for (std::size_t i = 0; i < nS; ++i) {
         const auto r = static_cast<Eigen::Index>(i);
         A(r, 0) = 1.0;
-        for (int k = 1; k <= K; ++k) { A(r, 2 * k - 1) = std::cos(k * S[i].th); A(r, 2 * k) = std::sin(k * S[i].th); }
+        for (int k = 1; k <= K; ++k) { A(r, 2 * k - 1) = S[i].cs[2 * k - 2]; A(r, 2 * k) = S[i].cs[2 * k - 1]; }  // cos, sin(k th)
         y[r] = 1.0 / S[i].s;
         sw[r] = std::sqrt(S[i].w) * S[i].s * S[i].r / 2.0;  // d(1/s) ~ 2 dr / r^3
       }
@@ -250,7 +252,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     md.a1 = m;
     // kappa: |grad alpha1| ~ 1 /m on Gamma (median over the samples)
     std::vector<double> g(n);
-    for (std::size_t i = 0; i < n; ++i) g[i] = m.grad_norm(S[i].s, S[i].th) / F.L;
+    for (std::size_t i = 0; i < n; ++i) g[i] = m.grad_norm(S[i].s, S[i]) / F.L;
     std::nth_element(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(n / 2), g.end());
     md.kappa = 1.0 / g[n / 2];
     // Phi: heights at the samples' rays' crossings of the fitted alpha1 = 0
@@ -265,9 +267,9 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
         double r = S[i].r;
         for (int it = 0; it < 60; ++it) {
           double Fr = 0, Ft = 0;
-          m.partials(r * r, S[i].th, Fr, Ft);
+          m.partials(r * r, S[i], Fr, Ft);
           if (!(Fr > 0)) break;
-          const double step = -m.value(r * r, S[i].th) / Fr;  // Newton along the ray (F increases along it)
+          const double step = -m.value(r * r, S[i]) / Fr;  // Newton along the ray (F increases along it)
           r += std::clamp(step, -0.5 * r, 0.5 * r);
           if (std::abs(step) < 1e-14) break;
         }
@@ -276,8 +278,8 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
         A(row, 0) = 1.0;
         for (int k = 1; k <= K; ++k) {
           const double f = k % 2 == 0 ? qM : qM1;
-          A(row, 2 * k - 1) = f * std::cos(k * S[i].th);
-          A(row, 2 * k) = f * std::sin(k * S[i].th);
+          A(row, 2 * k - 1) = f * S[i].cs[2 * k - 2];  // cos(k th)
+          A(row, 2 * k) = f * S[i].cs[2 * k - 1];      // sin(k th)
         }
         y[row] = S[i].z;
         sw[row] = std::sqrt(S[i].w);
@@ -301,11 +303,11 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
   auto approx_max = [&](const Model& md) {
     double worst = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double dr = md.a1.value(S[i].s, S[i].th) / md.a1.grad_norm(S[i].s, S[i].th) * F.L;
+      const double dr = md.a1.value(S[i].s, S[i]) / md.a1.grad_norm(S[i].s, S[i]) * F.L;
       const double s = S[i].s, q2 = s / (s + md.eh2), qM = std::pow(q2, 0.5 * md.M), qM1 = qM * std::sqrt(q2);
       double h = md.ph.beta[0];
       for (int k = 1; k <= md.ph.K; ++k)
-        h += (k % 2 == 0 ? qM : qM1) * (md.ph.beta[2 * k - 1] * std::cos(k * S[i].th) + md.ph.beta[2 * k] * std::sin(k * S[i].th));
+        h += (k % 2 == 0 ? qM : qM1) * (md.ph.beta[2 * k - 1] * S[i].cs[2 * k - 2] + md.ph.beta[2 * k] * S[i].cs[2 * k - 1]);
       const double dz = (h - S[i].z) * F.L;
       worst = std::max(worst, std::hypot(dr, dz));
     }

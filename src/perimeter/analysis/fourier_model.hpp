@@ -68,44 +68,57 @@ struct Sample {
   double s = 0, th = 0, r = 0;  // scaled squared radius, angle about c, scaled radius
   double w = 0;                 // arc weight (sums to 1)
   double z = 0;                 // scaled height (z - zc) / L
+  // cos(k th), sin(k th) at [2 (k - 1)], [2 (k - 1) + 1], k = 1 .. K of the
+  // largest model tried (set_trig): A1's row, partials and value read them
+  // instead of calling std::cos/std::sin (the same bits) at every iteration.
+  std::vector<double> cs;
+  void set_trig(int K) {
+    cs.resize(static_cast<std::size_t>(2 * K));
+    for (int k = 1; k <= K; ++k) {
+      cs[static_cast<std::size_t>(2 * k - 2)] = std::cos(k * th);
+      cs[static_cast<std::size_t>(2 * k - 1)] = std::sin(k * th);
+    }
+  }
 };
 
 struct A1 {
   Fourier f;
   int N = 2;
   double c0 = 0, e2 = 0;
-  // F = c0 s + s q^N P + s q^(N+1) O - 1 (scaled, kappa = 1); its basis row.
-  void row(double s, double th, Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> out) const {
+  // F = c0 s + s q^N P + s q^(N+1) O - 1 (scaled, kappa = 1); its basis row,
+  // at the scaled squared radius s on sample p's ray (p.cs: cos/sin(k th)).
+  void row(double s, const Sample& p, Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> out) const {
     const double q2 = s / (s + e2), qN = std::pow(q2, 0.5 * N), qN1 = qN * std::sqrt(q2);
     out[0] = s * qN;
     for (int k = 1; k <= f.K; ++k) {
       const double g = s * (k % 2 == 0 ? qN : qN1);
-      out[2 * k - 1] = g * std::cos(k * th);
-      out[2 * k] = g * std::sin(k * th);
+      out[2 * k - 1] = g * p.cs[static_cast<std::size_t>(2 * k - 2)];
+      out[2 * k] = g * p.cs[static_cast<std::size_t>(2 * k - 1)];
     }
   }
-  // Partial derivatives of F in scaled units at (s, th): dF/dr, with
+  // Partial derivatives of F in scaled units at s on p's ray: dF/dr, with
   // d/dr (s q^n) = r q^n (2 + n (1 - q^2)), and dF/dtheta.
-  void partials(double s, double th, double& Fr, double& Ft) const {
+  void partials(double s, const Sample& p, double& Fr, double& Ft) const {
     const double r = std::sqrt(s), q2 = s / (s + e2);
     const double qN = std::pow(q2, 0.5 * N), qN1 = qN * std::sqrt(q2);
     const double dN = r * qN * (2.0 + N * (1.0 - q2)), dN1 = r * qN1 * (2.0 + (N + 1) * (1.0 - q2));
     Fr = 2.0 * c0 * r + dN * f.beta[0];
     Ft = 0.0;
     for (int k = 1; k <= f.K; ++k) {
-      const double a = f.beta[2 * k - 1], b = f.beta[2 * k], c = std::cos(k * th), sn = std::sin(k * th);
+      const double a = f.beta[2 * k - 1], b = f.beta[2 * k];
+      const double c = p.cs[static_cast<std::size_t>(2 * k - 2)], sn = p.cs[static_cast<std::size_t>(2 * k - 1)];
       Fr += (k % 2 == 0 ? dN : dN1) * (a * c + b * sn);
       Ft += s * (k % 2 == 0 ? qN : qN1) * k * (-a * sn + b * c);
     }
   }
-  double grad_norm(double s, double th) const {
+  double grad_norm(double s, const Sample& p) const {
     double Fr = 0, Ft = 0;
-    partials(s, th, Fr, Ft);
+    partials(s, p, Fr, Ft);
     return std::hypot(Fr, Ft / std::sqrt(s));
   }
-  double value(double s, double th) const {
+  double value(double s, const Sample& p) const {
     Eigen::RowVectorXd rw(2 * f.K + 1);
-    row(s, th, rw);
+    row(s, p, rw);
     return c0 * s + rw.dot(f.beta) - 1.0;
   }
 };

@@ -33,14 +33,14 @@ void fit_a1(A1& m, const std::vector<Sample>& S, double lambda) {
   Eigen::MatrixXd A(n, 2 * m.f.K + 1);
   Eigen::VectorXd y(n), sw(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    m.row(S[i].s, S[i].th, A.row(i));
+    m.row(S[i].s, S[i], A.row(i));
     y[i] = 1.0 - m.c0 * S[i].s;
     sw[i] = std::sqrt(S[i].w) * S[i].r / 2.0;  // first pass: |grad F| ~ 2 / r
   }
   for (int pass = 0; pass < 3; ++pass) {
     m.f.beta = solve_ls(A, y, sw, m.f.K, lambda);
     for (Eigen::Index i = 0; i < n; ++i) {
-      const double g = m.grad_norm(S[i].s, S[i].th);
+      const double g = m.grad_norm(S[i].s, S[i]);
       sw[i] = std::sqrt(S[i].w) / std::max(g, 1e-6);
     }
   }
