@@ -3,25 +3,40 @@
 // fused instructions (scales, a + c b, integer powers) where exact.
 #include "perimeter/curve/expression_internal.hpp"
 
+#include <cstring>
 #include <string>
 
 namespace perimeter::curve {
 
 using namespace detail;
 
+ExpressionCompiler::InstrKey ExpressionCompiler::key_of(const Instr& in) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &in.c, sizeof bits);  // bit for bit: 0.0 and -0.0, NaN payloads stay apart
+  return {in.op, in.n, in.a, in.b, bits};
+}
+
 ExpressionCompiler::Operand ExpressionCompiler::emit_instr(Op op, std::uint16_t a, std::uint16_t b, double c, int n) {
-  if (tape_.size() + 2 >= Expression::max_slots)
-    fail(0, "expression too large: it needs more than " +
-                std::to_string(Expression::max_slots) +
-                " evaluation slots (the fixed scratch of the control loop)");
   Instr in;
   in.op = static_cast<std::uint8_t>(op);
   in.a = a;
   in.b = b;
   in.c = c;
   in.n = static_cast<std::int16_t>(n);
+  const InstrKey key = key_of(in);
+  if (const auto it = emitted_.find(key); it != emitted_.end()) {
+    shared_[static_cast<std::size_t>(it->second) - 2] = true;  // a second consumer: no rewrite in place from now on
+    return {false, 0.0, it->second};
+  }
+  if (tape_.size() + 2 >= Expression::max_slots)
+    fail(0, "expression too large: it needs more than " +
+                std::to_string(Expression::max_slots) +
+                " evaluation slots (the fixed scratch of the control loop)");
   tape_.push_back(in);
-  return {false, 0.0, static_cast<std::uint16_t>(tape_.size() + 1)};
+  shared_.push_back(false);
+  const auto slot = static_cast<std::uint16_t>(tape_.size() + 1);
+  emitted_.emplace(key, slot);
+  return {false, 0.0, slot};
 }
 
 std::uint16_t ExpressionCompiler::slot_of(const Operand& o) {
@@ -29,10 +44,13 @@ std::uint16_t ExpressionCompiler::slot_of(const Operand& o) {
   return emit_instr(Op::konst, 0, 0, o.c).slot;
 }
 
-// The instruction that produced slot s if it is the last one emitted (in a
-// tree every slot has one consumer, so it may be rewritten in place).
+// The instruction that produced slot s if it is the last one emitted and s
+// has one consumer (the caller), so that it may be rewritten in place; the
+// caller may rewrite it, so it leaves the CSE table (its slot is then no
+// longer what the old instruction computes).
 ExpressionCompiler::Instr* ExpressionCompiler::last_producer(std::uint16_t s) {
-  if (s < 2 || tape_.empty() || s != tape_.size() + 1) return nullptr;
+  if (s < 2 || tape_.empty() || s != tape_.size() + 1 || shared_.back()) return nullptr;
+  emitted_.erase(key_of(tape_.back()));
   return &tape_.back();
 }
 

@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -167,6 +168,30 @@ class ExpressionCompiler {
   };
 
   Operand emit_instr(detail::Op op, std::uint16_t a, std::uint16_t b, double c, int n = 0);
+  // Common subexpressions (value numbering): an instruction already on the
+  // tape with the same opcode, operands, constant (bit for bit) and power is
+  // not emitted again; its slot is reused and marked shared. Each slot's
+  // value is a pure function of its instruction and operands, so the tape
+  // computes the same bits with fewer instructions (a fitted curve repeats
+  // its scaled coordinates dozens of times). The in-place rewrites below
+  // (fusions into the last producer) apply only to unshared slots, and drop
+  // the rewritten slot from the table.
+  struct InstrKey {
+    std::uint8_t op;
+    std::int16_t n;
+    std::uint16_t a, b;
+    std::uint64_t c_bits;
+    bool operator==(const InstrKey&) const = default;
+  };
+  struct InstrKeyHash {
+    std::size_t operator()(const InstrKey& k) const noexcept {
+      std::uint64_t h = k.c_bits * 0x9E3779B97F4A7C15ull;
+      h ^= (static_cast<std::uint64_t>(k.op) << 48) ^ (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.n)) << 32) ^
+           (static_cast<std::uint64_t>(k.a) << 16) ^ k.b;
+      return static_cast<std::size_t>(h ^ (h >> 29));
+    }
+  };
+  static InstrKey key_of(const Instr& in);
   std::uint16_t slot_of(const Operand& o);
   Instr* last_producer(std::uint16_t s);
   static bool has_op(const Instr* in, detail::Op op);
@@ -195,6 +220,8 @@ class ExpressionCompiler {
   int parse_depth_ = 0;
   std::vector<Node> nodes_;
   std::vector<Instr> tape_;
+  std::unordered_map<InstrKey, std::uint16_t, InstrKeyHash> emitted_;  // instruction -> its slot (CSE)
+  std::vector<bool> shared_;  // per tape index: the slot has more than one consumer
   bool uses_x_ = false;
   bool uses_y_ = false;
 };

@@ -316,18 +316,56 @@ TEST(ExpressionErrors, IsAnInputError) {
   EXPECT_THROW((void)make_expression_function("0.5*z"), ExpressionError);
 }
 
+// CSE (expression_emit.cpp) reuses a slot only for an identical
+// instruction, and never rewrites a shared slot in place: the fused forms
+// (a + c b, -(c v), c (v^n)) stay right when their operand is also used
+// elsewhere, and every result is the bits of the expression written out.
+TEST(ExpressionCse, SharedSlotsAreNeverRewrittenAndResultsAreUnchanged) {
+  struct Case {
+    const char* src;
+    double (*f)(double, double);
+  };
+  const Case cases[] = {
+      {"x^2 + -(x^2)", [](double x, double) { return x * x + -(x * x); }},
+      {"2*x + y + 2*x", [](double x, double y) { return 2 * x + y + 2 * x; }},
+      {"y - 3*x + 3*x", [](double x, double y) { return y - 3 * x + 3 * x; }},
+      {"-(2*x) * (2*x)", [](double x, double) { return -(2 * x) * (2 * x); }},
+      {"3*(x^5) + x^5", [](double x, double) { return 3 * std::pow(x, 5) + std::pow(x, 5); }},
+      // the shared slot is the last producer when the fusion is tried (sin:
+      // not a polynomial, so the tape runs, not the polynomial fast path):
+      {"sin(x)^5 + 3*(sin(x)^5)", [](double x, double) { return std::pow(std::sin(x), 5) + 3 * std::pow(std::sin(x), 5); }},
+      {"sin(x)^2 + 3*(sin(x)^2)", [](double x, double) { return std::sin(x) * std::sin(x) + 3 * (std::sin(x) * std::sin(x)); }},
+      {"2*sin(x) + y*(-(2*sin(x)))", [](double x, double y) { return 2 * std::sin(x) + y * (-(2 * std::sin(x))); }},
+      {"2*sin(x) + (y + 2*sin(x))", [](double x, double y) { return 2 * std::sin(x) + (y + 2 * std::sin(x)); }},
+      {"2*sin(x) + (y - 2*sin(x))", [](double x, double y) { return 2 * std::sin(x) + (y - 2 * std::sin(x)); }},
+      {"((x+1)/2)^2 + ((x+1)/2)*((y-1)/2) + ((y-1)/2)^2",
+       [](double x, double y) { return ((x + 1) / 2) * ((x + 1) / 2) + ((x + 1) / 2) * ((y - 1) / 2) + ((y - 1) / 2) * ((y - 1) / 2); }},
+      {"sin(x*y) + cos(x*y) * sin(x*y)", [](double x, double y) { return std::sin(x * y) + std::cos(x * y) * std::sin(x * y); }},
+  };
+  for (const Case& c : cases) {
+    const Expression e = Expression::compile(c.src);
+    for (const double x : {-1.3, 0.4, 2.0})
+      for (const double y : {-0.7, 0.9}) EXPECT_NEAR(e.value(x, y), c.f(x, y), 1e-12 * (1 + std::abs(c.f(x, y)))) << c.src;
+  }
+  // The scaled coordinates of a fitted curve appear once on the tape.
+  const Expression u = Expression::compile("((x-1.5)/2.5)^2 + ((x-1.5)/2.5)*y + ((x-1.5)/2.5)");
+  EXPECT_LE(u.tape_size(), 6u);  // add_c, div_c, sq, mul, add, add
+}
+
 TEST(ExpressionErrors, TapeCapacityBoundary) {
-  // n terms sin(x) + ... + sin(x): n sines and n - 1 additions, i.e. 2n - 1
-  // instructions plus the x and y slots = 2n + 1 slots.
+  // n distinct terms sin(x+1) + ... + sin(x+n): n add_c, n sines and n - 1
+  // additions, i.e. 3n - 1 instructions plus the x and y slots = 3n + 1 slots.
   const auto sum_of_sines = [](int n) {
-    std::string s = "sin(x)";
-    for (int k = 1; k < n; ++k) s += "+sin(x)";
+    std::string s = "sin(x+1)";
+    for (int k = 2; k <= n; ++k) s += "+sin(x+" + std::to_string(k) + ")";
     return s;
   };
-  const int n_max = static_cast<int>(Expression::max_slots - 1) / 2;  // 2n + 1 <= 512
+  const int n_max = static_cast<int>(Expression::max_slots - 1) / 3;  // 3n + 1 <= 512
   const Expression ok = Expression::compile(sum_of_sines(n_max));
-  EXPECT_EQ(ok.tape_size(), static_cast<std::size_t>(2 * n_max - 1));
-  EXPECT_NEAR(ok.value(0.5, 0.0), n_max * std::sin(0.5), 1e-12 * n_max);
+  EXPECT_EQ(ok.tape_size(), static_cast<std::size_t>(3 * n_max - 1));
+  double want = 0.0;
+  for (int k = 1; k <= n_max; ++k) want += std::sin(0.5 + k);
+  EXPECT_NEAR(ok.value(0.5, 0.0), want, 1e-12 * n_max);
   try {
     (void)Expression::compile(sum_of_sines(n_max + 1));
     ADD_FAILURE() << "no error";
@@ -336,6 +374,13 @@ TEST(ExpressionErrors, TapeCapacityBoundary) {
     EXPECT_NE(err.reason().find("too large"), std::string::npos) << err.reason();
     EXPECT_NE(err.reason().find("512"), std::string::npos) << err.reason();
   }
+  // A repeated subexpression is computed once (CSE): sin(x) + ... + sin(x),
+  // 300 times, is one sine and 299 additions (599 instructions without CSE: too large).
+  std::string same = "sin(x)";
+  for (int k = 1; k < 300; ++k) same += "+sin(x)";
+  const Expression cse = Expression::compile(same);
+  EXPECT_EQ(cse.tape_size(), 300u);
+  EXPECT_NEAR(cse.value(0.5, 0.0), 300 * std::sin(0.5), 1e-12 * 300);
   // Constant subtrees fold away and take no slot.
   std::string folded = "x";
   for (int k = 0; k < 600; ++k) folded += "+(1*2)";
