@@ -31,6 +31,7 @@ struct BenchOptions {
   std::size_t chunk = 0; // robots per work unit; 0: the engine's default (EngineOptions::auto_chunk)
   std::string csv;
   bool quick = false;
+  double rate = 50.0;  // [Hz] the control rate the real-time factor is for (the paper's 50 Hz commands)
 };
 
 // The paper's curve (Sec. 5.3) scaled by s (curve::scale_curve, as
@@ -165,11 +166,20 @@ int bench(const BenchOptions& o) {
     csv = std::fopen(o.csv.c_str(), "w");
     if (!csv) throw InputError(o.csv + ": cannot write");
     std::fputs("layout,curve,robots,threads,steps,robot_steps_per_s,ns_per_robot_step,engine_bytes_per_robot,"
-               "rss_bytes_per_robot,mean_list_length,list_rebuilds\n",
+               "rss_bytes_per_robot,mean_list_length,list_rebuilds,real_time_factor\n",
                csv);
   }
-  std::printf("%-9s %-10s %9s %7s %6s %14s %10s %12s %12s %8s\n", "layout", "curve", "robots", "threads", "steps",
-              "robot-steps/s", "ns/r-step", "B/robot(eng)", "B/robot(RSS)", "list");
+  // x real time: simulated seconds per wall-clock second when each step is
+  // 1 / rate s (robot-steps/s over N rate): >= 1 keeps up with a team
+  // commanded at `rate`.
+  std::printf("%-9s %-10s %9s %7s %6s %14s %10s %12s %12s %8s %11s\n", "layout", "curve", "robots", "threads", "steps",
+              "robot-steps/s", "ns/r-step", "B/robot(eng)", "B/robot(RSS)", "list", "x real time");
+  struct Verdict {
+    std::string layout, kind;
+    std::size_t n;
+    double factor;
+  };
+  std::vector<Verdict> largest;  // per layout and curve: the largest N
   for (const std::string layout : {"on_curve", "cloud"}) {
     for (const std::size_t n : o.sizes) {
       const Case c = make_case(layout, n);
@@ -201,15 +211,30 @@ int bench(const BenchOptions& o) {
         // earlier case is reused, so growth is a lower bound (never < 0).
         const double rss_b =
             1024.0 * static_cast<double>(std::max(0L, current_rss_kib() - rss0)) / static_cast<double>(n);
-        std::printf("%-9s %-10s %9zu %7u %6zu %14.4g %10.1f %12.0f %12.0f %8.1f\n", layout.c_str(), kind.c_str(), n,
-                    eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length());
+        const double real_time = rate / (static_cast<double>(n) * o.rate);
+        std::printf("%-9s %-10s %9zu %7u %6zu %14.4g %10.1f %12.0f %12.0f %8.1f %11.3g\n", layout.c_str(), kind.c_str(), n,
+                    eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length(), real_time);
         std::fflush(stdout);
         if (csv) {
-          std::fprintf(csv, "%s,%s,%zu,%u,%zu,%.6g,%.4g,%.1f,%.1f,%.2f,%zu\n", layout.c_str(), kind.c_str(), n,
+          std::fprintf(csv, "%s,%s,%zu,%u,%zu,%.6g,%.4g,%.1f,%.1f,%.2f,%zu,%.4g\n", layout.c_str(), kind.c_str(), n,
                        eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length(),
-                       eng.list_rebuilds());
+                       eng.list_rebuilds(), real_time);
         }
+        auto it = std::find_if(largest.begin(), largest.end(),
+                               [&](const Verdict& v) { return v.layout == layout && v.kind == kind; });
+        if (it == largest.end()) largest.push_back({layout, kind, n, real_time});
+        else if (n >= it->n) *it = {layout, kind, n, real_time};
       }
+    }
+  }
+  for (const Verdict& v : largest) {
+    if (v.factor >= 1.0) {
+      std::printf("real time: %zu robots (%s, %s) at %g Hz: yes, %.3gx real time on this machine\n", v.n,
+                  v.layout.c_str(), v.kind.c_str(), o.rate, v.factor);
+    } else {
+      std::printf("real time: %zu robots (%s, %s) at %g Hz: no, %.3gx real time on this machine (needs %.3gx the "
+                  "throughput)\n",
+                  v.n, v.layout.c_str(), v.kind.c_str(), o.rate, v.factor, 1.0 / v.factor);
     }
   }
   std::printf("peak RSS of this process: %.1f MB\n", static_cast<double>(peak_rss_kib()) / 1024.0);
@@ -230,12 +255,17 @@ void add_bench(CLI::App& app, Action& action) {
   cmd->add_option("--chunk", o->chunk,
                   "Kinematic engine's robots per work unit (default 0: about 8 chunks, at least 256 robots each, below 16384 robots; 2048 above)");
   cmd->add_option("--seconds", o->seconds, "Measuring time per case [s] (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--rate", o->rate,
+                  "[Hz] control rate of the real-time factor (default 50, the paper's commands): simulated s per "
+                  "wall s at one step per 1/rate s")
+      ->check(CLI::Range(1e-3, 1e6));
   cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
   cmd->footer(
       "\nCases: robots evenly spaced on the paper's curve scaled to fit N (on_curve, two\n"
       "neighbours each) and a dense cloud in a 1 m tube around it (cloud, ~6 neighbours each),\n"
       "each with the built-in preset and with the same curve as expressions. Reports\n"
-      "robot-steps/s, ns per robot-step, bytes per robot (engine's own count and RSS growth).\n"
+      "robot-steps/s, ns per robot-step, bytes per robot (engine's own count and RSS growth) and\n"
+      "x real time (simulated s per wall s at one step per 1/--rate s), with a verdict for the largest N.\n"
       "--model quadrotor: hovering hummingbirds on the same curve through the whole Sec. 5.2\n"
       "pipeline (mocap, controller + eq. (8) at 50 Hz, radio, eq. (9) + rigid body at 1 kHz);\n"
       "reports vehicle-steps/s (one vehicle through one 1 kHz tick), ns per vehicle-step and\n"

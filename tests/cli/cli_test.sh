@@ -259,4 +259,17 @@ r = s["non_converged"][0]
 assert (r["id"], r["reason"], r["V"], r["tail_V"], r["speed"], r["position"]) == (7, "critical_point", 16.0, 16.0, 0.0, [0.0, 0.0, -1.0]), r
 PY
 
+# ---- bench: the real-time factor (issue 19): simulated s per wall s at one step per 1/rate s ----
+expect 0 "real time: 200 robots \(cloud, expression\) at 50 Hz: (yes|no), " bench --sizes 100 200 --seconds 0.05 -j 1 --csv "$WORK/bench.csv"
+expect 0 "real time: 100 robots \(on_curve, preset\) at 1000 Hz: (yes|no), " bench --sizes 100 --seconds 0.05 -j 1 --rate 1000
+expect 2 "rate" bench --sizes 100 --rate 0
+/usr/bin/python3 - "$WORK/bench.csv" <<'PY' && ok || bad "bench.csv: real_time_factor"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 8, len(rows)  # 2 layouts x 2 sizes x 2 curves
+for r in rows:
+    want = float(r["robot_steps_per_s"]) / (int(r["robots"]) * 50.0)
+    assert abs(float(r["real_time_factor"]) - want) <= 1e-3 * want, (r, want)
+PY
+
 finish cli
