@@ -10,6 +10,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/core/error.hpp"
@@ -32,6 +35,7 @@ struct BenchOptions {
   std::string csv;
   bool quick = false;
   double rate = 50.0;  // [Hz] the control rate the real-time factor is for (the paper's 50 Hz commands)
+  bool no_roofline = false;
 };
 
 // The paper's curve (Sec. 5.3) scaled by s (curve::scale_curve, as
@@ -82,6 +86,33 @@ Case make_case(const std::string& layout, std::size_t n) {
   c.robots.reserve(n);
   for (std::size_t i = 0; i < n; ++i) c.robots.push_back({static_cast<int>(i), pts[i], p});
   return c;
+}
+
+// The machine's memory bandwidth as the engine's threads can use it: the
+// STREAM triad a = b + s c over three arrays of 2^24 doubles each (384 MiB,
+// far above any cache), split across `threads` threads like the engine's
+// chunks, best of five; 24 bytes per element (two reads, one write, as STREAM
+// counts them). [bytes/s]
+double triad_bandwidth(unsigned threads) {
+  constexpr std::size_t n = std::size_t{1} << 24;
+  std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
+  threads = std::max(1u, threads);
+  auto part = [&](unsigned k, double s) {
+    const std::size_t lo = n * k / threads, hi = n * (k + 1) / threads;
+    for (std::size_t i = lo; i < hi; ++i) a[i] = b[i] + s * c[i];
+  };
+  double best = 0.0;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> pool;
+    for (unsigned k = 1; k < threads; ++k) pool.emplace_back(part, k, 0.5 + rep);
+    part(0, 0.5 + rep);
+    for (auto& t : pool) t.join();
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    best = std::max(best, 24.0 * static_cast<double>(n) / dt);
+  }
+  if (a[n / 2] != b[n / 2] + 4.5 * c[n / 2]) throw std::logic_error("bench: triad check failed");  // keeps the loop
+  return best;
 }
 
 long peak_rss_kib() {
@@ -178,8 +209,12 @@ int bench(const BenchOptions& o) {
     std::string layout, kind;
     std::size_t n;
     double factor;
+    double rate = 0.0, bytes = 0.0;
   };
   std::vector<Verdict> largest;  // per layout and curve: the largest N
+  // The memory roof (docs/performance.md, "Against the machine"): the triad
+  // bandwidth over the engine's bytes per robot at the largest N.
+  unsigned threads_used = 1;
   for (const std::string layout : {"on_curve", "cloud"}) {
     for (const std::size_t n : o.sizes) {
       const Case c = make_case(layout, n);
@@ -222,10 +257,26 @@ int bench(const BenchOptions& o) {
         }
         auto it = std::find_if(largest.begin(), largest.end(),
                                [&](const Verdict& v) { return v.layout == layout && v.kind == kind; });
-        if (it == largest.end()) largest.push_back({layout, kind, n, real_time});
-        else if (n >= it->n) *it = {layout, kind, n, real_time};
+        if (it == largest.end()) largest.push_back({layout, kind, n, real_time, rate, eng_b});
+        else if (n >= it->n) *it = {layout, kind, n, real_time, rate, eng_b};
+        threads_used = eng.threads();
       }
     }
+  }
+  if (!o.no_roofline && !largest.empty()) {
+    const double bw = triad_bandwidth(threads_used);
+    std::printf("\nmemory roof (%u threads): triad bandwidth %.3g GB/s over the engine's bytes per robot (each byte of\n"
+                "its state streamed at least once per step):\n",
+                threads_used, bw / 1e9);
+    std::printf("%-9s %-10s %9s %14s %12s %14s %9s\n", "layout", "curve", "robots", "robot-steps/s", "B/robot", "memory roof",
+                "fraction");
+    for (const Verdict& v : largest) {
+      const double memory = bw / v.bytes;
+      std::printf("%-9s %-10s %9zu %14.4g %12.0f %14.4g %8.1f%%\n", v.layout.c_str(), v.kind.c_str(), v.n, v.rate, v.bytes,
+                  memory, 100.0 * v.rate / memory);
+    }
+    std::printf("compute roof: not measured (no hardware counters on this VM to count the engine's arithmetic; "
+                "docs/performance.md)\n\n");
   }
   for (const Verdict& v : largest) {
     if (v.factor >= 1.0) {
@@ -260,6 +311,7 @@ void add_bench(CLI::App& app, Action& action) {
                   "wall s at one step per 1/rate s")
       ->check(CLI::Range(1e-3, 1e6));
   cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
+  cmd->add_flag("--no-roofline", o->no_roofline, "Skip the machine's memory-bandwidth probe (about 1 s, 384 MiB)");
   cmd->footer(
       "\nCases: robots evenly spaced on the paper's curve scaled to fit N (on_curve, two\n"
       "neighbours each) and a dense cloud in a 1 m tube around it (cloud, ~6 neighbours each),\n"

@@ -260,8 +260,9 @@ assert (r["id"], r["reason"], r["V"], r["tail_V"], r["speed"], r["position"]) ==
 PY
 
 # ---- bench: the real-time factor (issue 19): simulated s per wall s at one step per 1/rate s ----
-expect 0 "real time: 200 robots \(cloud, expression\) at 50 Hz: (yes|no), " bench --sizes 100 200 --seconds 0.05 -j 1 --csv "$WORK/bench.csv"
-expect 0 "real time: 100 robots \(on_curve, preset\) at 1000 Hz: (yes|no), " bench --sizes 100 --seconds 0.05 -j 1 --rate 1000
+expect 0 "real time: 200 robots \(cloud, expression\) at 50 Hz: (yes|no), " bench --sizes 100 200 --seconds 0.05 -j 1 --no-roofline --csv "$WORK/bench.csv"
+expect 0 "real time: 100 robots \(on_curve, preset\) at 1000 Hz: (yes|no), " bench --sizes 100 --seconds 0.05 -j 1 --rate 1000 --no-roofline
+expect 0 "memory roof \(1 threads\): triad bandwidth [0-9.]+ GB/s" bench --sizes 100 --seconds 0.05 -j 1
 expect 2 "rate" bench --sizes 100 --rate 0
 /usr/bin/python3 - "$WORK/bench.csv" <<'PY' && ok || bad "bench.csv: real_time_factor"
 import csv, sys
