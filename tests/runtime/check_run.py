@@ -457,6 +457,8 @@ PROFILE_TOPICS = {
         ("rt/px4_0/fmu/in/offboard_control_mode", "px4_msgs::msg::dds_::OffboardControlMode_"),
         ("rt/px4_0/fmu/in/trajectory_setpoint", "px4_msgs::msg::dds_::TrajectorySetpoint_"),
         ("rt/px4_0/fmu/in/vehicle_command", "px4_msgs::msg::dds_::VehicleCommand_"),
+        ("rt/px4_0/fmu/out/vehicle_command_ack", "px4_msgs::msg::dds_::VehicleCommandAck_"),
+        ("rt/px4_0/fmu/out/vehicle_status", "px4_msgs::msg::dds_::VehicleStatus_"),
     ],
     "mocap": [
         ("rt/mocap/poses", "geometry_msgs::msg::dds_::PoseArray_"),

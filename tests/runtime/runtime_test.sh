@@ -282,6 +282,16 @@ profile_*)
   "$DDS_TOPICS" "$DOMAIN" 2 | grep -E '^r[tqr]/' | sort -u > "$WORK/topics.txt" || true
   wait "$L"
   $CHECK profile "$WORK/fleet" "$PROFILE" "$WORK/topics.txt" 37 40 44 0.5
+  if [ "$PROFILE" = px4 ]; then
+    # The vehicles' answers are read: every agent saw its vehicle armed in
+    # offboard (VehicleStatus), its commands acknowledged (VehicleCommandAck).
+    for a in 0 1 2 3; do
+      grep -q "\[px4: armed, offboard\]" "$WORK/fleet/logs/agent_$a.log" ||
+        { echo "FAIL: agent $a never saw its vehicle armed in offboard"; cat "$WORK/fleet/logs/agent_$a.log"; exit 1; }
+      grep -Eq "vehicle commands sent \([1-9][0-9]* acknowledged, [0-9]+ refused, [0-9]+ sent again\)" "$WORK/fleet/logs/agent_$a.log" ||
+        { echo "FAIL: agent $a: no acknowledged command"; cat "$WORK/fleet/logs/agent_$a.log"; exit 1; }
+    done
+  fi
   if [ "$PROFILE" = mocap ]; then
     # Bad options: exit 2 with the field named, before any DDS.
     set +e

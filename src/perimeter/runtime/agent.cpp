@@ -462,6 +462,7 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
   auto world_now = [&] { return (wall_seconds() - t0) * cfg.speed; };
   double last_status_wall = -1e300;
   std::uint32_t reported_malformed = 0;
+  std::string reported_vehicle_state;
   std::fprintf(stderr, "agent %d: domain %d, %zu robots, control period %g s\n", cfg.id, cfg.domain,
                sc.robots.size(), sc.simulation.dt);
   while (!stop.load()) {
@@ -508,6 +509,15 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
                                                 std::to_string(lc.malformed) + " malformed samples refused]";
       if (lc.malformed != reported_malformed && reported_malformed == 0) s.status_changed = true;  // logged once
       reported_malformed = lc.malformed;
+      // The vehicle's own report (px4: VehicleStatus and refused commands): in
+      // the status message, and logged when it changes.
+      if (!lc.vehicle_state.empty()) {
+        s.status.message += " [" + std::string(to_string(cfg.profile.profile)) + ": " + lc.vehicle_state + "]";
+      }
+      if (lc.vehicle_state != reported_vehicle_state) {
+        s.status_changed = true;
+        reported_vehicle_state = lc.vehicle_state;
+      }
     } else if (s.publish) {
       net.publish(s.cmd);
     }
@@ -549,9 +559,13 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
                  cfg.id, last.rejected_nan, last.rejected_unknown, last.rejected_future, last.rejected_stale,
                  link ? link->counters().malformed : 0U, to_string(cfg.profile.profile));
     if (link) {
-      std::fprintf(stderr, "agent %d: profile %s: %u samples, %u setpoints, %u vehicle commands sent\n", cfg.id,
-                   to_string(cfg.profile.profile), link->counters().samples, link->counters().setpoints,
-                   link->counters().vehicle_commands);
+      const LinkCounters& lc = link->counters();
+      std::fprintf(stderr, "agent %d: profile %s: %u samples, %u setpoints, %u vehicle commands sent", cfg.id,
+                   to_string(cfg.profile.profile), lc.samples, lc.setpoints, lc.vehicle_commands);
+      if (cfg.profile.profile == Profile::px4) {
+        std::fprintf(stderr, " (%u acknowledged, %u refused, %u sent again)", lc.acks_accepted, lc.acks_refused, lc.retries);
+      }
+      std::fprintf(stderr, "\n");
     }
   }
   return 0;

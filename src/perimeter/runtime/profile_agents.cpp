@@ -147,6 +147,8 @@ class Px4Agent final : public AgentLink {
     ocm_ = dds_.writer(&px4_msgs_msg_dds__OffboardControlMode__desc, topic_of(ns, "fmu/in/offboard_control_mode"), Q::reliable1);
     sp_ = dds_.writer(&px4_msgs_msg_dds__TrajectorySetpoint__desc, topic_of(ns, "fmu/in/trajectory_setpoint"), Q::reliable1);
     vc_ = dds_.writer(&px4_msgs_msg_dds__VehicleCommand__desc, topic_of(ns, "fmu/in/vehicle_command"), Q::reliable10);
+    ack_ = dds_.reader(&px4_msgs_msg_dds__VehicleCommandAck__desc, topic_of(ns, "fmu/out/vehicle_command_ack"), Q::sensor_be);
+    status_ = dds_.reader(&px4_msgs_msg_dds__VehicleStatus__desc, topic_of(ns, "fmu/out/vehicle_status"), Q::sensor_be);
   }
   void take(std::vector<PoseMsg>& out) override {
     for (const auto& [rid, reader] : odom_) {
@@ -179,13 +181,24 @@ class Px4Agent final : public AgentLink {
     last_wall_ = wall;
     // Between commands (no pose: none computed) the heartbeat goes on, on PX4's clock (world time).
     if ((wall - last_send_) * speed_ >= kHeartbeat && have_) send(last_stamp_, last_v_);
+    read_vehicle();
+    // Offboard and armed asked for (takeoff on): sent again while the
+    // vehicle's status does not show them (a command refused, an ack or the
+    // command itself lost), every kCommandRetry s, at most kMaxRetries times.
+    if (want_offboard_ && status_seen_ && !(armed_ && nav_ == kNavStateOffboard) && retries_ < kMaxRetries &&
+        (wall - asked_wall_) * speed_ >= kCommandRetry) {
+      ++retries_;
+      ++counters_.retries;
+      ask_offboard(wall);
+    }
     if (s == last_) return;
     const FlightState was = last_;
     last_ = s;
     if (s == FlightState::takeoff) {
-      vehicle_command(kCmdDoSetMode, 1.0f, kPx4CustomMainModeOffboard);  // offboard first, then arm (PX4's example order)
-      vehicle_command(kCmdArmDisarm, 1.0f, 0.0f);
+      want_offboard_ = true;
+      ask_offboard(wall);
     } else if (s == FlightState::landing) {
+      want_offboard_ = false;
       vehicle_command(kCmdNavLand, 0.0f, 0.0f);
     } else if (s == FlightState::idle && was == FlightState::landing) {
       vehicle_command(kCmdArmDisarm, 0.0f, 0.0f);
@@ -193,6 +206,40 @@ class Px4Agent final : public AgentLink {
   }
 
  private:
+  void ask_offboard(double wall) {
+    vehicle_command(kCmdDoSetMode, 1.0f, kPx4CustomMainModeOffboard);  // offboard first, then arm (PX4's example order)
+    vehicle_command(kCmdArmDisarm, 1.0f, 0.0f);
+    asked_wall_ = wall;
+  }
+  // The vehicle's answers: acks of our commands (counted; a refusal named in
+  // vehicle_state) and its status (armed, mode).
+  void read_vehicle() {
+    take_samples<px4_msgs_msg_dds__VehicleCommandAck_>(ack_, [&](const auto& a) {
+      if (a.result == kCmdResultAccepted) {
+        ++counters_.acks_accepted;
+        return;
+      }
+      ++counters_.acks_refused;
+      last_refusal_ = "command " + std::to_string(a.command) +
+                      (a.result == kCmdResultTemporarilyRejected ? " temporarily rejected" : " refused (result " + std::to_string(a.result) + ")");
+    });
+    take_samples<px4_msgs_msg_dds__VehicleStatus_>(status_, [&](const auto& v) {
+      if (v.system_id != px4_system_id(id_)) return;  // another vehicle's status
+      status_seen_ = true;
+      armed_ = v.arming_state == kArmingStateArmed;
+      nav_ = v.nav_state;
+    });
+    std::string st;
+    if (status_seen_) {
+      st = std::string(armed_ ? "armed" : "disarmed") + ", " +
+           (nav_ == kNavStateOffboard ? "offboard" : nav_ == kNavStateAutoLand ? "land" : nav_ == kNavStatePosctl ? "position" : "nav_state " + std::to_string(nav_));
+    }
+    if (!last_refusal_.empty()) st += (st.empty() ? "" : "; last ") + last_refusal_;
+    if (want_offboard_ && retries_ >= kMaxRetries && !(armed_ && nav_ == kNavStateOffboard)) {
+      st += "; not armed in offboard after " + std::to_string(kMaxRetries) + " retries";
+    }
+    counters_.vehicle_state = st;
+  }
   void send(double stamp, const Vec3& v) {
     px4_msgs_msg_dds__OffboardControlMode_ m{};
     m.timestamp = to_us(stamp);
@@ -230,7 +277,12 @@ class Px4Agent final : public AgentLink {
   int id_;
   double speed_;
   std::vector<std::pair<int, dds_entity_t>> odom_;
-  dds_entity_t ocm_ = 0, sp_ = 0, vc_ = 0;
+  dds_entity_t ocm_ = 0, sp_ = 0, vc_ = 0, ack_ = 0, status_ = 0;
+  bool want_offboard_ = false, status_seen_ = false, armed_ = false;
+  std::uint8_t nav_ = 0;
+  int retries_ = 0;
+  double asked_wall_ = 0.0;
+  std::string last_refusal_;
   double last_stamp_ = 0.0, last_send_ = -1e300, last_wall_ = 0.0;
   Vec3 last_v_{0, 0, 0};
   bool have_ = false;

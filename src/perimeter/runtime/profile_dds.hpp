@@ -33,6 +33,15 @@ constexpr std::uint32_t kCmdNavLand = 21;          // VEHICLE_CMD_NAV_LAND
 constexpr std::uint32_t kCmdDoSetMode = 176;       // VEHICLE_CMD_DO_SET_MODE: param1 1 (custom), param2 6 (offboard)
 constexpr std::uint32_t kCmdArmDisarm = 400;       // VEHICLE_CMD_COMPONENT_ARM_DISARM: param1 1 arm, 0 disarm
 constexpr float kPx4CustomMainModeOffboard = 6.0f; // PX4_CUSTOM_MAIN_MODE_OFFBOARD
+// msg/VehicleCommandAck.msg and msg/VehicleStatus.msg (release/1.15).
+constexpr std::uint8_t kCmdResultAccepted = 0;            // VEHICLE_CMD_RESULT_ACCEPTED
+constexpr std::uint8_t kCmdResultTemporarilyRejected = 1; // VEHICLE_CMD_RESULT_TEMPORARILY_REJECTED
+constexpr std::uint8_t kArmingStateDisarmed = 1, kArmingStateArmed = 2;
+constexpr std::uint8_t kNavStatePosctl = 2, kNavStateOffboard = 14, kNavStateAutoLand = 18;
+// The agent sends set-mode offboard / arm again while VehicleStatus does not
+// show them, every kCommandRetry [s] (world time), at most kMaxRetries times.
+constexpr double kCommandRetry = 1.0;
+constexpr int kMaxRetries = 5;
 // PX4's offboard rules as the stand-in applies them: the vehicle enters
 // offboard only while OffboardControlMode arrives (within kOffboardFresh)
 // and leaves it, into Land, after COM_OF_LOSS_T (default 1 s) without one.

@@ -214,6 +214,8 @@ class Px4World final : public WorldLink {
       v.ocm = dds_.reader(&px4_msgs_msg_dds__OffboardControlMode__desc, topic_of(ns, "fmu/in/offboard_control_mode"), Q::sensor_be);
       v.sp = dds_.reader(&px4_msgs_msg_dds__TrajectorySetpoint__desc, topic_of(ns, "fmu/in/trajectory_setpoint"), Q::sensor_be);
       v.vc = dds_.reader(&px4_msgs_msg_dds__VehicleCommand__desc, topic_of(ns, "fmu/in/vehicle_command"), Q::reliable10);
+      v.ack = dds_.writer(&px4_msgs_msg_dds__VehicleCommandAck__desc, topic_of(ns, "fmu/out/vehicle_command_ack"), Q::sensor_be_tl);
+      v.status = dds_.writer(&px4_msgs_msg_dds__VehicleStatus__desc, topic_of(ns, "fmu/out/vehicle_status"), Q::sensor_be_tl);
       v_.push_back(v);
     }
   }
@@ -243,11 +245,13 @@ class Px4World final : public WorldLink {
           note(i, "vehicle_command for system " + std::to_string(s.target_system) + " ignored");
           return;
         }
+        std::uint8_t result = kCmdResultAccepted;
         if (s.command == kCmdDoSetMode && s.param1 == 1.0f && s.param2 == kPx4CustomMainModeOffboard) {
           if (now - v.ocm_t <= kOffboardFresh) {
             v.nav = Nav::offboard;
             note(i, "mode offboard");
           } else {
+            result = kCmdResultTemporarilyRejected;  // PX4: offboard needs the setpoint stream first
             note(i, "offboard refused: no offboard_control_mode stream");
           }
         } else if (s.command == kCmdArmDisarm && s.param1 == 1.0f) {
@@ -257,12 +261,21 @@ class Px4World final : public WorldLink {
           if (q[i].z() <= flight_.ground + 0.05 && v.armed) {
             v.armed = false;
             note(i, "disarmed");
+          } else if (v.armed) {
+            result = kCmdResultTemporarilyRejected;  // not on the ground
           }
         } else if (s.command == kCmdNavLand) {
           v.nav = Nav::land;
           note(i, "mode land (NAV_LAND)");
+        } else {
+          result = 3;  // VEHICLE_CMD_RESULT_UNSUPPORTED by the stand-in
         }
+        acknowledge(i, s, result, now);
       });
+      // VehicleStatus, as PX4 publishes it (about 1-2 Hz and on changes):
+      // here at 5 Hz of world time and on every change.
+      const bool changed = v.armed != v.reported_armed || v.nav != v.reported_nav;
+      if (changed || now - v.status_t >= 0.2) publish_status(i, now);
     }
   }
   Vec3 velocity(std::size_t i, double t, const Vec3& q, const Vec3& setpoint, double setpoint_t) override {
@@ -296,11 +309,41 @@ class Px4World final : public WorldLink {
   enum class Nav { manual, offboard, land };
   struct Vehicle {
     int id = 0;
-    dds_entity_t odom = 0, ocm = 0, sp = 0, vc = 0;
+    dds_entity_t odom = 0, ocm = 0, sp = 0, vc = 0, ack = 0, status = 0;
     bool armed = false;
     Nav nav = Nav::manual;
     double ocm_t = -1e300;
+    bool reported_armed = false;
+    Nav reported_nav = Nav::manual;
+    double status_t = -1e300;
   };
+  void acknowledge(std::size_t i, const px4_msgs_msg_dds__VehicleCommand_& c, std::uint8_t result, double now) {
+    px4_msgs_msg_dds__VehicleCommandAck_ a{};
+    a.timestamp = to_us(now);
+    a.command = c.command;
+    a.result = result;
+    a.target_system = c.source_system;
+    a.target_component = c.source_component;
+    a.from_external = false;
+    check(dds_write(v_[i].ack, &a), "write vehicle_command_ack");
+  }
+  void publish_status(std::size_t i, double now) {
+    Vehicle& v = v_[i];
+    px4_msgs_msg_dds__VehicleStatus_ m{};
+    m.timestamp = to_us(now);
+    m.arming_state = v.armed ? kArmingStateArmed : kArmingStateDisarmed;
+    m.nav_state = v.nav == Nav::offboard ? kNavStateOffboard : v.nav == Nav::land ? kNavStateAutoLand : kNavStatePosctl;
+    m.nav_state_user_intention = m.nav_state;
+    m.vehicle_type = 1;  // VEHICLE_TYPE_ROTARY_WING
+    m.system_type = 2;   // MAV_TYPE_QUADROTOR
+    m.system_id = px4_system_id(v.id);
+    m.component_id = 1;
+    m.pre_flight_checks_pass = true;
+    check(dds_write(v.status, &m), "write vehicle_status");
+    v.reported_armed = v.armed;
+    v.reported_nav = v.nav;
+    v.status_t = now;
+  }
   void write(std::size_t i, double stamp, const Vec3& q, const Eigen::Quaterniond& att, std::uint8_t frame) {
     px4_msgs_msg_dds__VehicleOdometry_ s{};
     s.timestamp = to_us(stamp);
