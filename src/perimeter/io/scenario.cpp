@@ -533,8 +533,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   check_run_length(rd, root["simulation"] ? root["simulation"] : root, sc);
   scenario_detail::read_team(rd, root["team"], sc);
   read_failures(rd, root["failures"], sc);
-  resolve_nominal_speed(rd, root["spacing"], sc);
   scenario_detail::validate(sc);
+  resolve_nominal_speed(rd, root["spacing"], sc);  // on a validated team (the controller is built from it)
   scenario_detail::validate_flight(rd, root["flight"], sc);
   return sc;
 }
