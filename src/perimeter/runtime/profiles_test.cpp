@@ -133,6 +133,41 @@ TEST(Profiles, Px4RoundTripAndStandIn) {
   EXPECT_EQ(agent->counters().vehicle_commands, 2U);
 }
 
+// PX4's answers (VehicleCommandAck, VehicleStatus): an agent that asks for
+// offboard before its setpoint stream runs is refused (temporarily
+// rejected, as PX4 does) and armed; it reads both answers, sends set-mode
+// offboard again after kCommandRetry of world time (x10 here: 0.1 s wall)
+// once the stream runs, and its vehicle_state follows the status to
+// "armed, offboard", with the refusal named.
+TEST(Profiles, Px4RefusedOffboardIsSentAgainUntilTheStatusShowsIt) {
+  const io::Scenario sc = scenario();
+  const ProfileConfig c = config(Profile::px4);
+  Transport wnet(kDomain, loopback_config()), anet(kDomain, loopback_config());
+  auto world = make_world_link(c, wnet, sc);
+  auto agent = make_agent_link(c, anet, sc, 5, 10.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  std::vector<CmdMsg> cmds;
+  std::vector<Vec3> at{Vec3(1, -1, 0), Vec3(-1, -1, 0)};
+  agent->tick(FlightState::takeoff, at[1], wall_seconds());  // no heartbeat yet: offboard refused, armed
+  bool refused_seen = false;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(4);
+  while (std::chrono::steady_clock::now() < until && agent->counters().vehicle_state.rfind("armed, offboard", 0) != 0) {
+    world->take(cmds, 1.0, at);
+    agent->command(CmdMsg{5, 1.0, Vec3(0, 0, 0.5)}, FlightState::takeoff);
+    agent->tick(FlightState::takeoff, at[1], wall_seconds());
+    refused_seen = refused_seen || agent->counters().vehicle_state.find("command 176 temporarily rejected") != std::string::npos;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const LinkCounters& lc = agent->counters();
+  EXPECT_EQ(lc.vehicle_state.rfind("armed, offboard", 0), 0U) << lc.vehicle_state;
+  EXPECT_TRUE(refused_seen) << lc.vehicle_state;
+  EXPECT_GE(lc.acks_refused, 1U);
+  EXPECT_GE(lc.acks_accepted, 2U);  // arm, then the set-mode sent again
+  EXPECT_GE(lc.retries, 1U);
+  EXPECT_LE(lc.retries, 5U);
+  EXPECT_FALSE(world->motors_off(1));
+}
+
 // Crazyswarm2, from /poses (NamedPoseArray, by name) or /<name>/pose
 // (PoseStamped): frame world (another frame: malformed), no
 // setpoint on the ground or in takeoff, the takeoff service flown by the
