@@ -340,12 +340,16 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
     // Even spacing (docs/spacing.md) scales each command's magnitude; the
     // certificate's runs and speeds are the paper's controller's.
     if (sc.spacing.enabled) {
+      std::string lowered;  // the reader's note when it lowered the default v_c (io/scenario.cpp)
+      for (const std::string& n : sc.notes) {
+        if (n.rfind("spacing.nominal_speed", 0) == 0) lowered = "; here " + n;
+      }
       add("parameters", "spacing", Status::warn,
           "even spacing is on: each command is the paper's scaled to the ring's speed (docs/spacing.md argues "
           "Lemmas 1-4 and Theorem 1 still hold for that positive bounded multiple), but the runs and speeds of "
           "this certificate are the paper's controller's, and near the capacity bound Def. 3 slows a team at "
-          "even spacing (spacing.nominal_speed's default is then lowered to what it reaches, printed as a note; a "
-          "nominal speed given above it is not reached): spacing is not covered");
+          "even spacing (spacing.nominal_speed's default is then lowered to what it reaches, and `perimeter run` "
+          "prints it as a note; a nominal speed given above it is not reached): spacing is not covered" + lowered);
     }
     // Simulated failures: a robot that stops in place is an obstacle with
     // Def. 6 priority that the others cannot overtake (docs/spacing.md).
