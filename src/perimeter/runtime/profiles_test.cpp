@@ -72,17 +72,28 @@ TEST(Profiles, NamesAndOptions) {
   EXPECT_EQ(px4_system_id(0), 1);
 }
 
+// The PX4 stand-in and robot 5's agent link (world time `speed` x wall),
+// each on its own participant over loopback, after discovery.
+struct Px4Rig {
+  explicit Px4Rig(double speed)
+      : world(make_world_link(c, wnet, sc)), agent(make_agent_link(c, anet, sc, 5, speed)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  }
+  io::Scenario sc = scenario();
+  ProfileConfig c = config(Profile::px4);
+  Transport wnet{kDomain, loopback_config()}, anet{kDomain, loopback_config()};
+  std::unique_ptr<WorldLink> world;
+  std::unique_ptr<AgentLink> agent;
+};
+
 // PX4: odometry in NED/FRD with microsecond stamps -> ENU poses in seconds;
 // a pose not in NED is malformed; the agent's setpoints arrive as ENU
 // velocities; the stand-in enters offboard only with the heartbeat
 // stream, arms, lands on NAV_LAND and disarms on the floor.
 TEST(Profiles, Px4RoundTripAndStandIn) {
-  const io::Scenario sc = scenario();
-  const ProfileConfig c = config(Profile::px4);
-  Transport wnet(kDomain, loopback_config()), anet(kDomain, loopback_config());
-  auto world = make_world_link(c, wnet, sc);
-  auto agent = make_agent_link(c, anet, sc, 5, 1.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  Px4Rig rig(1.0);
+  auto& world = rig.world;
+  auto& agent = rig.agent;
   const Vec3 q(0.5, -0.25, 1.2);
   const Eigen::Quaterniond yaw90(Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitZ()));
   std::vector<PoseMsg> poses;
@@ -140,12 +151,9 @@ TEST(Profiles, Px4RoundTripAndStandIn) {
 // once the stream runs, and its vehicle_state follows the status to
 // "armed, offboard", with the refusal named.
 TEST(Profiles, Px4RefusedOffboardIsSentAgainUntilTheStatusShowsIt) {
-  const io::Scenario sc = scenario();
-  const ProfileConfig c = config(Profile::px4);
-  Transport wnet(kDomain, loopback_config()), anet(kDomain, loopback_config());
-  auto world = make_world_link(c, wnet, sc);
-  auto agent = make_agent_link(c, anet, sc, 5, 10.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  Px4Rig rig(10.0);
+  auto& world = rig.world;
+  auto& agent = rig.agent;
   std::vector<CmdMsg> cmds;
   std::vector<Vec3> at{Vec3(1, -1, 0), Vec3(-1, -1, 0)};
   agent->tick(FlightState::takeoff, at[1], wall_seconds());  // no heartbeat yet: offboard refused, armed
