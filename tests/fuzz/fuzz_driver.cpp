@@ -41,6 +41,12 @@
 #if defined(__SANITIZE_ADDRESS__)  // gcc's macro in the sanitizer build
 #include <sanitizer/common_interface_defs.h>
 #define PERIMETER_HAVE_SANITIZER_API 1
+// gcc links UBSan's runtime beside ASan's, each with its own death path:
+// the death callback below is ASan's only, and a fatal UBSan report ended the
+// process without saving the input (found by a long scenario run:
+// float-cast-overflow in sample_gamma). abort_on_error makes UBSan end in
+// abort(), which on_signal catches and saves; UBSAN_OPTIONS still overrides.
+extern "C" const char* __ubsan_default_options() { return "abort_on_error=1:print_stacktrace=1"; }
 #endif
 
 namespace {

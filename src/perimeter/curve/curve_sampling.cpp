@@ -57,6 +57,11 @@ void SamplingBox::validate() const {
   if (!std::isfinite(x_min) || !std::isfinite(x_max) || !std::isfinite(y_min) || !std::isfinite(y_max))
     fail_sampling("box bounds must be finite");
   if (!(x_min < x_max) || !(y_min < y_max)) fail_sampling("box needs x_min < x_max and y_min < y_max");
+  // Finite bounds can still be an infinite width (-1e308 .. 1e308): the grid
+  // spacing would be inf / cells and the cell count NaN (fuzz: UBSan's
+  // float-cast-overflow in sample_gamma; tests/fuzz/regressions/scenario/).
+  if (!std::isfinite(x_max - x_min) || !std::isfinite(y_max - y_min))
+    fail_sampling("box is too wide: x_max - x_min and y_max - y_min must be finite (at most about 1.8e308 m)");
 }
 
 void GammaSamplingParams::validate() const {

@@ -166,3 +166,26 @@ TEST(SampleAlpha2Surface, HeightsArePhiOverSigma) {
 
 }  // namespace
 }  // namespace perimeter::curve
+
+namespace perimeter::curve {
+namespace {
+
+// Finite bounds whose width overflows (fuzz: -1e308 .. 1e308 made the grid
+// spacing inf and the cell count NaN cast to int, UB) are refused like
+// non-finite or reversed ones, by sample_gamma too.
+TEST(SamplingBox, AnInfiniteWidthIsRefused) {
+  EXPECT_THROW((SamplingBox{-1e308, 1e308, -3, 3}.validate()), InputError);
+  EXPECT_THROW((SamplingBox{-3, 3, -1e308, 1e308}.validate()), InputError);
+  EXPECT_NO_THROW((SamplingBox{-1e307, 1e307, -3, 3}.validate()));
+  GammaSamplingParams p;
+  p.box = SamplingBox{-1e308, 1e308, -3, 3};
+  try {
+    (void)sample_gamma(make_paper_curve(), p);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("too wide"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace perimeter::curve

@@ -36,6 +36,11 @@ curve::ArcLength trace_longest_loop(const curve::Curve& curve, const curve::Samp
   std::vector<curve::GammaLoop> loops;
   if (box) {
     p.box = *box;
+    try {
+      p.box.validate();  // finite bounds, x_min < x_max, a finite width
+    } catch (const InputError& e) {
+      throw LayoutError("box", e.what());
+    }
     loops = curve::sample_gamma(curve, p);
     found = longest_closed(loops, p.box);
     if (!found) {
