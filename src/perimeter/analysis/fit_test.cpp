@@ -121,7 +121,10 @@ TEST(Fit, ReproducesAnEllipseWithAKnownHeight) {
 double bisect_root(const curve::PlanarFunction& a1, const Vec2& c, double L, double th) {
   const Vec2 d(std::cos(th), std::sin(th));
   double lo = 0.0, hi = L;
-  while (!(a1.eval_grad(c.x() + hi * d.x(), c.y() + hi * d.y()).value > 0)) { lo = hi; hi *= 2.0; }
+  for (int i = 0; i < 200 && !(a1.eval_grad(c.x() + hi * d.x(), c.y() + hi * d.y()).value > 0); ++i) {
+    lo = hi;
+    hi *= 2.0;
+  }
   for (int i = 0; i < 200 && hi - lo > 1e-16 * hi; ++i) {
     const double m = 0.5 * (lo + hi);
     (a1.eval_grad(c.x() + m * d.x(), c.y() + m * d.y()).value < 0 ? lo : hi) = m;
