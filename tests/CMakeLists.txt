@@ -14,6 +14,12 @@ add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh 
 add_test(NAME run_digests_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_digests.py $<TARGET_FILE:perimeter>)
 
+# docs/scenario_fields.md is `perimeter schema`'s output (the one field list, issue 15).
+add_test(NAME scenario_fields_doc_test
+         COMMAND bash -c "\"$0\" schema | diff -u \"$1\" - && echo 'docs/scenario_fields.md is up to date' || { echo 'regenerate: build/perimeter schema > docs/scenario_fields.md'; exit 1; }"
+                 $<TARGET_FILE:perimeter> ${PROJECT_SOURCE_DIR}/docs/scenario_fields.md)
+set_tests_properties(scenario_fields_doc_test PROPERTIES LABELS cli)
+
 # The README's "What the default run shows" block against `perimeter run`.
 add_test(NAME readme_default_run_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/readme_default_run.py $<TARGET_FILE:perimeter>)

@@ -350,8 +350,23 @@ void bind_sim(py::module_& m) {
           "robot ids (N,), in the scenario's order")
       .def_property_readonly("positions", [](const io::Scenario& sc) { return spec_positions(sc.robots); },
                              "start positions (N, 3) [m]")
-      .def("to_yaml", [](const io::Scenario& sc) { return io::to_yaml(sc); },
-           "The resolved scenario as YAML (what `perimeter run` writes as scenario.yaml).")
+      .def(
+          "to_yaml",
+          [](const io::Scenario& sc, const std::string& style) {
+            if (style != "full" && style != "minimal") {
+              throw py::value_error("style: expected 'full' or 'minimal', got '" + style + "'");
+            }
+            return io::to_yaml(sc, style == "full" ? io::WriteStyle::full : io::WriteStyle::minimal);
+          },
+          py::arg("style") = "full",
+          "The resolved scenario as YAML. style='full' (default): every value the run uses, as `perimeter run`\n"
+          "writes scenario.yaml; 'minimal': only what differs from the reader's defaults, shortest numbers\n"
+          "(as `perimeter fit` writes). Both read back to the same scenario.")
+      .def(
+          "to_dict",
+          [](const io::Scenario& sc) { return py::module_::import("json").attr("loads")(io::to_json(sc)); },
+          "The resolved scenario as a dict: the keys, nesting and values of to_yaml() (one field list,\n"
+          "docs/scenario_fields.md). load_scenario(sc.to_dict()) gives the same scenario back.")
       .def("controller", [](const io::Scenario& sc) { return control::Controller(sc.curve, sc.team); },
            "A Controller for this scenario's curve and team.")
       .def("__repr__", [](const io::Scenario& sc) {

@@ -131,3 +131,30 @@ def test_dict_scenario_equals_its_yaml_file():
     bad = dict(d, team=dict(d["team"], augmented_radius="big"))
     with pytest.raises(perimeter.InputError, match=r"^<dict>:\d+:\d+: team.augmented_radius: expected a number"):
         perimeter.load_scenario(bad)
+
+
+@pytest.mark.parametrize("name", ["fig6_6.yaml", "fig8_quadrotor.yaml", "crowded_8.yaml", "../examples/lab/lab_ellipse5.yaml",
+                                  "../examples/spacing/paper4_spaced.yaml"])
+def test_to_dict_and_both_yaml_styles_read_back_to_the_same_scenario(name):
+    # Given a shipped scenario (kinematic, quadrotor, flight, spacing)
+    sc = perimeter.load_scenario(str(SCENARIO_DIR / name))
+    full = sc.to_yaml()
+    # When it is written as a dict (one field list: the YAML's keys and values) or minimal YAML
+    d = sc.to_dict()
+    assert d["team"]["augmented_radius"] == sc.team.augmented_radius
+    assert d["simulation"]["model"] == sc.model
+    assert len(d["team"]["robots"]) == len(sc.robots)
+    minimal = sc.to_yaml(style="minimal")
+    # Then every form reads back to the same resolved scenario
+    assert perimeter.load_scenario(d).to_yaml() == full
+    assert perimeter.load_scenario(minimal).to_yaml() == full
+    assert len(minimal) < len(full)
+    # A changed value in the dict is read as such (the full form holds resolved values:
+    # spacing.max_speed = v_max, so a lower v_max alone would be refused)
+    d["simulation"]["duration"] = 1.5
+    assert perimeter.load_scenario(d).simulation.duration == 1.5
+
+
+def test_to_yaml_style_is_checked():
+    with pytest.raises(ValueError, match="style: expected 'full' or 'minimal', got 'short'"):
+        perimeter.load_scenario(None).to_yaml(style="short")

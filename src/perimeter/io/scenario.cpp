@@ -15,6 +15,7 @@
 #include "perimeter/curve/expression.hpp"
 #include "perimeter/curve/expression_function.hpp"
 #include "perimeter/io/input_file.hpp"
+#include "perimeter/io/scenario_fields.hpp"
 #include "perimeter/io/scenario_internal.hpp"
 #include "perimeter/io/yaml_reader.hpp"
 #include "perimeter/sensing/registry.hpp"
@@ -96,45 +97,15 @@ curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, Curv
 }
 
 void read_control(const Reader& rd, const YAML::Node& node, Scenario& sc) {
-  rd.expect_map(node, "control", {"v_max", "saturation", "priority_tolerance"});
-  if (node["v_max"]) sc.team.v_max = rd.positive(node["v_max"], "control.v_max");
-  if (node["priority_tolerance"]) {
-    // Def. 6's tie band (docs/priority.md): a length >= 0.
-    const double tol = rd.number(node["priority_tolerance"], "control.priority_tolerance");
-    if (!(tol >= 0.0)) {
-      rd.fail(node["priority_tolerance"], "control.priority_tolerance",
-              "expected a finite length >= 0 [m], got " + num(tol));
-    }
-    sc.team.priority_tolerance = tol;
-  }
-  if (node["saturation"]) {
-    const std::string s = rd.text(node["saturation"], "control.saturation");
-    if (!control::parse_saturation(s, sc.team.saturation)) {
-      rd.fail(node["saturation"], "control.saturation",
-              "unknown mode '" + s + "' (expected clip, normalize or scaled)");
-    }
-  }
+  const auto& fields = scenario_fields::section("control");
+  rd.expect_map(node, "control", scenario_fields::keys(fields));
+  scenario_fields::read(rd, node, fields, sc);
 }
 
 void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
-  rd.expect_map(node, "simulation", {"model", "dt", "duration", "seed", "convergence_tolerance"});
-  if (node["model"]) {
-    const std::string m = rd.text(node["model"], "simulation.model");
-    if (!config::parse_model(m, sc.model)) {
-      rd.fail(node["model"], "simulation.model", "unknown model '" + m + "' (expected kinematic or quadrotor)");
-    }
-  }
-  if (node["dt"]) sc.simulation.dt = rd.positive(node["dt"], "simulation.dt");
-  if (node["duration"]) sc.simulation.duration = rd.positive(node["duration"], "simulation.duration");
-  if (node["convergence_tolerance"]) {
-    sc.simulation.convergence_tolerance =
-        rd.positive(node["convergence_tolerance"], "simulation.convergence_tolerance");
-  }
-  if (node["seed"]) {
-    const long long s = rd.integer(node["seed"], "simulation.seed");
-    if (s < 0) rd.fail(node["seed"], "simulation.seed", "expected an integer >= 0");
-    sc.seed = static_cast<std::uint64_t>(s);
-  }
+  const auto& fields = scenario_fields::section("simulation");
+  rd.expect_map(node, "simulation", scenario_fields::keys(fields));
+  scenario_fields::read(rd, node, fields, sc);
 }
 
 // The run's length, with the dt the run really uses (a quadrotor's is
@@ -160,46 +131,12 @@ void check_run_length(const Reader& rd, const YAML::Node& at, const Scenario& sc
 }
 
 void read_vehicle(const Reader& rd, const YAML::Node& node, Scenario& sc) {
-  rd.expect_map(node, "vehicle", {"preset", "mass", "arm", "yaw_coefficient", "tau_m", "f_max", "drag", "layout",
-                                  "k_q", "k_v", "k_R", "k_Omega"});
-  config::VehicleConfig& v = sc.vehicle;
-  if (node["preset"]) {
-    v.preset = rd.text(node["preset"], "vehicle.preset");
-    if (v.preset == "hummingbird") {
-      v.params = dynamics::QuadrotorParams::hummingbird();
-      v.gains = dynamics::Se3ControllerParams::hummingbird();
-    } else if (v.preset == "crazyflie") {
-      v.params = dynamics::QuadrotorParams::crazyflie();
-      v.gains = dynamics::Se3ControllerParams::crazyflie();
-    } else {
-      rd.fail(node["preset"], "vehicle.preset", "unknown preset '" + v.preset + "' (expected hummingbird or crazyflie)");
-    }
-  }
-  // Overrides keep the preset's inertia J and gains unless given.
-  const std::pair<const char*, double*> positive[] = {
-      {"mass", &v.params.mass}, {"arm", &v.params.d},     {"yaw_coefficient", &v.params.c},
-      {"f_max", &v.params.f_max}, {"k_q", &v.gains.k_q}, {"k_v", &v.gains.k_v},
-      {"k_R", &v.gains.k_R},    {"k_Omega", &v.gains.k_Omega}};
-  for (const auto& [key, dst] : positive) {
-    if (node[key]) *dst = rd.positive(node[key], std::string("vehicle.") + key);
-  }
-  const std::pair<const char*, double*> non_negative[] = {{"tau_m", &v.params.tau_m}, {"drag", &v.params.linear_drag}};
-  for (const auto& [key, dst] : non_negative) {
-    if (!node[key]) continue;
-    const std::string field = std::string("vehicle.") + key;
-    *dst = rd.number(node[key], field);
-    if (*dst < 0.0) rd.fail(node[key], field, "expected a number >= 0, got " + node[key].Scalar());
-  }
-  if (node["layout"]) {
-    const std::string l = rd.text(node["layout"], "vehicle.layout");
-    if (l == "plus") {
-      v.params.layout = dynamics::RotorLayout::plus;
-    } else if (l == "x") {
-      v.params.layout = dynamics::RotorLayout::x;
-    } else {
-      rd.fail(node["layout"], "vehicle.layout", "unknown layout '" + l + "' (expected plus or x)");
-    }
-  }
+  // The preset first (the list's order): the overrides keep its inertia J
+  // and gains unless given.
+  const auto& fields = scenario_fields::section("vehicle");
+  rd.expect_map(node, "vehicle", scenario_fields::keys(fields));
+  scenario_fields::read(rd, node, fields, sc);
+  const config::VehicleConfig& v = sc.vehicle;
   if (!(4.0 * v.params.f_max > v.params.mass * v.params.g)) {
     rd.fail(node["f_max"] ? node["f_max"] : node, "vehicle.f_max",
             "4 f_max = " + num(4.0 * v.params.f_max) + " N cannot lift m g = " + num(v.params.mass * v.params.g) +
@@ -211,44 +148,9 @@ void read_pipeline(const Reader& rd, const YAML::Node& node, bool dt_given, Scen
   config::PipelineConfig& p = sc.pipeline;
   p.seed = sc.seed;
   if (node) {
-    rd.expect_map(node, "pipeline", {"physics_rate", "mocap_rate", "mocap_noise", "mocap_latency", "control_rate",
-                                     "radio_rate", "radio_latency", "radio_loss", "seed",
-                                     "acceleration_limit", "velocity_filter"});
-    const std::pair<const char*, std::int64_t*> rates[] = {{"physics_rate", &p.physics_rate},
-                                                           {"mocap_rate", &p.mocap_rate},
-                                                           {"control_rate", &p.control_rate},
-                                                           {"radio_rate", &p.radio_rate}};
-    for (const auto& [key, dst] : rates) {
-      if (!node[key]) continue;
-      const std::string field = std::string("pipeline.") + key;
-      const long long r = rd.integer(node[key], field);
-      if (r <= 0 || r > 1'000'000) rd.fail(node[key], field, "expected an integer rate from 1 to 1000000 [Hz], got " + node[key].Scalar());
-      *dst = r;
-    }
-    const std::pair<const char*, double*> numbers[] = {{"mocap_noise", &p.mocap_noise},
-                                                       {"mocap_latency", &p.mocap_latency},
-                                                       {"radio_latency", &p.radio_latency},
-                                                       {"radio_loss", &p.radio_loss}};
-    for (const auto& [key, dst] : numbers) {
-      if (node[key]) *dst = rd.number(node[key], std::string("pipeline.") + key);
-    }
-    // Optional: a number, or `none` to switch it off.
-    const std::pair<const char*, std::optional<double>*> optional[] = {
-        {"acceleration_limit", &p.acceleration_limit}, {"velocity_filter", &p.velocity_filter}};
-    for (const auto& [key, dst] : optional) {
-      const YAML::Node n = node[key];
-      if (!n) continue;
-      if (n.IsScalar() && n.Scalar() == "none" && n.Tag() != "!") {
-        dst->reset();
-      } else {
-        *dst = rd.positive(n, std::string("pipeline.") + key);
-      }
-    }
-    if (node["seed"]) {
-      const long long s = rd.integer(node["seed"], "pipeline.seed");
-      if (s < 0) rd.fail(node["seed"], "pipeline.seed", "expected an integer >= 0");
-      p.seed = static_cast<std::uint64_t>(s);
-    }
+    const auto& fields = scenario_fields::section("pipeline");
+    rd.expect_map(node, "pipeline", scenario_fields::keys(fields));
+    scenario_fields::read(rd, node, fields, sc);  // `none` switches a limit off
   }
   // The control period is simulation.dt; give it either way, not two ways.
   if (node && node["control_rate"]) {
@@ -285,23 +187,9 @@ void read_sensing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   config::SensingConfig& s = sc.sensing;
   s.seed = sc.seed;
   if (!node) return;
-  rd.expect_map(node, "sensing", {"model", "noise", "dropout", "delay", "rate", "seed"});
-  if (node["model"]) {
-    s.model = rd.text(node["model"], "sensing.model");
-    if (!sensing::has_model(s.model)) {
-      rd.fail(node["model"], "sensing.model", "unknown model '" + s.model + "' (expected " + sensing::model_names() + ")");
-    }
-  }
-  const std::pair<const char*, double*> numbers[] = {{"noise", &s.noise}, {"dropout", &s.dropout}, {"delay", &s.delay}};
-  for (const auto& [key, dst] : numbers) {
-    if (node[key]) *dst = rd.number(node[key], std::string("sensing.") + key);
-  }
-  if (node["rate"]) s.rate = rd.number(node["rate"], "sensing.rate");
-  if (node["seed"]) {
-    const long long v = rd.integer(node["seed"], "sensing.seed");
-    if (v < 0) rd.fail(node["seed"], "sensing.seed", "expected an integer >= 0");
-    s.seed = static_cast<std::uint64_t>(v);
-  }
+  const auto& fields = scenario_fields::section("sensing");
+  rd.expect_map(node, "sensing", scenario_fields::keys(fields));
+  scenario_fields::read(rd, node, fields, sc);
   try {
     s.validate(sc.simulation.dt);
   } catch (const InputError& e) {
@@ -316,27 +204,10 @@ void read_sensing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 // use v_max, the saturation and dt) and the curve (the loop it traces).
 void read_spacing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
-  rd.expect_map(node, "spacing",
-                {"enabled", "nominal_speed", "gain", "min_speed", "max_speed", "ring_timeout", "compensation", "box"});
+  const auto& fields = scenario_fields::section("spacing");
+  rd.expect_map(node, "spacing", scenario_fields::keys(fields, {"box"}));
+  scenario_fields::read(rd, node, fields, sc);
   config::SpacingConfig& s = sc.spacing;
-  if (const YAML::Node e = node["enabled"]) {
-    const std::string v = e.IsScalar() && e.Tag() != "!" ? e.Scalar() : std::string();
-    if (v == "true") {
-      s.enabled = true;
-    } else if (v == "false") {
-      s.enabled = false;
-    } else {
-      rd.fail(e, "spacing.enabled", "expected true or false");
-    }
-  }
-  const std::pair<const char*, std::optional<double>*> speeds[] = {
-      {"nominal_speed", &s.nominal_speed}, {"min_speed", &s.min_speed}, {"max_speed", &s.max_speed}};
-  for (const auto& [key, dst] : speeds) {
-    if (node[key]) *dst = rd.number(node[key], std::string("spacing.") + key);
-  }
-  if (node["gain"]) s.gain = rd.number(node["gain"], "spacing.gain");
-  if (node["ring_timeout"]) s.ring_timeout = rd.number(node["ring_timeout"], "spacing.ring_timeout");
-  if (node["compensation"]) s.compensation = rd.number(node["compensation"], "spacing.compensation");
   if (const YAML::Node b = node["box"]) {
     if (!b.IsSequence() || b.size() != 4) rd.fail(b, "spacing.box", "expected [x_min, x_max, y_min, y_max] in metres");
     const curve::SamplingBox box{rd.number(b[0], "spacing.box[0]"), rd.number(b[1], "spacing.box[1]"),
@@ -449,16 +320,10 @@ void read_failures(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 // The surveillance metrics (metrics/surveillance.hpp, docs/run_folder.md).
 void read_surveillance(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
-  config::SurveillanceConfig& s = sc.surveillance;
-  rd.expect_map(node, "surveillance", {"bins", "watch_distance", "from"});
-  if (node["bins"]) {
-    const long long v = rd.integer(node["bins"], "surveillance.bins");
-    if (v < 1 || v > static_cast<long long>(config::SurveillanceConfig::kMaxBins))
-      rd.fail(node["bins"], "surveillance.bins", "expected an integer from 1 to 10000000");
-    s.bins = static_cast<std::size_t>(v);
-  }
-  if (node["watch_distance"]) s.watch_distance = rd.number(node["watch_distance"], "surveillance.watch_distance");
-  if (node["from"]) s.from = rd.number(node["from"], "surveillance.from");
+  const auto& fields = scenario_fields::section("surveillance");
+  rd.expect_map(node, "surveillance", scenario_fields::keys(fields));
+  scenario_fields::read(rd, node, fields, sc);
+  const config::SurveillanceConfig& s = sc.surveillance;
   try {
     s.validate();
   } catch (const InputError& e) {

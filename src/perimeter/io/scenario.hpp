@@ -77,13 +77,30 @@ std::string scenario_name_problem(const std::string& name);
 /// The built-in default: the paper's curve with six robots (README).
 const std::string& default_scenario_yaml();
 
+/// How much of a resolved scenario to_yaml() writes.
+enum class WriteStyle {
+  /// Every value the run uses, numbers with round-trip precision (%.17g):
+  /// a run folder's scenario.yaml, whose bytes the digests pin.
+  full,
+  /// Only what differs from what the reader chooses without it (required
+  /// keys always), numbers in their shortest exact form (0.2, not
+  /// 0.20000000000000001): a file a person reads (`perimeter fit`).
+  minimal,
+};
+
 /// The resolved scenario as YAML that parse_scenario() reads back to the
-/// same scenario (every number with round-trip precision).
-std::string to_yaml(const Scenario& scenario);
+/// same scenario, in either style. The keys and checks of every scalar
+/// field come from one list (io/scenario_fields.hpp).
+std::string to_yaml(const Scenario& scenario, WriteStyle style = WriteStyle::full);
 
 /// to_yaml() written to a stream, the robot list a block at a time (a
 /// 10^6-robot team is never held as one string).
-void write_yaml(std::ostream& os, const Scenario& scenario);
+void write_yaml(std::ostream& os, const Scenario& scenario, WriteStyle style = WriteStyle::full);
+
+/// The full form as JSON: the same keys, nesting and values as to_yaml()
+/// (Python's Scenario.to_dict(); parse_scenario() reads it back, JSON being
+/// YAML).
+std::string to_json(const Scenario& scenario);
 
 /// "noise 0.02 m, dropout 0.1, delay 0.04 s, rate 25 Hz, model gaussian, seed 3": the
 /// sensing section in words, for warnings.

@@ -8,7 +8,9 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/curve_sampling.hpp"
+#include "perimeter/io/scenario_fields.hpp"
 #include "perimeter/io/scenario_internal.hpp"
+#include "perimeter/io/scenario_sink.hpp"
 
 namespace perimeter::io::scenario_detail {
 
@@ -26,8 +28,12 @@ std::vector<std::pair<double, double>> xy_list(const YamlReader& rd, const YAML:
   return out;
 }
 
+// The fence's shape; its scalar fields (margin, lookahead) are read from the
+// field list once it is in the scenario.
 config::Geofence read_geofence(const YamlReader& rd, const YAML::Node& node) {
-  rd.expect_map(node, "flight.geofence", {"box", "polygon", "floor", "ceiling", "margin", "lookahead"});
+  std::vector<std::string> allowed = {"box", "polygon", "floor", "ceiling"};  // the shape, then the field list
+  for (std::string& k : scenario_fields::keys(scenario_fields::section("flight.geofence"))) allowed.push_back(std::move(k));
+  rd.expect_map(node, "flight.geofence", allowed);
   config::Geofence g;
   if (node["box"] && node["polygon"]) rd.fail(node, "flight.geofence", "give either 'box' or 'polygon', not both");
   if (node["box"]) {
@@ -49,8 +55,6 @@ config::Geofence read_geofence(const YamlReader& rd, const YAML::Node& node) {
   } else {
     rd.fail(node, "flight.geofence", "expected box: {min, max} or polygon: [[x, y], ...] with floor and ceiling");
   }
-  if (node["margin"]) g.margin = rd.number(node["margin"], "flight.geofence.margin");
-  if (node["lookahead"]) g.lookahead = rd.number(node["lookahead"], "flight.geofence.lookahead");
   return g;
 }
 
@@ -60,32 +64,18 @@ void read_flight(const YamlReader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
   config::FlightConfig& f = sc.flight;
   f.enabled = true;
-  rd.expect_map(node, "flight", {"ground", "takeoff_height", "takeoff_speed", "land_speed", "goto_speed", "arrive_tolerance",
-                                  "clearance", "goto", "pads", "geofence", "failsafe"});
-  const std::pair<const char*, double*> numbers[] = {
-      {"ground", &f.ground},           {"takeoff_height", &f.takeoff_height}, {"takeoff_speed", &f.takeoff_speed},
-      {"land_speed", &f.land_speed},   {"goto_speed", &f.goto_speed},         {"arrive_tolerance", &f.arrive_tolerance},
-      {"clearance", &f.clearance}};
-  for (const auto& [key, dst] : numbers) {
-    if (node[key]) *dst = rd.number(node[key], std::string("flight.") + key);
-  }
-  if (node["goto"]) {
-    const std::string m = rd.text(node["goto"], "flight.goto");
-    if (m != "sequential") rd.fail(node["goto"], "flight.goto", "unknown mode '" + m + "' (expected sequential)");
-  }
+  const auto& fields = scenario_fields::section("flight");
+  rd.expect_map(node, "flight", scenario_fields::keys(fields, {"pads", "geofence", "failsafe"}));
+  scenario_fields::read(rd, node, fields, sc);
   if (node["pads"]) f.pads = xy_list(rd, node["pads"], "flight.pads");
-  if (node["geofence"]) f.geofence = read_geofence(rd, node["geofence"]);
+  if (const YAML::Node g = node["geofence"]) {
+    f.geofence = read_geofence(rd, g);
+    scenario_fields::read(rd, g, scenario_fields::section("flight.geofence"), sc);
+  }
   if (const YAML::Node fs = node["failsafe"]) {
-    rd.expect_map(fs, "flight.failsafe", {"pose_timeout", "neighbour_timeout", "operator_timeout", "hover_time",
-                                           "stop_hover_time", "future_stamp", "stale_stamp"});
-    config::FailsafeConfig& c = f.failsafe;
-    const std::pair<const char*, double*> times[] = {
-        {"pose_timeout", &c.pose_timeout}, {"neighbour_timeout", &c.neighbour_timeout}, {"operator_timeout", &c.operator_timeout},
-        {"hover_time", &c.hover_time},     {"stop_hover_time", &c.stop_hover_time},     {"future_stamp", &c.future_stamp},
-        {"stale_stamp", &c.stale_stamp}};
-    for (const auto& [key, dst] : times) {
-      if (fs[key]) *dst = rd.number(fs[key], std::string("flight.failsafe.") + key);
-    }
+    const auto& failsafe = scenario_fields::section("flight.failsafe");
+    rd.expect_map(fs, "flight.failsafe", scenario_fields::keys(failsafe));
+    scenario_fields::read(rd, fs, failsafe, sc);
   }
 }
 
@@ -125,49 +115,47 @@ void validate_flight(const YamlReader& rd, const YAML::Node& node, Scenario& sc)
   }
 }
 
-void write_flight(YAML::Emitter& out, const Scenario& sc) {
+void write_flight(ScenarioSink& out, const Scenario& sc, WriteStyle style, const Scenario& defaults) {
   const config::FlightConfig& f = sc.flight;
   if (!f.enabled) return;  // default scenarios keep their bytes
-  out << YAML::Key << "flight" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "ground" << YAML::Value << f.ground;
-  out << YAML::Key << "takeoff_height" << YAML::Value << f.takeoff_height;
-  out << YAML::Key << "takeoff_speed" << YAML::Value << f.takeoff_speed;
-  out << YAML::Key << "land_speed" << YAML::Value << f.land_speed;
-  out << YAML::Key << "goto_speed" << YAML::Value << f.goto_speed;
-  out << YAML::Key << "arrive_tolerance" << YAML::Value << f.arrive_tolerance;
-  out << YAML::Key << "clearance" << YAML::Value << f.clearance;
-  out << YAML::Key << "goto" << YAML::Value << "sequential";
+  out.key("flight");
+  out.begin_map();
+  scenario_fields::write(out, scenario_fields::section("flight"), sc, style, defaults);
   auto xy = [&](const std::vector<std::pair<double, double>>& v) {
-    out << YAML::BeginSeq;
-    for (const auto& [x, y] : v) out << YAML::Flow << YAML::BeginSeq << x << y << YAML::EndSeq;
-    out << YAML::EndSeq;
+    out.begin_seq();
+    for (const auto& [x, y] : v) {
+      out.begin_seq(true);
+      out.real(x);
+      out.real(y);
+      out.end_seq();
+    }
+    out.end_seq();
   };
   if (!f.pads.empty()) {
-    out << YAML::Key << "pads" << YAML::Value;
+    out.key("pads");
     xy(f.pads);
   }
   if (f.geofence) {
     const config::Geofence& g = *f.geofence;
-    out << YAML::Key << "geofence" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "polygon" << YAML::Value;
+    out.key("geofence");
+    out.begin_map();
+    out.key("polygon");
     xy(g.polygon);
-    out << YAML::Key << "floor" << YAML::Value << g.floor;
-    out << YAML::Key << "ceiling" << YAML::Value << g.ceiling;
-    out << YAML::Key << "margin" << YAML::Value << g.margin;
-    out << YAML::Key << "lookahead" << YAML::Value << g.lookahead;
-    out << YAML::EndMap;
+    out.key("floor");
+    out.real(g.floor);
+    out.key("ceiling");
+    out.real(g.ceiling);
+    scenario_fields::write(out, scenario_fields::section("flight.geofence"), sc, style, defaults);
+    out.end_map();
   }
-  const config::FailsafeConfig& c = f.failsafe;
-  out << YAML::Key << "failsafe" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "pose_timeout" << YAML::Value << c.pose_timeout;
-  out << YAML::Key << "neighbour_timeout" << YAML::Value << c.neighbour_timeout;
-  out << YAML::Key << "operator_timeout" << YAML::Value << c.operator_timeout;
-  out << YAML::Key << "hover_time" << YAML::Value << c.hover_time;
-  out << YAML::Key << "stop_hover_time" << YAML::Value << c.stop_hover_time;
-  out << YAML::Key << "future_stamp" << YAML::Value << c.future_stamp;
-  out << YAML::Key << "stale_stamp" << YAML::Value << c.stale_stamp;
-  out << YAML::EndMap;
-  out << YAML::EndMap;
+  const auto& failsafe = scenario_fields::section("flight.failsafe");
+  if (style == WriteStyle::full || !scenario_fields::at_defaults(failsafe, sc, defaults)) {
+    out.key("failsafe");
+    out.begin_map();
+    scenario_fields::write(out, failsafe, sc, style, defaults);
+    out.end_map();
+  }
+  out.end_map();
 }
 
 }  // namespace perimeter::io::scenario_detail

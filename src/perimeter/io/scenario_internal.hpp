@@ -15,6 +15,10 @@
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/io/yaml_reader.hpp"
 
+namespace perimeter::io {
+class ScenarioSink;
+}
+
 namespace perimeter::io::scenario_detail {
 
 // Resource limits (docs/limits.md), all checked before anything is
@@ -44,6 +48,6 @@ void validate(Scenario& sc);
 /// when the section was given).
 void read_flight(const YamlReader& rd, const YAML::Node& node, Scenario& sc);
 void validate_flight(const YamlReader& rd, const YAML::Node& node, Scenario& sc);
-void write_flight(YAML::Emitter& out, const Scenario& sc);
+void write_flight(ScenarioSink& out, const Scenario& sc, WriteStyle style, const Scenario& defaults);
 
 }  // namespace perimeter::io::scenario_detail

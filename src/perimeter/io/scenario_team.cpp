@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/io/scenario_fields.hpp"
 #include "perimeter/io/scenario_internal.hpp"
 #include "perimeter/io/team_file.hpp"
 #include "perimeter/io/team_layout.hpp"
@@ -236,13 +237,13 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
 }  // namespace
 
 void read_team(const YamlReader& rd, const YAML::Node& node, Scenario& sc) {
-  rd.expect_map(node, "team", {"augmented_radius", "epsilon", "defaults", "robots", "generate"});
-  if (!node["augmented_radius"]) rd.fail(node, "team.augmented_radius", "missing (r~ [m], Def. 2)");
-  sc.team.augmented_radius = rd.positive(node["augmented_radius"], "team.augmented_radius");
-  if (node["epsilon"]) sc.team.epsilon = rd.positive(node["epsilon"], "team.epsilon");
+  const auto& fields = scenario_fields::section("team");
+  rd.expect_map(node, "team", scenario_fields::keys(fields, {"defaults", "robots", "generate"}));
+  scenario_fields::read(rd, node, fields, sc);  // augmented_radius is required
   if (const YAML::Node d = node["defaults"]) {
-    rd.expect_map(d, "team.defaults", {"radius", "sensing_radius"});
-    read_robot_params(rd, d, "team.defaults", "radius", sc.defaults);
+    const auto& defaults = scenario_fields::section("team.defaults");
+    rd.expect_map(d, "team.defaults", scenario_fields::keys(defaults));
+    scenario_fields::read(rd, d, defaults, sc);
   }
   // The team's size from the counts, before any block is expanded: eight
   // blocks of 10^7 are refused here, not after 8 10^7 robots are made. A

@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: MIT
-// The built-in default scenario and scenario.yaml: the resolved scenario
-// written so that parse_scenario() reads back the same scenario.
+// The built-in default scenario, and the one writer of a resolved scenario
+// (write_scenario) with its two forms: YAML (scenario.yaml, `perimeter
+// fit`'s output), which parse_scenario() reads back to the same scenario,
+// and JSON (Python's Scenario.to_dict()).
 #include <yaml-cpp/yaml.h>
 
+#include <nlohmann/json.hpp>  // ordered_json: the keys in the YAML's order
+
+#include <algorithm>
 #include <charconv>
 #include <ostream>
 #include <sstream>
@@ -13,7 +18,9 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/core/format.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/io/scenario_fields.hpp"
 #include "perimeter/io/scenario_internal.hpp"
+#include "perimeter/io/scenario_sink.hpp"
 
 namespace perimeter::io {
 
@@ -40,155 +47,226 @@ simulation:
   return text;
 }
 
-void write_yaml(std::ostream& os, const Scenario& sc) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(17);
-  out << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << sc.name;
-  out << YAML::Key << "curve" << YAML::Value << YAML::BeginMap;
-  if (!sc.curve_spec.preset.empty()) {
-    out << YAML::Key << "preset" << YAML::Value << sc.curve_spec.preset;
-    out << YAML::Key << "a" << YAML::Value << sc.curve_spec.paper.a;
-    out << YAML::Key << "b" << YAML::Value << sc.curve_spec.paper.b;
-    out << YAML::Key << "c" << YAML::Value << sc.curve_spec.paper.c;
-    out << YAML::Key << "d" << YAML::Value << sc.curve_spec.paper.d;
-    out << YAML::Key << "e" << YAML::Value << sc.curve_spec.paper.e;
+void write_scenario(ScenarioSink& out, const Scenario& sc, WriteStyle style) {
+  namespace fields = scenario_fields;
+  const bool full = style == WriteStyle::full;
+  const Scenario defaults = fields::defaults_for(sc);
+  // A section of scalar fields: always in full style, in minimal style only
+  // when one of them differs from the reader's default.
+  auto section = [&](const char* name) {
+    const fields::Section& s = fields::section(name);
+    if (!full && !fields::shows(s) && fields::at_defaults(s, sc, defaults)) return;
+    out.key(name);
+    out.begin_map();
+    fields::write(out, s, sc, style, defaults);
+    out.end_map();
+  };
+  out.begin_map();
+  out.key("name");
+  out.text(sc.name);
+  out.key("curve");
+  out.begin_map();
+  const CurveSpec& c = sc.curve_spec;
+  if (!c.preset.empty()) {
+    out.key("preset");
+    out.text(c.preset);
+    const curve::PaperCurveParams paper0;
+    const std::pair<const char*, std::pair<double, double>> params[] = {
+        {"a", {c.paper.a, paper0.a}}, {"b", {c.paper.b, paper0.b}}, {"c", {c.paper.c, paper0.c}},
+        {"d", {c.paper.d, paper0.d}}, {"e", {c.paper.e, paper0.e}}};
+    for (const auto& [key, v] : params) {
+      if (!full && v.first == v.second) continue;
+      out.key(key);
+      out.real(v.first);
+    }
   } else {
-    out << YAML::Key << "alpha1" << YAML::Value << YAML::DoubleQuoted << sc.curve_spec.alpha1;
-    out << YAML::Key << "phi" << YAML::Value << YAML::DoubleQuoted << sc.curve_spec.phi;
-    out << YAML::Key << "sigma" << YAML::Value << sc.curve_spec.sigma;
+    out.key("alpha1");
+    out.text(c.alpha1, true);
+    out.key("phi");
+    out.text(c.phi, true);
+    if (full || c.sigma != 1.0) {
+      out.key("sigma");
+      out.real(c.sigma);
+    }
   }
-  if (sc.curve_spec.scale != 1.0) {
-    out << YAML::Key << "scale" << YAML::Value << sc.curve_spec.scale;
+  if (c.scale != 1.0) {
+    out.key("scale");
+    out.real(c.scale);
   }
-  out << YAML::EndMap;
-  out << YAML::Key << "team" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "augmented_radius" << YAML::Value << sc.team.augmented_radius;
-  out << YAML::Key << "epsilon" << YAML::Value << sc.team.epsilon;
-  out << YAML::Key << "defaults" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "radius"
-      << YAML::Value << sc.defaults.radius << YAML::Key << "sensing_radius" << YAML::Value
-      << sc.defaults.sensing_radius << YAML::EndMap;
-  // The robot list (a line per robot: 10^6 for a generated team) is written
-  // directly below, in the emitter's own form (flow maps, numbers as %.17g):
-  // the same bytes, 20x faster. A placeholder holds its place.
-  static constexpr std::string_view kRobotsMark = "perimeter-robot-list-placeholder";
-  out << YAML::Key << "robots" << YAML::Value;
-  if (sc.robots.empty()) {
-    out << YAML::BeginSeq << YAML::EndSeq;
-  } else {
-    out << std::string(kRobotsMark);
+  out.end_map();
+  out.key("team");
+  out.begin_map();
+  fields::write(out, fields::section("team"), sc, style, defaults);
+  if (const auto& d = fields::section("team.defaults"); full || fields::shows(d) || !fields::at_defaults(d, sc, defaults)) {
+    out.key("defaults");
+    out.begin_map(true);
+    fields::write(out, fields::section("team.defaults"), sc, style, defaults);
+    out.end_map();
   }
-  out << YAML::EndMap;
-  out << YAML::Key << "control" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "v_max" << YAML::Value << sc.team.v_max;
-  out << YAML::Key << "saturation" << YAML::Value << control::to_string(sc.team.saturation);
-  out << YAML::Key << "priority_tolerance" << YAML::Value << sc.team.priority_tolerance;
-  out << YAML::EndMap;
-  out << YAML::Key << "simulation" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "model" << YAML::Value << std::string(config::to_string(sc.model));
-  out << YAML::Key << "dt" << YAML::Value << sc.simulation.dt;
-  out << YAML::Key << "duration" << YAML::Value << sc.simulation.duration;
-  out << YAML::Key << "seed" << YAML::Value << sc.seed;
-  out << YAML::Key << "convergence_tolerance" << YAML::Value << sc.simulation.convergence_tolerance;
-  out << YAML::EndMap;
+  out.key("robots");
+  out.robots(sc, style);
+  out.end_map();
+  section("control");
+  section("simulation");
   if (sc.model == config::Model::quadrotor) {
-    const auto& v = sc.vehicle;
-    if (v.params.layout == dynamics::RotorLayout::custom) {
-      // YAML's vehicle.layout is plus or x: never write another geometry as one of them.
-      throw InputError(sc.source + ": vehicle.layout: a custom rotor geometry (RotorLayout::custom, set from C++ or "
-                       "Python) has no scenario form (expected plus or x)");
-    }
-    out << YAML::Key << "vehicle" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "preset" << YAML::Value << v.preset;
-    out << YAML::Key << "mass" << YAML::Value << v.params.mass;
-    out << YAML::Key << "arm" << YAML::Value << v.params.d;
-    out << YAML::Key << "yaw_coefficient" << YAML::Value << v.params.c;
-    out << YAML::Key << "tau_m" << YAML::Value << v.params.tau_m;
-    out << YAML::Key << "f_max" << YAML::Value << v.params.f_max;
-    out << YAML::Key << "drag" << YAML::Value << v.params.linear_drag;
-    out << YAML::Key << "layout" << YAML::Value << (v.params.layout == dynamics::RotorLayout::plus ? "plus" : "x");
-    out << YAML::Key << "k_q" << YAML::Value << v.gains.k_q;
-    out << YAML::Key << "k_v" << YAML::Value << v.gains.k_v;
-    out << YAML::Key << "k_R" << YAML::Value << v.gains.k_R;
-    out << YAML::Key << "k_Omega" << YAML::Value << v.gains.k_Omega;
-    out << YAML::EndMap;
-    const auto& p = sc.pipeline;
-    out << YAML::Key << "pipeline" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "physics_rate" << YAML::Value << p.physics_rate;
-    out << YAML::Key << "mocap_rate" << YAML::Value << p.mocap_rate;
-    out << YAML::Key << "mocap_noise" << YAML::Value << p.mocap_noise;
-    out << YAML::Key << "mocap_latency" << YAML::Value << p.mocap_latency;
-    out << YAML::Key << "control_rate" << YAML::Value << p.control_rate;
-    out << YAML::Key << "radio_rate" << YAML::Value << p.radio_rate;
-    out << YAML::Key << "radio_latency" << YAML::Value << p.radio_latency;
-    out << YAML::Key << "radio_loss" << YAML::Value << p.radio_loss;
-    out << YAML::Key << "seed" << YAML::Value << p.seed;
-    out << YAML::Key << "acceleration_limit" << YAML::Value;
-    if (p.acceleration_limit) out << *p.acceleration_limit; else out << "none";
-    out << YAML::Key << "velocity_filter" << YAML::Value;
-    if (p.velocity_filter) out << *p.velocity_filter; else out << "none";
-    out << YAML::EndMap;
+    section("vehicle");
+    section("pipeline");
   }
-  if (!sc.sensing.is_default()) {  // only then: default run folders keep their bytes
-    const auto& s = sc.sensing;
-    out << YAML::Key << "sensing" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "model" << YAML::Value << s.model;
-    out << YAML::Key << "noise" << YAML::Value << s.noise;
-    out << YAML::Key << "dropout" << YAML::Value << s.dropout;
-    out << YAML::Key << "delay" << YAML::Value << s.delay;
-    if (s.rate) out << YAML::Key << "rate" << YAML::Value << *s.rate;
-    out << YAML::Key << "seed" << YAML::Value << s.seed;
-    out << YAML::EndMap;
-  }
+  if (!sc.sensing.is_default()) section("sensing");  // only then: default run folders keep their bytes
   if (!sc.spacing.is_default()) {  // only then (docs/spacing.md): run folders without it keep their bytes
-    const auto& s = sc.spacing;
-    const control::SpacingParams p = s.resolve(sc.team.v_max);  // every value used, resolved
-    out << YAML::Key << "spacing" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "enabled" << YAML::Value << (s.enabled ? "true" : "false");
-    out << YAML::Key << "nominal_speed" << YAML::Value << p.nominal_speed;
-    out << YAML::Key << "gain" << YAML::Value << p.gain;
-    out << YAML::Key << "min_speed" << YAML::Value << p.min_speed;
-    out << YAML::Key << "max_speed" << YAML::Value << p.max_speed;
-    out << YAML::Key << "ring_timeout" << YAML::Value << p.ring_timeout;
-    out << YAML::Key << "compensation" << YAML::Value << p.compensation;
-    if (s.box) {
-      out << YAML::Key << "box" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.box->x_min << s.box->x_max
-          << s.box->y_min << s.box->y_max << YAML::EndSeq;
+    out.key("spacing");
+    out.begin_map();
+    fields::write(out, fields::section("spacing"), sc, style, defaults);  // full: every value used, resolved
+    if (const auto& b = sc.spacing.box) {
+      out.key("box");
+      out.begin_seq(true);
+      for (const double v : {b->x_min, b->x_max, b->y_min, b->y_max}) out.real(v);
+      out.end_seq();
     }
-    out << YAML::EndMap;
+    out.end_map();
   }
   if (!sc.failures.empty()) {
-    out << YAML::Key << "failures" << YAML::Value << YAML::BeginSeq;
+    out.key("failures");
+    out.begin_seq();
     for (const config::RobotFailure& f : sc.failures) {
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value << f.id << YAML::Key << "at"
-          << YAML::Value << f.at << YAML::Key << "mode" << YAML::Value << config::to_string(f.mode) << YAML::EndMap;
+      out.begin_map(true);
+      out.key("id");
+      out.integer(f.id);
+      out.key("at");
+      out.real(f.at);
+      out.key("mode");
+      out.text(config::to_string(f.mode));
+      out.end_map();
     }
-    out << YAML::EndSeq;
+    out.end_seq();
   }
-  scenario_detail::write_flight(out, sc);
-  if (!sc.surveillance.is_default()) {  // only then: default run folders keep their bytes
-    const auto& s = sc.surveillance;
-    out << YAML::Key << "surveillance" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "bins" << YAML::Value << s.bins;
-    if (s.watch_distance) out << YAML::Key << "watch_distance" << YAML::Value << *s.watch_distance;
-    if (s.from) out << YAML::Key << "from" << YAML::Value << *s.from;
-    out << YAML::EndMap;
+  scenario_detail::write_flight(out, sc, style, defaults);
+  if (!sc.surveillance.is_default()) section("surveillance");  // only then: default run folders keep their bytes
+  out.end_map();
+}
+
+namespace {
+
+// The robot list (a line per robot: 10^6 for a generated team) is written by
+// write_yaml directly, in the emitter's own form (flow maps, numbers as
+// %.17g): the same bytes, 20x faster. A placeholder holds its place.
+constexpr std::string_view kRobotsMark = "perimeter-robot-list-placeholder";
+
+class YamlSink final : public ScenarioSink {
+ public:
+  explicit YamlSink(WriteStyle style) : style_(style) { out_.SetDoublePrecision(17); }
+  void key(std::string_view k) override { out_ << YAML::Key << std::string(k) << YAML::Value; }
+  void real(double v) override {
+    if (style_ == WriteStyle::full) {
+      out_ << v;
+    } else {
+      out_ << format::shortest(v);  // a plain scalar: reads back as the same double
+    }
   }
-  out << YAML::EndMap;
-  const std::string text(out.c_str());
+  void integer(long long v) override { out_ << v; }
+  void natural(std::uint64_t v) override { out_ << v; }
+  void text(std::string_view v, bool quoted) override {
+    if (quoted) out_ << YAML::DoubleQuoted;
+    out_ << std::string(v);
+  }
+  void flag(bool v) override { out_ << (v ? "true" : "false"); }
+  void begin_map(bool flow) override {
+    if (flow) out_ << YAML::Flow;
+    out_ << YAML::BeginMap;
+  }
+  void end_map() override { out_ << YAML::EndMap; }
+  void begin_seq(bool flow) override {
+    if (flow) out_ << YAML::Flow;
+    out_ << YAML::BeginSeq;
+  }
+  void end_seq() override { out_ << YAML::EndSeq; }
+  void robots(const Scenario& sc, WriteStyle) override {
+    if (sc.robots.empty()) {
+      out_ << YAML::BeginSeq << YAML::EndSeq;
+    } else {
+      out_ << std::string(kRobotsMark);
+    }
+  }
+  const char* text() const { return out_.c_str(); }
+
+ private:
+  YAML::Emitter out_;
+  WriteStyle style_;
+};
+
+class JsonSink final : public ScenarioSink {
+ public:
+  void key(std::string_view k) override { key_ = std::string(k); }
+  void real(double v) override { put(v); }
+  void integer(long long v) override { put(v); }
+  void natural(std::uint64_t v) override { put(v); }
+  void text(std::string_view v, bool) override { put(std::string(v)); }
+  void flag(bool v) override { put(v); }
+  void begin_map(bool) override { stack_.push_back(put(nlohmann::ordered_json::object())); }
+  void end_map() override { stack_.pop_back(); }
+  void begin_seq(bool) override { stack_.push_back(put(nlohmann::ordered_json::array())); }
+  void end_seq() override { stack_.pop_back(); }
+  void robots(const Scenario& sc, WriteStyle style) override {
+    nlohmann::ordered_json& list = *put(nlohmann::ordered_json::array());
+    for (const config::RobotSpec& r : sc.robots) {
+      nlohmann::ordered_json e = {{"id", r.id}, {"position", {r.position.x(), r.position.y(), r.position.z()}}};
+      if (style == WriteStyle::full || r.params.radius != sc.defaults.radius) e["radius"] = r.params.radius;
+      if (style == WriteStyle::full || r.params.sensing_radius != sc.defaults.sensing_radius) {
+        e["sensing_radius"] = r.params.sensing_radius;
+      }
+      list.push_back(std::move(e));
+    }
+  }
+  const nlohmann::ordered_json& result() const { return root_; }
+
+ private:
+  // The value into the open map (under the last key) or list; the first is the root.
+  nlohmann::ordered_json* put(nlohmann::ordered_json v) {
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    nlohmann::ordered_json& top = *stack_.back();
+    if (top.is_array()) {
+      top.push_back(std::move(v));
+      return &top.back();
+    }
+    nlohmann::ordered_json& slot = top[key_];
+    slot = std::move(v);
+    return &slot;
+  }
+  nlohmann::ordered_json root_;
+  std::vector<nlohmann::ordered_json*> stack_;
+  std::string key_;
+};
+
+}  // namespace
+
+void write_yaml(std::ostream& os, const Scenario& sc, WriteStyle style) {
+  YamlSink sink(style);
+  write_scenario(sink, sc, style);
+  const std::string text(sink.text());
   if (sc.robots.empty()) {
     os << text << "\n";
     return;
   }
-  const std::string mark = "\n  robots: " + std::string(kRobotsMark) + "\n";
+  // The mark ends a line, or the text (minimal style: team the last section).
+  const std::string mark = "\n  robots: " + std::string(kRobotsMark);
   const std::size_t at = text.find(mark);
   if (at == std::string::npos) throw std::logic_error("to_yaml: robot list placeholder not found");
   os.write(text.data(), static_cast<std::streamsize>(at));
   // Streamed a block at a time: 10^6 robots never sit in memory as text.
+  const bool full = style == WriteStyle::full;
   std::string list;
   list.reserve(1 << 20);
   list += "\n  robots:\n";
-  auto put = [&](double v) { format::append_general(list, v, 17); };  // as yaml-cpp's emitter with SetDoublePrecision(17): %.17g
+  auto put = [&](double v) {
+    if (full) {
+      format::append_general(list, v, 17);  // as yaml-cpp's emitter with SetDoublePrecision(17): %.17g
+    } else {
+      format::append_shortest(list, v);
+    }
+  };
   for (const auto& r : sc.robots) {
     list += "    - {id: ";
     list += std::to_string(r.id);
@@ -198,10 +276,15 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
     put(r.position.y());
     list += ", ";
     put(r.position.z());
-    list += "], radius: ";
-    put(r.params.radius);
-    list += ", sensing_radius: ";
-    put(r.params.sensing_radius);
+    list += "]";
+    if (full || r.params.radius != sc.defaults.radius) {
+      list += ", radius: ";
+      put(r.params.radius);
+    }
+    if (full || r.params.sensing_radius != sc.defaults.sensing_radius) {
+      list += ", sensing_radius: ";
+      put(r.params.sensing_radius);
+    }
     list += "}\n";
     if (list.size() > (1 << 20) - 256) {
       os.write(list.data(), static_cast<std::streamsize>(list.size()));
@@ -209,14 +292,23 @@ void write_yaml(std::ostream& os, const Scenario& sc) {
     }
   }
   os.write(list.data(), static_cast<std::streamsize>(list.size()));
-  const std::size_t rest = at + mark.size();
-  os.write(text.data() + rest, static_cast<std::streamsize>(text.size() - rest));
-  os << "\n";
+  const std::size_t rest = at + mark.size() + 1;  // and its newline
+  if (rest < text.size()) {
+    os.write(text.data() + rest, static_cast<std::streamsize>(text.size() - rest));
+    os << "\n";
+  }
 }
 
-std::string to_yaml(const Scenario& sc) {
+std::string to_yaml(const Scenario& sc, WriteStyle style) {
   std::ostringstream os;
-  write_yaml(os, sc);
+  write_yaml(os, sc, style);
   return os.str();
 }
+
+std::string to_json(const Scenario& sc) {
+  JsonSink sink;
+  write_scenario(sink, sc, WriteStyle::full);
+  return sink.result().dump();
+}
+
 }  // namespace perimeter::io
