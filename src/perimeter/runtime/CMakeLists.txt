@@ -15,7 +15,7 @@ idlc_generate(TARGET perimeter_runtime_idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl
   DEFAULT_EXTENSIBILITY final)
 
-add_library(perimeter_runtime faults.cpp flight_ops.cpp frames.cpp transport.cpp agent.cpp world.cpp launch.cpp security.cpp profiles.cpp profile_agents.cpp profile_worlds.cpp)
+add_library(perimeter_runtime faults.cpp flight_ops.cpp frames.cpp transport.cpp agent.cpp world.cpp world_bodies.cpp launch.cpp security.cpp profiles.cpp profile_agents.cpp profile_worlds.cpp)
 target_link_libraries(perimeter_runtime
   PUBLIC perimeter_io perimeter_sensing
   PRIVATE perimeter_runtime_idl CycloneDDS::ddsc OpenSSL::Crypto nlohmann_json::nlohmann_json perimeter_options)

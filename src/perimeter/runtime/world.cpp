@@ -17,6 +17,7 @@
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/runtime/agent.hpp"
 #include "perimeter/runtime/transport.hpp"
+#include "perimeter/runtime/world_bodies.hpp"
 #include "perimeter/sim/simulation.hpp"
 #include "perimeter/sim/vehicle_pipeline.hpp"
 
@@ -165,8 +166,6 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   const double dt = sc.simulation.dt;
   const std::size_t m = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(dt * pose_rate)));
   const double h = dt / static_cast<double>(m);  // motion-capture period [s]
-  const std::size_t steps = sc.simulation.steps();
-  const std::size_t ticks = steps * m;
 
   std::optional<io::RunFolderWriter> rec;
   if (!cfg.out.empty()) rec.emplace(cfg.out, world_folder_options(quad));
@@ -383,21 +382,18 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   if (cfg.system_clock) stamp_base = cfg.stamp_offset + system_seconds();
   for (std::size_t i = 0; i < n; ++i) cmd_time[i] = 0.0;
 
-  metrics::RunMetrics rm(n, steps, sc.team.v_max, sc.simulation.convergence_tolerance);
-  // Idle times along Gamma (metrics/surveillance.hpp), exactly as sim::run
-  // computes them for `perimeter run`: the same accumulator from the same
-  // config, fed the true positions at the same control steps.
+  // Idle times along Gamma (metrics/surveillance.hpp), exactly as for
+  // `perimeter run`: the same accumulator from the same config, fed the
+  // true positions at the same control steps by the same run loop.
   std::optional<metrics::SurveillanceAccumulator> watch =
       sim::make_surveillance(control::Controller(sc.curve, sc.team), n, sc.surveillance);
   const auto radius = [&](std::size_t i) { return sc.robots[i].params.radius; };
-  std::set<metrics::RobotPair> touched;  // since the last recorded state
-  // V_i at this record and at the start of the deadlock window; the robots
-  // that did not converge, by sim::run's rule (metrics::list_non_converged).
-  std::vector<double> V_now(n, 0.0), tail_V;
-  std::size_t non_converged_count = 0;
-  std::vector<metrics::NonConvergedRobot> non_converged;
-  double next_print = 0.0;
-  for (std::size_t j = 0;; ++j) {
+  std::set<metrics::RobotPair> touched;  // since the last control step
+  struct Interrupted {};
+  WorldBodies::Hooks hooks;
+  // Pose tick j: its wall-clock time (serving the network meanwhile), then
+  // the world's watchdog.
+  hooks.wait = [&](std::size_t j) {
     const double t = static_cast<double>(j) * h;
     const double target = start_wall + t / cfg.speed;
     for (;;) {
@@ -407,7 +403,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       net.wait(std::min(rest, 0.002));
       if (stop.load()) {
         std::fprintf(stderr, "world: interrupted at t = %.3f s; no run folder written\n", t);
-        return 130;
+        throw Interrupted{};
       }
     }
     // World watchdog: a robot whose commands stopped arriving is stopped
@@ -423,62 +419,27 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       }
       if (stopped[i]) v[i] = cfg.watchdog_land ? Vec3(0.0, 0.0, -sc.team.v_max) : Vec3::Zero();
     }
-    if (j % m == 0) {
-      const std::size_t k = j / m;
-      const double tk = static_cast<double>(k) * dt;
-      metrics::TeamAccumulator team;
-      rec_fields.clear();
-      for (std::size_t i = 0; i < n; ++i) {
-        const curve::CurveSample cs = sc.curve.evaluate(q[i]);
-        V_now[i] = metrics::lyapunov_V(cs.alpha1, cs.alpha2);
-        team.add_robot(V_now[i], vel[i].norm());  // eq. (6)
-        const StatusMsg& st = status[i];
-        rec_fields.insert(rec_fields.end(), {q[i].x(), q[i].y(), q[i].z(), vel[i].x(), vel[i].y(), vel[i].z(),
-                                             cs.alpha1, cs.alpha2, st.phi, st.lambda, st.rho});
-      }
-      if (rec) rec->write_frame(tk, k, rec_ids, rec_fields, mod_state);
-      if (rec && quads) {
-        veh_fields.clear();
-        for (std::size_t i = 0; i < n; ++i) {
-          const auto row = io::vehicle_fields(quads->sample(i));
-          veh_fields.insert(veh_fields.end(), row.begin(), row.end());
+  };
+  hooks.reported = [&](std::size_t i) {
+    control::ControlOutput o;
+    o.phi = status[i].phi;
+    o.lambda = status[i].lambda;
+    o.rho = status[i].rho;
+    o.state = mod_state[i];
+    return o;
+  };
+  auto check_contacts = [&] {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t l = i + 1; l < n; ++l) {
+        if (metrics::touching((q[i] - q[l]).norm(), radius(i), radius(l))) {
+          touched.insert({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(l)});
         }
-        rec->write_vehicle_frame(tk, rec_ids, veh_fields);
-      }
-      metrics::add_all_pairs(team, q, radius);
-      metrics::StepMetrics sm = team.step(tk);
-      if (watch && sim::surveillance_due(*watch, k, steps)) {  // sim::run's rule and record
-        sim::record_surveillance(*watch, tk, q, sc.simulation.convergence_tolerance, sm);
-      }
-      if (rec) rec->write_metrics(sm.t, sm);
-      rm.record(k, sm, std::vector<metrics::RobotPair>(touched.begin(), touched.end()));
-      touched.clear();
-      if (k == rm.tail_start()) tail_V = V_now;
-      if (k == steps && !(sm.max_V <= sc.simulation.convergence_tolerance)) {
-        non_converged_count = metrics::list_non_converged(
-            n,
-            [&](std::size_t i) {
-              return metrics::RobotEnd{sc.robots[i].id, V_now[i], vel[i].norm(), q[i],
-                                       mod_state[i] != control::ModulationState::free};
-            },
-            tail_V, sc.simulation.convergence_tolerance, sc.team.v_max, non_converged,
-            metrics::RunSummary::kMaxListedNonConverged);
-      }
-      if (!cfg.quiet && sm.t >= next_print) {
-        std::fprintf(stderr, "world: t = %7.2f s  W = %-10.4g min clearance %.3f m\n", sm.t, sm.W, sm.min_clearance);
-        next_print += 5.0;
       }
     }
-    if (j == ticks) break;
-    auto check_contacts = [&] {
-      for (std::size_t i = 0; i < n; ++i) {
-        for (std::size_t l = i + 1; l < n; ++l) {
-          if (metrics::touching((q[i] - q[l]).norm(), radius(i), radius(l))) {
-            touched.insert({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(l)});
-          }
-        }
-      }
-    };
+  };
+  // Pose tick j: publish and fly one pose period.
+  hooks.fly = [&](std::size_t j) {
+    const double t = static_cast<double>(j) * h;
     if (!quads) {
       publish_poses(j, t);
       if (link) {
@@ -519,7 +480,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
         }
       }
       check_contacts();
-      continue;
+      return;
     }
     // Quadrotors: publish the latest motion-capture sample (noisy, taken at
     // pipeline.mocap_rate on physics ticks) with the true attitude, then fly
@@ -544,12 +505,43 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
       throw InputError(sc.source + ": quadrotor " + std::to_string(sc.robots[*bad].id) + " diverged at t = " +
                        std::to_string(t) + " s (check vehicle gains and pipeline rates)");
     }
+  };
+  // The run folder of every control step (the agents' phi, lambda, rho and
+  // modulation state, as they reported them), and the progress line.
+  double next_print = 0.0;
+  sim::FunctionObserver recorder([&](std::size_t k, double t, const sim::SwarmView& view, const metrics::StepMetrics& sm) {
+    if (rec) {
+      rec_fields.clear();
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vec3& p = view.positions[i];
+        const Vec3& u = view.velocities[i];
+        const control::ControlOutput& o = view.outputs[i];
+        rec_fields.insert(rec_fields.end(), {p.x(), p.y(), p.z(), u.x(), u.y(), u.z(), o.alpha1, o.alpha2, o.phi, o.lambda, o.rho});
+      }
+      rec->write_frame(t, k, rec_ids, rec_fields, mod_state);
+      if (quads) {
+        veh_fields.clear();
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto row = io::vehicle_fields(quads->sample(i));
+          veh_fields.insert(veh_fields.end(), row.begin(), row.end());
+        }
+        rec->write_vehicle_frame(t, rec_ids, veh_fields);
+      }
+      rec->write_metrics(sm.t, sm);
+    }
+    if (!cfg.quiet && sm.t >= next_print) {
+      std::fprintf(stderr, "world: t = %7.2f s  W = %-10.4g min clearance %.3f m\n", sm.t, sm.W, sm.min_clearance);
+      next_print += 5.0;
+    }
+  });
+  WorldBodies bodies(sc, m, q, vel, touched, std::move(hooks));
+  metrics::RunSummary s;
+  try {
+    s = sim::run(bodies, sc.simulation, &recorder, 1, watch ? &*watch : nullptr);  // the one run loop
+  } catch (const Interrupted&) {
+    return 130;
   }
   const double wall = wall_seconds() - start_wall;
-  metrics::RunSummary s = rm.summary();
-  s.non_converged_count = non_converged_count;
-  s.non_converged = std::move(non_converged);
-  if (watch) s.surveillance = watch->summary();
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(io::summary_json(sc, s, wall));
   nlohmann::ordered_json rt;
   rt["transport"] = "cyclonedds";

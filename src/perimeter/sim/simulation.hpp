@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <span>
 
@@ -22,6 +23,19 @@ class StepObserver {
  public:
   virtual ~StepObserver() = default;
   virtual void on_state(std::size_t k, double t, const SwarmView& view, const metrics::StepMetrics& m) = 0;
+};
+
+/// A StepObserver that calls `f` (the fleet world's recorder).
+class FunctionObserver final : public StepObserver {
+ public:
+  using Fn = std::function<void(std::size_t k, double t, const SwarmView& view, const metrics::StepMetrics& m)>;
+  explicit FunctionObserver(Fn f) : f_(std::move(f)) {}
+  void on_state(std::size_t k, double t, const SwarmView& view, const metrics::StepMetrics& m) override {
+    f_(k, t, view, m);
+  }
+
+ private:
+  Fn f_;
 };
 
 /// The one run loop, for any body model: for k = 0 .. config.steps(),
