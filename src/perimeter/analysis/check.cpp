@@ -15,20 +15,11 @@
 
 #include "perimeter/analysis/capacity.hpp"
 #include "perimeter/analysis/check_internal.hpp"
+#include "perimeter/io/scenario_rules.hpp"
 
 namespace perimeter::analysis {
 
 using namespace check_detail;
-
-namespace {
-
-double max_radius(const io::Scenario& sc) {
-  double m = 0.0;
-  for (const auto& r : sc.robots) m = std::max(m, r.params.radius);
-  return m;
-}
-
-}  // namespace
 
 CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -307,29 +298,35 @@ CheckReport check_scenario(const io::Scenario& sc, const CheckOptions& opt) {
 
   // ---- parameters
   {
+    // The rules the reader applies too (io/scenario_rules.hpp).
     std::vector<Vec3> low;
     std::string lm;
     double minR = std::numeric_limits<double>::infinity();
-    for (const auto& r : sc.robots) {
-      minR = std::min(minR, r.params.sensing_radius);
-      if (!(r.params.sensing_radius > d1)) {
-        low.push_back(r.position);
-        if (low.size() <= 5) lm += " robot " + std::to_string(r.id) + " (R = " + fmt(r.params.sensing_radius) + ")";
-      }
+    for (const auto& r : sc.robots) minR = std::min(minR, r.params.sensing_radius);
+    for (const std::size_t i : io::rules::low_sensing(sc)) {
+      const auto& r = sc.robots[i];
+      low.push_back(r.position);
+      if (low.size() <= 5) lm += " robot " + std::to_string(r.id) + " (R = " + fmt(r.params.sensing_radius) + ")";
     }
     if (low.empty()) add("parameters", "sensing_radius", Status::pass, "R_i > 2r~ + eps = " + fmt(d1) + " for every robot (min R_i = " + fmt(minR) + "): the modulation is continuous (Sec. 3)");
     else add("parameters", "sensing_radius", Status::fail,
              std::to_string(low.size()) + " robot(s) with R_i <= 2r~ + eps = " + fmt(d1) + ":" + lm +
                  ": delta_ij is 0 for every detected neighbour and the modulation jumps at the sensing boundary (Sec. 3 needs R_i > 2r~ + eps)", low);
-    const double mr = max_radius(sc);
-    double worst = 0.0;
-    for (const auto& r : sc.robots) worst = std::max(worst, r.params.radius + mr);
-    if (rt > worst) add("parameters", "augmented_radius", Status::pass, "r~ = " + fmt(rt) + " > r_i + max r_j = " + fmt(worst) + " (Def. 2)");
-    else add("parameters", "augmented_radius", Status::pass, "r~ = " + fmt(rt) + " = r_i + max r_j = " + fmt(worst) + " (the boundary of Def. 2, as in the paper's Sec. 5.3)");
+    const io::rules::Def2 def2 = io::rules::def2(sc);  // violated: the reader refused the scenario
+    if (def2.verdict == io::rules::Def2::Verdict::holds) add("parameters", "augmented_radius", Status::pass, "r~ = " + fmt(rt) + " > r_i + max r_j = " + fmt(def2.need) + " (Def. 2)");
+    else add("parameters", "augmented_radius", Status::pass, "r~ = " + fmt(rt) + " = r_i + max r_j = " + fmt(def2.need) + " (the boundary of Def. 2, as in the paper's Sec. 5.3)");
     const double step = sc.team.v_max * sc.simulation.dt;
-    if (step >= eps) add("parameters", "step", Status::fail, "v_max dt = " + fmt(step) + " m >= eps = " + fmt(eps) + " m: a robot can cross the emergency band [2r~, 2r~ + eps] of Def. 4 in one step");
-    else if (2 * step >= eps) add("parameters", "step", Status::warn, "2 v_max dt = " + fmt(2 * step) + " m >= eps = " + fmt(eps) + " m: two robots closing head-on can cross the emergency band in one step");
-    else add("parameters", "step", Status::pass, "v_max dt = " + fmt(step) + " m, 2 v_max dt = " + fmt(2 * step) + " m < eps = " + fmt(eps) + " m: no pair crosses the emergency band in one step");
+    switch (io::rules::step(sc)) {
+      case io::rules::Step::robot_can_cross:
+        add("parameters", "step", Status::fail, "v_max dt = " + fmt(step) + " m >= eps = " + fmt(eps) + " m: a robot can cross the emergency band [2r~, 2r~ + eps] of Def. 4 in one step");
+        break;
+      case io::rules::Step::pair_can_cross:
+        add("parameters", "step", Status::warn, "2 v_max dt = " + fmt(2 * step) + " m >= eps = " + fmt(eps) + " m: two robots closing head-on can cross the emergency band in one step");
+        break;
+      case io::rules::Step::safe:
+        add("parameters", "step", Status::pass, "v_max dt = " + fmt(step) + " m, 2 v_max dt = " + fmt(2 * step) + " m < eps = " + fmt(eps) + " m: no pair crosses the emergency band in one step");
+        break;
+    }
     // The sensing layer (docs/sensing.md): every guarantee above assumes exact detection.
     if (!sc.sensing.is_default()) {
       add("parameters", "sensing", Status::warn,

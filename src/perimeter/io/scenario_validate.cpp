@@ -9,6 +9,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/scenario_internal.hpp"
+#include "perimeter/io/scenario_rules.hpp"
 #include "perimeter/core/spatial_hash.hpp"
 
 namespace perimeter::io {
@@ -29,40 +30,29 @@ std::string robot_name(const Scenario& sc, std::size_t i) {
 // guarantees are warnings (the run still happens).
 void validate(Scenario& sc) {
   const auto n = sc.robots.size();
-  double max_r = 0.0;
-  for (const auto& r : sc.robots) max_r = std::max(max_r, r.params.radius);
   const double rt = sc.team.augmented_radius;
   const double d1 = 2.0 * rt + sc.team.epsilon;
-  // Def. 2: r~ = r_i + tau_i with tau_i > max_k r_k, i.e. r~ > r_i + max_k r_k.
-  bool def2_equal = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double need = sc.robots[i].params.radius + max_r;
-    if (rt < need * (1.0 - 1e-12)) {
-      throw InputError(sc.source + ": team.augmented_radius: r~ = " + num(rt) + " must exceed r_i + max_j r_j = " +
-                       num(need) + " for " + robot_name(sc, i) + " (Def. 2: r~ = r_i + tau_i, tau_i > max r_j)");
-    }
-    if (rt <= need) def2_equal = true;
+  // The rules `perimeter check` reports too (io/scenario_rules.hpp).
+  const rules::Def2 def2 = rules::def2(sc);
+  if (def2.verdict == rules::Def2::Verdict::violated) {
+    throw InputError(sc.source + ": team.augmented_radius: r~ = " + num(rt) + " must exceed r_i + max_j r_j = " +
+                     num(def2.robot_need) + " for " + robot_name(sc, def2.robot) +
+                     " (Def. 2: r~ = r_i + tau_i, tau_i > max r_j)");
   }
-  if (def2_equal) {
+  if (def2.verdict == rules::Def2::Verdict::boundary) {
     sc.warnings.push_back("team.augmented_radius: r~ = " + num(rt) +
                            " = r_i + max_j r_j, the boundary of Def. 2 (which asks for r~ > r_i + max_j r_j), as in the paper's Sec. 5.3");
   }
-  std::vector<std::string> low_R;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (sc.robots[i].params.sensing_radius <= d1 && low_R.size() < 5) low_R.push_back(robot_name(sc, i));
-  }
-  std::size_t low_R_count = 0;
-  for (const auto& r : sc.robots) low_R_count += r.params.sensing_radius <= d1;
-  if (low_R_count > 0) {
+  if (const std::vector<std::size_t> low = rules::low_sensing(sc); !low.empty()) {
     std::string who;
-    for (const auto& s : low_R) who += (who.empty() ? "" : ", ") + s;
-    if (low_R_count > low_R.size()) who += ", ...";
-    sc.warnings.push_back("team: sensing_radius <= 2 r~ + eps = " + num(d1) + " for " + std::to_string(low_R_count) +
+    for (std::size_t k = 0; k < low.size() && k < 5; ++k) who += (who.empty() ? "" : ", ") + robot_name(sc, low[k]);
+    if (low.size() > 5) who += ", ...";
+    sc.warnings.push_back("team: sensing_radius <= 2 r~ + eps = " + num(d1) + " for " + std::to_string(low.size()) +
                           " robot(s) (" + who + "): the modulation is discontinuous at the sensing boundary (Sec. 3 needs R_i > 2 r~ + eps)");
   }
-  if (sc.team.v_max * sc.simulation.dt > sc.team.epsilon) {
+  if (rules::step(sc) == rules::Step::robot_can_cross) {
     sc.warnings.push_back("control.v_max * simulation.dt = " + num(sc.team.v_max * sc.simulation.dt) +
-                          " m exceeds epsilon = " + num(sc.team.epsilon) +
+                          " m is not below epsilon = " + num(sc.team.epsilon) +
                           " m: a robot can cross the emergency band of Def. 4 in one step");
   }
   check_no_overlap(sc.robots, sc.source, sc.robot_lines);
