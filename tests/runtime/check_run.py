@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 # Oracles on fleet-runtime run folders (tests/runtime/runtime_test.sh).
 # Plain Debian python3, no packages.
-import csv, json, math, sys
+import csv, json, math, re, sys
 
 
 def load(run):
@@ -474,8 +474,10 @@ PROFILE_VEHICLE = {
 }
 
 
-def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout):
-    """runtime_profile_<name>: the combined flight of tests/runtime/runtime_test.sh."""
+def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout, ref, ref_t0):
+    """runtime_profile_<name>: the combined flight of tests/runtime/runtime_test.sh;
+    `ref`, `ref_t0`: `perimeter run` of the same scenario from its starts and
+    from the fleet's state at the perimeter phase's start (phase_starts)."""
     rows, s = load(run)
     evs = state_events(run)
     frames = by_time(rows)
@@ -508,6 +510,7 @@ def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout):
     print(f"  V_i at t = {tc:.2f} s: " + ", ".join(f"{i}: {v:.2e}" for i, v in Vs.items()))
     if max(Vs.values()) > 1e-3:
         fail("the team did not converge on the lab curve")
+    versus_run(run, ref, ref_t0, tc)
     # 3. Geofence (robot 0 pushed out by the gust): hold at once, land after hover_time (2 s).
     gh = first(evs, 0, "failsafe_hover", after=t_gust, contains="geofence")
     if not gh:
@@ -578,6 +581,78 @@ def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout):
     if not first(evs, 1, "perimeter"):
         fail("robot 1 did not fly on after the bad samples")
     ends_landed(rows, evs, ids)
+
+
+# `perimeter launch --profile P` against `perimeter run` of the same lab
+# scenario (issue 17), over the perimeter phase of the combined flight (from
+# the moment every robot is in state perimeter, t0, to just before the gust):
+# - against `perimeter run` of the scenario itself, from its starts: the
+#   fleet starts the phase where flight operations put it, each robot within
+#   flight.arrive_tolerance (0.05 m) of its start, so distances may differ
+#   by up to twice that; the time to converge (max V_i < 1e-3) within
+#   VS_RUN_CONVERGE s;
+# - against `perimeter run` from the fleet's own state at t0 (phase_starts):
+#   the smallest distance within VS_T0_DISTANCE m, convergence within
+#   VS_T0_CONVERGE s (the stand-in vehicles' response and the link's
+#   latency are what remain).
+# Measured on the 2-core VM, alone (docs/flying.md): from the starts 0.040 m
+# and 0.8 s apart, from t0 0 m and 0.4 s apart, on the three profiles.
+VS_RUN_DISTANCE, VS_RUN_CONVERGE = 0.1, 1.5
+VS_T0_DISTANCE, VS_T0_CONVERGE = 0.01, 1.0
+
+
+def phase_figures(frames, t0, t1):
+    """Smallest pairwise distance and the first time (from t0) when every V_i < 1e-3, over [t0, t1]."""
+    dmin, tconv = math.inf, None
+    for t in sorted(frames):
+        if t < t0 - 1e-9 or t > t1 + 1e-9:
+            continue
+        ps = [pos(r) for r in frames[t].values()]
+        for a in range(len(ps)):
+            for b in range(a + 1, len(ps)):
+                dmin = min(dmin, math.dist(ps[a], ps[b]))
+        if tconv is None and max(lab_V(p) for p in ps) < 1e-3:
+            tconv = t - t0
+    return dmin, tconv
+
+
+def phase_start(run):
+    """The first recorded frame at or after every robot entered state perimeter."""
+    rows = load(run)[0]
+    frames = by_time(rows)
+    evs = state_events(run)
+    ids = sorted(frames[0.0])
+    starts = [first(evs, i, "perimeter") for i in ids]
+    if not all(starts):
+        fail("not every robot entered state perimeter")
+    t0 = max(s[0] for s in starts)
+    return frames, min(t for t in frames if t >= t0 - 1e-9)
+
+
+def phase_starts(run, scenario, out):
+    """The scenario with the robots where the fleet was at the phase's start, and no flight: section."""
+    frames, t0 = phase_start(run)
+    text = open(scenario).read()
+    robots = "".join(f"    - {{id: {i}, position: [{r['x']}, {r['y']}, {r['z']}]}}\n" for i, r in sorted(frames[t0].items()))
+    text = re.sub(r"  robots:\n(    - .*\n)+", lambda m: "  robots:\n" + robots, text)
+    text = re.sub(r"flight:\n(  .*\n)+", "", text)
+    open(out, "w").write(text)
+
+
+def versus_run(run, ref, ref_t0, t_end):
+    frames, t0 = phase_start(run)
+    d, c = phase_figures(frames, t0, t_end)
+    for label, folder, dtol, ctol in (("its starts", ref, VS_RUN_DISTANCE, VS_RUN_CONVERGE),
+                                      ("the fleet's state at t0", ref_t0, VS_T0_DISTANCE, VS_T0_CONVERGE)):
+        rd, rc = phase_figures(by_time(load(folder)[0]), 0.0, t_end - t0)
+        print(f"  perimeter phase ({t_end - t0:.1f} s from t0 = {t0:.2f} s) against perimeter run from {label}: "
+              f"smallest distance {d:.4f} m (run {rd:.4f} m), converged after {c} s (run {rc} s)")
+        if c is None or rc is None:
+            fail("the fleet or the run did not converge within the perimeter phase")
+        if abs(d - rd) > dtol:
+            fail(f"smallest distance {d:.4f} m, perimeter run's {rd:.4f} m: more than {dtol} m apart")
+        if abs(c - rc) > ctol:
+            fail(f"converged after {c:.2f} s, perimeter run after {rc:.2f} s: more than {ctol} s apart")
 
 
 def gaps_over_time(run):
@@ -689,7 +764,9 @@ if __name__ == "__main__":
         flight_stop(sys.argv[2], sys.argv[3], float(sys.argv[4]), sys.argv[5])
     elif cmd == "profile":
         profile(sys.argv[2], sys.argv[3], sys.argv[4], float(sys.argv[5]), float(sys.argv[6]), float(sys.argv[7]),
-                float(sys.argv[8]))
+                float(sys.argv[8]), sys.argv[9], sys.argv[10])
+    elif cmd == "phase_starts":
+        phase_starts(sys.argv[2], sys.argv[3], sys.argv[4])
     else:
         fail(f"unknown check {cmd}")
     print("ok")

@@ -281,7 +281,12 @@ profile_*)
   sleep 2
   "$DDS_TOPICS" "$DOMAIN" 2 | grep -E '^r[tqr]/' | sort -u > "$WORK/topics.txt" || true
   wait "$L"
-  $CHECK profile "$WORK/fleet" "$PROFILE" "$WORK/topics.txt" 37 40 44 0.5
+  # The same scenario through `perimeter run`, from its starts and from the
+  # fleet's state when the perimeter phase began (check_run.py versus_run).
+  "$PERIMETER" run "$PSCEN" --out "$WORK/ref" --quiet --hide-warning team.augmented_radius >/dev/null
+  $CHECK phase_starts "$WORK/fleet" "$PSCEN" "$WORK/from_t0.yaml" >/dev/null
+  "$PERIMETER" run "$WORK/from_t0.yaml" --out "$WORK/ref_t0" --quiet --hide-warning team.augmented_radius >/dev/null
+  $CHECK profile "$WORK/fleet" "$PROFILE" "$WORK/topics.txt" 37 40 44 0.5 "$WORK/ref" "$WORK/ref_t0"
   if [ "$PROFILE" = px4 ]; then
     # The vehicles' answers are read: every agent saw its vehicle armed in
     # offboard (VehicleStatus), its commands acknowledged (VehicleCommandAck).
