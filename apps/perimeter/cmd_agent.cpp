@@ -20,6 +20,7 @@ struct AgentOptions {
   CLI::Option* pose_timeout_opt = nullptr;
   CLI::Option* neighbour_timeout_opt = nullptr;
   std::string profile = "perimeter";
+  std::string px4_msgs = "1.15";
 };
 
 int agent(AgentOptions& o) {
@@ -28,6 +29,7 @@ int agent(AgentOptions& o) {
   o.cfg.timeouts.neighbour_given = o.neighbour_timeout_opt != nullptr && o.neighbour_timeout_opt->count() > 0;
   for (const auto& f : o.faults) runtime::parse_fault_spec(f, o.cfg.faults);
   o.cfg.profile.profile = runtime::parse_profile(o.profile, "--profile");
+  o.cfg.profile.px4_msgs = runtime::parse_px4_msgs(o.px4_msgs, "--px4-msgs");
   if (o.cfg.profile.profile != runtime::Profile::perimeter) {
     for (const auto& r : sc.robots) runtime::vehicle_name(o.cfg.profile, r.id);  // exit 2 on a bad pattern
   }
@@ -68,6 +70,8 @@ void add_agent(CLI::App& app, Action& action) {
   cmd->add_option("--fault-seed", o->cfg.faults.seed, "Seed of the injected faults (default 1)");
   cmd->add_option("--profile", o->profile, "Vehicle stack: perimeter (default: rt/perimeter/robot_<id>/pose, cmd_vel), crazyswarm2, px4 or mocap (docs/flying.md, Profiles)")
       ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));
+  cmd->add_option("--px4-msgs", o->px4_msgs,
+                  "px4: the px4_msgs version the vehicles run: 1.15 (default), 1.16, 1.17 (fmu/out/vehicle_status_v1), 1.18 or main (vehicle_status_v4, vehicle_command_ack_v1)");
   cmd->add_option("--vehicle-name", o->cfg.profile.name_pattern,
                   "Vehicle name / namespace, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
   cmd->add_option("--mocap-topic", o->cfg.profile.mocap_topic, "mocap: the PoseArray topic (default mocap/poses)");

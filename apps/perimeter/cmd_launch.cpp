@@ -33,7 +33,7 @@ struct LaunchOptions {
   std::string cmd_timeout, pose_timeout, pose_rate, on_watchdog;
   std::vector<std::string> ops;
   std::string clock, stamp_offset, stamp_jitter, heartbeat;
-  std::string profile, vehicle_name, cf_pose_source;
+  std::string profile, vehicle_name, cf_pose_source, px4_msgs;
   std::vector<std::string> gusts, bad_poses;
 };
 
@@ -95,11 +95,13 @@ int launch(LaunchOptions& o) {
     runtime::ProfileConfig pc;
     pc.profile = runtime::parse_profile(o.profile, "--profile");
     pc.name_pattern = o.vehicle_name;
+    if (!o.px4_msgs.empty()) pc.px4_msgs = runtime::parse_px4_msgs(o.px4_msgs, "--px4-msgs");  // exit 2 before any process starts
     for (const auto& r : sc.robots) runtime::vehicle_name(pc, r.id);  // exit 2 before any process starts
     o.cfg.follow_status = pc.profile != runtime::Profile::perimeter;
     for (auto* args : {&o.cfg.world_args, &o.cfg.agent_args}) {
       args->insert(args->end(), {"--profile", o.profile});
       if (!o.vehicle_name.empty()) args->insert(args->end(), {"--vehicle-name", o.vehicle_name});
+      if (!o.px4_msgs.empty()) args->insert(args->end(), {"--px4-msgs", o.px4_msgs});
     }
     if (!o.cf_pose_source.empty()) o.cfg.agent_args.insert(o.cfg.agent_args.end(), {"--cf-pose-source", o.cf_pose_source});
   }
@@ -209,6 +211,7 @@ void add_launch(CLI::App& app, Action& action) {
   cmd->add_option("--profile", o->profile, "Vehicle stack: perimeter (default: rt/perimeter/robot_<id>/pose, cmd_vel), crazyswarm2, px4 or mocap (docs/flying.md, Profiles)")
       ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));
   cmd->add_option("--vehicle-name", o->vehicle_name, "Vehicle name pattern, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
+  cmd->add_option("--px4-msgs", o->px4_msgs, "px4: the px4_msgs version the vehicles run: 1.15 (default), 1.16, 1.17 (fmu/out/vehicle_status_v1), 1.18 or main (vehicle_status_v4, vehicle_command_ack_v1)");
   cmd->add_option("--cf-pose-source", o->cf_pose_source, "crazyswarm2: the agents read poses (/poses, default) or pose (/<name>/pose)")
       ->check(CLI::IsMember({"poses", "pose"}));
   cmd->add_option("--gust", o->gusts, "ID@T0:T1:SPEED: the world pushes robot ID away from the z axis (repeatable)");

@@ -24,6 +24,7 @@ struct WorldOptions {
   std::string clock = "world";
   std::string on_watchdog = "hold";
   std::string profile = "perimeter";
+  std::string px4_msgs = "1.15";
   std::vector<std::string> gusts, bad_poses;
 };
 
@@ -39,6 +40,7 @@ int world(WorldOptions& o) {
   o.cfg.system_clock = o.clock == "system";
   o.cfg.watchdog_land = o.on_watchdog == "land";
   o.cfg.profile.profile = runtime::parse_profile(o.profile, "--profile");
+  o.cfg.profile.px4_msgs = runtime::parse_px4_msgs(o.px4_msgs, "--px4-msgs");
   if (o.cfg.profile.profile != runtime::Profile::perimeter) {
     for (const auto& r : sc.robots) runtime::vehicle_name(o.cfg.profile, r.id);
   }
@@ -91,6 +93,8 @@ void add_world(CLI::App& app, Action& action) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--profile", o->profile, "Stand in for this stack's vehicles and bridges: perimeter (default), crazyswarm2, px4 or mocap")
       ->check(CLI::IsMember({"perimeter", "crazyswarm2", "px4", "mocap"}));
+  cmd->add_option("--px4-msgs", o->px4_msgs,
+                  "px4: the px4_msgs version the vehicles run: 1.15 (default), 1.16, 1.17 (fmu/out/vehicle_status_v1), 1.18 or main (vehicle_status_v4, vehicle_command_ack_v1)");
   cmd->add_option("--vehicle-name", o->cfg.profile.name_pattern,
                   "Vehicle name / namespace, {id} = robot id (default cf{id} crazyswarm2, px4_{id} px4)");
   cmd->add_option("--mocap-topic", o->cfg.profile.mocap_topic, "mocap: the PoseArray topic (default mocap/poses)");

@@ -296,6 +296,24 @@ profile_*)
       grep -Eq "vehicle commands sent \([1-9][0-9]* acknowledged, [0-9]+ refused, [0-9]+ sent again\)" "$WORK/fleet/logs/agent_$a.log" ||
         { echo "FAIL: agent $a: no acknowledged command"; cat "$WORK/fleet/logs/agent_$a.log"; exit 1; }
     done
+    # PX4 1.18 / main (--px4-msgs): the versioned topics (vehicle_status_v4 with
+    # 1.18's fields, vehicle_command_ack_v1) on the wire, read by every agent.
+    "$PERIMETER" launch "$PSCEN" --out "$WORK/v118" --domain "$DOMAIN" --profile px4 --px4-msgs 1.18 --speed 5 \
+      --pose-rate 50 --duration 25 --op takeoff@0.5 &
+    L=$!; PIDS+=("$L")
+    sleep 1.5
+    "$DDS_TOPICS" "$DOMAIN" 2 | grep -E '^r[tqr]/' | sort -u > "$WORK/topics118.txt" || true
+    wait "$L"
+    for t in "rt/px4_0/fmu/out/vehicle_status_v4 px4_msgs::msg::dds_::VehicleStatus_" \
+             "rt/px4_0/fmu/out/vehicle_command_ack_v1 px4_msgs::msg::dds_::VehicleCommandAck_"; do
+      grep -qF "$t" "$WORK/topics118.txt" || { echo "FAIL: --px4-msgs 1.18: the reader did not see $t"; cat "$WORK/topics118.txt"; exit 1; }
+    done
+    if grep -q "fmu/out/vehicle_status " "$WORK/topics118.txt"; then echo "FAIL: --px4-msgs 1.18 also wrote 1.15's vehicle_status"; exit 1; fi
+    for a in 0 1 2 3; do
+      grep -q "\[px4: armed, offboard\]" "$WORK/v118/logs/agent_$a.log" ||
+        { echo "FAIL: --px4-msgs 1.18: agent $a never saw its vehicle armed in offboard"; cat "$WORK/v118/logs/agent_$a.log"; exit 1; }
+    done
+    echo "ok: --px4-msgs 1.18: vehicle_status_v4 and vehicle_command_ack_v1 seen by the reader, every agent armed in offboard"
   fi
   if [ "$PROFILE" = mocap ]; then
     # Bad options: exit 2 with the field named, before any DDS.

@@ -11,9 +11,19 @@ idlc_generate(TARGET perimeter_runtime_idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/perimeter_msgs.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/crazyflie_interfaces.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/px4_msgs.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/px4_msgs_v1_16.idl
+        ${CMAKE_CURRENT_SOURCE_DIR}/idl/px4_msgs_v1_18.idl
         ${CMAKE_CURRENT_SOURCE_DIR}/idl/motion_capture_tracking_interfaces.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/idl
   DEFAULT_EXTENSIBILITY final)
+# PX4's versioned VehicleStatus (1.16: MESSAGE_VERSION 1, 1.18: 4) has the DDS
+# type name of release/1.15's and other fields: each version's C names are
+# renamed (the DDS name and type information stay idlc's), px4_versioned.h
+# includes them under the same names.
+foreach(_v 1_16 1_18)
+  set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/px4_msgs_v${_v}.c PROPERTIES COMPILE_DEFINITIONS
+    "px4_msgs_msg_dds__VehicleStatus_=px4_v${_v}_VehicleStatus_;px4_msgs_msg_dds__VehicleStatus__desc=px4_v${_v}_VehicleStatus__desc")
+endforeach()
 
 add_library(perimeter_runtime faults.cpp flight_ops.cpp frames.cpp transport.cpp agent.cpp world.cpp world_bodies.cpp launch.cpp security.cpp profiles.cpp profile_agents.cpp profile_worlds.cpp)
 target_link_libraries(perimeter_runtime
@@ -26,6 +36,9 @@ perimeter_add_test(flight_ops_test flight_ops_test.cpp LIBS perimeter_runtime)
 # The profiles through DDS in one process (loopback, topics prefixed unittest).
 # Its cases share one DDS domain and the upstream topic names: one at a time.
 perimeter_add_test(profiles_test profiles_test.cpp LIBS perimeter_runtime LOCK dds_domain_69)
+# It reads the PX4 descriptors (px4_versioned.h): the generated headers, not their sources again.
+target_include_directories(profiles_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(profiles_test PRIVATE CycloneDDS::ddsc)
 
 # The runtime as a user runs it (tests/runtime/runtime_test.sh): each case
 # on its own DDS domain, loopback only; every process is cleaned up.

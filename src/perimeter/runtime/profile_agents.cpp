@@ -138,7 +138,7 @@ class CrazyswarmAgent final : public AgentLink {
 class Px4Agent final : public AgentLink {
  public:
   Px4Agent(const ProfileConfig& c, Transport& net, const io::Scenario& sc, int id, double speed)
-      : dds_(net), id_(id), speed_(speed) {
+      : dds_(net), id_(id), speed_(speed), msgs_(c.px4_msgs) {
     for (const auto& r : sc.robots) {
       odom_.push_back({r.id, dds_.reader(&px4_msgs_msg_dds__VehicleOdometry__desc,
                                          topic_of(vehicle_name(c, r.id), "fmu/out/vehicle_odometry"), Q::sensor_be)});
@@ -147,8 +147,8 @@ class Px4Agent final : public AgentLink {
     ocm_ = dds_.writer(&px4_msgs_msg_dds__OffboardControlMode__desc, topic_of(ns, "fmu/in/offboard_control_mode"), Q::reliable1);
     sp_ = dds_.writer(&px4_msgs_msg_dds__TrajectorySetpoint__desc, topic_of(ns, "fmu/in/trajectory_setpoint"), Q::reliable1);
     vc_ = dds_.writer(&px4_msgs_msg_dds__VehicleCommand__desc, topic_of(ns, "fmu/in/vehicle_command"), Q::reliable10);
-    ack_ = dds_.reader(&px4_msgs_msg_dds__VehicleCommandAck__desc, topic_of(ns, "fmu/out/vehicle_command_ack"), Q::sensor_be);
-    status_ = dds_.reader(&px4_msgs_msg_dds__VehicleStatus__desc, topic_of(ns, "fmu/out/vehicle_status"), Q::sensor_be);
+    ack_ = dds_.reader(&px4_msgs_msg_dds__VehicleCommandAck__desc, topic_of(ns, px4_ack_topic(msgs_)), Q::sensor_be);
+    status_ = dds_.reader(px4_status_desc(msgs_), topic_of(ns, px4_status_topic(msgs_)), Q::sensor_be);
   }
   void take(std::vector<PoseMsg>& out) override {
     for (const auto& [rid, reader] : odom_) {
@@ -223,11 +223,13 @@ class Px4Agent final : public AgentLink {
       last_refusal_ = "command " + std::to_string(a.command) +
                       (a.result == kCmdResultTemporarilyRejected ? " temporarily rejected" : " refused (result " + std::to_string(a.result) + ")");
     });
-    take_samples<px4_msgs_msg_dds__VehicleStatus_>(status_, [&](const auto& v) {
-      if (v.system_id != px4_system_id(id_)) return;  // another vehicle's status
-      status_seen_ = true;
-      armed_ = v.arming_state == kArmingStateArmed;
-      nav_ = v.nav_state;
+    with_px4_status_type(msgs_, [&](auto sample) {  // the px4_msgs version's fields
+      take_samples<decltype(sample)>(status_, [&](const auto& v) {
+        if (v.system_id != px4_system_id(id_)) return;  // another vehicle's status
+        status_seen_ = true;
+        armed_ = v.arming_state == kArmingStateArmed;
+        nav_ = v.nav_state;
+      });
     });
     std::string st;
     if (status_seen_) {
@@ -276,6 +278,7 @@ class Px4Agent final : public AgentLink {
   Dds dds_;
   int id_;
   double speed_;
+  Px4Msgs msgs_;  ///< which VehicleStatus / VehicleCommandAck topics and fields
   std::vector<std::pair<int, dds_entity_t>> odom_;
   dds_entity_t ocm_ = 0, sp_ = 0, vc_ = 0, ack_ = 0, status_ = 0;
   bool want_offboard_ = false, status_seen_ = false, armed_ = false;

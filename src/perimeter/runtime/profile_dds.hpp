@@ -22,6 +22,7 @@
 #include "perimeter/runtime/dds_take.hpp"
 #include "perimeter/runtime/frames.hpp"
 #include "px4_msgs.h"
+#include "perimeter/runtime/px4_versioned.h"
 #include "perimeter/runtime/profiles.hpp"
 
 namespace perimeter::runtime::profile_detail {
@@ -132,5 +133,26 @@ inline bool unit_quaternion(double w, double x, double y, double z) noexcept {
 }
 
 inline std::string topic_of(const std::string& name, const std::string& tail) { return "rt/" + name + "/" + tail; }
+
+/// VehicleStatus's descriptor for the px4_msgs version (px4_versioned.h).
+inline const dds_topic_descriptor_t* px4_status_desc(Px4Msgs m) noexcept {
+  switch (m) {
+    case Px4Msgs::v1_16: return &px4_v1_16_VehicleStatus__desc;
+    case Px4Msgs::v1_18: return &px4_v1_18_VehicleStatus__desc;
+    case Px4Msgs::v1_15: break;
+  }
+  return &px4_msgs_msg_dds__VehicleStatus__desc;
+}
+
+/// Calls f with a sample type of VehicleStatus for the version: f(T{}) for
+/// T the version's struct (every version has the fields the profile uses).
+template <class F>
+void with_px4_status_type(Px4Msgs m, F&& f) {
+  switch (m) {
+    case Px4Msgs::v1_16: f(px4_v1_16_VehicleStatus_{}); return;
+    case Px4Msgs::v1_18: f(px4_v1_18_VehicleStatus_{}); return;
+    case Px4Msgs::v1_15: f(px4_msgs_msg_dds__VehicleStatus_{}); return;
+  }
+}
 
 }  // namespace perimeter::runtime::profile_detail

@@ -197,6 +197,7 @@ class CrazyswarmWorld final : public WorldLink {
   void note(std::size_t i, const std::string& what) { events_.emplace_back(i, what); }
   Dds dds_;
   config::FlightConfig flight_;
+  Px4Msgs msgs_;  ///< the px4_msgs version stood in for
   std::vector<Vehicle> v_;
   std::vector<Tracked> tracked_;
   dds_entity_t array_ = 0;
@@ -205,7 +206,7 @@ class CrazyswarmWorld final : public WorldLink {
 
 class Px4World final : public WorldLink {
  public:
-  Px4World(const ProfileConfig& c, Transport& net, const io::Scenario& sc) : dds_(net), flight_(sc.flight) {
+  Px4World(const ProfileConfig& c, Transport& net, const io::Scenario& sc) : dds_(net), flight_(sc.flight), msgs_(c.px4_msgs) {
     for (const auto& r : sc.robots) {
       const std::string ns = vehicle_name(c, r.id);
       Vehicle v;
@@ -214,8 +215,8 @@ class Px4World final : public WorldLink {
       v.ocm = dds_.reader(&px4_msgs_msg_dds__OffboardControlMode__desc, topic_of(ns, "fmu/in/offboard_control_mode"), Q::sensor_be);
       v.sp = dds_.reader(&px4_msgs_msg_dds__TrajectorySetpoint__desc, topic_of(ns, "fmu/in/trajectory_setpoint"), Q::sensor_be);
       v.vc = dds_.reader(&px4_msgs_msg_dds__VehicleCommand__desc, topic_of(ns, "fmu/in/vehicle_command"), Q::reliable10);
-      v.ack = dds_.writer(&px4_msgs_msg_dds__VehicleCommandAck__desc, topic_of(ns, "fmu/out/vehicle_command_ack"), Q::sensor_be_tl);
-      v.status = dds_.writer(&px4_msgs_msg_dds__VehicleStatus__desc, topic_of(ns, "fmu/out/vehicle_status"), Q::sensor_be_tl);
+      v.ack = dds_.writer(&px4_msgs_msg_dds__VehicleCommandAck__desc, topic_of(ns, px4_ack_topic(msgs_)), Q::sensor_be_tl);
+      v.status = dds_.writer(px4_status_desc(msgs_), topic_of(ns, px4_status_topic(msgs_)), Q::sensor_be_tl);
       v_.push_back(v);
     }
   }
@@ -329,17 +330,22 @@ class Px4World final : public WorldLink {
   }
   void publish_status(std::size_t i, double now) {
     Vehicle& v = v_[i];
-    px4_msgs_msg_dds__VehicleStatus_ m{};
-    m.timestamp = to_us(now);
-    m.arming_state = v.armed ? kArmingStateArmed : kArmingStateDisarmed;
-    m.nav_state = v.nav == Nav::offboard ? kNavStateOffboard : v.nav == Nav::land ? kNavStateAutoLand : kNavStatePosctl;
-    m.nav_state_user_intention = m.nav_state;
-    m.vehicle_type = 1;  // VEHICLE_TYPE_ROTARY_WING
-    m.system_type = 2;   // MAV_TYPE_QUADROTOR
-    m.system_id = px4_system_id(v.id);
-    m.component_id = 1;
-    m.pre_flight_checks_pass = true;
-    check(dds_write(v.status, &m), "write vehicle_status");
+    with_px4_status_type(msgs_, [&](auto m) {  // the px4_msgs version's fields
+      m.timestamp = to_us(now);
+      m.arming_state = v.armed ? kArmingStateArmed : kArmingStateDisarmed;
+      m.nav_state = v.nav == Nav::offboard ? kNavStateOffboard : v.nav == Nav::land ? kNavStateAutoLand : kNavStatePosctl;
+      m.nav_state_user_intention = m.nav_state;
+      if constexpr (requires { m.nav_state_display; }) {  // 1.18: what the GCS shows, and whether offboard setpoints count
+        m.nav_state_display = m.nav_state;
+        m.accepts_offboard_setpoints = v.nav == Nav::offboard;
+      }
+      m.vehicle_type = 1;  // VEHICLE_TYPE_ROTARY_WING
+      m.system_type = 2;   // MAV_TYPE_QUADROTOR
+      m.system_id = px4_system_id(v.id);
+      m.component_id = 1;
+      m.pre_flight_checks_pass = true;
+      check(dds_write(v.status, &m), "write vehicle_status");
+    });
     v.reported_armed = v.armed;
     v.reported_nav = v.nav;
     v.status_t = now;
@@ -367,6 +373,7 @@ class Px4World final : public WorldLink {
   void note(std::size_t i, const std::string& what) { events_.emplace_back(i, what); }
   Dds dds_;
   config::FlightConfig flight_;
+  Px4Msgs msgs_;  ///< the px4_msgs version stood in for
   std::vector<Vehicle> v_;
   std::vector<std::pair<std::size_t, std::string>> events_;
 };

@@ -32,8 +32,24 @@ const char* to_string(Profile p) noexcept;
 /// "px4" -> Profile::px4. Throws perimeter::InputError naming `flag`.
 Profile parse_profile(const std::string& text, const std::string& flag);
 
+/// px4: which px4_msgs the vehicles run. From PX4 1.16 on a message with
+/// MESSAGE_VERSION N > 0 is published as <topic>_vN; of the messages the
+/// profile uses, VehicleStatus changed its fields (1.16: version 1, 1.18:
+/// version 4) and VehicleCommandAck is version 1 from 1.18 on (the same
+/// fields). Everything else is version 0 and unchanged since 1.15.
+enum class Px4Msgs : std::uint8_t { v1_15, v1_16, v1_18 };
+/// "1.15"; "1.16" or "1.17" -> v1_16; "1.18" or "main" -> v1_18. Throws
+/// perimeter::InputError naming `flag`.
+Px4Msgs parse_px4_msgs(const std::string& text, const std::string& flag);
+/// "1.15", "1.16", "1.18".
+const char* to_string(Px4Msgs m) noexcept;
+/// The topics that follow the version (without rt/<ns>/).
+const char* px4_status_topic(Px4Msgs m) noexcept;
+const char* px4_ack_topic(Px4Msgs m) noexcept;
+
 struct ProfileConfig {
   Profile profile = Profile::perimeter;
+  Px4Msgs px4_msgs = Px4Msgs::v1_15;  ///< px4 only
   /// Vehicle name / namespace of robot id: "{id}" is replaced by the id
   /// (empty: the profile's default, crazyswarm2 "cf{id}", px4 "px4_{id}").
   std::string name_pattern;

@@ -4,6 +4,7 @@
 // back. Topic names carry a "unittest" prefix (--vehicle-name, --mocap-topic)
 // so that no fleet test on the same machine can hear them.
 #include "perimeter/runtime/profiles.hpp"
+#include "perimeter/runtime/px4_versioned.h"
 
 #include <gtest/gtest.h>
 
@@ -70,14 +71,27 @@ TEST(Profiles, NamesAndOptions) {
   EXPECT_EQ(parse_profile("mocap", "--profile"), Profile::mocap);
   EXPECT_THROW(parse_profile("dji", "--profile"), InputError);
   EXPECT_EQ(px4_system_id(0), 1);
+  EXPECT_EQ(parse_px4_msgs("1.17", "--px4-msgs"), Px4Msgs::v1_16);
+  EXPECT_EQ(parse_px4_msgs("main", "--px4-msgs"), Px4Msgs::v1_18);
+  EXPECT_THROW(parse_px4_msgs("1.14", "--px4-msgs"), InputError);
+  EXPECT_STREQ(px4_status_topic(Px4Msgs::v1_16), "fmu/out/vehicle_status_v1");
+  EXPECT_STREQ(px4_status_topic(Px4Msgs::v1_18), "fmu/out/vehicle_status_v4");
+  EXPECT_STREQ(px4_ack_topic(Px4Msgs::v1_16), "fmu/out/vehicle_command_ack");
+  EXPECT_STREQ(px4_ack_topic(Px4Msgs::v1_18), "fmu/out/vehicle_command_ack_v1");
 }
 
 // The PX4 stand-in and robot 5's agent link (world time `speed` x wall),
 // each on its own participant over loopback, after discovery.
+// `world_msgs`, `agent_msgs`: the px4_msgs version each side speaks.
 struct Px4Rig {
-  explicit Px4Rig(double speed)
-      : world(make_world_link(c, wnet, sc)), agent(make_agent_link(c, anet, sc, 5, speed)) {
+  explicit Px4Rig(double speed, Px4Msgs world_msgs = Px4Msgs::v1_15, Px4Msgs agent_msgs = Px4Msgs::v1_15)
+      : world(make_world_link(with(world_msgs), wnet, sc)), agent(make_agent_link(with(agent_msgs), anet, sc, 5, speed)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // discovery
+  }
+  ProfileConfig with(Px4Msgs m) const {
+    ProfileConfig k = c;
+    k.px4_msgs = m;
+    return k;
   }
   io::Scenario sc = scenario();
   ProfileConfig c = config(Profile::px4);
@@ -150,8 +164,12 @@ TEST(Profiles, Px4RoundTripAndStandIn) {
 // offboard again after kCommandRetry of world time (x10 here: 0.1 s wall)
 // once the stream runs, and its vehicle_state follows the status to
 // "armed, offboard", with the refusal named.
-TEST(Profiles, Px4RefusedOffboardIsSentAgainUntilTheStatusShowsIt) {
-  Px4Rig rig(10.0);
+// Every px4_msgs version (1.15; 1.16/1.17: vehicle_status_v1 with its
+// fields; 1.18/main: vehicle_status_v4 and vehicle_command_ack_v1).
+class Px4Version : public ::testing::TestWithParam<Px4Msgs> {};
+
+TEST_P(Px4Version, RefusedOffboardIsSentAgainUntilTheStatusShowsIt) {
+  Px4Rig rig(10.0, GetParam(), GetParam());
   auto& world = rig.world;
   auto& agent = rig.agent;
   std::vector<CmdMsg> cmds;
@@ -174,6 +192,54 @@ TEST(Profiles, Px4RefusedOffboardIsSentAgainUntilTheStatusShowsIt) {
   EXPECT_GE(lc.retries, 1U);
   EXPECT_LE(lc.retries, 5U);
   EXPECT_FALSE(world->motors_off(1));
+}
+
+template <class T>
+constexpr bool kHasOffboardFlag = requires(T m) { m.accepts_offboard_setpoints; m.nav_state_display; };
+template <class T>
+constexpr bool kHasAvoidance = requires(T m) { m.avoidance_system_required; };
+template <class T>
+constexpr bool kHasFailureDetector = requires(T m) { m.failure_detector_status; };
+
+// The versions' VehicleStatus layouts as idlc compiled them from the IDL
+// (written from px4_msgs release/1.15, 1.16 and 1.18): 41, 39 and 41 fields
+// (one op each, plus the return), 1.18's with the fields it added.
+TEST(Profiles, Px4VehicleStatusLayoutsFollowTheirVersion) {
+  EXPECT_EQ(px4_msgs_msg_dds__VehicleStatus__desc.m_nops, 42U);
+  EXPECT_EQ(px4_v1_16_VehicleStatus__desc.m_nops, 40U);
+  EXPECT_EQ(px4_v1_18_VehicleStatus__desc.m_nops, 42U);
+  for (const dds_topic_descriptor_t* d : {&px4_msgs_msg_dds__VehicleStatus__desc, &px4_v1_16_VehicleStatus__desc,
+                                          &px4_v1_18_VehicleStatus__desc}) {
+    EXPECT_STREQ(d->m_typename, "px4_msgs::msg::dds_::VehicleStatus_");  // what PX4 publishes, in every version
+  }
+  static_assert(kHasOffboardFlag<px4_v1_18_VehicleStatus_> && !kHasOffboardFlag<px4_v1_16_VehicleStatus_>);  // added in 1.18
+  static_assert(kHasAvoidance<px4_msgs_msg_dds__VehicleStatus_> && !kHasAvoidance<px4_v1_16_VehicleStatus_>);  // removed in 1.16
+  static_assert(kHasFailureDetector<px4_v1_16_VehicleStatus_> && !kHasFailureDetector<px4_v1_18_VehicleStatus_>);  // removed in 1.18
+}
+
+INSTANTIATE_TEST_SUITE_P(Profiles, Px4Version, ::testing::Values(Px4Msgs::v1_15, Px4Msgs::v1_16, Px4Msgs::v1_18),
+                         [](const auto& info) { return std::string("px4_msgs_") + (info.param == Px4Msgs::v1_15 ? "1_15" : info.param == Px4Msgs::v1_16 ? "1_16" : "1_18"); });
+
+// An agent told the wrong version hears none of the vehicle's answers (the
+// versioned topics are other topics): it arms and asks for offboard as
+// before, its vehicle_state never shows a status, and it gives up re-sending
+// only because it never saw one (retries need a status).
+TEST(Profiles, Px4AgentOfAnotherVersionHearsNoStatus) {
+  Px4Rig rig(10.0, Px4Msgs::v1_18, Px4Msgs::v1_15);
+  auto& world = rig.world;
+  auto& agent = rig.agent;
+  std::vector<CmdMsg> cmds;
+  std::vector<Vec3> at{Vec3(1, -1, 0), Vec3(-1, -1, 0)};
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(800);
+  while (std::chrono::steady_clock::now() < until) {
+    world->take(cmds, 1.0, at);
+    agent->command(CmdMsg{5, 1.0, Vec3(0, 0, 0.5)}, FlightState::takeoff);
+    agent->tick(FlightState::takeoff, at[1], wall_seconds());
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_FALSE(world->motors_off(1));  // the commands themselves are version 0: they arrive
+  EXPECT_EQ(agent->counters().acks_accepted + agent->counters().acks_refused, 0U);
+  EXPECT_EQ(agent->counters().vehicle_state.find("armed"), std::string::npos) << agent->counters().vehicle_state;
 }
 
 // Crazyswarm2, from /poses (NamedPoseArray, by name) or /<name>/pose
