@@ -287,6 +287,16 @@ profile_*)
   $CHECK phase_starts "$WORK/fleet" "$PSCEN" "$WORK/from_t0.yaml" >/dev/null
   "$PERIMETER" run "$WORK/from_t0.yaml" --out "$WORK/ref_t0" --quiet --hide-warning team.augmented_radius >/dev/null
   $CHECK profile "$WORK/fleet" "$PROFILE" "$WORK/topics.txt" 37 40 44 0.5 "$WORK/ref" "$WORK/ref_t0"
+  if [ "$PROFILE" = crazyswarm2 ]; then
+    # The server's replies are read: every agent's takeoff, notify_setpoints_stop
+    # and land requests answered (rr/<name>/...Reply, the request header echoed).
+    for a in 0 1 2 3; do
+      grep -Eq "vehicle commands sent \(3 answered, 0 unanswered after 1 s\)" "$WORK/fleet/logs/agent_$a.log" ||
+        { echo "FAIL: agent $a: not every service request answered"; cat "$WORK/fleet/logs/agent_$a.log"; exit 1; }
+    done
+    grep -qF "rr/cf0/takeoffReply crazyflie_interfaces::srv::dds_::Takeoff_Response_" "$WORK/topics.txt" ||
+      { echo "FAIL: the reader did not see rr/cf0/takeoffReply"; cat "$WORK/topics.txt"; exit 1; }
+  fi
   if [ "$PROFILE" = px4 ]; then
     # The vehicles' answers are read: every agent saw its vehicle armed in
     # offboard (VehicleStatus), its commands acknowledged (VehicleCommandAck).

@@ -564,6 +564,8 @@ int run_agent(const io::Scenario& sc, const AgentConfig& cfg, const std::atomic<
                    to_string(cfg.profile.profile), lc.samples, lc.setpoints, lc.vehicle_commands);
       if (cfg.profile.profile == Profile::px4) {
         std::fprintf(stderr, " (%u acknowledged, %u refused, %u sent again)", lc.acks_accepted, lc.acks_refused, lc.retries);
+      } else if (cfg.profile.profile == Profile::crazyswarm2) {
+        std::fprintf(stderr, " (%u answered, %u unanswered after 1 s)", lc.acks_accepted, lc.unanswered);
       }
       std::fprintf(stderr, "\n");
     }

@@ -34,6 +34,12 @@ class CrazyswarmAgent final : public AgentLink {
     notify_ = dds_.writer(&crazyflie_interfaces_srv_dds__NotifySetpointsStop_Request__desc,
                           "rq/" + name + "/notify_setpoints_stopRequest", Q::reliable10);
     guid_ = 0x7065726dULL << 32 | static_cast<std::uint64_t>(id);  // "perm" + id: this client's request id
+    // The server's replies (rmw_cyclonedds's rr/<service>Reply, the request
+    // header echoed): a request is answered when its (guid, seq) comes back.
+    takeoff_reply_ = dds_.reader(&crazyflie_interfaces_srv_dds__Takeoff_Response__desc, "rr/" + name + "/takeoffReply", Q::reliable10);
+    land_reply_ = dds_.reader(&crazyflie_interfaces_srv_dds__Land_Response__desc, "rr/" + name + "/landReply", Q::reliable10);
+    notify_reply_ = dds_.reader(&crazyflie_interfaces_srv_dds__NotifySetpointsStop_Response__desc,
+                                "rr/" + name + "/notify_setpoints_stopReply", Q::reliable10);
   }
   void take(std::vector<PoseMsg>& out) override {
     if (array_ > 0) {
@@ -87,7 +93,8 @@ class CrazyswarmAgent final : public AgentLink {
     check(dds_write(vel_, &m), "write cmd_velocity_world");
     ++counters_.setpoints;
   }
-  void tick(FlightState s, const std::optional<Vec3>& own, double) override {
+  void tick(FlightState s, const std::optional<Vec3>& own, double wall) override {
+    read_replies(wall);
     if (s == last_) return;
     const FlightState was = last_;
     last_ = s;
@@ -100,6 +107,7 @@ class CrazyswarmAgent final : public AgentLink {
       // Duration in world time (wall x speed): the stand-in flies it in world time; on hardware speed is 1.
       to_time(flight_.takeoff_height / flight_.takeoff_speed, r.duration.sec, r.duration.nanosec);
       check(dds_write(takeoff_, &r), "write takeoff request");
+      sent(r.request_seq, "takeoff", wall);
       ++counters_.vehicle_commands;
     } else if (s == FlightState::landing && was != FlightState::idle) {
       // Hand the vehicle back to the high-level commander, then land it.
@@ -108,6 +116,7 @@ class CrazyswarmAgent final : public AgentLink {
       n.request_seq = ++seq_;
       n.remain_valid_millisecs = 100;
       check(dds_write(notify_, &n), "write notify_setpoints_stop request");
+      sent(n.request_seq, "notify_setpoints_stop", wall);
       const double height = own ? std::max(0.0, own->z() - flight_.ground) : flight_.takeoff_height;
       crazyflie_interfaces_srv_dds__Land_Request_ r{};
       r.request_guid = guid_;
@@ -115,6 +124,7 @@ class CrazyswarmAgent final : public AgentLink {
       r.height = static_cast<float>(flight_.ground);
       to_time(std::max(0.5, height / flight_.land_speed), r.duration.sec, r.duration.nanosec);
       check(dds_write(land_, &r), "write land request");
+      sent(r.request_seq, "land", wall);
       counters_.vehicle_commands += 2;
     }
     (void)speed_;
@@ -129,7 +139,44 @@ class CrazyswarmAgent final : public AgentLink {
   std::vector<std::pair<int, dds_entity_t>> poses_;
   std::map<std::string, int> names_;  ///< vehicle name -> robot id (/poses)
   dds_entity_t array_ = 0;
+  void sent(std::int64_t seq, const char* service, double wall) { pending_[seq] = {service, wall, false}; }
+  // Replies to this agent's requests (another client's: ignored); a request
+  // still unanswered kReplyTimeout s of world time after it was sent is
+  // counted once and named in vehicle_state (the server is not running, or
+  // does not serve this vehicle).
+  void read_replies(double wall) {
+    auto answered = [&](const auto& r) {
+      if (r.request_guid != guid_) return;
+      const auto it = pending_.find(r.request_seq);
+      if (it == pending_.end()) return;  // a duplicate
+      if (it->second.late) --counters_.unanswered;  // late, but answered
+      ++counters_.acks_accepted;
+      pending_.erase(it);
+    };
+    take_samples<crazyflie_interfaces_srv_dds__Takeoff_Response_>(takeoff_reply_, answered);
+    take_samples<crazyflie_interfaces_srv_dds__Land_Response_>(land_reply_, answered);
+    take_samples<crazyflie_interfaces_srv_dds__NotifySetpointsStop_Response_>(notify_reply_, answered);
+    std::string late;
+    for (auto& [seq, p] : pending_) {
+      if (!p.late && (wall - p.wall) * speed_ > kReplyTimeout) {
+        p.late = true;
+        ++counters_.unanswered;
+      }
+      if (p.late) late += std::string(late.empty() ? "" : ", ") + p.service;
+    }
+    counters_.vehicle_state = late.empty() ? std::string()
+                                           : "no reply to " + late + " within " + std::to_string(static_cast<int>(kReplyTimeout)) +
+                                                 " s (is crazyflie_server running and serving this vehicle?)";
+  }
+  static constexpr double kReplyTimeout = 1.0;  ///< [s] of world time
+  struct Pending {
+    const char* service;
+    double wall;  ///< [s] wall clock when sent
+    bool late;    ///< counted unanswered
+  };
+  std::map<std::int64_t, Pending> pending_;  ///< requests sent, by seq, not yet answered
   dds_entity_t vel_ = 0, takeoff_ = 0, land_ = 0, notify_ = 0;
+  dds_entity_t takeoff_reply_ = 0, land_reply_ = 0, notify_reply_ = 0;
   std::uint64_t guid_ = 0;
   std::int64_t seq_ = 0;
   FlightState last_ = FlightState::idle;

@@ -76,7 +76,8 @@ struct LinkCounters {
   std::uint32_t samples = 0;          ///< pose samples decoded and handed on
   std::uint32_t setpoints = 0;        ///< velocity setpoints sent
   std::uint32_t vehicle_commands = 0; ///< px4 VehicleCommand / crazyswarm2 service requests sent
-  std::uint32_t acks_accepted = 0;    ///< px4 VehicleCommandAck: accepted
+  std::uint32_t acks_accepted = 0;    ///< px4 VehicleCommandAck: accepted; crazyswarm2: service replies
+  std::uint32_t unanswered = 0;       ///< crazyswarm2: requests with no reply 1 s (world time) after they were sent
   std::uint32_t acks_refused = 0;     ///< px4 VehicleCommandAck: any other result
   std::uint32_t retries = 0;          ///< px4: mode / arm commands sent again (the vehicle's status did not follow)
   /// The vehicle's own state as it reports it (px4: VehicleStatus, e.g.

@@ -304,9 +304,42 @@ TEST_P(CrazyswarmSource, RoundTripAndStandIn) {
   EXPECT_FALSE(world->motors_off(0));
   world->velocity(0, 8.3, Vec3(1, -1, 1), cmds[0].v, 6.2);                          // > 2 s: motors off
   EXPECT_TRUE(world->motors_off(0));
+  // The takeoff service's reply (rr/cf0/takeoffReply, the request header
+  // echoed) was read: one answered request, none late.
+  for (int k = 0; k < 100 && agent->counters().acks_accepted == 0; ++k) {
+    agent->tick(FlightState::hover, at[0], wall_seconds());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(agent->counters().acks_accepted, 1U);
+  EXPECT_EQ(agent->counters().unanswered, 0U);
+  EXPECT_EQ(agent->counters().vehicle_state, "");
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, CrazyswarmSource, ::testing::Values("poses", "pose"));
+
+// No Crazyswarm2 server: the takeoff and (later) land requests go
+// unanswered; each is counted once after 1 s of world time (x10 here) and
+// named in vehicle_state.
+TEST(Profiles, CrazyswarmRequestsWithoutAServerAreReportedUnanswered) {
+  const io::Scenario sc = scenario();
+  ProfileConfig c = config(Profile::crazyswarm2);
+  Transport anet(kDomain, loopback_config());
+  auto agent = make_agent_link(c, anet, sc, 0, 10.0);
+  const double t0 = wall_seconds();
+  agent->tick(FlightState::takeoff, Vec3(1, -1, 0), t0);
+  agent->tick(FlightState::takeoff, Vec3(1, -1, 0), t0 + 0.09);  // 0.9 s of world time: not yet
+  EXPECT_EQ(agent->counters().unanswered, 0U);
+  agent->tick(FlightState::takeoff, Vec3(1, -1, 0), t0 + 0.11);
+  EXPECT_EQ(agent->counters().unanswered, 1U);
+  EXPECT_NE(agent->counters().vehicle_state.find("no reply to takeoff within 1 s"), std::string::npos)
+      << agent->counters().vehicle_state;
+  agent->tick(FlightState::landing, Vec3(1, -1, 1), t0 + 0.2);
+  agent->tick(FlightState::landing, Vec3(1, -1, 1), t0 + 0.35);
+  EXPECT_EQ(agent->counters().unanswered, 3U);  // + notify_setpoints_stop and land
+  EXPECT_NE(agent->counters().vehicle_state.find("takeoff, notify_setpoints_stop, land"), std::string::npos)
+      << agent->counters().vehicle_state;
+  EXPECT_EQ(agent->counters().acks_accepted, 0U);
+}
 
 // Mocap: poses[k] is robot k; NaN slots, extra entries (unknown robot) and
 // a short array (malformed).
