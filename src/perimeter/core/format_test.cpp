@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/core/format.hpp"
+#include "perimeter/core/require.hpp"
+#include "perimeter/core/types.hpp"
 
 #include <gtest/gtest.h>
 
@@ -68,6 +70,28 @@ TEST(Format, GeneralOrNamedNeverPrintsNanOrInf) {
   EXPECT_EQ(general_or_named(std::numeric_limits<double>::infinity(), 4), "(+infinite)");
   EXPECT_EQ(general_or_named(-std::numeric_limits<double>::infinity(), 4), "(-infinite)");
   EXPECT_EQ(general_or_named(0.123456, 4), "0.1235");
+}
+
+// require()/input_error() format through core/format.hpp: the same text a
+// precision-17 stream gave before (the oracle here), part by part.
+TEST(Format, PreconditionMessagesMatchAPrecision17Stream) {
+  const double values[] = {0.1, 1.0 / 3.0, -2.5e-300, 1e22, 123456789.125, 0.0, -0.0,
+                           std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::denorm_min()};
+  for (const double v : values) {
+    std::ostringstream want;
+    want.precision(17);
+    want << "x = " << v << ", n = " << 42 << ", f = " << 0.1f << ", b = " << true << ", c = " << 'q' << ", s = "
+         << std::string("text") << ", v = " << Vec3(v, 1, -2).transpose();
+    try {
+      input_error("x = ", v, ", n = ", 42, ", f = ", 0.1f, ", b = ", true, ", c = ", 'q', ", s = ", std::string("text"),
+                  ", v = ", Vec3(v, 1, -2).transpose());
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), want.str());
+    }
+  }
+  EXPECT_NO_THROW(require(true, "never formatted"));
+  EXPECT_THROW(require(false, "checked: ", 3), InputError);
 }
 
 }  // namespace

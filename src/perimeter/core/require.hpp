@@ -2,20 +2,50 @@
 #pragma once
 
 #include <sstream>
+#include <string>
+#include <string_view>
+#include <type_traits>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/core/format.hpp"
 
 namespace perimeter {
 
-/// Throws InputError whose message is `parts` streamed in order, numbers
-/// with 17 significant digits (a double reads back as exactly the value
-/// that was given), e.g. input_error("team.epsilon: expected > 0, got ", e).
+namespace require_detail {
+
+// One part of a message: numbers through the one formatter (core/format.hpp,
+// 17 significant digits as %.17g: the text a precision-17 stream gave),
+// text as it is, anything else (an Eigen vector) through its stream operator.
+template <class T>
+void append_part(std::string& out, const T& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    out += v ? '1' : '0';  // as a stream prints it
+  } else if constexpr (std::is_same_v<T, char>) {
+    out += v;
+  } else if constexpr (std::is_floating_point_v<T>) {
+    format::append_general(out, static_cast<double>(v), 17);
+  } else if constexpr (std::is_integral_v<T>) {
+    out += std::to_string(v);
+  } else if constexpr (std::is_convertible_v<const T&, std::string_view>) {
+    out += std::string_view(v);
+  } else {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    out += os.str();
+  }
+}
+
+}  // namespace require_detail
+
+/// Throws InputError whose message is `parts` in order, numbers with 17
+/// significant digits (a double reads back as exactly the value that was
+/// given), e.g. input_error("team.epsilon: expected > 0, got ", e).
 template <class... Parts>
 [[noreturn]] void input_error(const Parts&... parts) {
-  std::ostringstream os;
-  os.precision(17);
-  (os << ... << parts);
-  throw InputError(os.str());
+  std::string message;
+  (require_detail::append_part(message, parts), ...);
+  throw InputError(message);
 }
 
 /// A checked precondition: unless `ok`, input_error(parts...), a message
