@@ -169,14 +169,19 @@ quadrotor)
   # Quadrotor bodies in the world (simulation.model: quadrotor): cmd_vel ->
   # eq. (8) -> SE(3) at 1 kHz -> rigid body, mocap at 150 Hz with noise,
   # poses with the true attitude. Six vehicles converge without collision,
-  # in the order `perimeter run` gives on the same scenario.
+  # in the order `perimeter run` gives on the same scenario. Under the mocap
+  # profile (the pipeline's motion capture as the lab's PoseArray, every
+  # vehicle's measured pose and attitude): quadrotor bodies under a profile;
+  # the default profile's quadrotors are runtime_spacing_quadrotor's.
   QSCEN=$SRC/tests/runtime/fleet_quadrotor.yaml
-  "$PERIMETER" launch "$QSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --speed 5 --cmd-timeout 0.5 --pose-timeout 0.5 &
+  "$PERIMETER" launch "$QSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --speed 5 --cmd-timeout 0.5 --pose-timeout 0.5 --profile mocap &
   L=$!; PIDS+=("$L")
   wait "$L"
   "$PERIMETER" run "$QSCEN" --out "$WORK/ref" --quiet
   $CHECK converge "$WORK/fleet" "$WORK/ref"
   $CHECK quadrotor "$WORK/fleet"
+  /usr/bin/python3 -c 'import json,sys; p=json.load(open(sys.argv[1]))["runtime"]["profile"]; sys.exit(p != "mocap")' "$WORK/fleet/summary.json" ||
+    { echo "FAIL: the quadrotor fleet did not run under the mocap profile"; exit 1; }
   ;;
 topics)
   # What a ROS 2 system sees: an independent discovery reader (dds_topics,

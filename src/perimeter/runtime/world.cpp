@@ -175,9 +175,13 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   for (const auto& r : sc.robots) rec_ids.push_back(r.id);
 
   const Profile profile = cfg.profile.profile;
-  if (profile != Profile::perimeter && quad) {
+  // Quadrotor bodies: the default profile, or mocap (the pipeline's motion
+  // capture as the lab's PoseArray); the crazyswarm2 and px4 stand-ins take
+  // off from the floor, which the rigid body does not model.
+  if (quad && profile != Profile::perimeter && profile != Profile::mocap) {
     throw InputError(std::string("--profile ") + to_string(profile) +
-                     ": the stand-in vehicles are kinematic bodies (simulation.model: kinematic), not " + sc.source + "'s quadrotors");
+                     ": the stand-in vehicles are kinematic bodies (simulation.model: kinematic), not " + sc.source +
+                     "'s quadrotors (quadrotor bodies: --profile perimeter or mocap)");
   }
   if (profile != Profile::perimeter && profile != Profile::mocap && !sc.flight.enabled) {
     throw InputError(std::string("--profile ") + to_string(profile) + ": the scenario " + sc.source +
@@ -487,11 +491,24 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     // the physics ticks up to the next pose tick (K_j = round(t_j P)),
     // checking contacts at every tick.
     pose_wall[j % kRing] = {j, wall_seconds()};
+    const double link_stamp = link ? stamp_of(t) : 0.0;  // one stamp per sample of the mocap array
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 meas = quads->measured(i);
-      if (blacked_out(sc.robots[i].id, t)) continue;
+      if (blacked_out(sc.robots[i].id, t)) {
+        if (link) link->lost(i, link_stamp);
+        continue;
+      }
       const Eigen::Quaterniond att(quads->state(i).R);
-      net.publish(PoseMsg{sc.robots[i].id, stamp_of(t), meas, att.w(), att.x(), att.y(), att.z()});
+      if (link) {
+        link->publish(i, link_stamp, meas, att);
+      } else {
+        net.publish(PoseMsg{sc.robots[i].id, stamp_of(t), meas, att.w(), att.x(), att.y(), att.z()});
+      }
+    }
+    if (link) {
+      for (const auto& b : cfg.bad_poses) {
+        if (started && t >= b.t0 && t < b.t1) link->publish_bad(index[b.id], link_stamp, quads->measured(index[b.id]), b.kind);
+      }
     }
     const auto next_tick = static_cast<std::int64_t>(std::llround(static_cast<double>(j + 1) * h *
                                                                   static_cast<double>(quads->physics_rate())));
