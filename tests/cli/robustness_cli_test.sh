@@ -151,6 +151,16 @@ for args in 'escape|"../../escaped/x"|name: must not contain a path separator' \
   if [ "$code" -eq 2 ] && grep -Eq -- "$label.yaml:1:[0-9]+: $pattern" <<<"$out"; then ok; else bad "name $label: exit $code: $out"; fi
 done
 [ ! -e "$WORK/cwd/escaped" ] && [ ! -e "$WORK/cwd/a/b/runs" ] && ok || bad "a bad name left a folder: $(find "$WORK/cwd")"
+# A name of raw bytes that are not UTF-8 (found by the scenario fuzz target:
+# the run finished, then summary.json could not be written): refused first.
+{ printf 'name: a\xffb\ncurve: {preset: paper}\n'; team; printf '  robots:\n    - {id: 0, position: [2.2, 0, -1]}\nsimulation: {duration: 0.1}\n'; } >"$WORK/utf8.yaml"
+expect 2 "utf8.yaml:1:[0-9]+: name: is not valid UTF-8 \(byte 0xff at offset 1\)" run "$WORK/utf8.yaml" -q --out "$WORK/u8"
+# A file whose path is not UTF-8 (the name given): the JSON reports name it
+# with U+FFFD for the bytes, and are valid JSON.
+P8="$WORK/path$(printf '\xff').yaml"
+{ printf 'name: path8\ncurve: {preset: paper}\n'; team; printf '  robots:\n    - {id: 0, position: [2.2, 0, -1]}\nsimulation: {duration: 0.1}\n'; } >"$P8"
+out=$("$BIN" check --json "$P8" 2>/dev/null); code=$?
+if [ "$code" -le 1 ] && /usr/bin/python3 -c 'import json,sys; j=json.loads(sys.stdin.read()); assert "\ufffd" in j["scenario"], j["scenario"]' <<<"$out"; then ok; else bad "check --json on a non-UTF-8 path: exit $code"; fi
 
 # ---- 6. damaged trajectories: exit 2, no undefined cast ----
 { echo "curve: {preset: paper}"; team; cat <<'YAML'

@@ -135,6 +135,20 @@ bool scenario(const std::uint8_t* data, std::size_t size) {
   } catch (const InputError& e) {
     invariant_failed("scenario", std::string("the scenario.yaml written for it is refused: ") + e.what());
   }
+  // The other forms of the one writer (io/scenario_fields.hpp): the minimal
+  // YAML (`perimeter fit`, `schema --style minimal`) and the JSON (Python's
+  // to_dict()) read back to the same resolved scenario.
+  for (const bool minimal : {true, false}) {
+    const std::string text = minimal ? io::to_yaml(sc, io::WriteStyle::minimal) : io::to_json(sc);
+    try {
+      if (io::to_yaml(io::parse_scenario(text, "fuzz-form.yaml")) != yaml) {
+        invariant_failed("scenario", minimal ? "the minimal YAML reads back to another scenario"
+                                             : "the JSON form reads back to another scenario");
+      }
+    } catch (const InputError& e) {
+      invariant_failed("scenario", std::string(minimal ? "the minimal YAML" : "the JSON form") + " is refused: " + e.what());
+    }
+  }
   return true;
 }
 

@@ -291,7 +291,7 @@ std::string capacity_json(const CapacityReport& r) {
                     {"deadlock", row.deadlock}, {"collisions", row.collisions}, {"no_start", row.no_start}});
   j["rows"] = rows;
   j["seconds"] = r.seconds;
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace perimeter::analysis

@@ -153,7 +153,7 @@ std::string report_json(const CheckReport& r) {
                    {"collided", r.rollouts.collided}, {"deadlocked", r.rollouts.deadlocked}, {"not_converged", r.rollouts.not_converged},
                    {"errors", r.rollouts.errors}, {"seconds", r.rollouts.seconds}};
   j["seconds"] = r.seconds;
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace perimeter::analysis

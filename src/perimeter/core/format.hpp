@@ -20,6 +20,7 @@
 #include <charconv>
 #include <cmath>
 #include <string>
+#include <string_view>
 
 namespace perimeter::format {
 
@@ -58,6 +59,44 @@ inline std::string general_or_named(double v, int significant) {
   if (std::isnan(v)) return "(not a number)";
   if (std::isinf(v)) return v > 0 ? "(+infinite)" : "(-infinite)";
   return general(v, significant);
+}
+
+/// The offset of the first byte that is not part of a well-formed UTF-8
+/// sequence (RFC 3629: no overlong forms, no surrogates, nothing above
+/// U+10FFFF), or std::string_view::npos when `text` is valid UTF-8. Text
+/// that ends up in JSON (summary.json, `check --json`) or a folder name must
+/// be valid UTF-8.
+inline std::size_t first_invalid_utf8(std::string_view text) noexcept {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  std::size_t i = 0;
+  auto cont = [&](std::size_t k, unsigned char lo = 0x80, unsigned char hi = 0xBF) {
+    return i + k < n && b[i + k] >= lo && b[i + k] <= hi;
+  };
+  while (i < n) {
+    const unsigned char c = b[i];
+    std::size_t len = 0;
+    if (c < 0x80) {
+      len = 1;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = cont(1) ? 2 : 0;
+    } else if (c == 0xE0) {
+      len = cont(1, 0xA0) && cont(2) ? 3 : 0;
+    } else if ((c >= 0xE1 && c <= 0xEC) || c == 0xEE || c == 0xEF) {
+      len = cont(1) && cont(2) ? 3 : 0;
+    } else if (c == 0xED) {
+      len = cont(1, 0x80, 0x9F) && cont(2) ? 3 : 0;  // no surrogates
+    } else if (c == 0xF0) {
+      len = cont(1, 0x90) && cont(2) && cont(3) ? 4 : 0;
+    } else if (c >= 0xF1 && c <= 0xF3) {
+      len = cont(1) && cont(2) && cont(3) ? 4 : 0;
+    } else if (c == 0xF4) {
+      len = cont(1, 0x80, 0x8F) && cont(2) && cont(3) ? 4 : 0;  // up to U+10FFFF
+    }
+    if (len == 0) return i;
+    i += len;
+  }
+  return std::string_view::npos;
 }
 
 }  // namespace perimeter::format

@@ -94,5 +94,21 @@ TEST(Format, PreconditionMessagesMatchAPrecision17Stream) {
   EXPECT_THROW(require(false, "checked: ", 3), InputError);
 }
 
+// RFC 3629's well-formed sequences, their boundaries and the usual faults.
+TEST(Format, FirstInvalidUtf8) {
+  constexpr auto npos = std::string_view::npos;
+  EXPECT_EQ(first_invalid_utf8(""), npos);
+  EXPECT_EQ(first_invalid_utf8("fig6_6"), npos);
+  EXPECT_EQ(first_invalid_utf8("\xc3\xa9t\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9a\x81"), npos);  // été € 🚁
+  EXPECT_EQ(first_invalid_utf8("\xef\xbf\xbf\xf4\x8f\xbf\xbf"), npos);                  // U+FFFF, U+10FFFF
+  EXPECT_EQ(first_invalid_utf8("a\xffb"), 1U);              // never a lead byte
+  EXPECT_EQ(first_invalid_utf8("ab\x80"), 2U);              // a lone continuation
+  EXPECT_EQ(first_invalid_utf8("\xc0\xaf"), 0U);           // overlong '/'
+  EXPECT_EQ(first_invalid_utf8("\xe0\x80\xaf"), 0U);      // overlong, three bytes
+  EXPECT_EQ(first_invalid_utf8("x\xed\xa0\x80"), 1U);     // a surrogate (U+D800)
+  EXPECT_EQ(first_invalid_utf8("\xf4\x90\x80\x80"), 0U); // above U+10FFFF
+  EXPECT_EQ(first_invalid_utf8("ok\xe2\x82"), 2U);         // truncated at the end
+}
+
 }  // namespace
 }  // namespace perimeter::format

@@ -354,6 +354,12 @@ std::string scenario_name_problem(const std::string& name) {
     }
   }
   if (name == "." || name.find("..") != std::string::npos) return "must not contain '..' or be '.'";
+  if (const std::size_t at = format::first_invalid_utf8(name); at != std::string::npos) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned char>(name[at]));
+    return std::string("is not valid UTF-8 (byte ") + hex + " at offset " + std::to_string(at) +
+           "): it becomes a folder name and summary.json's name";
+  }
   return "";
 }
 

@@ -71,7 +71,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
 /// What is wrong with `name` as a scenario name ("" when nothing): it
 /// becomes a folder name, runs/<name>-<date>-<time>/, so it must be one
 /// path component of printable characters that never leaves runs/ (at most
-/// 200 bytes, no '/', '\\', control characters or '..').
+/// 200 bytes of valid UTF-8, no '/', '\\', control characters or '..').
 std::string scenario_name_problem(const std::string& name);
 
 /// The built-in default: the paper's curve with six robots (README).

@@ -308,7 +308,7 @@ std::string to_yaml(const Scenario& sc, WriteStyle style) {
 std::string to_json(const Scenario& sc) {
   JsonSink sink;
   write_scenario(sink, sc, WriteStyle::full);
-  return sink.result().dump();
+  return sink.result().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace perimeter::io
