@@ -510,7 +510,7 @@ def profile(run, name, topics_txt, t_gust, t_ops, t_blackout, pose_timeout, ref,
     print(f"  V_i at t = {tc:.2f} s: " + ", ".join(f"{i}: {v:.2e}" for i, v in Vs.items()))
     if max(Vs.values()) > 1e-3:
         fail("the team did not converge on the lab curve")
-    versus_run(run, ref, ref_t0, tc)
+    versus_run(frames, evs, ref, ref_t0, tc)
     # 3. Geofence (robot 0 pushed out by the gust): hold at once, land after hover_time (2 s).
     gh = first(evs, 0, "failsafe_hover", after=t_gust, contains="geofence")
     if not gh:
@@ -616,22 +616,19 @@ def phase_figures(frames, t0, t1):
     return dmin, tconv
 
 
-def phase_start(run):
+def phase_start(frames, evs):
     """The first recorded frame at or after every robot entered state perimeter."""
-    rows = load(run)[0]
-    frames = by_time(rows)
-    evs = state_events(run)
-    ids = sorted(frames[0.0])
-    starts = [first(evs, i, "perimeter") for i in ids]
+    starts = [first(evs, i, "perimeter") for i in sorted(frames[0.0])]
     if not all(starts):
         fail("not every robot entered state perimeter")
     t0 = max(s[0] for s in starts)
-    return frames, min(t for t in frames if t >= t0 - 1e-9)
+    return min(t for t in frames if t >= t0 - 1e-9)
 
 
 def phase_starts(run, scenario, out):
     """The scenario with the robots where the fleet was at the phase's start, and no flight: section."""
-    frames, t0 = phase_start(run)
+    frames = by_time(load(run)[0])
+    t0 = phase_start(frames, state_events(run))
     text = open(scenario).read()
     robots = "".join(f"    - {{id: {i}, position: [{r['x']}, {r['y']}, {r['z']}]}}\n" for i, r in sorted(frames[t0].items()))
     text = re.sub(r"  robots:\n(    - .*\n)+", lambda m: "  robots:\n" + robots, text)
@@ -639,8 +636,8 @@ def phase_starts(run, scenario, out):
     open(out, "w").write(text)
 
 
-def versus_run(run, ref, ref_t0, t_end):
-    frames, t0 = phase_start(run)
+def versus_run(frames, evs, ref, ref_t0, t_end):
+    t0 = phase_start(frames, evs)
     d, c = phase_figures(frames, t0, t_end)
     for label, folder, dtol, ctol in (("its starts", ref, VS_RUN_DISTANCE, VS_RUN_CONVERGE),
                                       ("the fleet's state at t0", ref_t0, VS_T0_DISTANCE, VS_T0_CONVERGE)):

@@ -97,15 +97,11 @@ curve::Curve build_unscaled_curve(const Reader& rd, const YAML::Node& node, Curv
 }
 
 void read_control(const Reader& rd, const YAML::Node& node, Scenario& sc) {
-  const auto& fields = scenario_fields::section("control");
-  rd.expect_map(node, "control", scenario_fields::keys(fields));
-  scenario_fields::read(rd, node, fields, sc);
+  scenario_fields::read_section(rd, node, "control", sc);
 }
 
 void read_simulation(const Reader& rd, const YAML::Node& node, Scenario& sc) {
-  const auto& fields = scenario_fields::section("simulation");
-  rd.expect_map(node, "simulation", scenario_fields::keys(fields));
-  scenario_fields::read(rd, node, fields, sc);
+  scenario_fields::read_section(rd, node, "simulation", sc);
 }
 
 // The run's length, with the dt the run really uses (a quadrotor's is
@@ -133,9 +129,7 @@ void check_run_length(const Reader& rd, const YAML::Node& at, const Scenario& sc
 void read_vehicle(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   // The preset first (the list's order): the overrides keep its inertia J
   // and gains unless given.
-  const auto& fields = scenario_fields::section("vehicle");
-  rd.expect_map(node, "vehicle", scenario_fields::keys(fields));
-  scenario_fields::read(rd, node, fields, sc);
+  scenario_fields::read_section(rd, node, "vehicle", sc);
   const config::VehicleConfig& v = sc.vehicle;
   if (!(4.0 * v.params.f_max > v.params.mass * v.params.g)) {
     rd.fail(node["f_max"] ? node["f_max"] : node, "vehicle.f_max",
@@ -148,9 +142,7 @@ void read_pipeline(const Reader& rd, const YAML::Node& node, bool dt_given, Scen
   config::PipelineConfig& p = sc.pipeline;
   p.seed = sc.seed;
   if (node) {
-    const auto& fields = scenario_fields::section("pipeline");
-    rd.expect_map(node, "pipeline", scenario_fields::keys(fields));
-    scenario_fields::read(rd, node, fields, sc);  // `none` switches a limit off
+    scenario_fields::read_section(rd, node, "pipeline", sc);  // `none` switches a limit off
   }
   // The control period is simulation.dt; give it either way, not two ways.
   if (node && node["control_rate"]) {
@@ -187,9 +179,7 @@ void read_sensing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   config::SensingConfig& s = sc.sensing;
   s.seed = sc.seed;
   if (!node) return;
-  const auto& fields = scenario_fields::section("sensing");
-  rd.expect_map(node, "sensing", scenario_fields::keys(fields));
-  scenario_fields::read(rd, node, fields, sc);
+  scenario_fields::read_section(rd, node, "sensing", sc);
   try {
     s.validate(sc.simulation.dt);
   } catch (const InputError& e) {
@@ -204,9 +194,7 @@ void read_sensing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 // use v_max, the saturation and dt) and the curve (the loop it traces).
 void read_spacing(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
-  const auto& fields = scenario_fields::section("spacing");
-  rd.expect_map(node, "spacing", scenario_fields::keys(fields, {"box"}));
-  scenario_fields::read(rd, node, fields, sc);
+  scenario_fields::read_section(rd, node, "spacing", sc, {"box"});
   config::SpacingConfig& s = sc.spacing;
   if (const YAML::Node b = node["box"]) {
     if (!b.IsSequence() || b.size() != 4) rd.fail(b, "spacing.box", "expected [x_min, x_max, y_min, y_max] in metres");
@@ -320,9 +308,7 @@ void read_failures(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 // The surveillance metrics (metrics/surveillance.hpp, docs/run_folder.md).
 void read_surveillance(const Reader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
-  const auto& fields = scenario_fields::section("surveillance");
-  rd.expect_map(node, "surveillance", scenario_fields::keys(fields));
-  scenario_fields::read(rd, node, fields, sc);
+  scenario_fields::read_section(rd, node, "surveillance", sc);
   const config::SurveillanceConfig& s = sc.surveillance;
   try {
     s.validate();
@@ -339,6 +325,14 @@ void read_surveillance(const Reader& rd, const YAML::Node& node, Scenario& sc) {
 // The scenario's name becomes a folder name (runs/<name>-<date>-<time>/):
 // one path component of printable characters, never one that leaves runs/.
 // Returns what is wrong, or "" when the name is fine.
+namespace {
+std::string byte_hex(unsigned char c) {  // "0x0a"
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "0x%02x", c);
+  return hex;
+}
+}  // namespace
+
 std::string scenario_name_problem(const std::string& name) {
   if (name.empty()) return "must not be empty";
   if (name.size() > kMaxNameLength) {
@@ -347,18 +341,12 @@ std::string scenario_name_problem(const std::string& name) {
   for (const char ch : name) {
     const auto c = static_cast<unsigned char>(ch);
     if (c == '/' || c == '\\') return "must not contain a path separator ('/' or '\\'): it names a folder under runs/";
-    if (c < 0x20 || c == 0x7f) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%02x", c);
-      return std::string("must not contain control characters (found byte ") + hex + ")";
-    }
+    if (c < 0x20 || c == 0x7f) return "must not contain control characters (found byte " + byte_hex(c) + ")";
   }
   if (name == "." || name.find("..") != std::string::npos) return "must not contain '..' or be '.'";
   if (const std::size_t at = format::first_invalid_utf8(name); at != std::string::npos) {
-    char hex[8];
-    std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned char>(name[at]));
-    return std::string("is not valid UTF-8 (byte ") + hex + " at offset " + std::to_string(at) +
-           "): it becomes a folder name and summary.json's name";
+    return "is not valid UTF-8 (byte " + byte_hex(static_cast<unsigned char>(name[at])) + " at offset " +
+           std::to_string(at) + "): it becomes a folder name and summary.json's name";
   }
   return "";
 }

@@ -204,7 +204,7 @@ const Field kSensing[] = {
     {.key = "delay", .kind = Kind::number, .unit = "s", .doc = "age of a reported position, in whole control steps",
      .ref = [](Scenario& s) { return real(s.sensing.delay); }},
     {.key = "rate", .kind = Kind::number, .unit = "Hz", .doc = "detections refreshed at this rate; unset: every step",
-     .ref = [](Scenario& s) { return maybe(s.sensing.rate); }, .write = Write::when_set},
+     .ref = [](Scenario& s) { return maybe(s.sensing.rate); }},
     {.key = "seed", .kind = Kind::seed, .doc = "noise and dropout draws (default: simulation.seed)",
      .ref = [](Scenario& s) { return u64(s.sensing.seed); }},
 };
@@ -214,22 +214,22 @@ const Field kSpacing[] = {
      .ref = [](Scenario& s) { return Ref{.flag = &s.spacing.enabled}; }},
     {.key = "nominal_speed", .kind = Kind::number, .unit = "m/s",
      .doc = "v_c; default 0.75 v_max, lower near the capacity bound",
-     .ref = [](Scenario& s) { return maybe(s.spacing.nominal_speed); }, .write = Write::resolved,
+     .ref = [](Scenario& s) { return maybe(s.spacing.nominal_speed); },
      .resolved = [](const Scenario& s) { return spacing_of(s).nominal_speed; }},
     {.key = "gain", .kind = Kind::number, .unit = "1/s", .doc = "k of the spacing law (gain dt < 1)",
-     .ref = [](Scenario& s) { return real(s.spacing.gain); }, .write = Write::resolved,
+     .ref = [](Scenario& s) { return real(s.spacing.gain); },
      .resolved = [](const Scenario& s) { return spacing_of(s).gain; }},
     {.key = "min_speed", .kind = Kind::number, .unit = "m/s", .doc = "lower clamp; default v_c / 2",
-     .ref = [](Scenario& s) { return maybe(s.spacing.min_speed); }, .write = Write::resolved,
+     .ref = [](Scenario& s) { return maybe(s.spacing.min_speed); },
      .resolved = [](const Scenario& s) { return spacing_of(s).min_speed; }},
     {.key = "max_speed", .kind = Kind::number, .unit = "m/s", .doc = "upper clamp; default v_max",
-     .ref = [](Scenario& s) { return maybe(s.spacing.max_speed); }, .write = Write::resolved,
+     .ref = [](Scenario& s) { return maybe(s.spacing.max_speed); },
      .resolved = [](const Scenario& s) { return spacing_of(s).max_speed; }},
     {.key = "ring_timeout", .kind = Kind::number, .unit = "s", .doc = "a ring neighbour silent this long is dropped",
-     .ref = [](Scenario& s) { return real(s.spacing.ring_timeout); }, .write = Write::resolved,
+     .ref = [](Scenario& s) { return real(s.spacing.ring_timeout); },
      .resolved = [](const Scenario& s) { return spacing_of(s).ring_timeout; }},
     {.key = "compensation", .kind = Kind::number, .unit = "1/s", .doc = "k_c >= 0 of the speed compensation; 0: off",
-     .ref = [](Scenario& s) { return real(s.spacing.compensation); }, .write = Write::resolved,
+     .ref = [](Scenario& s) { return real(s.spacing.compensation); },
      .resolved = [](const Scenario& s) { return spacing_of(s).compensation; }},
 };
 
@@ -238,9 +238,9 @@ const Field kSurveillance[] = {
      .ref = [](Scenario& s) { return Ref{.size = &s.surveillance.bins}; }, .lo = 1,
      .hi = static_cast<long long>(config::SurveillanceConfig::kMaxBins)},
     {.key = "watch_distance", .kind = Kind::number, .unit = "m", .doc = "a point is watched within this; default r~",
-     .ref = [](Scenario& s) { return maybe(s.surveillance.watch_distance); }, .write = Write::when_set},
+     .ref = [](Scenario& s) { return maybe(s.surveillance.watch_distance); }},
     {.key = "from", .kind = Kind::number, .unit = "s", .doc = "idle times counted from this time; default: convergence",
-     .ref = [](Scenario& s) { return maybe(s.surveillance.from); }, .write = Write::when_set},
+     .ref = [](Scenario& s) { return maybe(s.surveillance.from); }},
 };
 
 const Field kFlight[] = {
@@ -334,6 +334,13 @@ std::vector<std::string> keys(const Section& s, std::initializer_list<const char
   return out;
 }
 
+void read_section(const YamlReader& rd, const YAML::Node& node, std::string_view name, Scenario& sc,
+                  std::initializer_list<const char*> extra) {
+  const Section& s = section(name);
+  rd.expect_map(node, std::string(name), keys(s, extra));
+  read(rd, node, s, sc);
+}
+
 void read(const YamlReader& rd, const YAML::Node& node, const Section& s, Scenario& sc) {
   for (const Field& f : s.fields) {
     const std::string field = std::string(s.name) + "." + std::string(f.key);
@@ -418,12 +425,10 @@ bool same(const Field& f, const Scenario& sc, const Scenario& d) {
 
 }  // namespace
 
-bool shows(const Section& s) {
-  return std::any_of(s.fields.begin(), s.fields.end(), [](const Field& f) { return f.shown || !f.missing.empty(); });
-}
-
-bool at_defaults(const Section& s, const Scenario& sc, const Scenario& defaults) {
-  return std::all_of(s.fields.begin(), s.fields.end(), [&](const Field& f) { return same(f, sc, defaults); });
+bool written(const Section& s, const Scenario& sc, WriteStyle style, const Scenario& defaults) {
+  return style == WriteStyle::full || std::any_of(s.fields.begin(), s.fields.end(), [&](const Field& f) {
+           return f.shown || !f.missing.empty() || !same(f, sc, defaults);
+         });
 }
 
 void write(ScenarioSink& out, const Section& s, const Scenario& sc, WriteStyle style, const Scenario& defaults) {
@@ -436,7 +441,7 @@ void write(ScenarioSink& out, const Section& s, const Scenario& sc, WriteStyle s
       continue;
     }
     const Ref r = f.ref(const_cast<Scenario&>(sc));  // read only
-    if (style == WriteStyle::full && f.write == Write::resolved) {
+    if (style == WriteStyle::full && f.resolved) {
       out.key(f.key);
       out.real(f.resolved(sc));
       continue;
@@ -482,9 +487,8 @@ Scenario defaults_for(const Scenario& sc) {
 }
 
 std::string markdown() {
-  const Scenario d = defaults_for(Scenario{});
-  Scenario dg = d;
-  dg.flight.geofence = config::Geofence{};
+  Scenario d = defaults_for(Scenario{});
+  d.flight.geofence = config::Geofence{};  // for flight.geofence's defaults; no other section reads it
   std::string o;
   o += "<!-- Generated by `perimeter schema` from src/perimeter/io/scenario_fields.cpp: do not edit. -->\n";
   o += "# Scenario fields\n\n";
@@ -505,7 +509,7 @@ std::string markdown() {
       } else if (f.kind == Kind::choice) {
         def = f.choice->get(d);
       } else {
-        const Ref r = f.ref(const_cast<Scenario&>(s.name == "flight.geofence" ? dg : d));
+        const Ref r = f.ref(d);
         if (r.real) def = format::shortest(*r.real);
         if (r.maybe) def = *r.maybe ? format::shortest(**r.maybe) : std::string("unset");
         if (r.i64) def = std::to_string(*r.i64);

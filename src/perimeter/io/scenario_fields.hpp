@@ -58,13 +58,6 @@ struct Choice {
   const char* noun;                                   ///< "mode": "unknown mode 'x' (expected ...)"
 };
 
-/// When a field is written in WriteStyle::full.
-enum class Write : std::uint8_t {
-  always,
-  when_set,  ///< an optional: only when given
-  resolved,  ///< the value the run uses (Field::resolved), given or not
-};
-
 struct Field {
   std::string_view key;
   Kind kind;
@@ -72,8 +65,9 @@ struct Field {
   std::string_view doc;   ///< what it is (and its equation), one line
   Ref (*ref)(Scenario&) = nullptr;  ///< null for a choice
   const Choice* choice = nullptr;
-  Write write = Write::always;
-  double (*resolved)(const Scenario&) = nullptr;  ///< Write::resolved
+  /// Set: WriteStyle::full writes the value the run uses (given or not);
+  /// else the stored value (an empty optional: not written, or `none`).
+  double (*resolved)(const Scenario&) = nullptr;
   bool none_allowed = false;  ///< `none` empties an optional (written as none)
   /// Written in every style, WriteStyle::minimal included: the knobs every
   /// scenario shows (r~, eps, v_max, the saturation, the run's length).
@@ -103,19 +97,22 @@ std::vector<std::string> keys(const Section& s, std::initializer_list<const char
 /// "source:line:col: section.key: expected ..., got ...".
 void read(const YamlReader& rd, const YAML::Node& node, const Section& s, Scenario& sc);
 
+/// The whole reading of a section whose other keys (`extra`) have readers
+/// of their own: YamlReader::expect_map with keys(section(name), extra),
+/// then read().
+void read_section(const YamlReader& rd, const YAML::Node& node, std::string_view name, Scenario& sc,
+                  std::initializer_list<const char*> extra = {});
+
 /// Writes the fields of `s` as key/value pairs into the open map of `out`.
 /// WriteStyle::minimal writes only the fields that are required, shown, or
 /// whose value differs from `defaults`' (the scenario the reader makes
 /// without them).
 void write(ScenarioSink& out, const Section& s, const Scenario& sc, WriteStyle style, const Scenario& defaults);
 
-/// True when `s` has a field that is required or shown: minimal style
-/// writes the section even when every field is at its default.
-bool shows(const Section& s);
-
-/// True when every field of `s` holds in `sc` what it holds in `defaults`
-/// (WriteStyle::minimal leaves such a section out).
-bool at_defaults(const Section& s, const Scenario& sc, const Scenario& defaults);
+/// Whether `style` writes section `s` at all: full style always; minimal
+/// style when a field of it is required or shown, or differs from
+/// `defaults`.
+bool written(const Section& s, const Scenario& sc, WriteStyle style, const Scenario& defaults);
 
 /// The scenario the reader makes when a section gives no field: `sc` with
 /// every listed field at its default, the dependent ones (pipeline.seed and

@@ -114,13 +114,15 @@ TEST(ScenarioFields, EveryFieldIsRefusedUnderItsNameOnItsLine) {
       YAML::Emitter e;
       e << root;
       const std::string name = std::string(s.name) + "." + std::string(f.key);
+      // Where the list is in the text written (yaml-cpp's own mark of it).
+      const int line = at(YAML::Load(e.c_str()), s.name)[std::string(f.key)].Mark().line + 1;
       try {
         (void)parse_scenario(e.c_str(), "bad.yaml");
         ADD_FAILURE() << name << ": a list was accepted";
       } catch (const InputError& err) {
         const std::string what = err.what();
         EXPECT_NE(what.find(": " + name + ": "), std::string::npos) << what;
-        EXPECT_EQ(what.rfind("bad.yaml:", 0), 0u) << what;  // "bad.yaml:line:col: ..."
+        EXPECT_EQ(what.rfind("bad.yaml:" + std::to_string(line) + ":", 0), 0u) << what << " (the list is on line " << line << ")";
       }
     }
   }
@@ -153,7 +155,12 @@ TEST(ScenarioFields, TheReferenceListsEveryFieldOnce) {
       EXPECT_FALSE(f.doc.empty()) << f.key;
       EXPECT_EQ(f.kind == fields::Kind::choice, f.choice != nullptr) << f.key;
       EXPECT_EQ(f.kind != fields::Kind::choice, f.ref != nullptr) << f.key;
-      EXPECT_EQ(f.write == fields::Write::resolved, f.resolved != nullptr) << f.key;
+      if (f.resolved) {  // written as a number (ScenarioSink::real) in full style: it must hold one
+        Scenario probe;
+        probe.flight.geofence = config::Geofence{};
+        const fields::Ref r = f.ref(probe);
+        EXPECT_TRUE(r.real || r.maybe) << f.key;
+      }
     }
   }
   EXPECT_EQ(seen.size(), 68u);  // a field added to the list is counted here on purpose

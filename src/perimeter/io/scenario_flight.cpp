@@ -64,18 +64,14 @@ void read_flight(const YamlReader& rd, const YAML::Node& node, Scenario& sc) {
   if (!node) return;
   config::FlightConfig& f = sc.flight;
   f.enabled = true;
-  const auto& fields = scenario_fields::section("flight");
-  rd.expect_map(node, "flight", scenario_fields::keys(fields, {"pads", "geofence", "failsafe"}));
-  scenario_fields::read(rd, node, fields, sc);
+  scenario_fields::read_section(rd, node, "flight", sc, {"pads", "geofence", "failsafe"});
   if (node["pads"]) f.pads = xy_list(rd, node["pads"], "flight.pads");
   if (const YAML::Node g = node["geofence"]) {
     f.geofence = read_geofence(rd, g);
     scenario_fields::read(rd, g, scenario_fields::section("flight.geofence"), sc);
   }
   if (const YAML::Node fs = node["failsafe"]) {
-    const auto& failsafe = scenario_fields::section("flight.failsafe");
-    rd.expect_map(fs, "flight.failsafe", scenario_fields::keys(failsafe));
-    scenario_fields::read(rd, fs, failsafe, sc);
+    scenario_fields::read_section(rd, fs, "flight.failsafe", sc);
   }
 }
 
@@ -149,7 +145,7 @@ void write_flight(ScenarioSink& out, const Scenario& sc, WriteStyle style, const
     out.end_map();
   }
   const auto& failsafe = scenario_fields::section("flight.failsafe");
-  if (style == WriteStyle::full || !scenario_fields::at_defaults(failsafe, sc, defaults)) {
+  if (scenario_fields::written(failsafe, sc, style, defaults)) {
     out.key("failsafe");
     out.begin_map();
     scenario_fields::write(out, failsafe, sc, style, defaults);

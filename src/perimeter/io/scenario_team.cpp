@@ -237,14 +237,8 @@ void generate(const Reader& rd, const YAML::Node& g, const std::string& field, c
 }  // namespace
 
 void read_team(const YamlReader& rd, const YAML::Node& node, Scenario& sc) {
-  const auto& fields = scenario_fields::section("team");
-  rd.expect_map(node, "team", scenario_fields::keys(fields, {"defaults", "robots", "generate"}));
-  scenario_fields::read(rd, node, fields, sc);  // augmented_radius is required
-  if (const YAML::Node d = node["defaults"]) {
-    const auto& defaults = scenario_fields::section("team.defaults");
-    rd.expect_map(d, "team.defaults", scenario_fields::keys(defaults));
-    scenario_fields::read(rd, d, defaults, sc);
-  }
+  scenario_fields::read_section(rd, node, "team", sc, {"defaults", "robots", "generate"});  // augmented_radius is required
+  if (const YAML::Node d = node["defaults"]) scenario_fields::read_section(rd, d, "team.defaults", sc);
   // The team's size from the counts, before any block is expanded: eight
   // blocks of 10^7 are refused here, not after 8 10^7 robots are made. A
   // `layout: file` block is read here, never past the robots still allowed.

@@ -55,7 +55,7 @@ void write_scenario(ScenarioSink& out, const Scenario& sc, WriteStyle style) {
   // when one of them differs from the reader's default.
   auto section = [&](const char* name) {
     const fields::Section& s = fields::section(name);
-    if (!full && !fields::shows(s) && fields::at_defaults(s, sc, defaults)) return;
+    if (!fields::written(s, sc, style, defaults)) return;
     out.key(name);
     out.begin_map();
     fields::write(out, s, sc, style, defaults);
@@ -97,7 +97,7 @@ void write_scenario(ScenarioSink& out, const Scenario& sc, WriteStyle style) {
   out.key("team");
   out.begin_map();
   fields::write(out, fields::section("team"), sc, style, defaults);
-  if (const auto& d = fields::section("team.defaults"); full || fields::shows(d) || !fields::at_defaults(d, sc, defaults)) {
+  if (const auto& d = fields::section("team.defaults"); fields::written(d, sc, style, defaults)) {
     out.key("defaults");
     out.begin_map(true);
     fields::write(out, fields::section("team.defaults"), sc, style, defaults);

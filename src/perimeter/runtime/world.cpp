@@ -386,11 +386,6 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   if (cfg.system_clock) stamp_base = cfg.stamp_offset + system_seconds();
   for (std::size_t i = 0; i < n; ++i) cmd_time[i] = 0.0;
 
-  // Idle times along Gamma (metrics/surveillance.hpp), exactly as for
-  // `perimeter run`: the same accumulator from the same config, fed the
-  // true positions at the same control steps by the same run loop.
-  std::optional<metrics::SurveillanceAccumulator> watch =
-      sim::make_surveillance(control::Controller(sc.curve, sc.team), n, sc.surveillance);
   const auto radius = [&](std::size_t i) { return sc.robots[i].params.radius; };
   std::set<metrics::RobotPair> touched;  // since the last control step
   struct Interrupted {};
@@ -552,6 +547,10 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
     }
   });
   WorldBodies bodies(sc, m, q, vel, touched, std::move(hooks));
+  // Idle times along Gamma (metrics/surveillance.hpp), exactly as for
+  // `perimeter run`: the same accumulator from the same config, fed the
+  // true positions at the same control steps by the same run loop.
+  std::optional<metrics::SurveillanceAccumulator> watch = sim::make_surveillance(bodies.controller(), n, sc.surveillance);
   metrics::RunSummary s;
   try {
     s = sim::run(bodies, sc.simulation, &recorder, 1, watch ? &*watch : nullptr);  // the one run loop
