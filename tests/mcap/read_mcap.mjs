@@ -213,9 +213,37 @@ frames.forEach((f, k) => {
 });
 check(badPose === 0, `/robots/poses: ${badPose} poses differ from the run folder`);
 const ids = frames.length ? frames[0].rows.map((r) => r.id) : [];
+// /robots/state (perimeter.RobotStates), any team size: per frame, entry k
+// of each array is row k's robot, its phi, lambda, rho, V and state code.
+{
+  check(byTopic["/robots/state"] !== undefined, "channel /robots/state");
+  const sm = byTopic["/robots/state"] !== undefined ? messagesOn("/robots/state") : [];
+  check(sm.length === frames.length, `/robots/state: ${sm.length} messages for ${frames.length} frames`);
+  const source = sm.length ? sm[0].j.state_source : "";
+  let bad = 0;
+  frames.forEach((f, k) => {
+    const x = sm[k];
+    if (!x || x.m.logTime !== ns(f.t) || x.j.t !== f.t || x.j.ids.length !== f.rows.length ||
+        x.j.state_source !== source) { bad++; return; }
+    f.rows.forEach((r, i) => {
+      if (x.j.ids[i] !== r.id || x.j.phi[i] !== r.phi || x.j.lambda[i] !== r.lambda || x.j.rho[i] !== r.rho ||
+          x.j.V[i] !== r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2 ||
+          x.j.state_code[i] !== ["free", "yielding", "emergency"].indexOf(r.want)) bad++;
+    });
+  });
+  check(bad === 0, `/robots/state: ${bad} entries differ from the run folder`);
+  check(["recorded", "re-derived"].includes(source), `/robots/state: state_source ${source}`);
+}
+// MCAP_PER_ROBOT=0: exported with --per-robot-topics below the team's size,
+// so no /tf and no /robot_<id>/... channel at all.
+const perRobotAsked = process.env.MCAP_PER_ROBOT !== "0";
+if (!perRobotAsked) {
+  const extra = [...indexed.channelsById.values()].map((c) => c.topic).filter((t) => t === "/tf" || t.startsWith("/robot_"));
+  check(extra.length === 0, `per-robot topics written although not asked for: ${extra.slice(0, 3)}`);
+}
 let badOne = 0, badState1 = 0, badQuad = 0, perRobot = 0;
 const poseMsgs = [];
-for (const [i, id] of ids.entries()) {
+for (const [i, id] of (perRobotAsked ? ids : []).entries()) {
   const pt = `/robot_${id}/pose`, st = `/robot_${id}/state`;
   if (byTopic[pt] === undefined || byTopic[st] === undefined) { fail(`no ${pt} or ${st}`); continue; }
   perRobot++;
@@ -234,12 +262,12 @@ for (const [i, id] of ids.entries()) {
     if (!quad && s.thrust !== undefined) badQuad++;
   });
 }
-check(perRobot === ids.length, `per-robot topics for ${perRobot} of ${ids.length} robots`);
+check(perRobot === (perRobotAsked ? ids.length : 0), `per-robot topics for ${perRobot} of ${ids.length} robots`);
 // /tf: world -> robot_<id> at each row, turned by its orientation.
 const tf = byTopic["/tf"] !== undefined ? messagesOn("/tf") : [];
-check(tf.length === frames.length, `/tf: ${tf.length} messages for ${frames.length} frames`);
+check(tf.length === (perRobotAsked ? frames.length : 0), `/tf: ${tf.length} messages for ${frames.length} frames`);
 let badTf = 0;
-frames.forEach((f, k) => {
+(perRobotAsked ? frames : []).forEach((f, k) => {
   const x = tf[k];
   if (!x || x.m.logTime !== ns(f.t) || x.j.transforms.length !== f.rows.length) { badTf++; return; }
   f.rows.forEach((r, i) => {
@@ -334,7 +362,7 @@ for (const [schema, list] of [[foxglove.PosesInFrame, [...poses.slice(0, 20), ..
     if (errs.length) { invalidPoses++; if (invalidPoses <= 2) console.log(errs.join("\n")); }
   }
 }
-check(poseMsgs.length > 0 && invalidPoses === 0, `${invalidPoses} pose messages not valid under Foxglove's PosesInFrame / PoseInFrame / FrameTransforms schemas`);
+check((poseMsgs.length > 0) === perRobotAsked && invalidPoses === 0, `${invalidPoses} pose messages not valid under Foxglove's PosesInFrame / PoseInFrame / FrameTransforms schemas`);
 // Our embedded schema: every property it names exists, with the same type, in Foxglove's.
 let ours = JSON.parse(dec.decode(indexed.schemasById.get(indexed.channelsById.get(byTopic["/robots"]).schemaId).data));
 function deref(s) { return s && s.$ref ? deref(ours.$defs[s.$ref.split("/").pop()]) : s; }

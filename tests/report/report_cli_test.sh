@@ -322,6 +322,12 @@ if [ -d "$NPM/node_modules/@mcap/core" ] && command -v node >/dev/null; then
   check export_crowd "$BIN" export "$WORK/crowd" --mcap "$WORK/crowd.mcap" --stride 1 -q
   check mcap_crowd node "$SRC/tests/mcap/read_mcap.mjs" "$WORK/crowd.mcap" "$WORK/crowd" "$NPM" 0.3 0.6 0.1 1.4
   grep -q "emergency" "$WORK/out" && ok || bad "crowd: no state line"
+  # A team above --per-robot-topics (8 robots, at most 4): no /tf or
+  # /robot_<id>/... channels, every robot's modulation on /robots/state.
+  check export_crowd_no_per_robot "$BIN" export "$WORK/crowd" --mcap "$WORK/crowd4.mcap" --stride 1 --per-robot-topics 4
+  grep -q "/robots/state, /curve" "$WORK/out" && ! grep -q "/robot_<id>" "$WORK/out" && ok ||
+    bad "export --per-robot-topics 4: '$(cat "$WORK/out")'"
+  check mcap_crowd_no_per_robot env MCAP_PER_ROBOT=0 node "$SRC/tests/mcap/read_mcap.mjs" "$WORK/crowd4.mcap" "$WORK/crowd" "$NPM" 0.3 0.6 0.1 1.4
   # A quadrotor run (fig8_quadrotor.yaml for 4 s): poses with the vehicles' attitudes, oriented bodies,
   # thrusts and tracking errors per robot. Hummingbird: m g = 0.5 kg x 9.81 m/s^2.
   check export_quad "$BIN" export "$WORK/quad" --mcap "$WORK/quad.mcap" --stride 1

@@ -15,7 +15,7 @@ control:
   saturation: clip
 simulation:
   model: quadrotor
-  duration: 70  # 50 s converge unloaded; the margin covers scheduling stalls of a loaded machine (--speed 5)
+  duration: 90  # 50 s converge unloaded; the margin covers scheduling stalls of a loaded machine (--speed 5; 70 s once fell short under the full suite)
   seed: 1
 vehicle:
   preset: hummingbird

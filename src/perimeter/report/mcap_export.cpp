@@ -119,6 +119,28 @@ const char* kRobotStateSchema = R"json({
   "required": ["timestamp", "t", "id", "position", "velocity", "phi", "lambda", "rho", "state"]
 })json";
 
+// Every robot's modulation at one logged step, for any team size (the
+// per-robot /robot_<id>/state topics stop at McapExportOptions::per_robot_topics):
+// arrays in the frame's row order, ids[k] the robot of entry k (a Plot
+// panel's message path: /robots/state.phi[k]).
+const char* kRobotStatesSchema = R"json({
+  "title": "perimeter.RobotStates",
+  "description": "Every robot at one logged step of a perimeter run (docs/run_folder.md); entry k of each array is robot ids[k]",
+  "type": "object",
+  "properties": {
+    "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}},
+    "t": {"type": "number", "description": "time [s]"},
+    "ids": {"type": "array", "items": {"type": "integer"}},
+    "phi": {"type": "array", "items": {"type": "number"}, "description": "eq. (5)"},
+    "lambda": {"type": "array", "items": {"type": "number"}, "description": "eq. (5)"},
+    "rho": {"type": "array", "items": {"type": "number"}, "description": "eq. (5)"},
+    "V": {"type": "array", "items": {"type": "number"}, "description": "alpha1^2 + alpha2^2 (eq. 6's term)"},
+    "state_code": {"type": "array", "items": {"type": "integer"}, "description": "0 free, 1 yielding, 2 emergency stop"},
+    "state_source": {"type": "string", "enum": ["recorded", "re-derived"]}
+  },
+  "required": ["timestamp", "t", "ids", "phi", "lambda", "rho", "V", "state_code", "state_source"]
+})json";
+
 std::uint64_t to_ns(double t) { return static_cast<std::uint64_t>(std::llround(t * 1e9)); }
 
 void num(std::string& b, double v) { format::append_shortest(b, v); }
@@ -250,8 +272,11 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
   const auto ch_s = w.add_channel(scalar, "/metrics/sum_speed", "json", {{"unit", "m/s"}});
   const auto poses_schema = w.add_schema("foxglove.PosesInFrame", "jsonschema", kPosesInFrameSchema);
   const auto ch_poses = w.add_channel(poses_schema, "/robots/poses", "json");
+  // Every robot's modulation in one message per frame, for any team size.
+  const auto states_schema = w.add_schema("perimeter.RobotStates", "jsonschema", kRobotStatesSchema);
+  const auto ch_states = w.add_channel(states_schema, "/robots/state", "json");
   // One pose and one state topic per robot, for teams small enough to list them.
-  const bool per_robot = sc.robots.size() <= kPerRobotTopicsUpTo;
+  const bool per_robot = sc.robots.size() <= o.per_robot_topics;
   std::vector<std::uint16_t> ch_pose_of, ch_state_of;
   std::uint16_t ch_tf = 0;
   if (per_robot) {
@@ -404,6 +429,32 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     }
     b += "]}";
     w.write_message(ch_poses, ns, ns, b);
+    // perimeter.RobotStates: every robot's phi, lambda, rho, V and state.
+    b.clear();
+    b += "{\"timestamp\":";
+    time_json(b, ns);
+    b += ",\"t\":";
+    num(b, t);
+    auto array = [&](const char* key, auto&& value_of) {
+      b += ",\"";
+      b += key;
+      b += "\":[";
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        if (k) b += ',';
+        value_of(k);
+      }
+      b += ']';
+    };
+    array("ids", [&](std::size_t k) { b += std::to_string(rows[k].id); });
+    array("phi", [&](std::size_t k) { num(b, rows[k].phi); });
+    array("lambda", [&](std::size_t k) { num(b, rows[k].lambda); });
+    array("rho", [&](std::size_t k) { num(b, rows[k].rho); });
+    array("V", [&](std::size_t k) { num(b, rows[k].alpha1 * rows[k].alpha1 + rows[k].alpha2 * rows[k].alpha2); });
+    array("state_code", [&](std::size_t k) { b += states.emergency[k] ? '2' : states.yielding[k] ? '1' : '0'; });
+    b += ",\"state_source\":\"";
+    b += states.recorded ? "recorded" : "re-derived";
+    b += "\"}";
+    w.write_message(ch_states, ns, ns, b);
     if (!per_robot) return;
     // foxglove.FrameTransforms: frame robot_<id> at the robot, turned by its attitude (world -> robot_<id>).
     b.clear();

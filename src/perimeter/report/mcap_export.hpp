@@ -15,8 +15,13 @@
 //   /robots/poses         foxglove.PosesInFrame, one per exported frame: every
 //                         robot's position and orientation (quadrotors: the
 //                         attitude quaternion; kinematic robots: identity).
+//   /robots/state         perimeter.RobotStates, one per exported frame, for
+//                         any team size: ids, phi, lambda, rho (eq. (5)), V and
+//                         state_code (0 free, 1 yielding, 2 emergency stop) as
+//                         arrays in row order, and state_source.
 //   /robot_<id>/pose      foxglove.PoseInFrame, per robot (teams of at most
-//                         kPerRobotTopicsUpTo robots).
+//                         McapExportOptions::per_robot_topics robots, default
+//                         kPerRobotTopicsUpTo).
 //   /tf                   foxglove.FrameTransforms (same teams), one per frame:
 //                         world -> robot_<id> at the robot, turned by its attitude.
 //   /robot_<id>/state     perimeter.RobotState, per robot (same teams): t, id,
@@ -39,12 +44,18 @@
 
 namespace perimeter::report {
 
-/// Teams up to this size get the per-robot topics /robot_<id>/pose and /state.
+/// Teams up to this size get the per-robot topics /tf, /robot_<id>/pose and
+/// /state by default (McapExportOptions::per_robot_topics).
 inline constexpr std::size_t kPerRobotTopicsUpTo = 200;
 
 struct McapExportOptions {
   std::size_t stride = 0;               ///< export every stride-th frame (0: choose from max_spheres)
   std::size_t max_spheres = 2'000'000;  ///< with stride 0: frames * robots stays below this
+  /// Teams of at most this many robots get /tf, /robot_<id>/pose and
+  /// /robot_<id>/state (a channel each: a large team's file is mostly channel
+  /// records and a viewer's topic list is unusable). /robots/state carries
+  /// every robot's modulation for any team size.
+  std::size_t per_robot_topics = kPerRobotTopicsUpTo;
 };
 
 struct McapExportInfo {

@@ -300,6 +300,72 @@ TEST(AgentCore, FlightToleratesAClockOffsetAndJitterAndRefusesAFutureStamp) {
   EXPECT_NE(a.ops()->reason().find("z = -0.5 m"), std::string::npos) << a.ops()->reason();
 }
 
+// docs/flying.md, "Bad input on the wire": a refused sample is dropped, so a
+// robot whose samples are all refused is not heard and the link failsafes
+// act, exactly as for a killed link. Robot 1 flying (takeoff); then (a) its
+// own poses all NaN: failsafe_hover "no own pose" once flight.failsafe.
+// pose_timeout has passed since the last good one, not before; (b) on a
+// second agent (robot 7), robot 0's poses all stamped in the future:
+// failsafe_hover "no pose of robot 0" after neighbour_timeout. Every refused
+// sample is counted.
+TEST(AgentCore, PersistentBadSamplesTriggerTheLinkFailsafe) {
+  const io::Scenario sc = flight_scenario();
+  const double pose_timeout = sc.flight.failsafe.pose_timeout;
+  const double neighbour_timeout = sc.flight.failsafe.neighbour_timeout;
+  const double dt = sc.simulation.dt;
+  auto ground = [&](const config::RobotSpec& r) { return Vec3(r.position.x(), r.position.y(), -1.5); };
+  auto airborne_agent = [&](AgentCore& a) {
+    // Good poses from t = -0.1 s on: the source clock learns its offset
+    // (runtime::SourceClock: 8 samples) before any stamp can be judged.
+    for (int j = 5; j >= 0; --j) {
+      for (const auto& r : sc.robots) ASSERT_TRUE(a.on_pose(r.id, -j * dt, ground(r), 10.0 - j * dt));
+    }
+    ASSERT_TRUE(a.step(10.0).publish);
+    a.on_operator(OperatorMsg{-1, static_cast<std::uint8_t>(OperatorCommand::takeoff), 1, 0.0, "t"}, 10.0, 0.0);
+    ASSERT_EQ(a.ops()->state(), FlightState::takeoff);
+  };
+  {  // (a) own poses NaN from t = dt on; the last good one at t = 0.
+    AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+    airborne_agent(a);
+    std::uint32_t sent = 0;
+    for (int k = 1; k * dt <= pose_timeout + 3 * dt; ++k) {
+      const double t = k * dt;
+      for (const auto& r : sc.robots) {
+        const bool bad = r.id == 1;
+        EXPECT_EQ(a.on_pose(r.id, t, bad ? Vec3(std::nan(""), 0.0, -1.5) : ground(r), 10.0 + t), !bad);
+        sent += bad;
+      }
+      const AgentCore::Step s = a.step(10.0 + t);
+      EXPECT_EQ(s.status.rejected_nan, sent);
+      if (t < pose_timeout - 1e-9) {
+        EXPECT_EQ(a.ops()->state(), FlightState::takeoff) << "t = " << t;
+      }
+    }
+    EXPECT_EQ(a.ops()->state(), FlightState::failsafe_hover);
+    EXPECT_NE(a.ops()->reason().find("no own pose"), std::string::npos) << a.ops()->reason();
+  }
+  {  // (b) robot 0's poses stamped 10^3 s ahead, seen by robot 7.
+    AgentCore a(sc, 7, AgentTimeouts{}, 1.0);
+    airborne_agent(a);
+    std::uint32_t sent = 0;
+    for (int k = 1; k * dt <= neighbour_timeout + 3 * dt; ++k) {
+      const double t = k * dt;
+      for (const auto& r : sc.robots) {
+        const bool bad = r.id == 0;
+        EXPECT_EQ(a.on_pose(r.id, bad ? t + 1e3 : t, ground(r), 10.0 + t), !bad);
+        sent += bad;
+      }
+      const AgentCore::Step s = a.step(10.0 + t);
+      EXPECT_EQ(s.status.rejected_future, sent);
+      if (t < neighbour_timeout - 1e-9) {
+        EXPECT_EQ(a.ops()->state(), FlightState::takeoff) << "t = " << t;
+      }
+    }
+    EXPECT_EQ(a.ops()->state(), FlightState::failsafe_hover);
+    EXPECT_NE(a.ops()->reason().find("no pose of robot 0"), std::string::npos) << a.ops()->reason();
+  }
+}
+
 TEST(AgentCore, UnknownIdIsAnInputError) {
   EXPECT_THROW(AgentCore(scenario(), 3, AgentTimeouts{}, 1.0), InputError);
 }
