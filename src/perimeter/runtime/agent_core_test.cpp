@@ -324,46 +324,41 @@ TEST(AgentCore, PersistentBadSamplesTriggerTheLinkFailsafe) {
     a.on_operator(OperatorMsg{-1, static_cast<std::uint8_t>(OperatorCommand::takeoff), 1, 0.0, "t"}, 10.0, 0.0);
     ASSERT_EQ(a.ops()->state(), FlightState::takeoff);
   };
-  {  // (a) own poses NaN from t = dt on; the last good one at t = 0.
-    AgentCore a(sc, 1, AgentTimeouts{}, 1.0);
+  // Agent `self` airborne; from t = dt on every sample of robot `bad_id` is
+  // replaced by bad(t) (stamp, position); `refused` reads the status counter
+  // that must count them. Takeoff until `timeout` after the last good
+  // sample (t = 0), then failsafe_hover for `reason`.
+  auto refused_until_failsafe = [&](int self, int bad_id, auto&& bad, auto&& refused, double timeout,
+                                    const std::string& reason) {
+    SCOPED_TRACE(reason);
+    AgentCore a(sc, self, AgentTimeouts{}, 1.0);
     airborne_agent(a);
     std::uint32_t sent = 0;
-    for (int k = 1; k * dt <= pose_timeout + 3 * dt; ++k) {
+    for (int k = 1; k * dt <= timeout + 3 * dt; ++k) {
       const double t = k * dt;
       for (const auto& r : sc.robots) {
-        const bool bad = r.id == 1;
-        EXPECT_EQ(a.on_pose(r.id, t, bad ? Vec3(std::nan(""), 0.0, -1.5) : ground(r), 10.0 + t), !bad);
-        sent += bad;
+        const bool is_bad = r.id == bad_id;
+        const auto [stamp, q] = is_bad ? bad(t) : std::pair<double, Vec3>(t, ground(r));
+        EXPECT_EQ(a.on_pose(r.id, stamp, q, 10.0 + t), !is_bad);
+        sent += is_bad;
       }
       const AgentCore::Step s = a.step(10.0 + t);
-      EXPECT_EQ(s.status.rejected_nan, sent);
-      if (t < pose_timeout - 1e-9) {
+      EXPECT_EQ(refused(s.status), sent);
+      if (t < timeout - 1e-9) {
         EXPECT_EQ(a.ops()->state(), FlightState::takeoff) << "t = " << t;
       }
     }
     EXPECT_EQ(a.ops()->state(), FlightState::failsafe_hover);
-    EXPECT_NE(a.ops()->reason().find("no own pose"), std::string::npos) << a.ops()->reason();
-  }
-  {  // (b) robot 0's poses stamped 10^3 s ahead, seen by robot 7.
-    AgentCore a(sc, 7, AgentTimeouts{}, 1.0);
-    airborne_agent(a);
-    std::uint32_t sent = 0;
-    for (int k = 1; k * dt <= neighbour_timeout + 3 * dt; ++k) {
-      const double t = k * dt;
-      for (const auto& r : sc.robots) {
-        const bool bad = r.id == 0;
-        EXPECT_EQ(a.on_pose(r.id, bad ? t + 1e3 : t, ground(r), 10.0 + t), !bad);
-        sent += bad;
-      }
-      const AgentCore::Step s = a.step(10.0 + t);
-      EXPECT_EQ(s.status.rejected_future, sent);
-      if (t < neighbour_timeout - 1e-9) {
-        EXPECT_EQ(a.ops()->state(), FlightState::takeoff) << "t = " << t;
-      }
-    }
-    EXPECT_EQ(a.ops()->state(), FlightState::failsafe_hover);
-    EXPECT_NE(a.ops()->reason().find("no pose of robot 0"), std::string::npos) << a.ops()->reason();
-  }
+    EXPECT_NE(a.ops()->reason().find(reason), std::string::npos) << a.ops()->reason();
+  };
+  // (a) robot 1's own poses NaN.
+  refused_until_failsafe(
+      1, 1, [](double t) { return std::pair<double, Vec3>(t, Vec3(std::nan(""), 0.0, -1.5)); },
+      [](const auto& st) { return st.rejected_nan; }, pose_timeout, "no own pose");
+  // (b) robot 0's poses stamped 10^3 s ahead, seen by robot 7.
+  refused_until_failsafe(
+      7, 0, [&](double t) { return std::pair<double, Vec3>(t + 1e3, ground(sc.robots[0])); },
+      [](const auto& st) { return st.rejected_future; }, neighbour_timeout, "no pose of robot 0");
 }
 
 TEST(AgentCore, UnknownIdIsAnInputError) {
