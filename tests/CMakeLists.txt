@@ -53,7 +53,7 @@ add_test(NAME analysis_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ana
 # `perimeter fit` (issue 5): example sites fitted, checked and run; bad samples get exit 2.
 add_test(NAME fit_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_cli_test.sh $<TARGET_FILE:perimeter>
          ${PROJECT_SOURCE_DIR})
-set_tests_properties(fit_cli_test PROPERTIES TIMEOUT 120)
+set_tests_properties(fit_cli_test PROPERTIES TIMEOUT 300)
 
 # `perimeter run --trajectory csv|binary|none` (issue 4): trajectory.bin equals trajectory.csv bit for bit;
 # plot, export --mcap and view read either.

@@ -71,6 +71,11 @@ int fit(const FitCliOptions& o) {
   j["samples"] = pts.size();
   j["ordered"] = r.ordered;
   j["order_method"] = r.order_method;
+  j["model"] = r.model;
+  if (r.model == "blobs") {
+    j["sigma"] = r.sigma;
+    j["blobs"] = r.blobs;
+  }
   j["centre"] = {r.centre.x(), r.centre.y()};
   j["kernel_margin"] = r.kernel_margin;
   j["scale"] = r.scale;
@@ -88,10 +93,16 @@ int fit(const FitCliOptions& o) {
   j["notes"] = r.notes;
 
   std::string text = "perimeter fit " + o.points + ": " + std::to_string(pts.size()) + " samples (" + r.order_method + ")\n";
-  text += "  centre      (" + g(r.centre.x(), 6) + ", " + g(r.centre.y(), 6) + "): the samples are star-shaped about it (" +
-          g(r.kernel_margin) + " m inside every edge line of the sample polygon)\n";
-  text += "  curve       K = " + std::to_string(r.harmonics) + " harmonics, blend order N = " + std::to_string(r.blend_order) +
-          ", length of Gamma " + g(r.length) + " m\n";
+  if (r.model == "blobs") {
+    text += "  curve       blob model: " + std::to_string(r.blobs) + " Gaussians of sigma = " + g(r.sigma) +
+            " m over the enclosed area (frame centre (" + g(r.centre.x(), 6) + ", " + g(r.centre.y(), 6) +
+            ")), length of Gamma " + g(r.length) + " m\n";
+  } else {
+    text += "  centre      (" + g(r.centre.x(), 6) + ", " + g(r.centre.y(), 6) + "): the samples are star-shaped about it (" +
+            g(r.kernel_margin) + " m inside every edge line of the sample polygon)\n";
+    text += "  curve       K = " + std::to_string(r.harmonics) + " harmonics, blend order N = " + std::to_string(r.blend_order) +
+            ", length of Gamma " + g(r.length) + " m\n";
+  }
   text += "  distances   samples to Gamma: max " + g(r.max_distance) + " m (line " + std::to_string(pts[r.worst].line) +
           "), RMS " + g(r.rms_distance) + " m: " +
           (r.within_tolerance ? "within" : "NOT within") + " the tolerance " + g(o.fit.tolerance) + " m\n";
@@ -104,8 +115,11 @@ int fit(const FitCliOptions& o) {
     return code;
   };
   if (!r.within_tolerance) {
-    text += "result: no scenario written: the fitted curve misses a sample by more than the tolerance (raise --tolerance,\n"
-            "        or --harmonics up to 40 if the samples are accurate)\n";
+    text += r.model == "blobs"
+                ? "result: no scenario written: the fitted curve misses a sample by more than the tolerance (raise --tolerance,\n"
+                  "        or round the outline's corners: the Gaussians cannot follow a corner much sharper than their width)\n"
+                : "result: no scenario written: the fitted curve misses a sample by more than the tolerance (raise --tolerance,\n"
+                  "        or --harmonics up to 40 if the samples are accurate)\n";
     j["written"] = nullptr;
     return emit(1);
   }
@@ -149,6 +163,10 @@ void add_fit(CLI::App& app, Action& action) {
       ->check(number_validator());
   cmd->add_option("--harmonics", o->fit.harmonics, "Harmonics K of the Fourier series (default: the fewest that meet the tolerance)")
       ->check(CLI::Range(1, 40));
+  cmd->add_option("--model", o->fit.model,
+                  "auto (default): the polar model when the samples are star-shaped, else blobs; polar; blobs "
+                  "(Gaussians over the enclosed area: any simple outline, a U-shaped building)")
+      ->check(CLI::IsMember({"auto", "polar", "blobs"}));
   cmd->add_option("--smoothing", o->fit.smoothing, "Roughness penalty lambda (default 1e-7)")->check(number_validator(true));
   cmd->add_option("--max-gap", o->fit.max_gap, "Samples do not close when one gap exceeds this many median spacings (default 4)")
       ->check(number_validator())->check(CLI::Range(1.0001, 1e6));
@@ -167,7 +185,8 @@ void add_fit(CLI::App& app, Action& action) {
   cmd->add_option("--name", o->name, "Scenario name (default: the points file's stem)");
   cmd->add_flag("--no-check", o->no_check, "Do not run perimeter check on the result");
   cmd->add_flag("--json", o->json, "Print the result as JSON");
-  cmd->footer("\nThe curve: alpha1 = kappa (s W(theta) - 1) about a centre from which the samples are star-shaped, and\n"
+  cmd->footer("\nThe curve: alpha1 = kappa (s W(theta) - 1) about a centre from which the samples are star-shaped (or,\n"
+              "for any other outline, kappa (1 + beta |u|^2 - sum of Gaussians over the enclosed area)), and\n"
               "alpha2 = z - Phi(x, y), both smooth expressions (docs/curve_tools.md). The team (defaults): r~ = 0.6 m,\n"
               "eps = 0.1 m, r = 0.25 m, R = 1.4 m, v_max = 0.2 m/s, clip (docs/saturation.md); starts evenly spaced --offset outside Gamma\n"
               "and 0.5 m above it, or the positions of --starts (pairwise more than 2 r~ + eps apart).\n"

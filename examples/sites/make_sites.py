@@ -6,6 +6,8 @@ reproducible): x, y, z in metres.
   star.csv    a five-pointed star-shaped site, rows in order, z varying
   lshape.csv  an L-shaped (non-convex) site with rounded corners, rows shuffled
   kidney.csv  a kidney-shaped (non-convex) site, rows in order, uneven spacing
+  ushape.csv  a U-shaped building (not star-shaped: no point sees the whole
+              outline), rows in order, z constant
 """
 import math
 import random
@@ -35,12 +37,9 @@ def star(rng):
     return rows
 
 
-def lshape(rng):
-    # An L of arms 8 m and 4 m wide (outer 8 x 8 m), corners rounded with radius 1 m,
-    # traced counter-clockwise at 0.5 m spacing.
-    pts = [(0, 0), (8, 0), (8, 4), (4, 4), (4, 8), (0, 8)]
-    convex = [True, True, True, False, True, True]
-    rad = 1.0
+def rounded(pts, rad=1.0):
+    """The polygon `pts` (counter-clockwise) with every corner rounded by a
+    quadratic Bezier curve of reach `rad`, straight parts every ~0.6 m."""
     path = []
     m = len(pts)
     for i in range(m):
@@ -65,12 +64,26 @@ def lshape(rng):
         for k in range(1, steps):
             s = k / steps
             path.append((b[0] + s * (q[0] - b[0]), b[1] + s * (q[1] - b[1])))
+    return path
+
+
+def lshape(rng):
+    # An L of arms 8 m and 4 m wide (outer 8 x 8 m), corners rounded with radius 1 m,
+    # traced counter-clockwise at 0.5 m spacing.
+    path = rounded([(0, 0), (8, 0), (8, 4), (4, 4), (4, 8), (0, 8)])
     rows = []
     for x, y in path:
         z = 3.0 + 0.05 * x - 0.03 * y
         rows.append((x + rng.gauss(0, 0.01), y + rng.gauss(0, 0.01), z + rng.gauss(0, 0.01)))
     rng.shuffle(rows)
     return rows
+
+
+def ushape(rng):
+    # A U-shaped building, 12 m wide and 10 m deep, arms 4 m wide around a
+    # courtyard 4 m wide and 6 m deep, open to +y; corners rounded (1 m), 2.5 m up.
+    path = rounded([(0, 0), (12, 0), (12, 10), (8, 10), (8, 4), (4, 4), (4, 10), (0, 10)])
+    return [(30.0 + x + rng.gauss(0, 0.01), 5.0 + y + rng.gauss(0, 0.01), 2.5 + rng.gauss(0, 0.01)) for x, y in path]
 
 
 def kidney(rng):
@@ -92,3 +105,5 @@ if __name__ == "__main__":
     write("star.csv", star(rng), "star-shaped site: r = 4 (1 + 0.22 cos 5t) about (10, -3), rows in order, noise 1 cm")
     write("lshape.csv", lshape(rng), "L-shaped site (8 x 8 m, arms 4 m wide, rounded corners), rows SHUFFLED, noise 1 cm")
     write("kidney.csv", kidney(rng), "kidney-shaped site about (-20, 15), rows in order, uneven spacing, noise 1.5 cm")
+    write("ushape.csv", ushape(rng), "U-shaped building (12 x 10 m, arms 4 m, courtyard 4 x 6 m open to +y), not star-shaped, "
+          "rows in order, noise 1 cm")

@@ -14,15 +14,26 @@ source "$(dirname "$0")/lib.sh"
 
 
 S=$SRC/examples/sites
-for site in star lshape kidney; do
+for site in star lshape kidney ushape; do
   expect 0 "within the tolerance 0.1 m" fit "$S/$site.csv" -o "$WORK/$site.yaml"
   [ -f "$WORK/$site.yaml" ] && ok || bad "$site: no scenario written"
   # JSON: every sample within the tolerance, computed from the fitted curve.
   "$BIN" fit --json --no-check "$S/$site.csv" -o "$WORK/$site-j.yaml" >"$WORK/$site.json"
-  if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["within_tolerance"] and j["max_distance"] <= 0.1 and 0 < j["rms_distance"] <= j["max_distance"] and j["harmonics"] >= 1, j' "$WORK/$site.json"; then ok; else bad "$site: fit --json"; fi
+  if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["within_tolerance"] and j["max_distance"] <= 0.1 and 0 < j["rms_distance"] <= j["max_distance"]; assert (j["model"], j["harmonics"] >= 1) == ("polar", True) if sys.argv[2] != "ushape" else (j["model"] == "blobs" and j["blobs"] >= 3), j' "$WORK/$site.json" "$site"; then ok; else bad "$site: fit --json"; fi
   expect 0 "result: every guarantee holds" check "$WORK/$site.yaml"
   "$BIN" run "$WORK/$site.yaml" --out "$WORK/run-$site" --quiet --log-every 50 >/dev/null 2>&1 || bad "$site: run failed"
   if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["converged"] is True and j["collisions"] == 0 and j["deadlock"] is False, j' "$WORK/run-$site/summary.json"; then ok; else bad "$site: run did not converge without collision"; fi
+done
+# Seeded outlines that are not star-shaped (tests/cli/fit_shapes.py: a U, an
+# E, a T and a C, random sizes, rotation, position, tilt): fitted within the
+# tolerance (the blob model, or polar where it serves), `perimeter check`
+# passes, and what check certifies holds in the simulator: the run converges
+# without collision.
+for seed in 0 1 2 3; do
+  kind=$(/usr/bin/python3 "$SRC/tests/cli/fit_shapes.py" "$seed" "$WORK/shape$seed.csv")
+  expect 0 "check +every guarantee holds" fit "$WORK/shape$seed.csv" -o "$WORK/shape$seed.yaml"
+  "$BIN" run "$WORK/shape$seed.yaml" --out "$WORK/run-shape$seed" --quiet --log-every 100 >/dev/null 2>&1 || bad "shape $seed ($kind): run failed"
+  if /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["converged"] is True and j["collisions"] == 0 and j["deadlock"] is False, j' "$WORK/run-shape$seed/summary.json"; then ok; else bad "shape $seed ($kind): run did not converge without collision"; fi
 done
 # lshape.csv is shuffled: reported as such.
 expect 0 "rows not in order: ordered by a nearest-neighbour tour" fit "$S/lshape.csv" -o "$WORK/l2.yaml" --no-check
@@ -102,7 +113,8 @@ EOF
 expect 2 "dup.csv:12: the same point as line 5" fit "$WORK/dup.csv" -o "$WORK/x.yaml"
 expect 2 "line.csv: the 10 samples lie on one line" fit "$WORK/line.csv" -o "$WORK/x.yaml"
 expect 2 "open.csv: the samples do not close: lines [0-9]+ and [0-9]+ are neighbours" fit "$WORK/open.csv" -o "$WORK/x.yaml"
-expect 2 "cshape.csv: the samples are not star-shaped" fit "$WORK/cshape.csv" -o "$WORK/x.yaml"
+expect 2 "cshape.csv: the samples are not star-shaped" fit "$WORK/cshape.csv" -o "$WORK/x.yaml" --model polar
+expect 2 "--model" fit "$WORK/cshape.csv" -o "$WORK/x.yaml" --model spline
 expect 2 "tolerance" fit "$S/star.csv" --tolerance -1 -o "$WORK/x.yaml"
 [ -e "$WORK/x.yaml" ] && bad "a scenario was written for bad input" || ok
 # Not within the tolerance with too few harmonics: exit 1, nothing written.

@@ -10,6 +10,7 @@ add_library(perimeter_analysis
   check_simulations.cpp
   capacity.cpp
   fit.cpp
+  fit_blobs.cpp
   fit_distance.cpp
   fit_output.cpp
   fit_team.cpp

@@ -41,6 +41,8 @@ void FitParams::validate() const {
   if (max_harmonics < 1 || max_harmonics > 40) throw InputError("fit: max_harmonics must be in [1, 40]");
   if (!(smoothing >= 0) || !std::isfinite(smoothing)) throw InputError("fit: --smoothing must be >= 0");
   if (!(max_gap > 1) || !std::isfinite(max_gap)) throw InputError("fit: --max-gap must be > 1");
+  if (model != "auto" && model != "polar" && model != "blobs")
+    throw InputError("fit: --model: expected auto, polar or blobs, got '" + model + "'");
 }
 
 FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, const std::string& source) {
@@ -108,6 +110,8 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
                        fmt(params.max_gap, 3) + "); sample the whole perimeter");
   }
   res.order = order;
+  if (params.model == "blobs") return fit_blobs(pts, order, params, source, std::move(res));
+  const FitResult ordered = res;  // for the blob model, if the polar one cannot serve
 
   // ---- centre: the kernel of the polygon simplified within the tolerance
   // (noise below it does not count), shrunk to half its inradius
@@ -134,6 +138,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     if (kernel(lines, blo, bhi, t).empty()) thi = t; else tlo = t;
   }
   const double tstar = tlo;
+  if (!(tstar > 1e-9 * extent) && params.model == "auto") return fit_blobs(pts, order, params, source, ordered);
   if (!(tstar > 1e-9 * extent)) {
     const std::vector<Vec2> K = kernel(lines, blo, bhi, tstar);
     const Vec2 c = K.empty() ? Vec2(0.5 * (lo + hi)) : centroid(K);
@@ -143,7 +148,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     throw InputError(source + ": the samples are not star-shaped: no centre sees the whole curve (within the tolerance " +
                      fmt(params.tolerance) + " m); from the best centre " + pt2(c) + " the stretch from line " +
                      line(a) + " to line " + line(b) + " is seen from behind by " + fmt(-m) +
-                     " m. Split the site or survey a star-shaped perimeter");
+                     " m (--model blobs or auto fits outlines of any shape)");
   }
   const std::vector<Vec2> Khalf = kernel(lines, blo, bhi, 0.5 * tstar);
   Frame F;
@@ -366,6 +371,20 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     res.notes.push_back("K = " + std::to_string(res.harmonics) + ": the fewest harmonics that bring every sample within " +
                         fmt(params.tolerance) + " m" + (res.within_tolerance ? "" : " (none did, up to K = " + std::to_string(k_hi) + ")"));
   if (!why_stop.empty()) res.notes.push_back("a K was skipped: " + why_stop);
+  // auto: a star-shaped outline that no K fits within the tolerance (sharp
+  // corners far from the centre) gets the blob model too; the closer fit is kept.
+  if (params.model == "auto" && !res.within_tolerance) {
+    try {
+      FitResult b = fit_blobs(pts, order, params, source, ordered);
+      if (b.max_distance < res.max_distance) {
+        b.notes.insert(b.notes.begin(), "star-shaped, but the polar model misses a sample by " + fmt(res.max_distance) +
+                                            " m (K = " + std::to_string(res.harmonics) + "): the blob model instead");
+        return b;
+      }
+    } catch (const InputError&) {
+      // no blob model either: the polar result stands, with its distances
+    }
+  }
   return res;
 }
 

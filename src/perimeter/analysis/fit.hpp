@@ -29,6 +29,9 @@ struct FitParams {
   int max_harmonics = 24;    ///< upper bound of the automatic search
   double smoothing = 1e-7;   ///< lambda of the roughness penalty (dimensionless)
   double max_gap = 4.0;      ///< longest polygon edge / median edge beyond which the samples "do not close"
+  /// "auto": the polar model when the samples are star-shaped, else blobs;
+  /// "polar" (refuses a non-star outline) or "blobs" (any simple outline).
+  std::string model = "auto";
   void validate() const;     ///< throws perimeter::InputError
 };
 
@@ -47,10 +50,26 @@ struct FitParams {
 /// (Assumption 2), and alpha1 = 0 is one star-shaped closed curve.
 /// Phi = h0 + q_h^M Ph(theta) + q_h^(M+1) Oh(theta): bounded, smooth,
 /// equal to h0 at the centre.
+///
+/// Outlines that are not star-shaped (model "blobs", e.g. a U-shaped
+/// building): with u = (x - m)/L, m the point inside the outline farthest
+/// from it,
+///   alpha1 = kappa (1 + beta |u|^2 - sum_k w_k exp(-|u - c_k|^2 / (2 s^2))),
+/// w_k >= 0 (non-negative least squares), c_k on a grid inside the outline,
+/// s = sigma / L, beta = 0.1. Outside the convex hull of the c_k and of m
+/// every term of grad alpha1 points away from them: no critical point
+/// there, and alpha1 -> +inf far out. Inside, every candidate sigma
+/// (smoothest first) is checked with check's Assumption 2 search
+/// (find_critical_points): one closed Gamma, no attracting critical point;
+/// the first that also meets the tolerance is kept.
+/// Phi = z_mean + sum_k v_k exp(-|u - c_k|^2 / (2 s^2)) (ridge least squares).
 struct FitResult {
+  std::string model = "polar";  ///< "polar" (star-shaped) or "blobs"
+  double sigma = 0.0;  ///< blobs: the Gaussians' width [m]
+  int blobs = 0;       ///< blobs: how many Gaussians (w_k > 0)
   std::string alpha1;  ///< expression in x, y
   std::string phi;     ///< expression in x, y (sigma = 1)
-  Vec2 centre{0, 0};   ///< c [m]
+  Vec2 centre{0, 0};   ///< c [m] (blobs: m, the deepest point inside the outline)
   double scale = 1.0;  ///< L [m]: the largest distance of a sample from c in xy
   double kappa = 1.0;  ///< scale of alpha1: |grad alpha1| ~ 1 /m on Gamma
   double c0 = 0.0;     ///< W at the centre
@@ -72,8 +91,9 @@ struct FitResult {
 };
 
 /// Fits alpha1 and Phi to the samples. Throws perimeter::InputError (exit 2)
-/// when the samples are too few, repeated, collinear, do not close or are
-/// not star-shaped about any centre. A fit that misses the tolerance is
+/// when the samples are too few, repeated, collinear or do not close, when
+/// they are not star-shaped about any centre under model "polar", or when no
+/// blob model passes Assumption 2. A fit that misses the tolerance is
 /// returned with within_tolerance = false.
 FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, const std::string& source);
 

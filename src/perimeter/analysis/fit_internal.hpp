@@ -6,7 +6,9 @@
 #include <charconv>
 #include <cstdio>
 #include <string>
+#include <vector>
 
+#include "perimeter/analysis/fit.hpp"
 #include "perimeter/analysis/level_set.hpp"  // Vec2
 #include "perimeter/core/format.hpp"
 #include "perimeter/core/types.hpp"
@@ -21,5 +23,11 @@ inline std::string shortest(double v) { return format::shortest(v); }
 inline std::string pt2(const Vec2& p) { return "(" + fmt(p.x(), 6) + ", " + fmt(p.y(), 6) + ")"; }
 
 inline Vec2 xy(const Vec3& p) { return {p.x(), p.y()}; }
+
+// The blob model for outlines that are not star-shaped (fit_blobs.cpp):
+// `order` the samples counter-clockwise; `res` carries what fit_curve found
+// so far (ordering, notes).
+FitResult fit_blobs(const std::vector<SitePoint>& pts, const std::vector<std::size_t>& order, const FitParams& params,
+                    const std::string& source, FitResult res);
 
 }  // namespace perimeter::analysis::fit_detail

@@ -38,15 +38,25 @@ std::string fit_scenario_yaml(const FitResult& fit, const FitTeamParams& tp, con
     sc.robots.push_back(config::RobotSpec{static_cast<int>(i), q, tp.robot});
   }
   std::ostringstream o;
-  o << "# Fitted by `perimeter fit " << points_source << "` (docs/curve_tools.md).\n"
-    << "# " << fit.order_method << "; centre (" << num(fit.centre.x()) << ", " << num(fit.centre.y()) << "), scale "
-    << num(fit.scale) << " m,\n"
-    << "# K = " << fit.harmonics << " harmonics, blend order N = " << fit.blend_order << ", c0 = " << num(fit.c0) << ".\n"
-    << "# Distance of the samples to Gamma: max " << fmt(fit.max_distance) << " m, RMS " << fmt(fit.rms_distance)
-    << " m; length of Gamma " << fmt(fit.length) << " m.\n"
-    << "# alpha1 = kappa (s W - 1), W = c0 + q^N P + q^(N+1) O > 0, increasing along every ray from the centre:\n"
-    << "# its only critical point is the centre, a minimum (Assumption 2). alpha2 = z - phi (eq. 2).\n"
-    << "# Team: " << team.note << " (arc bound " << team.arc_bound << ", chord packing " << team.chord_bound << ").\n";
+  o << "# Fitted by `perimeter fit " << points_source << "` (docs/curve_tools.md).\n";
+  if (fit.model == "blobs") {
+    o << "# " << fit.order_method << "; blob model: frame centre (" << num(fit.centre.x()) << ", "
+      << num(fit.centre.y()) << "), scale " << num(fit.scale) << " m,\n"
+      << "# " << fit.blobs << " Gaussians of sigma = " << fmt(fit.sigma) << " m.\n"
+      << "# Distance of the samples to Gamma: max " << fmt(fit.max_distance) << " m, RMS " << fmt(fit.rms_distance)
+      << " m; length of Gamma " << fmt(fit.length) << " m.\n"
+      << "# alpha1 = kappa (1 + beta |u|^2 - sum_k w_k exp(-|u - c_k|^2 / (2 s^2))), w_k >= 0: no critical point\n"
+      << "# outside the centres' hull; inside, none attracting (checked, Assumption 2). alpha2 = z - phi (eq. 2).\n";
+  } else {
+    o << "# " << fit.order_method << "; centre (" << num(fit.centre.x()) << ", " << num(fit.centre.y()) << "), scale "
+      << num(fit.scale) << " m,\n"
+      << "# K = " << fit.harmonics << " harmonics, blend order N = " << fit.blend_order << ", c0 = " << num(fit.c0) << ".\n"
+      << "# Distance of the samples to Gamma: max " << fmt(fit.max_distance) << " m, RMS " << fmt(fit.rms_distance)
+      << " m; length of Gamma " << fmt(fit.length) << " m.\n"
+      << "# alpha1 = kappa (s W - 1), W = c0 + q^N P + q^(N+1) O > 0, increasing along every ray from the centre:\n"
+      << "# its only critical point is the centre, a minimum (Assumption 2). alpha2 = z - phi (eq. 2).\n";
+  }
+  o << "# Team: " << team.note << " (arc bound " << team.arc_bound << ", chord packing " << team.chord_bound << ").\n";
   io::write_yaml(o, sc, io::WriteStyle::minimal);
   return o.str();
 }

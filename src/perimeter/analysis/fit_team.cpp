@@ -85,11 +85,19 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
   if (fixed && n > T.arc_bound)
     throw InputError(source + ": --robots " + std::to_string(n) + ": at most floor(L / (2 r~ + eps)) = " +
                      std::to_string(T.arc_bound) + " robots fit on Gamma (L = " + fmt(fit.length) + " m)");
-  // The start curve: Gamma pushed out along the rays from c by `offset`, 0.5 m above.
+  // The start curve: Gamma pushed out by `offset`, 0.5 m above: along the
+  // rays from c (polar), along Gamma's outward normal in xy (blobs: a ray
+  // from one point can cross a U twice).
   std::vector<Vec3> loop;
   std::vector<double> arc{0.0};
-  for (const auto& g : fit.gamma) {
-    const Vec2 d = (xy(g) - fit.centre).normalized();
+  const std::size_t ng = fit.gamma.size();
+  for (std::size_t j = 0; j < ng; ++j) {
+    const Vec3& g = fit.gamma[j];
+    Vec2 d = (xy(g) - fit.centre).normalized();
+    if (fit.model == "blobs") {
+      const Vec2 t = xy(fit.gamma[(j + 1) % ng]) - xy(fit.gamma[(j + ng - 1) % ng]);  // counter-clockwise
+      d = Vec2(t.y(), -t.x()).normalized();
+    }
     const Vec2 q = xy(g) + tp.offset * d;
     loop.emplace_back(q.x(), q.y(), g.z() + 0.5);
   }
@@ -113,7 +121,8 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
   }
   if (T.starts.empty()) throw InputError(source + ": the curve is too short for a team (L = " + fmt(fit.length) + " m)");
   T.note = std::to_string(T.starts.size()) + " robot(s) " + fmt(tp.offset) +
-           " m outside Gamma along the rays from the centre and 0.5 m above it, evenly spaced";
+           (fit.model == "blobs" ? " m outside Gamma along its normal and 0.5 m above it, evenly spaced"
+                                 : " m outside Gamma along the rays from the centre and 0.5 m above it, evenly spaced");
   // Travel: reach Gamma at a fraction of v_max (the tangential term shares
   // the speed), then settle (the example sites converge within 25 s from a
   // 1 m offset); at least 60 s.

@@ -225,6 +225,47 @@ TEST(Fit, SeededRandomStarShapedSetsFitAndPassTheCheck) {
   }
 }
 
+// A U-shaped building (examples/sites/ushape.csv: 12 x 10 m, a courtyard
+// 4 x 6 m open to +y; not star-shaped): the blob model, every sample
+// certified within the tolerance, alpha1 < 0 inside (the arms, the base)
+// and > 0 in the courtyard and far out, no attracting critical point (the
+// check's finder), and the written scenario passes the check. The polar
+// model refuses it.
+TEST(Fit, AUShapedBuildingGetsTheBlobModelAndPassesTheCheck) {
+  const std::string path = std::string(PERIMETER_SOURCE_DIR) + "/examples/sites/ushape.csv";
+  const auto pts = read_site_csv(path);
+  FitParams p;
+  const FitResult f = fit_curve(pts, p, path);
+  EXPECT_EQ(f.model, "blobs");
+  ASSERT_TRUE(f.within_tolerance) << f.max_distance;
+  EXPECT_GE(f.blobs, 3);
+  expect_certified(f, pts, p.tolerance);
+  const auto a1 = curve::make_expression_function(f.alpha1);
+  auto alpha1 = [&](double x, double y) { return a1->eval_grad(30.0 + x, 5.0 + y).value; };  // the site's frame
+  for (const auto& [x, y] : {std::pair{2.0, 7.0}, std::pair{10.0, 7.0}, std::pair{6.0, 2.0}, std::pair{1.5, 1.5}})
+    EXPECT_LT(alpha1(x, y), 0.0) << x << ", " << y;  // the left arm, the right arm, the base, a corner
+  for (const auto& [x, y] : {std::pair{6.0, 7.5}, std::pair{6.0, 12.0}, std::pair{-5.0, 5.0}, std::pair{60.0, -40.0}})
+    EXPECT_GT(alpha1(x, y), 0.0) << x << ", " << y;  // the courtyard, its opening, beside, far out
+  const io::Scenario sc = scenario_of(f, "ushape");
+  CheckOptions co;
+  co.pairs = 800;
+  const CheckReport r = check_scenario(sc, co);
+  EXPECT_FALSE(r.critical_points.empty());
+  for (const CriticalPoint& cp : r.critical_points) {
+    EXPECT_NE(cp.effect, "attracting") << cp.kind << " at " << cp.p.transpose();
+    EXPECT_NE(cp.effect, "on Gamma") << cp.kind << " at " << cp.p.transpose();
+  }
+  EXPECT_TRUE(r.ok()) << report_text(r);
+  FitParams polar;
+  polar.model = "polar";
+  try {
+    (void)fit_curve(pts, polar, path);
+    ADD_FAILURE() << "the polar model fitted a U";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not star-shaped"), std::string::npos) << e.what();
+  }
+}
+
 std::string thrown(const std::function<void()>& f) {
   try {
     f();
@@ -338,7 +379,12 @@ TEST(Fit, BadSamplesAreRefusedWithTheLine) {
     c.emplace_back(3 * std::cos(t), 3 * std::sin(t), 0);
   }
   c.emplace_back(4, 0, 0);
-  EXPECT_NE(thrown([&] { fit_curve(rows(c), p, "c"); }).find("not star-shaped"), std::string::npos);
+  FitParams polar = p;
+  polar.model = "polar";
+  EXPECT_NE(thrown([&] { fit_curve(rows(c), polar, "c"); }).find("not star-shaped"), std::string::npos);
+  FitParams bad = p;
+  bad.model = "spline";
+  EXPECT_NE(thrown([&] { fit_curve(rows(c), bad, "c"); }).find("--model: expected auto, polar or blobs"), std::string::npos);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@ Expression ExpressionCompiler::compile(std::string_view source) {
   ExpressionCompiler c(source);
   const std::uint32_t root = c.parse_all();
   c.fold(root);
+  c.number_values(root);
   const Operand r = c.emit(root);
   Expression e;
   e.source_ = std::string(source);

@@ -3,8 +3,10 @@
 // fused instructions (scales, a + c b, integer powers) where exact.
 #include "perimeter/curve/expression_internal.hpp"
 
+#include <cstdint>
 #include <cstring>
 #include <string>
+#include <utility>
 
 namespace perimeter::curve {
 
@@ -68,7 +70,61 @@ ExpressionCompiler::Operand ExpressionCompiler::emit_scale(std::uint16_t a, doub
   return emit_instr(Op::mul_c, a, 0, c);
 }
 
+// The children of a node (UINT32_MAX: none).
+std::pair<std::uint32_t, std::uint32_t> ExpressionCompiler::children_of(const Node& n) {
+  constexpr std::uint32_t none = UINT32_MAX;
+  switch (n.kind) {
+    case Kind::konst:
+    case Kind::var_x:
+    case Kind::var_y: return {none, none};
+    case Kind::neg: return {n.a, none};
+    case Kind::call: return {n.a, n.fn == Fn::atan2 ? n.b : none};
+    default: return {n.a, n.b};
+  }
+}
+
+std::uint32_t ExpressionCompiler::canonical(std::uint32_t i) {
+  if (canon_[i] != UINT32_MAX) return canon_[i];
+  const Node& n = nodes_[i];
+  const auto [a, b] = children_of(n);
+  NodeKey key{static_cast<std::uint8_t>(n.kind), static_cast<std::uint8_t>(n.fn), 0,
+              a == UINT32_MAX ? a : canonical(a), b == UINT32_MAX ? b : canonical(b)};
+  if (n.kind == Kind::konst) std::memcpy(&key.value_bits, &n.value, sizeof key.value_bits);
+  if (n.kind != Kind::call) key.fn = 0;  // only a call's function is part of it
+  canon_[i] = canon_of_.emplace(key, i).first->second;
+  return canon_[i];
+}
+
+void ExpressionCompiler::number_values(std::uint32_t root) {
+  canon_.assign(nodes_.size(), UINT32_MAX);
+  refs_.assign(nodes_.size(), 0);
+  memo_.assign(nodes_.size(), std::nullopt);
+  // Consumers per canonical node, each canonical subtree walked once (a DAG).
+  std::vector<std::uint32_t> stack{root};
+  while (!stack.empty()) {
+    const std::uint32_t i = stack.back();
+    stack.pop_back();
+    const std::uint32_t c = canonical(i);
+    if (refs_[c]++ > 0) continue;
+    const Node& n = nodes_[c];
+    const auto [a, b] = children_of(n);
+    if (a != UINT32_MAX) stack.push_back(a);
+    if (b != UINT32_MAX) stack.push_back(b);
+  }
+}
+
 ExpressionCompiler::Operand ExpressionCompiler::emit(std::uint32_t i) {
+  const std::uint32_t c = canon_[i];
+  if (memo_[c]) return *memo_[c];
+  const Operand r = emit_node(c);
+  if (refs_[c] > 1) {
+    if (!r.is_const && r.slot >= 2) shared_[static_cast<std::size_t>(r.slot) - 2] = true;
+    memo_[c] = r;
+  }
+  return r;
+}
+
+ExpressionCompiler::Operand ExpressionCompiler::emit_node(std::uint32_t i) {
   const Node n = nodes_[i];
   switch (n.kind) {
     case Kind::konst: return {true, n.value, 0};

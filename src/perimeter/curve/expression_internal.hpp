@@ -197,6 +197,37 @@ class ExpressionCompiler {
   static bool has_op(const Instr* in, detail::Op op);
   Operand emit_scale(std::uint16_t a, double c);
   Operand emit(std::uint32_t i);
+  Operand emit_node(std::uint32_t i);
+
+  // Value numbering of the folded tree before emission (expression_emit.cpp):
+  // structurally equal subtrees (same kind, function, constant bit for bit,
+  // equal children) get one canonical node. A canonical node with more than
+  // one consumer is emitted once, its slot marked shared at once, so that no
+  // consumer fuses into it (the instruction-level table above cannot see a
+  // repeated subtree whose first copy a fusion rewrote: a sum of Gaussians
+  // on a grid repeats each exp(-(y - b_j)^2 g) once per column). The tape
+  // computes the same bits (every fusion is exact) with fewer instructions.
+  struct NodeKey {
+    std::uint8_t kind, fn;
+    std::uint64_t value_bits;
+    std::uint32_t a, b;
+    bool operator==(const NodeKey&) const = default;
+  };
+  struct NodeKeyHash {
+    std::size_t operator()(const NodeKey& k) const noexcept {
+      std::uint64_t h = k.value_bits * 0x9E3779B97F4A7C15ull;
+      h ^= (static_cast<std::uint64_t>(k.kind) << 56) ^ (static_cast<std::uint64_t>(k.fn) << 48) ^
+           (static_cast<std::uint64_t>(k.a) * 0xC2B2AE3D27D4EB4Full) ^ k.b;
+      return static_cast<std::size_t>(h ^ (h >> 31));
+    }
+  };
+  static std::pair<std::uint32_t, std::uint32_t> children_of(const Node& n);
+  std::uint32_t canonical(std::uint32_t i);
+  void number_values(std::uint32_t root);
+  std::vector<std::uint32_t> canon_;  // per node: its canonical node (UINT32_MAX: not yet numbered)
+  std::vector<std::uint32_t> refs_;   // per canonical node: its consumers (the root counts one)
+  std::vector<std::optional<Operand>> memo_;  // per canonical node with refs > 1: its emitted operand
+  std::unordered_map<NodeKey, std::uint32_t, NodeKeyHash> canon_of_;
 
   // -- polynomial fast path (recognised in expression_polynomial.cpp, run in expression_tape.cpp) --
   static constexpr int kMaxPolyDegree = 16;

@@ -381,6 +381,50 @@ TEST(ExpressionErrors, TapeCapacityBoundary) {
   const Expression cse = Expression::compile(same);
   EXPECT_EQ(cse.tape_size(), 300u);
   EXPECT_NEAR(cse.value(0.5, 0.0), 300 * std::sin(0.5), 1e-12 * 300);
+  // A repeated subtree whose first copy a fusion would rewrite (the scale c
+  // of c*exp(-(y-b)^2*g) absorbed into the square) is still computed once:
+  // value numbering on the tree, before emission. A sum of Gaussians on a
+  // 6 x 6 grid, sum_i X_i sum_j c_ij Y_j (perimeter fit's blob model), has
+  // 12 exp chains of 4 instructions, 36 multiply-adds and 6 products, 5 sums:
+  // 95 at most, against 192 when each column recomputes the Y_j; and the
+  // same bits as the terms compiled one by one and added in the same order.
+  {
+    auto Y = [](int j) { return "exp(-(y-(" + std::to_string(j) + ".5))^2*3.7)"; };
+    auto X = [](int i) { return "exp(-(x-(" + std::to_string(i) + ".25))^2*3.7)"; };
+    std::string grid = "0";
+    std::vector<std::pair<Expression, std::vector<Expression>>> parts;
+    for (int i = 0; i < 6; ++i) {
+      std::string inner = "0";
+      parts.emplace_back(Expression::compile(X(i)), std::vector<Expression>{});
+      for (int j = 0; j < 6; ++j) {
+        const std::string term = "0." + std::to_string(j + 3) + "*" + Y(j);
+        inner = "(" + inner + "+" + term + ")";
+        parts.back().second.push_back(Expression::compile(term));
+      }
+      grid = "(" + grid + "+" + X(i) + "*" + inner + ")";
+    }
+    const Expression g = Expression::compile(grid);
+    EXPECT_LE(g.tape_size(), 95u);
+    for (const auto& [x, y] : {std::pair{1.3, 2.2}, std::pair{-0.4, 4.9}, std::pair{3.0, 0.5}}) {
+      const PlanarGrad got = g.eval_grad(x, y);
+      double v = 0.0, dx = 0.0, dy = 0.0;
+      for (const auto& [xe, terms] : parts) {
+        double iv = 0.0, idy = 0.0;  // the inner sum (a function of y)
+        for (const Expression& t : terms) {
+          const PlanarGrad tg = t.eval_grad(x, y);
+          iv += tg.value;
+          idy += tg.dy;
+        }
+        const PlanarGrad X = xe.eval_grad(x, y);
+        v += X.value * iv;
+        dx += X.dx * iv;
+        dy += X.value * idy;
+      }
+      EXPECT_EQ(got.value, v) << x << ", " << y;
+      EXPECT_EQ(got.dx, dx) << x << ", " << y;
+      EXPECT_EQ(got.dy, dy) << x << ", " << y;
+    }
+  }
   // Constant subtrees fold away and take no slot.
   std::string folded = "x";
   for (int k = 0; k < 600; ++k) folded += "+(1*2)";
