@@ -43,6 +43,7 @@ void FitParams::validate() const {
   if (!(max_gap > 1) || !std::isfinite(max_gap)) throw InputError("fit: --max-gap must be > 1");
   if (model != "auto" && model != "polar" && model != "blobs")
     throw InputError("fit: --model: expected auto, polar or blobs, got '" + model + "'");
+  if (blob_widths < 1 || blob_widths > 8) throw InputError("fit: blob_widths must be in [1, 8]");
 }
 
 FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, const std::string& source) {

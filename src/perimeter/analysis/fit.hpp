@@ -32,6 +32,9 @@ struct FitParams {
   /// "auto": the polar model when the samples are star-shaped, else blobs;
   /// "polar" (refuses a non-star outline) or "blobs" (any simple outline).
   std::string model = "auto";
+  /// How many of the blob model's widths are tried, widest first (1-8; the
+  /// fuzz target keeps it small: the finer widths take seconds).
+  int blob_widths = 8;
   void validate() const;     ///< throws perimeter::InputError
 };
 

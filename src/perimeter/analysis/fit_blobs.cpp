@@ -343,7 +343,8 @@ FitResult fit_blobs(const std::vector<SitePoint>& pts, const std::vector<std::si
   Candidate best;
   std::string tried;
   bool stop = false;
-  for (double sig : kSigmas) {
+  for (int wi = 0; wi < params.blob_widths && wi < static_cast<int>(std::size(kSigmas)); ++wi) {
+    const double sig = kSigmas[wi];
     for (double spacing : kSpacings) {
       Candidate c = build_or_refuse(sig, spacing);
       const std::string at = "\n  sigma = " + fmt(sig * L) + " m, centres " + fmt(spacing, 3) + " sigma apart: ";
