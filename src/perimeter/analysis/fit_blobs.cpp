@@ -192,9 +192,10 @@ FitResult fit_blobs(const std::vector<SitePoint>& pts, const std::vector<std::si
     if (c.centres.size() < 3) { c.why = "fewer than 3 centres inside the outline"; return c; }
     if (c.centres.size() > kMaxCentres) { c.why = "more than " + std::to_string(kMaxCentres) + " centres"; return c; }
     const double g = 1.0 / (2.0 * sig * sig);
-    // Rows: the outline resampled every sigma / 3 (F = 1 + beta |u|^2 on it) and
-    // the points sigma / 2 inside and outside along its normal (F -/+ kStep),
-    // where such a point lies on its side and no nearer another stretch.
+    // Rows: the outline resampled every sigma / 3 (F = 1 + beta |u|^2 on it,
+    // weight kOutlineWeight) and the points sigma / 2 outside along its normal
+    // (F = 1 + beta |u|^2 - kStep), where such a point is outside and no
+    // nearer another stretch; the inside rows follow.
     std::vector<Vec2> at;
     std::vector<double> target, weight;
     const double ds = sig / 3.0;
