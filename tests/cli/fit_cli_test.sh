@@ -109,12 +109,17 @@ c += [(4 * math.cos(5 / 3 * math.pi), 4 * math.sin(5 / 3 * math.pi), 0.0)]
 c += [(3 * math.cos(t), 3 * math.sin(t), 0.0) for t in [5 / 3 * math.pi * i / 60 for i in range(60, -1, -1)]]
 c += [(4.0, 0.0, 0.0)]
 save("cshape.csv", c)
+# A U whose walls are 0.1 m thick: no Gaussian width the fit may use fits inside them.
+u = [(0, 0), (10, 0), (10, 10), (9.9, 10), (9.9, 0.1), (0.1, 0.1), (0.1, 10), (0, 10)]
+save("thinu.csv", [(u[k][0] + (u[(k + 1) % 8][0] - u[k][0]) * j / 10, u[k][1] + (u[(k + 1) % 8][1] - u[k][1]) * j / 10, 0.0)
+                   for k in range(8) for j in range(10)])
 EOF
 expect 2 "dup.csv:12: the same point as line 5" fit "$WORK/dup.csv" -o "$WORK/x.yaml"
 expect 2 "line.csv: the 10 samples lie on one line" fit "$WORK/line.csv" -o "$WORK/x.yaml"
 expect 2 "open.csv: the samples do not close: lines [0-9]+ and [0-9]+ are neighbours" fit "$WORK/open.csv" -o "$WORK/x.yaml"
 expect 2 "cshape.csv: the samples are not star-shaped" fit "$WORK/cshape.csv" -o "$WORK/x.yaml" --model polar
 expect 2 "--model" fit "$WORK/cshape.csv" -o "$WORK/x.yaml" --model spline
+expect 2 "thinu.csv: the samples are not star-shaped, and no sum of Gaussians" fit "$WORK/thinu.csv" -o "$WORK/x.yaml"
 expect 2 "tolerance" fit "$S/star.csv" --tolerance -1 -o "$WORK/x.yaml"
 [ -e "$WORK/x.yaml" ] && bad "a scenario was written for bad input" || ok
 # Not within the tolerance with too few harmonics: exit 1, nothing written.

@@ -139,7 +139,14 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     if (kernel(lines, blo, bhi, t).empty()) thi = t; else tlo = t;
   }
   const double tstar = tlo;
-  if (!(tstar > 1e-9 * extent) && params.model == "auto") return fit_blobs(pts, order, params, source, ordered);
+  if (!(tstar > 1e-9 * extent) && params.model == "auto") {
+    try {
+      return fit_blobs(pts, order, params, source, ordered);
+    } catch (const InputError& e) {
+      const std::string why = e.what();
+      throw InputError(source + ": the samples are not star-shaped, and " + why.substr(std::min(why.size(), source.size() + 2)));
+    }
+  }
   if (!(tstar > 1e-9 * extent)) {
     const std::vector<Vec2> K = kernel(lines, blo, bhi, tstar);
     const Vec2 c = K.empty() ? Vec2(0.5 * (lo + hi)) : centroid(K);
@@ -338,6 +345,17 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     const double mx = *std::max_element(D.d.begin(), D.d.end());
     if (mx < best_max) { best_max = mx; best = md; bestD = std::move(D); have = true; }
     if (mx <= params.tolerance) break;
+  }
+  if (!have && params.model == "auto") {
+    // No polar model at all (e.g. a thin strip): the blob model, or both reasons.
+    try {
+      FitResult b = fit_blobs(pts, order, params, source, ordered);
+      b.notes.insert(b.notes.begin(), "star-shaped, but no polar model could be built (" + why_stop + "): the blob model instead");
+      return b;
+    } catch (const InputError& e) {
+      const std::string why = e.what();
+      throw InputError(source + ": no curve could be built: " + why_stop + "; and " + why.substr(std::min(why.size(), source.size() + 2)));
+    }
   }
   if (!have) throw InputError(source + ": no curve could be built: " + why_stop);
   res.alpha1 = best.alpha1;

@@ -363,8 +363,8 @@ FitResult fit_blobs(const std::vector<SitePoint>& pts, const std::vector<std::si
     if (stop) break;
   }
   if (best.alpha1.empty())
-    throw InputError(source + ": the samples are not star-shaped and no sum of Gaussians fits them with one closed "
-                     "Gamma and no attracting critical point:" + tried);
+    throw InputError(source + ": no sum of Gaussians over the enclosed area gives one closed Gamma with no attracting "
+                     "critical point:" + tried);
   res.model = "blobs";
   res.alpha1 = best.alpha1;
   res.phi = best.phi;
