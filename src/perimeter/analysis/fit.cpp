@@ -111,6 +111,11 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
                        fmt(params.max_gap, 3) + "); sample the whole perimeter");
   }
   res.order = order;
+  // The blob model's refusal, quoted after the polar model's reason.
+  auto without_source = [&](const InputError& e) {
+    const std::string why = e.what();
+    return why.substr(std::min(why.size(), source.size() + 2));  // "SOURCE: ..."
+  };
   if (params.model == "blobs") return fit_blobs(pts, order, params, source, std::move(res));
   const FitResult ordered = res;  // for the blob model, if the polar one cannot serve
 
@@ -143,8 +148,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     try {
       return fit_blobs(pts, order, params, source, ordered);
     } catch (const InputError& e) {
-      const std::string why = e.what();
-      throw InputError(source + ": the samples are not star-shaped, and " + why.substr(std::min(why.size(), source.size() + 2)));
+      throw InputError(source + ": the samples are not star-shaped, and " + without_source(e));
     }
   }
   if (!(tstar > 1e-9 * extent)) {
@@ -353,8 +357,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
       b.notes.insert(b.notes.begin(), "star-shaped, but no polar model could be built (" + why_stop + "): the blob model instead");
       return b;
     } catch (const InputError& e) {
-      const std::string why = e.what();
-      throw InputError(source + ": no curve could be built: " + why_stop + "; and " + why.substr(std::min(why.size(), source.size() + 2)));
+      throw InputError(source + ": no curve could be built: " + why_stop + "; and " + without_source(e));
     }
   }
   if (!have) throw InputError(source + ": no curve could be built: " + why_stop);
