@@ -7,6 +7,7 @@
 
 #include "apps/perimeter/command.hpp"
 #include "perimeter/analysis/check.hpp"
+#include "perimeter/io/json_text.hpp"
 #include "perimeter/analysis/fit.hpp"
 #include "perimeter/core/error.hpp"
 
@@ -19,6 +20,7 @@ struct FitCliOptions {
   std::string name;
   std::string starts;
   std::string saturation;
+  std::string model;
   bool json = false;
   bool no_check = false;
   analysis::FitParams fit;
@@ -52,12 +54,15 @@ int fit(const FitCliOptions& o) {
   if (!o.saturation.empty() && !control::parse_saturation(o.saturation, team.team.saturation))
     throw InputError("--saturation: expected clip, scaled or normalize, got '" + o.saturation + "'");
   team.team.validate();
+  analysis::FitParams params = o.fit;
+  if (!o.model.empty() && !analysis::parse_fit_model(o.model, params.model))
+    throw InputError("--model: expected auto, polar or blobs, got '" + o.model + "'");
   if (!o.starts.empty()) {
     for (const analysis::SitePoint& p : analysis::read_site_csv(o.starts)) team.starts.push_back(p.p);
     team.starts_source = o.starts;
   }
   const std::vector<analysis::SitePoint> pts = analysis::read_site_csv(o.points);
-  const analysis::FitResult r = analysis::fit_curve(pts, o.fit, o.points);
+  const analysis::FitResult r = analysis::fit_curve(pts, params, o.points);
   const std::filesystem::path in_path(o.points);
   const std::string out = !o.out.empty() ? o.out : in_path.stem().string() + ".yaml";
   const std::string name = !o.name.empty() ? o.name : in_path.stem().string();
@@ -71,8 +76,8 @@ int fit(const FitCliOptions& o) {
   j["samples"] = pts.size();
   j["ordered"] = r.ordered;
   j["order_method"] = r.order_method;
-  j["model"] = r.model;
-  if (r.model == "blobs") {
+  j["model"] = analysis::to_string(r.model);
+  if (r.model == analysis::FitModel::blobs) {
     j["sigma"] = r.sigma;
     j["blobs"] = r.blobs;
   }
@@ -93,7 +98,7 @@ int fit(const FitCliOptions& o) {
   j["notes"] = r.notes;
 
   std::string text = "perimeter fit " + o.points + ": " + std::to_string(pts.size()) + " samples (" + r.order_method + ")\n";
-  if (r.model == "blobs") {
+  if (r.model == analysis::FitModel::blobs) {
     text += "  curve       blob model: " + std::to_string(r.blobs) + " Gaussians of sigma = " + g(r.sigma) +
             " m over the enclosed area (frame centre (" + g(r.centre.x(), 6) + ", " + g(r.centre.y(), 6) +
             ")), length of Gamma " + g(r.length) + " m\n";
@@ -110,12 +115,12 @@ int fit(const FitCliOptions& o) {
 
   auto emit = [&](int code) {
     j["exit_status"] = code;
-    if (o.json) std::printf("%s\n", j.dump(2).c_str());
+    if (o.json) std::fputs(io::json_text(j).c_str(), stdout);
     else std::fputs(text.c_str(), stdout);
     return code;
   };
   if (!r.within_tolerance) {
-    text += r.model == "blobs"
+    text += r.model == analysis::FitModel::blobs
                 ? "result: no scenario written: the fitted curve misses a sample by more than the tolerance (raise --tolerance,\n"
                   "        or round the outline's corners: the Gaussians cannot follow a corner much sharper than their width)\n"
                 : "result: no scenario written: the fitted curve misses a sample by more than the tolerance (raise --tolerance,\n"
@@ -163,10 +168,9 @@ void add_fit(CLI::App& app, Action& action) {
       ->check(number_validator());
   cmd->add_option("--harmonics", o->fit.harmonics, "Harmonics K of the Fourier series (default: the fewest that meet the tolerance)")
       ->check(CLI::Range(1, 40));
-  cmd->add_option("--model", o->fit.model,
+  cmd->add_option("--model", o->model,
                   "auto (default): the polar model when the samples are star-shaped, else blobs; polar; blobs "
-                  "(Gaussians over the enclosed area: any simple outline, a U-shaped building)")
-      ->check(CLI::IsMember({"auto", "polar", "blobs"}));
+                  "(Gaussians over the enclosed area: any simple outline, a U-shaped building)");
   cmd->add_option("--smoothing", o->fit.smoothing, "Roughness penalty lambda (default 1e-7)")->check(number_validator(true));
   cmd->add_option("--max-gap", o->fit.max_gap, "Samples do not close when one gap exceeds this many median spacings (default 4)")
       ->check(number_validator())->check(CLI::Range(1.0001, 1e6));

@@ -248,7 +248,7 @@ bool fit(const std::uint8_t* data, std::size_t size) {
     // The blob model on every fourth input (by size), its two widest widths
     // only (milliseconds; the finer ones are the fit tests'); the polar
     // model alone on the others (no blob fallback: it would cost seconds).
-    params.model = size % 4 == 0 ? "blobs" : "polar";
+    params.model = size % 4 == 0 ? analysis::FitModel::blobs : analysis::FitModel::polar;
     params.blob_widths = 2;
     const analysis::FitResult r = analysis::fit_curve(pts, params, "fuzz.csv");
     if (!(r.length > 0) || !std::isfinite(r.length)) invariant_failed("fit", "a fitted curve of length " + std::to_string(r.length));

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/analysis/capacity.hpp"
+#include "perimeter/io/json_text.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -291,7 +292,7 @@ std::string capacity_json(const CapacityReport& r) {
                     {"deadlock", row.deadlock}, {"collisions", row.collisions}, {"no_start", row.no_start}});
   j["rows"] = rows;
   j["seconds"] = r.seconds;
-  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return io::json_text(j);
 }
 
 }  // namespace perimeter::analysis

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "perimeter/analysis/check.hpp"
+#include "perimeter/io/json_text.hpp"
 #include "perimeter/analysis/check_internal.hpp"
 
 namespace perimeter::analysis {
@@ -153,7 +154,7 @@ std::string report_json(const CheckReport& r) {
                    {"collided", r.rollouts.collided}, {"deadlocked", r.rollouts.deadlocked}, {"not_converged", r.rollouts.not_converged},
                    {"errors", r.rollouts.errors}, {"seconds", r.rollouts.seconds}};
   j["seconds"] = r.seconds;
-  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return io::json_text(j);
 }
 
 }  // namespace perimeter::analysis

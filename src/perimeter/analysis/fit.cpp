@@ -35,14 +35,31 @@ constexpr double kGammaPhi = 0.05;
 
 }  // namespace
 
+const char* to_string(FitModel m) noexcept {
+  switch (m) {
+    case FitModel::polar: return "polar";
+    case FitModel::blobs: return "blobs";
+    case FitModel::automatic: break;
+  }
+  return "auto";
+}
+
+bool parse_fit_model(std::string_view name, FitModel& out) noexcept {
+  for (const FitModel m : {FitModel::automatic, FitModel::polar, FitModel::blobs}) {
+    if (name == to_string(m)) {
+      out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
 void FitParams::validate() const {
   if (!(tolerance > 0) || !std::isfinite(tolerance)) throw InputError("fit: --tolerance must be a positive number");
   if (harmonics < 0 || harmonics > 40) throw InputError("fit: --harmonics must be in [1, 40] (0: automatic)");
   if (max_harmonics < 1 || max_harmonics > 40) throw InputError("fit: max_harmonics must be in [1, 40]");
   if (!(smoothing >= 0) || !std::isfinite(smoothing)) throw InputError("fit: --smoothing must be >= 0");
   if (!(max_gap > 1) || !std::isfinite(max_gap)) throw InputError("fit: --max-gap must be > 1");
-  if (model != "auto" && model != "polar" && model != "blobs")
-    throw InputError("fit: --model: expected auto, polar or blobs, got '" + model + "'");
   if (blob_widths < 1 || blob_widths > 8) throw InputError("fit: blob_widths must be in [1, 8]");
 }
 
@@ -116,7 +133,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     const std::string why = e.what();
     return why.substr(std::min(why.size(), source.size() + 2));  // "SOURCE: ..."
   };
-  if (params.model == "blobs") return fit_blobs(pts, order, params, source, std::move(res));
+  if (params.model == FitModel::blobs) return fit_blobs(pts, order, params, source, std::move(res));
   const FitResult ordered = res;  // for the blob model, if the polar one cannot serve
 
   // ---- centre: the kernel of the polygon simplified within the tolerance
@@ -144,7 +161,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     if (kernel(lines, blo, bhi, t).empty()) thi = t; else tlo = t;
   }
   const double tstar = tlo;
-  if (!(tstar > 1e-9 * extent) && params.model == "auto") {
+  if (!(tstar > 1e-9 * extent) && params.model == FitModel::automatic) {
     try {
       return fit_blobs(pts, order, params, source, ordered);
     } catch (const InputError& e) {
@@ -350,7 +367,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
     if (mx < best_max) { best_max = mx; best = md; bestD = std::move(D); have = true; }
     if (mx <= params.tolerance) break;
   }
-  if (!have && params.model == "auto") {
+  if (!have && params.model == FitModel::automatic) {
     // No polar model at all (e.g. a thin strip): the blob model, or both reasons.
     try {
       FitResult b = fit_blobs(pts, order, params, source, ordered);
@@ -395,7 +412,7 @@ FitResult fit_curve(const std::vector<SitePoint>& pts, const FitParams& params, 
   if (!why_stop.empty()) res.notes.push_back("a K was skipped: " + why_stop);
   // auto: a star-shaped outline that no K fits within the tolerance (sharp
   // corners far from the centre) gets the blob model too; the closer fit is kept.
-  if (params.model == "auto" && !res.within_tolerance) {
+  if (params.model == FitModel::automatic && !res.within_tolerance) {
     try {
       FitResult b = fit_blobs(pts, order, params, source, ordered);
       if (b.max_distance < res.max_distance) {

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "perimeter/core/types.hpp"
@@ -22,6 +24,17 @@ struct SitePoint {
 std::vector<SitePoint> parse_site_csv(const std::string& text, const std::string& source);
 std::vector<SitePoint> read_site_csv(const std::string& path);
 
+/// The form of alpha1 (docs/curve_tools.md).
+enum class FitModel : std::uint8_t {
+  automatic,  ///< polar when the samples are star-shaped and it serves, else blobs (`--model auto`)
+  polar,      ///< the Fourier series about a centre: refuses an outline that is not star-shaped
+  blobs,      ///< the sum of Gaussians over the enclosed area: any simple outline
+};
+/// "auto", "polar", "blobs" (the CLI's words).
+const char* to_string(FitModel m) noexcept;
+/// The inverse of to_string; false for any other word.
+bool parse_fit_model(std::string_view name, FitModel& out) noexcept;
+
 /// How a curve is fitted (docs/curve_tools.md).
 struct FitParams {
   double tolerance = 0.1;    ///< [m] every sample within this 3D distance of Gamma
@@ -29,9 +42,7 @@ struct FitParams {
   int max_harmonics = 24;    ///< upper bound of the automatic search
   double smoothing = 1e-7;   ///< lambda of the roughness penalty (dimensionless)
   double max_gap = 4.0;      ///< longest polygon edge / median edge beyond which the samples "do not close"
-  /// "auto": the polar model when the samples are star-shaped, else blobs;
-  /// "polar" (refuses a non-star outline) or "blobs" (any simple outline).
-  std::string model = "auto";
+  FitModel model = FitModel::automatic;
   /// How many of the blob model's widths are tried, widest first (1-8; the
   /// fuzz target keeps it small: the finer widths take seconds).
   int blob_widths = 8;
@@ -67,7 +78,7 @@ struct FitParams {
 /// the first that also meets the tolerance is kept.
 /// Phi = z_mean + sum_k v_k exp(-|u - c_k|^2 / (2 s^2)) (ridge least squares).
 struct FitResult {
-  std::string model = "polar";  ///< "polar" (star-shaped) or "blobs"
+  FitModel model = FitModel::polar;  ///< the form used: polar or blobs (never automatic)
   double sigma = 0.0;  ///< blobs: the Gaussians' width [m]
   int blobs = 0;       ///< blobs: how many Gaussians (w_k > 0)
   std::string alpha1;  ///< expression in x, y

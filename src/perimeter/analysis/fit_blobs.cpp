@@ -365,7 +365,7 @@ FitResult fit_blobs(const std::vector<SitePoint>& pts, const std::vector<std::si
   if (best.alpha1.empty())
     throw InputError(source + ": no sum of Gaussians over the enclosed area gives one closed Gamma with no attracting "
                      "critical point:" + tried);
-  res.model = "blobs";
+  res.model = FitModel::blobs;
   res.alpha1 = best.alpha1;
   res.phi = best.phi;
   res.centre = m;

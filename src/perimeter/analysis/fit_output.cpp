@@ -39,7 +39,7 @@ std::string fit_scenario_yaml(const FitResult& fit, const FitTeamParams& tp, con
   }
   std::ostringstream o;
   o << "# Fitted by `perimeter fit " << points_source << "` (docs/curve_tools.md).\n";
-  if (fit.model == "blobs") {
+  if (fit.model == FitModel::blobs) {
     o << "# " << fit.order_method << "; blob model: frame centre (" << num(fit.centre.x()) << ", "
       << num(fit.centre.y()) << "), scale " << num(fit.scale) << " m,\n"
       << "# " << fit.blobs << " Gaussians of sigma = " << fmt(fit.sigma) << " m.\n"

@@ -93,11 +93,9 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
   const std::size_t ng = fit.gamma.size();
   for (std::size_t j = 0; j < ng; ++j) {
     const Vec3& g = fit.gamma[j];
-    Vec2 d = (xy(g) - fit.centre).normalized();
-    if (fit.model == "blobs") {
-      const Vec2 t = xy(fit.gamma[(j + 1) % ng]) - xy(fit.gamma[(j + ng - 1) % ng]);  // counter-clockwise
-      d = Vec2(t.y(), -t.x()).normalized();
-    }
+    const Vec2 t = xy(fit.gamma[(j + 1) % ng]) - xy(fit.gamma[(j + ng - 1) % ng]);  // counter-clockwise
+    const Vec2 d = fit.model == FitModel::blobs ? Vec2(Vec2(t.y(), -t.x()).normalized())
+                                                : Vec2((xy(g) - fit.centre).normalized());
     const Vec2 q = xy(g) + tp.offset * d;
     loop.emplace_back(q.x(), q.y(), g.z() + 0.5);
   }
@@ -121,7 +119,7 @@ FitTeam make_fit_team(const FitResult& fit, const FitTeamParams& tp, const std::
   }
   if (T.starts.empty()) throw InputError(source + ": the curve is too short for a team (L = " + fmt(fit.length) + " m)");
   T.note = std::to_string(T.starts.size()) + " robot(s) " + fmt(tp.offset) +
-           (fit.model == "blobs" ? " m outside Gamma along its normal and 0.5 m above it, evenly spaced"
+           (fit.model == FitModel::blobs ? " m outside Gamma along its normal and 0.5 m above it, evenly spaced"
                                  : " m outside Gamma along the rays from the centre and 0.5 m above it, evenly spaced");
   // Travel: reach Gamma at a fraction of v_max (the tangential term shares
   // the speed), then settle (the example sites converge within 25 s from a

@@ -236,7 +236,7 @@ TEST(Fit, AUShapedBuildingGetsTheBlobModelAndPassesTheCheck) {
   const auto pts = read_site_csv(path);
   FitParams p;
   const FitResult f = fit_curve(pts, p, path);
-  EXPECT_EQ(f.model, "blobs");
+  EXPECT_EQ(f.model, FitModel::blobs);
   ASSERT_TRUE(f.within_tolerance) << f.max_distance;
   EXPECT_GE(f.blobs, 3);
   expect_certified(f, pts, p.tolerance);
@@ -257,7 +257,7 @@ TEST(Fit, AUShapedBuildingGetsTheBlobModelAndPassesTheCheck) {
   }
   EXPECT_TRUE(r.ok()) << report_text(r);
   FitParams polar;
-  polar.model = "polar";
+  polar.model = FitModel::polar;
   try {
     (void)fit_curve(pts, polar, path);
     ADD_FAILURE() << "the polar model fitted a U";
@@ -380,11 +380,15 @@ TEST(Fit, BadSamplesAreRefusedWithTheLine) {
   }
   c.emplace_back(4, 0, 0);
   FitParams polar = p;
-  polar.model = "polar";
+  polar.model = FitModel::polar;
   EXPECT_NE(thrown([&] { fit_curve(rows(c), polar, "c"); }).find("not star-shaped"), std::string::npos);
-  FitParams bad = p;
-  bad.model = "spline";
-  EXPECT_NE(thrown([&] { fit_curve(rows(c), bad, "c"); }).find("--model: expected auto, polar or blobs"), std::string::npos);
+  FitModel m = FitModel::polar;
+  EXPECT_FALSE(parse_fit_model("spline", m));
+  EXPECT_EQ(m, FitModel::polar);  // untouched
+  for (const FitModel w : {FitModel::automatic, FitModel::polar, FitModel::blobs}) {
+    EXPECT_TRUE(parse_fit_model(to_string(w), m));
+    EXPECT_EQ(m, w);
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // A campaign's outputs: table.csv, summary.json and the printed summary
 // (Wilson intervals), the reproducers' files.
 #include "perimeter/campaign/campaign.hpp"
+#include "perimeter/io/json_text.hpp"
 #include "perimeter/campaign/campaign_internal.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -202,7 +203,7 @@ std::string summary_json(const Result& r) {
     for (const auto& [k, v] : by(r, key)) m[k] = tally_json(v);
     j[name] = m;
   }
-  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return io::json_text(j);
 }
 
 std::string summary_text(const Result& r) {
@@ -309,7 +310,7 @@ void write_outputs(const Result& r, const std::filesystem::path& dir, bool scena
     j["check_seconds"] = c;
     j["sim_seconds"] = s;
     j["reduce_seconds"] = d;
-    write(dir / "timing.json", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    write(dir / "timing.json", io::json_text(j));
   }
   write(dir / "summary.txt", summary_text(r));
   write(dir / "summary.json", summary_json(r));  // last: its presence means the folder is complete

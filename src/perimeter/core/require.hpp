@@ -38,14 +38,21 @@ void append_part(std::string& out, const T& v) {
 
 }  // namespace require_detail
 
-/// Throws InputError whose message is `parts` in order, numbers with 17
-/// significant digits (a double reads back as exactly the value that was
-/// given), e.g. input_error("team.epsilon: expected > 0, got ", e).
+/// `parts` in order as one message, numbers with 17 significant digits (a
+/// double reads back as exactly the value that was given), e.g.
+/// message("robot ", id, " at t = ", t, " s").
+template <class... Parts>
+std::string message(const Parts&... parts) {
+  std::string out;
+  (require_detail::append_part(out, parts), ...);
+  return out;
+}
+
+/// Throws InputError with message(parts...), e.g.
+/// input_error("team.epsilon: expected > 0, got ", e).
 template <class... Parts>
 [[noreturn]] void input_error(const Parts&... parts) {
-  std::string message;
-  (require_detail::append_part(message, parts), ...);
-  throw InputError(message);
+  throw InputError(message(parts...));
 }
 
 /// A checked precondition: unless `ok`, input_error(parts...), a message

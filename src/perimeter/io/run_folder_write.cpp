@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "perimeter/core/format.hpp"
+#include "perimeter/io/json_text.hpp"
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
 
@@ -473,12 +474,12 @@ nlohmann::ordered_json summary_object(const Scenario* sc, const metrics::RunSumm
 
 std::string summary_json(const Scenario& sc, const metrics::RunSummary& s, double wall_seconds,
                          std::span<const sim::VehicleTracking> vehicles) {
-  return summary_object(&sc, s, sc.robots, sc.simulation.dt, wall_seconds, vehicles).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return json_text(summary_object(&sc, s, sc.robots, sc.simulation.dt, wall_seconds, vehicles));
 }
 
 std::string run_summary_json(const metrics::RunSummary& s, std::span<const config::RobotSpec> robots, double dt,
                              double wall_seconds) {
-  return summary_object(nullptr, s, robots, dt, wall_seconds, {}).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return json_text(summary_object(nullptr, s, robots, dt, wall_seconds, {}));
 }
 
 }  // namespace perimeter::io

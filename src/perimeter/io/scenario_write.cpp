@@ -17,6 +17,7 @@
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/core/format.hpp"
+#include "perimeter/io/json_text.hpp"
 #include "perimeter/io/scenario.hpp"
 #include "perimeter/io/scenario_fields.hpp"
 #include "perimeter/io/scenario_internal.hpp"
@@ -100,7 +101,7 @@ void write_scenario(ScenarioSink& out, const Scenario& sc, WriteStyle style) {
   if (const auto& d = fields::section("team.defaults"); fields::written(d, sc, style, defaults)) {
     out.key("defaults");
     out.begin_map(true);
-    fields::write(out, fields::section("team.defaults"), sc, style, defaults);
+    fields::write(out, d, sc, style, defaults);
     out.end_map();
   }
   out.key("robots");
@@ -308,7 +309,7 @@ std::string to_yaml(const Scenario& sc, WriteStyle style) {
 std::string to_json(const Scenario& sc) {
   JsonSink sink;
   write_scenario(sink, sc, WriteStyle::full);
-  return sink.result().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return json_text(sink.result(), -1);
 }
 
 }  // namespace perimeter::io

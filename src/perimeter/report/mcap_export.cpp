@@ -10,6 +10,7 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/io/run_folder.hpp"
 #include "perimeter/io/scenario.hpp"
+#include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/report/curve_trace.hpp"
 #include "perimeter/report/mcap_writer.hpp"
 #include "perimeter/report/plot_data.hpp"
@@ -140,6 +141,9 @@ const char* kRobotStatesSchema = R"json({
   },
   "required": ["timestamp", "t", "ids", "phi", "lambda", "rho", "V", "state_code", "state_source"]
 })json";
+
+// 0 free, 1 yielding, 2 emergency stop (RobotState's and RobotStates' state_code).
+int state_code(const FrameStates& s, std::size_t k) { return s.emergency[k] ? 2 : s.yielding[k] ? 1 : 0; }
 
 std::uint64_t to_ns(double t) { return static_cast<std::uint64_t>(std::llround(t * 1e9)); }
 
@@ -449,8 +453,8 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
     array("phi", [&](std::size_t k) { num(b, rows[k].phi); });
     array("lambda", [&](std::size_t k) { num(b, rows[k].lambda); });
     array("rho", [&](std::size_t k) { num(b, rows[k].rho); });
-    array("V", [&](std::size_t k) { num(b, rows[k].alpha1 * rows[k].alpha1 + rows[k].alpha2 * rows[k].alpha2); });
-    array("state_code", [&](std::size_t k) { b += states.emergency[k] ? '2' : states.yielding[k] ? '1' : '0'; });
+    array("V", [&](std::size_t k) { num(b, metrics::lyapunov_V(rows[k].alpha1, rows[k].alpha2)); });
+    array("state_code", [&](std::size_t k) { b += static_cast<char>('0' + state_code(states, k)); });
     b += ",\"state_source\":\"";
     b += states.recorded ? "recorded" : "re-derived";
     b += "\"}";
@@ -483,7 +487,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
       pose(b, r.q, att[k]);
       b += '}';
       w.write_message(ch_pose_of[i], ns, ns, b);
-      const int code = states.emergency[k] ? 2 : states.yielding[k] ? 1 : 0;
+      const int code = state_code(states, k);
       static const char* const kNames[3] = {"free", "yielding", "emergency"};
       b.clear();
       b += "{\"timestamp\":";
@@ -499,7 +503,7 @@ McapExportInfo export_mcap(const std::filesystem::path& run_dir, const std::file
       b += ",\"alpha2\":";
       num(b, r.alpha2);
       b += ",\"V\":";
-      num(b, r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2);
+      num(b, metrics::lyapunov_V(r.alpha1, r.alpha2));
       b += ",\"phi\":";
       num(b, r.phi);
       b += ",\"lambda\":";

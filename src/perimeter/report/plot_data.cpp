@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/report/plot_data.hpp"
+#include "perimeter/io/json_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -269,7 +270,7 @@ PlotDataInfo prepare_plot_data(const std::filesystem::path& run_dir, const std::
   j["surveillance"] = jw;
   const auto p = data_dir / "info.json";
   std::FILE* f = open_out(p);
-  const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  const std::string text = io::json_text(j);
   std::fwrite(text.data(), 1, text.size(), f);
   close_out(f, p);
   return info;

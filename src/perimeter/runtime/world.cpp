@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/runtime/world.hpp"
+#include "perimeter/io/json_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -584,7 +585,7 @@ int run_world(const io::Scenario& sc, const WorldConfig& cfg, const std::atomic<
   rt["status_dropped_injected"] = status_line.dropped();
   rt["status_bad_modulation_state"] = bad_status;
   j["runtime"] = rt;
-  if (rec) rec->commit(io::scenario_yaml_text(sc), j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (rec) rec->commit(io::scenario_yaml_text(sc), io::json_text(j));
   if (!cfg.quiet) {
     std::printf("world: %s: %s, final W %.4g, min clearance %.4f m, collisions %zu, watchdog stops %llu\n",
                 sc.name.c_str(), s.converged ? "converged" : "not converged", s.final_W, s.min_clearance, s.collisions,

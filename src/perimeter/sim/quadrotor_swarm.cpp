@@ -1,5 +1,4 @@
 // SPDX-License-Identifier: MIT
-#include "perimeter/core/format.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"
 
 #include <algorithm>
@@ -7,6 +6,7 @@
 #include <numbers>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/core/require.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
 
 namespace perimeter::sim {
@@ -210,18 +210,16 @@ SwarmView QuadrotorSwarm::view() noexcept {
 void QuadrotorSwarm::check_config(const config::SimulationConfig& config) const {
   const double control_dt = pipe_.config().control_dt();
   if (!(std::abs(config.dt - control_dt) <= 1e-12 * control_dt)) {
-    throw InputError("simulation.dt: " + format::general(config.dt, 17) +
-                     " s is not the control period 1 / pipeline.control_rate = " + format::general(control_dt, 17) + " s");
+    input_error("simulation.dt: ", config.dt, " s is not the control period 1 / pipeline.control_rate = ", control_dt, " s");
   }
 }
 
 std::string QuadrotorSwarm::not_finite_message(std::size_t i, double t) const {
   const RobotSpec& r = robots_[i];
   const Vec3& q = positions_[i];
-  const auto g = [](double v) { return format::general(v, 17); };  // core/format.hpp, as %.17g
-  return "quadrotor: not finite at robot " + std::to_string(r.id) + " (position " + g(q.x()) + ", " + g(q.y()) + ", " +
-         g(q.z()) + ") at t = " + g(t) +
-         " s: the vehicle diverged (check vehicle gains and pipeline rates) or the curve is undefined at its estimated position";
+  return message("quadrotor: not finite at robot ", r.id, " (position ", q.x(), ", ", q.y(), ", ", q.z(), ") at t = ", t,
+                 " s: the vehicle diverged (check vehicle gains and pipeline rates) or the curve is undefined at its "
+                 "estimated position");
 }
 
 std::optional<std::size_t> QuadrotorSwarm::first_non_finite() const noexcept {

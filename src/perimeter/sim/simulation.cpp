@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "perimeter/core/error.hpp"
-#include "perimeter/core/format.hpp"
+#include "perimeter/core/require.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
 
 namespace perimeter::sim {
@@ -19,20 +19,18 @@ namespace {
 // overflowed (or, if every V_i is finite, the sum W).
 void check_metrics_finite(const metrics::StepMetrics& m, const BodyModel& bodies, double t) {
   if (std::isfinite(m.W) && std::isfinite(m.max_V)) return;
-  const auto g = [](double v) { return format::general(v, 17); };  // core/format.hpp, as %.17g
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const RobotValues r = bodies.values(i);
     const double V = r.alpha1 * r.alpha1 + r.alpha2 * r.alpha2;
     if (!std::isfinite(V)) {
       const Vec3& q = r.position;
-      throw InputError("curve: V = alpha1^2 + alpha2^2 (Lemma 1) overflows at robot " + std::to_string(r.id) +
-                       " (position " + g(q.x()) + ", " + g(q.y()) + ", " + g(q.z()) + ") at t = " + g(t) +
-                       " s: alpha1 = " + g(r.alpha1) + ", alpha2 = " + g(r.alpha2) +
-                       " (|alpha| must stay below ~1.3e154 where the robots fly; scale the curve's expressions down)");
+      input_error("curve: V = alpha1^2 + alpha2^2 (Lemma 1) overflows at robot ", r.id, " (position ", q.x(), ", ", q.y(),
+                  ", ", q.z(), ") at t = ", t, " s: alpha1 = ", r.alpha1, ", alpha2 = ", r.alpha2,
+                  " (|alpha| must stay below ~1.3e154 where the robots fly; scale the curve's expressions down)");
     }
   }
-  throw InputError("curve: W = sum of V_i (eq. 6) overflows at t = " + g(t) + " s (W = " + g(m.W) + ", max V_i = " +
-                   g(m.max_V) + "): the curve's values are too large where the robots fly; scale its expressions down");
+  input_error("curve: W = sum of V_i (eq. 6) overflows at t = ", t, " s (W = ", m.W, ", max V_i = ", m.max_V,
+              "): the curve's values are too large where the robots fly; scale its expressions down");
 }
 
 // Which robots did not converge at the end, and why

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/view/run_scene.hpp"
+#include "perimeter/io/json_text.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -178,7 +179,7 @@ std::string scene_json(const io::Scenario& sc, const RunFrames& fr, const std::s
   j["bounds"] = {{"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}};
   j["summary"] = summary_text.empty() ? json(nullptr) : json::parse(summary_text, nullptr, false);
   if (j["summary"].is_discarded()) j["summary"] = nullptr;
-  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return io::json_text(j, -1);
 }
 
 }  // namespace perimeter::view
