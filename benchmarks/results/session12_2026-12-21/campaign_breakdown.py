@@ -1,3 +1,4 @@
+"""Counts of a campaign.csv's accepted scenarios (verdict != fails), by saturation and start kind."""
 import csv, sys, collections
 f = lambda r, k: r[k] in ('true', 'True', '1')
 for path in sys.argv[1:]:
@@ -14,5 +15,4 @@ for path in sys.argv[1:]:
         for v in sorted({r[key] for r in acc}):
             line(f'{key}={v}', [r for r in acc if r[key] == v])
     line('symmetric', [r for r in acc if f(r, 'symmetric')])
-    rej = [r for r in rows if r['verdict'] == 'fails']
-    print(f"  refused by check: {len(rej)}; of them simulated with a collision: {sum(int(r['collisions'] or 0) > 0 for r in rej if r['collisions'])}")
+    print(f"  refused by check: {sum(r['verdict'] == 'fails' for r in rows)}")
