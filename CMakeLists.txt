@@ -23,6 +23,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(HWY 1.0 REQUIRED)  # Highway (libhwy-dev): the engine's vector kernel, dispatched at run time
 
 # Warnings and floating-point rules, linked privately by every target.
 # -ffp-contract=off: no FMA contraction, so that every code path (and every

@@ -100,6 +100,7 @@ install(EXPORT perimeterTargets NAMESPACE perimeter:: DESTINATION ${PERIMETER_IN
 set(_perimeter_known_dependencies
   "Eigen3::Eigen=Eigen3 3.4 NO_MODULE"
   "Threads::Threads=Threads"
+  "hwy::hwy=HWY 1.0"
   "yaml-cpp=yaml-cpp"
   "nlohmann_json::nlohmann_json=nlohmann_json 3")
 set(PERIMETER_PACKAGE_DEPENDENCIES "")

@@ -8,6 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config python3
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libhwy-dev   # Highway: the engine's vectorised pass 2, dispatched at run time (docs/performance.md)
   pybind11-dev python3-dev python3-numpy python3-pytest   # Python bindings (python/) and their tests
   cyclonedds-dev cyclonedds-tools procps
   openssl libssl-dev iproute2   # runtime: DDS Security files (security init, verification), netns test

@@ -37,8 +37,10 @@ perimeter_add_test(flight_ops_test flight_ops_test.cpp LIBS perimeter_runtime)
 # Its cases share one DDS domain and the upstream topic names: one at a time.
 perimeter_add_test(profiles_test profiles_test.cpp LIBS perimeter_runtime LOCK dds_domain_69)
 # It reads the PX4 descriptors (px4_versioned.h): the generated headers, not their sources again.
-target_include_directories(profiles_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(profiles_test PRIVATE CycloneDDS::ddsc)
+if(TARGET profiles_test)  # PERIMETER_BUILD_TESTS=OFF builds no test
+  target_include_directories(profiles_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  target_link_libraries(profiles_test PRIVATE CycloneDDS::ddsc)
+endif()
 
 # The runtime as a user runs it (tests/runtime/runtime_test.sh): each case
 # on its own DDS domain, loopback only; every process is cleaned up.

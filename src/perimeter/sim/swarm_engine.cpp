@@ -2,6 +2,7 @@
 #include "perimeter/sim/swarm_engine.hpp"
 
 #include "perimeter/core/spatial_hash.hpp"
+#include "perimeter/sim/batch_kernel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -57,14 +58,15 @@ std::size_t advance_cursor(const std::vector<std::uint64_t>& keys, std::size_t f
 SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<RobotSpec>& robots,
                          const EngineOptions& options)
     : controller_(std::move(controller)),
-      chunk_(options.chunk > 0 ? options.chunk : EngineOptions::auto_chunk(robots.size())) {
+      chunk_(options.chunk > 0 ? options.chunk : EngineOptions::auto_chunk(robots.size())),
+      vectorised_(options.vectorised) {
   const std::size_t n = robots.size();
   // A team of one chunk runs on the caller (parallel_for would anyway):
   // no worker threads to start and stop (capacity and check build many
   // small engines).
   pool_ = std::make_unique<ThreadPool>(n <= chunk_ ? 1u : options.threads);
   if (options.full_outputs) full_.resize(n);
-  ids_.resize(n);
+  sid_.resize(n);
   q_.resize(n);
   v_.assign(n, Vec3::Zero());
   g_.assign(n, Grads{0.0, 0.0, 0.0, 0.0});
@@ -88,7 +90,7 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
       it = kinds.emplace(key, static_cast<std::uint32_t>(param_table_.size())).first;
       param_table_.push_back(p);
     }
-    ids_[i] = robots[i].id;
+    sid_[i] = robots[i].id;
     q_[i] = robots[i].position;
     orig_[i] = static_cast<std::uint32_t>(i);
     pidx_[i] = it->second;
@@ -99,6 +101,16 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   skin_ = options.skin > 0.0 ? options.skin : 0.1 * base;
   list_radius_ = base + skin_;
   results_.resize(ThreadPool::chunk_count(n, chunk_));
+  // As control::Controller forms them (compute_with).
+  const control::TeamParams& tp = controller_.team();
+  constants_.sigma = controller_.curve().sigma();
+  constants_.d0 = 2.0 * tp.augmented_radius;
+  constants_.d1 = constants_.d0 + tp.epsilon;
+  constants_.d0_sq = constants_.d0 * constants_.d0;
+  constants_.d1_sq = constants_.d1 * constants_.d1;
+  constants_.tol = tp.priority_tolerance;
+  constants_.v_max = tp.v_max;
+  constants_.saturation = static_cast<int>(tp.saturation);
   chunk_lists_.resize(results_.size());
 }
 
@@ -160,7 +172,7 @@ void SwarmEngine::order_by_cell() {
 }
 
 // Apply new_to_old (new slot k takes old slot new_to_old[k]) to the state
-// that survives a step: positions, original indices, parameter indices.
+// that survives a step: positions, original indices, parameter indices, ids.
 // Cycle by cycle, in place; commands, curve values and lists are all
 // recomputed after a rebuild, so they need not move.
 void SwarmEngine::permute_in_place() {
@@ -170,6 +182,7 @@ void SwarmEngine::permute_in_place() {
     if (new_to_old[start] & kVisited) continue;
     const Vec3 q0 = q_[start];
     const std::uint32_t o0 = orig_[start], p0 = pidx_[start];
+    const int id0 = sid_[start];
     std::size_t j = start;
     for (;;) {
       const std::size_t k = new_to_old[j];
@@ -178,11 +191,13 @@ void SwarmEngine::permute_in_place() {
         q_[j] = q0;
         orig_[j] = o0;
         pidx_[j] = p0;
+        sid_[j] = id0;
         break;
       }
       q_[j] = q_[k];
       orig_[j] = orig_[k];
       pidx_[j] = pidx_[k];
+      sid_[j] = sid_[k];
       j = k;
     }
   }
@@ -307,8 +322,12 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       sensed_chunk(c, b, e);
     } else if (spacing) {
       failing ? exact_chunk<true, true>(c, b, e) : exact_chunk<true, false>(c, b, e);
+    } else if (failing) {
+      exact_chunk<false, true>(c, b, e);
+    } else if (vectorised_ && full_.empty()) {  // the paper's run
+      batch_chunk(c, b, e);
     } else {
-      failing ? exact_chunk<false, true>(c, b, e) : exact_chunk<false, false>(c, b, e);
+      exact_chunk<false, false>(c, b, e);
     }
   });
   metrics::TeamAccumulator m;
@@ -367,10 +386,10 @@ void SwarmEngine::exact_chunk(std::size_t c, std::size_t b, std::size_t e) {
     const double kappa =
         kSpacing ? control::speed_factor(ring_.speed(orig_[s]), own.tangent.norm(), controller_.team()) : 1.0;
     controller_.compute_with(
-        q_[s], own, ids_[orig_[s]], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
+        q_[s], own, sid_[s], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
         [&](std::size_t k) {
           const std::uint32_t j = list[k];
-          return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), ids_[orig_[j]]};
+          return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), sid_[j]};
         },
         out, std::span<control::NeighbourReport>(reports.data(), count), kappa);
     double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
@@ -398,6 +417,61 @@ void SwarmEngine::exact_chunk(std::size_t c, std::size_t b, std::size_t e) {
   r.reports = std::move(reports);
 }
 
+// Pass 2 of one chunk through the vectorised kernel (the paper's run: no
+// spacing, failures, sensing or full outputs), then the chunk's share of
+// the team figures in slot order, as exact_chunk adds them.
+void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
+  ChunkResult& r = results_[c];
+  r.touching.clear();
+  const std::vector<std::uint32_t>& lists = chunk_lists_[c];
+  r.distance.resize(lists.size() + 1);
+  r.speed.resize(e - b);
+  r.bad.resize(e - b);
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Mods) == 3 * sizeof(double) &&
+                sizeof(Grads) == 4 * sizeof(double) && sizeof(control::RobotParams) == 2 * sizeof(double));
+  static_assert(sizeof(int) == sizeof(std::int32_t));
+  batch::Team team_in;
+  team_in.q = q_.data()->data();
+  team_in.a1 = a1_.data();
+  team_in.a2 = a2_.data();
+  team_in.g = &g_.data()->a1x;
+  team_in.ids = reinterpret_cast<const std::int32_t*>(sid_.data());
+  team_in.pidx = pidx_.data();
+  team_in.params = &param_table_.data()->radius;
+  team_in.nb_begin = nb_begin_.data();
+  team_in.nb_count = nb_count_.data();
+  batch::Chunk chunk;
+  chunk.begin = b;
+  chunk.end = e;
+  chunk.lists = lists.data();
+  chunk.v = v_.data()->data();
+  chunk.mods = &mods_.data()->phi;
+  chunk.state = state_.data();
+  chunk.speed = r.speed.data();
+  chunk.bad = r.bad.data();
+  chunk.distance = r.distance.data();
+  batch::compute_chunk(team_in, constants_, chunk);
+
+  metrics::TeamAccumulator team;
+  std::size_t first_bad = SIZE_MAX;
+  const double* dist = r.distance.data();
+  for (std::size_t s = b; s < e; ++s) {
+    const std::uint32_t i = orig_[s];
+    team.add_robot(metrics::lyapunov_V(a1_[s], a2_[s]), r.speed[s - b]);  // eq. (6); |v_s|
+    if (r.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
+    const std::uint32_t* list = lists.data() + nb_begin_[s];
+    const std::size_t count = nb_count_[s];
+    const double r_i = param_table_[pidx_[s]].radius;
+    for (std::size_t k = 0; k < count; ++k) {  // pairs once, as exact_chunk
+      const std::uint32_t j = list[k];
+      if (orig_[j] < i) continue;
+      team.add_pair(i, orig_[j], dist[nb_begin_[s] + k], r_i, param_table_[pidx_[j]].radius, r.touching);
+    }
+  }
+  r.team = team;
+  r.first_bad = first_bad;
+}
+
 // Pass 2 of one chunk with an active sensing layer: the exact loop of
 // compute_commands() with the controller handed what the layer detects
 // (curve values at the reported positions) and the team's figures kept on
@@ -421,12 +495,12 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
                    [&](std::size_t k) { return std::pair<std::uint32_t, const Vec3&>(orig_[list[k]], q_[list[k]]); });
     r.sensed.clear();
     for (const sensing::Detection& d : sensor_.detections(i)) {
-      r.sensed.push_back(controller_.sample(d.position, ids_[d.index]));
+      r.sensed.push_back(controller_.sample(d.position, sid_[slot_of_[d.index]]));
     }
     const double kappa = ring_.active()
                              ? control::speed_factor(ring_.speed(i), own.tangent.norm(), controller_.team())
                              : 1.0;  // docs/spacing.md
-    controller_.compute(q_[s], own, ids_[i], p, r.sensed, out, {}, kappa);
+    controller_.compute(q_[s], own, sid_[s], p, r.sensed, out, {}, kappa);
     double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
     if (failures_.failed(i)) {  // `failures:` the robot holds its position
       out.v = Vec3::Zero();
@@ -502,7 +576,7 @@ double SwarmEngine::mean_list_length() const noexcept {
 }
 
 std::size_t SwarmEngine::memory_bytes() const noexcept {
-  std::size_t b = ids_.capacity() * sizeof(int) + param_table_.capacity() * sizeof(control::RobotParams);
+  std::size_t b = sid_.capacity() * sizeof(int) + param_table_.capacity() * sizeof(control::RobotParams);
   b += (q_.capacity() + v_.capacity()) * sizeof(Vec3) + g_.capacity() * sizeof(Grads);
   b += key_.capacity() * sizeof(std::uint64_t);
   b += moved_.capacity() * sizeof(Moved);

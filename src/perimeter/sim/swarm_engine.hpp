@@ -11,6 +11,7 @@
 #include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
+#include "perimeter/sim/batch_kernel.hpp"
 #include "perimeter/sim/body_model.hpp"
 #include "perimeter/sensing/sensor.hpp"
 #include "perimeter/sim/spacing_ring.hpp"
@@ -39,6 +40,11 @@ struct EngineOptions {
   /// |Theta_i|: output()), sizeof(ControlOutput) more bytes per robot; off: the commands
   /// only (command()).
   bool full_outputs = false;
+  /// Pass 2 of the paper's run (no spacing, failures, sensing or full
+  /// outputs) through the vectorised kernel (batch_kernel.hpp: the same
+  /// bits on every vector target); false: the scalar loop (the kernel's
+  /// reference in the tests).
+  bool vectorised = true;
 
   /// 2048 robots from N = 16384 on; smaller teams are cut into about 8
   /// chunks (multiples of 64, at least 256: below that a chunk's fixed cost
@@ -101,7 +107,7 @@ class SwarmEngine final : public BodyModel {
   unsigned threads() const noexcept { return pool_->size(); }
 
   /// Robot `i` (original index): its id and parameters.
-  int id(std::size_t i) const noexcept { return ids_[i]; }
+  int id(std::size_t i) const noexcept { return sid_[slot_of_[i]]; }
   const control::RobotParams& params(std::size_t i) const noexcept { return param_table_[pidx_[slot_of_[i]]]; }
   const Vec3& position(std::size_t i) const noexcept { return q_[slot_of_[i]]; }
   const Vec3& velocity(std::size_t i) const noexcept { return v_[slot_of_[i]]; }
@@ -118,7 +124,7 @@ class SwarmEngine final : public BodyModel {
   }
   RobotValues values(std::size_t i) const noexcept override {
     const std::size_t s = slot_of_[i];
-    return RobotValues{ids_[i], q_[s], a1_[s], a2_[s]};
+    return RobotValues{sid_[s], q_[s], a1_[s], a2_[s]};
   }
   /// The state in original order, materialised into buffers the engine
   /// keeps (allocated at the first call): outputs carry v, alpha1, alpha2,
@@ -149,6 +155,9 @@ class SwarmEngine final : public BodyModel {
     float travelled = 0.0f;  // advance(): the longest path since the rebuild in the chunk
     std::vector<control::NeighbourReport> reports;  // pass 2's scratch, kept across steps
     std::vector<control::NeighbourSample> sensed;    // sensing's scratch: the detections as samples
+    std::vector<double> distance;                    // batch_chunk's scratch: Delta_ij per list entry
+    std::vector<double> speed;                       // batch_chunk's scratch: |v| per robot
+    std::vector<std::uint8_t> bad;                   // batch_chunk's scratch: not finite, per robot
   };
 
   void rebuild();
@@ -156,6 +165,8 @@ class SwarmEngine final : public BodyModel {
   template <bool kSpacing, bool kFailing>
   void exact_chunk(std::size_t c, std::size_t b, std::size_t e);
   void sensed_chunk(std::size_t c, std::size_t b, std::size_t e);
+  /// Pass 2 of chunk c through batch::compute_chunk (the paper's run).
+  void batch_chunk(std::size_t c, std::size_t b, std::size_t e);
   void order_by_cell();
   void permute_in_place();
   curve::CurveSample sample(std::size_t s) const noexcept;
@@ -168,9 +179,10 @@ class SwarmEngine final : public BodyModel {
   control::Controller controller_;
   std::unique_ptr<ThreadPool> pool_;
   std::size_t chunk_;
+  bool vectorised_;
   double skin_;
   double list_radius_;
-  std::vector<int> ids_;                       // by original index
+  std::vector<int> sid_;  // id by slot (permuted with the robots: no random access in pass 2)
   std::vector<control::RobotParams> param_table_;
   // Per slot (spatial order):
   std::vector<Vec3> q_, v_;
@@ -206,6 +218,7 @@ class SwarmEngine final : public BodyModel {
   std::vector<Vec3> view_q_, view_v_;
   std::vector<control::ControlOutput> view_out_;
   double r_max_ = 0.0;
+  batch::Constants constants_;  // the controller's constants for batch_chunk
   sensing::Sensor sensor_;  // inactive by default: exact detection
   SpacingRing ring_;         // inactive by default: the paper's field
   FailureSchedule failures_;  // inactive by default: no failure

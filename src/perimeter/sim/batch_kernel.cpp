@@ -1,0 +1,402 @@
+// SPDX-License-Identifier: MIT
+// Pass 2 across robots (batch_kernel.hpp). This file is compiled once per
+// vector target by Highway's foreach_target.h (it includes itself); the
+// part under HWY_ONCE is compiled once and holds the dispatch.
+#include "perimeter/sim/batch_kernel.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "perimeter/sim/batch_kernel.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace perimeter::sim::batch {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using D = hn::ScalableTag<double>;
+using DI = hn::RebindToSigned<D>;          // int64 lanes, as many as D
+using D32 = hn::Rebind<std::int32_t, D>;   // int32 lanes, as many as D
+using VD = hn::Vec<D>;
+using VI = hn::Vec<DI>;
+using V32 = hn::Vec<D32>;
+using MD = hn::Mask<D>;
+
+// a . b for 3-vectors in Eigen's order for Vector3d::dot and squaredNorm
+// (the SSE2 reduction: (a0 b0 + a1 b1) + a2 b2), hence the same bits as
+// the scalar controller.
+HWY_INLINE VD Dot3(VD ax, VD ay, VD az, VD bx, VD by, VD bz) {
+  return hn::Add(hn::Add(hn::Mul(ax, bx), hn::Mul(ay, by)), hn::Mul(az, bz));
+}
+
+// control::yields (Def. 6 with the total order of docs/priority.md):
+// gap > band || (!(gap < -band) && other_id < self_id).
+HWY_INLINE MD Yields(VD own, VD other, VD band, MD other_lower) {
+  const VD gap = hn::Sub(own, other);
+  return hn::Or(hn::Gt(gap, band), hn::AndNot(hn::Lt(gap, hn::Neg(band)), other_lower));
+}
+
+// control::project_f (eq. (4)): b when g.b >= 0 or g = 0, else b with its
+// component along g removed, b - ((g.b) / (g.g)) g.
+HWY_INLINE void ProjectF(VD gx, VD gy, VD gz, VD& bx, VD& by, VD& bz) {
+  const D d;
+  const VD gb = Dot3(gx, gy, gz, bx, by, bz);
+  const VD gg = Dot3(gx, gy, gz, gx, gy, gz);
+  const MD keep = hn::Or(hn::Ge(gb, hn::Zero(d)), hn::Not(hn::Gt(gg, hn::Zero(d))));
+  const VD s = hn::Div(gb, gg);
+  bx = hn::IfThenElse(keep, bx, hn::Sub(bx, hn::Mul(s, gx)));
+  by = hn::IfThenElse(keep, by, hn::Sub(by, hn::Mul(s, gy)));
+  bz = hn::IfThenElse(keep, bz, hn::Sub(bz, hn::Mul(s, gz)));
+}
+
+// t = grad alpha1 x grad alpha2 with grad alpha1 = (a1x, a1y, 0) and
+// grad alpha2 = (a2x, a2y, sigma), term by term as Eigen's cross() forms it
+// (the products with the zero component included: they fix the sign of a
+// zero result).
+HWY_INLINE void Tangent(VD a1x, VD a1y, VD a2x, VD a2y, VD sigma, VD& tx, VD& ty, VD& tz) {
+  const D d;
+  const VD zero = hn::Zero(d);
+  tx = hn::Sub(hn::Mul(a1y, sigma), hn::Mul(zero, a2y));
+  ty = hn::Sub(hn::Mul(zero, a2x), hn::Mul(a1x, sigma));
+  tz = hn::Sub(hn::Mul(a1x, a2y), hn::Mul(a1y, a2x));
+}
+
+HWY_INLINE VD Gather(const double* base, VI index) { return hn::GatherIndex(D(), base, index); }
+HWY_INLINE V32 Gather32(const std::uint32_t* base, V32 index) {
+  return hn::GatherIndex(D32(), reinterpret_cast<const std::int32_t*>(base), index);
+}
+HWY_INLINE VI Times3(VI v) { return hn::Add(hn::Add(v, v), v); }
+
+void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
+  const D d;
+  const DI di;
+  const D32 d32;
+  const std::size_t L = hn::Lanes(d);
+  constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(double);
+  HWY_ALIGN double out_v[3][kMax], out_m[3][kMax], out_speed[kMax], out_state[kMax], out_bad[kMax];
+  HWY_ALIGN std::int64_t counts[kMax];
+
+  const VD zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
+  const VD sigma = hn::Set(d, k.sigma);
+  const VD d0 = hn::Set(d, k.d0), d1 = hn::Set(d, k.d1);
+  const VD d0_sq = hn::Set(d, k.d0_sq), d1_sq = hn::Set(d, k.d1_sq);
+  const VD star_den = hn::Set(d, k.d1_sq - k.d0_sq);  // Def. 4 denominator
+  const VD tol = hn::Set(d, k.tol), half = hn::Set(d, 0.5), v_max = hn::Set(d, k.v_max);
+  const bool banded = k.tol > 0.0;
+  // The list position of lanes past their list: the distance array's sink.
+  std::size_t list_size = 0;
+  for (std::size_t s = c.begin; s < c.end; ++s) list_size = std::max<std::size_t>(list_size, t.nb_begin[s] + t.nb_count[s]);
+  const VI sink = hn::Set(di, static_cast<std::int64_t>(list_size));
+
+  for (std::size_t s0 = c.begin; s0 < c.end; s0 += L) {
+    const std::size_t valid = std::min(L, c.end - s0);
+    // Lanes past the chunk's end repeat its last robot (computed, not stored).
+    const V32 slot32 = hn::Min(hn::Add(hn::Set(d32, static_cast<std::int32_t>(s0)), hn::Iota(d32, 0)),
+                               hn::Set(d32, static_cast<std::int32_t>(c.end - 1)));
+    const VI slot = hn::PromoteTo(di, slot32);
+    const VI slot3 = Times3(slot), slot4 = hn::ShiftLeft<2>(slot);
+    const VD qx = Gather(t.q, slot3), qy = Gather(t.q + 1, slot3), qz = Gather(t.q + 2, slot3);
+    const VD a1 = Gather(t.a1, slot), a2 = Gather(t.a2, slot);
+    const VD g1x = Gather(t.g, slot4), g1y = Gather(t.g + 1, slot4);
+    const VD g2x = Gather(t.g + 2, slot4), g2y = Gather(t.g + 3, slot4);
+    const VI kind = hn::PromoteTo(di, Gather32(t.pidx, slot32));
+    const VD R = Gather(t.params + 1, hn::ShiftLeft<1>(kind));  // R_i (Def. 1)
+    const VI begin = hn::PromoteTo(di, Gather32(t.nb_begin, slot32));
+    const V32 count32 = Gather32(t.nb_count, slot32);
+    const VI count = hn::PromoteTo(di, count32);
+    const V32 begin32 = Gather32(t.nb_begin, slot32);
+    const VI id = hn::PromoteTo(di, hn::GatherIndex(d32, t.ids, slot32));
+
+    VD tx, ty, tz;
+    Tangent(g1x, g1y, g2x, g2y, sigma, tx, ty, tz);  // eq. (4), third term
+    const VD abs_a1 = hn::Abs(a1), abs_a2 = hn::Abs(a2);
+    const VD own_t = banded ? hn::Sqrt(Dot3(tx, ty, tz, tx, ty, tz)) : zero;
+    const VD delta_den = hn::Sub(hn::Mul(R, R), d1_sq);  // Def. 3 denominator
+
+    hn::Store(count, di, counts);
+    std::int64_t kmax = 0;
+    for (std::size_t l = 0; l < L; ++l) kmax = std::max(kmax, counts[l]);
+
+    VD xi_phi = one, xi_lambda = one, xi_rho = one, theta = one;
+    for (std::int64_t n = 0; n < kmax; ++n) {
+      const VI kv = hn::Set(di, n);
+      const auto active_i = hn::Lt(kv, count);
+      const MD active = hn::RebindMask(d, active_i);
+      const V32 kv32 = hn::Set(d32, static_cast<std::int32_t>(n));
+      const V32 pos32 = hn::IfThenElseZero(hn::Lt(kv32, count32), hn::Add(begin32, kv32));
+      const V32 j32 = Gather32(c.lists, pos32);
+      const VI j = hn::PromoteTo(di, j32);
+      const VI j3 = Times3(j), j4 = hn::ShiftLeft<2>(j);
+      const VD dx = hn::Sub(qx, Gather(t.q, j3));  // q_i - q_j
+      const VD dy = hn::Sub(qy, Gather(t.q + 1, j3));
+      const VD dz = hn::Sub(qz, Gather(t.q + 2, j3));
+      const VD dist = hn::Sqrt(Dot3(dx, dy, dz, dx, dy, dz));  // Delta_ij
+      const MD in = hn::And(active, hn::Le(dist, R));           // Def. 1: j in Theta_i
+      const VD dist_sq = hn::Mul(dist, dist);
+      // Def. 3 (0 where Delta < d1 or R_i <= d1).
+      const VD delta = hn::IfThenElseZero(hn::And(hn::Ge(dist, d1), hn::Gt(delta_den, zero)),
+                                          hn::Div(hn::Sub(dist_sq, d1_sq), delta_den));
+      // Def. 4: 1 beyond d1, 0 inside d0, the ramp between.
+      const VD delta_star =
+          hn::IfThenElse(hn::Gt(dist, d1), one, hn::IfThenElseZero(hn::Ge(dist, d0), hn::Div(hn::Sub(dist_sq, d0_sq), star_den)));
+      // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
+      const VI id_j = hn::PromoteTo(di, hn::GatherIndex(d32, t.ids, j32));
+      const MD lower = hn::RebindMask(d, hn::Lt(id_j, id));
+      const MD p_phi = Yields(abs_a1, hn::Abs(Gather(t.a1, j)), zero, lower);
+      const MD p_lambda = Yields(abs_a2, hn::Abs(Gather(t.a2, j)), zero, lower);
+      VD tjx, tjy, tjz;
+      Tangent(Gather(t.g, j4), Gather(t.g + 1, j4), Gather(t.g + 2, j4), Gather(t.g + 3, j4), sigma, tjx, tjy, tjz);
+      const VD lambda_ij = Dot3(dx, dy, dz, tx, ty, tz);                              // Def. 5: Lambda_ij
+      const VD lambda_ji = Dot3(hn::Neg(dx), hn::Neg(dy), hn::Neg(dz), tjx, tjy, tjz);  // Lambda_ji
+      const VD band = banded ? hn::Mul(tol, hn::Mul(half, hn::Add(own_t, hn::Sqrt(Dot3(tjx, tjy, tjz, tjx, tjy, tjz)))))
+                             : zero;
+      const MD p_rho = Yields(lambda_ji, lambda_ij, band, lower);
+      // eq. (5)'s products over Theta_i; a factor 1 leaves a product's bits.
+      const VD abs_delta = hn::Abs(delta);
+      xi_phi = hn::Mul(xi_phi, hn::IfThenElse(hn::And(in, p_phi), abs_delta, one));
+      xi_lambda = hn::Mul(xi_lambda, hn::IfThenElse(hn::And(in, p_lambda), abs_delta, one));
+      xi_rho = hn::Mul(xi_rho, hn::IfThenElse(hn::And(in, p_rho), abs_delta, one));
+      theta = hn::Mul(theta, hn::IfThenElse(in, hn::Abs(delta_star), one));
+      // Delta_ij for the team's figures; lanes past their list write the sink.
+      hn::ScatterIndex(dist, d, c.distance, hn::IfThenElse(active_i, hn::Add(begin, kv), sink));
+    }
+
+    const VD phi = hn::Mul(xi_phi, theta);     // eq. (5)
+    const VD lambda = hn::Mul(xi_lambda, theta);  // eq. (5)
+    const VD rho = xi_rho;                     // eq. (5)
+    // eq. (4): u = -phi f_{a2}(grad a1^2) - lambda f_{a1}(grad a2^2) + rho t.
+    const VD two_a1 = hn::Mul(two, a1), two_a2 = hn::Mul(two, a2);
+    VD p1x = hn::Mul(two_a1, g1x), p1y = hn::Mul(two_a1, g1y), p1z = hn::Mul(two_a1, zero);  // grad(alpha1^2)
+    VD p2x = hn::Mul(two_a2, g2x), p2y = hn::Mul(two_a2, g2y), p2z = hn::Mul(two_a2, sigma);  // grad(alpha2^2)
+    const VD b1x = p1x, b1y = p1y, b1z = p1z;
+    ProjectF(p2x, p2y, p2z, p1x, p1y, p1z);  // f_{a2}(grad a1^2)
+    ProjectF(b1x, b1y, b1z, p2x, p2y, p2z);  // f_{a1}(grad a2^2)
+    const VD m_phi = hn::Neg(phi);
+    const VD ux = hn::Add(hn::Sub(hn::Mul(m_phi, p1x), hn::Mul(lambda, p2x)), hn::Mul(rho, tx));
+    const VD uy = hn::Add(hn::Sub(hn::Mul(m_phi, p1y), hn::Mul(lambda, p2y)), hn::Mul(rho, ty));
+    const VD uz = hn::Add(hn::Sub(hn::Mul(m_phi, p1z), hn::Mul(lambda, p2z)), hn::Mul(rho, tz));
+    const VD u_norm = hn::Sqrt(Dot3(ux, uy, uz, ux, uy, uz));
+    // The velocity limit (Sec. 5.2; control::limit_velocity, limited_speed).
+    VD vx, vy, vz, speed;
+    if (k.saturation == 1) {  // normalize
+      const MD pos = hn::Gt(u_norm, zero);
+      const VD f = hn::Div(v_max, u_norm);
+      vx = hn::IfThenElseZero(pos, hn::Mul(ux, f));
+      vy = hn::IfThenElseZero(pos, hn::Mul(uy, f));
+      vz = hn::IfThenElseZero(pos, hn::Mul(uz, f));
+      speed = hn::IfThenElseZero(pos, v_max);
+    } else if (k.saturation == 2) {  // scaled: |u_free| is eq. (4) with phi = lambda = rho = 1
+      const VD m_one = hn::Neg(one);
+      const VD fx = hn::Add(hn::Sub(hn::Mul(m_one, p1x), hn::Mul(one, p2x)), hn::Mul(one, tx));
+      const VD fy = hn::Add(hn::Sub(hn::Mul(m_one, p1y), hn::Mul(one, p2y)), hn::Mul(one, ty));
+      const VD fz = hn::Add(hn::Sub(hn::Mul(m_one, p1z), hn::Mul(one, p2z)), hn::Mul(one, tz));
+      const VD free_norm = hn::Sqrt(Dot3(fx, fy, fz, fx, fy, fz));
+      const VD m = hn::IfThenElse(hn::Gt(u_norm, free_norm), u_norm, free_norm);
+      const MD pos = hn::Gt(m, zero);
+      const VD f = hn::Div(v_max, m);
+      vx = hn::IfThenElseZero(pos, hn::Mul(ux, f));
+      vy = hn::IfThenElseZero(pos, hn::Mul(uy, f));
+      vz = hn::IfThenElseZero(pos, hn::Mul(uz, f));
+      speed = hn::IfThenElseZero(pos, hn::IfThenElse(hn::Eq(u_norm, m), v_max, hn::Mul(u_norm, f)));
+    } else {  // clip
+      const MD over = hn::Gt(u_norm, v_max);
+      const VD f = hn::Div(v_max, u_norm);
+      vx = hn::IfThenElse(over, hn::Mul(ux, f), ux);
+      vy = hn::IfThenElse(over, hn::Mul(uy, f), uy);
+      vz = hn::IfThenElse(over, hn::Mul(uz, f), uz);
+      speed = hn::IfThenElse(over, v_max, u_norm);
+    }
+    // The modulation state: emergency (2) dominates yielding (1), else free (0).
+    const MD yielding = hn::Or(hn::Or(hn::Lt(xi_phi, one), hn::Lt(xi_lambda, one)), hn::Lt(xi_rho, one));
+    const VD state = hn::IfThenElse(hn::Lt(theta, one), two, hn::IfThenElseZero(yielding, one));
+    // ControlOutput::finite() and the position (the engine's first_bad).
+    MD fin = hn::And(hn::And(hn::IsFinite(ux), hn::IsFinite(uy)), hn::IsFinite(uz));
+    fin = hn::And(fin, hn::And(hn::And(hn::IsFinite(vx), hn::IsFinite(vy)), hn::IsFinite(vz)));
+    fin = hn::And(fin, hn::And(hn::And(hn::IsFinite(phi), hn::IsFinite(lambda)), hn::IsFinite(rho)));
+    fin = hn::And(fin, hn::And(hn::And(hn::IsFinite(speed), hn::IsFinite(a1)), hn::IsFinite(a2)));
+    fin = hn::And(fin, hn::And(hn::And(hn::IsFinite(qx), hn::IsFinite(qy)), hn::IsFinite(qz)));
+    const VD bad = hn::IfThenZeroElse(fin, one);
+
+    const std::size_t off = s0 - c.begin;
+    if (valid == L) {
+      hn::StoreInterleaved3(vx, vy, vz, d, c.v + 3 * s0);
+      hn::StoreInterleaved3(phi, lambda, rho, d, c.mods + 3 * s0);
+      hn::StoreU(speed, d, c.speed + off);
+      hn::Store(state, d, out_state);
+      hn::Store(bad, d, out_bad);
+      for (std::size_t l = 0; l < L; ++l) {
+        c.state[s0 + l] = static_cast<std::uint8_t>(out_state[l]);
+        c.bad[off + l] = static_cast<std::uint8_t>(out_bad[l]);
+      }
+      continue;
+    }
+    hn::Store(vx, d, out_v[0]);
+    hn::Store(vy, d, out_v[1]);
+    hn::Store(vz, d, out_v[2]);
+    hn::Store(phi, d, out_m[0]);
+    hn::Store(lambda, d, out_m[1]);
+    hn::Store(rho, d, out_m[2]);
+    hn::Store(speed, d, out_speed);
+    hn::Store(state, d, out_state);
+    hn::Store(bad, d, out_bad);
+    for (std::size_t l = 0; l < valid; ++l) {
+      for (int a = 0; a < 3; ++a) {
+        c.v[3 * (s0 + l) + a] = out_v[a][l];
+        c.mods[3 * (s0 + l) + a] = out_m[a][l];
+      }
+      c.speed[off + l] = out_speed[l];
+      c.state[s0 + l] = static_cast<std::uint8_t>(out_state[l]);
+      c.bad[off + l] = static_cast<std::uint8_t>(out_bad[l]);
+    }
+  }
+}
+
+std::size_t LanesOfTarget() { return hn::Lanes(D()); }
+
+// Throughput probes (measure_throughput): kProbeChains independent
+// dependency chains, enough to fill every pipeline of the operation's
+// class; the result is returned so that the loop is kept.
+constexpr int kChains = kProbeChains;
+
+double ProbeAddMul(std::int64_t iterations) {
+  const D d;
+  VD acc[kChains];
+  for (int i = 0; i < kChains; ++i) acc[i] = hn::Set(d, 1.0 + 1e-3 * i);
+  const VD m = hn::Set(d, 0.999999), a = hn::Set(d, 1e-3);
+  for (std::int64_t it = 0; it < iterations; ++it) {
+    for (int i = 0; i < kChains; ++i) acc[i] = hn::Add(hn::Mul(acc[i], m), a);  // 2 operations
+  }
+  VD sum = acc[0];
+  for (int i = 1; i < kChains; ++i) sum = hn::Add(sum, acc[i]);
+  return hn::GetLane(sum);
+}
+
+double ProbeDiv(std::int64_t iterations) {
+  const D d;
+  VD acc[kChains];
+  for (int i = 0; i < kChains; ++i) acc[i] = hn::Set(d, 1.5 + 1e-3 * i);
+  const VD c = hn::Set(d, 2.0);
+  for (std::int64_t it = 0; it < iterations; ++it) {
+    for (int i = 0; i < kChains; ++i) acc[i] = hn::Div(c, acc[i]);  // stays near 1.4
+  }
+  VD sum = acc[0];
+  for (int i = 1; i < kChains; ++i) sum = hn::Add(sum, acc[i]);
+  return hn::GetLane(sum);
+}
+
+double ProbeSqrt(std::int64_t iterations) {
+  const D d;
+  VD acc[kChains];
+  for (int i = 0; i < kChains; ++i) acc[i] = hn::Set(d, 2.0 + 1e-3 * i);
+  const VD k = hn::Set(d, 3.7);
+  for (std::int64_t it = 0; it < iterations; ++it) {
+    for (int i = 0; i < kChains; ++i) acc[i] = hn::Sqrt(hn::Mul(acc[i], k));  // tends to 3.7
+  }
+  VD sum = acc[0];
+  for (int i = 1; i < kChains; ++i) sum = hn::Add(sum, acc[i]);
+  return hn::GetLane(sum);
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace perimeter::sim::batch
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace perimeter::sim::batch {
+
+HWY_EXPORT(ComputeChunk);
+HWY_EXPORT(LanesOfTarget);
+HWY_EXPORT(ProbeAddMul);
+HWY_EXPORT(ProbeDiv);
+HWY_EXPORT(ProbeSqrt);
+
+void compute_chunk(const Team& team, const Constants& k, const Chunk& chunk) noexcept {
+  HWY_DYNAMIC_DISPATCH(ComputeChunk)(team, k, chunk);
+}
+
+std::size_t lanes() { return HWY_DYNAMIC_DISPATCH(LanesOfTarget)(); }
+
+namespace {
+
+// Lane operations per second of one probe: doubles the iterations until
+// one run takes `seconds`, and keeps the best rate of three such runs.
+template <class Probe>
+double rate_of(Probe probe, double ops_per_iteration, double seconds) {
+  std::int64_t iterations = 1024;
+  double best = 0.0;
+  volatile double sink = 0.0;
+  for (int run = 0; run < 3;) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sink = sink + probe(iterations);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (dt < seconds / 3.0 && run == 0) {
+      iterations *= 2;
+      continue;
+    }
+    best = std::max(best, ops_per_iteration * static_cast<double>(iterations) / dt);
+    ++run;
+  }
+  return best;
+}
+
+std::string upper(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+// The forced target's bit (0: none, the best one is used).
+std::int64_t& forced() {
+  static std::int64_t bit = 0;
+  return bit;
+}
+
+}  // namespace
+
+std::vector<std::string> available_targets() {
+  const std::int64_t mock = forced();
+  hwy::SetSupportedTargetsForTest(0);
+  std::vector<std::string> names;
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(target));
+  hwy::SetSupportedTargetsForTest(mock);
+  return names;
+}
+
+std::string active_target() {
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) return hwy::TargetName(target);
+  return "none";
+}
+
+Throughput measure_throughput(double seconds) {
+  const double per = static_cast<double>(kProbeChains) * static_cast<double>(lanes());
+  Throughput t;
+  t.add_mul = rate_of([](std::int64_t n) { return HWY_DYNAMIC_DISPATCH(ProbeAddMul)(n); }, 2.0 * per, seconds);
+  t.div = rate_of([](std::int64_t n) { return HWY_DYNAMIC_DISPATCH(ProbeDiv)(n); }, per, seconds);
+  t.sqrt = rate_of([](std::int64_t n) { return HWY_DYNAMIC_DISPATCH(ProbeSqrt)(n); }, per, seconds);
+  return t;
+}
+
+bool force_target(const std::string& name) {
+  const std::string want = upper(name);
+  if (want.empty() || want == "AUTO") {
+    forced() = 0;
+    hwy::SetSupportedTargetsForTest(0);
+    return true;
+  }
+  hwy::SetSupportedTargetsForTest(0);
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    if (upper(hwy::TargetName(target)) == want) {
+      forced() = target;
+      hwy::SetSupportedTargetsForTest(target);
+      return true;
+    }
+  }
+  hwy::SetSupportedTargetsForTest(forced());
+  return false;
+}
+
+}  // namespace perimeter::sim::batch
+#endif  // HWY_ONCE

@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Pass 2 of the engine vectorised across robots (issue 19): each lane of a
+// vector is one robot of a chunk; the lanes walk their Verlet lists together
+// (a lane whose list is shorter is masked), and every case of Defs 1-6 and
+// of the velocity limit is a vector select, so a dense crowd costs no
+// mispredicted branch. Compiled for every x86 vector unit Highway knows
+// (SSSE3, SSE4, AVX2, AVX-512) and dispatched at run time to the widest the
+// CPU has. Only IEEE additions, multiplications, divisions and square roots
+// (correctly rounded in every width, no fused multiply-add) in the scalar
+// controller's order: every target gives the same bits (a NaN's sign
+// aside: Highway's scalar fallback makes positive NaNs, x86 negative ones) as
+// control::Controller::compute_with (tests: batch_kernel_test).
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace perimeter::sim::batch {
+
+/// The engine's snapshot, by slot (robots in cell order), as flat arrays.
+struct Team {
+  const double* q = nullptr;              ///< x, y, z per slot
+  const double* a1 = nullptr;             ///< alpha1 per slot
+  const double* a2 = nullptr;             ///< alpha2 per slot
+  const double* g = nullptr;              ///< d a1/dx, d a1/dy, -dPhi/dx, -dPhi/dy per slot
+  const std::int32_t* ids = nullptr;      ///< id per slot
+  const std::uint32_t* pidx = nullptr;    ///< parameter kind per slot
+  const double* params = nullptr;         ///< radius, sensing radius per kind
+  const std::uint32_t* nb_begin = nullptr;  ///< list start per slot (in its chunk's list array)
+  const std::uint32_t* nb_count = nullptr;  ///< list length per slot
+};
+
+/// The team's constants, computed as control::Controller computes them.
+struct Constants {
+  double sigma = 1.0;     ///< eq. (2)
+  double d0 = 0.0;        ///< 2 r~
+  double d1 = 0.0;        ///< 2 r~ + eps
+  double d0_sq = 0.0;     ///< d0^2
+  double d1_sq = 0.0;     ///< d1^2
+  double tol = 0.0;       ///< Def. 6's tie band (TeamParams::priority_tolerance)
+  double v_max = 0.0;     ///< Sec. 5.2
+  int saturation = 0;     ///< control::Saturation as an integer
+};
+
+/// One chunk: slots [begin, end) and where their results go.
+struct Chunk {
+  std::size_t begin = 0, end = 0;
+  const std::uint32_t* lists = nullptr;  ///< the chunk's list array (slots)
+  double* v = nullptr;          ///< x, y, z per slot: the command (engine array)
+  double* mods = nullptr;       ///< phi, lambda, rho per slot (engine array)
+  std::uint8_t* state = nullptr;  ///< control::ModulationState per slot (engine array)
+  double* speed = nullptr;      ///< |v| per robot of the chunk (index slot - begin)
+  std::uint8_t* bad = nullptr;  ///< 1 where ControlOutput::finite() would be false (index slot - begin)
+  double* distance = nullptr;   ///< Delta_ij per list entry, plus one entry at the end (a sink)
+};
+
+/// Pass 2 of one chunk on the chosen target: the same bits as the scalar
+/// loop of SwarmEngine (speed factor 1, no failures).
+void compute_chunk(const Team& team, const Constants& k, const Chunk& chunk) noexcept;
+
+/// The vector targets compiled into this binary that this CPU supports, best
+/// first, by Highway's names ("AVX3", "AVX2", "SSE4", "SSSE3", "EMU128"...).
+std::vector<std::string> available_targets();
+/// The target compute_chunk() uses now.
+std::string active_target();
+/// Restricts dispatch to the target named (an entry of available_targets(),
+/// case-insensitive), or to the best again for "" or "auto". Process-wide:
+/// call before the engine runs. False (and nothing changed) for any other name.
+bool force_target(const std::string& name);
+/// Doubles per vector of the active target.
+std::size_t lanes();
+
+/// Floating-point operations per robot (one lane), by class: additions,
+/// subtractions and multiplications; divisions; square roots.
+struct OpCount {
+  double add_mul = 0.0, div = 0.0, sqrt = 0.0;
+};
+/// compute_chunk's arithmetic, counted from its code (clip or normalize; no
+/// tie band): per robot, outside the list loop (the own tangent, eq. (4)'s
+/// two projections and field, |u|, the limit) ...
+inline constexpr OpCount kOpsPerRobot{76.0, 3.0, 1.0};
+/// ... and per list entry (Delta_ij, Defs 3-4, the neighbour's tangent,
+/// Def. 5's Lambda_ij and Lambda_ji, Def. 6's gaps, eq. (5)'s products).
+/// Compares, selects, absolute values and gathers are not counted.
+inline constexpr OpCount kOpsPerListEntry{37.0, 2.0, 1.0};
+
+/// The arithmetic throughput of one core on the active target: lane
+/// operations per second of each class, measured alone on independent
+/// chains held in registers (no memory traffic, no fused multiply-add),
+/// each for about `seconds`.
+struct Throughput {
+  double add_mul = 0.0, div = 0.0, sqrt = 0.0;
+};
+Throughput measure_throughput(double seconds);
+/// The probes' independent chains per class (12: latency 3-4 cycles times
+/// 2-4 pipes on current x86 cores; 12 vectors plus two constants fit in
+/// AVX2's 16 registers).
+inline constexpr int kProbeChains = 12;
+
+}  // namespace perimeter::sim::batch
