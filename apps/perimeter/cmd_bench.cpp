@@ -18,6 +18,7 @@
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression_function.hpp"
 #include "perimeter/io/team_layout.hpp"
+#include "perimeter/sim/batch_kernel.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 
@@ -36,6 +37,7 @@ struct BenchOptions {
   bool quick = false;
   double rate = 50.0;  // [Hz] the control rate the real-time factor is for (the paper's 50 Hz commands)
   bool no_roofline = false;
+  std::string simd = "auto";  // pass 2's vector target (sim::batch), or "off": the scalar loop
 };
 
 // The paper's curve (Sec. 5.3) scaled by s (curve::scale_curve, as
@@ -192,12 +194,24 @@ int bench(const BenchOptions& o) {
   team.epsilon = 0.1;
   team.v_max = 0.2;
   if (o.model == "quadrotor") return bench_quadrotor(o, team);
+  const bool vectorised = o.simd != "off";
+  if (vectorised && !sim::batch::force_target(o.simd)) {
+    std::string names;
+    for (const std::string& t : sim::batch::available_targets()) names += " " + t;
+    throw InputError("--simd: '" + o.simd + "' is not a vector target of this CPU; expected auto, off or one of:" + names);
+  }
+  const std::string simd = vectorised ? sim::batch::active_target() : std::string("off");
+  if (vectorised) {
+    std::printf("pass 2: vectorised across robots, %s (%zu doubles per vector)\n", simd.c_str(), sim::batch::lanes());
+  } else {
+    std::printf("pass 2: the scalar loop (--simd off)\n");
+  }
   std::FILE* csv = nullptr;
   if (!o.csv.empty()) {
     csv = std::fopen(o.csv.c_str(), "w");
     if (!csv) throw InputError(o.csv + ": cannot write");
     std::fputs("layout,curve,robots,threads,steps,robot_steps_per_s,ns_per_robot_step,engine_bytes_per_robot,"
-               "rss_bytes_per_robot,mean_list_length,list_rebuilds,real_time_factor\n",
+               "rss_bytes_per_robot,mean_list_length,list_rebuilds,real_time_factor,simd\n",
                csv);
   }
   // x real time: simulated seconds per wall-clock second when each step is
@@ -209,7 +223,7 @@ int bench(const BenchOptions& o) {
     std::string layout, kind;
     std::size_t n;
     double factor;
-    double rate = 0.0, bytes = 0.0;
+    double rate = 0.0, bytes = 0.0, list = 0.0;
   };
   std::vector<Verdict> largest;  // per layout and curve: the largest N
   // The memory roof (docs/performance.md, "Against the machine"): the triad
@@ -224,6 +238,7 @@ int bench(const BenchOptions& o) {
         eo.threads = o.threads;
         eo.skin = o.skin;
         eo.chunk = o.chunk;
+        eo.vectorised = vectorised;
         sim::SwarmEngine eng(control::Controller(kind == "preset" ? c.preset() : c.expression(), team),
                              c.robots, eo);
         std::vector<metrics::RobotPair> touch;
@@ -251,32 +266,54 @@ int bench(const BenchOptions& o) {
                     eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length(), real_time);
         std::fflush(stdout);
         if (csv) {
-          std::fprintf(csv, "%s,%s,%zu,%u,%zu,%.6g,%.4g,%.1f,%.1f,%.2f,%zu,%.4g\n", layout.c_str(), kind.c_str(), n,
+          std::fprintf(csv, "%s,%s,%zu,%u,%zu,%.6g,%.4g,%.1f,%.1f,%.2f,%zu,%.4g,%s\n", layout.c_str(), kind.c_str(), n,
                        eng.threads(), steps, rate, 1e9 / rate, eng_b, rss_b, eng.mean_list_length(),
-                       eng.list_rebuilds(), real_time);
+                       eng.list_rebuilds(), real_time, simd.c_str());
         }
         auto it = std::find_if(largest.begin(), largest.end(),
                                [&](const Verdict& v) { return v.layout == layout && v.kind == kind; });
-        if (it == largest.end()) largest.push_back({layout, kind, n, real_time, rate, eng_b});
-        else if (n >= it->n) *it = {layout, kind, n, real_time, rate, eng_b};
+        const Verdict here{layout, kind, n, real_time, rate, eng_b, eng.mean_list_length()};
+        if (it == largest.end()) largest.push_back(here);
+        else if (n >= it->n) *it = here;
         threads_used = eng.threads();
       }
     }
   }
   if (!o.no_roofline && !largest.empty()) {
+    // The roofline (docs/performance.md, "Against the machine"): the memory
+    // roof is the triad bandwidth over the engine's bytes per robot; the
+    // compute roof the vector unit's measured throughput over pass 2's
+    // counted arithmetic per robot-step (sim::batch::kOpsPerRobot and
+    // kOpsPerListEntry times the list length; pass 1, the rebuilds and the
+    // compares and gathers are not counted, so the roof is optimistic). The
+    // divider does divisions and square roots (one unit on current x86
+    // cores); additions and multiplications run on other pipes beside it.
     const double bw = triad_bandwidth(threads_used);
-    std::printf("\nmemory roof (%u threads): triad bandwidth %.3g GB/s over the engine's bytes per robot (each byte of\n"
-                "its state streamed at least once per step):\n",
-                threads_used, bw / 1e9);
-    std::printf("%-9s %-10s %9s %14s %12s %14s %9s\n", "layout", "curve", "robots", "robot-steps/s", "B/robot", "memory roof",
-                "fraction");
+    const sim::batch::Throughput tp = sim::batch::measure_throughput(0.15);
+    const unsigned cores = std::max(1u, std::min(threads_used, std::thread::hardware_concurrency()));
+    std::printf("\nroofline (%u threads): memory: triad bandwidth %.3g GB/s over the engine's bytes per robot (each\n"
+                "byte of its state streamed at least once per step); compute: %s per core %.3g G add/mul, %.3g G div,\n"
+                "%.3g G sqrt per s (lane operations) over pass 2's counted arithmetic (%g + %g per list entry add/mul,\n"
+                "%g + %g div, %g + %g sqrt per robot-step), on %u cores:\n",
+                threads_used, bw / 1e9, sim::batch::active_target().c_str(), tp.add_mul / 1e9, tp.div / 1e9,
+                tp.sqrt / 1e9, sim::batch::kOpsPerRobot.add_mul, sim::batch::kOpsPerListEntry.add_mul,
+                sim::batch::kOpsPerRobot.div, sim::batch::kOpsPerListEntry.div, sim::batch::kOpsPerRobot.sqrt,
+                sim::batch::kOpsPerListEntry.sqrt, cores);
+    std::printf("%-9s %-10s %9s %14s %12s %14s %14s %8s %9s\n", "layout", "curve", "robots", "robot-steps/s", "B/robot",
+                "memory roof", "compute roof", "bound", "fraction");
     for (const Verdict& v : largest) {
       const double memory = bw / v.bytes;
-      std::printf("%-9s %-10s %9zu %14.4g %12.0f %14.4g %8.1f%%\n", v.layout.c_str(), v.kind.c_str(), v.n, v.rate, v.bytes,
-                  memory, 100.0 * v.rate / memory);
+      const auto& r = sim::batch::kOpsPerRobot;
+      const auto& e = sim::batch::kOpsPerListEntry;
+      const double am = r.add_mul + v.list * e.add_mul, dv = r.div + v.list * e.div, sq = r.sqrt + v.list * e.sqrt;
+      const double seconds_per_step = std::max(am / tp.add_mul, dv / tp.div + sq / tp.sqrt);  // one core
+      const double compute = static_cast<double>(cores) / seconds_per_step;
+      const bool memory_bound = memory <= compute;
+      const double bound = memory_bound ? memory : compute;
+      std::printf("%-9s %-10s %9zu %14.4g %12.0f %14.4g %14.4g %8s %8.1f%%\n", v.layout.c_str(), v.kind.c_str(), v.n,
+                  v.rate, v.bytes, memory, compute, memory_bound ? "memory" : "compute", 100.0 * v.rate / bound);
     }
-    std::printf("compute roof: not measured (no hardware counters on this VM to count the engine's arithmetic; "
-                "docs/performance.md)\n\n");
+    std::printf("\n");
   }
   for (const Verdict& v : largest) {
     if (v.factor >= 1.0) {
@@ -311,7 +348,11 @@ void add_bench(CLI::App& app, Action& action) {
                   "wall s at one step per 1/rate s")
       ->check(CLI::Range(1e-3, 1e6));
   cmd->add_option("--csv", o->csv, "Also write the table as CSV to this file");
-  cmd->add_flag("--no-roofline", o->no_roofline, "Skip the machine's memory-bandwidth probe (about 1 s, 384 MiB)");
+  cmd->add_flag("--no-roofline", o->no_roofline,
+                "Skip the roofline: the memory-bandwidth probe (about 1 s, 384 MiB) and the vector unit's throughput probe");
+  cmd->add_option("--simd", o->simd,
+                  "Kinematic pass 2: auto (default: the widest vector unit of this CPU), off (the scalar loop) or a "
+                  "target of this CPU (AVX3, AVX2, SSE4, SSSE3, EMU128...; an unknown one lists them)");
   cmd->footer(
       "\nCases: robots evenly spaced on the paper's curve scaled to fit N (on_curve, two\n"
       "neighbours each) and a dense cloud in a 1 m tube around it (cloud, ~6 neighbours each),\n"

@@ -98,18 +98,37 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     const V32 slot32 = hn::Min(hn::Add(hn::Set(d32, static_cast<std::int32_t>(s0)), hn::Iota(d32, 0)),
                                hn::Set(d32, static_cast<std::int32_t>(c.end - 1)));
     const VI slot = hn::PromoteTo(di, slot32);
-    const VI slot3 = Times3(slot), slot4 = hn::ShiftLeft<2>(slot);
-    const VD qx = Gather(t.q, slot3), qy = Gather(t.q + 1, slot3), qz = Gather(t.q + 2, slot3);
-    const VD a1 = Gather(t.a1, slot), a2 = Gather(t.a2, slot);
-    const VD g1x = Gather(t.g, slot4), g1y = Gather(t.g + 1, slot4);
-    const VD g2x = Gather(t.g + 2, slot4), g2y = Gather(t.g + 3, slot4);
-    const VI kind = hn::PromoteTo(di, Gather32(t.pidx, slot32));
-    const VD R = Gather(t.params + 1, hn::ShiftLeft<1>(kind));  // R_i (Def. 1)
-    const VI begin = hn::PromoteTo(di, Gather32(t.nb_begin, slot32));
-    const V32 count32 = Gather32(t.nb_count, slot32);
+    VD qx, qy, qz, a1, a2, g1x, g1y, g2x, g2y;
+    V32 kind32, begin32, count32, id32;
+    if (valid == L) {  // contiguous slots: plain and de-interleaving loads
+      hn::LoadInterleaved3(d, t.q + 3 * s0, qx, qy, qz);
+      a1 = hn::LoadU(d, t.a1 + s0);
+      a2 = hn::LoadU(d, t.a2 + s0);
+      hn::LoadInterleaved4(d, t.g + 4 * s0, g1x, g1y, g2x, g2y);
+      kind32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.pidx + s0));
+      begin32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.nb_begin + s0));
+      count32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.nb_count + s0));
+      id32 = hn::LoadU(d32, t.ids + s0);
+    } else {  // the chunk's tail: gathers with the last slot repeated
+      const VI slot3 = Times3(slot), slot4 = hn::ShiftLeft<2>(slot);
+      qx = Gather(t.q, slot3);
+      qy = Gather(t.q + 1, slot3);
+      qz = Gather(t.q + 2, slot3);
+      a1 = Gather(t.a1, slot);
+      a2 = Gather(t.a2, slot);
+      g1x = Gather(t.g, slot4);
+      g1y = Gather(t.g + 1, slot4);
+      g2x = Gather(t.g + 2, slot4);
+      g2y = Gather(t.g + 3, slot4);
+      kind32 = Gather32(t.pidx, slot32);
+      begin32 = Gather32(t.nb_begin, slot32);
+      count32 = Gather32(t.nb_count, slot32);
+      id32 = hn::GatherIndex(d32, t.ids, slot32);
+    }
+    const VD R = Gather(t.params + 1, hn::ShiftLeft<1>(hn::PromoteTo(di, kind32)));  // R_i (Def. 1)
+    const VI begin = hn::PromoteTo(di, begin32);
     const VI count = hn::PromoteTo(di, count32);
-    const V32 begin32 = Gather32(t.nb_begin, slot32);
-    const VI id = hn::PromoteTo(di, hn::GatherIndex(d32, t.ids, slot32));
+    const VI id = hn::PromoteTo(di, id32);
 
     VD tx, ty, tz;
     Tangent(g1x, g1y, g2x, g2y, sigma, tx, ty, tz);  // eq. (4), third term

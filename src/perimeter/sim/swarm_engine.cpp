@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace perimeter::sim {
@@ -455,17 +456,35 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   metrics::TeamAccumulator team;
   std::size_t first_bad = SIZE_MAX;
   const double* dist = r.distance.data();
+  constexpr double inf = std::numeric_limits<double>::infinity();
   for (std::size_t s = b; s < e; ++s) {
     const std::uint32_t i = orig_[s];
     team.add_robot(metrics::lyapunov_V(a1_[s], a2_[s]), r.speed[s - b]);  // eq. (6); |v_s|
     if (r.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
+    // Each pair once, from the robot with the lower original index (as
+    // exact_chunk adds it: the same clearance bits), without a branch per
+    // entry: which of the two comes first is a coin flip.
     const std::uint32_t* list = lists.data() + nb_begin_[s];
+    const double* d = dist + nb_begin_[s];
     const std::size_t count = nb_count_[s];
     const double r_i = param_table_[pidx_[s]].radius;
-    for (std::size_t k = 0; k < count; ++k) {  // pairs once, as exact_chunk
+    double min_d = team.min_distance, min_c = team.min_clearance;
+    bool touch = false;
+    for (std::size_t k = 0; k < count; ++k) {
       const std::uint32_t j = list[k];
-      if (orig_[j] < i) continue;
-      team.add_pair(i, orig_[j], dist[nb_begin_[s] + k], r_i, param_table_[pidx_[j]].radius, r.touching);
+      const bool first = orig_[j] > i;
+      const double clearance = d[k] - r_i - param_table_[pidx_[j]].radius;
+      min_d = std::min(min_d, control::select(first, d[k], inf));
+      min_c = std::min(min_c, control::select(first, clearance, inf));
+      touch |= first & (clearance <= 0.0);  // metrics::TeamAccumulator::add_pair's touching()
+    }
+    team.min_distance = min_d;
+    team.min_clearance = min_c;
+    if (touch) {  // rare: the touching pairs in list order
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::uint32_t j = list[k];
+        if (orig_[j] > i && d[k] - r_i - param_table_[pidx_[j]].radius <= 0.0) r.touching.emplace_back(i, orig_[j]);
+      }
     }
   }
   r.team = team;
