@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <chrono>
 
 #undef HWY_TARGET_INCLUDE
@@ -78,6 +79,7 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const std::size_t L = hn::Lanes(d);
   constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(double);
   HWY_ALIGN double out_v[3][kMax], out_m[3][kMax], out_speed[kMax], out_state[kMax], out_bad[kMax];
+  HWY_ALIGN double out_min[kMax], out_touch[kMax];
   HWY_ALIGN std::int64_t counts[kMax];
 
   const VD zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
@@ -87,6 +89,8 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const VD star_den = hn::Set(d, k.d1_sq - k.d0_sq);  // Def. 4 denominator
   const VD tol = hn::Set(d, k.tol), half = hn::Set(d, 0.5), v_max = hn::Set(d, k.v_max);
   const bool banded = k.tol > 0.0;
+  const bool one_radius = !std::isnan(k.one_radius);
+  const VD radius = hn::Set(d, one_radius ? k.one_radius : 0.0), inf = hn::Inf(d);
   // The list position of lanes past their list: the distance array's sink.
   std::size_t list_size = 0;
   for (std::size_t s = c.begin; s < c.end; ++s) list_size = std::max<std::size_t>(list_size, t.nb_begin[s] + t.nb_count[s]);
@@ -141,6 +145,8 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     for (std::size_t l = 0; l < L; ++l) kmax = std::max(kmax, counts[l]);
 
     VD xi_phi = one, xi_lambda = one, xi_rho = one, theta = one;
+    VD min_dist = inf;
+    MD touch = hn::Not(hn::Eq(one, one));  // none
     for (std::int64_t n = 0; n < kmax; ++n) {
       const VI kv = hn::Set(di, n);
       const auto active_i = hn::Lt(kv, count);
@@ -182,6 +188,11 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       theta = hn::Mul(theta, hn::IfThenElse(in, hn::Abs(delta_star), one));
       // Delta_ij for the team's figures; lanes past their list write the sink.
       hn::ScatterIndex(dist, d, c.distance, hn::IfThenElse(active_i, hn::Add(begin, kv), sink));
+      if (one_radius) {  // std::min(min, Delta) and TeamAccumulator::add_pair's touching()
+        const VD candidate = hn::IfThenElse(active, dist, inf);
+        min_dist = hn::IfThenElse(hn::Lt(candidate, min_dist), candidate, min_dist);
+        touch = hn::Or(touch, hn::And(active, hn::Le(hn::Sub(hn::Sub(dist, radius), radius), zero)));
+      }
     }
 
     const VD phi = hn::Mul(xi_phi, theta);     // eq. (5)
@@ -239,6 +250,7 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     fin = hn::And(fin, hn::And(hn::And(hn::IsFinite(speed), hn::IsFinite(a1)), hn::IsFinite(a2)));
     fin = hn::And(fin, hn::And(hn::And(hn::IsFinite(qx), hn::IsFinite(qy)), hn::IsFinite(qz)));
     const VD bad = hn::IfThenZeroElse(fin, one);
+    const VD touched = hn::IfThenElseZero(touch, one);
 
     const std::size_t off = s0 - c.begin;
     if (valid == L) {
@@ -247,9 +259,12 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       hn::StoreU(speed, d, c.speed + off);
       hn::Store(state, d, out_state);
       hn::Store(bad, d, out_bad);
+      hn::Store(touched, d, out_touch);
+      if (one_radius) hn::StoreU(min_dist, d, c.min_distance + off);
       for (std::size_t l = 0; l < L; ++l) {
         c.state[s0 + l] = static_cast<std::uint8_t>(out_state[l]);
         c.bad[off + l] = static_cast<std::uint8_t>(out_bad[l]);
+        if (one_radius) c.touch[off + l] = static_cast<std::uint8_t>(out_touch[l]);
       }
       continue;
     }
@@ -262,7 +277,13 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     hn::Store(speed, d, out_speed);
     hn::Store(state, d, out_state);
     hn::Store(bad, d, out_bad);
+    hn::Store(touched, d, out_touch);
+    hn::Store(min_dist, d, out_min);
     for (std::size_t l = 0; l < valid; ++l) {
+      if (one_radius) {
+        c.min_distance[off + l] = out_min[l];
+        c.touch[off + l] = static_cast<std::uint8_t>(out_touch[l]);
+      }
       for (int a = 0; a < 3; ++a) {
         c.v[3 * (s0 + l) + a] = out_v[a][l];
         c.mods[3 * (s0 + l) + a] = out_m[a][l];

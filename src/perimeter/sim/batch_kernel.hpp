@@ -43,6 +43,10 @@ struct Constants {
   double tol = 0.0;       ///< Def. 6's tie band (TeamParams::priority_tolerance)
   double v_max = 0.0;     ///< Sec. 5.2
   int saturation = 0;     ///< control::Saturation as an integer
+  /// The team's one body radius r when every robot has it (then the kernel
+  /// also gives each robot's smallest Delta_ij and whether a body touches,
+  /// Chunk::min_distance and touch); NaN for a mixed team.
+  double one_radius = 0.0;
 };
 
 /// One chunk: slots [begin, end) and where their results go.
@@ -55,6 +59,8 @@ struct Chunk {
   double* speed = nullptr;      ///< |v| per robot of the chunk (index slot - begin)
   std::uint8_t* bad = nullptr;  ///< 1 where ControlOutput::finite() would be false (index slot - begin)
   double* distance = nullptr;   ///< Delta_ij per list entry, plus one entry at the end (a sink)
+  double* min_distance = nullptr;  ///< one radius only: min_j Delta_ij over the list (+inf if none), per robot
+  std::uint8_t* touch = nullptr;   ///< one radius only: 1 where some Delta_ij - 2 r <= 0, per robot
 };
 
 /// Pass 2 of one chunk on the chosen target: the same bits as the scalar

@@ -83,6 +83,7 @@ void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>
   SwarmEngine ref(c, robots, scalar_opt);
   SwarmEngine vec(c, robots, vector_opt);
   std::vector<metrics::RobotPair> t1, t2;
+  std::size_t touching_seen = 0;
   for (int k = 0; k < steps; ++k) {
     t1.clear();
     t2.clear();
@@ -102,6 +103,7 @@ void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>
     ASSERT_EQ(bits(m1.min_distance), bits(m2.min_distance)) << what;
     ASSERT_EQ(bits(m1.min_clearance), bits(m2.min_clearance)) << what;
     ASSERT_EQ(t1, t2) << what;
+    touching_seen += t1.size();
     ASSERT_EQ(ref.first_non_finite(), vec.first_non_finite()) << what;
     ref.advance(0.02);
     vec.advance(0.02);
@@ -109,6 +111,7 @@ void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>
   for (std::size_t i = 0; i < robots.size(); ++i) {
     for (int d = 0; d < 3; ++d) ASSERT_EQ(bits(ref.position(i)[d]), bits(vec.position(i)[d])) << what;
   }
+  if (what.find("one radius 0.35") != std::string::npos) EXPECT_GT(touching_seen, 0u) << what;  // the case is exercised
 }
 
 TEST(BatchKernel, TargetsAreListedAndCanBeForced) {
@@ -143,6 +146,16 @@ TEST(BatchKernel, EveryTargetGivesTheScalarBits) {
         expect_same_bits(c, team_of(157, ++seed, false, 3.5), 60, what + " cloud");
         expect_same_bits(c, team_of(99, ++seed, true, 3.0), 60, what + " mirrored");
       }
+    }
+    // One body radius for the whole team (the kernel's own pair figures),
+    // with bodies that touch (r = 0.35, robots 0.61 m apart) and without.
+    for (const double radius : {0.35, 0.3}) {
+      auto same = team_of(150, 40 + static_cast<std::uint64_t>(radius * 100), false, 3.2);
+      for (auto& r : same) r.params.radius = radius;
+      expect_same_bits(paper_clip, same, 60, target + " one radius " + std::to_string(radius));
+      auto mirrored = team_of(99, 50, true, 3.0);
+      for (auto& r : mirrored) r.params.radius = radius;
+      expect_same_bits(paper_clip, mirrored, 60, target + " mirrored, one radius " + std::to_string(radius));
     }
     // A sparse team (few or no neighbours) and a curve of the expression compiler.
     expect_same_bits(paper_clip, team_of(40, 3, false, 12.0), 40, target + " sparse");

@@ -112,6 +112,10 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   constants_.tol = tp.priority_tolerance;
   constants_.v_max = tp.v_max;
   constants_.saturation = static_cast<int>(tp.saturation);
+  constants_.one_radius = param_table_.empty() ? 0.0 : param_table_.front().radius;
+  for (const control::RobotParams& p : param_table_) {
+    if (p.radius != constants_.one_radius) constants_.one_radius = std::numeric_limits<double>::quiet_NaN();
+  }
   chunk_lists_.resize(results_.size());
 }
 
@@ -428,6 +432,11 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   r.distance.resize(lists.size() + 1);
   r.speed.resize(e - b);
   r.bad.resize(e - b);
+  const bool one_radius = !std::isnan(constants_.one_radius);
+  if (one_radius) {
+    r.min_distance.resize(e - b);
+    r.touch.resize(e - b);
+  }
   static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Mods) == 3 * sizeof(double) &&
                 sizeof(Grads) == 4 * sizeof(double) && sizeof(control::RobotParams) == 2 * sizeof(double));
   static_assert(sizeof(int) == sizeof(std::int32_t));
@@ -451,12 +460,41 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   chunk.speed = r.speed.data();
   chunk.bad = r.bad.data();
   chunk.distance = r.distance.data();
+  chunk.min_distance = r.min_distance.data();
+  chunk.touch = r.touch.data();
   batch::compute_chunk(team_in, constants_, chunk);
 
   metrics::TeamAccumulator team;
   std::size_t first_bad = SIZE_MAX;
   const double* dist = r.distance.data();
   constexpr double inf = std::numeric_limits<double>::infinity();
+  if (one_radius) {
+    // One body radius r: every pair is in both robots' lists with the same
+    // Delta_ij bits (q_i - q_j = -(q_j - q_i) exactly), so the smallest
+    // distance over the lists is the smallest over the pairs, and since
+    // x -> (x - r) - r is non-decreasing in IEEE arithmetic the smallest
+    // clearance is (min Delta - r) - r: exact_chunk's bits at the team level.
+    const double r_one = constants_.one_radius;
+    double min_d = inf;
+    for (std::size_t s = b; s < e; ++s) {
+      const std::uint32_t i = orig_[s];
+      team.add_robot(metrics::lyapunov_V(a1_[s], a2_[s]), r.speed[s - b]);  // eq. (6); |v_s|
+      if (r.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
+      min_d = std::min(min_d, r.min_distance[s - b]);
+      if (r.touch[s - b]) {  // rare: the touching pairs in list order, each once
+        const std::uint32_t* list = lists.data() + nb_begin_[s];
+        const double* d = dist + nb_begin_[s];
+        for (std::size_t k = 0; k < nb_count_[s]; ++k) {
+          if (orig_[list[k]] > i && d[k] - r_one - r_one <= 0.0) r.touching.emplace_back(i, orig_[list[k]]);
+        }
+      }
+    }
+    team.min_distance = min_d;
+    team.min_clearance = min_d - r_one - r_one;
+    r.team = team;
+    r.first_bad = first_bad;
+    return;
+  }
   for (std::size_t s = b; s < e; ++s) {
     const std::uint32_t i = orig_[s];
     team.add_robot(metrics::lyapunov_V(a1_[s], a2_[s]), r.speed[s - b]);  // eq. (6); |v_s|

@@ -158,6 +158,8 @@ class SwarmEngine final : public BodyModel {
     std::vector<double> distance;                    // batch_chunk's scratch: Delta_ij per list entry
     std::vector<double> speed;                       // batch_chunk's scratch: |v| per robot
     std::vector<std::uint8_t> bad;                   // batch_chunk's scratch: not finite, per robot
+    std::vector<double> min_distance;                // batch_chunk's scratch (one radius): min Delta_ij, per robot
+    std::vector<std::uint8_t> touch;                 // batch_chunk's scratch (one radius): a body touches
   };
 
   void rebuild();
