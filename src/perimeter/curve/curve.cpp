@@ -29,12 +29,14 @@ class PaperAlpha1 final : public PlanarFunction {
   PaperAlpha1(double a, double b, double c) : a_(a), b_(b), c_(c) {}
 
   PlanarGrad eval_grad(double x, double y) const noexcept override {
-    const double x2 = x * x, y2 = y * y;
     PlanarGrad g;
-    g.value = a_ * x2 * x2 - b_ * x2 * y2 + c_ * y2 * y2 - 1.0;
-    g.dx = 4.0 * a_ * x2 * x - 2.0 * b_ * x * y2;
-    g.dy = -2.0 * b_ * x2 * y + 4.0 * c_ * y2 * y;
+    at(x, y, g.value, g.dx, g.dy);
     return g;
+  }
+
+  void eval_grad_batch(std::size_t n, const double* __restrict x, const double* __restrict y, double* __restrict value,
+                       double* __restrict dx, double* __restrict dy) const noexcept override {
+    for (std::size_t k = 0; k < n; ++k) at(x[k], y[k], value[k], dx[k], dy[k]);
   }
 
   PlanarHessian eval_hessian(double x, double y) const noexcept override {
@@ -56,6 +58,13 @@ class PaperAlpha1 final : public PlanarFunction {
   }
 
  private:
+  // Sec. 5.3: alpha1 = a x^4 - b x^2 y^2 + c y^4 - 1 and its gradient.
+  [[gnu::always_inline]] void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
+    const double x2 = x * x, y2 = y * y;
+    value = a_ * x2 * x2 - b_ * x2 * y2 + c_ * y2 * y2 - 1.0;
+    dx = 4.0 * a_ * x2 * x - 2.0 * b_ * x * y2;
+    dy = -2.0 * b_ * x2 * y + 4.0 * c_ * y2 * y;
+  }
   double a_, b_, c_;
 };
 
@@ -66,10 +75,13 @@ class PaperPhi final : public PlanarFunction {
 
   PlanarGrad eval_grad(double x, double y) const noexcept override {
     PlanarGrad g;
-    g.value = d_ * (y * y + x * x) - e_;
-    g.dx = 2.0 * d_ * x;
-    g.dy = 2.0 * d_ * y;
+    at(x, y, g.value, g.dx, g.dy);
     return g;
+  }
+
+  void eval_grad_batch(std::size_t n, const double* __restrict x, const double* __restrict y, double* __restrict value,
+                       double* __restrict dx, double* __restrict dy) const noexcept override {
+    for (std::size_t k = 0; k < n; ++k) at(x[k], y[k], value[k], dx[k], dy[k]);
   }
 
   PlanarHessian eval_hessian(double x, double y) const noexcept override {
@@ -82,6 +94,12 @@ class PaperPhi final : public PlanarFunction {
   }
 
  private:
+  // Sec. 5.3: Phi = d (x^2 + y^2) - e and its gradient.
+  [[gnu::always_inline]] void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
+    value = d_ * (y * y + x * x) - e_;
+    dx = 2.0 * d_ * x;
+    dy = 2.0 * d_ * y;
+  }
   double d_, e_;
 };
 
@@ -95,6 +113,22 @@ class ScaledFunction final : public PlanarFunction {
     const PlanarGrad g = f_->eval_grad(x * inv_s_, y * inv_s_);
     const double k = out_ * inv_s_;
     return PlanarGrad{out_ * g.value, k * g.dx, k * g.dy};
+  }
+
+  void eval_grad_batch(std::size_t n, const double* x, const double* y, double* value, double* dx,
+                       double* dy) const noexcept override {
+    double xs[kBatch], ys[kBatch];
+    for (std::size_t i = 0; i < n; ++i) {
+      xs[i] = x[i] * inv_s_;
+      ys[i] = y[i] * inv_s_;
+    }
+    f_->eval_grad_batch(n, xs, ys, value, dx, dy);
+    const double k = out_ * inv_s_;
+    for (std::size_t i = 0; i < n; ++i) {
+      value[i] = out_ * value[i];
+      dx[i] = k * dx[i];
+      dy[i] = k * dy[i];
+    }
   }
 
   PlanarHessian eval_hessian(double x, double y) const noexcept override {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 namespace perimeter::curve {
@@ -33,6 +34,23 @@ class PlanarFunction {
 
   /// Value and exact gradient at (x, y).
   virtual PlanarGrad eval_grad(double x, double y) const noexcept = 0;
+
+  /// Most points one eval_grad_batch() call takes.
+  static constexpr std::size_t kBatch = 256;
+
+  /// eval_grad at the n <= kBatch points (x[k], y[k]) into value[k], dx[k]
+  /// and dy[k]: the same bits as n calls of eval_grad (the default makes
+  /// them); implementations override it to evaluate many points per virtual
+  /// call, in loops the compiler vectorises (the engine's pass 1).
+  virtual void eval_grad_batch(std::size_t n, const double* x, const double* y, double* value, double* dx,
+                               double* dy) const noexcept {
+    for (std::size_t k = 0; k < n; ++k) {
+      const PlanarGrad g = eval_grad(x[k], y[k]);
+      value[k] = g.value;
+      dx[k] = g.dx;
+      dy[k] = g.dy;
+    }
+  }
 
   /// Value, exact gradient and exact Hessian at (x, y).
   virtual PlanarHessian eval_hessian(double x, double y) const noexcept = 0;

@@ -299,12 +299,26 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   if (need_rebuild_) rebuild();
   const curve::Curve& curve = controller_.curve();
   // Pass 1: what every neighbour derives about robot j (READING-NOTES.md).
+  // Batches of PlanarFunction::kBatch robots, one virtual call per function
+  // and batch; the values are Curve::evaluate's (the same expressions).
   pool_->parallel_for(n, chunk_, [&](std::size_t, std::size_t b, std::size_t e) {
-    for (std::size_t s = b; s < e; ++s) {
-      const curve::CurveSample cs = curve.evaluate(q_[s]);
-      a1_[s] = cs.alpha1;
-      a2_[s] = cs.alpha2;
-      g_[s] = Grads{cs.grad_alpha1.x(), cs.grad_alpha1.y(), cs.grad_alpha2.x(), cs.grad_alpha2.y()};
+    constexpr std::size_t kB = curve::PlanarFunction::kBatch;
+    double x[kB], y[kB], v1[kB], d1x[kB], d1y[kB], vp[kB], dpx[kB], dpy[kB];
+    const double sigma = curve.sigma();
+    for (std::size_t s0 = b; s0 < e; s0 += kB) {
+      const std::size_t m = std::min(kB, e - s0);
+      for (std::size_t k = 0; k < m; ++k) {
+        x[k] = q_[s0 + k].x();
+        y[k] = q_[s0 + k].y();
+      }
+      curve.alpha1().eval_grad_batch(m, x, y, v1, d1x, d1y);
+      curve.phi().eval_grad_batch(m, x, y, vp, dpx, dpy);
+      for (std::size_t k = 0; k < m; ++k) {
+        const std::size_t s = s0 + k;
+        a1_[s] = v1[k];
+        a2_[s] = sigma * q_[s].z() - vp[k];  // eq. (2)
+        g_[s] = Grads{d1x[k], d1y[k], -dpx[k], -dpy[k]};
+      }
     }
   });
   // Even spacing: every robot's phase, the messages of the last step, its
