@@ -3,8 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/curve/expression_function.hpp"
@@ -17,6 +21,44 @@ namespace {
 // d/dx = 4*0.3*1 - 2*0.03*1*4 = 0.96; d/dy = -2*0.03*1*2 + 4*0.3*8 = 9.48
 // alpha2 = z - d(x^2 + y^2) + e = 3 + 2.5 + 1 = 6.5; grad = (-2dx, -2dy, 1) = (1, 2, 1)
 // t = (0.96, 9.48, 0) x (1, 2, 1) = (9.48, -0.96, 0.96*2 - 9.48) = (9.48, -0.96, -7.56)
+// eval_grad_batch (the engine's pass 1) gives eval_grad's bits for every
+// kind of function: the presets, scaled ones, polynomial expressions (their
+// blocked fast path) and tapes; batch sizes around the polynomial's block.
+TEST(PlanarFunction, BatchGivesTheBitsOfOneByOne) {
+  const Curve paper = make_paper_curve();
+  const Curve scaled = scale_curve(paper, 1318.2);
+  const std::vector<std::shared_ptr<const PlanarFunction>> functions = {
+      paper.alpha1_ptr(), paper.phi_ptr(), scaled.alpha1_ptr(), scaled.phi_ptr(),
+      make_expression_function("0.3*x^4 - 0.03*x^2*y^2 + 0.3*y^4 - 1"),
+      make_expression_function("x^16*y - 3*y^16 + 2*x*y^3 - 7"),
+      make_expression_function("x^2/4 + y^2/2 - 2 + 0.1*sin(x*y)"),
+      make_expression_function("exp(-((x-1)^2 + y^2)) - 0.5*tanh(y) + atan2(y, x)"),
+      scale_curve(Curve(make_expression_function("x^2 + y^2 - 1"), make_expression_function("0.2*x"), 1.0), 7.5)
+          .alpha1_ptr()};
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> U(-4.0, 4.0);
+  std::vector<double> x(PlanarFunction::kBatch), y(x.size()), v(x.size()), dx(x.size()), dy(x.size());
+  for (const auto& f : functions) {
+    for (const std::size_t n : {std::size_t{1}, std::size_t{31}, std::size_t{32}, std::size_t{33}, PlanarFunction::kBatch}) {
+      for (std::size_t k = 0; k < n; ++k) {
+        x[k] = U(rng);
+        y[k] = U(rng);
+      }
+      x[0] = 0.0;  // signs of zero and an overflow to inf
+      if (n > 2) x[2] = 1e200;
+      f->eval_grad_batch(n, x.data(), y.data(), v.data(), dx.data(), dy.data());
+      for (std::size_t k = 0; k < n; ++k) {
+        const PlanarGrad g = f->eval_grad(x[k], y[k]);
+        const auto same = [](double a, double b) {
+          return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b) || (std::isnan(a) && std::isnan(b));
+        };
+        ASSERT_TRUE(same(g.value, v[k]) && same(g.dx, dx[k]) && same(g.dy, dy[k]))
+            << f->to_expression() << " n " << n << " point " << k << ": " << g.value << " " << v[k];
+      }
+    }
+  }
+}
+
 TEST(PaperCurve, ValuesByHand) {
   const Curve c = make_paper_curve();
   const CurveSample s = c.evaluate(Vec3(1, 2, 3));

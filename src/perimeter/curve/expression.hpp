@@ -52,6 +52,10 @@ class Expression {
   double value(double x, double y) const noexcept;
   /// Value and exact gradient.
   PlanarGrad eval_grad(double x, double y) const noexcept;
+  /// eval_grad at the n points (x[k], y[k]) into value[k], dx[k], dy[k]:
+  /// the same bits as n calls of eval_grad, faster for polynomials.
+  void eval_grad_batch(std::size_t n, const double* x, const double* y, double* value, double* dx,
+                       double* dy) const noexcept;
   /// Value, exact gradient and exact Hessian.
   PlanarHessian eval_hessian(double x, double y) const noexcept;
 

@@ -19,6 +19,10 @@ class ExpressionFunction final : public PlanarFunction {
   PlanarGrad eval_grad(double x, double y) const noexcept override {
     return expression_.eval_grad(x, y);
   }
+  void eval_grad_batch(std::size_t n, const double* x, const double* y, double* value, double* dx,
+                       double* dy) const noexcept override {
+    expression_.eval_grad_batch(n, x, y, value, dx, dy);
+  }
   PlanarHessian eval_hessian(double x, double y) const noexcept override {
     return expression_.eval_hessian(x, y);
   }

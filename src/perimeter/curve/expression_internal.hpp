@@ -81,6 +81,9 @@ class ExpressionCompiler {
 
   static Expression compile(std::string_view source);
 
+  /// The polynomial fast path's largest degree in x and in y.
+  static constexpr int kMaxPolyDegree = 16;
+
  private:
   enum class Kind : std::uint8_t { konst, var_x, var_y, neg, add, sub, mul, div, pow, call };
 
@@ -230,7 +233,6 @@ class ExpressionCompiler {
   std::unordered_map<NodeKey, std::uint32_t, NodeKeyHash> canon_of_;
 
   // -- polynomial fast path (recognised in expression_polynomial.cpp, run in expression_tape.cpp) --
-  static constexpr int kMaxPolyDegree = 16;
   static constexpr std::size_t kMaxPolyTerms = 32;
 
   struct Term {

@@ -4,6 +4,7 @@
 // eval_hessian (one template for all three: they agree bit for bit).
 #include "perimeter/curve/expression_internal.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace perimeter::curve {
@@ -197,6 +198,55 @@ double Expression::value(double x, double y) const noexcept {
 PlanarGrad Expression::eval_grad(double x, double y) const noexcept {
   const Jet<1> j = ExpressionCompiler::eval<1>(*this, x, y);
   return {j.v, j.dx, j.dy};
+}
+
+// eval_grad at n points. The polynomial fast path runs term by term over
+// blocks of points (loops the compiler vectorises), each point's sums in
+// run_poly's order: the same bits as eval_grad. The tape runs point by point.
+void Expression::eval_grad_batch(std::size_t n, const double* x, const double* y, double* value, double* dx,
+                                 double* dy) const noexcept {
+  if (poly_.empty()) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const Jet<1> j = ExpressionCompiler::run<1>(*this, x[k], y[k]);
+      value[k] = j.v;
+      dx[k] = j.dx;
+      dy[k] = j.dy;
+    }
+    return;
+  }
+  constexpr std::size_t kBlock = 32;
+  constexpr int kDeg = ExpressionCompiler::kMaxPolyDegree;
+  double xp[kDeg + 1][kBlock], yp[kDeg + 1][kBlock];
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t m = std::min(kBlock, n - b);
+    double* __restrict rv = value + b;
+    double* __restrict rx = dx + b;
+    double* __restrict ry = dy + b;
+    for (std::size_t k = 0; k < m; ++k) {
+      xp[0][k] = 1.0;
+      yp[0][k] = 1.0;
+      rv[k] = 0.0;
+      rx[k] = 0.0;
+      ry[k] = 0.0;
+    }
+    for (int d = 1; d <= poly_deg_x_; ++d) {
+      for (std::size_t k = 0; k < m; ++k) xp[d][k] = xp[d - 1][k] * x[b + k];
+    }
+    for (int d = 1; d <= poly_deg_y_; ++d) {
+      for (std::size_t k = 0; k < m; ++k) yp[d][k] = yp[d - 1][k] * y[b + k];
+    }
+    for (const PolyTerm& t : poly_) {
+      const double* __restrict xi = xp[t.i];
+      const double* __restrict yj = yp[t.j];
+      const double* __restrict xi1 = xp[t.i1];
+      const double* __restrict yj1 = yp[t.j1];
+      for (std::size_t k = 0; k < m; ++k) {
+        rv[k] += t.c * xi[k] * yj[k];
+        rx[k] += t.ci * xi1[k] * yj[k];
+        ry[k] += t.cj * xi[k] * yj1[k];
+      }
+    }
+  }
 }
 
 PlanarHessian Expression::eval_hessian(double x, double y) const noexcept {
