@@ -54,23 +54,51 @@ HWY_INLINE void ProjectF(VD gx, VD gy, VD gz, VD& bx, VD& by, VD& bz) {
   bz = hn::IfThenElse(keep, bz, hn::Sub(bz, hn::Mul(s, gz)));
 }
 
-// t = grad alpha1 x grad alpha2 with grad alpha1 = (a1x, a1y, 0) and
-// grad alpha2 = (a2x, a2y, sigma), term by term as Eigen's cross() forms it
-// (the products with the zero component included: they fix the sign of a
-// zero result).
-HWY_INLINE void Tangent(VD a1x, VD a1y, VD a2x, VD a2y, VD sigma, VD& tx, VD& ty, VD& tz) {
+HWY_INLINE VD Gather(const double* base, VI index) { return hn::GatherIndex(D(), base, index); }
+
+// The records (SwarmEngine::Record: x, y, z, alpha1, alpha2, tx, ty, tz;
+// 8 doubles, 64-byte aligned) of the slots idx[0..L), one field per vector.
+// With 8 lanes (AVX-512): 8 aligned loads and an 8 x 8 transpose in
+// registers (24 shuffles), much cheaper than 8 gathers; else gathers.
+HWY_INLINE void LoadRecords(const double* rec, const std::int32_t* idx, VD f[8]) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  __m512d r[8];
+  for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * static_cast<std::ptrdiff_t>(idx[l]));
+  __m512d t[8];
+  for (int l = 0; l < 4; ++l) {
+    t[2 * l] = _mm512_unpacklo_pd(r[2 * l], r[2 * l + 1]);      // fields 0 2 4 6 of records 2l, 2l+1
+    t[2 * l + 1] = _mm512_unpackhi_pd(r[2 * l], r[2 * l + 1]);  // fields 1 3 5 7
+  }
+  const __m512i blocks_lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+  const __m512i blocks_hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+  __m512d u[8];
+  for (int h = 0; h < 2; ++h) {  // records 0-3, then 4-7
+    u[4 * h + 0] = _mm512_permutex2var_pd(t[4 * h + 0], blocks_lo, t[4 * h + 2]);  // fields 0 | 4
+    u[4 * h + 1] = _mm512_permutex2var_pd(t[4 * h + 0], blocks_hi, t[4 * h + 2]);  // fields 2 | 6
+    u[4 * h + 2] = _mm512_permutex2var_pd(t[4 * h + 1], blocks_lo, t[4 * h + 3]);  // fields 1 | 5
+    u[4 * h + 3] = _mm512_permutex2var_pd(t[4 * h + 1], blocks_hi, t[4 * h + 3]);  // fields 3 | 7
+  }
+  const __m512i halves_lo = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0);
+  const __m512i halves_hi = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
+  f[0].raw = _mm512_permutex2var_pd(u[0], halves_lo, u[4]);
+  f[4].raw = _mm512_permutex2var_pd(u[0], halves_hi, u[4]);
+  f[2].raw = _mm512_permutex2var_pd(u[1], halves_lo, u[5]);
+  f[6].raw = _mm512_permutex2var_pd(u[1], halves_hi, u[5]);
+  f[1].raw = _mm512_permutex2var_pd(u[2], halves_lo, u[6]);
+  f[5].raw = _mm512_permutex2var_pd(u[2], halves_hi, u[6]);
+  f[3].raw = _mm512_permutex2var_pd(u[3], halves_lo, u[7]);
+  f[7].raw = _mm512_permutex2var_pd(u[3], halves_hi, u[7]);
+#else
   const D d;
-  const VD zero = hn::Zero(d);
-  tx = hn::Sub(hn::Mul(a1y, sigma), hn::Mul(zero, a2y));
-  ty = hn::Sub(hn::Mul(zero, a2x), hn::Mul(a1x, sigma));
-  tz = hn::Sub(hn::Mul(a1x, a2y), hn::Mul(a1y, a2x));
+  const hn::Rebind<std::int32_t, D> d32;
+  const VI index = hn::ShiftLeft<3>(hn::PromoteTo(DI(), hn::LoadU(d32, idx)));
+  for (int k = 0; k < 8; ++k) f[k] = hn::GatherIndex(d, rec + k, index);
+#endif
 }
 
-HWY_INLINE VD Gather(const double* base, VI index) { return hn::GatherIndex(D(), base, index); }
 HWY_INLINE V32 Gather32(const std::uint32_t* base, V32 index) {
   return hn::GatherIndex(D32(), reinterpret_cast<const std::int32_t*>(base), index);
 }
-HWY_INLINE VI Times3(VI v) { return hn::Add(hn::Add(v, v), v); }
 
 void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const D d;
@@ -81,6 +109,7 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   HWY_ALIGN double out_v[3][kMax], out_m[3][kMax], out_speed[kMax], out_state[kMax], out_bad[kMax];
   HWY_ALIGN double out_min[kMax], out_touch[kMax];
   HWY_ALIGN std::int64_t counts[kMax];
+  HWY_ALIGN std::int32_t lane_slot[kMax], lane_j[kMax];
 
   const VD zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
   const VD sigma = hn::Set(d, k.sigma);
@@ -102,24 +131,20 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     const V32 slot32 = hn::Min(hn::Add(hn::Set(d32, static_cast<std::int32_t>(s0)), hn::Iota(d32, 0)),
                                hn::Set(d32, static_cast<std::int32_t>(c.end - 1)));
     const VI slot = hn::PromoteTo(di, slot32);
-    VD qx, qy, qz, a1, a2, g1x, g1y, g2x, g2y;
+    hn::Store(slot32, d32, lane_slot);
+    VD own[8];  // x, y, z, alpha1, alpha2, tx, ty, tz (the record)
+    LoadRecords(t.rec, lane_slot, own);
+    const VD qx = own[0], qy = own[1], qz = own[2], a1 = own[3], a2 = own[4], tx = own[5], ty = own[6], tz = own[7];
+    VD g1x, g1y, g2x, g2y;
     V32 kind32, begin32, count32, id32;
-    if (valid == L) {  // contiguous slots: plain and de-interleaving loads
-      hn::LoadInterleaved3(d, t.q + 3 * s0, qx, qy, qz);
-      a1 = hn::LoadU(d, t.a1 + s0);
-      a2 = hn::LoadU(d, t.a2 + s0);
+    if (valid == L) {  // consecutive slots: plain and de-interleaving loads
       hn::LoadInterleaved4(d, t.g + 4 * s0, g1x, g1y, g2x, g2y);
       kind32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.pidx + s0));
       begin32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.nb_begin + s0));
       count32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.nb_count + s0));
       id32 = hn::LoadU(d32, t.ids + s0);
     } else {  // the chunk's tail: gathers with the last slot repeated
-      const VI slot3 = Times3(slot), slot4 = hn::ShiftLeft<2>(slot);
-      qx = Gather(t.q, slot3);
-      qy = Gather(t.q + 1, slot3);
-      qz = Gather(t.q + 2, slot3);
-      a1 = Gather(t.a1, slot);
-      a2 = Gather(t.a2, slot);
+      const VI slot4 = hn::ShiftLeft<2>(slot);
       g1x = Gather(t.g, slot4);
       g1y = Gather(t.g + 1, slot4);
       g2x = Gather(t.g + 2, slot4);
@@ -134,8 +159,6 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     const VI count = hn::PromoteTo(di, count32);
     const VI id = hn::PromoteTo(di, id32);
 
-    VD tx, ty, tz;
-    Tangent(g1x, g1y, g2x, g2y, sigma, tx, ty, tz);  // eq. (4), third term
     const VD abs_a1 = hn::Abs(a1), abs_a2 = hn::Abs(a2);
     const VD own_t = banded ? hn::Sqrt(Dot3(tx, ty, tz, tx, ty, tz)) : zero;
     const VD delta_den = hn::Sub(hn::Mul(R, R), d1_sq);  // Def. 3 denominator
@@ -154,11 +177,12 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       const V32 kv32 = hn::Set(d32, static_cast<std::int32_t>(n));
       const V32 pos32 = hn::IfThenElseZero(hn::Lt(kv32, count32), hn::Add(begin32, kv32));
       const V32 j32 = Gather32(c.lists, pos32);
-      const VI j = hn::PromoteTo(di, j32);
-      const VI j3 = Times3(j), j4 = hn::ShiftLeft<2>(j);
-      const VD dx = hn::Sub(qx, Gather(t.q, j3));  // q_i - q_j
-      const VD dy = hn::Sub(qy, Gather(t.q + 1, j3));
-      const VD dz = hn::Sub(qz, Gather(t.q + 2, j3));
+      hn::Store(j32, d32, lane_j);
+      VD nb[8];  // the neighbours' records
+      LoadRecords(t.rec, lane_j, nb);
+      const VD dx = hn::Sub(qx, nb[0]);  // q_i - q_j
+      const VD dy = hn::Sub(qy, nb[1]);
+      const VD dz = hn::Sub(qz, nb[2]);
       const VD dist = hn::Sqrt(Dot3(dx, dy, dz, dx, dy, dz));  // Delta_ij
       const MD in = hn::And(active, hn::Le(dist, R));           // Def. 1: j in Theta_i
       const VD dist_sq = hn::Mul(dist, dist);
@@ -171,10 +195,9 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
       const VI id_j = hn::PromoteTo(di, hn::GatherIndex(d32, t.ids, j32));
       const MD lower = hn::RebindMask(d, hn::Lt(id_j, id));
-      const MD p_phi = Yields(abs_a1, hn::Abs(Gather(t.a1, j)), zero, lower);
-      const MD p_lambda = Yields(abs_a2, hn::Abs(Gather(t.a2, j)), zero, lower);
-      VD tjx, tjy, tjz;
-      Tangent(Gather(t.g, j4), Gather(t.g + 1, j4), Gather(t.g + 2, j4), Gather(t.g + 3, j4), sigma, tjx, tjy, tjz);
+      const MD p_phi = Yields(abs_a1, hn::Abs(nb[3]), zero, lower);
+      const MD p_lambda = Yields(abs_a2, hn::Abs(nb[4]), zero, lower);
+      const VD tjx = nb[5], tjy = nb[6], tjz = nb[7];
       const VD lambda_ij = Dot3(dx, dy, dz, tx, ty, tz);                              // Def. 5: Lambda_ij
       const VD lambda_ji = Dot3(hn::Neg(dx), hn::Neg(dy), hn::Neg(dz), tjx, tjy, tjz);  // Lambda_ji
       const VD band = banded ? hn::Mul(tol, hn::Mul(half, hn::Add(own_t, hn::Sqrt(Dot3(tjx, tjy, tjz, tjx, tjy, tjz)))))
@@ -187,7 +210,7 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       xi_rho = hn::Mul(xi_rho, hn::IfThenElse(hn::And(in, p_rho), abs_delta, one));
       theta = hn::Mul(theta, hn::IfThenElse(in, hn::Abs(delta_star), one));
       // Delta_ij for the team's figures; lanes past their list write the sink.
-      hn::ScatterIndex(dist, d, c.distance, hn::IfThenElse(active_i, hn::Add(begin, kv), sink));
+      if (c.distance) hn::ScatterIndex(dist, d, c.distance, hn::IfThenElse(active_i, hn::Add(begin, kv), sink));
       if (one_radius) {  // std::min(min, Delta) and TeamAccumulator::add_pair's touching()
         const VD candidate = hn::IfThenElse(active, dist, inf);
         min_dist = hn::IfThenElse(hn::Lt(candidate, min_dist), candidate, min_dist);

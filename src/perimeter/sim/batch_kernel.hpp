@@ -22,9 +22,9 @@ namespace perimeter::sim::batch {
 
 /// The engine's snapshot, by slot (robots in cell order), as flat arrays.
 struct Team {
-  const double* q = nullptr;              ///< x, y, z per slot
-  const double* a1 = nullptr;             ///< alpha1 per slot
-  const double* a2 = nullptr;             ///< alpha2 per slot
+  /// x, y, z, alpha1, alpha2, tx, ty, tz per slot (the tangent of eq. (4)
+  /// as Curve::evaluate forms it), 8 doubles, 64-byte aligned.
+  const double* rec = nullptr;
   const double* g = nullptr;              ///< d a1/dx, d a1/dy, -dPhi/dx, -dPhi/dy per slot
   const std::int32_t* ids = nullptr;      ///< id per slot
   const std::uint32_t* pidx = nullptr;    ///< parameter kind per slot
@@ -58,7 +58,7 @@ struct Chunk {
   std::uint8_t* state = nullptr;  ///< control::ModulationState per slot (engine array)
   double* speed = nullptr;      ///< |v| per robot of the chunk (index slot - begin)
   std::uint8_t* bad = nullptr;  ///< 1 where ControlOutput::finite() would be false (index slot - begin)
-  double* distance = nullptr;   ///< Delta_ij per list entry, plus one entry at the end (a sink)
+  double* distance = nullptr;   ///< Delta_ij per list entry, plus one entry at the end (a sink); null: not wanted
   double* min_distance = nullptr;  ///< one radius only: min_j Delta_ij over the list (+inf if none), per robot
   std::uint8_t* touch = nullptr;   ///< one radius only: 1 where some Delta_ij - 2 r <= 0, per robot
 };

@@ -111,7 +111,9 @@ void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>
   for (std::size_t i = 0; i < robots.size(); ++i) {
     for (int d = 0; d < 3; ++d) ASSERT_EQ(bits(ref.position(i)[d]), bits(vec.position(i)[d])) << what;
   }
-  if (what.find("one radius 0.35") != std::string::npos) EXPECT_GT(touching_seen, 0u) << what;  // the case is exercised
+  if (what.find("one radius 0.35") != std::string::npos) {
+    EXPECT_GT(touching_seen, 0u) << what;  // the case is exercised
+  }
 }
 
 TEST(BatchKernel, TargetsAreListedAndCanBeForced) {

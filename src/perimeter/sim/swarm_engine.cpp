@@ -68,11 +68,9 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   pool_ = std::make_unique<ThreadPool>(n <= chunk_ ? 1u : options.threads);
   if (options.full_outputs) full_.resize(n);
   sid_.resize(n);
-  q_.resize(n);
+  rec_.assign(n, Record{Vec3::Zero(), 0.0, 0.0, Vec3::Zero()});
   v_.assign(n, Vec3::Zero());
   g_.assign(n, Grads{0.0, 0.0, 0.0, 0.0});
-  a1_.assign(n, 0.0);
-  a2_.assign(n, 0.0);
   mods_.assign(n, Mods{1.0, 1.0, 1.0});
   state_.assign(n, 0);
   orig_.resize(n);
@@ -92,7 +90,7 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
       param_table_.push_back(p);
     }
     sid_[i] = robots[i].id;
-    q_[i] = robots[i].position;
+    rec_[i].q = robots[i].position;
     orig_[i] = static_cast<std::uint32_t>(i);
     pidx_[i] = it->second;
     slot_of_[i] = static_cast<std::uint32_t>(i);
@@ -122,11 +120,11 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
 curve::CurveSample SwarmEngine::sample(std::size_t s) const noexcept {
   // The same vectors Curve::evaluate builds, hence the same tangent bits.
   curve::CurveSample cs;
-  cs.alpha1 = a1_[s];
-  cs.alpha2 = a2_[s];
+  cs.alpha1 = rec_[s].a1;
+  cs.alpha2 = rec_[s].a2;
   cs.grad_alpha1 = Vec3(g_[s].a1x, g_[s].a1y, 0.0);
   cs.grad_alpha2 = Vec3(g_[s].a2x, g_[s].a2y, controller_.curve().sigma());
-  cs.tangent = tangent(g_[s], controller_.curve().sigma());
+  cs.tangent = rec_[s].t;  // tangent(g_[s], sigma), stored by pass 1
   return cs;
 }
 
@@ -135,12 +133,12 @@ curve::CurveSample SwarmEngine::sample(std::size_t s) const noexcept {
 // robots change cell, and the others keep their relative order: the movers
 // are sorted alone and merged in (linear), the first build sorts everything.
 void SwarmEngine::order_by_cell() {
-  const std::size_t n = q_.size();
+  const std::size_t n = rec_.size();
   const double inv_h = 1.0 / list_radius_;
   new_key_.resize(n);
   pool_->parallel_for(n, chunk_, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t s = b; s < e; ++s) {
-      const Vec3& p = q_[s];
+      const Vec3& p = rec_[s].q;
       new_key_[s] = cell_key(cell_coord(p.x(), inv_h), cell_coord(p.y(), inv_h), cell_coord(p.z(), inv_h));
     }
   });
@@ -181,11 +179,11 @@ void SwarmEngine::order_by_cell() {
 // Cycle by cycle, in place; commands, curve values and lists are all
 // recomputed after a rebuild, so they need not move.
 void SwarmEngine::permute_in_place() {
-  const std::size_t n = q_.size();
+  const std::size_t n = rec_.size();
   std::vector<std::uint32_t>& new_to_old = nb_begin_;  // see order_by_cell()
   for (std::size_t start = 0; start < n; ++start) {
     if (new_to_old[start] & kVisited) continue;
-    const Vec3 q0 = q_[start];
+    const Vec3 q0 = rec_[start].q;
     const std::uint32_t o0 = orig_[start], p0 = pidx_[start];
     const int id0 = sid_[start];
     std::size_t j = start;
@@ -193,13 +191,13 @@ void SwarmEngine::permute_in_place() {
       const std::size_t k = new_to_old[j];
       new_to_old[j] |= kVisited;
       if (k == start) {
-        q_[j] = q0;
+        rec_[j].q = q0;
         orig_[j] = o0;
         pidx_[j] = p0;
         sid_[j] = id0;
         break;
       }
-      q_[j] = q_[k];
+      rec_[j].q = rec_[k].q;
       orig_[j] = orig_[k];
       pidx_[j] = pidx_[k];
       sid_[j] = sid_[k];
@@ -210,7 +208,7 @@ void SwarmEngine::permute_in_place() {
 }
 
 void SwarmEngine::rebuild() {
-  const std::size_t n = q_.size();
+  const std::size_t n = rec_.size();
   // 1. Spatial order.
   order_by_cell();
   permute_in_place();
@@ -267,7 +265,7 @@ void SwarmEngine::rebuild() {
           have[row] = true;
           for (std::size_t ci = cur; ci < cell_key_.size() && cell_key_[ci] <= hi; ++ci) {
             for (std::uint32_t j = cell_start_[ci]; j < cell_start_[ci + 1]; ++j) {
-              if (j != s && (q_[s] - q_[j]).squaredNorm() <= r2) cand.push_back(j);
+              if (j != s && (rec_[s].q - rec_[j].q).squaredNorm() <= r2) cand.push_back(j);
             }
           }
         }
@@ -293,7 +291,7 @@ void SwarmEngine::rebuild() {
 }
 
 metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics::RobotPair>& touching) {
-  const std::size_t n = q_.size();
+  const std::size_t n = rec_.size();
   // Failures first: a robot that leaves at this step leaves every list now.
   if (failures_.active() && failures_.update(t) && failures_.any_gone()) need_rebuild_ = true;
   if (need_rebuild_) rebuild();
@@ -308,16 +306,18 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     for (std::size_t s0 = b; s0 < e; s0 += kB) {
       const std::size_t m = std::min(kB, e - s0);
       for (std::size_t k = 0; k < m; ++k) {
-        x[k] = q_[s0 + k].x();
-        y[k] = q_[s0 + k].y();
+        x[k] = rec_[s0 + k].q.x();
+        y[k] = rec_[s0 + k].q.y();
       }
       curve.alpha1().eval_grad_batch(m, x, y, v1, d1x, d1y);
       curve.phi().eval_grad_batch(m, x, y, vp, dpx, dpy);
       for (std::size_t k = 0; k < m; ++k) {
         const std::size_t s = s0 + k;
-        a1_[s] = v1[k];
-        a2_[s] = sigma * q_[s].z() - vp[k];  // eq. (2)
+        Record& r = rec_[s];
+        r.a1 = v1[k];
+        r.a2 = sigma * r.q.z() - vp[k];  // eq. (2)
         g_[s] = Grads{d1x[k], d1y[k], -dpx[k], -dpy[k]};
+        r.t = tangent(g_[s], sigma);  // eq. (4), third term
       }
     }
   });
@@ -325,12 +325,12 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   // ring and speed (serial, index order: the same bits on any thread count).
   if (ring_.active()) {
     ring_.update(
-        t, [&](std::size_t i) -> const Vec3& { return q_[slot_of_[i]]; },
+        t, [&](std::size_t i) -> const Vec3& { return rec_[slot_of_[i]].q; },
         [&](std::size_t i) { return !failures_.failed(i); });
   }
   // The sensing layer's record of this step (by original index).
   const bool sensing = sensor_.active();
-  if (sensing) sensor_.record([&](std::size_t i) -> const Vec3& { return q_[slot_of_[i]]; });
+  if (sensing) sensor_.record([&](std::size_t i) -> const Vec3& { return rec_[slot_of_[i]].q; });
   // Pass 2: every command from the same snapshot, and the metrics per chunk.
   // The exact loop is compiled for each of (spacing, failures) on or off, so
   // that the paper's run (both off) has no per-robot test of either and its
@@ -358,14 +358,18 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   }
   first_bad_ = bad == SIZE_MAX ? std::nullopt : std::optional<std::size_t>(bad);
   if (!failures_.any_gone()) {
-    metrics::add_all_pairs_if_none(m, q_, [&](std::size_t s) { return param_table_[pidx_[s]].radius; });
+    if (!std::isfinite(m.min_distance) && n >= 2 && n <= metrics::kAllPairsFallbackMax) {
+      pair_scratch_.resize(n);
+      for (std::size_t s = 0; s < n; ++s) pair_scratch_[s] = rec_[s].q;
+      metrics::add_all_pairs_if_none(m, pair_scratch_, [&](std::size_t s) { return param_table_[pidx_[s]].radius; });
+    }
   } else if (!std::isfinite(m.min_distance) && n <= metrics::kAllPairsFallbackMax) {
     // The same fallback among the robots still in the team.
     for (std::size_t a = 0; a < n; ++a) {
       if (failures_.gone(orig_[a])) continue;
       for (std::size_t b = a + 1; b < n; ++b) {
         if (failures_.gone(orig_[b])) continue;
-        m.add_pair((q_[a] - q_[b]).norm(), param_table_[pidx_[a]].radius, param_table_[pidx_[b]].radius);
+        m.add_pair((rec_[a].q - rec_[b].q).norm(), param_table_[pidx_[a]].radius, param_table_[pidx_[b]].radius);
       }
     }
   }
@@ -378,7 +382,6 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
 // paper's command, bit for bit); kFailing: robots of `failures:` hold.
 template <bool kSpacing, bool kFailing>
 void SwarmEngine::exact_chunk(std::size_t c, std::size_t b, std::size_t e) {
-  const double sigma = controller_.curve().sigma();
   ChunkResult& r = results_[c];
   r.touching.clear();
   // The reductions live in a local, hence in registers (the stores to v_,
@@ -405,10 +408,11 @@ void SwarmEngine::exact_chunk(std::size_t c, std::size_t b, std::size_t e) {
     const double kappa =
         kSpacing ? control::speed_factor(ring_.speed(orig_[s]), own.tangent.norm(), controller_.team()) : 1.0;
     controller_.compute_with(
-        q_[s], own, sid_[s], p, count, [&](std::size_t k) -> const Vec3& { return q_[list[k]]; },
+        rec_[s].q, own, sid_[s], p, count, [&](std::size_t k) -> const Vec3& { return rec_[list[k]].q; },
         [&](std::size_t k) {
           const std::uint32_t j = list[k];
-          return control::NeighbourSample{q_[j], a1_[j], a2_[j], tangent(g_[j], sigma), sid_[j]};
+          const Record& nb = rec_[j];
+          return control::NeighbourSample{nb.q, nb.a1, nb.a2, nb.t, sid_[j]};
         },
         out, std::span<control::NeighbourReport>(reports.data(), count), kappa);
     double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
@@ -422,7 +426,7 @@ void SwarmEngine::exact_chunk(std::size_t c, std::size_t b, std::size_t e) {
     mods_[s] = Mods{out.phi, out.lambda, out.rho};
     state_[s] = static_cast<std::uint8_t>(out.state);
     team.add_robot(V, out.speed);  // eq. (6); |v_s|
-    if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
+    if (!out.finite() || !rec_[s].q.allFinite()) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
     // Pairs once (lists are symmetric: one radius for the whole team).
     for (std::size_t k = 0; k < count; ++k) {
       const std::uint32_t j = list[k];
@@ -443,21 +447,24 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   ChunkResult& r = results_[c];
   r.touching.clear();
   const std::vector<std::uint32_t>& lists = chunk_lists_[c];
-  r.distance.resize(lists.size() + 1);
-  r.speed.resize(e - b);
-  r.bad.resize(e - b);
+  // The kernel's per-robot results, read right below: scratch per thread,
+  // not per chunk (a chunk's worth, kept across steps).
+  thread_local BatchScratch scratch;
+  BatchScratch& r_s = scratch;
   const bool one_radius = !std::isnan(constants_.one_radius);
-  if (one_radius) {
-    r.min_distance.resize(e - b);
-    r.touch.resize(e - b);
+  r_s.speed.resize(e - b);
+  r_s.bad.resize(e - b);
+  if (one_radius) {  // the kernel's own pair figures: no distance per list entry
+    r_s.min_distance.resize(e - b);
+    r_s.touch.resize(e - b);
+  } else {
+    r_s.distance.resize(lists.size() + 1);
   }
   static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Mods) == 3 * sizeof(double) &&
                 sizeof(Grads) == 4 * sizeof(double) && sizeof(control::RobotParams) == 2 * sizeof(double));
   static_assert(sizeof(int) == sizeof(std::int32_t));
   batch::Team team_in;
-  team_in.q = q_.data()->data();
-  team_in.a1 = a1_.data();
-  team_in.a2 = a2_.data();
+  team_in.rec = rec_.data()->q.data();
   team_in.g = &g_.data()->a1x;
   team_in.ids = reinterpret_cast<const std::int32_t*>(sid_.data());
   team_in.pidx = pidx_.data();
@@ -471,16 +478,16 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   chunk.v = v_.data()->data();
   chunk.mods = &mods_.data()->phi;
   chunk.state = state_.data();
-  chunk.speed = r.speed.data();
-  chunk.bad = r.bad.data();
-  chunk.distance = r.distance.data();
-  chunk.min_distance = r.min_distance.data();
-  chunk.touch = r.touch.data();
+  chunk.speed = r_s.speed.data();
+  chunk.bad = r_s.bad.data();
+  chunk.distance = one_radius ? nullptr : r_s.distance.data();
+  chunk.min_distance = r_s.min_distance.data();
+  chunk.touch = r_s.touch.data();
   batch::compute_chunk(team_in, constants_, chunk);
 
   metrics::TeamAccumulator team;
   std::size_t first_bad = SIZE_MAX;
-  const double* dist = r.distance.data();
+  const double* dist = r_s.distance.data();
   constexpr double inf = std::numeric_limits<double>::infinity();
   if (one_radius) {
     // One body radius r: every pair is in both robots' lists with the same
@@ -492,14 +499,15 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
     double min_d = inf;
     for (std::size_t s = b; s < e; ++s) {
       const std::uint32_t i = orig_[s];
-      team.add_robot(metrics::lyapunov_V(a1_[s], a2_[s]), r.speed[s - b]);  // eq. (6); |v_s|
-      if (r.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
-      min_d = std::min(min_d, r.min_distance[s - b]);
-      if (r.touch[s - b]) {  // rare: the touching pairs in list order, each once
+      team.add_robot(metrics::lyapunov_V(rec_[s].a1, rec_[s].a2), r_s.speed[s - b]);  // eq. (6); |v_s|
+      if (r_s.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
+      min_d = std::min(min_d, r_s.min_distance[s - b]);
+      if (r_s.touch[s - b]) {  // rare: the touching pairs in list order, each once
         const std::uint32_t* list = lists.data() + nb_begin_[s];
-        const double* d = dist + nb_begin_[s];
         for (std::size_t k = 0; k < nb_count_[s]; ++k) {
-          if (orig_[list[k]] > i && d[k] - r_one - r_one <= 0.0) r.touching.emplace_back(i, orig_[list[k]]);
+          const std::uint32_t j = list[k];
+          // |q_s - q_j|: the kernel's Delta_ij, the same expression
+          if (orig_[j] > i && (rec_[s].q - rec_[j].q).norm() - r_one - r_one <= 0.0) r.touching.emplace_back(i, orig_[j]);
         }
       }
     }
@@ -511,8 +519,8 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   }
   for (std::size_t s = b; s < e; ++s) {
     const std::uint32_t i = orig_[s];
-    team.add_robot(metrics::lyapunov_V(a1_[s], a2_[s]), r.speed[s - b]);  // eq. (6); |v_s|
-    if (r.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
+    team.add_robot(metrics::lyapunov_V(rec_[s].a1, rec_[s].a2), r_s.speed[s - b]);  // eq. (6); |v_s|
+    if (r_s.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
     // Each pair once, from the robot with the lower original index (as
     // exact_chunk adds it: the same clearance bits), without a branch per
     // entry: which of the two comes first is a coin flip.
@@ -562,8 +570,8 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
     const std::uint32_t i = orig_[s];
     const control::RobotParams& p = param_table_[pidx_[s]];
     const curve::CurveSample own = sample(s);
-    sensor_.detect(i, q_[s], p.sensing_radius, count,
-                   [&](std::size_t k) { return std::pair<std::uint32_t, const Vec3&>(orig_[list[k]], q_[list[k]]); });
+    sensor_.detect(i, rec_[s].q, p.sensing_radius, count,
+                   [&](std::size_t k) { return std::pair<std::uint32_t, const Vec3&>(orig_[list[k]], rec_[list[k]].q); });
     r.sensed.clear();
     for (const sensing::Detection& d : sensor_.detections(i)) {
       r.sensed.push_back(controller_.sample(d.position, sid_[slot_of_[d.index]]));
@@ -571,7 +579,7 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
     const double kappa = ring_.active()
                              ? control::speed_factor(ring_.speed(i), own.tangent.norm(), controller_.team())
                              : 1.0;  // docs/spacing.md
-    controller_.compute(q_[s], own, sid_[s], p, r.sensed, out, {}, kappa);
+    controller_.compute(rec_[s].q, own, sid_[s], p, r.sensed, out, {}, kappa);
     double V = metrics::lyapunov_V(own.alpha1, own.alpha2);
     if (failures_.failed(i)) {  // `failures:` the robot holds its position
       out.v = Vec3::Zero();
@@ -582,11 +590,11 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
     mods_[s] = Mods{out.phi, out.lambda, out.rho};
     state_[s] = static_cast<std::uint8_t>(out.state);
     team.add_robot(V, out.speed);  // eq. (6); |v_s|
-    if (!out.finite() || !q_[s].allFinite()) first_bad = std::min<std::size_t>(first_bad, i);
+    if (!out.finite() || !rec_[s].q.allFinite()) first_bad = std::min<std::size_t>(first_bad, i);
     for (std::size_t k = 0; k < count; ++k) {  // the true Delta_ij, the controller's expression
       const std::uint32_t j = list[k];
       if (orig_[j] < i) continue;
-      team.add_pair(i, orig_[j], (q_[s] - q_[j]).norm(), p.radius, param_table_[pidx_[j]].radius, r.touching);
+      team.add_pair(i, orig_[j], (rec_[s].q - rec_[j].q).norm(), p.radius, param_table_[pidx_[j]].radius, r.touching);
     }
   }
   r.team = team;
@@ -594,11 +602,11 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
 }
 
 void SwarmEngine::advance(double dt) {
-  const std::size_t n = q_.size();
+  const std::size_t n = rec_.size();
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     float mx = 0.0f;
     for (std::size_t s = b; s < e; ++s) {
-      q_[s] += dt * v_[s];  // eq. (1), zero-order hold
+      rec_[s].q += dt * v_[s];  // eq. (1), zero-order hold
       travelled_[s] += static_cast<float>(v_[s].norm() * dt);
       mx = std::max(mx, travelled_[s]);
     }
@@ -613,7 +621,7 @@ void SwarmEngine::advance(double dt) {
 
 RobotCommand SwarmEngine::command(std::size_t i) const noexcept {
   const std::size_t s = slot_of_[i];
-  return RobotCommand{v_[s], a1_[s], a2_[s], mods_[s].phi, mods_[s].lambda, mods_[s].rho,
+  return RobotCommand{v_[s], rec_[s].a1, rec_[s].a2, mods_[s].phi, mods_[s].lambda, mods_[s].rho,
                       static_cast<control::ModulationState>(state_[s])};
 }
 
@@ -643,15 +651,16 @@ SwarmView SwarmEngine::view() {
 double SwarmEngine::mean_list_length() const noexcept {
   std::size_t total = 0;
   for (const auto& l : chunk_lists_) total += l.size();
-  return q_.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(q_.size());
+  return rec_.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(rec_.size());
 }
 
 std::size_t SwarmEngine::memory_bytes() const noexcept {
   std::size_t b = sid_.capacity() * sizeof(int) + param_table_.capacity() * sizeof(control::RobotParams);
-  b += (q_.capacity() + v_.capacity()) * sizeof(Vec3) + g_.capacity() * sizeof(Grads);
+  b += rec_.capacity() * sizeof(Record) + v_.capacity() * sizeof(Vec3) + g_.capacity() * sizeof(Grads);
+  b += pair_scratch_.capacity() * sizeof(Vec3);
   b += key_.capacity() * sizeof(std::uint64_t);
   b += moved_.capacity() * sizeof(Moved);
-  b += (a1_.capacity() + a2_.capacity()) * sizeof(double) + mods_.capacity() * sizeof(Mods);
+  b += mods_.capacity() * sizeof(Mods);
   b += state_.capacity() + (orig_.capacity() + pidx_.capacity() + slot_of_.capacity()) * sizeof(std::uint32_t);
   b += travelled_.capacity() * sizeof(float) + (nb_begin_.capacity() + nb_count_.capacity()) * sizeof(std::uint32_t);
   b += cell_key_.capacity() * sizeof(std::uint64_t) +

@@ -102,14 +102,14 @@ class SwarmEngine final : public BodyModel {
   void set_failures(FailureSchedule failures) { failures_ = std::move(failures); }
   const SpacingRing& spacing() const noexcept { return ring_; }
 
-  std::size_t size() const noexcept override { return q_.size(); }
+  std::size_t size() const noexcept override { return rec_.size(); }
   const control::Controller& controller() const noexcept override { return controller_; }
   unsigned threads() const noexcept { return pool_->size(); }
 
   /// Robot `i` (original index): its id and parameters.
   int id(std::size_t i) const noexcept { return sid_[slot_of_[i]]; }
   const control::RobotParams& params(std::size_t i) const noexcept { return param_table_[pidx_[slot_of_[i]]]; }
-  const Vec3& position(std::size_t i) const noexcept { return q_[slot_of_[i]]; }
+  const Vec3& position(std::size_t i) const noexcept { return rec_[slot_of_[i]].q; }
   const Vec3& velocity(std::size_t i) const noexcept { return v_[slot_of_[i]]; }
   RobotCommand command(std::size_t i) const noexcept;
   /// Robot `i`'s full output of the last compute_commands(); only with
@@ -124,7 +124,7 @@ class SwarmEngine final : public BodyModel {
   }
   RobotValues values(std::size_t i) const noexcept override {
     const std::size_t s = slot_of_[i];
-    return RobotValues{sid_[s], q_[s], a1_[s], a2_[s]};
+    return RobotValues{sid_[s], rec_[s].q, rec_[s].a1, rec_[s].a2};
   }
   /// The state in original order, materialised into buffers the engine
   /// keeps (allocated at the first call): outputs carry v, alpha1, alpha2,
@@ -143,10 +143,26 @@ class SwarmEngine final : public BodyModel {
   struct Mods {
     double phi, lambda, rho;
   };
+  /// One robot's position and what every neighbour derives about it (pass
+  /// 1): alpha1, alpha2 and the tangent t (eq. (4)), side by side in one
+  /// cache line, so that a neighbour is one 64-byte load (batch_kernel).
+  struct alignas(64) Record {
+    Vec3 q;
+    double a1, a2;
+    Vec3 t;
+  };
   /// The non-constant components of grad alpha1 = (a1x, a1y, 0) and
   /// grad alpha2 = (a2x, a2y, sigma), eq. (2).
   struct Grads {
     double a1x, a1y, a2x, a2y;
+  };
+  /// batch_chunk's scratch, one per thread: the kernel's per-robot results.
+  struct BatchScratch {
+    std::vector<double> distance;      // Delta_ij per list entry (teams of several radii)
+    std::vector<double> speed;         // |v| per robot
+    std::vector<std::uint8_t> bad;     // not finite, per robot
+    std::vector<double> min_distance;  // one radius: min Delta_ij, per robot
+    std::vector<std::uint8_t> touch;   // one radius: a body touches
   };
   struct ChunkResult {
     metrics::TeamAccumulator team;  // pass 2's figures of the chunk
@@ -155,11 +171,6 @@ class SwarmEngine final : public BodyModel {
     float travelled = 0.0f;  // advance(): the longest path since the rebuild in the chunk
     std::vector<control::NeighbourReport> reports;  // pass 2's scratch, kept across steps
     std::vector<control::NeighbourSample> sensed;    // sensing's scratch: the detections as samples
-    std::vector<double> distance;                    // batch_chunk's scratch: Delta_ij per list entry
-    std::vector<double> speed;                       // batch_chunk's scratch: |v| per robot
-    std::vector<std::uint8_t> bad;                   // batch_chunk's scratch: not finite, per robot
-    std::vector<double> min_distance;                // batch_chunk's scratch (one radius): min Delta_ij, per robot
-    std::vector<std::uint8_t> touch;                 // batch_chunk's scratch (one radius): a body touches
   };
 
   void rebuild();
@@ -187,9 +198,10 @@ class SwarmEngine final : public BodyModel {
   std::vector<int> sid_;  // id by slot (permuted with the robots: no random access in pass 2)
   std::vector<control::RobotParams> param_table_;
   // Per slot (spatial order):
-  std::vector<Vec3> q_, v_;
+  std::vector<Record> rec_;  // position and what a neighbour derives from it (pass 1)
+  std::vector<Vec3> v_;
   std::vector<Grads> g_;
-  std::vector<double> a1_, a2_;
+  std::vector<Vec3> pair_scratch_;  // the all-pairs fallback's positions (small teams only)
   std::vector<std::uint64_t> key_;  // cell key at the last rebuild (sorted, with orig_ as tie-break)
   std::vector<Mods> mods_;
   std::vector<std::uint8_t> state_;
