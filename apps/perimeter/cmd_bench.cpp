@@ -352,7 +352,7 @@ void add_bench(CLI::App& app, Action& action) {
                 "Skip the roofline: the memory-bandwidth probe (about 1 s, 384 MiB) and the vector unit's throughput probe");
   cmd->add_option("--simd", o->simd,
                   "Kinematic pass 2: auto (default: the widest vector unit of this CPU), off (the scalar loop) or a "
-                  "target of this CPU (AVX3, AVX2, SSE4, SSSE3, EMU128...; an unknown one lists them)");
+                  "target of this CPU (AVX3, AVX2, SSE4, SSSE3, SCALAR...; an unknown one lists them)");
   cmd->footer(
       "\nCases: robots evenly spaced on the paper's curve scaled to fit N (on_curve, two\n"
       "neighbours each) and a dense cloud in a 1 m tube around it (cloud, ~6 neighbours each),\n"

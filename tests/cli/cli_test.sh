@@ -262,8 +262,27 @@ PY
 # ---- bench: the real-time factor (issue 19): simulated s per wall s at one step per 1/rate s ----
 expect 0 "real time: 200 robots \(cloud, expression\) at 50 Hz: (yes|no), " bench --sizes 100 200 --seconds 0.05 -j 1 --no-roofline --csv "$WORK/bench.csv"
 expect 0 "real time: 100 robots \(on_curve, preset\) at 1000 Hz: (yes|no), " bench --sizes 100 --seconds 0.05 -j 1 --rate 1000 --no-roofline
-expect 0 "memory roof \(1 threads\): triad bandwidth [0-9.]+ GB/s" bench --sizes 100 --seconds 0.05 -j 1
+expect 0 "roofline \(1 threads\): memory: triad bandwidth [0-9.]+ GB/s" bench --sizes 100 --seconds 0.05 -j 1
 expect 2 "rate" bench --sizes 100 --rate 0
+# ---- bench: pass 2's vector target (issue 19): --simd auto|off|<target> ----
+expect 0 "pass 2: the scalar loop \(--simd off\)" bench --sizes 100 --seconds 0.05 -j 1 --no-roofline --simd off
+expect 2 "--simd: 'no-such-unit' is not a vector target of this CPU; expected auto, off or one of: " bench --sizes 100 --simd no-such-unit
+# The roofline table: the bound is the smaller roof and the fraction the rate over it.
+"$BIN" bench --sizes 100 --seconds 0.05 -j 1 --simd SCALAR --csv "$WORK/bench_emu.csv" > "$WORK/roof.txt" 2>&1
+/usr/bin/python3 - "$WORK/roof.txt" "$WORK/bench_emu.csv" <<'PY' && ok || bad "bench: roofline table"
+import csv, re, sys
+text = open(sys.argv[1]).read()
+assert "pass 2: vectorised across robots, SCALAR (" in text, text
+m = re.search(r"compute: SCALAR per core ([0-9.e+]+) G add/mul, ([0-9.e+]+) G div,\s+([0-9.e+]+) G sqrt", text)
+assert m and all(float(g) > 0 for g in m.groups()), text
+rows = [l.split() for l in text.splitlines() if re.match(r"(on_curve|cloud)\s+\S+\s+100\s+[0-9.e+]+\s+[0-9]+\s+[0-9.e+]+\s+[0-9.e+]+\s+(memory|compute)\s", l)]
+assert len(rows) == 4, text
+for r in rows:
+    rate, mem, comp, bound, frac = float(r[3]), float(r[5]), float(r[6]), r[7], float(r[8].rstrip("%"))
+    assert bound == ("memory" if mem <= comp else "compute"), r
+    assert abs(frac - 100 * rate / min(mem, comp)) <= 0.06 + 1e-3 * frac, r
+assert all(row["simd"] == "SCALAR" for row in csv.DictReader(open(sys.argv[2])))
+PY
 /usr/bin/python3 - "$WORK/bench.csv" <<'PY' && ok || bad "bench.csv: real_time_factor"
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))

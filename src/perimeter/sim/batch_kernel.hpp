@@ -68,7 +68,7 @@ struct Chunk {
 void compute_chunk(const Team& team, const Constants& k, const Chunk& chunk) noexcept;
 
 /// The vector targets compiled into this binary that this CPU supports, best
-/// first, by Highway's names ("AVX3", "AVX2", "SSE4", "SSSE3", "EMU128"...).
+/// first, by Highway's names ("AVX3", "AVX2", "SSE4", "SSSE3", "SCALAR"...).
 std::vector<std::string> available_targets();
 /// The target compute_chunk() uses now.
 std::string active_target();
