@@ -325,43 +325,33 @@ std::size_t LanesOfTarget() { return hn::Lanes(D()); }
 // class; the result is returned so that the loop is kept.
 constexpr int kChains = kProbeChains;
 
-double ProbeAddMul(std::int64_t iterations) {
+// kChains chains from start + 1e-3 i, each iteration x <- step(x).
+template <class Step>
+double RunChains(std::int64_t iterations, double start, const Step& step) {
   const D d;
   VD acc[kChains];
-  for (int i = 0; i < kChains; ++i) acc[i] = hn::Set(d, 1.0 + 1e-3 * i);
-  const VD m = hn::Set(d, 0.999999), a = hn::Set(d, 1e-3);
+  for (int i = 0; i < kChains; ++i) acc[i] = hn::Set(d, start + 1e-3 * i);
   for (std::int64_t it = 0; it < iterations; ++it) {
-    for (int i = 0; i < kChains; ++i) acc[i] = hn::Add(hn::Mul(acc[i], m), a);  // 2 operations
+    for (int i = 0; i < kChains; ++i) acc[i] = step(acc[i]);
   }
   VD sum = acc[0];
   for (int i = 1; i < kChains; ++i) sum = hn::Add(sum, acc[i]);
   return hn::GetLane(sum);
 }
 
-double ProbeDiv(std::int64_t iterations) {
-  const D d;
-  VD acc[kChains];
-  for (int i = 0; i < kChains; ++i) acc[i] = hn::Set(d, 1.5 + 1e-3 * i);
-  const VD c = hn::Set(d, 2.0);
-  for (std::int64_t it = 0; it < iterations; ++it) {
-    for (int i = 0; i < kChains; ++i) acc[i] = hn::Div(c, acc[i]);  // stays near 1.4
-  }
-  VD sum = acc[0];
-  for (int i = 1; i < kChains; ++i) sum = hn::Add(sum, acc[i]);
-  return hn::GetLane(sum);
+double ProbeAddMul(std::int64_t iterations) {  // 2 operations per step
+  const VD m = hn::Set(D(), 0.999999), a = hn::Set(D(), 1e-3);
+  return RunChains(iterations, 1.0, [&](VD x) { return hn::Add(hn::Mul(x, m), a); });
 }
 
-double ProbeSqrt(std::int64_t iterations) {
-  const D d;
-  VD acc[kChains];
-  for (int i = 0; i < kChains; ++i) acc[i] = hn::Set(d, 2.0 + 1e-3 * i);
-  const VD k = hn::Set(d, 3.7);
-  for (std::int64_t it = 0; it < iterations; ++it) {
-    for (int i = 0; i < kChains; ++i) acc[i] = hn::Sqrt(hn::Mul(acc[i], k));  // tends to 3.7
-  }
-  VD sum = acc[0];
-  for (int i = 1; i < kChains; ++i) sum = hn::Add(sum, acc[i]);
-  return hn::GetLane(sum);
+double ProbeDiv(std::int64_t iterations) {  // stays near 1.4
+  const VD c = hn::Set(D(), 2.0);
+  return RunChains(iterations, 1.5, [&](VD x) { return hn::Div(c, x); });
+}
+
+double ProbeSqrt(std::int64_t iterations) {  // tends to 3.7
+  const VD k = hn::Set(D(), 3.7);
+  return RunChains(iterations, 2.0, [&](VD x) { return hn::Sqrt(hn::Mul(x, k)); });
 }
 
 }  // namespace HWY_NAMESPACE
