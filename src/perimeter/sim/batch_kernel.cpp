@@ -60,19 +60,18 @@ HWY_INLINE VD Gather(const double* base, VI index) { return hn::GatherIndex(D(),
 // 8 doubles, 64-byte aligned) of the slots idx[0..L), one field per vector.
 // With 8 lanes (AVX-512): 8 aligned loads and an 8 x 8 transpose in
 // registers (24 shuffles), much cheaper than 8 gathers; else gathers.
-HWY_INLINE void LoadRecords(const double* rec, const std::int32_t* idx, VD f[8]) {
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  __m512d r[8];
-  for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * static_cast<std::ptrdiff_t>(idx[l]));
+// The 8 x 8 transpose of doubles: out[f][l] = in[l][f] (its own inverse).
+HWY_INLINE void Transpose8(const __m512d in[8], __m512d out[8]) {
   __m512d t[8];
   for (int l = 0; l < 4; ++l) {
-    t[2 * l] = _mm512_unpacklo_pd(r[2 * l], r[2 * l + 1]);      // fields 0 2 4 6 of records 2l, 2l+1
-    t[2 * l + 1] = _mm512_unpackhi_pd(r[2 * l], r[2 * l + 1]);  // fields 1 3 5 7
+    t[2 * l] = _mm512_unpacklo_pd(in[2 * l], in[2 * l + 1]);      // fields 0 2 4 6 of rows 2l, 2l+1
+    t[2 * l + 1] = _mm512_unpackhi_pd(in[2 * l], in[2 * l + 1]);  // fields 1 3 5 7
   }
   const __m512i blocks_lo = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
   const __m512i blocks_hi = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
   __m512d u[8];
-  for (int h = 0; h < 2; ++h) {  // records 0-3, then 4-7
+  for (int h = 0; h < 2; ++h) {  // rows 0-3, then 4-7
     u[4 * h + 0] = _mm512_permutex2var_pd(t[4 * h + 0], blocks_lo, t[4 * h + 2]);  // fields 0 | 4
     u[4 * h + 1] = _mm512_permutex2var_pd(t[4 * h + 0], blocks_hi, t[4 * h + 2]);  // fields 2 | 6
     u[4 * h + 2] = _mm512_permutex2var_pd(t[4 * h + 1], blocks_lo, t[4 * h + 3]);  // fields 1 | 5
@@ -80,20 +79,89 @@ HWY_INLINE void LoadRecords(const double* rec, const std::int32_t* idx, VD f[8])
   }
   const __m512i halves_lo = _mm512_set_epi64(11, 10, 9, 8, 3, 2, 1, 0);
   const __m512i halves_hi = _mm512_set_epi64(15, 14, 13, 12, 7, 6, 5, 4);
-  f[0].raw = _mm512_permutex2var_pd(u[0], halves_lo, u[4]);
-  f[4].raw = _mm512_permutex2var_pd(u[0], halves_hi, u[4]);
-  f[2].raw = _mm512_permutex2var_pd(u[1], halves_lo, u[5]);
-  f[6].raw = _mm512_permutex2var_pd(u[1], halves_hi, u[5]);
-  f[1].raw = _mm512_permutex2var_pd(u[2], halves_lo, u[6]);
-  f[5].raw = _mm512_permutex2var_pd(u[2], halves_hi, u[6]);
-  f[3].raw = _mm512_permutex2var_pd(u[3], halves_lo, u[7]);
-  f[7].raw = _mm512_permutex2var_pd(u[3], halves_hi, u[7]);
+  out[0] = _mm512_permutex2var_pd(u[0], halves_lo, u[4]);
+  out[4] = _mm512_permutex2var_pd(u[0], halves_hi, u[4]);
+  out[2] = _mm512_permutex2var_pd(u[1], halves_lo, u[5]);
+  out[6] = _mm512_permutex2var_pd(u[1], halves_hi, u[5]);
+  out[1] = _mm512_permutex2var_pd(u[2], halves_lo, u[6]);
+  out[5] = _mm512_permutex2var_pd(u[2], halves_hi, u[6]);
+  out[3] = _mm512_permutex2var_pd(u[3], halves_lo, u[7]);
+  out[7] = _mm512_permutex2var_pd(u[3], halves_hi, u[7]);
+}
+#endif
+
+HWY_INLINE void LoadRecords(const double* rec, const std::int32_t* idx, VD f[8]) {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  __m512d r[8], c[8];
+  for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * static_cast<std::ptrdiff_t>(idx[l]));
+  Transpose8(r, c);
+  for (int k = 0; k < 8; ++k) f[k].raw = c[k];
 #else
   const D d;
   const hn::Rebind<std::int32_t, D> d32;
   const VI index = hn::ShiftLeft<3>(hn::PromoteTo(DI(), hn::LoadU(d32, idx)));
   for (int k = 0; k < 8; ++k) f[k] = hn::GatherIndex(d, rec + k, index);
 #endif
+}
+
+// Pass 1's bookkeeping around the curve's batch evaluation (Pass1Positions
+// before it, Pass1Store after), for n consecutive records; the scalar loop
+// is the reference (and the tail, and every target but AVX-512).
+void Pass1Positions(const double* rec, std::size_t n, double* x, double* y) {
+  std::size_t k = 0;
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  for (; k + 8 <= n; k += 8) {
+    __m512d r[8], c[8];
+    for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * (k + l));
+    Transpose8(r, c);
+    _mm512_storeu_pd(x + k, c[0]);
+    _mm512_storeu_pd(y + k, c[1]);
+  }
+#endif
+  for (; k < n; ++k) {
+    x[k] = rec[8 * k];
+    y[k] = rec[8 * k + 1];
+  }
+}
+
+// rec's alpha1, alpha2 (eq. (2)) and tangent t = (a1x, a1y, 0) x (a2x, a2y,
+// sigma) (Eigen's cross, term by term), g's four gradient components.
+void Pass1Store(double* rec, double* g, std::size_t n, double sigma, const double* v1, const double* d1x,
+                const double* d1y, const double* vp, const double* dpx, const double* dpy) {
+  std::size_t k = 0;
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  const __m512d s = _mm512_set1_pd(sigma), zero = _mm512_setzero_pd(), sign = _mm512_set1_pd(-0.0);
+  for (; k + 8 <= n; k += 8) {
+    __m512d r[8], c[8];
+    for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * (k + l));
+    Transpose8(r, c);
+    const __m512d a1x = _mm512_loadu_pd(d1x + k), a1y = _mm512_loadu_pd(d1y + k);
+    const __m512d a2x = _mm512_xor_pd(_mm512_loadu_pd(dpx + k), sign);  // -dPhi/dx
+    const __m512d a2y = _mm512_xor_pd(_mm512_loadu_pd(dpy + k), sign);
+    c[3] = _mm512_loadu_pd(v1 + k);
+    c[4] = _mm512_sub_pd(_mm512_mul_pd(s, c[2]), _mm512_loadu_pd(vp + k));  // sigma z - Phi
+    c[5] = _mm512_sub_pd(_mm512_mul_pd(a1y, s), _mm512_mul_pd(zero, a2y));
+    c[6] = _mm512_sub_pd(_mm512_mul_pd(zero, a2x), _mm512_mul_pd(a1x, s));
+    c[7] = _mm512_sub_pd(_mm512_mul_pd(a1x, a2y), _mm512_mul_pd(a1y, a2x));
+    Transpose8(c, r);
+    for (int l = 0; l < 8; ++l) _mm512_store_pd(rec + 8 * (k + l), r[l]);
+    const D d;
+    hn::StoreInterleaved4(VD{a1x}, VD{a1y}, VD{a2x}, VD{a2y}, d, g + 4 * k);
+  }
+#endif
+  for (; k < n; ++k) {
+    double* r = rec + 8 * k;
+    const double a1x = d1x[k], a1y = d1y[k], a2x = -dpx[k], a2y = -dpy[k];
+    r[3] = v1[k];
+    r[4] = sigma * r[2] - vp[k];  // eq. (2)
+    r[5] = a1y * sigma - 0.0 * a2y;  // eq. (4), third term
+    r[6] = 0.0 * a2x - a1x * sigma;
+    r[7] = a1x * a2y - a1y * a2x;
+    g[4 * k] = a1x;
+    g[4 * k + 1] = a1y;
+    g[4 * k + 2] = a2x;
+    g[4 * k + 3] = a2y;
+  }
 }
 
 HWY_INLINE V32 Gather32(const std::uint32_t* base, V32 index) {
@@ -363,6 +431,8 @@ namespace perimeter::sim::batch {
 
 HWY_EXPORT(ComputeChunk);
 HWY_EXPORT(LanesOfTarget);
+HWY_EXPORT(Pass1Positions);
+HWY_EXPORT(Pass1Store);
 HWY_EXPORT(ProbeAddMul);
 HWY_EXPORT(ProbeDiv);
 HWY_EXPORT(ProbeSqrt);
@@ -372,6 +442,15 @@ void compute_chunk(const Team& team, const Constants& k, const Chunk& chunk) noe
 }
 
 std::size_t lanes() { return HWY_DYNAMIC_DISPATCH(LanesOfTarget)(); }
+
+void pass1_positions(const double* rec, std::size_t n, double* x, double* y) noexcept {
+  HWY_DYNAMIC_DISPATCH(Pass1Positions)(rec, n, x, y);
+}
+
+void pass1_store(double* rec, double* g, std::size_t n, double sigma, const double* v1, const double* d1x,
+                 const double* d1y, const double* vp, const double* dpx, const double* dpy) noexcept {
+  HWY_DYNAMIC_DISPATCH(Pass1Store)(rec, g, n, sigma, v1, d1x, d1y, vp, dpx, dpy);
+}
 
 namespace {
 

@@ -67,6 +67,16 @@ struct Chunk {
 /// loop of SwarmEngine (speed factor 1, no failures).
 void compute_chunk(const Team& team, const Constants& k, const Chunk& chunk) noexcept;
 
+/// Pass 1 around the curve's batch evaluation, for n consecutive records
+/// (Team::rec layout) from `rec`: x[k], y[k] the positions' x and y ...
+void pass1_positions(const double* rec, std::size_t n, double* x, double* y) noexcept;
+/// ... then each record's alpha1 = v1, alpha2 = sigma z - vp (eq. (2)) and
+/// tangent (eq. (4), as Curve::evaluate forms it from grad alpha1 = (d1x,
+/// d1y, 0) and grad alpha2 = (-dpx, -dpy, sigma)), and g's four gradient
+/// components per robot (a1x, a1y, a2x, a2y). The same bits on every target.
+void pass1_store(double* rec, double* g, std::size_t n, double sigma, const double* v1, const double* d1x,
+                 const double* d1y, const double* vp, const double* dpx, const double* dpy) noexcept;
+
 /// The vector targets compiled into this binary that this CPU supports, best
 /// first, by Highway's names ("AVX3", "AVX2", "SSE4", "SSSE3", "SCALAR"...).
 std::vector<std::string> available_targets();

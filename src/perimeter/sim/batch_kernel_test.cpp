@@ -116,6 +116,49 @@ void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>
   }
 }
 
+// Pass 1's bookkeeping (pass1_positions, pass1_store) on every target: the
+// record's alpha1, alpha2 and tangent and the gradients are Curve::evaluate's
+// bits, for batch sizes around the vector width, with zeros and overflow.
+TEST(BatchKernel, Pass1GivesCurveEvaluateBits) {
+  TargetGuard guard;
+  const curve::Curve c = curve::scale_curve(curve::make_paper_curve(), 3.7);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> U(-9.0, 9.0);
+  for (const std::string& target : batch::available_targets()) {
+    ASSERT_TRUE(batch::force_target(target));
+    for (const std::size_t n : {std::size_t{1}, std::size_t{7}, std::size_t{8}, std::size_t{9}, std::size_t{63}}) {
+      struct alignas(64) Rec {
+        double f[8];
+      };
+      std::vector<Rec> rec(n);
+      std::vector<double> x(n), y(n), v1(n), d1x(n), d1y(n), vp(n), dpx(n), dpy(n), g(4 * n);
+      for (std::size_t k = 0; k < n; ++k) {
+        rec[k] = Rec{{U(rng), U(rng), U(rng), 0, 0, 0, 0, 0}};
+        if (k == 2) rec[k].f[0] = rec[k].f[1] = 0.0;  // zero gradients: the tangent's zero signs
+        if (k == 5) rec[k].f[0] = 1e200;                // overflow
+      }
+      batch::pass1_positions(rec.data()->f, n, x.data(), y.data());
+      c.alpha1().eval_grad_batch(n, x.data(), y.data(), v1.data(), d1x.data(), d1y.data());
+      c.phi().eval_grad_batch(n, x.data(), y.data(), vp.data(), dpx.data(), dpy.data());
+      batch::pass1_store(rec.data()->f, g.data(), n, c.sigma(), v1.data(), d1x.data(), d1y.data(), vp.data(),
+                         dpx.data(), dpy.data());
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec3 q(rec[k].f[0], rec[k].f[1], rec[k].f[2]);
+        ASSERT_EQ(bits(x[k]), bits(q.x()));
+        ASSERT_EQ(bits(y[k]), bits(q.y()));
+        const curve::CurveSample want = c.evaluate(q);
+        const double got[8] = {rec[k].f[3], rec[k].f[4], rec[k].f[5], rec[k].f[6], rec[k].f[7],
+                               g[4 * k], g[4 * k + 1], g[4 * k + 2]};
+        const double ref[8] = {want.alpha1, want.alpha2, want.tangent.x(), want.tangent.y(), want.tangent.z(),
+                               want.grad_alpha1.x(), want.grad_alpha1.y(), want.grad_alpha2.x()};
+        for (int f = 0; f < 8; ++f) ASSERT_EQ(bits(got[f]), bits(ref[f])) << target << " n " << n << " robot " << k << " field " << f;
+        ASSERT_EQ(bits(g[4 * k + 3]), bits(want.grad_alpha2.y()));
+        ASSERT_EQ(bits(rec[k].f[2]), bits(q.z()));  // the position is kept
+      }
+    }
+  }
+}
+
 TEST(BatchKernel, TargetsAreListedAndCanBeForced) {
   TargetGuard guard;
   const auto targets = batch::available_targets();

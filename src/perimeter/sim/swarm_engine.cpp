@@ -305,20 +305,12 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     const double sigma = curve.sigma();
     for (std::size_t s0 = b; s0 < e; s0 += kB) {
       const std::size_t m = std::min(kB, e - s0);
-      for (std::size_t k = 0; k < m; ++k) {
-        x[k] = rec_[s0 + k].q.x();
-        y[k] = rec_[s0 + k].q.y();
-      }
+      double* rec = rec_[s0].q.data();
+      batch::pass1_positions(rec, m, x, y);
       curve.alpha1().eval_grad_batch(m, x, y, v1, d1x, d1y);
       curve.phi().eval_grad_batch(m, x, y, vp, dpx, dpy);
-      for (std::size_t k = 0; k < m; ++k) {
-        const std::size_t s = s0 + k;
-        Record& r = rec_[s];
-        r.a1 = v1[k];
-        r.a2 = sigma * r.q.z() - vp[k];  // eq. (2)
-        g_[s] = Grads{d1x[k], d1y[k], -dpx[k], -dpy[k]};
-        r.t = tangent(g_[s], sigma);  // eq. (4), third term
-      }
+      // alpha2 = sigma z - Phi (eq. (2)), the gradients, the tangent (eq. (4)).
+      batch::pass1_store(rec, &g_[s0].a1x, m, sigma, v1, d1x, d1y, vp, dpx, dpy);
     }
   });
   // Even spacing: every robot's phase, the messages of the last step, its

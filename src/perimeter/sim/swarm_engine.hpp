@@ -151,6 +151,8 @@ class SwarmEngine final : public BodyModel {
     double a1, a2;
     Vec3 t;
   };
+  static_assert(sizeof(Record) == 8 * sizeof(double) && sizeof(Vec3) == 3 * sizeof(double),
+                "batch::Team::rec: x, y, z, alpha1, alpha2, tx, ty, tz");
   /// The non-constant components of grad alpha1 = (a1x, a1y, 0) and
   /// grad alpha2 = (a2x, a2y, sigma), eq. (2).
   struct Grads {
