@@ -207,10 +207,10 @@ void Expression::eval_grad_batch(std::size_t n, const double* x, const double* y
                                  double* dy) const noexcept {
   if (poly_.empty()) {
     for (std::size_t k = 0; k < n; ++k) {
-      const Jet<1> j = ExpressionCompiler::run<1>(*this, x[k], y[k]);
-      value[k] = j.v;
-      dx[k] = j.dx;
-      dy[k] = j.dy;
+      const PlanarGrad g = eval_grad(x[k], y[k]);
+      value[k] = g.value;
+      dx[k] = g.dx;
+      dy[k] = g.dy;
     }
     return;
   }

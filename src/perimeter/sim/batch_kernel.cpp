@@ -54,6 +54,12 @@ HWY_INLINE void ProjectF(VD gx, VD gy, VD gz, VD& bx, VD& by, VD& bz) {
   bz = hn::IfThenElse(keep, bz, hn::Sub(bz, hn::Mul(s, gz)));
 }
 
+// eq. (4), one component: -phi f_{a2}(grad a1^2) - lambda f_{a1}(grad a2^2)
+// + rho t in control::vector_field's order.
+HWY_INLINE VD Field(VD phi, VD lambda, VD rho, VD f1, VD f2, VD t) {
+  return hn::Add(hn::Sub(hn::Mul(hn::Neg(phi), f1), hn::Mul(lambda, f2)), hn::Mul(rho, t));
+}
+
 HWY_INLINE VD Gather(const double* base, VI index) { return hn::GatherIndex(D(), base, index); }
 
 // The records (SwarmEngine::Record: x, y, z, alpha1, alpha2, tx, ty, tz;
@@ -189,9 +195,7 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const bool one_radius = !std::isnan(k.one_radius);
   const VD radius = hn::Set(d, one_radius ? k.one_radius : 0.0), inf = hn::Inf(d);
   // The list position of lanes past their list: the distance array's sink.
-  std::size_t list_size = 0;
-  for (std::size_t s = c.begin; s < c.end; ++s) list_size = std::max<std::size_t>(list_size, t.nb_begin[s] + t.nb_count[s]);
-  const VI sink = hn::Set(di, static_cast<std::int64_t>(list_size));
+  const VI sink = hn::Set(di, static_cast<std::int64_t>(c.list_size));
 
   for (std::size_t s0 = c.begin; s0 < c.end; s0 += L) {
     const std::size_t valid = std::min(L, c.end - s0);
@@ -296,27 +300,23 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     const VD b1x = p1x, b1y = p1y, b1z = p1z;
     ProjectF(p2x, p2y, p2z, p1x, p1y, p1z);  // f_{a2}(grad a1^2)
     ProjectF(b1x, b1y, b1z, p2x, p2y, p2z);  // f_{a1}(grad a2^2)
-    const VD m_phi = hn::Neg(phi);
-    const VD ux = hn::Add(hn::Sub(hn::Mul(m_phi, p1x), hn::Mul(lambda, p2x)), hn::Mul(rho, tx));
-    const VD uy = hn::Add(hn::Sub(hn::Mul(m_phi, p1y), hn::Mul(lambda, p2y)), hn::Mul(rho, ty));
-    const VD uz = hn::Add(hn::Sub(hn::Mul(m_phi, p1z), hn::Mul(lambda, p2z)), hn::Mul(rho, tz));
+    const VD ux = Field(phi, lambda, rho, p1x, p2x, tx), uy = Field(phi, lambda, rho, p1y, p2y, ty);
+    const VD uz = Field(phi, lambda, rho, p1z, p2z, tz);
     const VD u_norm = hn::Sqrt(Dot3(ux, uy, uz, ux, uy, uz));
     // The velocity limit (Sec. 5.2; control::limit_velocity, limited_speed).
     VD vx, vy, vz, speed;
-    if (k.saturation == 1) {  // normalize
-      const MD pos = hn::Gt(u_norm, zero);
-      const VD f = hn::Div(v_max, u_norm);
-      vx = hn::IfThenElseZero(pos, hn::Mul(ux, f));
-      vy = hn::IfThenElseZero(pos, hn::Mul(uy, f));
-      vz = hn::IfThenElseZero(pos, hn::Mul(uz, f));
-      speed = hn::IfThenElseZero(pos, v_max);
-    } else if (k.saturation == 2) {  // scaled: |u_free| is eq. (4) with phi = lambda = rho = 1
-      const VD m_one = hn::Neg(one);
-      const VD fx = hn::Add(hn::Sub(hn::Mul(m_one, p1x), hn::Mul(one, p2x)), hn::Mul(one, tx));
-      const VD fy = hn::Add(hn::Sub(hn::Mul(m_one, p1y), hn::Mul(one, p2y)), hn::Mul(one, ty));
-      const VD fz = hn::Add(hn::Sub(hn::Mul(m_one, p1z), hn::Mul(one, p2z)), hn::Mul(one, tz));
-      const VD free_norm = hn::Sqrt(Dot3(fx, fy, fz, fx, fy, fz));
-      const VD m = hn::IfThenElse(hn::Gt(u_norm, free_norm), u_norm, free_norm);
+    if (k.saturation == 1 || k.saturation == 2) {
+      // normalize: m = |u|; scaled: m = max(|u|, |u_free|), u_free eq. (4)
+      // with phi = lambda = rho = 1. v = v_max u / m (0 when m = 0), |v| =
+      // v_max n / m (v_max when n = m): for normalize the same values as
+      // limit_velocity's own branch (n = m).
+      VD m = u_norm;
+      if (k.saturation == 2) {
+        const VD fx = Field(one, one, one, p1x, p2x, tx), fy = Field(one, one, one, p1y, p2y, ty);
+        const VD fz = Field(one, one, one, p1z, p2z, tz);
+        const VD free_norm = hn::Sqrt(Dot3(fx, fy, fz, fx, fy, fz));
+        m = hn::IfThenElse(hn::Gt(u_norm, free_norm), u_norm, free_norm);
+      }
       const MD pos = hn::Gt(m, zero);
       const VD f = hn::Div(v_max, m);
       vx = hn::IfThenElseZero(pos, hn::Mul(ux, f));

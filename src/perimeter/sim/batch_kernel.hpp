@@ -53,6 +53,7 @@ struct Constants {
 struct Chunk {
   std::size_t begin = 0, end = 0;
   const std::uint32_t* lists = nullptr;  ///< the chunk's list array (slots)
+  std::size_t list_size = 0;              ///< its length (distance's sink is entry list_size)
   double* v = nullptr;          ///< x, y, z per slot: the command (engine array)
   double* mods = nullptr;       ///< phi, lambda, rho per slot (engine array)
   std::uint8_t* state = nullptr;  ///< control::ModulationState per slot (engine array)

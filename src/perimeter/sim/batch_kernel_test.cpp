@@ -89,6 +89,8 @@ void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>
     t2.clear();
     const auto m1 = ref.compute_commands(0.02 * k, t1);
     const auto m2 = vec.compute_commands(0.02 * k, t2);
+    ASSERT_FALSE(ref.last_pass_vectorised()) << what;  // the two paths really differ
+    ASSERT_TRUE(vec.last_pass_vectorised()) << what;
     for (std::size_t i = 0; i < robots.size(); ++i) {
       const RobotCommand a = ref.command(i), b = vec.command(i);
       for (int d = 0; d < 3; ++d) ASSERT_EQ(bits(a.v[d]), bits(b.v[d])) << what << " step " << k << " robot " << i << " v[" << d << "]";

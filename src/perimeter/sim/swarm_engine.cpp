@@ -124,7 +124,7 @@ curve::CurveSample SwarmEngine::sample(std::size_t s) const noexcept {
   cs.alpha2 = rec_[s].a2;
   cs.grad_alpha1 = Vec3(g_[s].a1x, g_[s].a1y, 0.0);
   cs.grad_alpha2 = Vec3(g_[s].a2x, g_[s].a2y, controller_.curve().sigma());
-  cs.tangent = rec_[s].t;  // tangent(g_[s], sigma), stored by pass 1
+  cs.tangent = rec_[s].t;  // grad alpha1 x grad alpha2, stored by pass 1 (pass1_store)
   return cs;
 }
 
@@ -328,6 +328,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   // that the paper's run (both off) has no per-robot test of either and its
   // kappa_i is the constant 1 (the controller's paper branch, folded).
   const bool spacing = ring_.active(), failing = failures_.active();
+  last_vectorised_ = !sensing && !spacing && !failing && vectorised_ && full_.empty();
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     if (sensing) {  // through the sensing layer; the exact loop stays as it was
       sensed_chunk(c, b, e);
@@ -335,7 +336,7 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
       failing ? exact_chunk<true, true>(c, b, e) : exact_chunk<true, false>(c, b, e);
     } else if (failing) {
       exact_chunk<false, true>(c, b, e);
-    } else if (vectorised_ && full_.empty()) {  // the paper's run
+    } else if (last_vectorised_) {  // the paper's run
       batch_chunk(c, b, e);
     } else {
       exact_chunk<false, false>(c, b, e);
@@ -467,6 +468,7 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   chunk.begin = b;
   chunk.end = e;
   chunk.lists = lists.data();
+  chunk.list_size = lists.size();
   chunk.v = v_.data()->data();
   chunk.mods = &mods_.data()->phi;
   chunk.state = state_.data();

@@ -135,6 +135,9 @@ class SwarmEngine final : public BodyModel {
   /// Bytes held by the engine (state, lists, scratch).
   std::size_t memory_bytes() const noexcept;
   std::size_t list_rebuilds() const noexcept { return rebuilds_; }
+  /// Whether the last compute_commands() ran pass 2 through the vectorised
+  /// kernel (batch_kernel.hpp) rather than the scalar loop.
+  bool last_pass_vectorised() const noexcept { return last_vectorised_; }
   double list_radius() const noexcept { return list_radius_; }
   /// Average list length at the last rebuild.
   double mean_list_length() const noexcept;
@@ -185,16 +188,12 @@ class SwarmEngine final : public BodyModel {
   void order_by_cell();
   void permute_in_place();
   curve::CurveSample sample(std::size_t s) const noexcept;
-  /// t = grad alpha1 x grad alpha2 from pass 1's gradients, exactly as
-  /// Curve::evaluate forms it (eq. (4), third term).
-  static Vec3 tangent(const Grads& g, double sigma) noexcept {
-    return Vec3(g.a1x, g.a1y, 0.0).cross(Vec3(g.a2x, g.a2y, sigma));
-  }
 
   control::Controller controller_;
   std::unique_ptr<ThreadPool> pool_;
   std::size_t chunk_;
   bool vectorised_;
+  bool last_vectorised_ = false;
   double skin_;
   double list_radius_;
   std::vector<int> sid_;  // id by slot (permuted with the robots: no random access in pass 2)
