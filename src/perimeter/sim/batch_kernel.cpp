@@ -178,11 +178,11 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const D d;
   const DI di;
   const D32 d32;
+  const hn::Rebind<std::uint8_t, D> du8;
   const std::size_t L = hn::Lanes(d);
   constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(double);
   HWY_ALIGN double out_v[3][kMax], out_m[3][kMax], out_speed[kMax], out_state[kMax], out_bad[kMax];
   HWY_ALIGN double out_min[kMax], out_touch[kMax];
-  HWY_ALIGN std::int64_t counts[kMax];
   HWY_ALIGN std::int32_t lane_slot[kMax], lane_j[kMax];
 
   const VD zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
@@ -208,13 +208,12 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     LoadRecords(t.rec, lane_slot, own);
     const VD qx = own[0], qy = own[1], qz = own[2], a1 = own[3], a2 = own[4], tx = own[5], ty = own[6], tz = own[7];
     VD g1x, g1y, g2x, g2y;
-    V32 kind32, begin32, count32, id32;
+    V32 kind32, begin32, count32;
     if (valid == L) {  // consecutive slots: plain and de-interleaving loads
       hn::LoadInterleaved4(d, t.g + 4 * s0, g1x, g1y, g2x, g2y);
       kind32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.pidx + s0));
       begin32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.nb_begin + s0));
       count32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(t.nb_count + s0));
-      id32 = hn::LoadU(d32, t.ids + s0);
     } else {  // the chunk's tail: gathers with the last slot repeated
       const VI slot4 = hn::ShiftLeft<2>(slot);
       g1x = Gather(t.g, slot4);
@@ -224,20 +223,19 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       kind32 = Gather32(t.pidx, slot32);
       begin32 = Gather32(t.nb_begin, slot32);
       count32 = Gather32(t.nb_count, slot32);
-      id32 = hn::GatherIndex(d32, t.ids, slot32);
     }
-    const VD R = Gather(t.params + 1, hn::ShiftLeft<1>(hn::PromoteTo(di, kind32)));  // R_i (Def. 1)
+    const VD R = t.one_kind ? hn::Set(d, t.params[1])
+                            : Gather(t.params + 1, hn::ShiftLeft<1>(hn::PromoteTo(di, kind32)));  // R_i (Def. 1)
     const VI begin = hn::PromoteTo(di, begin32);
     const VI count = hn::PromoteTo(di, count32);
-    const VI id = hn::PromoteTo(di, id32);
 
     const VD abs_a1 = hn::Abs(a1), abs_a2 = hn::Abs(a2);
     const VD own_t = banded ? hn::Sqrt(Dot3(tx, ty, tz, tx, ty, tz)) : zero;
     const VD delta_den = hn::Sub(hn::Mul(R, R), d1_sq);  // Def. 3 denominator
 
-    hn::Store(count, di, counts);
-    std::int64_t kmax = 0;
-    for (std::size_t l = 0; l < L; ++l) kmax = std::max(kmax, counts[l]);
+    const std::size_t batch = (s0 - c.begin) / L;
+    const std::uint32_t* entries = c.lane_entries + c.lane_batches[2 * batch];
+    const auto kmax = static_cast<std::int64_t>(c.lane_batches[2 * batch + 1]);
 
     VD xi_phi = one, xi_lambda = one, xi_rho = one, theta = one;
     VD min_dist = inf;
@@ -246,9 +244,9 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       const VI kv = hn::Set(di, n);
       const auto active_i = hn::Lt(kv, count);
       const MD active = hn::RebindMask(d, active_i);
-      const V32 kv32 = hn::Set(d32, static_cast<std::int32_t>(n));
-      const V32 pos32 = hn::IfThenElseZero(hn::Lt(kv32, count32), hn::Add(begin32, kv32));
-      const V32 j32 = Gather32(c.lists, pos32);
+      // The L lanes' entries n (lane_lists): slot, kLowerId bit.
+      const V32 e32 = hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(entries) + n * static_cast<std::int64_t>(L));
+      const V32 j32 = hn::And(e32, hn::Set(d32, 0x7FFFFFFF));
       hn::Store(j32, d32, lane_j);
       VD nb[8];  // the neighbours' records
       LoadRecords(t.rec, lane_j, nb);
@@ -265,8 +263,7 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       const VD delta_star =
           hn::IfThenElse(hn::Gt(dist, d1), one, hn::IfThenElseZero(hn::Ge(dist, d0), hn::Div(hn::Sub(dist_sq, d0_sq), star_den)));
       // Def. 6 (READING-NOTES.md): j in Xi^i means j has priority over i.
-      const VI id_j = hn::PromoteTo(di, hn::GatherIndex(d32, t.ids, j32));
-      const MD lower = hn::RebindMask(d, hn::Lt(id_j, id));
+      const MD lower = hn::RebindMask(d, hn::Lt(hn::PromoteTo(di, e32), hn::Zero(di)));  // id_j < id_i
       const MD p_phi = Yields(abs_a1, hn::Abs(nb[3]), zero, lower);
       const MD p_lambda = Yields(abs_a2, hn::Abs(nb[4]), zero, lower);
       const VD tjx = nb[5], tjy = nb[6], tjz = nb[7];
@@ -348,14 +345,12 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       hn::StoreInterleaved3(vx, vy, vz, d, c.v + 3 * s0);
       hn::StoreInterleaved3(phi, lambda, rho, d, c.mods + 3 * s0);
       hn::StoreU(speed, d, c.speed + off);
-      hn::Store(state, d, out_state);
-      hn::Store(bad, d, out_bad);
-      hn::Store(touched, d, out_touch);
-      if (one_radius) hn::StoreU(min_dist, d, c.min_distance + off);
-      for (std::size_t l = 0; l < L; ++l) {
-        c.state[s0 + l] = static_cast<std::uint8_t>(out_state[l]);
-        c.bad[off + l] = static_cast<std::uint8_t>(out_bad[l]);
-        if (one_radius) c.touch[off + l] = static_cast<std::uint8_t>(out_touch[l]);
+      // 0, 1 or 2 as bytes: doubles to int32 to uint8 lanes.
+      hn::StoreU(hn::DemoteTo(du8, hn::DemoteTo(d32, state)), du8, c.state + s0);
+      hn::StoreU(hn::DemoteTo(du8, hn::DemoteTo(d32, bad)), du8, c.bad + off);
+      if (one_radius) {
+        hn::StoreU(min_dist, d, c.min_distance + off);
+        hn::StoreU(hn::DemoteTo(du8, hn::DemoteTo(d32, touched)), du8, c.touch + off);
       }
       continue;
     }
@@ -442,6 +437,31 @@ void compute_chunk(const Team& team, const Constants& k, const Chunk& chunk) noe
 }
 
 std::size_t lanes() { return HWY_DYNAMIC_DISPATCH(LanesOfTarget)(); }
+
+void lane_lists(std::size_t begin, std::size_t end, std::size_t lanes, const std::uint32_t* lists,
+                const std::uint32_t* nb_begin, const std::uint32_t* nb_count, const std::int32_t* ids,
+                std::vector<std::uint32_t>& entries, std::vector<std::uint32_t>& batches) {
+  entries.clear();
+  batches.clear();
+  if (begin >= end || lanes == 0) return;
+  for (std::size_t s0 = begin; s0 < end; s0 += lanes) {
+    std::uint32_t kmax = 0;
+    for (std::size_t l = 0; l < lanes; ++l) kmax = std::max(kmax, nb_count[std::min(s0 + l, end - 1)]);
+    batches.push_back(static_cast<std::uint32_t>(entries.size()));
+    batches.push_back(kmax);
+    for (std::uint32_t n = 0; n < kmax; ++n) {
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const std::size_t s = std::min(s0 + l, end - 1);  // as the kernel's lanes past the end
+        if (n < nb_count[s]) {
+          const std::uint32_t j = lists[nb_begin[s] + n];
+          entries.push_back(j | (ids[j] < ids[s] ? kLowerId : 0u));
+        } else {
+          entries.push_back(static_cast<std::uint32_t>(s));
+        }
+      }
+    }
+  }
+}
 
 void pass1_positions(const double* rec, std::size_t n, double* x, double* y) noexcept {
   HWY_DYNAMIC_DISPATCH(Pass1Positions)(rec, n, x, y);

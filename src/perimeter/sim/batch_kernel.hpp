@@ -26,12 +26,29 @@ struct Team {
   /// as Curve::evaluate forms it), 8 doubles, 64-byte aligned.
   const double* rec = nullptr;
   const double* g = nullptr;              ///< d a1/dx, d a1/dy, -dPhi/dx, -dPhi/dy per slot
-  const std::int32_t* ids = nullptr;      ///< id per slot
   const std::uint32_t* pidx = nullptr;    ///< parameter kind per slot
   const double* params = nullptr;         ///< radius, sensing radius per kind
   const std::uint32_t* nb_begin = nullptr;  ///< list start per slot (in its chunk's list array)
   const std::uint32_t* nb_count = nullptr;  ///< list length per slot
+  /// Every robot has params[0]'s radii (R_i need not be looked up).
+  bool one_kind = false;
 };
+
+/// A lane-major copy of a chunk's Verlet lists for the target's L lanes
+/// (lane_lists): batch b of the chunk (slots begin + b L .. + L, lanes past
+/// the chunk's end repeating its last slot) has kmax_b = its longest list,
+/// and entry n of lane l at batches[2 b] + n L + l, so one list step of the
+/// L lanes is one vector load, not a gather. An entry is the neighbour's
+/// slot, with kLowerId set when the neighbour's id is lower than the lane's
+/// own (Def. 6's tie break, fixed between rebuilds: no id gather); past a
+/// lane's list, its own slot (masked). batches[2 b + 1] = kmax_b.
+inline constexpr std::uint32_t kLowerId = 0x80000000u;
+/// Appends chunk [begin, end)'s lane-major lists for `lanes` lanes to
+/// `entries` and `batches` (both cleared first). lists + nb_begin[s] holds
+/// slot s's nb_count[s] neighbours; ids by slot. Slots must be < 2^31.
+void lane_lists(std::size_t begin, std::size_t end, std::size_t lanes, const std::uint32_t* lists,
+                const std::uint32_t* nb_begin, const std::uint32_t* nb_count, const std::int32_t* ids,
+                std::vector<std::uint32_t>& entries, std::vector<std::uint32_t>& batches);
 
 /// The team's constants, computed as control::Controller computes them.
 struct Constants {
@@ -54,6 +71,8 @@ struct Chunk {
   std::size_t begin = 0, end = 0;
   const std::uint32_t* lists = nullptr;  ///< the chunk's list array (slots)
   std::size_t list_size = 0;              ///< its length (distance's sink is entry list_size)
+  const std::uint32_t* lane_entries = nullptr;  ///< lane_lists() of the chunk for lanes() lanes
+  const std::uint32_t* lane_batches = nullptr;
   double* v = nullptr;          ///< x, y, z per slot: the command (engine array)
   double* mods = nullptr;       ///< phi, lambda, rho per slot (engine array)
   std::uint8_t* state = nullptr;  ///< control::ModulationState per slot (engine array)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/sim/swarm_engine.hpp"
 
+#include "perimeter/core/error.hpp"
 #include "perimeter/core/spatial_hash.hpp"
 #include "perimeter/sim/batch_kernel.hpp"
 
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <string>
 
 namespace perimeter::sim {
 
@@ -62,6 +64,9 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
       chunk_(options.chunk > 0 ? options.chunk : EngineOptions::auto_chunk(robots.size())),
       vectorised_(options.vectorised) {
   const std::size_t n = robots.size();
+  // Slots are 32-bit, and the kernel's list entries keep bit 31 for Def. 6
+  // (batch::kLowerId); scenarios allow 10^7 robots.
+  if (n >= batch::kLowerId) throw InputError("team: at most 2147483647 robots per engine, got " + std::to_string(n));
   // A team of one chunk runs on the caller (parallel_for would anyway):
   // no worker threads to start and stop (capacity and check build many
   // small engines).
@@ -115,6 +120,10 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
     if (p.radius != constants_.one_radius) constants_.one_radius = std::numeric_limits<double>::quiet_NaN();
   }
   chunk_lists_.resize(results_.size());
+  if (vectorised_) {
+    lane_entries_.resize(results_.size());
+    lane_batches_.resize(results_.size());
+  }
 }
 
 curve::CurveSample SwarmEngine::sample(std::size_t s) const noexcept {
@@ -227,6 +236,7 @@ void SwarmEngine::rebuild() {
   //    sorted by original index. Slots run in key order, so each run's first
   //    cell only moves forward: one cursor per run.
   const double r2 = list_radius_ * list_radius_;
+  const std::size_t lanes = vectorised_ ? batch::lanes() : 0;
   nb_begin_.resize(n);
   nb_count_.resize(n);
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
@@ -284,7 +294,13 @@ void SwarmEngine::rebuild() {
       nb_count_[s] = static_cast<std::uint32_t>(cand.size());
       out.insert(out.end(), cand.begin(), cand.end());
     }
+    static_assert(sizeof(int) == sizeof(std::int32_t));
+    if (vectorised_) {
+      batch::lane_lists(b, e, lanes, out.data(), nb_begin_.data(), nb_count_.data(),
+                        reinterpret_cast<const std::int32_t*>(sid_.data()), lane_entries_[c], lane_batches_[c]);
+    }
   });
+  lane_width_ = lanes;
   std::fill(travelled_.begin(), travelled_.end(), 0.0f);
   need_rebuild_ = false;
   ++rebuilds_;
@@ -294,6 +310,10 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   const std::size_t n = rec_.size();
   // Failures first: a robot that leaves at this step leaves every list now.
   if (failures_.active() && failures_.update(t) && failures_.any_gone()) need_rebuild_ = true;
+  // The kernel's lane-major lists are for the target's width (a target
+  // forced since the last rebuild: build them again; the order is a function
+  // of the positions only, so the bits do not change).
+  if (vectorised_ && lane_width_ != batch::lanes()) need_rebuild_ = true;
   if (need_rebuild_) rebuild();
   const curve::Curve& curve = controller_.curve();
   // Pass 1: what every neighbour derives about robot j (READING-NOTES.md).
@@ -459,16 +479,18 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   batch::Team team_in;
   team_in.rec = rec_.data()->q.data();
   team_in.g = &g_.data()->a1x;
-  team_in.ids = reinterpret_cast<const std::int32_t*>(sid_.data());
   team_in.pidx = pidx_.data();
   team_in.params = &param_table_.data()->radius;
   team_in.nb_begin = nb_begin_.data();
   team_in.nb_count = nb_count_.data();
+  team_in.one_kind = param_table_.size() == 1;
   batch::Chunk chunk;
   chunk.begin = b;
   chunk.end = e;
   chunk.lists = lists.data();
   chunk.list_size = lists.size();
+  chunk.lane_entries = lane_entries_[c].data();
+  chunk.lane_batches = lane_batches_[c].data();
   chunk.v = v_.data()->data();
   chunk.mods = &mods_.data()->phi;
   chunk.state = state_.data();
@@ -660,6 +682,8 @@ std::size_t SwarmEngine::memory_bytes() const noexcept {
   b += cell_key_.capacity() * sizeof(std::uint64_t) +
        cell_start_.capacity() * sizeof(std::uint32_t);
   for (const auto& l : chunk_lists_) b += l.capacity() * sizeof(std::uint32_t);
+  for (const auto& l : lane_entries_) b += l.capacity() * sizeof(std::uint32_t);
+  for (const auto& l : lane_batches_) b += l.capacity() * sizeof(std::uint32_t);
   for (const auto& r : results_) b += r.reports.capacity() * sizeof(control::NeighbourReport);
   b += full_.capacity() * sizeof(control::ControlOutput);
   return b;

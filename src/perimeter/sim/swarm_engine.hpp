@@ -223,6 +223,10 @@ class SwarmEngine final : public BodyModel {
   std::vector<std::uint64_t> cell_key_;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::vector<std::uint32_t>> chunk_lists_;
+  // The kernel's lane-major copy of each chunk's lists (batch::lane_lists),
+  // for lane_width_ lanes; built at rebuilds when vectorised_.
+  std::vector<std::vector<std::uint32_t>> lane_entries_, lane_batches_;
+  std::size_t lane_width_ = 0;
   std::vector<ChunkResult> results_;
   std::vector<control::ControlOutput> full_;  // by original index (EngineOptions::full_outputs)
   bool need_rebuild_ = true;
