@@ -176,6 +176,7 @@ ArcLength::Projection ArcLength::make_projection(std::size_t k, double t, double
   if (!(p.s < length_)) p.s = 0.0;  // the end of the last segment is p_0
   p.point = a + t * (b - a);
   p.distance = std::sqrt(d2);
+  p.segment = k;
   return p;
 }
 
@@ -219,7 +220,8 @@ ArcLength::Projection ArcLength::project(const Vec3& q) const noexcept {
   return make_projection(best_k, best_t, best_d2);
 }
 
-ArcLength::Projection ArcLength::project_near(const Vec3& q, double s_hint, double window) const noexcept {
+ArcLength::Projection ArcLength::project_near(const Vec3& q, double s_hint, double window,
+                                              std::size_t segment_hint) const noexcept {
   if (!q.allFinite()) return Projection{0.0, kInf, points_[0]};
   const std::size_t m = points_.size();
   double best_d2 = kInf, best_t = 0.0;
@@ -230,7 +232,7 @@ ArcLength::Projection ArcLength::project_near(const Vec3& q, double s_hint, doub
   }
   window = std::max(window, 0.0);
   const double s0 = wrap(s_hint);
-  const std::size_t k0 = segment_of(s0);
+  const std::size_t k0 = segment_of(s0, segment_hint);
   closest_on_segment(k0, q, best_d2, best_k, best_t);
   std::size_t visited = 1;
   auto seg_len = [&](std::size_t k) { return (k + 1 < m ? arc_[k + 1] : length_) - arc_[k]; };
@@ -260,7 +262,17 @@ std::size_t ArcLength::segment_of(double s) const noexcept {
   return it == arc_.begin() ? 0 : static_cast<std::size_t>(it - arc_.begin()) - 1;
 }
 
+std::size_t ArcLength::segment_of(double s, std::size_t hint) const noexcept {
+  // arc_ is non-decreasing and arc_[0] = 0 <= s: the k with arc_[k] <= s <
+  // arc_[k + 1] (or k = M - 1 with arc_[k] <= s) is unique, and it is
+  // upper_bound's answer minus one.
+  const std::size_t m = arc_.size();
+  if (hint < m && arc_[hint] <= s && (hint + 1 == m || s < arc_[hint + 1])) return hint;
+  return segment_of(s);
+}
+
 double ArcLength::wrap(double s) const noexcept {
+  if (s >= 0.0 && s < length_) return s;  // fmod(s, L) = s exactly
   if (!std::isfinite(s)) return 0.0;
   double r = std::fmod(s, length_);
   if (r < 0.0) r += length_;

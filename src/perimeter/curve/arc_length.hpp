@@ -49,6 +49,9 @@ class ArcLength {
     /// project_near only: the point is an end of the arc searched (the
     /// distance may keep decreasing beyond it: project() to be sure).
     bool at_window_edge = false;
+    /// The segment the closest point is on (a hint for the next
+    /// project_near of a point moving along Gamma).
+    std::size_t segment = 0;
   };
 
   /// Closest point of the closed polyline, s in [0, L). Exact (over every
@@ -61,7 +64,13 @@ class ArcLength {
   /// s_hint: O(window / h + log M), allocation-free (for on-board use each
   /// control step). The segments searched cover [s_hint - window, s_hint +
   /// window]; window >= L / 2 searches every segment.
-  Projection project_near(const Vec3& q, double s_hint, double window) const noexcept;
+  Projection project_near(const Vec3& q, double s_hint, double window) const noexcept {
+    return project_near(q, s_hint, window, points_.size());
+  }
+  /// The same, with a guess of s_hint's segment (the last Projection's
+  /// `segment`): checked, so any guess gives the same result; a right one
+  /// saves the binary search.
+  Projection project_near(const Vec3& q, double s_hint, double window, std::size_t segment_hint) const noexcept;
 
   /// The polyline's point at arc length s (taken modulo L; a non-finite s
   /// gives p_0).
@@ -89,6 +98,8 @@ class ArcLength {
                           double& best_t) const noexcept;
   Projection make_projection(std::size_t k, double t, double d2) const noexcept;
   std::size_t segment_of(double s) const noexcept;  ///< k with arc[k] <= s < arc[k+1] (s in [0, L))
+  /// segment_of(s), trying `hint` first.
+  std::size_t segment_of(double s, std::size_t hint) const noexcept;
 
   std::vector<Vec3> points_;
   std::vector<double> arc_;

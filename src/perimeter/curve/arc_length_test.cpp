@@ -158,6 +158,36 @@ TEST(ArcLength, ProjectNearFollowsAPaperRunMonotonically) {
   EXPECT_NEAR(travelled, flown, 1e-6 * flown);
 }
 
+TEST(ArcLength, ProjectNearGivesTheSameBitsWhateverTheSegmentHint) {
+  // The hint only saves the binary search: the right segment, a wrong one,
+  // its neighbours and an out-of-range one all give project_near's answer
+  // without a hint, at random points, phases (the seam, L's neighbours and
+  // arc()'s own knots included) and windows.
+  const Curve c = make_paper_curve();
+  const ArcLength arc = ArcLength::of_curve(c);
+  const std::size_t m = arc.segments();
+  const double L = arc.length();
+  random::Stream rng(11);
+  for (int k = 0; k < 3000; ++k) {
+    const Vec3 q(rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), rng.uniform(-1.0, 1.0));
+    double s = rng.uniform(0.0, L);
+    if (k % 5 == 1) s = arc.arc()[static_cast<std::size_t>(rng.uniform(0.0, 1.0) * static_cast<double>(m)) % m];
+    if (k % 5 == 2) s = std::nextafter(L, 0.0);
+    if (k % 5 == 3) s = rng.uniform(-3.0 * L, 3.0 * L);
+    const double window = k % 2 ? rng.uniform(0.0, 0.05) : rng.uniform(0.0, 0.6 * L);
+    const ArcLength::Projection want = arc.project_near(q, s, window);
+    const std::size_t right = arc.project_near(q, s, 0.0).segment;  // not necessarily s's segment: a guess
+    for (const std::size_t hint : {right, right + 1, right == 0 ? m - 1 : right - 1, std::size_t{0}, m - 1, m, m + 7,
+                                   static_cast<std::size_t>(rng.uniform(0.0, static_cast<double>(m)))}) {
+      const ArcLength::Projection got = arc.project_near(q, s, window, hint);
+      ASSERT_EQ(got.s, want.s) << k;
+      ASSERT_EQ(got.distance, want.distance) << k;
+      ASSERT_EQ(got.segment, want.segment) << k;
+      ASSERT_EQ(got.at_window_edge, want.at_window_edge) << k;
+    }
+  }
+}
+
 TEST(ArcLength, AheadAndWrapAreModuloL) {
   const Curve c = expression_curve("x^2 + y^2 - 1", "0");
   const ArcLength arc = ArcLength::of_curve(c);
@@ -169,6 +199,11 @@ TEST(ArcLength, AheadAndWrapAreModuloL) {
   EXPECT_NEAR(arc.wrap(-0.25), L - 0.25, 1e-12);
   EXPECT_EQ(arc.wrap(std::numeric_limits<double>::quiet_NaN()), 0.0);
   EXPECT_LT(arc.wrap(-1e-300), L);
+  // [0, L) is returned as it is (fmod's value there), the ends included.
+  EXPECT_EQ(arc.wrap(0.0), 0.0);
+  EXPECT_EQ(arc.wrap(std::nextafter(L, 0.0)), std::nextafter(L, 0.0));
+  EXPECT_EQ(arc.wrap(L), 0.0);
+  EXPECT_EQ(arc.wrap(-0.0), 0.0);
   EXPECT_EQ(arc.point_at(L), arc.point_at(0.0));
   // a non-finite query is far from the curve, never NaN
   const ArcLength::Projection p = arc.project(Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0));

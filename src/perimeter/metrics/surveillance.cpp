@@ -119,7 +119,7 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
       // whole curve when the closest point found is at the end of the arc
       // searched (the phase jumped: near the centre of curvature, or another
       // part of Gamma close by).
-      p = arc_.project_near(q, r.s, 4.0 * step_len);
+      p = arc_.project_near(q, r.s, 4.0 * step_len, r.segment);
       if (p.at_window_edge) p = arc_.project(q);
     } else if (r.valid && r.d - (r.moved + step_len) > dw) {
       // Still off watch: the distance to Gamma is 1-Lipschitz in q.
@@ -132,11 +132,15 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     r.q = q;
     r.s = p.s;
     r.d = p.distance;
+    r.segment = p.segment;
     r.moved = 0.0;
     r.valid = true;
     r.on_watch = p.distance <= dw;
     if (!(r.on_watch && was_on)) continue;
-    double delta = std::remainder(p.s - prev_s, L);  // the shorter way round, in [-L/2, L/2]
+    // The shorter way round, in [-L/2, L/2]: remainder(x, L) is x itself
+    // for |x| <= L/2 (the nearest multiple of L is 0, a tie goes to the even 0).
+    const double diff = p.s - prev_s;
+    double delta = std::abs(diff) <= 0.5 * L ? diff : std::remainder(diff, L);
     if (!std::isfinite(delta)) delta = 0.0;
     if (std::abs(delta) < still_) {
       const auto b = std::min(static_cast<std::size_t>(p.s / bin_), params_.bins - 1);

@@ -113,6 +113,7 @@ class SurveillanceAccumulator {
     double s = 0.0;       // phase
     double d = 0.0;       // distance to Gamma at the last projection
     double moved = 0.0;   // path since the last exact projection (robots far off)
+    std::size_t segment = 0;  // the segment of s (project_near's hint)
     bool valid = false;   // s, d known
     bool on_watch = false;
   };
