@@ -31,6 +31,7 @@ SurveillanceAccumulator::SurveillanceAccumulator(curve::ArcLength arc, std::size
   bin_ = arc_.length() / static_cast<double>(B);
   still_ = 1e-3 * std::min(bin_, params.watch_distance);
   robots_.assign(robots, Robot{});
+  phase_.assign(robots, Phase{});
   last_any_.assign(B, 0.0);
   visited_any_.assign(B, 0);
   last_w_.assign(B, 0.0);
@@ -92,7 +93,7 @@ void SurveillanceAccumulator::start_window(double t) noexcept {
   worst_min_.reset();
 }
 
-void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, bool converged) noexcept {
+void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, bool converged, ThreadPool* pool) noexcept {
   const double L = arc_.length();
   const double dw = params_.watch_distance;
   const bool counts = params_.from ? t >= *params_.from : converged;
@@ -102,12 +103,17 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
   const double t0 = last_t_;
   if (!started_) first_t_ = t;
   const std::size_t n = std::min(positions.size(), robots_.size());
-  for (std::size_t i = 0; i < n; ++i) {
+  // 1. Each robot's projection onto Gamma: a function of its own state and
+  //    position only, hence the same bits on any thread count.
+  const auto project = [&](std::size_t i) {
     Robot& r = robots_[i];
+    Phase& ph = phase_[i];
+    ph.moves_on_watch = false;
     const Vec3& q = positions[i];
     if (!q.allFinite()) {
       r.valid = r.on_watch = false;
-      continue;
+      ph.key = kInf;
+      return;
     }
     const bool was_on = r.valid && r.on_watch;
     const double prev_s = r.s;
@@ -125,7 +131,8 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
       // Still off watch: the distance to Gamma is 1-Lipschitz in q.
       r.moved += step_len;
       r.q = q;
-      continue;
+      ph.key = kInf;
+      return;
     } else {
       p = arc_.project(q);
     }
@@ -136,17 +143,31 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     r.moved = 0.0;
     r.valid = true;
     r.on_watch = p.distance <= dw;
-    if (!(r.on_watch && was_on)) continue;
+    ph.moves_on_watch = r.on_watch && was_on;
+    ph.prev_s = prev_s;
+    ph.key = r.on_watch ? r.s : kInf;
+  };
+  if (pool != nullptr && pool->size() > 1 && n >= 2 * kProjectChunk) {
+    pool->parallel_for(n, kProjectChunk, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) project(i);
+    });
+  } else {
+    for (std::size_t i = 0; i < n; ++i) project(i);
+  }
+  // 2. The visits and the phase travelled, robot by robot in index order.
+  for (std::size_t i = 0; i < n; ++i) {
+    const Phase& r = phase_[i];
+    if (!r.moves_on_watch) continue;
     // The shorter way round, in [-L/2, L/2]: remainder(x, L) is x itself
     // for |x| <= L/2 (the nearest multiple of L is 0, a tie goes to the even 0).
-    const double diff = p.s - prev_s;
+    const double diff = r.key - r.prev_s;  // key = s on watch
     double delta = std::abs(diff) <= 0.5 * L ? diff : std::remainder(diff, L);
     if (!std::isfinite(delta)) delta = 0.0;
     if (std::abs(delta) < still_) {
-      const auto b = std::min(static_cast<std::size_t>(p.s / bin_), params_.bins - 1);
+      const auto b = std::min(static_cast<std::size_t>(r.key / bin_), params_.bins - 1);
       visit(b, t);
     } else {
-      sweep(prev_s, delta, t0, t);
+      sweep(r.prev_s, delta, t0, t);
     }
     if (sweeps_count && t > t0) {
       sum_ds_ += delta;
@@ -181,7 +202,7 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
   window_fresh_ = false;
 
   // Gaps between consecutive robots on watch along Gamma.
-  auto key = [&](std::size_t i) { return robots_[i].valid && robots_[i].on_watch ? robots_[i].s : kInf; };
+  auto key = [&](std::size_t i) { return phase_[i].key; };
   auto less = [&](std::size_t a, std::size_t b) {
     const double ka = key(a), kb = key(b);
     return ka < kb || (ka == kb && a < b);
@@ -212,8 +233,8 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
   if (on_watch_ > 0) {
     double gmax = 0.0, gmin = kInf;
     for (std::size_t k = 0; k < on_watch_; ++k) {
-      const double a = robots_[order_[k]].s;
-      const double b = robots_[order_[(k + 1) % on_watch_]].s;
+      const double a = phase_[order_[k]].key;  // on watch: key = s
+      const double b = phase_[order_[(k + 1) % on_watch_]].key;
       const double g = on_watch_ == 1 ? L : arc_.ahead(a, b);
       gmax = std::max(gmax, g);
       gmin = std::min(gmin, g);

@@ -29,10 +29,12 @@
 // robot order).
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <span>
 #include <vector>
 
+#include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/curve/arc_length.hpp"
 
@@ -95,7 +97,10 @@ class SurveillanceAccumulator {
   /// the previous record). `converged`: whether t counts (ignored when
   /// params.from is set: then t >= from counts). A non-finite position is a
   /// robot off watch.
-  void record(double t, std::span<const Vec3> positions, bool converged) noexcept;
+  /// `pool`: the robots' projections onto Gamma run on it (the same bits
+  /// as without: each is the robot's own; visits are then added in index
+  /// order).
+  void record(double t, std::span<const Vec3> positions, bool converged, ThreadPool* pool = nullptr) noexcept;
 
   /// The figures as of the last record (O(B)).
   SurveillanceStep step() const noexcept;
@@ -108,6 +113,8 @@ class SurveillanceAccumulator {
   double bin_center(std::size_t b) const noexcept { return (static_cast<double>(b) + 0.5) * bin_; }
 
  private:
+  /// Robots per work unit of record()'s projections on a pool.
+  static constexpr std::size_t kProjectChunk = 256;
   struct Robot {
     Vec3 q{0, 0, 0};      // position at the last projection
     double s = 0.0;       // phase
@@ -126,6 +133,16 @@ class SurveillanceAccumulator {
   double bin_ = 0.0;    // L / B
   double still_ = 0.0;  // a robot moving less than this along Gamma between records is stopped
   std::vector<Robot> robots_;
+  // What record()'s serial part reads of each robot, apart from Robot (which
+  // stays with the thread that projects it): its phase on watch (+inf off
+  // watch or unknown: the order's key), the phase before, and whether it
+  // sweeps from there.
+  struct Phase {
+    double key = std::numeric_limits<double>::infinity();
+    double prev_s = 0.0;
+    bool moves_on_watch = false;
+  };
+  std::vector<Phase> phase_;
   bool started_ = false;     // a first record happened
   double first_t_ = 0.0;
   double last_t_ = 0.0;

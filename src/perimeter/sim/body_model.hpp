@@ -3,11 +3,13 @@
 
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "perimeter/config/run_config.hpp"
 #include "perimeter/control/controller.hpp"
+#include "perimeter/core/thread_pool.hpp"
 #include "perimeter/core/types.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
 #include "perimeter/sim/swarm_view.hpp"
@@ -68,6 +70,14 @@ class BodyModel {
 
   /// Per-vehicle tracking figures for summary.json (models with no vehicle: none).
   virtual std::vector<VehicleTracking> tracking() const;
+
+  /// Every robot's position, out[i] = values(i).position (out.size() == size()).
+  virtual void positions(std::span<Vec3> out) const noexcept {
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = values(i).position;
+  }
+  /// The model's worker threads, for the run loop's per-robot figures
+  /// (surveillance projections); null: none.
+  virtual ThreadPool* pool() noexcept { return nullptr; }
 };
 
 /// The kinematic models' message: the curve or the command is not finite at

@@ -79,8 +79,8 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
       non_converged_count = list_non_converged(bodies, tail_V, config.convergence_tolerance, non_converged);
     }
     if (surveillance && surveillance_due(*surveillance, k, steps)) {
-      for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = bodies.values(i).position;
-      record_surveillance(*surveillance, t, positions, config.convergence_tolerance, m);
+      bodies.positions(positions);
+      record_surveillance(*surveillance, t, positions, config.convergence_tolerance, m, bodies.pool());
     }
     if (observer) {
       const bool wanted = view_every != 0 && (k % view_every == 0 || k == steps);
@@ -101,8 +101,8 @@ bool surveillance_due(const metrics::SurveillanceAccumulator& w, std::size_t k, 
 }
 
 void record_surveillance(metrics::SurveillanceAccumulator& w, double t, std::span<const Vec3> positions,
-                         double tolerance, metrics::StepMetrics& m) {
-  w.record(t, positions, m.max_V <= tolerance);
+                         double tolerance, metrics::StepMetrics& m, ThreadPool* pool) {
+  w.record(t, positions, m.max_V <= tolerance, pool);
   const metrics::SurveillanceStep s = w.step();
   m.max_idle = s.max_idle;
   m.gap_max_ratio = s.gap_max_ratio;

@@ -66,7 +66,7 @@ bool surveillance_due(const metrics::SurveillanceAccumulator& w, std::size_t k, 
 /// ... with the positions at t (original order; converged: m.max_V <=
 /// tolerance), and m gets the accumulator's figures as of this record.
 void record_surveillance(metrics::SurveillanceAccumulator& w, double t, std::span<const Vec3> positions,
-                         double tolerance, metrics::StepMetrics& m);
+                         double tolerance, metrics::StepMetrics& m, ThreadPool* pool = nullptr);
 
 /// The surveillance accumulator for the controller's curve and team
 /// (metrics/surveillance.hpp): Gamma's longest closed loop where

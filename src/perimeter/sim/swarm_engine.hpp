@@ -105,6 +105,12 @@ class SwarmEngine final : public BodyModel {
   std::size_t size() const noexcept override { return rec_.size(); }
   const control::Controller& controller() const noexcept override { return controller_; }
   unsigned threads() const noexcept { return pool_->size(); }
+  ThreadPool* pool() noexcept override { return pool_.get(); }
+  void positions(std::span<Vec3> out) const noexcept override {
+    for (std::size_t s = 0; s < rec_.size(); ++s) {  // slot order: sequential reads
+      if (orig_[s] < out.size()) out[orig_[s]] = rec_[s].q;
+    }
+  }
 
   /// Robot `i` (original index): its id and parameters.
   int id(std::size_t i) const noexcept { return sid_[slot_of_[i]]; }
