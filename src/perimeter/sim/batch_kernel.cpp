@@ -111,36 +111,40 @@ HWY_INLINE void LoadRecords(const double* rec, const std::int32_t* idx, VD f[8])
 }
 
 // Pass 1's bookkeeping around the curve's batch evaluation (Pass1Positions
-// before it, Pass1Store after), for n consecutive records; the scalar loop
+// before it, Pass1Store after), for n consecutive robots; the scalar loop
 // is the reference (and the tail, and every target but AVX-512).
-void Pass1Positions(const double* rec, std::size_t n, double* x, double* y) {
+void Pass1Positions(const double* pos, std::size_t n, double* x, double* y) {
+  const D d;
+  const std::size_t L = hn::Lanes(d);
   std::size_t k = 0;
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  for (; k + 8 <= n; k += 8) {
-    __m512d r[8], c[8];
-    for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * (k + l));
-    Transpose8(r, c);
-    _mm512_storeu_pd(x + k, c[0]);
-    _mm512_storeu_pd(y + k, c[1]);
+  for (; k + L <= n; k += L) {
+    VD px, py, pz;
+    hn::LoadInterleaved3(d, pos + 3 * k, px, py, pz);
+    hn::StoreU(px, d, x + k);
+    hn::StoreU(py, d, y + k);
   }
-#endif
   for (; k < n; ++k) {
-    x[k] = rec[8 * k];
-    y[k] = rec[8 * k + 1];
+    x[k] = pos[3 * k];
+    y[k] = pos[3 * k + 1];
   }
 }
 
-// rec's alpha1, alpha2 (eq. (2)) and tangent t = (a1x, a1y, 0) x (a2x, a2y,
-// sigma) (Eigen's cross, term by term), g's four gradient components.
-void Pass1Store(double* rec, double* g, std::size_t n, double sigma, const double* v1, const double* d1x,
-                const double* d1y, const double* vp, const double* dpx, const double* dpy) {
+// rec's position (from pos), alpha1, alpha2 (eq. (2)) and tangent t = (a1x,
+// a1y, 0) x (a2x, a2y, sigma) (Eigen's cross, term by term), g's four
+// gradient components.
+void Pass1Store(const double* pos, double* rec, double* g, std::size_t n, double sigma, const double* v1,
+                const double* d1x, const double* d1y, const double* vp, const double* dpx, const double* dpy) {
   std::size_t k = 0;
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   const __m512d s = _mm512_set1_pd(sigma), zero = _mm512_setzero_pd(), sign = _mm512_set1_pd(-0.0);
+  const D d;
   for (; k + 8 <= n; k += 8) {
     __m512d r[8], c[8];
-    for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(rec + 8 * (k + l));
-    Transpose8(r, c);
+    VD px, py, pz;
+    hn::LoadInterleaved3(d, pos + 3 * k, px, py, pz);
+    c[0] = px.raw;
+    c[1] = py.raw;
+    c[2] = pz.raw;
     const __m512d a1x = _mm512_loadu_pd(d1x + k), a1y = _mm512_loadu_pd(d1y + k);
     const __m512d a2x = _mm512_xor_pd(_mm512_loadu_pd(dpx + k), sign);  // -dPhi/dx
     const __m512d a2y = _mm512_xor_pd(_mm512_loadu_pd(dpy + k), sign);
@@ -151,13 +155,15 @@ void Pass1Store(double* rec, double* g, std::size_t n, double sigma, const doubl
     c[7] = _mm512_sub_pd(_mm512_mul_pd(a1x, a2y), _mm512_mul_pd(a1y, a2x));
     Transpose8(c, r);
     for (int l = 0; l < 8; ++l) _mm512_store_pd(rec + 8 * (k + l), r[l]);
-    const D d;
     hn::StoreInterleaved4(VD{a1x}, VD{a1y}, VD{a2x}, VD{a2y}, d, g + 4 * k);
   }
 #endif
   for (; k < n; ++k) {
     double* r = rec + 8 * k;
     const double a1x = d1x[k], a1y = d1y[k], a2x = -dpx[k], a2y = -dpy[k];
+    r[0] = pos[3 * k];
+    r[1] = pos[3 * k + 1];
+    r[2] = pos[3 * k + 2];
     r[3] = v1[k];
     r[4] = sigma * r[2] - vp[k];  // eq. (2)
     r[5] = a1y * sigma - 0.0 * a2y;  // eq. (4), third term
@@ -196,6 +202,11 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const VD radius = hn::Set(d, one_radius ? k.one_radius : 0.0), inf = hn::Inf(d);
   // The list position of lanes past their list: the distance array's sink.
   const VI sink = hn::Set(di, static_cast<std::int64_t>(c.list_size));
+  // The fused advance (Chunk::next_q): dt, and the chunk's longest path so far per lane.
+  const hn::Rebind<float, D> df;
+  const VD dt = hn::Set(d, c.dt);
+  auto travelled_max = hn::Zero(df);
+  float tail_max = 0.0f;
 
   for (std::size_t s0 = c.begin; s0 < c.end; s0 += L) {
     const std::size_t valid = std::min(L, c.end - s0);
@@ -342,6 +353,14 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
 
     const std::size_t off = s0 - c.begin;
     if (valid == L) {
+      if (c.next_q != nullptr) {  // SwarmEngine::advance's q + dt v and travelled, lane by lane
+        hn::StoreInterleaved3(hn::Add(qx, hn::Mul(dt, vx)), hn::Add(qy, hn::Mul(dt, vy)), hn::Add(qz, hn::Mul(dt, vz)), d,
+                              c.next_q + 3 * s0);
+        const auto path = hn::DemoteTo(df, hn::Mul(hn::Sqrt(Dot3(vx, vy, vz, vx, vy, vz)), dt));  // float(|v| dt)
+        const auto tr = hn::Add(hn::LoadU(df, c.travelled + s0), path);
+        hn::StoreU(tr, df, c.next_travelled + s0);
+        travelled_max = hn::IfThenElse(hn::Lt(travelled_max, tr), tr, travelled_max);  // std::max(max, tr)
+      }
       hn::StoreInterleaved3(vx, vy, vz, d, c.v + 3 * s0);
       hn::StoreInterleaved3(phi, lambda, rho, d, c.mods + 3 * s0);
       hn::StoreU(speed, d, c.speed + off);
@@ -377,7 +396,21 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       c.speed[off + l] = out_speed[l];
       c.state[s0 + l] = static_cast<std::uint8_t>(out_state[l]);
       c.bad[off + l] = static_cast<std::uint8_t>(out_bad[l]);
+      if (c.next_q != nullptr) {  // as above, one robot
+        const std::size_t s = s0 + l;
+        const double ux_l = out_v[0][l], uy_l = out_v[1][l], uz_l = out_v[2][l];
+        for (int a = 0; a < 3; ++a) c.next_q[3 * s + a] = t.rec[8 * s + a] + c.dt * out_v[a][l];
+        c.next_travelled[s] = c.travelled[s] + static_cast<float>(std::sqrt((ux_l * ux_l + uy_l * uy_l) + uz_l * uz_l) * c.dt);
+        tail_max = std::max(tail_max, c.next_travelled[s]);
+      }
     }
+  }
+  if (c.next_q != nullptr) {
+    HWY_ALIGN float lanes_max[kMax];
+    hn::Store(travelled_max, df, lanes_max);
+    float m = tail_max;
+    for (std::size_t l = 0; l < L; ++l) m = std::max(m, lanes_max[l]);
+    *c.travelled_max = m;
   }
 }
 
@@ -463,13 +496,14 @@ void lane_lists(std::size_t begin, std::size_t end, std::size_t lanes, const std
   }
 }
 
-void pass1_positions(const double* rec, std::size_t n, double* x, double* y) noexcept {
-  HWY_DYNAMIC_DISPATCH(Pass1Positions)(rec, n, x, y);
+void pass1_positions(const double* pos, std::size_t n, double* x, double* y) noexcept {
+  HWY_DYNAMIC_DISPATCH(Pass1Positions)(pos, n, x, y);
 }
 
-void pass1_store(double* rec, double* g, std::size_t n, double sigma, const double* v1, const double* d1x,
-                 const double* d1y, const double* vp, const double* dpx, const double* dpy) noexcept {
-  HWY_DYNAMIC_DISPATCH(Pass1Store)(rec, g, n, sigma, v1, d1x, d1y, vp, dpx, dpy);
+void pass1_store(const double* pos, double* rec, double* g, std::size_t n, double sigma, const double* v1,
+                 const double* d1x, const double* d1y, const double* vp, const double* dpx,
+                 const double* dpy) noexcept {
+  HWY_DYNAMIC_DISPATCH(Pass1Store)(pos, rec, g, n, sigma, v1, d1x, d1y, vp, dpx, dpy);
 }
 
 namespace {

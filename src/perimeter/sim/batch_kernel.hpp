@@ -81,21 +81,33 @@ struct Chunk {
   double* distance = nullptr;   ///< Delta_ij per list entry, plus one entry at the end (a sink); null: not wanted
   double* min_distance = nullptr;  ///< one radius only: min_j Delta_ij over the list (+inf if none), per robot
   std::uint8_t* touch = nullptr;   ///< one radius only: 1 where some Delta_ij - 2 r <= 0, per robot
+  /// The step's advance fused in (eq. (1), zero-order hold), as
+  /// SwarmEngine::advance forms it: next_q = q + dt v (x, y, z per slot,
+  /// engine array), next_travelled = travelled + float(|v| dt) (per slot),
+  /// and *travelled_max = the chunk's largest next_travelled (std::max from
+  /// 0, a NaN skipped). next_q null: not fused.
+  double* next_q = nullptr;
+  const float* travelled = nullptr;
+  float* next_travelled = nullptr;
+  float* travelled_max = nullptr;
+  double dt = 0.0;
 };
 
 /// Pass 2 of one chunk on the chosen target: the same bits as the scalar
 /// loop of SwarmEngine (speed factor 1, no failures).
 void compute_chunk(const Team& team, const Constants& k, const Chunk& chunk) noexcept;
 
-/// Pass 1 around the curve's batch evaluation, for n consecutive records
-/// (Team::rec layout) from `rec`: x[k], y[k] the positions' x and y ...
-void pass1_positions(const double* rec, std::size_t n, double* x, double* y) noexcept;
-/// ... then each record's alpha1 = v1, alpha2 = sigma z - vp (eq. (2)) and
-/// tangent (eq. (4), as Curve::evaluate forms it from grad alpha1 = (d1x,
-/// d1y, 0) and grad alpha2 = (-dpx, -dpy, sigma)), and g's four gradient
-/// components per robot (a1x, a1y, a2x, a2y). The same bits on every target.
-void pass1_store(double* rec, double* g, std::size_t n, double sigma, const double* v1, const double* d1x,
-                 const double* d1y, const double* vp, const double* dpx, const double* dpy) noexcept;
+/// Pass 1 around the curve's batch evaluation, for n consecutive robots
+/// whose positions are `pos` (x, y, z per robot): x[k], y[k] their x and y ...
+void pass1_positions(const double* pos, std::size_t n, double* x, double* y) noexcept;
+/// ... then each record (Team::rec layout, from `rec`): the position, alpha1
+/// = v1, alpha2 = sigma z - vp (eq. (2)) and tangent (eq. (4), as
+/// Curve::evaluate forms it from grad alpha1 = (d1x, d1y, 0) and grad alpha2
+/// = (-dpx, -dpy, sigma)), and g's four gradient components per robot (a1x,
+/// a1y, a2x, a2y). The same bits on every target.
+void pass1_store(const double* pos, double* rec, double* g, std::size_t n, double sigma, const double* v1,
+                 const double* d1x, const double* d1y, const double* vp, const double* dpx,
+                 const double* dpy) noexcept;
 
 /// The vector targets compiled into this binary that this CPU supports, best
 /// first, by Highway's names ("AVX3", "AVX2", "SSE4", "SSSE3", "SCALAR"...).

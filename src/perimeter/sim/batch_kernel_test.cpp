@@ -72,6 +72,10 @@ control::TeamParams params(control::Saturation mode, double tol) {
   return t;
 }
 
+// List rebuilds after the first, over every expect_same_bits (the cases
+// move their robots far enough for the lists to be rebuilt).
+std::size_t rebuilds_after_the_first = 0;
+
 // Runs the scalar and the vectorised engine side by side for `steps` steps
 // and expects the same bits in every command, figure and position.
 void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>& robots, int steps,
@@ -108,11 +112,15 @@ void expect_same_bits(const control::Controller& c, const std::vector<RobotSpec>
     touching_seen += t1.size();
     ASSERT_EQ(ref.first_non_finite(), vec.first_non_finite()) << what;
     ref.advance(0.02);
-    vec.advance(0.02);
+    vec.advance(0.02);  // from the second step on, done in pass 2 (Chunk::next_q)
+    ASSERT_EQ(vec.last_advance_fused(), k > 0) << what;
+    // The same positions (eq. (1)) and the same rebuilds (the paths travelled).
+    for (std::size_t i = 0; i < robots.size(); ++i) {
+      for (int d = 0; d < 3; ++d) ASSERT_EQ(bits(ref.position(i)[d]), bits(vec.position(i)[d])) << what << " step " << k;
+    }
+    ASSERT_EQ(ref.list_rebuilds(), vec.list_rebuilds()) << what << " step " << k;
   }
-  for (std::size_t i = 0; i < robots.size(); ++i) {
-    for (int d = 0; d < 3; ++d) ASSERT_EQ(bits(ref.position(i)[d]), bits(vec.position(i)[d])) << what;
-  }
+  rebuilds_after_the_first += vec.list_rebuilds() - 1;
   if (what.find("one radius 0.35") != std::string::npos) {
     EXPECT_GT(touching_seen, 0u) << what;  // the case is exercised
   }
@@ -133,19 +141,20 @@ TEST(BatchKernel, Pass1GivesCurveEvaluateBits) {
         double f[8];
       };
       std::vector<Rec> rec(n);
-      std::vector<double> x(n), y(n), v1(n), d1x(n), d1y(n), vp(n), dpx(n), dpy(n), g(4 * n);
+      std::vector<double> pos(3 * n), x(n), y(n), v1(n), d1x(n), d1y(n), vp(n), dpx(n), dpy(n), g(4 * n);
       for (std::size_t k = 0; k < n; ++k) {
-        rec[k] = Rec{{U(rng), U(rng), U(rng), 0, 0, 0, 0, 0}};
-        if (k == 2) rec[k].f[0] = rec[k].f[1] = 0.0;  // zero gradients: the tangent's zero signs
-        if (k == 5) rec[k].f[0] = 1e200;                // overflow
+        for (int a = 0; a < 3; ++a) pos[3 * k + a] = U(rng);
+        if (k == 2) pos[3 * k] = pos[3 * k + 1] = 0.0;  // zero gradients: the tangent's zero signs
+        if (k == 5) pos[3 * k] = 1e200;                  // overflow
+        rec[k] = Rec{{-1, -1, -1, -1, -1, -1, -1, -1}};  // every field is written
       }
-      batch::pass1_positions(rec.data()->f, n, x.data(), y.data());
+      batch::pass1_positions(pos.data(), n, x.data(), y.data());
       c.alpha1().eval_grad_batch(n, x.data(), y.data(), v1.data(), d1x.data(), d1y.data());
       c.phi().eval_grad_batch(n, x.data(), y.data(), vp.data(), dpx.data(), dpy.data());
-      batch::pass1_store(rec.data()->f, g.data(), n, c.sigma(), v1.data(), d1x.data(), d1y.data(), vp.data(),
+      batch::pass1_store(pos.data(), rec.data()->f, g.data(), n, c.sigma(), v1.data(), d1x.data(), d1y.data(), vp.data(),
                          dpx.data(), dpy.data());
       for (std::size_t k = 0; k < n; ++k) {
-        const Vec3 q(rec[k].f[0], rec[k].f[1], rec[k].f[2]);
+        const Vec3 q(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]);
         ASSERT_EQ(bits(x[k]), bits(q.x()));
         ASSERT_EQ(bits(y[k]), bits(q.y()));
         const curve::CurveSample want = c.evaluate(q);
@@ -155,7 +164,7 @@ TEST(BatchKernel, Pass1GivesCurveEvaluateBits) {
                                want.grad_alpha1.x(), want.grad_alpha1.y(), want.grad_alpha2.x()};
         for (int f = 0; f < 8; ++f) ASSERT_EQ(bits(got[f]), bits(ref[f])) << target << " n " << n << " robot " << k << " field " << f;
         ASSERT_EQ(bits(g[4 * k + 3]), bits(want.grad_alpha2.y()));
-        ASSERT_EQ(bits(rec[k].f[2]), bits(q.z()));  // the position is kept
+        for (int a = 0; a < 3; ++a) ASSERT_EQ(bits(rec[k].f[a]), bits(q[a]));  // the position is copied
       }
     }
   }
@@ -212,6 +221,70 @@ TEST(BatchKernel, EveryTargetGivesTheScalarBits) {
         params(control::Saturation::clip, 0.0));
     expect_same_bits(expr, team_of(131, 5, false, 3.5), 40, target + " expression");
   }
+  EXPECT_GT(rebuilds_after_the_first, 20u);
+}
+
+// The advance fused into pass 2 whatever the caller does between the two
+// phases: the positions in between are the snapshot's, a second
+// compute_commands() without advance(), a dt other than the last one's and
+// two advance() in a row all give the scalar engine's (classic advance)
+// positions, commands and figures, bit for bit.
+TEST(BatchKernel, FusedAdvanceHoldsForAnyCallPattern) {
+  const control::Controller c(curve::make_paper_curve(), params(control::Saturation::clip, 0.0));
+  const auto robots = team_of(120, 77, false, 3.2);
+  EngineOptions scalar_opt, vector_opt;
+  scalar_opt.chunk = vector_opt.chunk = 45;
+  scalar_opt.vectorised = false;
+  SwarmEngine ref(c, robots, scalar_opt), vec(c, robots, vector_opt);
+  std::vector<metrics::RobotPair> t1, t2;
+  const auto same_positions = [&](const std::string& when) {
+    for (std::size_t i = 0; i < robots.size(); ++i) {
+      for (int d = 0; d < 3; ++d) {
+        ASSERT_EQ(bits(ref.position(i)[d]), bits(vec.position(i)[d])) << when << " robot " << i;
+        ASSERT_EQ(bits(ref.values(i).position[d]), bits(vec.values(i).position[d])) << when;
+      }
+    }
+    std::vector<Vec3> p1(robots.size()), p2(robots.size());
+    ref.positions(p1);
+    vec.positions(p2);
+    ASSERT_EQ(p1, p2) << when;
+  };
+  const auto compute = [&](double t, const std::string& when) {
+    t1.clear();
+    t2.clear();
+    const auto m1 = ref.compute_commands(t, t1), m2 = vec.compute_commands(t, t2);
+    ASSERT_EQ(bits(m1.W), bits(m2.W)) << when;
+    ASSERT_EQ(bits(m1.min_distance), bits(m2.min_distance)) << when;
+    for (std::size_t i = 0; i < robots.size(); ++i) {
+      for (int d = 0; d < 3; ++d) ASSERT_EQ(bits(ref.command(i).v[d]), bits(vec.command(i).v[d])) << when;
+    }
+    same_positions(when + ", after compute_commands");  // the snapshot's, not the fused advance's
+  };
+  double t = 0.0;
+  int fused = 0;
+  for (int k = 0; k < 120; ++k) {
+    const std::string when = "step " + std::to_string(k);
+    compute(t, when);
+    if (k % 7 == 3) compute(t, when + " (again)");
+    const double dt = k % 11 == 5 ? 0.03 : 0.02;
+    ref.advance(dt);
+    vec.advance(dt);
+    ASSERT_FALSE(ref.last_advance_fused());
+    fused += vec.last_advance_fused();
+    same_positions(when + ", after advance");
+    if (k % 13 == 8) {  // two in a row
+      ref.advance(0.01);
+      vec.advance(0.01);
+      same_positions(when + ", after a second advance");
+    }
+    ASSERT_EQ(ref.list_rebuilds(), vec.list_rebuilds()) << when;
+    t += dt;
+  }
+  EXPECT_GT(vec.list_rebuilds(), 2u);
+  // Fused but at the first step, after a second compute_commands(), after a
+  // change of dt and after two advances in a row.
+  EXPECT_GT(fused, 80);
+  EXPECT_LT(fused, 120);
 }
 
 // Robots whose curve values overflow: the first robot with a non-finite

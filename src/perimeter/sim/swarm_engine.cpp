@@ -74,6 +74,7 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   if (options.full_outputs) full_.resize(n);
   sid_.resize(n);
   rec_.assign(n, Record{Vec3::Zero(), 0.0, 0.0, Vec3::Zero()});
+  pos_.resize(n);
   v_.assign(n, Vec3::Zero());
   g_.assign(n, Grads{0.0, 0.0, 0.0, 0.0});
   mods_.assign(n, Mods{1.0, 1.0, 1.0});
@@ -81,6 +82,7 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   orig_.resize(n);
   pidx_.resize(n);
   travelled_.assign(n, 0.0f);
+  if (vectorised_) travelled_next_.assign(n, 0.0f);
   slot_of_.resize(n);
   // Parameters are shared through a small table (most teams have few kinds).
   std::map<std::pair<double, double>, std::uint32_t> kinds;
@@ -96,6 +98,7 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
     }
     sid_[i] = robots[i].id;
     rec_[i].q = robots[i].position;
+    pos_[i] = robots[i].position;
     orig_[i] = static_cast<std::uint32_t>(i);
     pidx_[i] = it->second;
     slot_of_[i] = static_cast<std::uint32_t>(i);
@@ -147,7 +150,7 @@ void SwarmEngine::order_by_cell() {
   new_key_.resize(n);
   pool_->parallel_for(n, chunk_, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t s = b; s < e; ++s) {
-      const Vec3& p = rec_[s].q;
+      const Vec3& p = pos_[s];
       new_key_[s] = cell_key(cell_coord(p.x(), inv_h), cell_coord(p.y(), inv_h), cell_coord(p.z(), inv_h));
     }
   });
@@ -192,7 +195,7 @@ void SwarmEngine::permute_in_place() {
   std::vector<std::uint32_t>& new_to_old = nb_begin_;  // see order_by_cell()
   for (std::size_t start = 0; start < n; ++start) {
     if (new_to_old[start] & kVisited) continue;
-    const Vec3 q0 = rec_[start].q;
+    const Vec3 q0 = pos_[start];
     const std::uint32_t o0 = orig_[start], p0 = pidx_[start];
     const int id0 = sid_[start];
     std::size_t j = start;
@@ -200,13 +203,13 @@ void SwarmEngine::permute_in_place() {
       const std::size_t k = new_to_old[j];
       new_to_old[j] |= kVisited;
       if (k == start) {
-        rec_[j].q = q0;
+        pos_[j] = q0;
         orig_[j] = o0;
         pidx_[j] = p0;
         sid_[j] = id0;
         break;
       }
-      rec_[j].q = rec_[k].q;
+      pos_[j] = pos_[k];
       orig_[j] = orig_[k];
       pidx_[j] = pidx_[k];
       sid_[j] = sid_[k];
@@ -275,7 +278,7 @@ void SwarmEngine::rebuild() {
           have[row] = true;
           for (std::size_t ci = cur; ci < cell_key_.size() && cell_key_[ci] <= hi; ++ci) {
             for (std::uint32_t j = cell_start_[ci]; j < cell_start_[ci + 1]; ++j) {
-              if (j != s && (rec_[s].q - rec_[j].q).squaredNorm() <= r2) cand.push_back(j);
+              if (j != s && (pos_[s] - pos_[j]).squaredNorm() <= r2) cand.push_back(j);
             }
           }
         }
@@ -314,6 +317,13 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   // forced since the last rebuild: build them again; the order is a function
   // of the positions only, so the bits do not change).
   if (vectorised_ && lane_width_ != batch::lanes()) need_rebuild_ = true;
+  // Called again without an advance(): the positions are still the
+  // snapshot's (pos_ may hold a fused advance's).
+  if (!advanced_) {
+    for (std::size_t s = 0; s < n; ++s) pos_[s] = rec_[s].q;
+    advanced_ = true;
+  }
+  fused_ = false;
   if (need_rebuild_) rebuild();
   const curve::Curve& curve = controller_.curve();
   // Pass 1: what every neighbour derives about robot j (READING-NOTES.md).
@@ -326,11 +336,12 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     for (std::size_t s0 = b; s0 < e; s0 += kB) {
       const std::size_t m = std::min(kB, e - s0);
       double* rec = rec_[s0].q.data();
-      batch::pass1_positions(rec, m, x, y);
+      const double* pos = pos_[s0].data();
+      batch::pass1_positions(pos, m, x, y);
       curve.alpha1().eval_grad_batch(m, x, y, v1, d1x, d1y);
       curve.phi().eval_grad_batch(m, x, y, vp, dpx, dpy);
       // alpha2 = sigma z - Phi (eq. (2)), the gradients, the tangent (eq. (4)).
-      batch::pass1_store(rec, &g_[s0].a1x, m, sigma, v1, d1x, d1y, vp, dpx, dpy);
+      batch::pass1_store(pos, rec, &g_[s0].a1x, m, sigma, v1, d1x, d1y, vp, dpx, dpy);
     }
   });
   // Even spacing: every robot's phase, the messages of the last step, its
@@ -349,6 +360,9 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
   // kappa_i is the constant 1 (the controller's paper branch, folded).
   const bool spacing = ring_.active(), failing = failures_.active();
   last_vectorised_ = !sensing && !spacing && !failing && vectorised_ && full_.empty();
+  // From here on the positions are rec_'s (pos_ may take the next ones).
+  advanced_ = false;
+  fused_ = last_vectorised_ && dt_hint_ > 0.0;
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     if (sensing) {  // through the sensing layer; the exact loop stays as it was
       sensed_chunk(c, b, e);
@@ -499,6 +513,13 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   chunk.distance = one_radius ? nullptr : r_s.distance.data();
   chunk.min_distance = r_s.min_distance.data();
   chunk.touch = r_s.touch.data();
+  if (fused_) {  // advance(dt_hint_) in the same pass
+    chunk.next_q = pos_.data()->data();
+    chunk.travelled = travelled_.data();
+    chunk.next_travelled = travelled_next_.data();
+    chunk.travelled_max = &r.travelled;
+    chunk.dt = dt_hint_;
+  }
   batch::compute_chunk(team_in, constants_, chunk);
 
   metrics::TeamAccumulator team;
@@ -619,15 +640,25 @@ void SwarmEngine::sensed_chunk(std::size_t c, std::size_t b, std::size_t e) {
 
 void SwarmEngine::advance(double dt) {
   const std::size_t n = rec_.size();
-  pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
-    float mx = 0.0f;
-    for (std::size_t s = b; s < e; ++s) {
-      rec_[s].q += dt * v_[s];  // eq. (1), zero-order hold
-      travelled_[s] += static_cast<float>(v_[s].norm() * dt);
-      mx = std::max(mx, travelled_[s]);
-    }
-    results_[c].travelled = mx;
-  });
+  last_fused_ = fused_ && !advanced_ && dt == dt_hint_;
+  if (last_fused_) {  // pass 2 did it (batch::Chunk::next_q)
+    travelled_.swap(travelled_next_);
+  } else {
+    // From the snapshot, or from pos_ when already advanced (twice in a row).
+    const bool from_pos = advanced_;
+    pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
+      float mx = 0.0f;
+      for (std::size_t s = b; s < e; ++s) {
+        pos_[s] = (from_pos ? pos_[s] : rec_[s].q) + dt * v_[s];  // eq. (1), zero-order hold
+        travelled_[s] += static_cast<float>(v_[s].norm() * dt);
+        mx = std::max(mx, travelled_[s]);
+      }
+      results_[c].travelled = mx;
+    });
+  }
+  advanced_ = true;
+  fused_ = false;
+  dt_hint_ = dt;
   float mx = 0.0f;
   for (const ChunkResult& r : results_) mx = std::max(mx, r.travelled);
   // Two robots closing in on each other: their distance shrinks by at most
@@ -672,13 +703,13 @@ double SwarmEngine::mean_list_length() const noexcept {
 
 std::size_t SwarmEngine::memory_bytes() const noexcept {
   std::size_t b = sid_.capacity() * sizeof(int) + param_table_.capacity() * sizeof(control::RobotParams);
-  b += rec_.capacity() * sizeof(Record) + v_.capacity() * sizeof(Vec3) + g_.capacity() * sizeof(Grads);
+  b += rec_.capacity() * sizeof(Record) + (pos_.capacity() + v_.capacity()) * sizeof(Vec3) + g_.capacity() * sizeof(Grads);
   b += pair_scratch_.capacity() * sizeof(Vec3);
   b += key_.capacity() * sizeof(std::uint64_t);
   b += moved_.capacity() * sizeof(Moved);
   b += mods_.capacity() * sizeof(Mods);
   b += state_.capacity() + (orig_.capacity() + pidx_.capacity() + slot_of_.capacity()) * sizeof(std::uint32_t);
-  b += travelled_.capacity() * sizeof(float) + (nb_begin_.capacity() + nb_count_.capacity()) * sizeof(std::uint32_t);
+  b += (travelled_.capacity() + travelled_next_.capacity()) * sizeof(float) + (nb_begin_.capacity() + nb_count_.capacity()) * sizeof(std::uint32_t);
   b += cell_key_.capacity() * sizeof(std::uint64_t) +
        cell_start_.capacity() * sizeof(std::uint32_t);
   for (const auto& l : chunk_lists_) b += l.capacity() * sizeof(std::uint32_t);

@@ -108,14 +108,14 @@ class SwarmEngine final : public BodyModel {
   ThreadPool* pool() noexcept override { return pool_.get(); }
   void positions(std::span<Vec3> out) const noexcept override {
     for (std::size_t s = 0; s < rec_.size(); ++s) {  // slot order: sequential reads
-      if (orig_[s] < out.size()) out[orig_[s]] = rec_[s].q;
+      if (orig_[s] < out.size()) out[orig_[s]] = at(s);
     }
   }
 
   /// Robot `i` (original index): its id and parameters.
   int id(std::size_t i) const noexcept { return sid_[slot_of_[i]]; }
   const control::RobotParams& params(std::size_t i) const noexcept { return param_table_[pidx_[slot_of_[i]]]; }
-  const Vec3& position(std::size_t i) const noexcept { return rec_[slot_of_[i]].q; }
+  const Vec3& position(std::size_t i) const noexcept { return at(slot_of_[i]); }
   const Vec3& velocity(std::size_t i) const noexcept { return v_[slot_of_[i]]; }
   RobotCommand command(std::size_t i) const noexcept;
   /// Robot `i`'s full output of the last compute_commands(); only with
@@ -130,7 +130,7 @@ class SwarmEngine final : public BodyModel {
   }
   RobotValues values(std::size_t i) const noexcept override {
     const std::size_t s = slot_of_[i];
-    return RobotValues{sid_[s], rec_[s].q, rec_[s].a1, rec_[s].a2};
+    return RobotValues{sid_[s], at(s), rec_[s].a1, rec_[s].a2};
   }
   /// The state in original order, materialised into buffers the engine
   /// keeps (allocated at the first call): outputs carry v, alpha1, alpha2,
@@ -144,6 +144,10 @@ class SwarmEngine final : public BodyModel {
   /// Whether the last compute_commands() ran pass 2 through the vectorised
   /// kernel (batch_kernel.hpp) rather than the scalar loop.
   bool last_pass_vectorised() const noexcept { return last_vectorised_; }
+  /// Whether the last advance() took the positions pass 2 had already
+  /// formed (the paper's run, the same dt as the advance before) rather
+  /// than a pass of its own.
+  bool last_advance_fused() const noexcept { return last_fused_; }
   double list_radius() const noexcept { return list_radius_; }
   /// Average list length at the last rebuild.
   double mean_list_length() const noexcept;
@@ -185,6 +189,8 @@ class SwarmEngine final : public BodyModel {
   };
 
   void rebuild();
+  /// Slot s's position now: pos_ once advanced, else the snapshot's.
+  const Vec3& at(std::size_t s) const noexcept { return advanced_ ? pos_[s] : rec_[s].q; }
   /// Pass 2 of chunk c (slots b..e) through the active sensing layer.
   template <bool kSpacing, bool kFailing>
   void exact_chunk(std::size_t c, std::size_t b, std::size_t e);
@@ -206,6 +212,15 @@ class SwarmEngine final : public BodyModel {
   std::vector<control::RobotParams> param_table_;
   // Per slot (spatial order):
   std::vector<Record> rec_;  // position and what a neighbour derives from it (pass 1)
+  // The positions a step starts from (pass 1 copies them into rec_), and
+  // the next step's once advanced: the paper's run writes them in pass 2
+  // (batch::Chunk::next_q) with the dt of the last advance(), and advance()
+  // with the same dt only takes them (no pass of its own over the team).
+  std::vector<Vec3> pos_;
+  bool advanced_ = true;   // pos_ holds the positions now (else rec_'s q do)
+  bool fused_ = false;     // the last compute_commands() wrote pos_ = q + dt_hint_ v
+  bool last_fused_ = false;  // last_advance_fused()
+  double dt_hint_ = 0.0;   // dt of the last advance() (0: none yet)
   std::vector<Vec3> v_;
   std::vector<Grads> g_;
   std::vector<Vec3> pair_scratch_;  // the all-pairs fallback's positions (small teams only)
@@ -214,6 +229,7 @@ class SwarmEngine final : public BodyModel {
   std::vector<std::uint8_t> state_;
   std::vector<std::uint32_t> orig_, pidx_;
   std::vector<float> travelled_;
+  std::vector<float> travelled_next_;  // a fused advance's travelled_ (taken by advance())
   // Verlet lists: slot s's list is chunk_lists_[s / chunk_][nb_begin_[s] ..
   // + nb_count_[s]] (slots, sorted by original index).
   std::vector<std::uint32_t> nb_begin_, nb_count_;
