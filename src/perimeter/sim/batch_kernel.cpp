@@ -187,8 +187,8 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const hn::Rebind<std::uint8_t, D> du8;
   const std::size_t L = hn::Lanes(d);
   constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(double);
-  HWY_ALIGN double out_v[3][kMax], out_m[3][kMax], out_speed[kMax], out_state[kMax], out_bad[kMax];
-  HWY_ALIGN double out_min[kMax], out_touch[kMax];
+  HWY_ALIGN double out_v[3][kMax], out_m[3][kMax], out_state[kMax], out_bad[kMax];
+  HWY_ALIGN double out_touch[kMax];
   HWY_ALIGN std::int32_t lane_slot[kMax], lane_j[kMax];
 
   const VD zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
@@ -207,6 +207,11 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
   const VD dt = hn::Set(d, c.dt);
   auto travelled_max = hn::Zero(df);
   float tail_max = 0.0f;
+  // The team's figures (ChunkFigures): sums in slot order, the rest per lane.
+  double W = 0.0, max_V = 0.0, sum_speed = 0.0;
+  VD chunk_min = inf;
+  MD any_bad = hn::Not(hn::Eq(one, one)), any_touch = any_bad;
+  HWY_ALIGN double lane_V[kMax], lane_speed[kMax];
 
   for (std::size_t s0 = c.begin; s0 < c.end; s0 += L) {
     const std::size_t valid = std::min(L, c.end - s0);
@@ -350,6 +355,18 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     fin = hn::And(fin, hn::And(hn::And(hn::IsFinite(qx), hn::IsFinite(qy)), hn::IsFinite(qz)));
     const VD bad = hn::IfThenZeroElse(fin, one);
     const VD touched = hn::IfThenElseZero(touch, one);
+    // Lanes past the chunk's end repeat its last robot: the same flags and
+    // distances, so every lane joins these; V and |v| only the valid ones.
+    any_bad = hn::Or(any_bad, hn::Not(fin));
+    any_touch = hn::Or(any_touch, touch);
+    chunk_min = hn::IfThenElse(hn::Lt(min_dist, chunk_min), min_dist, chunk_min);  // std::min(min, d)
+    hn::Store(hn::Add(hn::Mul(a1, a1), hn::Mul(a2, a2)), d, lane_V);  // metrics::lyapunov_V (eq. (6))
+    hn::Store(speed, d, lane_speed);
+    for (std::size_t l = 0; l < valid; ++l) {  // TeamAccumulator::add_robot
+      W += lane_V[l];
+      max_V = std::max(max_V, lane_V[l]);
+      sum_speed += lane_speed[l];
+    }
 
     const std::size_t off = s0 - c.begin;
     if (valid == L) {
@@ -363,14 +380,10 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       }
       hn::StoreInterleaved3(vx, vy, vz, d, c.v + 3 * s0);
       hn::StoreInterleaved3(phi, lambda, rho, d, c.mods + 3 * s0);
-      hn::StoreU(speed, d, c.speed + off);
       // 0, 1 or 2 as bytes: doubles to int32 to uint8 lanes.
       hn::StoreU(hn::DemoteTo(du8, hn::DemoteTo(d32, state)), du8, c.state + s0);
       hn::StoreU(hn::DemoteTo(du8, hn::DemoteTo(d32, bad)), du8, c.bad + off);
-      if (one_radius) {
-        hn::StoreU(min_dist, d, c.min_distance + off);
-        hn::StoreU(hn::DemoteTo(du8, hn::DemoteTo(d32, touched)), du8, c.touch + off);
-      }
+      if (one_radius) hn::StoreU(hn::DemoteTo(du8, hn::DemoteTo(d32, touched)), du8, c.touch + off);
       continue;
     }
     hn::Store(vx, d, out_v[0]);
@@ -379,21 +392,15 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     hn::Store(phi, d, out_m[0]);
     hn::Store(lambda, d, out_m[1]);
     hn::Store(rho, d, out_m[2]);
-    hn::Store(speed, d, out_speed);
     hn::Store(state, d, out_state);
     hn::Store(bad, d, out_bad);
     hn::Store(touched, d, out_touch);
-    hn::Store(min_dist, d, out_min);
     for (std::size_t l = 0; l < valid; ++l) {
-      if (one_radius) {
-        c.min_distance[off + l] = out_min[l];
-        c.touch[off + l] = static_cast<std::uint8_t>(out_touch[l]);
-      }
+      if (one_radius) c.touch[off + l] = static_cast<std::uint8_t>(out_touch[l]);
       for (int a = 0; a < 3; ++a) {
         c.v[3 * (s0 + l) + a] = out_v[a][l];
         c.mods[3 * (s0 + l) + a] = out_m[a][l];
       }
-      c.speed[off + l] = out_speed[l];
       c.state[s0 + l] = static_cast<std::uint8_t>(out_state[l]);
       c.bad[off + l] = static_cast<std::uint8_t>(out_bad[l]);
       if (c.next_q != nullptr) {  // as above, one robot
@@ -405,6 +412,16 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       }
     }
   }
+  ChunkFigures& f = *c.figures;
+  f.W = W;
+  f.max_V = max_V;
+  f.sum_speed = sum_speed;
+  HWY_ALIGN double lanes_min[kMax];
+  hn::Store(chunk_min, d, lanes_min);
+  f.min_distance = lanes_min[0];
+  for (std::size_t l = 1; l < L; ++l) f.min_distance = std::min(f.min_distance, lanes_min[l]);
+  f.any_bad = !hn::AllFalse(d, any_bad);
+  f.any_touch = !hn::AllFalse(d, any_touch);
   if (c.next_q != nullptr) {
     HWY_ALIGN float lanes_max[kMax];
     hn::Store(travelled_max, df, lanes_max);

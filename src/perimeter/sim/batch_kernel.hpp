@@ -61,9 +61,21 @@ struct Constants {
   double v_max = 0.0;     ///< Sec. 5.2
   int saturation = 0;     ///< control::Saturation as an integer
   /// The team's one body radius r when every robot has it (then the kernel
-  /// also gives each robot's smallest Delta_ij and whether a body touches,
-  /// Chunk::min_distance and touch); NaN for a mixed team.
+  /// also gives the chunk's smallest Delta_ij, ChunkFigures::min_distance,
+  /// and whether each robot's body touches, Chunk::touch); NaN for a mixed team.
   double one_radius = 0.0;
+};
+
+/// A chunk's team figures, as metrics::TeamAccumulator adds them robot by
+/// robot in slot order from its defaults: W = sum of V_i = alpha1^2 +
+/// alpha2^2 (eq. (6)), max_V = std::max(max_V, V_i), sum_speed = sum of
+/// |v_i|; one radius: min_distance = the smallest Delta_ij over the chunk's
+/// lists (+inf if none; else +inf); whether any robot is not finite
+/// (Chunk::bad) or touches (Chunk::touch).
+struct ChunkFigures {
+  double W = 0.0, max_V = 0.0, sum_speed = 0.0;
+  double min_distance = 0.0;
+  bool any_bad = false, any_touch = false;
 };
 
 /// One chunk: slots [begin, end) and where their results go.
@@ -76,16 +88,15 @@ struct Chunk {
   double* v = nullptr;          ///< x, y, z per slot: the command (engine array)
   double* mods = nullptr;       ///< phi, lambda, rho per slot (engine array)
   std::uint8_t* state = nullptr;  ///< control::ModulationState per slot (engine array)
-  double* speed = nullptr;      ///< |v| per robot of the chunk (index slot - begin)
   std::uint8_t* bad = nullptr;  ///< 1 where ControlOutput::finite() would be false (index slot - begin)
   double* distance = nullptr;   ///< Delta_ij per list entry, plus one entry at the end (a sink); null: not wanted
-  double* min_distance = nullptr;  ///< one radius only: min_j Delta_ij over the list (+inf if none), per robot
   std::uint8_t* touch = nullptr;   ///< one radius only: 1 where some Delta_ij - 2 r <= 0, per robot
   /// The step's advance fused in (eq. (1), zero-order hold), as
   /// SwarmEngine::advance forms it: next_q = q + dt v (x, y, z per slot,
   /// engine array), next_travelled = travelled + float(|v| dt) (per slot),
   /// and *travelled_max = the chunk's largest next_travelled (std::max from
   /// 0, a NaN skipped). next_q null: not fused.
+  ChunkFigures* figures = nullptr;  ///< required
   double* next_q = nullptr;
   const float* travelled = nullptr;
   float* next_travelled = nullptr;

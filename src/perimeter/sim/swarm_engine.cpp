@@ -479,10 +479,8 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   thread_local BatchScratch scratch;
   BatchScratch& r_s = scratch;
   const bool one_radius = !std::isnan(constants_.one_radius);
-  r_s.speed.resize(e - b);
   r_s.bad.resize(e - b);
   if (one_radius) {  // the kernel's own pair figures: no distance per list entry
-    r_s.min_distance.resize(e - b);
     r_s.touch.resize(e - b);
   } else {
     r_s.distance.resize(lists.size() + 1);
@@ -508,10 +506,8 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   chunk.v = v_.data()->data();
   chunk.mods = &mods_.data()->phi;
   chunk.state = state_.data();
-  chunk.speed = r_s.speed.data();
   chunk.bad = r_s.bad.data();
   chunk.distance = one_radius ? nullptr : r_s.distance.data();
-  chunk.min_distance = r_s.min_distance.data();
   chunk.touch = r_s.touch.data();
   if (fused_) {  // advance(dt_hint_) in the same pass
     chunk.next_q = pos_.data()->data();
@@ -520,10 +516,22 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
     chunk.travelled_max = &r.travelled;
     chunk.dt = dt_hint_;
   }
+  batch::ChunkFigures fig;
+  chunk.figures = &fig;
   batch::compute_chunk(team_in, constants_, chunk);
 
+  // The kernel's sums are add_robot's, in slot order.
   metrics::TeamAccumulator team;
+  team.W = fig.W;
+  team.max_V = fig.max_V;
+  team.sum_speed = fig.sum_speed;
   std::size_t first_bad = SIZE_MAX;
+  if (fig.any_bad) {  // rare
+    for (std::size_t s = b; s < e; ++s) {
+      if (r_s.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, orig_[s]);
+    }
+  }
+  r.first_bad = first_bad;
   const double* dist = r_s.distance.data();
   constexpr double inf = std::numeric_limits<double>::infinity();
   if (one_radius) {
@@ -533,13 +541,12 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
     // x -> (x - r) - r is non-decreasing in IEEE arithmetic the smallest
     // clearance is (min Delta - r) - r: exact_chunk's bits at the team level.
     const double r_one = constants_.one_radius;
-    double min_d = inf;
-    for (std::size_t s = b; s < e; ++s) {
-      const std::uint32_t i = orig_[s];
-      team.add_robot(metrics::lyapunov_V(rec_[s].a1, rec_[s].a2), r_s.speed[s - b]);  // eq. (6); |v_s|
-      if (r_s.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
-      min_d = std::min(min_d, r_s.min_distance[s - b]);
-      if (r_s.touch[s - b]) {  // rare: the touching pairs in list order, each once
+    team.min_distance = fig.min_distance;
+    team.min_clearance = fig.min_distance - r_one - r_one;
+    if (fig.any_touch) {  // rare: the touching pairs in list order, each once
+      for (std::size_t s = b; s < e; ++s) {
+        if (!r_s.touch[s - b]) continue;
+        const std::uint32_t i = orig_[s];
         const std::uint32_t* list = lists.data() + nb_begin_[s];
         for (std::size_t k = 0; k < nb_count_[s]; ++k) {
           const std::uint32_t j = list[k];
@@ -548,16 +555,11 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
         }
       }
     }
-    team.min_distance = min_d;
-    team.min_clearance = min_d - r_one - r_one;
     r.team = team;
-    r.first_bad = first_bad;
     return;
   }
   for (std::size_t s = b; s < e; ++s) {
     const std::uint32_t i = orig_[s];
-    team.add_robot(metrics::lyapunov_V(rec_[s].a1, rec_[s].a2), r_s.speed[s - b]);  // eq. (6); |v_s|
-    if (r_s.bad[s - b]) first_bad = std::min<std::size_t>(first_bad, i);
     // Each pair once, from the robot with the lower original index (as
     // exact_chunk adds it: the same clearance bits), without a branch per
     // entry: which of the two comes first is a coin flip.
@@ -585,7 +587,6 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
     }
   }
   r.team = team;
-  r.first_bad = first_bad;
 }
 
 // Pass 2 of one chunk with an active sensing layer: the exact loop of

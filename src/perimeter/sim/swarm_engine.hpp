@@ -174,9 +174,7 @@ class SwarmEngine final : public BodyModel {
   /// batch_chunk's scratch, one per thread: the kernel's per-robot results.
   struct BatchScratch {
     std::vector<double> distance;      // Delta_ij per list entry (teams of several radii)
-    std::vector<double> speed;         // |v| per robot
     std::vector<std::uint8_t> bad;     // not finite, per robot
-    std::vector<double> min_distance;  // one radius: min Delta_ij, per robot
     std::vector<std::uint8_t> touch;   // one radius: a body touches
   };
   struct ChunkResult {
