@@ -69,9 +69,9 @@ struct Constants {
 /// A chunk's team figures, as metrics::TeamAccumulator adds them robot by
 /// robot in slot order from its defaults: W = sum of V_i = alpha1^2 +
 /// alpha2^2 (eq. (6)), max_V = std::max(max_V, V_i), sum_speed = sum of
-/// |v_i|; one radius: min_distance = the smallest Delta_ij over the chunk's
-/// lists (+inf if none; else +inf); whether any robot is not finite
-/// (Chunk::bad) or touches (Chunk::touch).
+/// |v_i|; min_distance = the smallest Delta_ij over the chunk's lists for a
+/// one-radius team (+inf if none), +inf for mixed radii; whether any robot
+/// is not finite (Chunk::bad) or touches (Chunk::touch, one radius).
 struct ChunkFigures {
   double W = 0.0, max_V = 0.0, sum_speed = 0.0;
   double min_distance = 0.0;
@@ -81,8 +81,7 @@ struct ChunkFigures {
 /// One chunk: slots [begin, end) and where their results go.
 struct Chunk {
   std::size_t begin = 0, end = 0;
-  const std::uint32_t* lists = nullptr;  ///< the chunk's list array (slots)
-  std::size_t list_size = 0;              ///< its length (distance's sink is entry list_size)
+  std::size_t list_size = 0;  ///< the length of the chunk's list array (distance's sink is entry list_size)
   const std::uint32_t* lane_entries = nullptr;  ///< lane_lists() of the chunk for lanes() lanes
   const std::uint32_t* lane_batches = nullptr;
   double* v = nullptr;          ///< x, y, z per slot: the command (engine array)
@@ -91,12 +90,12 @@ struct Chunk {
   std::uint8_t* bad = nullptr;  ///< 1 where ControlOutput::finite() would be false (index slot - begin)
   double* distance = nullptr;   ///< Delta_ij per list entry, plus one entry at the end (a sink); null: not wanted
   std::uint8_t* touch = nullptr;   ///< one radius only: 1 where some Delta_ij - 2 r <= 0, per robot
+  ChunkFigures* figures = nullptr;  ///< the chunk's team figures (required)
   /// The step's advance fused in (eq. (1), zero-order hold), as
   /// SwarmEngine::advance forms it: next_q = q + dt v (x, y, z per slot,
   /// engine array), next_travelled = travelled + float(|v| dt) (per slot),
   /// and *travelled_max = the chunk's largest next_travelled (std::max from
   /// 0, a NaN skipped). next_q null: not fused.
-  ChunkFigures* figures = nullptr;  ///< required
   double* next_q = nullptr;
   const float* travelled = nullptr;
   float* next_travelled = nullptr;

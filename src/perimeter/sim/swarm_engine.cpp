@@ -499,7 +499,6 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   batch::Chunk chunk;
   chunk.begin = b;
   chunk.end = e;
-  chunk.lists = lists.data();
   chunk.list_size = lists.size();
   chunk.lane_entries = lane_entries_[c].data();
   chunk.lane_batches = lane_batches_[c].data();
