@@ -251,36 +251,47 @@ void SwarmEngine::rebuild() {
     // the next robot of the chunk must then start that row afresh.
     std::size_t cursor[9] = {};
     bool have[9] = {};
+    // The slots of each row's (up to) three cells: consecutive keys, hence
+    // one contiguous range of slots, the same for every robot of a cell.
+    std::uint32_t run_begin[9] = {}, run_end[9] = {};
     for (std::size_t s = b; s < e; ++s) {
       const std::uint64_t key = key_[s];
-      const auto ix = static_cast<std::int64_t>(key & 0x1FFFFF);
-      const auto iy = static_cast<std::int64_t>((key >> 21) & 0x1FFFFF);
-      const auto iz = static_cast<std::int64_t>(key >> 42);
-      cand.clear();
-      int row = 0;
-      for (std::int64_t dz = -1; dz <= 1; ++dz) {
-        for (std::int64_t dy = -1; dy <= 1; ++dy, ++row) {
-          const std::int64_t y = iy + dy, z = iz + dz;
-          if (y < 0 || y > kCellMax || z < 0 || z > kCellMax) {
-            have[row] = false;
-            continue;
-          }
-          const std::uint64_t lo = cell_key(std::max<std::int64_t>(ix - 1, 0), y, z);
-          const std::uint64_t hi = cell_key(std::min<std::int64_t>(ix + 1, kCellMax), y, z);
-          std::size_t& cur = cursor[row];
-          // lo is non-decreasing in the slot's key; restart the cursor when
-          // it is not, after a skipped row, or at the chunk's first robot.
-          if (!have[row] || (cur > 0 && cell_key_[cur - 1] >= lo)) {
-            cur = static_cast<std::size_t>(std::lower_bound(cell_key_.begin(), cell_key_.end(), lo) - cell_key_.begin());
-          } else {
-            cur = advance_cursor(cell_key_, cur, lo);
-          }
-          have[row] = true;
-          for (std::size_t ci = cur; ci < cell_key_.size() && cell_key_[ci] <= hi; ++ci) {
-            for (std::uint32_t j = cell_start_[ci]; j < cell_start_[ci + 1]; ++j) {
-              if (j != s && (pos_[s] - pos_[j]).squaredNorm() <= r2) cand.push_back(j);
+      if (s == b || key != key_[s - 1]) {  // a new cell: its 9 runs
+        const auto ix = static_cast<std::int64_t>(key & 0x1FFFFF);
+        const auto iy = static_cast<std::int64_t>((key >> 21) & 0x1FFFFF);
+        const auto iz = static_cast<std::int64_t>(key >> 42);
+        int row = 0;
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          for (std::int64_t dy = -1; dy <= 1; ++dy, ++row) {
+            const std::int64_t y = iy + dy, z = iz + dz;
+            run_begin[row] = run_end[row] = 0;
+            if (y < 0 || y > kCellMax || z < 0 || z > kCellMax) {
+              have[row] = false;
+              continue;
             }
+            const std::uint64_t lo = cell_key(std::max<std::int64_t>(ix - 1, 0), y, z);
+            const std::uint64_t hi = cell_key(std::min<std::int64_t>(ix + 1, kCellMax), y, z);
+            std::size_t& cur = cursor[row];
+            // lo is non-decreasing in the slot's key; restart the cursor when
+            // it is not, after a skipped row, or at the chunk's first robot.
+            if (!have[row] || (cur > 0 && cell_key_[cur - 1] >= lo)) {
+              cur = static_cast<std::size_t>(std::lower_bound(cell_key_.begin(), cell_key_.end(), lo) - cell_key_.begin());
+            } else {
+              cur = advance_cursor(cell_key_, cur, lo);
+            }
+            have[row] = true;
+            std::size_t last = cur;
+            while (last < cell_key_.size() && cell_key_[last] <= hi) ++last;
+            run_begin[row] = cell_start_[cur];  // cell_start_ has one entry past the last cell
+            run_end[row] = cell_start_[last];
           }
+        }
+      }
+      cand.clear();
+      const Vec3 q = pos_[s];
+      for (int row = 0; row < 9; ++row) {
+        for (std::uint32_t j = run_begin[row]; j < run_end[row]; ++j) {
+          if (j != s && (q - pos_[j]).squaredNorm() <= r2) cand.push_back(j);
         }
       }
       // A robot that has left the team is in no list and has none (`failures:` leave).
