@@ -23,6 +23,61 @@ namespace {
 
 std::string format_number(double v) { return format::general(v, 17); }  // core/format.hpp
 
+// The presets' batch loops (the engine's pass 1), compiled for AVX-512,
+// AVX2 and the baseline and picked at load time (GCC's target_clones): the
+// same expressions in the same order, IEEE operations only (the build's
+// -ffp-contract=off: no fused multiply-add), hence the same bits as the
+// one-point eval_grad on every clone (PlanarFunction.BatchGivesTheBitsOfOneByOne).
+#define PERIMETER_BATCH_CLONES [[gnu::target_clones("default", "avx2", "arch=x86-64-v4")]]
+
+// Sec. 5.3: alpha1 = a x^4 - b x^2 y^2 + c y^4 - 1 and its gradient.
+[[gnu::always_inline]] inline void paper_alpha1_at(double a, double b, double c, double x, double y, double& value,
+                                                   double& dx, double& dy) noexcept {
+  const double x2 = x * x, y2 = y * y;
+  value = a * x2 * x2 - b * x2 * y2 + c * y2 * y2 - 1.0;
+  dx = 4.0 * a * x2 * x - 2.0 * b * x * y2;
+  dy = -2.0 * b * x2 * y + 4.0 * c * y2 * y;
+}
+
+PERIMETER_BATCH_CLONES void paper_alpha1_batch(double a, double b, double c, std::size_t n, const double* __restrict x,
+                                               const double* __restrict y, double* __restrict value,
+                                               double* __restrict dx, double* __restrict dy) noexcept {
+  for (std::size_t k = 0; k < n; ++k) paper_alpha1_at(a, b, c, x[k], y[k], value[k], dx[k], dy[k]);
+}
+
+// Sec. 5.3: Phi = d (x^2 + y^2) - e and its gradient.
+[[gnu::always_inline]] inline void paper_phi_at(double d, double e, double x, double y, double& value, double& dx,
+                                                double& dy) noexcept {
+  value = d * (y * y + x * x) - e;
+  dx = 2.0 * d * x;
+  dy = 2.0 * d * y;
+}
+
+PERIMETER_BATCH_CLONES void paper_phi_batch(double d, double e, std::size_t n, const double* __restrict x,
+                                            const double* __restrict y, double* __restrict value, double* __restrict dx,
+                                            double* __restrict dy) noexcept {
+  for (std::size_t k = 0; k < n; ++k) paper_phi_at(d, e, x[k], y[k], value[k], dx[k], dy[k]);
+}
+
+// ScaledFunction's two loops around the inner function's batch.
+PERIMETER_BATCH_CLONES void scale_points(std::size_t n, double inv_s, const double* __restrict x,
+                                         const double* __restrict y, double* __restrict xs,
+                                         double* __restrict ys) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    xs[i] = x[i] * inv_s;
+    ys[i] = y[i] * inv_s;
+  }
+}
+
+PERIMETER_BATCH_CLONES void scale_values(std::size_t n, double out, double k, double* __restrict value,
+                                         double* __restrict dx, double* __restrict dy) noexcept {
+  for (std::size_t i = 0; i < n; ++i) {
+    value[i] = out * value[i];
+    dx[i] = k * dx[i];
+    dy[i] = k * dy[i];
+  }
+}
+
 // alpha1 = a x^4 - b x^2 y^2 + c y^4 - 1 (Sec. 5.3).
 class PaperAlpha1 final : public PlanarFunction {
  public:
@@ -36,7 +91,7 @@ class PaperAlpha1 final : public PlanarFunction {
 
   void eval_grad_batch(std::size_t n, const double* __restrict x, const double* __restrict y, double* __restrict value,
                        double* __restrict dx, double* __restrict dy) const noexcept override {
-    for (std::size_t k = 0; k < n; ++k) at(x[k], y[k], value[k], dx[k], dy[k]);
+    paper_alpha1_batch(a_, b_, c_, n, x, y, value, dx, dy);
   }
 
   PlanarHessian eval_hessian(double x, double y) const noexcept override {
@@ -58,12 +113,8 @@ class PaperAlpha1 final : public PlanarFunction {
   }
 
  private:
-  // Sec. 5.3: alpha1 = a x^4 - b x^2 y^2 + c y^4 - 1 and its gradient.
-  [[gnu::always_inline]] void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
-    const double x2 = x * x, y2 = y * y;
-    value = a_ * x2 * x2 - b_ * x2 * y2 + c_ * y2 * y2 - 1.0;
-    dx = 4.0 * a_ * x2 * x - 2.0 * b_ * x * y2;
-    dy = -2.0 * b_ * x2 * y + 4.0 * c_ * y2 * y;
+  void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
+    paper_alpha1_at(a_, b_, c_, x, y, value, dx, dy);
   }
   double a_, b_, c_;
 };
@@ -81,7 +132,7 @@ class PaperPhi final : public PlanarFunction {
 
   void eval_grad_batch(std::size_t n, const double* __restrict x, const double* __restrict y, double* __restrict value,
                        double* __restrict dx, double* __restrict dy) const noexcept override {
-    for (std::size_t k = 0; k < n; ++k) at(x[k], y[k], value[k], dx[k], dy[k]);
+    paper_phi_batch(d_, e_, n, x, y, value, dx, dy);
   }
 
   PlanarHessian eval_hessian(double x, double y) const noexcept override {
@@ -94,11 +145,8 @@ class PaperPhi final : public PlanarFunction {
   }
 
  private:
-  // Sec. 5.3: Phi = d (x^2 + y^2) - e and its gradient.
-  [[gnu::always_inline]] void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
-    value = d_ * (y * y + x * x) - e_;
-    dx = 2.0 * d_ * x;
-    dy = 2.0 * d_ * y;
+  void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
+    paper_phi_at(d_, e_, x, y, value, dx, dy);
   }
   double d_, e_;
 };
@@ -118,17 +166,9 @@ class ScaledFunction final : public PlanarFunction {
   void eval_grad_batch(std::size_t n, const double* x, const double* y, double* value, double* dx,
                        double* dy) const noexcept override {
     double xs[kBatch], ys[kBatch];
-    for (std::size_t i = 0; i < n; ++i) {
-      xs[i] = x[i] * inv_s_;
-      ys[i] = y[i] * inv_s_;
-    }
+    scale_points(n, inv_s_, x, y, xs, ys);
     f_->eval_grad_batch(n, xs, ys, value, dx, dy);
-    const double k = out_ * inv_s_;
-    for (std::size_t i = 0; i < n; ++i) {
-      value[i] = out_ * value[i];
-      dx[i] = k * dx[i];
-      dy[i] = k * dy[i];
-    }
+    scale_values(n, out_, out_ * inv_s_, value, dx, dy);
   }
 
   PlanarHessian eval_hessian(double x, double y) const noexcept override {
