@@ -286,5 +286,46 @@ TEST(Surveillance, GapsOfALargeTeamListedOutOfOrderAreExactAndQuick) {
   EXPECT_NEAR(*st.gap_min_ratio, gmin / (L / n), 1e-6);
 }
 
+TEST(Surveillance, ProjectionsOnAPoolGiveTheSameFigures) {
+  // Given 1500 robots at various speeds, some drifting off watch and back,
+  // some NaN for a while, one jumping half a lap (a full projection), recorded
+  // by an accumulator alone and by one whose projections run on 2 threads
+  const curve::ArcLength arc = circle();
+  const double L = arc.length();
+  constexpr std::size_t n = 1500;
+  ThreadPool pool(2);
+  SurveillanceAccumulator serial(arc, n, params(97, std::nullopt)), parallel(arc, n, params(97, std::nullopt));
+  std::vector<Vec3> q(n);
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 0.05 * k;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double s = L * static_cast<double>(i) / n + (0.1 + 0.002 * static_cast<double>(i % 37)) * t;
+      const double off = i % 5 == 0 ? 0.7 * std::sin(0.05 * t + static_cast<double>(i)) : 0.0;  // in and out of d_w
+      q[i] = arc.point_at(s) + Vec3(0, 0, off);
+      if (i % 11 == 0 && k % 9 == 4) q[i] = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 1);
+      if (i == 7 && k >= 200) q[i] = arc.point_at(s + 0.5 * L);
+    }
+    const bool converged = k >= 40;  // the window starts after a while
+    serial.record(t, q, converged);
+    parallel.record(t, q, converged, &pool);
+    // Then every record's figures are the same bits
+    const SurveillanceStep a = serial.step(), b = parallel.step();
+    ASSERT_EQ(a.max_idle, b.max_idle) << k;
+    ASSERT_EQ(a.gap_max_ratio, b.gap_max_ratio) << k;
+    ASSERT_EQ(a.gap_min_ratio, b.gap_min_ratio) << k;
+    ASSERT_EQ(a.on_watch, b.on_watch) << k;
+  }
+  // and so is the summary, bin by bin
+  const SurveillanceSummary a = serial.summary(), b = parallel.summary();
+  EXPECT_EQ(a.max_idle, b.max_idle);
+  EXPECT_EQ(a.mean_idle, b.mean_idle);
+  EXPECT_EQ(a.mean_speed, b.mean_speed);
+  EXPECT_EQ(a.worst_gap_max_ratio, b.worst_gap_max_ratio);
+  EXPECT_EQ(a.open_bins, b.open_bins);
+  EXPECT_EQ(a.bin_max_idle, b.bin_max_idle);
+  EXPECT_EQ(a.bin_mean_idle, b.bin_mean_idle);
+  EXPECT_TRUE(a.max_idle.has_value());
+}
+
 }  // namespace
 }  // namespace perimeter::metrics

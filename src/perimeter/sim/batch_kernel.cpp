@@ -405,9 +405,9 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
       c.bad[off + l] = static_cast<std::uint8_t>(out_bad[l]);
       if (c.next_q != nullptr) {  // as above, one robot
         const std::size_t s = s0 + l;
-        const double ux_l = out_v[0][l], uy_l = out_v[1][l], uz_l = out_v[2][l];
+        const double vx_l = out_v[0][l], vy_l = out_v[1][l], vz_l = out_v[2][l];
         for (int a = 0; a < 3; ++a) c.next_q[3 * s + a] = t.rec[8 * s + a] + c.dt * out_v[a][l];
-        c.next_travelled[s] = c.travelled[s] + static_cast<float>(std::sqrt((ux_l * ux_l + uy_l * uy_l) + uz_l * uz_l) * c.dt);
+        c.next_travelled[s] = c.travelled[s] + static_cast<float>(std::sqrt((vx_l * vx_l + vy_l * vy_l) + vz_l * vz_l) * c.dt);
         tail_max = std::max(tail_max, c.next_travelled[s]);
       }
     }
