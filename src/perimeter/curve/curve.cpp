@@ -85,7 +85,7 @@ class PaperAlpha1 final : public PlanarFunction {
 
   PlanarGrad eval_grad(double x, double y) const noexcept override {
     PlanarGrad g;
-    at(x, y, g.value, g.dx, g.dy);
+    paper_alpha1_at(a_, b_, c_, x, y, g.value, g.dx, g.dy);
     return g;
   }
 
@@ -113,9 +113,6 @@ class PaperAlpha1 final : public PlanarFunction {
   }
 
  private:
-  void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
-    paper_alpha1_at(a_, b_, c_, x, y, value, dx, dy);
-  }
   double a_, b_, c_;
 };
 
@@ -126,7 +123,7 @@ class PaperPhi final : public PlanarFunction {
 
   PlanarGrad eval_grad(double x, double y) const noexcept override {
     PlanarGrad g;
-    at(x, y, g.value, g.dx, g.dy);
+    paper_phi_at(d_, e_, x, y, g.value, g.dx, g.dy);
     return g;
   }
 
@@ -145,9 +142,6 @@ class PaperPhi final : public PlanarFunction {
   }
 
  private:
-  void at(double x, double y, double& value, double& dx, double& dy) const noexcept {
-    paper_phi_at(d_, e_, x, y, value, dx, dy);
-  }
   double d_, e_;
 };
 

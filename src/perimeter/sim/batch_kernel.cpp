@@ -111,8 +111,8 @@ HWY_INLINE void LoadRecords(const double* rec, const std::int32_t* idx, VD f[8])
 }
 
 // Pass 1's bookkeeping around the curve's batch evaluation (Pass1Positions
-// before it, Pass1Store after), for n consecutive robots; the scalar loop
-// is the reference (and the tail, and every target but AVX-512).
+// before it, Pass1Store after), for n consecutive robots. Pass1Store's
+// scalar loop is the reference (and its tail, and every target but AVX-512).
 void Pass1Positions(const double* pos, std::size_t n, double* x, double* y) {
   const D d;
   const std::size_t L = hn::Lanes(d);

@@ -334,7 +334,6 @@ metrics::StepMetrics SwarmEngine::compute_commands(double t, std::vector<metrics
     for (std::size_t s = 0; s < n; ++s) pos_[s] = rec_[s].q;
     advanced_ = true;
   }
-  fused_ = false;
   if (need_rebuild_) rebuild();
   const curve::Curve& curve = controller_.curve();
   // Pass 1: what every neighbour derives about robot j (READING-NOTES.md).
