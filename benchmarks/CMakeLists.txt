@@ -4,6 +4,8 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(controller_benchmark controller_benchmark.cpp)
   target_link_libraries(controller_benchmark PRIVATE perimeter_control benchmark::benchmark perimeter_options)
+  add_executable(surveillance_benchmark surveillance_benchmark.cpp)
+  target_link_libraries(surveillance_benchmark PRIVATE perimeter_metrics benchmark::benchmark perimeter_options)
 endif()
 
 # Issue 16's even-spacing figures (docs/spacing.md, benchmarks/results/issue16_spacing_*.md).

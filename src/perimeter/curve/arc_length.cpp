@@ -112,6 +112,13 @@ void ArcLength::build() {
   }
   length_ = a;
   if (!(length_ > 0.0) || !std::isfinite(length_)) fail("the loop has no length");
+  segs_.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    segs_[k].a = points_[k];
+    segs_[k].d = points_[(k + 1) % m] - points_[k];
+    segs_[k].s0 = arc_[k];
+    segs_[k].s1 = k + 1 < m ? arc_[k + 1] : length_;
+  }
 
   // The grid: cells of at least two mean segments, and at most ~4 M cells.
   const double wx = x1 - x0, wy = y1 - y0;
@@ -151,35 +158,6 @@ void ArcLength::build() {
   }
 }
 
-void ArcLength::closest_on_segment(std::size_t k, const Vec3& q, double& best_d2, std::size_t& best_k,
-                                   double& best_t) const noexcept {
-  const Vec3& a = points_[k];
-  const Vec3 d = points_[(k + 1) % points_.size()] - a;
-  const double dd = d.squaredNorm();
-  double t = dd > 0.0 ? (q - a).dot(d) / dd : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  const double d2 = (a + t * d - q).squaredNorm();
-  if (d2 < best_d2 || (d2 == best_d2 && k < best_k)) {
-    best_d2 = d2;
-    best_k = k;
-    best_t = t;
-  }
-}
-
-ArcLength::Projection ArcLength::make_projection(std::size_t k, double t, double d2) const noexcept {
-  const std::size_t m = points_.size();
-  const Vec3& a = points_[k];
-  const Vec3& b = points_[(k + 1) % m];
-  const double seg_end = k + 1 < m ? arc_[k + 1] : length_;
-  Projection p;
-  p.s = arc_[k] + t * (seg_end - arc_[k]);
-  if (!(p.s < length_)) p.s = 0.0;  // the end of the last segment is p_0
-  p.point = a + t * (b - a);
-  p.distance = std::sqrt(d2);
-  p.segment = k;
-  return p;
-}
-
 ArcLength::Projection ArcLength::project(const Vec3& q) const noexcept {
   if (!q.allFinite()) return Projection{0.0, kInf, points_[0]};
   // The cell of q's xy clamped to the grid: for a point y of the grid's
@@ -196,7 +174,7 @@ ArcLength::Projection ArcLength::project(const Vec3& q) const noexcept {
   auto visit = [&](std::int64_t i, std::int64_t j) {
     if (i < 0 || j < 0 || i >= nx_ || j >= ny_) return;
     const std::size_t c = static_cast<std::size_t>(j * nx_ + i);
-    for (std::uint32_t n = cell_start_[c]; n < cell_start_[c + 1]; ++n) closest_on_segment(cell_items_[n], q, best_d2, best_k, best_t);
+    for (std::uint32_t n = cell_start_[c]; n < cell_start_[c + 1]; ++n) closest_on(cell_items_[n], q, best_d2, best_k, best_t);
   };
   const std::int64_t rings = std::max(nx_, ny_);
   for (std::int64_t k = 0; k <= rings; ++k) {
@@ -227,28 +205,28 @@ ArcLength::Projection ArcLength::project_near(const Vec3& q, double s_hint, doub
   double best_d2 = kInf, best_t = 0.0;
   std::size_t best_k = m;
   if (!(window < 0.5 * length_) || !std::isfinite(s_hint)) {
-    for (std::size_t k = 0; k < m; ++k) closest_on_segment(k, q, best_d2, best_k, best_t);
+    for (std::size_t k = 0; k < m; ++k) closest_on(k, q, best_d2, best_k, best_t);
     return make_projection(best_k, best_t, best_d2);
   }
   window = std::max(window, 0.0);
   const double s0 = wrap(s_hint);
   const std::size_t k0 = segment_of(s0, segment_hint);
-  closest_on_segment(k0, q, best_d2, best_k, best_t);
+  closest_on(k0, q, best_d2, best_k, best_t);
   std::size_t visited = 1;
-  auto seg_len = [&](std::size_t k) { return (k + 1 < m ? arc_[k + 1] : length_) - arc_[k]; };
+  auto seg_len = [&](std::size_t k) { return segs_[k].s1 - segs_[k].s0; };
   // Forward: segments whose start is within `window` ahead of s0 (distances
   // accumulated segment by segment: no fmod in the loop).
   std::size_t first = k0, last = k0;
-  double ahead_start = seg_len(k0) - (s0 - arc_[k0]);
+  double ahead_start = seg_len(k0) - (s0 - segs_[k0].s0);
   for (std::size_t k = (k0 + 1) % m; visited < m && ahead_start <= window; k = (k + 1) % m, ++visited) {
-    closest_on_segment(k, q, best_d2, best_k, best_t);
+    closest_on(k, q, best_d2, best_k, best_t);
     ahead_start += seg_len(k);
     last = k;
   }
   // Backward: segments whose end is within `window` behind s0.
-  double behind_end = s0 - arc_[k0];
+  double behind_end = s0 - segs_[k0].s0;
   for (std::size_t k = (k0 + m - 1) % m; visited < m && behind_end <= window; k = (k + m - 1) % m, ++visited) {
-    closest_on_segment(k, q, best_d2, best_k, best_t);
+    closest_on(k, q, best_d2, best_k, best_t);
     behind_end += seg_len(k);
     first = k;
   }
@@ -271,8 +249,7 @@ std::size_t ArcLength::segment_of(double s, std::size_t hint) const noexcept {
   return segment_of(s);
 }
 
-double ArcLength::wrap(double s) const noexcept {
-  if (s >= 0.0 && s < length_) return s;  // fmod(s, L) = s exactly
+double ArcLength::wrap_slow(double s) const noexcept {
   if (!std::isfinite(s)) return 0.0;
   double r = std::fmod(s, length_);
   if (r < 0.0) r += length_;
@@ -291,9 +268,5 @@ Vec3 ArcLength::point_at(double s) const noexcept {
   return points_[k] + t * (points_[(k + 1) % m] - points_[k]);
 }
 
-double ArcLength::ahead(double from, double to) const noexcept {
-  if (!std::isfinite(from) || !std::isfinite(to)) return 0.0;
-  return wrap(to - from);
-}
 
 }  // namespace perimeter::curve

@@ -13,7 +13,9 @@
 // (each bisection point projected onto Gamma), so L and s are Gamma's to
 // ~1e-9 relative on smooth curves.
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "perimeter/core/types.hpp"
@@ -72,16 +74,62 @@ class ArcLength {
   /// saves the binary search.
   Projection project_near(const Vec3& q, double s_hint, double window, std::size_t segment_hint) const noexcept;
 
+  /// project_near(q, s_hint, window, segment_hint)'s common case, inlined
+  /// for loops over a team: when s_hint is in [0, L), segment_hint is its
+  /// segment, the window reaches at most one segment beyond it on either
+  /// side and the closest point is not at the window's edge, sets `out` to
+  /// exactly project_near's result and returns true; otherwise returns
+  /// false, and `out` is untouched (call project_near).
+  bool project_near_short(const Vec3& q, double s_hint, double window, std::size_t segment_hint,
+                          Projection& out) const noexcept {
+    const std::size_t m = segs_.size();
+    if (!(window < 0.5 * length_) || !(s_hint >= 0.0 && s_hint < length_) || segment_hint >= m) return false;
+    const std::size_t k0 = segment_hint;
+    const Segment& s0 = segs_[k0];
+    if (!(s0.s0 <= s_hint && s_hint < s0.s1)) return false;  // segment_of(s_hint, hint)'s check
+    if (!q.allFinite()) return false;
+    window = window > 0.0 ? window : 0.0;  // project_near's max(window, 0)
+    double best_d2 = std::numeric_limits<double>::infinity(), best_t = 0.0;
+    std::size_t best_k = m;
+    closest_on(k0, q, best_d2, best_k, best_t);
+    // project_near's two loops, each cut after one segment.
+    std::size_t first = k0, last = k0;
+    double ahead_start = (s0.s1 - s0.s0) - (s_hint - s0.s0);
+    if (ahead_start <= window) {
+      last = k0 + 1 < m ? k0 + 1 : 0;
+      closest_on(last, q, best_d2, best_k, best_t);
+      ahead_start += segs_[last].s1 - segs_[last].s0;
+      if (ahead_start <= window) return false;
+    }
+    double behind_end = s_hint - s0.s0;
+    if (behind_end <= window) {
+      first = k0 > 0 ? k0 - 1 : m - 1;
+      closest_on(first, q, best_d2, best_k, best_t);
+      behind_end += segs_[first].s1 - segs_[first].s0;
+      if (behind_end <= window) return false;
+    }
+    if (best_k == m) return false;  // no finite distance
+    if ((best_k == first && best_t == 0.0) || (best_k == last && best_t == 1.0)) return false;  // at the edge
+    out = make_projection(best_k, best_t, best_d2);
+    return true;
+  }
+
   /// The polyline's point at arc length s (taken modulo L; a non-finite s
   /// gives p_0).
   Vec3 point_at(double s) const noexcept;
 
   /// Arc length travelled from `from` to `to` along the circulation, in
   /// [0, L): (to - from) mod L.
-  double ahead(double from, double to) const noexcept;
+  double ahead(double from, double to) const noexcept {
+    if (!std::isfinite(from) || !std::isfinite(to)) return 0.0;
+    return wrap(to - from);
+  }
 
   /// s taken modulo L, in [0, L) (a non-finite s gives 0).
-  double wrap(double s) const noexcept;
+  double wrap(double s) const noexcept {
+    if (s >= 0.0 && s < length_) return s;  // fmod(s, L) = s exactly
+    return wrap_slow(s);
+  }
 
   const std::vector<Vec3>& points() const noexcept { return points_; }
   /// arc()[k] = arc length of points()[k] from points()[0] (arc()[0] = 0).
@@ -94,15 +142,49 @@ class ArcLength {
 
  private:
   void build();
-  void closest_on_segment(std::size_t k, const Vec3& q, double& best_d2, std::size_t& best_k,
-                          double& best_t) const noexcept;
-  Projection make_projection(std::size_t k, double t, double d2) const noexcept;
+  double wrap_slow(double s) const noexcept;
+  /// The closest point of segment k to q, kept when closer than the best so
+  /// far (a tie goes to the lower index: the result does not depend on the
+  /// order the segments are searched in).
+  void closest_on(std::size_t k, const Vec3& q, double& best_d2, std::size_t& best_k, double& best_t) const noexcept {
+    const Segment& sg = segs_[k];
+    const double dd = sg.d.squaredNorm();
+    double t = dd > 0.0 ? (q - sg.a).dot(sg.d) / dd : 0.0;
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);  // std::clamp(t, 0, 1)
+    const double d2 = (sg.a + t * sg.d - q).squaredNorm();
+    if (d2 < best_d2 || (d2 == best_d2 && k < best_k)) {
+      best_d2 = d2;
+      best_k = k;
+      best_t = t;
+    }
+  }
+  Projection make_projection(std::size_t k, double t, double d2) const noexcept {
+    const Segment& sg = segs_[k];
+    Projection p;
+    p.s = sg.s0 + t * (sg.s1 - sg.s0);
+    if (!(p.s < length_)) p.s = 0.0;  // the end of the last segment is p_0
+    p.point = sg.a + t * sg.d;
+    p.distance = std::sqrt(d2);
+    p.segment = k;
+    return p;
+  }
   std::size_t segment_of(double s) const noexcept;  ///< k with arc[k] <= s < arc[k+1] (s in [0, L))
   /// segment_of(s), trying `hint` first.
   std::size_t segment_of(double s, std::size_t hint) const noexcept;
 
   std::vector<Vec3> points_;
   std::vector<double> arc_;
+  /// Segment k as every query reads it, in one cache line: its start a =
+  /// p_k, d = p_{k+1} - p_k, and its arc-length ends s0 = arc_[k], s1 =
+  /// arc_[k + 1] (L for the last). The same values the queries would
+  /// compute from points_ and arc_, so the same bits.
+  struct alignas(64) Segment {
+    Vec3 a;
+    Vec3 d;
+    double s0 = 0.0;
+    double s1 = 0.0;
+  };
+  std::vector<Segment> segs_;
   double length_ = 0.0;
   double max_segment_ = 0.0;
 

@@ -47,7 +47,7 @@ SurveillanceAccumulator::SurveillanceAccumulator(curve::ArcLength arc, std::size
   std::iota(order_.begin(), order_.end(), std::size_t{0});
 }
 
-void SurveillanceAccumulator::visit(std::size_t b, double time) noexcept {
+inline void SurveillanceAccumulator::visit(std::size_t b, double time) noexcept {
   if (!touched_mark_[b]) {
     touched_mark_[b] = 1;
     touched_.push_back(b);  // capacity B: never reallocates
@@ -59,7 +59,7 @@ void SurveillanceAccumulator::visit(std::size_t b, double time) noexcept {
 // Every centre c_b passed going from s0 by delta (|delta| <= L / 2) between
 // t0 and t1: forward, the centres in (s0, s0 + delta]; backward, those in
 // [s0 + delta, s0). Centre j (unwrapped) sits at (j + 1/2) bin.
-void SurveillanceAccumulator::sweep(double s0, double delta, double t0, double t1) noexcept {
+inline void SurveillanceAccumulator::sweep(double s0, double delta, double t0, double t1) noexcept {
   const auto B = static_cast<long long>(params_.bins);
   const double u = s0 / bin_ - 0.5;  // s0 in centre units
   auto wrap_bin = [B](long long j) { return static_cast<std::size_t>(((j % B) + B) % B); };
@@ -119,7 +119,10 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     const double prev_s = r.s;
     const double step_len = r.valid ? (q - r.q).norm() : kInf;
     curve::ArcLength::Projection p;
-    if (was_on) {
+    if (was_on && arc_.project_near_short(q, r.s, 4.0 * step_len, r.segment, p)) {
+      // The common case of the search below, inlined: the window reaches
+      // at most the last phase's segment and its two neighbours.
+    } else if (was_on) {
       // Within d_w of Gamma the phase moves by about |dq| / (1 - d kappa):
       // search 4 |dq| about the last phase (at least its segment), and the
       // whole curve when the closest point found is at the end of the arc

@@ -1,4 +1,4 @@
-add_library(perimeter_sim batch_kernel.cpp body_model.cpp body_registry.cpp reference_swarm.cpp quadrotor_swarm.cpp simulation.cpp spacing_ring.cpp swarm_engine.cpp vehicle_pipeline.cpp)
+add_library(perimeter_sim batch_kernel.cpp body_model.cpp body_registry.cpp reference_swarm.cpp quadrotor_swarm.cpp record_queue.cpp simulation.cpp spacing_ring.cpp swarm_engine.cpp vehicle_pipeline.cpp)
 target_link_libraries(perimeter_sim PUBLIC perimeter_config perimeter_control perimeter_dynamics perimeter_metrics perimeter_sensing PRIVATE perimeter_options hwy::hwy)
 # Highway's foreach_target.h includes the file once per vector target: it
 # cannot share a unity batch with other sources.

@@ -3,11 +3,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <deque>
+#include <optional>
 #include <vector>
 
 #include "perimeter/core/error.hpp"
 #include "perimeter/core/require.hpp"
 #include "perimeter/metrics/team_metrics.hpp"
+#include "perimeter/sim/record_queue.hpp"
 
 namespace perimeter::sim {
 
@@ -57,10 +61,46 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
   const std::size_t steps = config.steps();
   metrics::RunMetrics run(bodies.size(), steps, bodies.controller().team().v_max, config.convergence_tolerance);
   std::vector<metrics::RobotPair> touching;
-  std::vector<Vec3> positions(surveillance ? bodies.size() : 0);
   std::vector<double> tail_V;  // V_i at the start of the deadlock window, for non_converged
   std::size_t non_converged_count = 0;
   std::vector<metrics::NonConvergedRobot> non_converged;
+
+  // With a pool of two or more threads, the surveillance records run beside
+  // the engine (sim::RecordQueue): they read a copy of the positions. The
+  // observer calls made meanwhile are held, in order, until the records
+  // before them are done (a recorded state's StepMetrics carry that
+  // record's figures), so the observer sees the same calls with the same
+  // values as with the records in line. A state whose view the observer
+  // wants waits for every record.
+  ThreadPool* const pool = bodies.pool();
+  std::optional<RecordQueue> queue;
+  if (surveillance && pool && pool->size() > 1) queue.emplace(*surveillance, *pool, bodies.size());
+  std::vector<Vec3> positions(surveillance && !queue ? bodies.size() : 0);
+  struct Held {
+    std::size_t k;
+    double t;
+    metrics::StepMetrics m;
+    std::uint64_t needs;  // records 0 .. needs - 1 done before this call
+    std::optional<std::uint64_t> record;  // the state's own record
+  };
+  std::deque<Held> held;
+  const auto carry = [&](metrics::StepMetrics& m, const metrics::SurveillanceStep& s) {
+    m.max_idle = s.max_idle;
+    m.gap_max_ratio = s.gap_max_ratio;
+    m.gap_min_ratio = s.gap_min_ratio;
+  };
+  const auto release = [&](bool all) {  // the held calls whose records are done (all: wait for every record)
+    if (!queue) return;
+    if (all) queue->wait_done(queue->pushed());
+    const std::uint64_t done = queue->done();
+    while (!held.empty() && held.front().needs <= done) {
+      Held& h = held.front();
+      if (h.record) carry(h.m, queue->step_after(*h.record));
+      observer->on_state(h.k, h.t, SwarmView{}, h.m);
+      held.pop_front();
+    }
+  };
+
   for (std::size_t k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt;
     touching.clear();
@@ -78,17 +118,34 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
     if (k == steps && !(m.max_V <= config.convergence_tolerance)) {
       non_converged_count = list_non_converged(bodies, tail_V, config.convergence_tolerance, non_converged);
     }
+    const bool wanted = observer && view_every != 0 && (k % view_every == 0 || k == steps);
+    release(false);
+    std::optional<std::uint64_t> recorded;  // this state's record, when queued
     if (surveillance && surveillance_due(*surveillance, k, steps)) {
-      bodies.positions(positions);
-      record_surveillance(*surveillance, t, positions, config.convergence_tolerance, m, bodies.pool());
+      if (queue) {
+        std::vector<Vec3>& slot = queue->next_slot();
+        release(false);  // before the slot's last figures are overwritten
+        bodies.positions(slot);
+        recorded = queue->push(t, m.max_V <= config.convergence_tolerance);
+      } else {
+        bodies.positions(positions);
+        record_surveillance(*surveillance, t, positions, config.convergence_tolerance, m, pool);
+      }
     }
     if (observer) {
-      const bool wanted = view_every != 0 && (k % view_every == 0 || k == steps);
-      observer->on_state(k, t, wanted ? bodies.view() : SwarmView{}, m);
+      if (queue && !wanted && (recorded || !held.empty())) {
+        held.push_back(Held{k, t, m, recorded ? *recorded + 1 : queue->pushed(), recorded});
+      } else {
+        release(true);
+        if (recorded) carry(m, queue->step_after(*recorded));
+        observer->on_state(k, t, wanted ? bodies.view() : SwarmView{}, m);
+      }
     }
     if (k == steps) break;
     bodies.advance(config.dt);
   }
+  if (queue) queue->wait_done(queue->pushed());
+  release(true);
   metrics::RunSummary summary = run.summary();
   summary.non_converged_count = non_converged_count;
   summary.non_converged = std::move(non_converged);

@@ -3,11 +3,19 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <utility>
+#include <optional>
 #include <vector>
 
 #include "perimeter/core/error.hpp"
+#include "perimeter/curve/arc_length.hpp"
+#include "perimeter/metrics/surveillance.hpp"
 #include "perimeter/sim/body_registry.hpp"
 #include "perimeter/sim/quadrotor_swarm.hpp"
+#include "perimeter/sim/record_queue.hpp"
 #include "perimeter/sim/reference_swarm.hpp"
 #include "perimeter/sim/swarm_engine.hpp"
 
@@ -142,6 +150,168 @@ TEST(SwarmEngine, SmallTeamRunsOnTheCaller) {
   o.chunk = 1;  // three chunks
   SwarmEngine split(paper_controller(), three(), o);
   EXPECT_EQ(split.threads(), 2u);
+}
+
+// Every call the observer receives: the step, the time, the view's size and
+// every figure of the StepMetrics, surveillance included.
+struct Calls final : StepObserver {
+  struct Call {
+    std::size_t k;
+    double t;
+    std::size_t view;
+    double W, max_V, min_distance, sum_speed;
+    std::optional<double> max_idle, gap_max, gap_min;
+    bool operator==(const Call&) const = default;
+  };
+  std::vector<Call> calls;
+  void on_state(std::size_t k, double t, const SwarmView& v, const metrics::StepMetrics& m) override {
+    calls.push_back(Call{k, t, v.positions.size(), m.W, m.max_V, m.min_distance, m.sum_speed, m.max_idle,
+                         m.gap_max_ratio, m.gap_min_ratio});
+  }
+};
+
+// 40 robots near the paper's curve (0.03-0.3 m off it, some off watch),
+// spread unevenly so that they close up and overtake.
+std::vector<RobotSpec> near_gamma(const curve::ArcLength& arc) {
+  std::vector<RobotSpec> r;
+  for (int i = 0; i < 40; ++i) {
+    const double s = arc.length() * (0.025 * i + 0.004 * (i % 3));
+    r.push_back({i, arc.point_at(s) + Vec3(0.0, 0.0, 0.03 + 0.3 * ((i * 7) % 5) / 4.0), {0.05, 0.4}});
+  }
+  return r;
+}
+
+// The surveillance records run beside the engine when its pool has a second
+// thread (sim::RecordQueue): the observer must see the same calls, in the
+// same order, with the same figures (bit for bit) as with the records in
+// line (one thread, and the reference simulator, which has no pool), for
+// any view period and any record period; the summaries must be equal too.
+TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
+  control::TeamParams team;
+  team.augmented_radius = 0.1;
+  team.epsilon = 0.05;
+  team.v_max = 0.25;
+  const control::Controller ctl(curve::make_paper_curve(), team);
+  const curve::ArcLength arc = curve::ArcLength::of_curve(ctl.curve());
+  const std::vector<RobotSpec> robots = near_gamma(arc);
+  SimulationConfig cfg;
+  cfg.dt = 0.02;
+  cfg.duration = 3.0;
+  for (const std::size_t every : {1u, 3u}) {
+    for (const std::size_t view_every : {0u, 1u, 7u, 1000u}) {
+      metrics::SurveillanceParams p;
+      p.bins = 64;
+      p.watch_distance = 0.2;
+      p.every = every;
+      std::vector<Calls> seen;
+      std::vector<metrics::RunSummary> sums;
+      for (const unsigned threads : {0u, 1u, 2u, 3u}) {  // 0: the reference simulator
+        std::unique_ptr<BodyModel> b;
+        if (threads == 0) {
+          b = std::make_unique<ReferenceSwarm>(ctl, robots);
+        } else {
+          EngineOptions o;
+          o.threads = threads;
+          o.chunk = 8;  // five chunks: the pool has its threads
+          auto e = std::make_unique<SwarmEngine>(ctl, robots, o);
+          EXPECT_EQ(e->threads(), threads);
+          b = std::move(e);
+        }
+        metrics::SurveillanceAccumulator acc(arc, robots.size(), p);
+        Calls calls;
+        sums.push_back(run(*b, cfg, &calls, view_every, &acc));
+        seen.push_back(std::move(calls));
+      }
+      ASSERT_EQ(seen[0].calls.size(), cfg.steps() + 1);
+      std::size_t with_figures = 0;
+      for (const auto& c : seen[0].calls) with_figures += c.max_idle.has_value() && c.gap_max.has_value();
+      EXPECT_EQ(with_figures, cfg.steps() / every + (cfg.steps() % every != 0) + 1);  // every record, and the last
+      for (std::size_t r = 1; r < seen.size(); ++r) {
+        ASSERT_EQ(seen[r].calls.size(), seen[0].calls.size());
+        // The engine adds W and the speeds in its slot order, the reference
+        // in index order: the team sums are compared between engine runs,
+        // everything else (the positions' figures) with the reference too.
+        const Calls& ref = seen[r == 1 ? 0 : 1];
+        for (std::size_t i = 0; i < seen[0].calls.size(); ++i) {
+          Calls::Call want = ref.calls[i];
+          if (r == 1) {
+            want.W = seen[r].calls[i].W;
+            want.sum_speed = seen[r].calls[i].sum_speed;
+            want.max_V = seen[r].calls[i].max_V;
+          }
+          ASSERT_TRUE(seen[r].calls[i] == want) << "run " << r << " every " << every << " view_every " << view_every
+                                                << " call " << i;
+        }
+        const auto& a = *sums[0].surveillance;
+        const auto& z = *sums[r].surveillance;
+        EXPECT_EQ(z.max_idle, a.max_idle);
+        EXPECT_EQ(z.mean_idle, a.mean_idle);
+        EXPECT_EQ(z.mean_speed, a.mean_speed);
+        EXPECT_EQ(z.worst_gap_max_ratio, a.worst_gap_max_ratio);
+        EXPECT_EQ(z.bin_max_idle, a.bin_max_idle);
+        EXPECT_EQ(z.bin_mean_idle, a.bin_mean_idle);
+        if (r > 1) EXPECT_EQ(sums[r].final_W, sums[1].final_W);
+      }
+    }
+  }
+}
+
+// An observer that throws (a full disk, say) while records are queued
+// beside the run: the error reaches the caller and no job is left running
+// on the pool (the records read the loop's buffers).
+TEST(RunLoop, ThrowingObserverWithRecordsBesideTheRunLeavesNoJob) {
+  control::TeamParams team;
+  team.augmented_radius = 0.1;
+  team.epsilon = 0.05;
+  team.v_max = 0.25;
+  const control::Controller ctl(curve::make_paper_curve(), team);
+  const curve::ArcLength arc = curve::ArcLength::of_curve(ctl.curve());
+  const std::vector<RobotSpec> robots = near_gamma(arc);
+  struct Throws final : StepObserver {
+    void on_state(std::size_t k, double, const SwarmView&, const metrics::StepMetrics&) override {
+      if (k == 20) throw InputError("observer: disk full");
+    }
+  };
+  for (const std::size_t view_every : {0u, 1u}) {
+    EngineOptions o;
+    o.threads = 2;
+    o.chunk = 8;
+    SwarmEngine e(ctl, robots, o);
+    metrics::SurveillanceAccumulator acc(arc, robots.size(), metrics::SurveillanceParams{});
+    SimulationConfig cfg;
+    cfg.duration = 1.0;
+    Throws obs;
+    EXPECT_THROW((void)run(e, cfg, &obs, view_every, &acc), InputError);
+    EXPECT_FALSE(e.pool()->forked_running());
+  }
+}
+
+// The queue's slots hold about 2^20 positions in all, 1 to 8 of them; the
+// records pushed are done in order, each slot's figures those of its record.
+TEST(RecordQueue, SlotsAndOrder) {
+  const curve::ArcLength arc = curve::ArcLength::of_curve(curve::make_paper_curve());
+  ThreadPool pool(2);
+  for (const auto& [robots, slots] : std::vector<std::pair<std::size_t, std::size_t>>{{1000, 8}, {300000, 3}}) {
+    metrics::SurveillanceAccumulator acc(arc, robots, metrics::SurveillanceParams{});
+    RecordQueue q(acc, pool, robots);
+    EXPECT_EQ(q.slots(), slots);
+  }
+  metrics::SurveillanceParams p;
+  p.from = 0.0;
+  metrics::SurveillanceAccumulator beside(arc, 3, p), inline_acc(arc, 3, p);
+  RecordQueue q(beside, pool, 3);
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.02 * k;
+    std::vector<Vec3> pos = {arc.point_at(0.1 * t), arc.point_at(2.0 + 0.2 * t), arc.point_at(5.0 - 0.1 * t)};
+    std::vector<Vec3>& slot = q.next_slot();
+    std::copy(pos.begin(), pos.end(), slot.begin());
+    EXPECT_EQ(q.push(t, true), static_cast<std::uint64_t>(k));
+    inline_acc.record(t, pos, true);
+    q.wait_done(k + 1);
+    EXPECT_EQ(q.step_after(k).max_idle, inline_acc.step().max_idle) << k;
+    EXPECT_EQ(q.step_after(k).gap_max_ratio, inline_acc.step().gap_max_ratio) << k;
+  }
+  EXPECT_EQ(beside.summary().bin_max_idle, inline_acc.summary().bin_max_idle);
 }
 
 }  // namespace
