@@ -65,8 +65,13 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
   std::size_t non_converged_count = 0;
   std::vector<metrics::NonConvergedRobot> non_converged;
 
-  // With a pool of two or more threads, the surveillance records run beside
-  // the engine (sim::RecordQueue): they read a copy of the positions. The
+  // With a pool of two or more threads and a record every step or every
+  // other step (teams up to 2048 robots, make_surveillance), the records
+  // run beside the engine (sim::RecordQueue): they read a copy of the
+  // positions. Measured on 2 cores (benchmarks/results/session15_*): 1.9-2x
+  // `perimeter run`'s rate at N = 1000 and 1.3-1.8x at 2000, but 0.9-1.07x
+  // at 4000 (a record every 4 steps) and 0.92-1.03x at 10^4-10^5, where the
+  // records in line, their projections on the pool, cost less. The
   // observer calls made meanwhile are held, in order, until the records
   // before them are done (a recorded state's StepMetrics carry that
   // record's figures), so the observer sees the same calls with the same
@@ -74,7 +79,8 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
   // wants waits for every record.
   ThreadPool* const pool = bodies.pool();
   std::optional<RecordQueue> queue;
-  if (surveillance && pool && pool->size() > 1) queue.emplace(*surveillance, *pool, bodies.size());
+  if (surveillance && pool && pool->size() > 1 && surveillance->params().every <= 2)
+    queue.emplace(*surveillance, *pool, bodies.size());
   std::vector<Vec3> positions(surveillance && !queue ? bodies.size() : 0);
   struct Held {
     std::size_t k;

@@ -197,7 +197,7 @@ TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
   SimulationConfig cfg;
   cfg.dt = 0.02;
   cfg.duration = 3.0;
-  for (const std::size_t every : {1u, 3u}) {
+  for (const std::size_t every : {1u, 2u, 3u}) {  // 1, 2: records beside the engine; 3: in line
     for (const std::size_t view_every : {0u, 1u, 7u, 1000u}) {
       metrics::SurveillanceParams p;
       p.bins = 64;
