@@ -79,7 +79,9 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
   // wants waits for every record.
   ThreadPool* const pool = bodies.pool();
   std::optional<RecordQueue> queue;
-  if (surveillance && pool && pool->size() > 1 && surveillance->params().every <= 2)
+  // (An observer that wants every state's view would wait for each record:
+  // nothing to overlap.)
+  if (surveillance && pool && pool->size() > 1 && surveillance->params().every <= 2 && !(observer && view_every == 1))
     queue.emplace(*surveillance, *pool, bodies.size());
   std::vector<Vec3> positions(surveillance && !queue ? bodies.size() : 0);
   struct Held {
