@@ -1,0 +1,5 @@
+name: session15_team
+curve: {preset: paper, scale: 13181.791551936258}
+team: {augmented_radius: 0.61, epsilon: 0.1, generate: {layout: on_curve, count: 100000, jitter: 0.0}}
+control: {v_max: 0.2}
+simulation: {duration: 6.0}
