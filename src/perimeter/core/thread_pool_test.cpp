@@ -13,6 +13,19 @@
 namespace perimeter {
 namespace {
 
+// sum of x, per chunk on the pool, then the chunks' sums in chunk order.
+double chunk_ordered_sum(ThreadPool& pool, const std::vector<double>& x, std::size_t chunk) {
+  std::vector<double> part(ThreadPool::chunk_count(x.size(), chunk), 0.0);
+  pool.parallel_for(x.size(), chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
+    double s = 0;
+    for (std::size_t i = b; i < e; ++i) s += x[i];
+    part[c] = s;
+  });
+  double total = 0;
+  for (const double p : part) total += p;
+  return total;
+}
+
 // Every index is visited exactly once, chunk boundaries are fixed.
 TEST(ThreadPool, VisitsEveryIndexOnce) {
   for (const unsigned threads : {1u, 2u, 4u}) {
@@ -58,17 +71,7 @@ TEST(ThreadPool, ChunkOrderedReductionIsThreadCountIndependent) {
   std::vector<double> sums;
   for (const unsigned threads : {1u, 2u, 3u, 8u}) {
     ThreadPool pool(threads);
-    std::vector<double> part(ThreadPool::chunk_count(n, chunk), 0.0);
-    for (int rep = 0; rep < 5; ++rep) {
-      pool.parallel_for(n, chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
-        double s = 0;
-        for (std::size_t i = b; i < e; ++i) s += x[i];
-        part[c] = s;
-      });
-      double total = 0;
-      for (const double p : part) total += p;
-      sums.push_back(total);
-    }
+    for (int rep = 0; rep < 5; ++rep) sums.push_back(chunk_ordered_sum(pool, x, chunk));
   }
   for (const double s : sums) EXPECT_EQ(s, sums[0]);
 }
@@ -91,7 +94,9 @@ TEST(ThreadPool, ForkedJobRunsBesideLoopsThatDoNotNeedIt) {
         job_done.store(true);
       };
       pool.fork(job);
-      if (threads == 1) EXPECT_TRUE(job_done.load());  // no worker: run at once, on the caller
+      if (threads == 1) {
+        EXPECT_TRUE(job_done.load());  // no worker: run at once, on the caller
+      }
       std::vector<int> hits(1000, 0);
       pool.parallel_for(hits.size(), 16, [&](std::size_t, std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) ++hits[i];
@@ -136,17 +141,7 @@ TEST(ThreadPool, ForksInterleavedWithLoopsKeepTheBitsAndRunEachJobOnce) {
   const std::size_t n = 50000, chunk = 512;
   std::vector<double> x(n);
   for (std::size_t i = 0; i < n; ++i) x[i] = std::cos(static_cast<double>(i)) * std::pow(10.0, static_cast<double>(i % 13) - 6);
-  auto loop_sum = [&](ThreadPool& pool) {
-    std::vector<double> part(ThreadPool::chunk_count(n, chunk), 0.0);
-    pool.parallel_for(n, chunk, [&](std::size_t c, std::size_t b, std::size_t e) {
-      double s = 0;
-      for (std::size_t i = b; i < e; ++i) s += x[i];
-      part[c] = s;
-    });
-    double total = 0;
-    for (const double p : part) total += p;
-    return total;
-  };
+  auto loop_sum = [&](ThreadPool& pool) { return chunk_ordered_sum(pool, x, chunk); };
   ThreadPool plain(1);
   const double expected = loop_sum(plain);
   for (const unsigned threads : {2u, 3u}) {

@@ -170,6 +170,15 @@ struct Calls final : StepObserver {
   }
 };
 
+// The paper's curve with small robots (r~ = 0.1 m, eps = 0.05 m).
+control::Controller small_robots_controller() {
+  control::TeamParams team;
+  team.augmented_radius = 0.1;
+  team.epsilon = 0.05;
+  team.v_max = 0.25;
+  return control::Controller(curve::make_paper_curve(), team);
+}
+
 // 40 robots near the paper's curve (0.03-0.3 m off it, some off watch),
 // spread unevenly so that they close up and overtake.
 std::vector<RobotSpec> near_gamma(const curve::ArcLength& arc) {
@@ -187,11 +196,7 @@ std::vector<RobotSpec> near_gamma(const curve::ArcLength& arc) {
 // line (one thread, and the reference simulator, which has no pool), for
 // any view period and any record period; the summaries must be equal too.
 TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
-  control::TeamParams team;
-  team.augmented_radius = 0.1;
-  team.epsilon = 0.05;
-  team.v_max = 0.25;
-  const control::Controller ctl(curve::make_paper_curve(), team);
+  const control::Controller ctl = small_robots_controller();
   const curve::ArcLength arc = curve::ArcLength::of_curve(ctl.curve());
   const std::vector<RobotSpec> robots = near_gamma(arc);
   SimulationConfig cfg;
@@ -250,7 +255,9 @@ TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
         EXPECT_EQ(z.worst_gap_max_ratio, a.worst_gap_max_ratio);
         EXPECT_EQ(z.bin_max_idle, a.bin_max_idle);
         EXPECT_EQ(z.bin_mean_idle, a.bin_mean_idle);
-        if (r > 1) EXPECT_EQ(sums[r].final_W, sums[1].final_W);
+        if (r > 1) {
+          EXPECT_EQ(sums[r].final_W, sums[1].final_W);
+        }
       }
     }
   }
@@ -260,11 +267,7 @@ TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
 // beside the run: the error reaches the caller and no job is left running
 // on the pool (the records read the loop's buffers).
 TEST(RunLoop, ThrowingObserverWithRecordsBesideTheRunLeavesNoJob) {
-  control::TeamParams team;
-  team.augmented_radius = 0.1;
-  team.epsilon = 0.05;
-  team.v_max = 0.25;
-  const control::Controller ctl(curve::make_paper_curve(), team);
+  const control::Controller ctl = small_robots_controller();
   const curve::ArcLength arc = curve::ArcLength::of_curve(ctl.curve());
   const std::vector<RobotSpec> robots = near_gamma(arc);
   struct Throws final : StepObserver {
