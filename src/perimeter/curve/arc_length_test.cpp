@@ -188,6 +188,67 @@ TEST(ArcLength, ProjectNearGivesTheSameBitsWhateverTheSegmentHint) {
   }
 }
 
+TEST(ArcLength, ProjectNearShortIsProjectNearWhereItAnswers) {
+  // project_near_short, the inlined common case, either declines or gives
+  // project_near's result bit for bit: at points near Gamma and far off it,
+  // phases anywhere (the seam, the knots, the last segment), windows from 0
+  // to beyond two segments, right and wrong hints, non-finite inputs. A
+  // robot moving little along Gamma (within 5 % of a segment, a window as
+  // small) must mostly be answered: declined only within 5 % of its
+  // segment's ends, or moved out of it (else the fast path is never taken).
+  const Curve c = make_paper_curve();
+  const ArcLength arc = ArcLength::of_curve(c);
+  const std::size_t m = arc.segments();
+  const double L = arc.length(), h = arc.mean_segment();
+  random::Stream rng(29);
+  std::size_t near_cases = 0, near_answered = 0;
+  for (int k = 0; k < 20000; ++k) {
+    double s = rng.uniform(0.0, L);
+    if (k % 7 == 1) s = arc.arc()[static_cast<std::size_t>(rng.uniform(0.0, 1.0) * static_cast<double>(m)) % m];
+    if (k % 7 == 2) s = std::nextafter(L, 0.0);
+    if (k % 7 == 3) s = rng.uniform(0.0, 1e-9);
+    const bool near = k % 4 != 0;
+    Vec3 q(rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), rng.uniform(-1.0, 1.0));
+    if (near) {  // up to 5 cm off Gamma across it, and a little along it
+      const double s1 = s + rng.uniform(-0.05, 0.05) * (k % 3 == 0 ? h : 10.0 * h);
+      const Vec3 tangent = (arc.point_at(s1 + 0.5 * h) - arc.point_at(s1 - 0.5 * h)).normalized();
+      Vec3 off(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+      off -= off.dot(tangent) * tangent;
+      q = arc.point_at(s1) + 0.05 * rng.uniform(0.0, 1.0) * off;
+    }
+    const double window = k % 3 == 0 ? rng.uniform(0.0, 0.05 * h) : rng.uniform(0.0, 2.5 * h);
+    const std::size_t right = arc.project_near(q, s, 0.0).segment;
+    for (const std::size_t hint : {right, right + 1, right == 0 ? m - 1 : right - 1, m}) {
+      const ArcLength::Projection want = arc.project_near(q, s, window, hint);
+      ArcLength::Projection got;
+      got.segment = 12345;
+      const bool answered = arc.project_near_short(q, s, window, hint, got);
+      if (near && hint == right && k % 3 == 0) {
+        ++near_cases;
+        near_answered += answered;
+      }
+      if (!answered) {
+        ASSERT_EQ(got.segment, 12345u) << k;  // untouched
+        continue;
+      }
+      ASSERT_EQ(got.s, want.s) << k;
+      ASSERT_EQ(got.distance, want.distance) << k;
+      ASSERT_EQ(got.segment, want.segment) << k;
+      ASSERT_EQ(got.point, want.point) << k;
+      ASSERT_EQ(got.at_window_edge, want.at_window_edge) << k;
+      ASSERT_FALSE(got.at_window_edge) << k;
+    }
+  }
+  EXPECT_GT(near_answered, near_cases * 7 / 10) << near_answered << " of " << near_cases;
+  ArcLength::Projection out;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(arc.project_near_short(Vec3(nan, 0, 0), 0.5, 0.01, 0, out));
+  EXPECT_FALSE(arc.project_near_short(arc.point_at(0.5), nan, 0.01, 0, out));
+  EXPECT_FALSE(arc.project_near_short(arc.point_at(0.5), 0.5, nan, 0, out));
+  EXPECT_FALSE(arc.project_near_short(arc.point_at(0.5), 0.5, L, 0, out));  // a window of half the loop: all
+  EXPECT_FALSE(arc.project_near_short(arc.point_at(0.5), -0.1, 0.01, 0, out));
+}
+
 TEST(ArcLength, AheadAndWrapAreModuloL) {
   const Curve c = expression_curve("x^2 + y^2 - 1", "0");
   const ArcLength arc = ArcLength::of_curve(c);
