@@ -237,7 +237,7 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     double gmax = 0.0, gmin = kInf;
     for (std::size_t k = 0; k < on_watch_; ++k) {
       const double a = phase_[order_[k]].key;  // on watch: key = s
-      const double b = phase_[order_[(k + 1) % on_watch_]].key;
+      const double b = phase_[order_[k + 1 < on_watch_ ? k + 1 : 0]].key;  // the next one round Gamma
       const double g = on_watch_ == 1 ? L : arc_.ahead(a, b);
       gmax = std::max(gmax, g);
       gmin = std::min(gmin, g);

@@ -2,6 +2,7 @@
 #include "perimeter/sim/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <deque>
@@ -67,23 +68,34 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
 
   // With a pool of two or more threads and a record every step or every
   // other step (teams up to 2048 robots, make_surveillance), the records
-  // run beside the engine (sim::RecordQueue): they read a copy of the
-  // positions. Measured on 2 cores (benchmarks/results/session15_*): 1.9-2x
-  // `perimeter run`'s rate at N = 1000 and 1.3-1.8x at 2000, but 0.9-1.07x
-  // at 4000 (a record every 4 steps) and 0.92-1.03x at 10^4-10^5, where the
-  // records in line, their projections on the pool, cost less. The
-  // observer calls made meanwhile are held, in order, until the records
+  // can run beside the engine (sim::RecordQueue): they read a copy of the
+  // positions, and the engine's loops run on the other threads meanwhile.
+  // The observer calls made meanwhile are held, in order, until the records
   // before them are done (a recorded state's StepMetrics carry that
   // record's figures), so the observer sees the same calls with the same
   // values as with the records in line. A state whose view the observer
-  // wants waits for every record.
+  // wants waits for every record; an observer that wants every state's
+  // view would wait for each one: nothing to overlap, no queue.
+  //
+  // Which way is faster depends on whether the engine's own loops gain from
+  // the second core at this size, and that varies by machine and, on this
+  // project's VMs, by the hour (docs/performance.md, "Session 15"): at
+  // N = 1000 beside was 1.0-1.9x in line, at 2000 0.76-1.8x. Both ways give
+  // the same bytes, so a run long enough measures: after a warm-up block,
+  // blocks of kTrialBlock steps alternate in line and beside, 3 each, and
+  // the faster way runs the rest. Shorter runs record beside with a record
+  // every step, in line otherwise.
   ThreadPool* const pool = bodies.pool();
   std::optional<RecordQueue> queue;
-  // (An observer that wants every state's view would wait for each record:
-  // nothing to overlap.)
   if (surveillance && pool && pool->size() > 1 && surveillance->params().every <= 2 && !(observer && view_every == 1))
     queue.emplace(*surveillance, *pool, bodies.size());
-  std::vector<Vec3> positions(surveillance && !queue ? bodies.size() : 0);
+  std::vector<Vec3> positions(surveillance ? bodies.size() : 0);
+  constexpr std::size_t kTrialBlock = 64, kTrialBlocks = 7;  // block 0: warm-up
+  const bool trials = queue && steps >= 2 * kTrialBlock * kTrialBlocks;
+  bool beside = queue && (trials || surveillance->params().every == 1);  // this step's way
+  bool chosen = !trials;
+  double time_beside = 0.0, time_in_line = 0.0;
+  auto block_start = std::chrono::steady_clock::now();
   struct Held {
     std::size_t k;
     double t;
@@ -111,6 +123,18 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
 
   for (std::size_t k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt;
+    if (!chosen && k % kTrialBlock == 0 && k > 0) {
+      if (beside) release(true);  // the block's records are part of its time
+      const auto now = std::chrono::steady_clock::now();
+      if (k > kTrialBlock) (beside ? time_beside : time_in_line) += std::chrono::duration<double>(now - block_start).count();
+      if (k / kTrialBlock == kTrialBlocks) {
+        chosen = true;
+        beside = time_beside < time_in_line;
+      } else {
+        beside = !beside;
+      }
+      block_start = now;
+    }
     touching.clear();
     metrics::StepMetrics m = bodies.compute_commands(t, touching);
     if (const auto bad = bodies.first_non_finite()) throw InputError(bodies.not_finite_message(*bad, t));
@@ -130,7 +154,7 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
     release(false);
     std::optional<std::uint64_t> recorded;  // this state's record, when queued
     if (surveillance && surveillance_due(*surveillance, k, steps)) {
-      if (queue) {
+      if (beside) {
         std::vector<Vec3>& slot = queue->next_slot();
         release(false);  // before the slot's last figures are overwritten
         bodies.positions(slot);
@@ -141,7 +165,7 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
       }
     }
     if (observer) {
-      if (queue && !wanted && (recorded || !held.empty())) {
+      if (beside && !wanted && (recorded || !held.empty())) {
         held.push_back(Held{k, t, m, recorded ? *recorded + 1 : queue->pushed(), recorded});
       } else {
         release(true);

@@ -201,9 +201,23 @@ TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
   const std::vector<RobotSpec> robots = near_gamma(arc);
   SimulationConfig cfg;
   cfg.dt = 0.02;
-  cfg.duration = 3.0;
+  // 150 steps: beside or in line for the whole run; 1000 steps (every 1 and
+  // 2, views every 7 steps): the run's trials, blocks of 64 steps switching
+  // between the two ways, then the faster one.
+  struct Case {
+    double duration;
+    std::size_t every, view_every;
+  };
+  std::vector<Case> cases;
   for (const std::size_t every : {1u, 2u, 3u}) {  // 1, 2: records beside the engine; 3: in line
-    for (const std::size_t view_every : {0u, 1u, 7u, 1000u}) {
+    for (const std::size_t view_every : {0u, 1u, 7u, 1000u}) cases.push_back(Case{3.0, every, view_every});
+  }
+  cases.push_back(Case{20.0, 1, 7});
+  cases.push_back(Case{20.0, 2, 0});
+  for (const Case& c : cases) {
+    cfg.duration = c.duration;
+    const std::size_t every = c.every, view_every = c.view_every;
+    {
       metrics::SurveillanceParams p;
       p.bins = 64;
       p.watch_distance = 0.2;
@@ -229,7 +243,7 @@ TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
       }
       ASSERT_EQ(seen[0].calls.size(), cfg.steps() + 1);
       std::size_t with_figures = 0;
-      for (const auto& c : seen[0].calls) with_figures += c.max_idle.has_value() && c.gap_max.has_value();
+      for (const auto& call : seen[0].calls) with_figures += call.max_idle.has_value() && call.gap_max.has_value();
       EXPECT_EQ(with_figures, cfg.steps() / every + (cfg.steps() % every != 0) + 1);  // every record, and the last
       for (std::size_t r = 1; r < seen.size(); ++r) {
         ASSERT_EQ(seen[r].calls.size(), seen[0].calls.size());
