@@ -57,10 +57,11 @@ class FunctionObserver final : public StepObserver {
 /// it (converged: max V_i <= the tolerance), the observer's StepMetrics
 /// carry its figures as of the last record, and the summary its summary.
 /// Records every step or every other step, on a body model with a pool of
-/// two threads or more, run beside the engine (sim::RecordQueue): the
-/// observer's calls are then held until the records before them are done,
-/// and it receives exactly the calls and values of the records in line
-/// (unless view_every = 1: then the records stay in line).
+/// two threads or more, may run beside the engine (sim::RecordQueue; a run
+/// of 896 steps or more times both ways over its first 448 steps and keeps
+/// the faster): the observer's calls are then held until the records before
+/// them are done, and it receives exactly the calls and values of the
+/// records in line (with view_every = 1 the records stay in line).
 metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer = nullptr,
                         std::size_t view_every = 1, metrics::SurveillanceAccumulator* surveillance = nullptr);
 
