@@ -80,7 +80,7 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
   // Which way is faster depends on whether the engine's own loops gain from
   // the second core at this size, and that varies by machine and, on this
   // project's VMs, by the hour (docs/performance.md, "Session 15"): at
-  // N = 1000 beside was 1.0-1.9x in line, at 2000 0.76-1.8x. Both ways give
+  // N = 1000 beside was 1.0-1.6x in line, at 2000 0.76-1.3x. Both ways give
   // the same bytes, so a run long enough measures: after a warm-up block,
   // blocks of kTrialBlock steps alternate in line and beside, 3 each, and
   // the faster way runs the rest. Shorter runs record beside with a record
