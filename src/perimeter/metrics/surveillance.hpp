@@ -85,6 +85,8 @@ struct SurveillanceSummary {
   std::optional<double> worst_gap_min_ratio;  ///< the smallest gap_min_ratio in the window
   std::vector<std::optional<double>> bin_max_idle;   ///< per bin [s]; empty: open
   std::vector<std::optional<double>> bin_mean_idle;  ///< per bin [s]; empty: open
+  /// Field by field, bit for bit (two runs that must give the same figures).
+  bool operator==(const SurveillanceSummary&) const = default;
 };
 
 class SurveillanceAccumulator {

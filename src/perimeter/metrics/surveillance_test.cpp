@@ -317,13 +317,7 @@ TEST(Surveillance, ProjectionsOnAPoolGiveTheSameFigures) {
   }
   // and so is the summary, bin by bin
   const SurveillanceSummary a = serial.summary(), b = parallel.summary();
-  EXPECT_EQ(a.max_idle, b.max_idle);
-  EXPECT_EQ(a.mean_idle, b.mean_idle);
-  EXPECT_EQ(a.mean_speed, b.mean_speed);
-  EXPECT_EQ(a.worst_gap_max_ratio, b.worst_gap_max_ratio);
-  EXPECT_EQ(a.open_bins, b.open_bins);
-  EXPECT_EQ(a.bin_max_idle, b.bin_max_idle);
-  EXPECT_EQ(a.bin_mean_idle, b.bin_mean_idle);
+  EXPECT_TRUE(a == b);
   EXPECT_TRUE(a.max_idle.has_value());
 }
 

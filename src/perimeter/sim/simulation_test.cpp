@@ -22,10 +22,11 @@
 namespace perimeter::sim {
 namespace {
 
-control::Controller paper_controller() {
+// The paper's curve; the robots' r~ and eps (v_max 0.25 m/s).
+control::Controller paper_controller(double augmented_radius = 0.61, double epsilon = 0.1) {
   control::TeamParams t;
-  t.augmented_radius = 0.61;
-  t.epsilon = 0.1;
+  t.augmented_radius = augmented_radius;
+  t.epsilon = epsilon;
   t.v_max = 0.25;
   return control::Controller(curve::make_paper_curve(), t);
 }
@@ -171,13 +172,7 @@ struct Calls final : StepObserver {
 };
 
 // The paper's curve with small robots (r~ = 0.1 m, eps = 0.05 m).
-control::Controller small_robots_controller() {
-  control::TeamParams team;
-  team.augmented_radius = 0.1;
-  team.epsilon = 0.05;
-  team.v_max = 0.25;
-  return control::Controller(curve::make_paper_curve(), team);
-}
+control::Controller small_robots_controller() { return paper_controller(0.1, 0.05); }
 
 // 40 robots near the paper's curve (0.03-0.3 m off it, some off watch),
 // spread unevenly so that they close up and overtake.
@@ -222,6 +217,7 @@ TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
       p.bins = 64;
       p.watch_distance = 0.2;
       p.every = every;
+      p.from = 0.0;  // the window from the start: idle times to compare
       std::vector<Calls> seen;
       std::vector<metrics::RunSummary> sums;
       for (const unsigned threads : {0u, 1u, 2u, 3u}) {  // 0: the reference simulator
@@ -261,14 +257,8 @@ TEST(RunLoop, SurveillanceBesideTheEngineGivesTheSameCallsAndFigures) {
           ASSERT_TRUE(seen[r].calls[i] == want) << "run " << r << " every " << every << " view_every " << view_every
                                                 << " call " << i;
         }
-        const auto& a = *sums[0].surveillance;
-        const auto& z = *sums[r].surveillance;
-        EXPECT_EQ(z.max_idle, a.max_idle);
-        EXPECT_EQ(z.mean_idle, a.mean_idle);
-        EXPECT_EQ(z.mean_speed, a.mean_speed);
-        EXPECT_EQ(z.worst_gap_max_ratio, a.worst_gap_max_ratio);
-        EXPECT_EQ(z.bin_max_idle, a.bin_max_idle);
-        EXPECT_EQ(z.bin_mean_idle, a.bin_mean_idle);
+        EXPECT_TRUE(*sums[r].surveillance == *sums[0].surveillance) << "run " << r;
+        EXPECT_TRUE(sums[r].surveillance->max_idle.has_value());
         if (r > 1) {
           EXPECT_EQ(sums[r].final_W, sums[1].final_W);
         }
