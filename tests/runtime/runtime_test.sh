@@ -268,7 +268,7 @@ profile_*)
   # the stack's topics and types. One combined flight of four robots
   # (tests/runtime/flight_profile4.yaml): takeoff from the floor, one at a
   # time to the starts, convergence on the lifted paper curve; bad samples
-  # of robot 1 on the wire at 10-12 s (NaN, future, stale, malformed; mocap
+  # of robot 1 on the wire at 10-12.8 s (NaN, future, stale, malformed; mocap
   # and crazyswarm2's /poses also unknown): counted, robot 1 flies on; at 37 s a gust pushes robot 0
   # out to the geofence (hold, land); at 40 s an emergency stop of robot 2
   # and robot 1 lands on command; at 44 s robot 3's pose link is killed
@@ -277,8 +277,13 @@ profile_*)
   PROFILE=${CASE#profile_}
   DDS_TOPICS=$5
   PSCEN=$SRC/tests/runtime/flight_profile4.yaml
-  BAD=(--bad-pose nan:1@10:10.4 --bad-pose future:1@10.4:10.8 --bad-pose stale:1@10.8:11.2 --bad-pose malformed:1@11.2:11.6)
-  [ "$PROFILE" = px4 ] || BAD+=(--bad-pose unknown:1@11.6:12)
+  # The poses are best effort: an agent that takes its samples late sees only
+  # the newest, so a bad sample is counted only when the agent takes it before
+  # the next pose tick. Malformed arrays reached agents 2 and 3 4 times in 20
+  # ticks, and agent 0 not once under the CI's load (2026-12-21): their window
+  # is 1.2 s (60 ticks).
+  BAD=(--bad-pose nan:1@10:10.4 --bad-pose future:1@10.4:10.8 --bad-pose stale:1@10.8:11.2 --bad-pose malformed:1@11.2:12.4)
+  [ "$PROFILE" = px4 ] || BAD+=(--bad-pose unknown:1@12.4:12.8)
   "$PERIMETER" launch "$PSCEN" --out "$WORK/fleet" --domain "$DOMAIN" --profile "$PROFILE" --speed 5 --pose-rate 50 \
     --cmd-timeout 0.5 --pose-timeout 0.5 --duration 53 --op takeoff@0.5 --op start@3.5 --gust 0@37:45:0.8 \
     --op stop:2@40 --op land:1@40 --blackout 3@44:60 "${BAD[@]}" &
