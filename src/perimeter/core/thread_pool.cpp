@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/core/thread_pool.hpp"
 
+#include "perimeter/core/spin.hpp"
+
 #include <algorithm>
 #include <chrono>
 
@@ -40,23 +42,10 @@ namespace {
 // How long a thread polls before it blocks on a condition variable.
 constexpr auto kSpin = std::chrono::microseconds(100);
 
-inline void cpu_relax() noexcept {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#else
-  std::this_thread::yield();
-#endif
-}
-
 // Polls done() for up to kSpin; true when it became true.
 template <class Done>
 bool spin_until(Done&& done) noexcept {
-  const auto until = std::chrono::steady_clock::now() + kSpin;
-  for (unsigned k = 1;; ++k) {
-    if (done()) return true;
-    cpu_relax();
-    if ((k & 63u) == 0 && std::chrono::steady_clock::now() >= until) return done();
-  }
+  return perimeter::spin_until(done, kSpin);
 }
 
 }  // namespace

@@ -198,8 +198,8 @@ ArcLength::Projection ArcLength::project(const Vec3& q) const noexcept {
   return make_projection(best_k, best_t, best_d2);
 }
 
-ArcLength::Projection ArcLength::project_near(const Vec3& q, double s_hint, double window,
-                                              std::size_t segment_hint) const noexcept {
+ArcLength::Projection ArcLength::project_near_searched(const Vec3& q, double s_hint, double window,
+                                                      std::size_t segment_hint) const noexcept {
   if (!q.allFinite()) return Projection{0.0, kInf, points_[0]};
   const std::size_t m = points_.size();
   double best_d2 = kInf, best_t = 0.0;

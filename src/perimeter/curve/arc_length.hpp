@@ -71,11 +71,16 @@ class ArcLength {
   }
   /// The same, with a guess of s_hint's segment (the last Projection's
   /// `segment`): checked, so any guess gives the same result; a right one
-  /// saves the binary search.
-  Projection project_near(const Vec3& q, double s_hint, double window, std::size_t segment_hint) const noexcept;
+  /// saves the binary search, and its common case (project_near_short) is
+  /// inlined into the caller's loop.
+  Projection project_near(const Vec3& q, double s_hint, double window, std::size_t segment_hint) const noexcept {
+    Projection p;
+    if (project_near_short(q, s_hint, window, segment_hint, p)) return p;
+    return project_near_searched(q, s_hint, window, segment_hint);
+  }
 
-  /// project_near(q, s_hint, window, segment_hint)'s common case, inlined
-  /// for loops over a team: when s_hint is in [0, L), segment_hint is its
+  /// project_near(q, s_hint, window, segment_hint)'s common case: when
+  /// s_hint is in [0, L), segment_hint is its
   /// segment, the window reaches at most one segment beyond it on either
   /// side and the closest point is not at the window's edge, sets `out` to
   /// exactly project_near's result and returns true; otherwise returns
@@ -143,6 +148,8 @@ class ArcLength {
  private:
   void build();
   double wrap_slow(double s) const noexcept;
+  /// project_near's search, segment by segment (every case).
+  Projection project_near_searched(const Vec3& q, double s_hint, double window, std::size_t segment_hint) const noexcept;
   /// The closest point of segment k to q, kept when closer than the best so
   /// far (a tie goes to the lower index: the result does not depend on the
   /// order the segments are searched in).

@@ -219,7 +219,8 @@ TEST(ArcLength, ProjectNearShortIsProjectNearWhereItAnswers) {
     const double window = k % 3 == 0 ? rng.uniform(0.0, 0.05 * h) : rng.uniform(0.0, 2.5 * h);
     const std::size_t right = arc.project_near(q, s, 0.0).segment;
     for (const std::size_t hint : {right, right + 1, right == 0 ? m - 1 : right - 1, m}) {
-      const ArcLength::Projection want = arc.project_near(q, s, window, hint);
+      // project_near without a hint: the search itself (no shortcut taken).
+      const ArcLength::Projection want = arc.project_near(q, s, window);
       ArcLength::Projection got;
       got.segment = 12345;
       const bool answered = arc.project_near_short(q, s, window, hint, got);

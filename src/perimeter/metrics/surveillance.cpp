@@ -119,10 +119,7 @@ void SurveillanceAccumulator::record(double t, std::span<const Vec3> positions, 
     const double prev_s = r.s;
     const double step_len = r.valid ? (q - r.q).norm() : kInf;
     curve::ArcLength::Projection p;
-    if (was_on && arc_.project_near_short(q, r.s, 4.0 * step_len, r.segment, p)) {
-      // The common case of the search below, inlined: the window reaches
-      // at most the last phase's segment and its two neighbours.
-    } else if (was_on) {
+    if (was_on) {
       // Within d_w of Gamma the phase moves by about |dq| / (1 - d kappa):
       // search 4 |dq| about the last phase (at least its segment), and the
       // whole curve when the closest point found is at the end of the arc

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "perimeter/sim/record_queue.hpp"
 
+#include "perimeter/core/spin.hpp"
+
 #include <algorithm>
 #include <chrono>
 
@@ -10,12 +12,6 @@ namespace {
 // How long the job polls for a next record before it returns its worker to
 // the pool (the engine's loops take it back).
 constexpr auto kPoll = std::chrono::microseconds(200);
-
-inline void cpu_relax() noexcept {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#endif
-}
 
 }  // namespace
 
@@ -31,14 +27,7 @@ RecordQueue::~RecordQueue() { pool_.join(); }
 void RecordQueue::consume() noexcept {
   for (;;) {
     const std::uint64_t d = done_.load(std::memory_order_relaxed);
-    if (d == pushed_.load(std::memory_order_acquire)) {
-      const auto until = std::chrono::steady_clock::now() + kPoll;
-      unsigned k = 0;
-      while (d == pushed_.load(std::memory_order_acquire)) {
-        cpu_relax();
-        if ((++k & 63u) == 0 && std::chrono::steady_clock::now() >= until) return;
-      }
-    }
+    if (!spin_until([&] { return d != pushed_.load(std::memory_order_acquire); }, kPoll)) return;
     Slot& s = slots_[d % slots_.size()];
     acc_.record(s.t, s.positions, s.converged, nullptr);
     s.step = acc_.step();

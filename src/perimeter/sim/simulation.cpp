@@ -54,6 +54,13 @@ std::size_t list_non_converged(BodyModel& bodies, const std::vector<double>& tai
       tail_V, tolerance, bodies.controller().team().v_max, out, metrics::RunSummary::kMaxListedNonConverged);
 }
 
+// A record's figures into the StepMetrics of its state.
+void carry_surveillance(metrics::StepMetrics& m, const metrics::SurveillanceStep& s) noexcept {
+  m.max_idle = s.max_idle;
+  m.gap_max_ratio = s.gap_max_ratio;
+  m.gap_min_ratio = s.gap_min_ratio;
+}
+
 }  // namespace
 
 metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepObserver* observer,
@@ -104,18 +111,13 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
     std::optional<std::uint64_t> record;  // the state's own record
   };
   std::deque<Held> held;
-  const auto carry = [&](metrics::StepMetrics& m, const metrics::SurveillanceStep& s) {
-    m.max_idle = s.max_idle;
-    m.gap_max_ratio = s.gap_max_ratio;
-    m.gap_min_ratio = s.gap_min_ratio;
-  };
   const auto release = [&](bool all) {  // the held calls whose records are done (all: wait for every record)
     if (!queue) return;
     if (all) queue->wait_done(queue->pushed());
     const std::uint64_t done = queue->done();
     while (!held.empty() && held.front().needs <= done) {
       Held& h = held.front();
-      if (h.record) carry(h.m, queue->step_after(*h.record));
+      if (h.record) carry_surveillance(h.m, queue->step_after(*h.record));
       observer->on_state(h.k, h.t, SwarmView{}, h.m);
       held.pop_front();
     }
@@ -169,7 +171,7 @@ metrics::RunSummary run(BodyModel& bodies, const SimulationConfig& config, StepO
         held.push_back(Held{k, t, m, recorded ? *recorded + 1 : queue->pushed(), recorded});
       } else {
         release(true);
-        if (recorded) carry(m, queue->step_after(*recorded));
+        if (recorded) carry_surveillance(m, queue->step_after(*recorded));
         observer->on_state(k, t, wanted ? bodies.view() : SwarmView{}, m);
       }
     }
@@ -192,10 +194,7 @@ bool surveillance_due(const metrics::SurveillanceAccumulator& w, std::size_t k, 
 void record_surveillance(metrics::SurveillanceAccumulator& w, double t, std::span<const Vec3> positions,
                          double tolerance, metrics::StepMetrics& m, ThreadPool* pool) {
   w.record(t, positions, m.max_V <= tolerance, pool);
-  const metrics::SurveillanceStep s = w.step();
-  m.max_idle = s.max_idle;
-  m.gap_max_ratio = s.gap_max_ratio;
-  m.gap_min_ratio = s.gap_min_ratio;
+  carry_surveillance(m, w.step());
 }
 
 std::optional<metrics::SurveillanceAccumulator> make_surveillance(const control::Controller& controller,
