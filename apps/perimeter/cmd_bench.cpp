@@ -31,7 +31,7 @@ struct BenchOptions {
   bool sizes_given = false;
   unsigned threads = 0;
   double seconds = 1.0;  // target measuring time per case
-  double skin = 0.0;     // Verlet skin [m]; 0: the engine's default (10% of the list radius)
+  double skin = 0.0;     // Verlet skin [m]; 0: the engine's choice (EngineOptions::skin)
   std::size_t chunk = 0; // robots per work unit; 0: the engine's default (EngineOptions::auto_chunk)
   std::string csv;
   bool quick = false;
@@ -338,7 +338,7 @@ void add_bench(CLI::App& app, Action& action) {
   cmd->add_option("--sizes", o->sizes,
                   "Team sizes (default: 100 1000 10000 100000 1000000; quadrotor: 6 100 1000 4000)");
   cmd->add_option("--threads,-j", o->threads, "Threads (default 0: all cores)");
-  cmd->add_option("--skin", o->skin, "Kinematic engine's Verlet skin [m] (default: 10% of the list radius)")
+  cmd->add_option("--skin", o->skin, "Kinematic engine's Verlet skin [m] (default: the engine's choice, 25% of the list radius's base, or 10% for a team below 16384 robots whose lists grow with it)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--chunk", o->chunk,
                   "Kinematic engine's robots per work unit (default 0: about 8 chunks, at least 256 robots each, below 16384 robots; 2048 above)");

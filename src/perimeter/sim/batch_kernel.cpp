@@ -252,6 +252,17 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     const std::size_t batch = (s0 - c.begin) / L;
     const std::uint32_t* entries = c.lane_entries + c.lane_batches[2 * batch];
     const auto kmax = static_cast<std::int64_t>(c.lane_batches[2 * batch + 1]);
+    // The neighbours' records of the batch kAhead on, asked for now: in a
+    // team far above the cache a neighbour not next in cell order is a
+    // miss, and its slot is known from the lane-major list (measured at
+    // 10^6 robots, 2 threads: +8 % on the curve, +20 % in the cloud; 2 to 8
+    // batches ahead within noise of each other; docs/performance.md).
+    constexpr std::size_t kAhead = 4;
+    if (s0 + kAhead * L < c.end) {
+      const std::uint32_t* ahead = c.lane_entries + c.lane_batches[2 * (batch + kAhead)];
+      const std::size_t entries_ahead = L * c.lane_batches[2 * (batch + kAhead) + 1];
+      for (std::size_t i = 0; i < entries_ahead; ++i) __builtin_prefetch(t.rec + 8 * (ahead[i] & ~kLowerId));
+    }
 
     VD xi_phi = one, xi_lambda = one, xi_rho = one, theta = one;
     VD min_dist = inf;

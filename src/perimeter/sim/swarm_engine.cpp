@@ -105,7 +105,9 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
     base = std::max({base, p.sensing_radius, p.radius + r_max_});
   }
   base = std::max(base, 1e-6);
-  skin_ = options.skin > 0.0 ? options.skin : 0.1 * base;
+  base_radius_ = base;
+  skin_ = options.skin > 0.0 ? options.skin : EngineOptions::kWideSkin * base;
+  narrow_on_growth_ = options.skin <= 0.0 && n < EngineOptions::kCachedTeam;
   list_radius_ = base + skin_;
   results_.resize(ThreadPool::chunk_count(n, chunk_));
   // As control::Controller forms them (compute_with).
@@ -239,13 +241,18 @@ void SwarmEngine::rebuild() {
   //    sorted by original index. Slots run in key order, so each run's first
   //    cell only moves forward: one cursor per run.
   const double r2 = list_radius_ * list_radius_;
+  const double narrow = base_radius_ * (1.0 + EngineOptions::kNarrowSkin);
+  const double r2_narrow = narrow * narrow;
+  chunk_pairs_.assign(2 * chunk_lists_.size(), 0);
   const std::size_t lanes = vectorised_ ? batch::lanes() : 0;
   nb_begin_.resize(n);
   nb_count_.resize(n);
   pool_->parallel_for(n, chunk_, [&](std::size_t c, std::size_t b, std::size_t e) {
     std::vector<std::uint32_t>& out = chunk_lists_[c];
     out.clear();
-    std::vector<std::uint32_t> cand;
+    // Candidates as (original index << 32 | slot): sorting the words sorts
+    // by original index (unique), with no indirection in the compares.
+    std::vector<std::uint64_t> cand;
     // cursor[row] is valid only when have[row]: a row outside the grid (a
     // robot in a boundary cell) is skipped and leaves its cursor unset, and
     // the next robot of the chunk must then start that row afresh.
@@ -286,27 +293,50 @@ void SwarmEngine::rebuild() {
             run_end[row] = cell_start_[last];
           }
         }
+        std::size_t runs = 0;
+        for (int r = 0; r < 9; ++r) runs += run_end[r] - run_begin[r];
+        if (cand.size() < runs) cand.resize(runs);
       }
-      cand.clear();
+      // Every robot of the 9 runs is written; the count moves on for those
+      // within list_radius (no branch on the distance: a coin flip here).
       const Vec3 q = pos_[s];
+      std::size_t m = 0, m_narrow = 0;
       for (int row = 0; row < 9; ++row) {
         for (std::uint32_t j = run_begin[row]; j < run_end[row]; ++j) {
-          if (j != s && (q - pos_[j]).squaredNorm() <= r2) cand.push_back(j);
+          cand[m] = (static_cast<std::uint64_t>(orig_[j]) << 32) | j;
+          const double d2 = (q - pos_[j]).squaredNorm();
+          m += static_cast<std::size_t>((d2 <= r2) & (j != s));
+          m_narrow += static_cast<std::size_t>((d2 <= r2_narrow) & (j != s));
         }
       }
+      chunk_pairs_[2 * c] += m;
+      chunk_pairs_[2 * c + 1] += m_narrow;
       // A robot that has left the team is in no list and has none (`failures:` leave).
       if (failures_.any_gone()) {
         if (failures_.gone(orig_[s])) {
-          cand.clear();
+          m = 0;
         } else {
-          std::erase_if(cand, [&](std::uint32_t j) { return failures_.gone(orig_[j]); });
+          m = static_cast<std::size_t>(
+              std::remove_if(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(m),
+                             [&](std::uint64_t w) { return failures_.gone(static_cast<std::uint32_t>(w >> 32)); }) -
+              cand.begin());
         }
       }
       // The order of eq. (5)'s products: increasing original index.
-      std::sort(cand.begin(), cand.end(), [&](std::uint32_t a, std::uint32_t bb) { return orig_[a] < orig_[bb]; });
+      const auto first = cand.begin(), stop = cand.begin() + static_cast<std::ptrdiff_t>(m);
+      if (m <= 24) {  // the usual few: insertion sort
+        for (auto it = first; it < stop; ++it) {
+          const std::uint64_t w = *it;
+          auto hole = it;
+          for (; hole > first && *(hole - 1) > w; --hole) *hole = *(hole - 1);
+          *hole = w;
+        }
+      } else {
+        std::sort(first, stop);
+      }
       nb_begin_[s] = static_cast<std::uint32_t>(out.size());
-      nb_count_[s] = static_cast<std::uint32_t>(cand.size());
-      out.insert(out.end(), cand.begin(), cand.end());
+      nb_count_[s] = static_cast<std::uint32_t>(m);
+      for (auto it = first; it < stop; ++it) out.push_back(static_cast<std::uint32_t>(*it));
     }
     static_assert(sizeof(int) == sizeof(std::int32_t));
     if (vectorised_) {
@@ -315,6 +345,23 @@ void SwarmEngine::rebuild() {
     }
   });
   lane_width_ = lanes;
+  // The skin (EngineOptions::skin): a team in cache whose lists grow with
+  // the wide skin takes the narrow one from the next rebuild on. These lists
+  // hold every pair within the wider radius, so they stay valid until then
+  // (the narrower skin only rebuilds sooner). Integer counts: the same
+  // choice on any thread count.
+  if (narrow_on_growth_) {
+    std::uint64_t entries = 0, within_narrow = 0;
+    for (std::size_t c = 0; c < chunk_lists_.size(); ++c) {
+      entries += chunk_pairs_[2 * c];
+      within_narrow += chunk_pairs_[2 * c + 1];
+    }
+    if (static_cast<double>(entries) > EngineOptions::kSkinGrowth * static_cast<double>(within_narrow)) {
+      skin_ = EngineOptions::kNarrowSkin * base_radius_;
+      list_radius_ = base_radius_ + skin_;
+      narrow_on_growth_ = false;
+    }
+  }
   std::fill(travelled_.begin(), travelled_.end(), 0.0f);
   need_rebuild_ = false;
   ++rebuilds_;

@@ -32,7 +32,15 @@ struct RobotCommand {
 
 struct EngineOptions {
   unsigned threads = 0;     ///< worker threads; 0: one per hardware thread
-  double skin = 0.0;        ///< Verlet skin [m]; 0: 10% of the list radius
+  /// Verlet skin [m]. 0: chosen by the engine (a function of the team's
+  /// positions only; the commands do not depend on it): kWideSkin of the
+  /// base radius max_i max(R_i, r_i + max_j r_j); a team below 16384 robots
+  /// (in cache, where a rebuild is cheap) whose lists at that skin hold
+  /// more than kSkinGrowth times the pairs within kNarrowSkin goes to
+  /// kNarrowSkin from the next rebuild on (measured: docs/performance.md).
+  double skin = 0.0;
+  static constexpr double kWideSkin = 0.25, kNarrowSkin = 0.1, kSkinGrowth = 1.05;
+  static constexpr std::size_t kCachedTeam = 8 * 2048;
   /// Robots per work unit: fixed for a team, so results do not depend on
   /// `threads`. 0: auto_chunk(N), a function of the team's size only.
   std::size_t chunk = 0;
@@ -50,7 +58,7 @@ struct EngineOptions {
   /// chunks (multiples of 64, at least 256: below that a chunk's fixed cost
   /// shows), so that both cores have work (measured: docs/performance.md).
   static std::size_t auto_chunk(std::size_t n) noexcept {
-    if (n >= 8 * 2048) return 2048;
+    if (n >= kCachedTeam) return 2048;
     const std::size_t c = ((n + 7) / 8 + 63) / 64 * 64;
     return c < 256 ? 256 : c;
   }
@@ -206,6 +214,9 @@ class SwarmEngine final : public BodyModel {
   bool last_vectorised_ = false;
   double skin_;
   double list_radius_;
+  double base_radius_ = 0.0;   // max_i max(R_i, r_i + max_j r_j)
+  bool narrow_on_growth_ = false;  // EngineOptions::skin: may still go to kNarrowSkin
+  std::vector<std::uint64_t> chunk_pairs_;  // per chunk at a rebuild: list entries, entries within the narrow skin
   std::vector<int> sid_;  // id by slot (permuted with the robots: no random access in pass 2)
   std::vector<control::RobotParams> param_table_;
   // Per slot (spatial order):

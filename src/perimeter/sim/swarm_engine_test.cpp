@@ -113,6 +113,98 @@ TEST(SwarmEngine, SparseTeamMinimumDistanceIsExact) {
   EXPECT_DOUBLE_EQ(eng.compute_commands(0, touch).min_distance, std::sqrt(8.45));
 }
 
+// The Verlet skin is a cost, not a behaviour: a narrow, a wide and the
+// engine's own choice give the same commands and positions bit for bit. The
+// choice (EngineOptions::skin = 0): the wide skin, and the narrow one from
+// the next rebuild on for a team in cache whose lists grow with it (a
+// dense cloud), not for one whose lists do not (a ring of robots 1.45 m
+// apart with R = 1.4: two neighbours at either skin) nor for a team of
+// 16384 robots. W and the sum of speeds are summed in cell order: equal to
+// rounding.
+TEST(SwarmEngine, SkinChangesNoCommandAndIsChosenFromTheLists) {
+  // A ring of 200 robots on a circle of radius rho, 1.45 m apart.
+  const double rho = 1.45 / (2.0 * std::sin(M_PI / 200.0));
+  const control::Controller ring_c(
+      curve::Curve(curve::make_expression_function("x^2 + y^2 - " + std::to_string(rho * rho)),
+                   curve::make_expression_function("0"), 1.0),
+      team());
+  const control::Controller cloud_c(curve::make_paper_curve(), team());
+  std::vector<RobotSpec> ring;
+  for (int i = 0; i < 200; ++i) {
+    const double a = 2.0 * M_PI * i / 200.0;
+    ring.push_back({i, Vec3(rho * std::cos(a), rho * std::sin(a), 0.0), {0.3, 1.4}});
+  }
+  struct Case {
+    const control::Controller* c;
+    std::vector<RobotSpec> robots;
+    double base;     // max_i max(R_i, r_i + max_j r_j)
+    bool narrowed;   // the engine's choice goes narrow
+  };
+  const auto dense = cloud(260, 4);  // BitIdenticalToReferenceSimulator's: it moves
+  double dense_base = 0.0, r_max = 0.0;
+  for (const auto& r : dense) r_max = std::max(r_max, r.params.radius);
+  for (const auto& r : dense) dense_base = std::max({dense_base, r.params.sensing_radius, r.params.radius + r_max});
+  for (const Case& k : {Case{&cloud_c, dense, dense_base, true}, Case{&ring_c, ring, 1.4, false}}) {
+    std::vector<std::vector<double>> traces;
+    std::vector<double> sums;  // W and the sum of speeds
+    for (const double skin : {EngineOptions::kNarrowSkin * k.base, EngineOptions::kWideSkin * k.base, 0.0}) {
+      EngineOptions opt;
+      opt.threads = 2;
+      opt.chunk = 64;
+      opt.skin = skin;
+      SwarmEngine eng(*k.c, k.robots, opt);
+      if (skin == 0.0) EXPECT_DOUBLE_EQ(eng.list_radius(), k.base * (1.0 + EngineOptions::kWideSkin));
+      std::vector<double> trace;
+      std::vector<metrics::RobotPair> touch;
+      for (int step = 0; step < 400; ++step) {
+        const auto m = eng.compute_commands(0.02 * step, touch);
+        if (skin == 0.0 && step == 0) {  // chosen at the first build, for the next
+          EXPECT_DOUBLE_EQ(eng.list_radius(),
+                           k.base * (1.0 + (k.narrowed ? EngineOptions::kNarrowSkin : EngineOptions::kWideSkin)));
+        }
+        sums.insert(sums.end(), {m.W, m.sum_speed});
+        trace.insert(trace.end(), {m.max_V, m.min_distance, m.min_clearance});
+        for (std::size_t i = 0; i < k.robots.size(); ++i) {
+          trace.insert(trace.end(), {eng.command(i).v.x(), eng.command(i).v.y(), eng.command(i).v.z(), eng.command(i).phi,
+                                     eng.command(i).lambda, eng.command(i).rho});
+        }
+        eng.advance(0.02);
+      }
+      EXPECT_GT(eng.list_rebuilds(), 2u);
+      traces.push_back(std::move(trace));
+    }
+    EXPECT_EQ(traces[0], traces[1]);
+    EXPECT_EQ(traces[0], traces[2]);
+    const std::size_t n = sums.size() / 3;
+    for (std::size_t s = 0; s < n; ++s) {
+      EXPECT_NEAR(sums[s], sums[n + s], 1e-12 * sums[s]);
+      EXPECT_NEAR(sums[s], sums[2 * n + s], 1e-12 * sums[s]);
+    }
+  }
+  // A team of 16384 (not in cache: rebuilds cost more than longer lists)
+  // keeps the wide skin even where its lists grow: a lattice spaced 0.8 m.
+  std::vector<RobotSpec> lattice;
+  for (int i = 0; i < 32; ++i)
+    for (int j = 0; j < 32; ++j)
+      for (int l = 0; l < 16; ++l)
+        lattice.push_back({static_cast<int>(lattice.size()), Vec3(0.8 * i - 12.0, 0.8 * j - 12.0, -0.8 * l - 0.5), {0.3, 1.4}});
+  ASSERT_EQ(lattice.size(), EngineOptions::kCachedTeam);
+  SwarmEngine big(cloud_c, lattice);
+  std::vector<metrics::RobotPair> touch;
+  for (int step = 0; step < 3; ++step) {
+    big.compute_commands(0.02 * step, touch);
+    big.advance(0.02);
+  }
+  EXPECT_DOUBLE_EQ(big.list_radius(), 1.4 * (1.0 + EngineOptions::kWideSkin));
+  lattice.pop_back();  // one fewer: in cache, and its lists grow, so narrow
+  SwarmEngine cached(cloud_c, lattice);
+  for (int step = 0; step < 3; ++step) {
+    cached.compute_commands(0.02 * step, touch);
+    cached.advance(0.02);
+  }
+  EXPECT_DOUBLE_EQ(cached.list_radius(), 1.4 * (1.0 + EngineOptions::kNarrowSkin));
+}
+
 TEST(SwarmEngine, ReportsTouchingPairsAndNonFinite) {
   const control::Controller c(curve::make_paper_curve(), team());
   SwarmEngine eng(c, {{0, Vec3(2, 0, -1), {0.3, 1.4}}, {1, Vec3(2.5, 0, -1), {0.25, 1.4}}, {2, Vec3(-2, 0, -1), {0.3, 1.4}}});
