@@ -256,9 +256,10 @@ void ComputeChunk(const Team& t, const Constants& k, const Chunk& c) {
     // team far above the cache a neighbour not next in cell order is a
     // miss, and its slot is known from the lane-major list (measured at
     // 10^6 robots, 2 threads: +8 % on the curve, +20 % in the cloud; 2 to 8
-    // batches ahead within noise of each other; docs/performance.md).
+    // batches ahead within noise of each other; in cache, N = 10^3, 5 %
+    // slower in the cloud: Chunk::prefetch; docs/performance.md).
     constexpr std::size_t kAhead = 4;
-    if (s0 + kAhead * L < c.end) {
+    if (c.prefetch && s0 + kAhead * L < c.end) {
       const std::uint32_t* ahead = c.lane_entries + c.lane_batches[2 * (batch + kAhead)];
       const std::size_t entries_ahead = L * c.lane_batches[2 * (batch + kAhead) + 1];
       for (std::size_t i = 0; i < entries_ahead; ++i) __builtin_prefetch(t.rec + 8 * (ahead[i] & ~kLowerId));

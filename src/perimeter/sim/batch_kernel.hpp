@@ -101,6 +101,9 @@ struct Chunk {
   float* next_travelled = nullptr;
   float* travelled_max = nullptr;
   double dt = 0.0;
+  /// Ask for the neighbours' records a few batches ahead (a team far above
+  /// the cache; in cache the prefetches are only more instructions).
+  bool prefetch = false;
 };
 
 /// Pass 2 of one chunk on the chosen target: the same bits as the scalar

@@ -565,6 +565,7 @@ void SwarmEngine::batch_chunk(std::size_t c, std::size_t b, std::size_t e) {
   chunk.bad = r_s.bad.data();
   chunk.distance = one_radius ? nullptr : r_s.distance.data();
   chunk.touch = r_s.touch.data();
+  chunk.prefetch = rec_.size() >= EngineOptions::kCachedTeam;
   if (fused_) {  // advance(dt_hint_) in the same pass
     chunk.next_q = pos_.data()->data();
     chunk.travelled = travelled_.data();
