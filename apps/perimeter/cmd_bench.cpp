@@ -38,6 +38,7 @@ struct BenchOptions {
   double rate = 50.0;  // [Hz] the control rate the real-time factor is for (the paper's 50 Hz commands)
   bool no_roofline = false;
   std::string simd = "auto";  // pass 2's vector target (sim::batch), or "off": the scalar loop
+  std::vector<std::string> layouts{"on_curve", "cloud"};  // kinematic cases (make_case)
 };
 
 // The paper's curve (Sec. 5.3) scaled by s (curve::scale_curve, as
@@ -50,7 +51,7 @@ curve::Curve paper_expression() {
 }
 
 struct Case {
-  std::string layout;  // on_curve | cloud
+  std::string layout;  // on_curve | cloud | lattice
   std::vector<sim::RobotSpec> robots;
   double scale = 1.0;
   curve::Curve preset() const { return curve::scale_curve(curve::make_paper_curve(), scale); }
@@ -61,22 +62,30 @@ struct Case {
 // on_curve: evenly spaced on Gamma, 1.35 m apart (2 r~ + eps = 1.32 < 1.35 <
 // R = 1.4: two neighbours each); cloud: a tube of radius 1 m about Gamma with
 // 0.61 m of curve per robot, bodies > 0.61 m apart, about six neighbours
-// within R each.
+// within R each; lattice: a horizontal square grid 1.35 m apart centred on
+// the origin (four neighbours each, the diagonals at 1.91 m beyond R and
+// beyond the lists), on the curve scaled as for on_curve.
 Case make_case(const std::string& layout, std::size_t n) {
   Case c;
   c.layout = layout;
   const bool on = layout == "on_curve";
-  c.scale = std::max(1.0, (on ? 1.35 : 0.61) * static_cast<double>(n) / kPaperLength);
-  const curve::Curve gamma = c.preset();
-  const curve::ArcLength loop = io::trace_longest_loop(gamma, nullptr);
+  c.scale = std::max(1.0, (layout == "cloud" ? 0.61 : 1.35) * static_cast<double>(n) / kPaperLength);
   std::vector<Vec3> pts;
-  if (on) {
+  if (layout == "lattice") {
+    io::GridLayout o;
+    o.count = n;
+    o.spacing = 1.35;
+    pts = io::place_grid(o);
+  } else if (on) {
+    const curve::Curve gamma = c.preset();
+    const curve::ArcLength loop = io::trace_longest_loop(gamma, nullptr);
     io::OnCurveLayout o;
     o.count = n;
     o.phase = 0.5;
     o.min_separation = 1.32;
     pts = io::place_on_curve(gamma, loop, o);
   } else {
+    const curve::ArcLength loop = io::trace_longest_loop(c.preset(), nullptr);
     io::CloudLayout o;
     o.count = n;
     o.radius = 1.0;
@@ -229,7 +238,7 @@ int bench(const BenchOptions& o) {
   // The memory roof (docs/performance.md, "Against the machine"): the triad
   // bandwidth over the engine's bytes per robot at the largest N.
   unsigned threads_used = 1;
-  for (const std::string layout : {"on_curve", "cloud"}) {
+  for (const std::string& layout : o.layouts) {
     for (const std::size_t n : o.sizes) {
       const Case c = make_case(layout, n);
       for (const std::string kind : {"preset", "expression"}) {
@@ -353,9 +362,14 @@ void add_bench(CLI::App& app, Action& action) {
   cmd->add_option("--simd", o->simd,
                   "Kinematic pass 2: auto (default: the widest vector unit of this CPU), off (the scalar loop) or a "
                   "target of this CPU (AVX3, AVX2, SSE4, SSSE3, SCALAR...; an unknown one lists them)");
+  cmd->add_option("--layouts", o->layouts,
+                  "Kinematic cases (default: on_curve cloud): on_curve, cloud, lattice (a square grid 1.35 m apart, "
+                  "four neighbours each)")
+      ->check(CLI::IsMember({"on_curve", "cloud", "lattice"}));
   cmd->footer(
       "\nCases: robots evenly spaced on the paper's curve scaled to fit N (on_curve, two\n"
       "neighbours each) and a dense cloud in a 1 m tube around it (cloud, ~6 neighbours each),\n"
+      "and with --layouts lattice a horizontal square grid 1.35 m apart (four neighbours each),\n"
       "each with the built-in preset and with the same curve as expressions. Reports\n"
       "robot-steps/s, ns per robot-step, bytes per robot (engine's own count and RSS growth) and\n"
       "x real time (simulated s per wall s at one step per 1/--rate s), with a verdict for the largest N.\n"

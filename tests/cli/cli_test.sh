@@ -292,4 +292,18 @@ for r in rows:
     assert abs(float(r["real_time_factor"]) - want) <= 1e-3 * want, (r, want)
 PY
 
+# ---- bench --layouts: the square lattice (issue 19's dense case): 10 x 10 robots 1.35 m apart,
+# so 2 (9 x 10) pairs and 3.6 list entries per robot (R = 1.4 and the lists' 1.75 m hold no diagonal),
+# measured over the shortest run (3 steps: the robots leave the grid for the curve) ----
+expect 0 "real time: 100 robots \(lattice, expression\) at 50 Hz: (yes|no), " bench --layouts lattice --sizes 100 --seconds 1e-6 -j 1 --no-roofline --csv "$WORK/bench_lattice.csv"
+/usr/bin/python3 - "$WORK/bench_lattice.csv" <<'PY' && ok || bad "bench --layouts lattice: the grid's lists"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert [r["layout"] for r in rows] == ["lattice", "lattice"] and all(r["steps"] == "3" for r in rows), rows
+assert all(abs(float(r["mean_list_length"]) - 3.6) < 1e-9 for r in rows), rows
+PY
+expect 2 "--layouts: foo not in" bench --layouts foo
+"$BIN" bench --sizes 100 --seconds 0.05 -j 1 --no-roofline > "$WORK/bench_default.txt" 2>&1
+grep -q '^lattice' "$WORK/bench_default.txt" && bad "bench: the lattice is not a default case" || ok
+
 finish cli
