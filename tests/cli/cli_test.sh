@@ -304,6 +304,6 @@ assert all(abs(float(r["mean_list_length"]) - 3.6) < 1e-9 for r in rows), rows
 PY
 expect 2 "--layouts: foo not in" bench --layouts foo
 "$BIN" bench --sizes 100 --seconds 0.05 -j 1 --no-roofline > "$WORK/bench_default.txt" 2>&1
-grep -q '^lattice' "$WORK/bench_default.txt" && bad "bench: the lattice is not a default case" || ok
+if grep -q '^lattice' "$WORK/bench_default.txt"; then bad "bench: the lattice is not a default case"; else ok; fi
 
 finish cli

@@ -30,7 +30,8 @@ def main():
             for tag, binary in (("old", old), ("new", new)):
                 d = w / tag
                 d.mkdir(exist_ok=True)
-                outs.append(pathlib.Path(rd.run_folder(binary, name, scen, 2, d) and (d / f"{name}-j2")))
+                rd.run_folder(binary, name, scen, 2, d)  # writes d / NAME-j2
+                outs.append(d / f"{name}-j2")
             for f in sorted(outs[0].iterdir()):
                 g = outs[1] / f.name
                 if f.read_bytes() == g.read_bytes():

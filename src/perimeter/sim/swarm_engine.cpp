@@ -108,7 +108,6 @@ SwarmEngine::SwarmEngine(control::Controller controller, const std::vector<Robot
   base_radius_ = base;
   skin_ = options.skin > 0.0 ? options.skin : EngineOptions::kWideSkin * base;
   narrow_on_growth_ = options.skin <= 0.0 && n < EngineOptions::kCachedTeam;
-  list_radius_ = base + skin_;
   results_.resize(ThreadPool::chunk_count(n, chunk_));
   // As control::Controller forms them (compute_with).
   const control::TeamParams& tp = controller_.team();
@@ -148,7 +147,7 @@ curve::CurveSample SwarmEngine::sample(std::size_t s) const noexcept {
 // are sorted alone and merged in (linear), the first build sorts everything.
 void SwarmEngine::order_by_cell() {
   const std::size_t n = rec_.size();
-  const double inv_h = 1.0 / list_radius_;
+  const double inv_h = 1.0 / list_radius();
   new_key_.resize(n);
   pool_->parallel_for(n, chunk_, [&](std::size_t, std::size_t b, std::size_t e) {
     for (std::size_t s = b; s < e; ++s) {
@@ -240,7 +239,7 @@ void SwarmEngine::rebuild() {
   //    robot's cell (9 runs of 3 consecutive keys), kept within list_radius,
   //    sorted by original index. Slots run in key order, so each run's first
   //    cell only moves forward: one cursor per run.
-  const double r2 = list_radius_ * list_radius_;
+  const double r2 = list_radius() * list_radius();
   const double narrow = base_radius_ * (1.0 + EngineOptions::kNarrowSkin);
   const double r2_narrow = narrow * narrow;
   chunk_pairs_.assign(2 * chunk_lists_.size(), 0);
@@ -324,16 +323,7 @@ void SwarmEngine::rebuild() {
       }
       // The order of eq. (5)'s products: increasing original index.
       const auto first = cand.begin(), stop = cand.begin() + static_cast<std::ptrdiff_t>(m);
-      if (m <= 24) {  // the usual few: insertion sort
-        for (auto it = first; it < stop; ++it) {
-          const std::uint64_t w = *it;
-          auto hole = it;
-          for (; hole > first && *(hole - 1) > w; --hole) *hole = *(hole - 1);
-          *hole = w;
-        }
-      } else {
-        std::sort(first, stop);
-      }
+      std::sort(first, stop);
       nb_begin_[s] = static_cast<std::uint32_t>(out.size());
       nb_count_[s] = static_cast<std::uint32_t>(m);
       for (auto it = first; it < stop; ++it) out.push_back(static_cast<std::uint32_t>(*it));
@@ -358,7 +348,6 @@ void SwarmEngine::rebuild() {
     }
     if (static_cast<double>(entries) > EngineOptions::kSkinGrowth * static_cast<double>(within_narrow)) {
       skin_ = EngineOptions::kNarrowSkin * base_radius_;
-      list_radius_ = base_radius_ + skin_;
       narrow_on_growth_ = false;
     }
   }

@@ -156,7 +156,7 @@ class SwarmEngine final : public BodyModel {
   /// formed (the paper's run, the same dt as the advance before) rather
   /// than a pass of its own.
   bool last_advance_fused() const noexcept { return last_fused_; }
-  double list_radius() const noexcept { return list_radius_; }
+  double list_radius() const noexcept { return base_radius_ + skin_; }
   /// Average list length at the last rebuild.
   double mean_list_length() const noexcept;
 
@@ -213,8 +213,7 @@ class SwarmEngine final : public BodyModel {
   bool vectorised_;
   bool last_vectorised_ = false;
   double skin_;
-  double list_radius_;
-  double base_radius_ = 0.0;   // max_i max(R_i, r_i + max_j r_j)
+  double base_radius_ = 0.0;   // max_i max(R_i, r_i + max_j r_j); the list radius is base_radius_ + skin_
   bool narrow_on_growth_ = false;  // EngineOptions::skin: may still go to kNarrowSkin
   std::vector<std::uint64_t> chunk_pairs_;  // per chunk at a rebuild: list entries, entries within the narrow skin
   std::vector<int> sid_;  // id by slot (permuted with the robots: no random access in pass 2)
