@@ -12,6 +12,7 @@ PACKAGES=(
   pybind11-dev python3-dev python3-numpy python3-pytest   # Python bindings (python/) and their tests
   cyclonedds-dev cyclonedds-tools procps
   openssl libssl-dev iproute2   # runtime: DDS Security files (security init, verification), netns test
+  python3-cryptography   # runtime: the security test forges an expired certificate (tests/runtime/security_test.sh)
   chromium   # the viewer's end-to-end test (tests/viewer/), headless
   python3-matplotlib   # `perimeter plot` draws with it and python3-numpy (/usr/bin/python3)
 )
